@@ -1,0 +1,200 @@
+//! Stable diagnostic codes, grouped by phase. Each entry's text is what
+//! `rtsl check --explain CODE` prints; keep it the user documentation.
+
+use crate::diagnostic::Severity;
+
+macro_rules! codes {
+    ($( $variant:ident = $name:literal, $sev:ident, $summary:literal, $doc:literal; )*) => {
+        /// A stable, kebab-case diagnostic code.
+        #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub enum Code { $($variant),* }
+
+        impl Code {
+            /// Every code, in documentation order.
+            pub const ALL: &'static [Code] = &[$(Code::$variant),*];
+            pub fn as_str(self) -> &'static str {
+                match self { $(Code::$variant => $name),* }
+            }
+            pub fn severity(self) -> Severity {
+                match self { $(Code::$variant => Severity::$sev),* }
+            }
+            /// One line, used as the SARIF rule description.
+            pub fn summary(self) -> &'static str {
+                match self { $(Code::$variant => $summary),* }
+            }
+            /// The long explanation, with an example.
+            pub fn doc(self) -> &'static str {
+                match self { $(Code::$variant => $doc),* }
+            }
+            pub fn from_name(name: &str) -> Option<Code> {
+                Code::ALL.iter().copied().find(|c| c.as_str() == name)
+            }
+        }
+    };
+}
+
+codes! {
+    SyntaxError = "syntax-error", Error, "The text does not parse here.",
+"The parser met a token it cannot use at this point. The message names the
+unexpected text and, where it can, what was expected instead. The rest of the
+file is still parsed and checked.
+
+    float x = 1 +;      // unexpected `;`, expected an expression";
+    SyntaxMissing = "syntax-missing", Error, "A required token or part is missing.",
+"A token the grammar requires is absent, most often the `;` that ends a
+statement or a closing bracket. The parser inserts it and goes on.
+
+    float x = 1         // expected `;` after declaration";
+    SyntaxUnsupportedDirective = "syntax-unsupported-directive", Error, "A preprocessor directive other than #include.",
+"Only `#include \"file.rtsl\"` is supported. Other directives (`#define`,
+`#ifdef`, `#pragma`, ...) are reported once each and ignored; the rest of the
+file is still checked.";
+
+    IncludeNotFound = "include-not-found", Error, "An #include names a file that cannot be read.",
+"The path is resolved relative to the including file, then in each include
+directory (`-I DIR`), in order.";
+    IncludeCycle = "include-cycle", Error, "Files include each other in a cycle.",
+"Includes are include-once, so a cycle does not loop, but it is almost
+always a mistake: a file that includes itself, or `a.rtsl` including
+`b.rtsl` including `a.rtsl`. The note gives the chain.";
+
+    LimitFileSize = "limit-file-size", Error, "A file is larger than the compiler accepts.",
+"Files over 4 MiB are not parsed. Shader sources of that size are generated
+data; split them or load the data as a texture.";
+    LimitNesting = "limit-nesting", Error, "Expressions are nested too deeply.",
+"Expressions nested more than 256 levels deep (parentheses, calls, operators)
+are not analysed; the outer expression is treated as erroneous.";
+    LimitIncludeDepth = "limit-include-depth", Error, "Includes are nested too deeply.",
+"An include chain more than 32 files deep is cut off at that depth.";
+    LimitInlineSize = "limit-inline-size", Error, "Inlining the shader's calls would produce too much code.",
+"Functions are inlined at each call. When the inlined program passes 200 000
+expression nodes, analysis stops at that call: the call tree multiplies
+(a function calling another four times, eight levels deep, is 65 536 copies).";
+
+    NameUndefined = "name-undefined", Error, "A name that is not declared.",
+"No local, parameter, file-scope constant or predefined variable of this name
+is visible here. Look-alike names are suggested first (`C1` for `Cl`), then
+names one or two edits away whose type fits.";
+    NameUndefinedFunction = "name-undefined-function", Error, "A call to a function that does not exist.",
+"Neither a user function nor a built-in has this name. Close names are
+suggested.";
+    NameUsedBeforeDeclaration = "name-used-before-declaration", Error, "A local is used before the statement that declares it.",
+"Bodies are straight-line code, and a local exists from its declaration on.
+
+    float y = x * 2;    // `x` is declared on the next line
+    float x = 1;";
+    NameNotInContext = "name-not-in-context", Error, "A predefined variable used where it does not exist.",
+"Predefined variables depend on the context: `P`, `N`, `L`, `Cl`... exist in
+surface shaders and `surface` functions (and, except `Cl` and `Ca`, in light
+shaders and `light` functions); plain functions see none of them. Make the
+function a `surface` function, or pass the value as a parameter.";
+    NameRedefined = "name-redefined", Error, "A name declared twice in one scope.",
+"A local may not repeat a parameter or an earlier local of the same function,
+and file-scope constants and shader names must be unique. Shadowing a
+predefined variable or a built-in function is allowed.";
+    NameDuplicateFunction = "name-duplicate-function", Error, "Two functions with the same name and parameter types.",
+"Overloads must differ in their parameter types. (A user function may share
+a built-in's signature: it then replaces the built-in.)";
+    NameRecursion = "name-recursion", Error, "A function calls itself, directly or through others.",
+"Functions are inlined, so recursion cannot be compiled. The note gives the
+cycle.";
+    NameUninitialized = "name-uninitialized", Error, "A local is read before any value is assigned to it.",
+"A declaration without an initialiser leaves the variable undefined until
+its first assignment.";
+    NameAssignReadonly = "name-assign-readonly", Error, "An assignment to a predefined variable or a file-scope constant.",
+"Predefined variables (`N`, `__position`, ...) and file-scope constants are
+read-only. Declare a local copy: `fragment float3 n = N; n = normalize(n);`.";
+
+    TypeMismatch = "type-mismatch", Error, "A value of the wrong type.",
+"Initialisers, assignments, arguments to user functions and return values
+must have exactly the declared type (`clampf` types convert to and from the
+`float` type of the same size). There is no implicit scalar-to-vector
+conversion in declarations: write `{x, x, x}`.";
+    TypeOperator = "type-operator", Error, "An operator applied to types it does not accept.",
+"`+ - * /` work component-wise on floats of equal size, with a scalar
+broadcast to any size; `matrix * vector` and `matrix * matrix` need matching
+sizes; comparisons take scalars and give `bool`; `&& || !` take `bool`.";
+    TypeArity = "type-arity", Error, "A call with the wrong number of arguments.",
+"No function or built-in of this name takes this many arguments. The
+candidates are listed.";
+    TypeNoOverload = "type-no-overload", Error, "No overload accepts these argument types.",
+"The argument types do not match any signature of the function. Component-
+wise built-ins accept a scalar in place of any vector argument.";
+    TypeIndexBase = "type-index-base", Error, "Indexing a value that has no components.",
+"`v[i]` works on `float2`...`float4` (giving a `float`) and on matrices
+(giving a row).";
+    TypeIndexRange = "type-index-range", Error, "A component index out of range.",
+"Components count from 0: a `float4` has components 0 to 3.";
+    TypeIndexNotIntegral = "type-index-not-integral", Error, "A component index that is not a whole number.",
+"All literals are floats, so `v[1]` is fine but `v[1.5]` is not.";
+    TypeConstructor = "type-constructor", Error, "A brace constructor with unusable elements.",
+"`{...}` concatenates float scalars and vectors into a float of at most 4
+components (`{v3, 1}` is a `float4`); a list of 3 `{float3}` or 4 `{float4}`
+lists is a matrix, row by row.";
+    TypeTexrefDimension = "type-texref-dimension", Error, "One texture used with lookups of two dimensions.",
+"A `texref` takes its dimension from the lookups that use it: `texture`
+(2D), `texture3d` (3D) or `texturecube` (cube). Using one texref with two
+kinds of lookup is an error.";
+
+    StmtMissingReturn = "stmt-missing-return", Error, "A function or shader without a return statement.",
+"Every function and shader returns a value; the last statement must be
+`return`.";
+    StmtUnreachable = "stmt-unreachable", Warning, "Code after a return statement.",
+"Statements after `return` are never executed.";
+    StmtNoEffect = "stmt-no-effect", Warning, "An expression statement that computes a value and drops it.",
+"RTSL has no side effects, so an expression statement does nothing. Did you
+mean to assign it?";
+
+    UnusedVariable = "unused-variable", Warning, "A local whose value is never read.",
+"The variable is declared (and maybe assigned) but never used. Start its name
+with `_` to silence this.";
+    UnusedParameter = "unused-parameter", Warning, "A parameter that is never read.",
+"Start its name with `_` to silence this.";
+
+    ModifierConflict = "modifier-conflict", Error, "Two different frequencies on one declaration.",
+"A declaration has at most one of `constant`, `primitive group`, `vertex`,
+`fragment` (plus, optionally, `perlight`).";
+    ModifierDuplicate = "modifier-duplicate", Warning, "The same modifier written twice.",
+"Remove the repeated modifier.";
+    ModifierPerlightContext = "modifier-perlight-context", Error, "`perlight` outside surface context.",
+"Only surface shaders and `surface` functions are instanced per light.";
+    ModifierFileScope = "modifier-file-scope", Error, "A file-scope declaration that is not `constant`.",
+"Variables at file scope must be `constant` (and initialised): there is no
+other storage outside shaders and functions.";
+    DeclMissingInitializer = "decl-missing-initializer", Error, "A constant without an initialiser.",
+"A `constant` declaration must give its value.";
+
+    FreqDemotion = "freq-demotion", Error, "A value flows to a lower computation frequency.",
+"Frequencies order `constant < primitive group < vertex < fragment`. A value
+computed at one frequency can be promoted to a higher one (a vertex value is
+interpolated per fragment) but never demoted: a fragment value cannot feed a
+vertex variable. The labels show which operand made the value too high and
+where that came from. Raise the variable's frequency, or compute the operand
+earlier.";
+    FreqParamConstraint = "freq-param-constraint", Error, "An argument computed at a higher frequency than its parameter allows.",
+"A parameter declared with a frequency is a constraint: the argument is
+promoted to it, and may not be higher.";
+    FreqPerlightToNonperlight = "freq-perlight-to-nonperlight", Error, "A per-light value stored in a variable declared without `perlight`.",
+"A perlight value has one instance per bound light. Add `perlight` to the
+declaration, or sum the lights with `integrate(...)`.";
+    FreqIntegrateNotPerlight = "freq-integrate-not-perlight", Error, "`integrate` applied to a value that does not vary per light.",
+"`integrate(e)` sums `e` over the bound lights, so `e` must be perlight (use
+`L`, `H`, `Sdist`, `Cl` or a perlight variable).";
+    FreqIntegrateContext = "freq-integrate-context", Error, "`integrate` outside surface context.",
+"Only surface shaders and `surface` functions see the lights.";
+    FreqPerlightEscape = "freq-perlight-escape", Error, "A per-light value reaches the shader's result.",
+"The result of a surface shader is one colour; a perlight value must be
+summed with `integrate(...)` first.";
+    FreqIndexNotConstant = "freq-index-not-constant", Error, "A component index that is not a constant.",
+"`v[i]` selects a register component at compile time: `i` must have
+constant frequency.";
+    FreqStageOutput = "freq-stage-output", Error, "A deformation shader's position computed per fragment.",
+"A deformation shader returns the vertex position, so its result must be at
+most `vertex` frequency (no texture lookups, no `xyz_screen`).";
+}
+
+impl std::fmt::Display for Code {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}

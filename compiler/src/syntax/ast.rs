@@ -1,0 +1,232 @@
+//! The AST: plain data in arenas, indexed by ids. Semantics live in side
+//! tables elsewhere. Missing pieces (from syntax errors) are `None` or
+//! [`ExprKind::Error`], never a panic.
+
+use crate::source::Span;
+use crate::types::Type;
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ExprId(pub u32);
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct FnId(pub u32);
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ident {
+    pub name: String,
+    pub span: Span,
+}
+
+/// Computation frequencies, in promotion order.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
+pub enum Level {
+    #[default]
+    Constant,
+    PrimitiveGroup,
+    Vertex,
+    Fragment,
+}
+
+impl Level {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Level::Constant => "constant",
+            Level::PrimitiveGroup => "primitive group",
+            Level::Vertex => "vertex",
+            Level::Fragment => "fragment",
+        }
+    }
+}
+
+/// Modifiers after validation: at most one frequency, perlight or not.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Modifiers {
+    pub freq: Option<(Level, Span)>,
+    pub perlight: Option<Span>,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+pub enum FnKind {
+    SurfaceShader,
+    LightShader,
+    DeformationShader,
+    /// A plain function: built-ins only, no predefined variables.
+    Plain,
+    /// A `surface` function.
+    Surface,
+    /// A `light` function.
+    Light,
+}
+
+/// Which predefined variables a body sees.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+pub enum Context {
+    Surface,
+    Light,
+    Deformation,
+    Plain,
+}
+
+impl FnKind {
+    pub fn is_shader(self) -> bool {
+        matches!(self, FnKind::SurfaceShader | FnKind::LightShader | FnKind::DeformationShader)
+    }
+    pub fn context(self) -> Context {
+        match self {
+            FnKind::SurfaceShader | FnKind::Surface => Context::Surface,
+            FnKind::LightShader | FnKind::Light => Context::Light,
+            FnKind::DeformationShader => Context::Deformation,
+            FnKind::Plain => Context::Plain,
+        }
+    }
+    pub fn describe(self) -> &'static str {
+        match self {
+            FnKind::SurfaceShader => "surface shader",
+            FnKind::LightShader => "light shader",
+            FnKind::DeformationShader => "deformation shader",
+            FnKind::Plain => "function",
+            FnKind::Surface => "surface function",
+            FnKind::Light => "light function",
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Param {
+    pub mods: Modifiers,
+    pub ty: Option<Type>,
+    pub name: Ident,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug)]
+pub struct Decl {
+    pub mods: Modifiers,
+    pub ty: Option<Type>,
+    pub name: Ident,
+    pub init: Option<ExprId>,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug)]
+pub enum StmtKind {
+    Decl(Decl),
+    Assign { target: Ident, value: Option<ExprId> },
+    Expr(ExprId),
+    Return(Option<ExprId>),
+}
+
+#[derive(Clone, Debug)]
+pub struct Stmt {
+    pub kind: StmtKind,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug)]
+pub struct Function {
+    pub kind: FnKind,
+    pub ret: Option<Type>,
+    pub ret_span: Span,
+    pub name: Ident,
+    pub params: Vec<Param>,
+    pub body: Vec<Stmt>,
+    /// Names of declarations swallowed by syntax errors: known to exist,
+    /// of unknown type, so that their uses do not cascade.
+    pub broken_decls: Vec<String>,
+    pub has_syntax_errors: bool,
+    pub span: Span,
+    pub body_span: Span,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum UnaryOp {
+    Neg,
+    Not,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum BinaryOp {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Lt,
+    Le,
+    Gt,
+    Ge,
+    Eq,
+    Ne,
+    And,
+    Or,
+}
+
+impl BinaryOp {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            BinaryOp::Add => "+",
+            BinaryOp::Sub => "-",
+            BinaryOp::Mul => "*",
+            BinaryOp::Div => "/",
+            BinaryOp::Lt => "<",
+            BinaryOp::Le => "<=",
+            BinaryOp::Gt => ">",
+            BinaryOp::Ge => ">=",
+            BinaryOp::Eq => "==",
+            BinaryOp::Ne => "!=",
+            BinaryOp::And => "&&",
+            BinaryOp::Or => "||",
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub enum ExprKind {
+    Number(f64),
+    Bool(bool),
+    Name(Ident),
+    Call { callee: Ident, args: Vec<ExprId> },
+    Index { base: ExprId, index: ExprId },
+    Unary { op: UnaryOp, operand: ExprId },
+    Binary { op: BinaryOp, lhs: ExprId, rhs: ExprId },
+    /// `{...}`; `rows` when every element is itself a brace list.
+    Brace { elems: Vec<ExprId>, rows: bool },
+    Paren(ExprId),
+    /// Erroneous or missing; already diagnosed.
+    Error,
+}
+
+#[derive(Clone, Debug)]
+pub struct Expr {
+    pub kind: ExprKind,
+    pub span: Span,
+}
+
+/// A top-level item other than a function.
+#[derive(Clone, Debug)]
+pub struct Include {
+    pub path: String,
+    pub span: Span,
+}
+
+/// All files of a compilation, lowered into one arena.
+#[derive(Clone, Debug, Default)]
+pub struct Ast {
+    pub functions: Vec<Function>,
+    pub constants: Vec<Decl>,
+    pub exprs: Vec<Expr>,
+}
+
+impl Ast {
+    pub fn expr(&self, id: ExprId) -> &Expr {
+        &self.exprs[id.0 as usize]
+    }
+    pub fn function(&self, id: FnId) -> &Function {
+        &self.functions[id.0 as usize]
+    }
+    pub fn add_expr(&mut self, kind: ExprKind, span: Span) -> ExprId {
+        self.exprs.push(Expr { kind, span });
+        ExprId(self.exprs.len() as u32 - 1)
+    }
+    pub fn fn_ids(&self) -> impl Iterator<Item = FnId> {
+        (0..self.functions.len() as u32).map(FnId)
+    }
+}

@@ -1,0 +1,7 @@
+; Foldable regions.
+[
+  (block)
+  (parameter_list)
+  (constructor_expression)
+  (comment)
+] @fold
