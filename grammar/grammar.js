@@ -52,8 +52,15 @@ module.exports = grammar({
       field('directive', $.directive_name),
       optional(field('argument', $.directive_argument)),
     ),
-    directive_name: _ => token(prec(-1, /#[ \t]*[A-Za-z_][A-Za-z0-9_]*/)),
-    directive_argument: _ => token.immediate(/[ \t]+[^\n]*/),
+    // Same lexical precedence as the `#include` token on purpose: with a lower
+    // one the shorter `#include` would win over `#includes`; at equal
+    // precedence the longer match wins, and on a tie (`#include` itself) the
+    // token defined first, `#include`, does.
+    directive_name: _ => token(/#[ \t]*[A-Za-z_][A-Za-z0-9_]*/),
+    // The rest of the line, from the blank after the name (which it keeps:
+    // an immediate token cannot skip it) to the last non-blank character, so
+    // that `#endif   ` has no argument and a CRLF line's `\r` stays out.
+    directive_argument: _ => token.immediate(/[ \t]+[^ \t\r\n]([^\r\n]*[^ \t\r\n])?/),
 
     string_literal: _ => token(seq('"', /[^"\n]*/, '"')),
 

@@ -1,1 +1,73 @@
-fn main() {}
+//! `rtsl`: the command-line front of the RTSL toolchain.
+
+mod check;
+mod files;
+mod render;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+#[derive(Parser)]
+#[command(name = "rtsl", version, about = "Toolchain for the Stanford Real-Time Shading Language")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Check shaders: syntax, names, types and computation frequencies.
+    Check(CheckArgs),
+}
+
+#[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// Source snippets, rustc style (colour on a terminal).
+    Human,
+    /// `rtsl.diagnostics/1` (or `rtsl.frequencies/1` with --emit).
+    Json,
+    /// SARIF 2.1.0, for code-scanning dashboards.
+    Sarif,
+    /// GitHub Actions workflow annotations.
+    Github,
+}
+
+#[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
+pub enum Emit {
+    /// Every declaration with its inferred frequency.
+    Frequencies,
+}
+
+#[derive(clap::Args)]
+pub struct CheckArgs {
+    /// Files or directories (searched recursively for `.rtsl`).
+    #[arg(required_unless_present = "explain")]
+    paths: Vec<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "human")]
+    format: Format,
+    /// Treat warnings as errors for the exit status.
+    #[arg(long)]
+    deny_warnings: bool,
+    /// Print the documentation of a diagnostic code and exit.
+    #[arg(long, value_name = "CODE")]
+    explain: Option<String>,
+    /// Emit an analysis result instead of diagnostics (one file).
+    #[arg(long, value_enum)]
+    emit: Option<Emit>,
+    /// The surface shader to analyse, when a file has several.
+    #[arg(long, value_name = "NAME")]
+    shader: Option<String>,
+    /// Extra include directory (repeatable), searched after the file's own.
+    #[arg(short = 'I', long = "include", value_name = "DIR")]
+    include: Vec<PathBuf>,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Check(args) => check::run(&args),
+    }
+}

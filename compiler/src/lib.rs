@@ -1,1 +1,90 @@
-pub mod x {}
+//! The RTSL compiler front end.
+//!
+//! [`analyze`] loads a file and its includes, parses, resolves names and
+//! types, and infers frequencies, returning everything in one [`Analysis`]:
+//! the AST, the side tables and the diagnostics. It does no IO of its own
+//! (a [`Loader`] supplies text) and never panics on user input.
+
+pub mod builtins;
+pub mod check;
+pub mod codes;
+pub mod diagnostic;
+pub mod freqmap;
+pub mod include;
+pub mod predefined;
+pub mod source;
+pub mod suggest;
+pub mod syntax;
+pub mod types;
+
+use std::path::{Path, PathBuf};
+
+pub use check::freq::{Freq, FreqTable};
+pub use check::sema::Sema;
+pub use codes::Code;
+pub use diagnostic::{Diagnostic, Severity};
+pub use include::{FsLoader, Loader, MemoryLoader};
+pub use source::{FileId, SourceMap, Span};
+use syntax::ast::{Ast, FnId, FnKind};
+
+#[derive(Clone, Debug, Default)]
+pub struct Options {
+    /// Searched, in order, after the including file's directory.
+    pub include_dirs: Vec<PathBuf>,
+}
+
+/// Everything known about one root file.
+#[derive(Debug)]
+pub struct Analysis {
+    pub sources: SourceMap,
+    pub root: FileId,
+    pub ast: Ast,
+    pub sema: Sema,
+    pub freq: FreqTable,
+    /// Sorted by position, without repeats.
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+pub fn analyze(path: &Path, text: String, loader: &dyn Loader, options: &Options) -> Analysis {
+    let mut diags = Vec::new();
+    let loaded = include::load(path, text, loader, &options.include_dirs, &mut diags);
+    let sema = check::sema::analyze(&loaded.ast, &loaded.sources, &mut diags);
+    let freq = check::freq::infer(&loaded.ast, &sema, &mut diags);
+    diagnostic::sort_and_dedup(&mut diags);
+    Analysis { sources: loaded.sources, root: loaded.root, ast: loaded.ast, sema, freq, diagnostics: diags }
+}
+
+/// Analyses a single in-memory file (no includes resolve).
+pub fn analyze_str(text: &str) -> Analysis {
+    analyze(Path::new("input.rtsl"), text.to_string(), &MemoryLoader::default(), &Options::default())
+}
+
+impl Analysis {
+    pub fn shaders(&self, kind: FnKind) -> Vec<FnId> {
+        self.ast.fn_ids().filter(|&f| self.ast.function(f).kind == kind).collect()
+    }
+
+    /// The surface shader named `name`, or the only one in the root file.
+    pub fn select_shader(&self, name: Option<&str>) -> Result<FnId, String> {
+        let all: Vec<FnId> = self.ast.fn_ids().filter(|&f| self.ast.function(f).kind.is_shader()).collect();
+        if let Some(n) = name {
+            return all.into_iter().find(|&f| self.ast.function(f).name.name == n).ok_or_else(|| {
+                format!("no shader named `{n}`; shaders here: {}", self.shader_list(&self.shaders(FnKind::SurfaceShader)))
+            });
+        }
+        let surfaces: Vec<FnId> = self.shaders(FnKind::SurfaceShader).into_iter().filter(|&f| self.ast.function(f).span.file == self.root).collect();
+        match surfaces.as_slice() {
+            [one] => Ok(*one),
+            [] => Err("no surface shader in this file".to_string()),
+            many => Err(format!("several surface shaders: {}; choose one with --shader NAME", self.shader_list(many))),
+        }
+    }
+
+    fn shader_list(&self, ids: &[FnId]) -> String {
+        ids.iter().map(|&f| self.ast.function(f).name.name.clone()).collect::<Vec<_>>().join(", ")
+    }
+
+    pub fn errors(&self) -> usize {
+        self.diagnostics.iter().filter(|d| d.severity == Severity::Error).count()
+    }
+}

@@ -92,6 +92,13 @@ impl SourceMap {
     pub fn get(&self, id: FileId) -> &SourceFile {
         &self.files[id.0 as usize]
     }
+    /// Temporarily takes a file's text (to parse it while adding files).
+    pub fn get_mut_text(&mut self, id: FileId) -> &mut String {
+        &mut self.files[id.0 as usize].text
+    }
+    pub fn set_text(&mut self, id: FileId, text: String) {
+        self.files[id.0 as usize].text = text;
+    }
     pub fn files(&self) -> impl Iterator<Item = (FileId, &SourceFile)> {
         self.files.iter().enumerate().map(|(i, f)| (FileId(i as u32), f))
     }

@@ -1003,2147 +1003,2636 @@ static bool ts_lex(TSLexer *lexer, TSStateId state) {
   eof = lexer->eof(lexer);
   switch (state) {
     case 0:
-      if (eof) ADVANCE(92);
+      if (eof) ADVANCE(97);
       ADVANCE_MAP(
-        '!', 261,
+        '!', 266,
         '"', 3,
-        '#', 37,
-        '&', 4,
-        '(', 199,
-        ')', 201,
-        '*', 271,
-        '+', 270,
-        ',', 200,
-        '-', 259,
-        '.', 87,
-        '/', 272,
-        ';', 256,
-        '<', 266,
-        '=', 255,
-        '>', 268,
-        '[', 257,
-        ']', 258,
-        'b', 322,
-        'c', 308,
-        'd', 282,
-        'f', 310,
-        'l', 300,
-        'm', 274,
-        'p', 283,
-        's', 344,
-        't', 284,
-        'v', 287,
-        '{', 253,
-        '|', 85,
-        '}', 254,
+        '#', 40,
+        '&', 6,
+        '(', 204,
+        ')', 206,
+        '*', 276,
+        '+', 275,
+        ',', 205,
+        '-', 264,
+        '.', 92,
+        '/', 277,
+        ';', 261,
+        '<', 271,
+        '=', 260,
+        '>', 273,
+        '[', 262,
+        ']', 263,
+        'b', 327,
+        'c', 313,
+        'd', 287,
+        'f', 315,
+        'l', 305,
+        'm', 279,
+        'p', 288,
+        's', 349,
+        't', 289,
+        'v', 292,
+        '{', 258,
+        '|', 89,
+        '}', 259,
       );
       if (('\t' <= lookahead && lookahead <= '\r') ||
           lookahead == ' ') SKIP(0);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(350);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(355);
       if (('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 1:
       ADVANCE_MAP(
-        '!', 260,
-        '(', 199,
-        ')', 201,
-        '-', 259,
-        '.', 87,
-        '/', 5,
-        ';', 256,
-        '{', 253,
-        '}', 254,
+        '!', 265,
+        '(', 204,
+        ')', 206,
+        '-', 264,
+        '.', 92,
+        '/', 7,
+        ';', 261,
+        '{', 258,
+        '}', 259,
       );
       if (('\t' <= lookahead && lookahead <= '\r') ||
           lookahead == ' ') SKIP(1);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(350);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(355);
       if (('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 2:
       ADVANCE_MAP(
-        '!', 260,
-        '(', 199,
-        '-', 259,
-        '.', 87,
-        '/', 5,
-        'b', 322,
-        'c', 308,
-        'f', 310,
-        'm', 274,
-        'p', 283,
-        't', 284,
-        'v', 287,
-        '{', 253,
-        '}', 254,
+        '!', 265,
+        '(', 204,
+        '-', 264,
+        '.', 92,
+        '/', 7,
+        'b', 327,
+        'c', 313,
+        'f', 315,
+        'm', 279,
+        'p', 288,
+        't', 289,
+        'v', 292,
+        '{', 258,
+        '}', 259,
       );
       if (('\t' <= lookahead && lookahead <= '\r') ||
           lookahead == ' ') SKIP(2);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(350);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(355);
       if (('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 3:
-      if (lookahead == '"') ADVANCE(189);
+      if (lookahead == '"') ADVANCE(194);
       if (lookahead != 0 &&
           lookahead != '\n') ADVANCE(3);
       END_STATE();
     case 4:
-      if (lookahead == '&') ADVANCE(263);
+      ADVANCE_MAP(
+        '#', 40,
+        '/', 7,
+        'b', 62,
+        'c', 50,
+        'd', 22,
+        'f', 51,
+        'l', 41,
+        'm', 14,
+        'p', 23,
+        's', 84,
+        't', 24,
+        'v', 27,
+      );
+      if (('\t' <= lookahead && lookahead <= '\r') ||
+          lookahead == ' ') SKIP(4);
       END_STATE();
     case 5:
-      if (lookahead == '*') ADVANCE(7);
-      if (lookahead == '/') ADVANCE(354);
+      ADVANCE_MAP(
+        '#', 141,
+        '/', 108,
+        'b', 164,
+        'c', 151,
+        'd', 123,
+        'f', 152,
+        'l', 142,
+        'm', 112,
+        'p', 124,
+        's', 187,
+        't', 125,
+        'v', 128,
+        '\t', 5,
+        ' ', 5,
+      );
+      if (lookahead == '\n' ||
+          lookahead == '\r') SKIP(4);
+      if (lookahead == 0x0b ||
+          lookahead == '\f') ADVANCE(107);
+      if (lookahead != 0) ADVANCE(193);
       END_STATE();
     case 6:
-      if (lookahead == '*') ADVANCE(6);
-      if (lookahead == '/') ADVANCE(353);
-      if (lookahead != 0) ADVANCE(7);
+      if (lookahead == '&') ADVANCE(268);
       END_STATE();
     case 7:
-      if (lookahead == '*') ADVANCE(6);
-      if (lookahead != 0) ADVANCE(7);
+      if (lookahead == '*') ADVANCE(9);
+      if (lookahead == '/') ADVANCE(360);
       END_STATE();
     case 8:
-      if (lookahead == '/') ADVANCE(5);
-      if (lookahead == 'b') ADVANCE(322);
-      if (lookahead == 'c') ADVANCE(309);
-      if (lookahead == 'f') ADVANCE(311);
-      if (lookahead == 'm') ADVANCE(274);
-      if (lookahead == 't') ADVANCE(284);
-      if (('\t' <= lookahead && lookahead <= '\r') ||
-          lookahead == ' ') SKIP(8);
-      if (('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+      if (lookahead == '*') ADVANCE(8);
+      if (lookahead == '/') ADVANCE(358);
+      if (lookahead != 0) ADVANCE(9);
       END_STATE();
     case 9:
-      if (lookahead == '3') ADVANCE(235);
-      if (lookahead == '4') ADVANCE(238);
+      if (lookahead == '*') ADVANCE(8);
+      if (lookahead != 0) ADVANCE(9);
       END_STATE();
     case 10:
-      if (lookahead == '=') ADVANCE(265);
+      if (lookahead == '*') ADVANCE(109);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(10);
+      if (lookahead == '\n' ||
+          lookahead == '\r') ADVANCE(9);
+      if (lookahead != 0) ADVANCE(110);
       END_STATE();
     case 11:
-      if (lookahead == 'a') ADVANCE(76);
-      END_STATE();
-    case 12:
-      if (lookahead == 'a') ADVANCE(49);
-      END_STATE();
-    case 13:
-      if (lookahead == 'a') ADVANCE(18);
-      END_STATE();
-    case 14:
-      if (lookahead == 'a') ADVANCE(55);
-      END_STATE();
-    case 15:
-      if (lookahead == 'a') ADVANCE(33);
-      END_STATE();
-    case 16:
-      if (lookahead == 'a') ADVANCE(70);
-      END_STATE();
-    case 17:
-      if (lookahead == 'a') ADVANCE(79);
-      END_STATE();
-    case 18:
-      if (lookahead == 'c') ADVANCE(22);
-      END_STATE();
-    case 19:
-      if (lookahead == 'e') ADVANCE(30);
-      END_STATE();
-    case 20:
-      if (lookahead == 'e') ADVANCE(65);
-      if (lookahead == 'r') ADVANCE(41);
-      END_STATE();
-    case 21:
-      if (lookahead == 'e') ADVANCE(84);
-      END_STATE();
-    case 22:
-      if (lookahead == 'e') ADVANCE(190);
-      END_STATE();
-    case 23:
-      if (lookahead == 'e') ADVANCE(205);
-      END_STATE();
-    case 24:
-      if (lookahead == 'e') ADVANCE(64);
-      END_STATE();
-    case 25:
-      if (lookahead == 'e') ADVANCE(83);
-      END_STATE();
-    case 26:
-      if (lookahead == 'e') ADVANCE(29);
-      END_STATE();
-    case 27:
-      if (lookahead == 'e') ADVANCE(56);
-      END_STATE();
-    case 28:
-      if (lookahead == 'f') ADVANCE(245);
-      END_STATE();
-    case 29:
-      if (lookahead == 'f') ADVANCE(241);
-      END_STATE();
-    case 30:
-      if (lookahead == 'f') ADVANCE(60);
-      END_STATE();
-    case 31:
-      if (lookahead == 'f') ADVANCE(13);
-      END_STATE();
-    case 32:
-      if (lookahead == 'g') ADVANCE(35);
-      END_STATE();
-    case 33:
-      if (lookahead == 'g') ADVANCE(51);
-      END_STATE();
-    case 34:
-      if (lookahead == 'g') ADVANCE(36);
-      END_STATE();
-    case 35:
-      if (lookahead == 'h') ADVANCE(71);
-      END_STATE();
-    case 36:
-      if (lookahead == 'h') ADVANCE(74);
-      END_STATE();
-    case 37:
-      if (lookahead == 'i') ADVANCE(98);
-      if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(37);
+      if (lookahead == '/') ADVANCE(7);
+      if (lookahead == 'b') ADVANCE(327);
+      if (lookahead == 'c') ADVANCE(314);
+      if (lookahead == 'f') ADVANCE(316);
+      if (lookahead == 'm') ADVANCE(279);
+      if (lookahead == 't') ADVANCE(289);
+      if (('\t' <= lookahead && lookahead <= '\r') ||
+          lookahead == ' ') SKIP(11);
       if (('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(100);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 12:
+      if (lookahead == '3') ADVANCE(240);
+      if (lookahead == '4') ADVANCE(243);
+      END_STATE();
+    case 13:
+      if (lookahead == '=') ADVANCE(270);
+      END_STATE();
+    case 14:
+      if (lookahead == 'a') ADVANCE(80);
+      END_STATE();
+    case 15:
+      if (lookahead == 'a') ADVANCE(53);
+      END_STATE();
+    case 16:
+      if (lookahead == 'a') ADVANCE(21);
+      END_STATE();
+    case 17:
+      if (lookahead == 'a') ADVANCE(59);
+      END_STATE();
+    case 18:
+      if (lookahead == 'a') ADVANCE(36);
+      END_STATE();
+    case 19:
+      if (lookahead == 'a') ADVANCE(74);
+      END_STATE();
+    case 20:
+      if (lookahead == 'a') ADVANCE(83);
+      END_STATE();
+    case 21:
+      if (lookahead == 'c') ADVANCE(25);
+      END_STATE();
+    case 22:
+      if (lookahead == 'e') ADVANCE(33);
+      END_STATE();
+    case 23:
+      if (lookahead == 'e') ADVANCE(69);
+      if (lookahead == 'r') ADVANCE(45);
+      END_STATE();
+    case 24:
+      if (lookahead == 'e') ADVANCE(88);
+      END_STATE();
+    case 25:
+      if (lookahead == 'e') ADVANCE(195);
+      END_STATE();
+    case 26:
+      if (lookahead == 'e') ADVANCE(210);
+      END_STATE();
+    case 27:
+      if (lookahead == 'e') ADVANCE(68);
+      END_STATE();
+    case 28:
+      if (lookahead == 'e') ADVANCE(87);
+      END_STATE();
+    case 29:
+      if (lookahead == 'e') ADVANCE(32);
+      END_STATE();
+    case 30:
+      if (lookahead == 'e') ADVANCE(60);
+      END_STATE();
+    case 31:
+      if (lookahead == 'f') ADVANCE(250);
+      END_STATE();
+    case 32:
+      if (lookahead == 'f') ADVANCE(246);
+      END_STATE();
+    case 33:
+      if (lookahead == 'f') ADVANCE(64);
+      END_STATE();
+    case 34:
+      if (lookahead == 'f') ADVANCE(16);
+      END_STATE();
+    case 35:
+      if (lookahead == 'g') ADVANCE(38);
+      END_STATE();
+    case 36:
+      if (lookahead == 'g') ADVANCE(55);
+      END_STATE();
+    case 37:
+      if (lookahead == 'g') ADVANCE(39);
       END_STATE();
     case 38:
-      if (lookahead == 'i') ADVANCE(32);
+      if (lookahead == 'h') ADVANCE(75);
       END_STATE();
     case 39:
-      if (lookahead == 'i') ADVANCE(81);
+      if (lookahead == 'h') ADVANCE(78);
       END_STATE();
     case 40:
-      if (lookahead == 'i') ADVANCE(82);
+      if (lookahead == 'i') ADVANCE(103);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(40);
+      if (('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(105);
       END_STATE();
     case 41:
-      if (lookahead == 'i') ADVANCE(50);
+      if (lookahead == 'i') ADVANCE(35);
       END_STATE();
     case 42:
-      if (lookahead == 'i') ADVANCE(59);
+      if (lookahead == 'i') ADVANCE(85);
       END_STATE();
     case 43:
-      if (lookahead == 'i') ADVANCE(77);
+      if (lookahead == 'i') ADVANCE(158);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(43);
+      if (('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(192);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 44:
-      if (lookahead == 'i') ADVANCE(34);
+      if (lookahead == 'i') ADVANCE(86);
       END_STATE();
     case 45:
-      if (lookahead == 'l') ADVANCE(232);
+      if (lookahead == 'i') ADVANCE(54);
       END_STATE();
     case 46:
-      if (lookahead == 'l') ADVANCE(12);
-      if (lookahead == 'o') ADVANCE(53);
+      if (lookahead == 'i') ADVANCE(63);
       END_STATE();
     case 47:
-      if (lookahead == 'l') ADVANCE(61);
-      if (lookahead == 'r') ADVANCE(15);
+      if (lookahead == 'i') ADVANCE(81);
       END_STATE();
     case 48:
-      if (lookahead == 'l') ADVANCE(44);
+      if (lookahead == 'i') ADVANCE(37);
       END_STATE();
     case 49:
-      if (lookahead == 'm') ADVANCE(62);
+      if (lookahead == 'l') ADVANCE(237);
       END_STATE();
     case 50:
-      if (lookahead == 'm') ADVANCE(43);
-      END_STATE();
-    case 51:
-      if (lookahead == 'm') ADVANCE(27);
-      END_STATE();
-    case 52:
-      if (lookahead == 'm') ADVANCE(17);
-      END_STATE();
-    case 53:
-      if (lookahead == 'n') ADVANCE(69);
-      END_STATE();
-    case 54:
-      if (lookahead == 'n') ADVANCE(196);
-      END_STATE();
-    case 55:
-      if (lookahead == 'n') ADVANCE(72);
-      END_STATE();
-    case 56:
-      if (lookahead == 'n') ADVANCE(73);
-      END_STATE();
-    case 57:
-      if (lookahead == 'o') ADVANCE(45);
-      END_STATE();
-    case 58:
+      if (lookahead == 'l') ADVANCE(15);
       if (lookahead == 'o') ADVANCE(57);
       END_STATE();
+    case 51:
+      if (lookahead == 'l') ADVANCE(65);
+      if (lookahead == 'r') ADVANCE(18);
+      END_STATE();
+    case 52:
+      if (lookahead == 'l') ADVANCE(48);
+      END_STATE();
+    case 53:
+      if (lookahead == 'm') ADVANCE(66);
+      END_STATE();
+    case 54:
+      if (lookahead == 'm') ADVANCE(47);
+      END_STATE();
+    case 55:
+      if (lookahead == 'm') ADVANCE(30);
+      END_STATE();
+    case 56:
+      if (lookahead == 'm') ADVANCE(20);
+      END_STATE();
+    case 57:
+      if (lookahead == 'n') ADVANCE(73);
+      END_STATE();
+    case 58:
+      if (lookahead == 'n') ADVANCE(201);
+      END_STATE();
     case 59:
-      if (lookahead == 'o') ADVANCE(54);
+      if (lookahead == 'n') ADVANCE(76);
       END_STATE();
     case 60:
-      if (lookahead == 'o') ADVANCE(67);
+      if (lookahead == 'n') ADVANCE(77);
       END_STATE();
     case 61:
-      if (lookahead == 'o') ADVANCE(16);
+      if (lookahead == 'o') ADVANCE(49);
       END_STATE();
     case 62:
-      if (lookahead == 'p') ADVANCE(28);
+      if (lookahead == 'o') ADVANCE(61);
       END_STATE();
     case 63:
-      if (lookahead == 'r') ADVANCE(31);
+      if (lookahead == 'o') ADVANCE(58);
       END_STATE();
     case 64:
-      if (lookahead == 'r') ADVANCE(75);
+      if (lookahead == 'o') ADVANCE(71);
       END_STATE();
     case 65:
-      if (lookahead == 'r') ADVANCE(48);
+      if (lookahead == 'o') ADVANCE(19);
       END_STATE();
     case 66:
-      if (lookahead == 'r') ADVANCE(40);
+      if (lookahead == 'p') ADVANCE(31);
       END_STATE();
     case 67:
-      if (lookahead == 'r') ADVANCE(52);
+      if (lookahead == 'r') ADVANCE(34);
       END_STATE();
     case 68:
-      if (lookahead == 'r') ADVANCE(26);
+      if (lookahead == 'r') ADVANCE(79);
       END_STATE();
     case 69:
-      if (lookahead == 's') ADVANCE(78);
+      if (lookahead == 'r') ADVANCE(52);
       END_STATE();
     case 70:
-      if (lookahead == 't') ADVANCE(218);
+      if (lookahead == 'r') ADVANCE(44);
       END_STATE();
     case 71:
-      if (lookahead == 't') ADVANCE(193);
+      if (lookahead == 'r') ADVANCE(56);
       END_STATE();
     case 72:
-      if (lookahead == 't') ADVANCE(202);
+      if (lookahead == 'r') ADVANCE(29);
       END_STATE();
     case 73:
-      if (lookahead == 't') ADVANCE(211);
+      if (lookahead == 's') ADVANCE(82);
       END_STATE();
     case 74:
-      if (lookahead == 't') ADVANCE(214);
+      if (lookahead == 't') ADVANCE(223);
       END_STATE();
     case 75:
-      if (lookahead == 't') ADVANCE(25);
+      if (lookahead == 't') ADVANCE(198);
       END_STATE();
     case 76:
-      if (lookahead == 't') ADVANCE(66);
+      if (lookahead == 't') ADVANCE(207);
       END_STATE();
     case 77:
-      if (lookahead == 't') ADVANCE(39);
+      if (lookahead == 't') ADVANCE(216);
       END_STATE();
     case 78:
-      if (lookahead == 't') ADVANCE(14);
+      if (lookahead == 't') ADVANCE(219);
       END_STATE();
     case 79:
-      if (lookahead == 't') ADVANCE(42);
+      if (lookahead == 't') ADVANCE(28);
       END_STATE();
     case 80:
-      if (lookahead == 'u') ADVANCE(63);
+      if (lookahead == 't') ADVANCE(70);
       END_STATE();
     case 81:
-      if (lookahead == 'v') ADVANCE(23);
+      if (lookahead == 't') ADVANCE(42);
       END_STATE();
     case 82:
-      if (lookahead == 'x') ADVANCE(9);
+      if (lookahead == 't') ADVANCE(17);
       END_STATE();
     case 83:
-      if (lookahead == 'x') ADVANCE(208);
+      if (lookahead == 't') ADVANCE(46);
       END_STATE();
     case 84:
-      if (lookahead == 'x') ADVANCE(68);
+      if (lookahead == 'u') ADVANCE(67);
       END_STATE();
     case 85:
-      if (lookahead == '|') ADVANCE(262);
+      if (lookahead == 'v') ADVANCE(26);
       END_STATE();
     case 86:
-      if (lookahead == '+' ||
-          lookahead == '-') ADVANCE(88);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(352);
+      if (lookahead == 'x') ADVANCE(12);
       END_STATE();
     case 87:
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(351);
+      if (lookahead == 'x') ADVANCE(213);
       END_STATE();
     case 88:
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(352);
+      if (lookahead == 'x') ADVANCE(72);
       END_STATE();
     case 89:
-      if (eof) ADVANCE(92);
-      ADVANCE_MAP(
-        '!', 10,
-        '#', 37,
-        '&', 4,
-        '(', 199,
-        ')', 201,
-        '*', 271,
-        '+', 270,
-        ',', 200,
-        '-', 259,
-        '/', 272,
-        ';', 256,
-        '<', 266,
-        '=', 255,
-        '>', 268,
-        '[', 257,
-        ']', 258,
-        'b', 58,
-        'c', 46,
-        'd', 19,
-        'f', 47,
-        'l', 38,
-        'm', 11,
-        'p', 20,
-        's', 80,
-        't', 21,
-        'v', 24,
-        '|', 85,
-        '}', 254,
-      );
-      if (('\t' <= lookahead && lookahead <= '\r') ||
-          lookahead == ' ') SKIP(89);
+      if (lookahead == '|') ADVANCE(267);
       END_STATE();
     case 90:
-      if (eof) ADVANCE(92);
-      ADVANCE_MAP(
-        '#', 37,
-        '/', 5,
-        'b', 58,
-        'c', 46,
-        'd', 19,
-        'f', 47,
-        'l', 38,
-        'm', 11,
-        'p', 20,
-        's', 80,
-        't', 21,
-        'v', 24,
-        '\t', 103,
-        ' ', 103,
-      );
-      if (('\n' <= lookahead && lookahead <= '\r')) SKIP(91);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 91:
-      if (eof) ADVANCE(92);
-      ADVANCE_MAP(
-        '#', 37,
-        '/', 5,
-        'b', 58,
-        'c', 46,
-        'd', 19,
-        'f', 47,
-        'l', 38,
-        'm', 11,
-        'p', 20,
-        's', 80,
-        't', 21,
-        'v', 24,
-      );
-      if (('\t' <= lookahead && lookahead <= '\r') ||
-          lookahead == ' ') SKIP(91);
+      if (lookahead == '+' ||
+          lookahead == '-') ADVANCE(93);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(357);
       END_STATE();
     case 92:
-      ACCEPT_TOKEN(ts_builtin_sym_end);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(356);
       END_STATE();
     case 93:
-      ACCEPT_TOKEN(aux_sym_include_directive_token1);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(357);
       END_STATE();
     case 94:
-      ACCEPT_TOKEN(sym_directive_name);
-      if (lookahead == 'c') ADVANCE(97);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(100);
+      if (eof) ADVANCE(97);
+      ADVANCE_MAP(
+        '!', 13,
+        '#', 40,
+        '&', 6,
+        '(', 204,
+        ')', 206,
+        '*', 276,
+        '+', 275,
+        ',', 205,
+        '-', 264,
+        '/', 277,
+        ';', 261,
+        '<', 271,
+        '=', 260,
+        '>', 273,
+        '[', 262,
+        ']', 263,
+        'b', 62,
+        'c', 50,
+        'd', 22,
+        'f', 51,
+        'l', 41,
+        'm', 14,
+        'p', 23,
+        's', 84,
+        't', 24,
+        'v', 27,
+        '|', 89,
+        '}', 259,
+      );
+      if (('\t' <= lookahead && lookahead <= '\r') ||
+          lookahead == ' ') SKIP(94);
       END_STATE();
     case 95:
-      ACCEPT_TOKEN(sym_directive_name);
-      if (lookahead == 'd') ADVANCE(96);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(100);
+      if (eof) ADVANCE(97);
+      ADVANCE_MAP(
+        '#', 40,
+        '/', 7,
+        'b', 62,
+        'c', 50,
+        'd', 22,
+        'f', 51,
+        'l', 41,
+        'm', 14,
+        'p', 23,
+        's', 84,
+        't', 24,
+        'v', 27,
+        '\t', 5,
+        ' ', 5,
+      );
+      if (('\n' <= lookahead && lookahead <= '\r')) SKIP(96);
       END_STATE();
     case 96:
-      ACCEPT_TOKEN(sym_directive_name);
-      if (lookahead == 'e') ADVANCE(93);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(100);
+      if (eof) ADVANCE(97);
+      ADVANCE_MAP(
+        '#', 40,
+        '/', 7,
+        'b', 62,
+        'c', 50,
+        'd', 22,
+        'f', 51,
+        'l', 41,
+        'm', 14,
+        'p', 23,
+        's', 84,
+        't', 24,
+        'v', 27,
+      );
+      if (('\t' <= lookahead && lookahead <= '\r') ||
+          lookahead == ' ') SKIP(96);
       END_STATE();
     case 97:
-      ACCEPT_TOKEN(sym_directive_name);
-      if (lookahead == 'l') ADVANCE(99);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(100);
+      ACCEPT_TOKEN(ts_builtin_sym_end);
       END_STATE();
     case 98:
-      ACCEPT_TOKEN(sym_directive_name);
-      if (lookahead == 'n') ADVANCE(94);
+      ACCEPT_TOKEN(aux_sym_include_directive_token1);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(100);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(105);
       END_STATE();
     case 99:
       ACCEPT_TOKEN(sym_directive_name);
-      if (lookahead == 'u') ADVANCE(95);
+      if (lookahead == 'c') ADVANCE(102);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(100);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(105);
       END_STATE();
     case 100:
+      ACCEPT_TOKEN(sym_directive_name);
+      if (lookahead == 'd') ADVANCE(101);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(105);
+      END_STATE();
+    case 101:
+      ACCEPT_TOKEN(sym_directive_name);
+      if (lookahead == 'e') ADVANCE(98);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(105);
+      END_STATE();
+    case 102:
+      ACCEPT_TOKEN(sym_directive_name);
+      if (lookahead == 'l') ADVANCE(104);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(105);
+      END_STATE();
+    case 103:
+      ACCEPT_TOKEN(sym_directive_name);
+      if (lookahead == 'n') ADVANCE(99);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(105);
+      END_STATE();
+    case 104:
+      ACCEPT_TOKEN(sym_directive_name);
+      if (lookahead == 'u') ADVANCE(100);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(105);
+      END_STATE();
+    case 105:
       ACCEPT_TOKEN(sym_directive_name);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(100);
-      END_STATE();
-    case 101:
-      ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == '\n') ADVANCE(7);
-      if (lookahead == '*') ADVANCE(101);
-      if (lookahead == '/') ADVANCE(188);
-      if (lookahead != 0) ADVANCE(102);
-      END_STATE();
-    case 102:
-      ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == '\n') ADVANCE(7);
-      if (lookahead == '*') ADVANCE(101);
-      if (lookahead != 0) ADVANCE(102);
-      END_STATE();
-    case 103:
-      ACCEPT_TOKEN(sym_directive_argument);
-      ADVANCE_MAP(
-        '#', 136,
-        '/', 105,
-        'b', 159,
-        'c', 146,
-        'd', 118,
-        'f', 147,
-        'l', 137,
-        'm', 107,
-        'p', 119,
-        's', 182,
-        't', 120,
-        'v', 123,
-        '\t', 103,
-        ' ', 103,
-      );
-      if ((0x0b <= lookahead && lookahead <= '\r')) ADVANCE(104);
-      if (lookahead != 0 &&
-          (lookahead < '\t' || '\r' < lookahead)) ADVANCE(188);
-      END_STATE();
-    case 104:
-      ACCEPT_TOKEN(sym_directive_argument);
-      ADVANCE_MAP(
-        '#', 136,
-        '/', 105,
-        'b', 159,
-        'c', 146,
-        'd', 118,
-        'f', 147,
-        'l', 137,
-        'm', 107,
-        'p', 119,
-        's', 182,
-        't', 120,
-        'v', 123,
-      );
-      if (lookahead == '\t' ||
-          (0x0b <= lookahead && lookahead <= '\r') ||
-          lookahead == ' ') ADVANCE(104);
-      if (lookahead != 0 &&
-          (lookahead < '\t' || '\r' < lookahead)) ADVANCE(188);
-      END_STATE();
-    case 105:
-      ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == '*') ADVANCE(102);
-      if (lookahead == '/') ADVANCE(188);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(105);
       END_STATE();
     case 106:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == '3') ADVANCE(237);
-      if (lookahead == '4') ADVANCE(240);
+      if (lookahead == '\r') ADVANCE(360);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(359);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n') ADVANCE(106);
       END_STATE();
     case 107:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'a') ADVANCE(177);
+      ADVANCE_MAP(
+        '#', 141,
+        '/', 108,
+        'b', 164,
+        'c', 151,
+        'd', 123,
+        'f', 152,
+        'l', 142,
+        'm', 112,
+        'p', 124,
+        's', 187,
+        't', 125,
+        'v', 128,
+        '\t', 5,
+        ' ', 5,
+        0x0b, 107,
+        '\f', 107,
+      );
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          (lookahead < '\t' || '\r' < lookahead)) ADVANCE(193);
       END_STATE();
     case 108:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'a') ADVANCE(149);
+      if (lookahead == '*') ADVANCE(110);
+      if (lookahead == '/') ADVANCE(106);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 109:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'a') ADVANCE(115);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      if (lookahead == '*') ADVANCE(109);
+      if (lookahead == '/') ADVANCE(193);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(10);
+      if (lookahead == '\n' ||
+          lookahead == '\r') ADVANCE(9);
+      if (lookahead != 0) ADVANCE(110);
       END_STATE();
     case 110:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'a') ADVANCE(156);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      if (lookahead == '*') ADVANCE(109);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(10);
+      if (lookahead == '\n' ||
+          lookahead == '\r') ADVANCE(9);
+      if (lookahead != 0) ADVANCE(110);
       END_STATE();
     case 111:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'a') ADVANCE(132);
+      if (lookahead == '3') ADVANCE(241);
+      if (lookahead == '4') ADVANCE(244);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 112:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'a') ADVANCE(171);
+      if (lookahead == 'a') ADVANCE(182);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 113:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'a') ADVANCE(180);
+      if (lookahead == 'a') ADVANCE(154);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 114:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'c') ADVANCE(145);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(187);
+      if (lookahead == 'a') ADVANCE(120);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 115:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'c') ADVANCE(121);
+      if (lookahead == 'a') ADVANCE(161);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 116:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'd') ADVANCE(117);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(187);
+      if (lookahead == 'a') ADVANCE(137);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 117:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(187);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(187);
+      if (lookahead == 'a') ADVANCE(176);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 118:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(129);
+      if (lookahead == 'a') ADVANCE(185);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 119:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(166);
-      if (lookahead == 'r') ADVANCE(140);
+      if (lookahead == 'c') ADVANCE(150);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(192);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 120:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(186);
+      if (lookahead == 'c') ADVANCE(126);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 121:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(192);
+      if (lookahead == 'd') ADVANCE(122);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(192);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 122:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(207);
+      if (lookahead == 'e') ADVANCE(192);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(192);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 123:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(165);
+      if (lookahead == 'e') ADVANCE(134);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 124:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(185);
+      if (lookahead == 'e') ADVANCE(171);
+      if (lookahead == 'r') ADVANCE(145);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 125:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(128);
+      if (lookahead == 'e') ADVANCE(191);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 126:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(157);
+      if (lookahead == 'e') ADVANCE(196);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 127:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'f') ADVANCE(246);
+      if (lookahead == 'e') ADVANCE(211);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 128:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'f') ADVANCE(243);
+      if (lookahead == 'e') ADVANCE(170);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 129:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'f') ADVANCE(161);
+      if (lookahead == 'e') ADVANCE(190);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 130:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'f') ADVANCE(109);
+      if (lookahead == 'e') ADVANCE(133);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 131:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'g') ADVANCE(134);
+      if (lookahead == 'e') ADVANCE(162);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 132:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'g') ADVANCE(151);
+      if (lookahead == 'f') ADVANCE(251);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 133:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'g') ADVANCE(135);
+      if (lookahead == 'f') ADVANCE(247);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 134:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'h') ADVANCE(172);
+      if (lookahead == 'f') ADVANCE(166);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 135:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'h') ADVANCE(175);
+      if (lookahead == 'f') ADVANCE(114);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 136:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'i') ADVANCE(153);
+      if (lookahead == 'g') ADVANCE(139);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(136);
-      if (('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(187);
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
           lookahead != '\t' &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 137:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'i') ADVANCE(131);
+      if (lookahead == 'g') ADVANCE(156);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 138:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'i') ADVANCE(183);
+      if (lookahead == 'g') ADVANCE(140);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 139:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'i') ADVANCE(184);
+      if (lookahead == 'h') ADVANCE(177);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 140:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'i') ADVANCE(150);
+      if (lookahead == 'h') ADVANCE(180);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 141:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'i') ADVANCE(160);
+      if (lookahead == 'i') ADVANCE(158);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(43);
+      if (('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(192);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 142:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'i') ADVANCE(178);
+      if (lookahead == 'i') ADVANCE(136);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 143:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'i') ADVANCE(133);
+      if (lookahead == 'i') ADVANCE(188);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 144:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'l') ADVANCE(234);
+      if (lookahead == 'i') ADVANCE(189);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 145:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'l') ADVANCE(181);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(187);
+      if (lookahead == 'i') ADVANCE(155);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 146:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'l') ADVANCE(108);
-      if (lookahead == 'o') ADVANCE(154);
+      if (lookahead == 'i') ADVANCE(165);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 147:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'l') ADVANCE(162);
-      if (lookahead == 'r') ADVANCE(111);
+      if (lookahead == 'i') ADVANCE(183);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 148:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'l') ADVANCE(143);
+      if (lookahead == 'i') ADVANCE(138);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 149:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'm') ADVANCE(163);
+      if (lookahead == 'l') ADVANCE(238);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 150:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'm') ADVANCE(142);
+      if (lookahead == 'l') ADVANCE(186);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(192);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 151:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'm') ADVANCE(126);
+      if (lookahead == 'l') ADVANCE(113);
+      if (lookahead == 'o') ADVANCE(159);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 152:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'm') ADVANCE(113);
+      if (lookahead == 'l') ADVANCE(167);
+      if (lookahead == 'r') ADVANCE(116);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 153:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'n') ADVANCE(114);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(187);
+      if (lookahead == 'l') ADVANCE(148);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 154:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'n') ADVANCE(170);
+      if (lookahead == 'm') ADVANCE(168);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 155:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'n') ADVANCE(198);
+      if (lookahead == 'm') ADVANCE(147);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 156:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'n') ADVANCE(173);
+      if (lookahead == 'm') ADVANCE(131);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 157:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'n') ADVANCE(174);
+      if (lookahead == 'm') ADVANCE(118);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 158:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'o') ADVANCE(144);
+      if (lookahead == 'n') ADVANCE(119);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(192);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 159:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'o') ADVANCE(158);
+      if (lookahead == 'n') ADVANCE(175);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 160:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'o') ADVANCE(155);
+      if (lookahead == 'n') ADVANCE(202);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 161:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'o') ADVANCE(168);
+      if (lookahead == 'n') ADVANCE(178);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 162:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'o') ADVANCE(112);
+      if (lookahead == 'n') ADVANCE(179);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 163:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'p') ADVANCE(127);
+      if (lookahead == 'o') ADVANCE(149);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 164:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'r') ADVANCE(130);
+      if (lookahead == 'o') ADVANCE(163);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 165:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'r') ADVANCE(176);
+      if (lookahead == 'o') ADVANCE(160);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 166:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'r') ADVANCE(148);
+      if (lookahead == 'o') ADVANCE(173);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 167:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'r') ADVANCE(139);
+      if (lookahead == 'o') ADVANCE(117);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 168:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'r') ADVANCE(152);
+      if (lookahead == 'p') ADVANCE(132);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 169:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'r') ADVANCE(125);
+      if (lookahead == 'r') ADVANCE(135);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 170:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 's') ADVANCE(179);
+      if (lookahead == 'r') ADVANCE(181);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 171:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(219);
+      if (lookahead == 'r') ADVANCE(153);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 172:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(195);
+      if (lookahead == 'r') ADVANCE(144);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 173:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(204);
+      if (lookahead == 'r') ADVANCE(157);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 174:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(213);
+      if (lookahead == 'r') ADVANCE(130);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 175:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(216);
+      if (lookahead == 's') ADVANCE(184);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 176:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(124);
+      if (lookahead == 't') ADVANCE(224);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 177:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(167);
+      if (lookahead == 't') ADVANCE(199);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 178:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(138);
+      if (lookahead == 't') ADVANCE(208);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 179:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(110);
+      if (lookahead == 't') ADVANCE(217);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 180:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(141);
+      if (lookahead == 't') ADVANCE(220);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 181:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'u') ADVANCE(116);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(187);
+      if (lookahead == 't') ADVANCE(129);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 182:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'u') ADVANCE(164);
+      if (lookahead == 't') ADVANCE(172);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 183:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'v') ADVANCE(122);
+      if (lookahead == 't') ADVANCE(143);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 184:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'x') ADVANCE(106);
+      if (lookahead == 't') ADVANCE(115);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 185:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'x') ADVANCE(210);
+      if (lookahead == 't') ADVANCE(146);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 186:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'x') ADVANCE(169);
+      if (lookahead == 'u') ADVANCE(121);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(192);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 187:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(187);
+      if (lookahead == 'u') ADVANCE(169);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 188:
       ACCEPT_TOKEN(sym_directive_argument);
+      if (lookahead == 'v') ADVANCE(127);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 189:
-      ACCEPT_TOKEN(sym_string_literal);
+      ACCEPT_TOKEN(sym_directive_argument);
+      if (lookahead == 'x') ADVANCE(111);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 190:
-      ACCEPT_TOKEN(anon_sym_surface);
+      ACCEPT_TOKEN(sym_directive_argument);
+      if (lookahead == 'x') ADVANCE(214);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 191:
-      ACCEPT_TOKEN(anon_sym_surface);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+      ACCEPT_TOKEN(sym_directive_argument);
+      if (lookahead == 'x') ADVANCE(174);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 192:
-      ACCEPT_TOKEN(anon_sym_surface);
+      ACCEPT_TOKEN(sym_directive_argument);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(192);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 193:
-      ACCEPT_TOKEN(anon_sym_light);
+      ACCEPT_TOKEN(sym_directive_argument);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 194:
-      ACCEPT_TOKEN(anon_sym_light);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+      ACCEPT_TOKEN(sym_string_literal);
       END_STATE();
     case 195:
-      ACCEPT_TOKEN(anon_sym_light);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      ACCEPT_TOKEN(anon_sym_surface);
       END_STATE();
     case 196:
-      ACCEPT_TOKEN(anon_sym_deformation);
+      ACCEPT_TOKEN(anon_sym_surface);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 197:
-      ACCEPT_TOKEN(anon_sym_deformation);
+      ACCEPT_TOKEN(anon_sym_surface);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 198:
-      ACCEPT_TOKEN(anon_sym_deformation);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      ACCEPT_TOKEN(anon_sym_light);
       END_STATE();
     case 199:
-      ACCEPT_TOKEN(anon_sym_LPAREN);
+      ACCEPT_TOKEN(anon_sym_light);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 200:
-      ACCEPT_TOKEN(anon_sym_COMMA);
+      ACCEPT_TOKEN(anon_sym_light);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 201:
-      ACCEPT_TOKEN(anon_sym_RPAREN);
+      ACCEPT_TOKEN(anon_sym_deformation);
       END_STATE();
     case 202:
-      ACCEPT_TOKEN(anon_sym_constant);
+      ACCEPT_TOKEN(anon_sym_deformation);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 203:
-      ACCEPT_TOKEN(anon_sym_constant);
+      ACCEPT_TOKEN(anon_sym_deformation);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 204:
-      ACCEPT_TOKEN(anon_sym_constant);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      ACCEPT_TOKEN(anon_sym_LPAREN);
       END_STATE();
     case 205:
-      ACCEPT_TOKEN(anon_sym_primitive);
+      ACCEPT_TOKEN(anon_sym_COMMA);
       END_STATE();
     case 206:
-      ACCEPT_TOKEN(anon_sym_primitive);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+      ACCEPT_TOKEN(anon_sym_RPAREN);
       END_STATE();
     case 207:
-      ACCEPT_TOKEN(anon_sym_primitive);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      ACCEPT_TOKEN(anon_sym_constant);
       END_STATE();
     case 208:
-      ACCEPT_TOKEN(anon_sym_vertex);
+      ACCEPT_TOKEN(anon_sym_constant);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 209:
-      ACCEPT_TOKEN(anon_sym_vertex);
+      ACCEPT_TOKEN(anon_sym_constant);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 210:
-      ACCEPT_TOKEN(anon_sym_vertex);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      ACCEPT_TOKEN(anon_sym_primitive);
       END_STATE();
     case 211:
-      ACCEPT_TOKEN(anon_sym_fragment);
+      ACCEPT_TOKEN(anon_sym_primitive);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 212:
-      ACCEPT_TOKEN(anon_sym_fragment);
+      ACCEPT_TOKEN(anon_sym_primitive);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 213:
-      ACCEPT_TOKEN(anon_sym_fragment);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      ACCEPT_TOKEN(anon_sym_vertex);
       END_STATE();
     case 214:
-      ACCEPT_TOKEN(sym_perlight_modifier);
+      ACCEPT_TOKEN(anon_sym_vertex);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 215:
-      ACCEPT_TOKEN(sym_perlight_modifier);
+      ACCEPT_TOKEN(anon_sym_vertex);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 216:
-      ACCEPT_TOKEN(sym_perlight_modifier);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      ACCEPT_TOKEN(anon_sym_fragment);
       END_STATE();
     case 217:
-      ACCEPT_TOKEN(anon_sym_float);
-      if (lookahead == '1') ADVANCE(221);
-      if (lookahead == '2') ADVANCE(224);
-      if (lookahead == '3') ADVANCE(227);
-      if (lookahead == '4') ADVANCE(230);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+      ACCEPT_TOKEN(anon_sym_fragment);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 218:
-      ACCEPT_TOKEN(anon_sym_float);
-      if (lookahead == '1') ADVANCE(220);
-      if (lookahead == '2') ADVANCE(223);
-      if (lookahead == '3') ADVANCE(226);
-      if (lookahead == '4') ADVANCE(229);
+      ACCEPT_TOKEN(anon_sym_fragment);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 219:
-      ACCEPT_TOKEN(anon_sym_float);
-      if (lookahead == '1') ADVANCE(222);
-      if (lookahead == '2') ADVANCE(225);
-      if (lookahead == '3') ADVANCE(228);
-      if (lookahead == '4') ADVANCE(231);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      ACCEPT_TOKEN(sym_perlight_modifier);
       END_STATE();
     case 220:
-      ACCEPT_TOKEN(anon_sym_float1);
+      ACCEPT_TOKEN(sym_perlight_modifier);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 221:
-      ACCEPT_TOKEN(anon_sym_float1);
+      ACCEPT_TOKEN(sym_perlight_modifier);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 222:
-      ACCEPT_TOKEN(anon_sym_float1);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      ACCEPT_TOKEN(anon_sym_float);
+      if (lookahead == '1') ADVANCE(227);
+      if (lookahead == '2') ADVANCE(230);
+      if (lookahead == '3') ADVANCE(233);
+      if (lookahead == '4') ADVANCE(236);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 223:
-      ACCEPT_TOKEN(anon_sym_float2);
+      ACCEPT_TOKEN(anon_sym_float);
+      if (lookahead == '1') ADVANCE(225);
+      if (lookahead == '2') ADVANCE(228);
+      if (lookahead == '3') ADVANCE(231);
+      if (lookahead == '4') ADVANCE(234);
       END_STATE();
     case 224:
-      ACCEPT_TOKEN(anon_sym_float2);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+      ACCEPT_TOKEN(anon_sym_float);
+      if (lookahead == '1') ADVANCE(226);
+      if (lookahead == '2') ADVANCE(229);
+      if (lookahead == '3') ADVANCE(232);
+      if (lookahead == '4') ADVANCE(235);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 225:
-      ACCEPT_TOKEN(anon_sym_float2);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      ACCEPT_TOKEN(anon_sym_float1);
       END_STATE();
     case 226:
-      ACCEPT_TOKEN(anon_sym_float3);
+      ACCEPT_TOKEN(anon_sym_float1);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 227:
-      ACCEPT_TOKEN(anon_sym_float3);
+      ACCEPT_TOKEN(anon_sym_float1);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 228:
-      ACCEPT_TOKEN(anon_sym_float3);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      ACCEPT_TOKEN(anon_sym_float2);
       END_STATE();
     case 229:
-      ACCEPT_TOKEN(anon_sym_float4);
+      ACCEPT_TOKEN(anon_sym_float2);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 230:
-      ACCEPT_TOKEN(anon_sym_float4);
+      ACCEPT_TOKEN(anon_sym_float2);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 231:
-      ACCEPT_TOKEN(anon_sym_float4);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      ACCEPT_TOKEN(anon_sym_float3);
       END_STATE();
     case 232:
-      ACCEPT_TOKEN(anon_sym_bool);
+      ACCEPT_TOKEN(anon_sym_float3);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 233:
-      ACCEPT_TOKEN(anon_sym_bool);
+      ACCEPT_TOKEN(anon_sym_float3);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 234:
-      ACCEPT_TOKEN(anon_sym_bool);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      ACCEPT_TOKEN(anon_sym_float4);
       END_STATE();
     case 235:
-      ACCEPT_TOKEN(anon_sym_matrix3);
+      ACCEPT_TOKEN(anon_sym_float4);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 236:
-      ACCEPT_TOKEN(anon_sym_matrix3);
+      ACCEPT_TOKEN(anon_sym_float4);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 237:
-      ACCEPT_TOKEN(anon_sym_matrix3);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      ACCEPT_TOKEN(anon_sym_bool);
       END_STATE();
     case 238:
-      ACCEPT_TOKEN(anon_sym_matrix4);
+      ACCEPT_TOKEN(anon_sym_bool);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 239:
-      ACCEPT_TOKEN(anon_sym_matrix4);
+      ACCEPT_TOKEN(anon_sym_bool);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 240:
-      ACCEPT_TOKEN(anon_sym_matrix4);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      ACCEPT_TOKEN(anon_sym_matrix3);
       END_STATE();
     case 241:
-      ACCEPT_TOKEN(anon_sym_texref);
+      ACCEPT_TOKEN(anon_sym_matrix3);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 242:
-      ACCEPT_TOKEN(anon_sym_texref);
+      ACCEPT_TOKEN(anon_sym_matrix3);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 243:
-      ACCEPT_TOKEN(anon_sym_texref);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      ACCEPT_TOKEN(anon_sym_matrix4);
       END_STATE();
     case 244:
-      ACCEPT_TOKEN(anon_sym_clampf);
-      if (lookahead == '3') ADVANCE(248);
-      if (lookahead == '4') ADVANCE(251);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+      ACCEPT_TOKEN(anon_sym_matrix4);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 245:
-      ACCEPT_TOKEN(anon_sym_clampf);
-      if (lookahead == '3') ADVANCE(247);
-      if (lookahead == '4') ADVANCE(250);
+      ACCEPT_TOKEN(anon_sym_matrix4);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 246:
-      ACCEPT_TOKEN(anon_sym_clampf);
-      if (lookahead == '3') ADVANCE(249);
-      if (lookahead == '4') ADVANCE(252);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      ACCEPT_TOKEN(anon_sym_texref);
       END_STATE();
     case 247:
-      ACCEPT_TOKEN(anon_sym_clampf3);
+      ACCEPT_TOKEN(anon_sym_texref);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 248:
-      ACCEPT_TOKEN(anon_sym_clampf3);
+      ACCEPT_TOKEN(anon_sym_texref);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 249:
-      ACCEPT_TOKEN(anon_sym_clampf3);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      ACCEPT_TOKEN(anon_sym_clampf);
+      if (lookahead == '3') ADVANCE(254);
+      if (lookahead == '4') ADVANCE(257);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 250:
-      ACCEPT_TOKEN(anon_sym_clampf4);
+      ACCEPT_TOKEN(anon_sym_clampf);
+      if (lookahead == '3') ADVANCE(252);
+      if (lookahead == '4') ADVANCE(255);
       END_STATE();
     case 251:
-      ACCEPT_TOKEN(anon_sym_clampf4);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+      ACCEPT_TOKEN(anon_sym_clampf);
+      if (lookahead == '3') ADVANCE(253);
+      if (lookahead == '4') ADVANCE(256);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 252:
-      ACCEPT_TOKEN(anon_sym_clampf4);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(188);
+      ACCEPT_TOKEN(anon_sym_clampf3);
       END_STATE();
     case 253:
-      ACCEPT_TOKEN(anon_sym_LBRACE);
+      ACCEPT_TOKEN(anon_sym_clampf3);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 254:
-      ACCEPT_TOKEN(anon_sym_RBRACE);
+      ACCEPT_TOKEN(anon_sym_clampf3);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 255:
-      ACCEPT_TOKEN(anon_sym_EQ);
-      if (lookahead == '=') ADVANCE(264);
+      ACCEPT_TOKEN(anon_sym_clampf4);
       END_STATE();
     case 256:
-      ACCEPT_TOKEN(anon_sym_SEMI);
+      ACCEPT_TOKEN(anon_sym_clampf4);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(90);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(193);
       END_STATE();
     case 257:
-      ACCEPT_TOKEN(anon_sym_LBRACK);
+      ACCEPT_TOKEN(anon_sym_clampf4);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 258:
-      ACCEPT_TOKEN(anon_sym_RBRACK);
+      ACCEPT_TOKEN(anon_sym_LBRACE);
       END_STATE();
     case 259:
-      ACCEPT_TOKEN(anon_sym_DASH);
+      ACCEPT_TOKEN(anon_sym_RBRACE);
       END_STATE();
     case 260:
-      ACCEPT_TOKEN(anon_sym_BANG);
-      END_STATE();
-    case 261:
-      ACCEPT_TOKEN(anon_sym_BANG);
-      if (lookahead == '=') ADVANCE(265);
-      END_STATE();
-    case 262:
-      ACCEPT_TOKEN(anon_sym_PIPE_PIPE);
-      END_STATE();
-    case 263:
-      ACCEPT_TOKEN(anon_sym_AMP_AMP);
-      END_STATE();
-    case 264:
-      ACCEPT_TOKEN(anon_sym_EQ_EQ);
-      END_STATE();
-    case 265:
-      ACCEPT_TOKEN(anon_sym_BANG_EQ);
-      END_STATE();
-    case 266:
-      ACCEPT_TOKEN(anon_sym_LT);
-      if (lookahead == '=') ADVANCE(267);
-      END_STATE();
-    case 267:
-      ACCEPT_TOKEN(anon_sym_LT_EQ);
-      END_STATE();
-    case 268:
-      ACCEPT_TOKEN(anon_sym_GT);
+      ACCEPT_TOKEN(anon_sym_EQ);
       if (lookahead == '=') ADVANCE(269);
       END_STATE();
+    case 261:
+      ACCEPT_TOKEN(anon_sym_SEMI);
+      END_STATE();
+    case 262:
+      ACCEPT_TOKEN(anon_sym_LBRACK);
+      END_STATE();
+    case 263:
+      ACCEPT_TOKEN(anon_sym_RBRACK);
+      END_STATE();
+    case 264:
+      ACCEPT_TOKEN(anon_sym_DASH);
+      END_STATE();
+    case 265:
+      ACCEPT_TOKEN(anon_sym_BANG);
+      END_STATE();
+    case 266:
+      ACCEPT_TOKEN(anon_sym_BANG);
+      if (lookahead == '=') ADVANCE(270);
+      END_STATE();
+    case 267:
+      ACCEPT_TOKEN(anon_sym_PIPE_PIPE);
+      END_STATE();
+    case 268:
+      ACCEPT_TOKEN(anon_sym_AMP_AMP);
+      END_STATE();
     case 269:
-      ACCEPT_TOKEN(anon_sym_GT_EQ);
+      ACCEPT_TOKEN(anon_sym_EQ_EQ);
       END_STATE();
     case 270:
-      ACCEPT_TOKEN(anon_sym_PLUS);
+      ACCEPT_TOKEN(anon_sym_BANG_EQ);
       END_STATE();
     case 271:
-      ACCEPT_TOKEN(anon_sym_STAR);
+      ACCEPT_TOKEN(anon_sym_LT);
+      if (lookahead == '=') ADVANCE(272);
       END_STATE();
     case 272:
-      ACCEPT_TOKEN(anon_sym_SLASH);
-      if (lookahead == '*') ADVANCE(7);
-      if (lookahead == '/') ADVANCE(354);
+      ACCEPT_TOKEN(anon_sym_LT_EQ);
       END_STATE();
     case 273:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == '3') ADVANCE(236);
-      if (lookahead == '4') ADVANCE(239);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+      ACCEPT_TOKEN(anon_sym_GT);
+      if (lookahead == '=') ADVANCE(274);
       END_STATE();
     case 274:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'a') ADVANCE(340);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+      ACCEPT_TOKEN(anon_sym_GT_EQ);
       END_STATE();
     case 275:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'a') ADVANCE(313);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+      ACCEPT_TOKEN(anon_sym_PLUS);
       END_STATE();
     case 276:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'a') ADVANCE(281);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+      ACCEPT_TOKEN(anon_sym_STAR);
       END_STATE();
     case 277:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'a') ADVANCE(319);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+      ACCEPT_TOKEN(anon_sym_SLASH);
+      if (lookahead == '*') ADVANCE(9);
+      if (lookahead == '/') ADVANCE(360);
       END_STATE();
     case 278:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'a') ADVANCE(296);
+      if (lookahead == '3') ADVANCE(242);
+      if (lookahead == '4') ADVANCE(245);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 279:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'a') ADVANCE(334);
+      if (lookahead == 'a') ADVANCE(345);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 280:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'a') ADVANCE(343);
+      if (lookahead == 'a') ADVANCE(318);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 281:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'c') ADVANCE(285);
+      if (lookahead == 'a') ADVANCE(286);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 282:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'e') ADVANCE(293);
+      if (lookahead == 'a') ADVANCE(324);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 283:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'e') ADVANCE(329);
-      if (lookahead == 'r') ADVANCE(303);
+      if (lookahead == 'a') ADVANCE(301);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 284:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'e') ADVANCE(348);
+      if (lookahead == 'a') ADVANCE(339);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 285:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'e') ADVANCE(191);
+      if (lookahead == 'a') ADVANCE(348);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 286:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'e') ADVANCE(206);
+      if (lookahead == 'c') ADVANCE(290);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 287:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'e') ADVANCE(328);
+      if (lookahead == 'e') ADVANCE(298);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 288:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'e') ADVANCE(347);
+      if (lookahead == 'e') ADVANCE(334);
+      if (lookahead == 'r') ADVANCE(308);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 289:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'e') ADVANCE(292);
+      if (lookahead == 'e') ADVANCE(353);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 290:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'e') ADVANCE(320);
+      if (lookahead == 'e') ADVANCE(197);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 291:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'f') ADVANCE(244);
+      if (lookahead == 'e') ADVANCE(212);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 292:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'f') ADVANCE(242);
+      if (lookahead == 'e') ADVANCE(333);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 293:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'f') ADVANCE(324);
+      if (lookahead == 'e') ADVANCE(352);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 294:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'f') ADVANCE(276);
+      if (lookahead == 'e') ADVANCE(297);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 295:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'g') ADVANCE(298);
+      if (lookahead == 'e') ADVANCE(325);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 296:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'g') ADVANCE(315);
+      if (lookahead == 'f') ADVANCE(249);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 297:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'g') ADVANCE(299);
+      if (lookahead == 'f') ADVANCE(248);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 298:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'h') ADVANCE(335);
+      if (lookahead == 'f') ADVANCE(329);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 299:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'h') ADVANCE(338);
+      if (lookahead == 'f') ADVANCE(281);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 300:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'i') ADVANCE(295);
+      if (lookahead == 'g') ADVANCE(303);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 301:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'i') ADVANCE(345);
+      if (lookahead == 'g') ADVANCE(320);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 302:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'g') ADVANCE(304);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 303:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'h') ADVANCE(340);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 304:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'h') ADVANCE(343);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 305:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'i') ADVANCE(300);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 306:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'i') ADVANCE(350);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 307:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'i') ADVANCE(351);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 308:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'i') ADVANCE(319);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 309:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'i') ADVANCE(328);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 310:
       ACCEPT_TOKEN(sym_identifier);
       if (lookahead == 'i') ADVANCE(346);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
-      END_STATE();
-    case 303:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'i') ADVANCE(314);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
-      END_STATE();
-    case 304:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'i') ADVANCE(323);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
-      END_STATE();
-    case 305:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'i') ADVANCE(341);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
-      END_STATE();
-    case 306:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'i') ADVANCE(297);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
-      END_STATE();
-    case 307:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'l') ADVANCE(233);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
-      END_STATE();
-    case 308:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'l') ADVANCE(275);
-      if (lookahead == 'o') ADVANCE(317);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
-      END_STATE();
-    case 309:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'l') ADVANCE(275);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
-      END_STATE();
-    case 310:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'l') ADVANCE(325);
-      if (lookahead == 'r') ADVANCE(278);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 311:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'l') ADVANCE(325);
+      if (lookahead == 'i') ADVANCE(302);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 312:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'l') ADVANCE(306);
+      if (lookahead == 'l') ADVANCE(239);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 313:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'm') ADVANCE(326);
+      if (lookahead == 'l') ADVANCE(280);
+      if (lookahead == 'o') ADVANCE(322);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 314:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'm') ADVANCE(305);
+      if (lookahead == 'l') ADVANCE(280);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 315:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'm') ADVANCE(290);
+      if (lookahead == 'l') ADVANCE(330);
+      if (lookahead == 'r') ADVANCE(283);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 316:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'm') ADVANCE(280);
+      if (lookahead == 'l') ADVANCE(330);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 317:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'n') ADVANCE(333);
+      if (lookahead == 'l') ADVANCE(311);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 318:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'n') ADVANCE(197);
+      if (lookahead == 'm') ADVANCE(331);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 319:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'n') ADVANCE(336);
+      if (lookahead == 'm') ADVANCE(310);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 320:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'n') ADVANCE(337);
+      if (lookahead == 'm') ADVANCE(295);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 321:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'o') ADVANCE(307);
+      if (lookahead == 'm') ADVANCE(285);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 322:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'o') ADVANCE(321);
+      if (lookahead == 'n') ADVANCE(338);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 323:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'o') ADVANCE(318);
+      if (lookahead == 'n') ADVANCE(203);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 324:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'o') ADVANCE(331);
+      if (lookahead == 'n') ADVANCE(341);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 325:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'o') ADVANCE(279);
+      if (lookahead == 'n') ADVANCE(342);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 326:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'p') ADVANCE(291);
+      if (lookahead == 'o') ADVANCE(312);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 327:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'o') ADVANCE(326);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 328:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'o') ADVANCE(323);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 329:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'o') ADVANCE(336);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 330:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'o') ADVANCE(284);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 331:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'p') ADVANCE(296);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 332:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'r') ADVANCE(299);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 333:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'r') ADVANCE(344);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 334:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'r') ADVANCE(317);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 335:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'r') ADVANCE(307);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 336:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'r') ADVANCE(321);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 337:
       ACCEPT_TOKEN(sym_identifier);
       if (lookahead == 'r') ADVANCE(294);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
-      END_STATE();
-    case 328:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'r') ADVANCE(339);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
-      END_STATE();
-    case 329:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'r') ADVANCE(312);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
-      END_STATE();
-    case 330:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'r') ADVANCE(302);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
-      END_STATE();
-    case 331:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'r') ADVANCE(316);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
-      END_STATE();
-    case 332:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'r') ADVANCE(289);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
-      END_STATE();
-    case 333:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 's') ADVANCE(342);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
-      END_STATE();
-    case 334:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 't') ADVANCE(217);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
-      END_STATE();
-    case 335:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 't') ADVANCE(194);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
-      END_STATE();
-    case 336:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 't') ADVANCE(203);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
-      END_STATE();
-    case 337:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 't') ADVANCE(212);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 338:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 't') ADVANCE(215);
+      if (lookahead == 's') ADVANCE(347);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 339:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 't') ADVANCE(288);
+      if (lookahead == 't') ADVANCE(222);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 340:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 't') ADVANCE(330);
+      if (lookahead == 't') ADVANCE(200);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 341:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 't') ADVANCE(301);
+      if (lookahead == 't') ADVANCE(209);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 342:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 't') ADVANCE(277);
+      if (lookahead == 't') ADVANCE(218);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 343:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 't') ADVANCE(304);
+      if (lookahead == 't') ADVANCE(221);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 344:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'u') ADVANCE(327);
+      if (lookahead == 't') ADVANCE(293);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 345:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'v') ADVANCE(286);
+      if (lookahead == 't') ADVANCE(335);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 346:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'x') ADVANCE(273);
+      if (lookahead == 't') ADVANCE(306);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 347:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'x') ADVANCE(209);
+      if (lookahead == 't') ADVANCE(282);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 348:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'x') ADVANCE(332);
+      if (lookahead == 't') ADVANCE(309);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
     case 349:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'u') ADVANCE(332);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 350:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'v') ADVANCE(291);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 351:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'x') ADVANCE(278);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 352:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'x') ADVANCE(215);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 353:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'x') ADVANCE(337);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      END_STATE();
+    case 354:
       ACCEPT_TOKEN(sym_identifier);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(349);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
       END_STATE();
-    case 350:
+    case 355:
       ACCEPT_TOKEN(sym_number_literal);
-      if (lookahead == '.') ADVANCE(351);
+      if (lookahead == '.') ADVANCE(356);
       if (lookahead == 'E' ||
-          lookahead == 'e') ADVANCE(86);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(350);
+          lookahead == 'e') ADVANCE(91);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(355);
       END_STATE();
-    case 351:
+    case 356:
       ACCEPT_TOKEN(sym_number_literal);
       if (lookahead == 'E' ||
-          lookahead == 'e') ADVANCE(86);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(351);
+          lookahead == 'e') ADVANCE(91);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(356);
       END_STATE();
-    case 352:
+    case 357:
       ACCEPT_TOKEN(sym_number_literal);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(352);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(357);
       END_STATE();
-    case 353:
+    case 358:
       ACCEPT_TOKEN(sym_comment);
       END_STATE();
-    case 354:
+    case 359:
+      ACCEPT_TOKEN(sym_comment);
+      if (lookahead == '\r') ADVANCE(360);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(359);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n') ADVANCE(106);
+      END_STATE();
+    case 360:
       ACCEPT_TOKEN(sym_comment);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(354);
+          lookahead != '\n') ADVANCE(360);
       END_STATE();
     default:
       return false;
@@ -3248,12 +3737,12 @@ static bool ts_lex_keywords(TSLexer *lexer, TSStateId state) {
 
 static const TSLexerMode ts_lex_modes[STATE_COUNT] = {
   [0] = {.lex_state = 0},
-  [1] = {.lex_state = 89},
+  [1] = {.lex_state = 94},
   [2] = {.lex_state = 2},
   [3] = {.lex_state = 2},
   [4] = {.lex_state = 2},
-  [5] = {.lex_state = 89},
-  [6] = {.lex_state = 89},
+  [5] = {.lex_state = 94},
+  [6] = {.lex_state = 94},
   [7] = {.lex_state = 2},
   [8] = {.lex_state = 2},
   [9] = {.lex_state = 2},
@@ -3263,64 +3752,64 @@ static const TSLexerMode ts_lex_modes[STATE_COUNT] = {
   [13] = {.lex_state = 2},
   [14] = {.lex_state = 2},
   [15] = {.lex_state = 2},
-  [16] = {.lex_state = 90},
-  [17] = {.lex_state = 89},
-  [18] = {.lex_state = 89},
-  [19] = {.lex_state = 89},
-  [20] = {.lex_state = 89},
-  [21] = {.lex_state = 89},
-  [22] = {.lex_state = 89},
-  [23] = {.lex_state = 89},
-  [24] = {.lex_state = 89},
-  [25] = {.lex_state = 89},
-  [26] = {.lex_state = 89},
-  [27] = {.lex_state = 89},
-  [28] = {.lex_state = 89},
-  [29] = {.lex_state = 89},
-  [30] = {.lex_state = 89},
-  [31] = {.lex_state = 89},
-  [32] = {.lex_state = 89},
-  [33] = {.lex_state = 89},
-  [34] = {.lex_state = 89},
-  [35] = {.lex_state = 89},
-  [36] = {.lex_state = 89},
-  [37] = {.lex_state = 89},
-  [38] = {.lex_state = 89},
-  [39] = {.lex_state = 89},
-  [40] = {.lex_state = 89},
-  [41] = {.lex_state = 89},
-  [42] = {.lex_state = 89},
-  [43] = {.lex_state = 89},
-  [44] = {.lex_state = 89},
-  [45] = {.lex_state = 89},
-  [46] = {.lex_state = 89},
-  [47] = {.lex_state = 89},
-  [48] = {.lex_state = 89},
-  [49] = {.lex_state = 89},
-  [50] = {.lex_state = 89},
-  [51] = {.lex_state = 89},
-  [52] = {.lex_state = 89},
-  [53] = {.lex_state = 89},
-  [54] = {.lex_state = 89},
-  [55] = {.lex_state = 89},
+  [16] = {.lex_state = 95},
+  [17] = {.lex_state = 94},
+  [18] = {.lex_state = 94},
+  [19] = {.lex_state = 94},
+  [20] = {.lex_state = 94},
+  [21] = {.lex_state = 94},
+  [22] = {.lex_state = 94},
+  [23] = {.lex_state = 94},
+  [24] = {.lex_state = 94},
+  [25] = {.lex_state = 94},
+  [26] = {.lex_state = 94},
+  [27] = {.lex_state = 94},
+  [28] = {.lex_state = 94},
+  [29] = {.lex_state = 94},
+  [30] = {.lex_state = 94},
+  [31] = {.lex_state = 94},
+  [32] = {.lex_state = 94},
+  [33] = {.lex_state = 94},
+  [34] = {.lex_state = 94},
+  [35] = {.lex_state = 94},
+  [36] = {.lex_state = 94},
+  [37] = {.lex_state = 94},
+  [38] = {.lex_state = 94},
+  [39] = {.lex_state = 94},
+  [40] = {.lex_state = 94},
+  [41] = {.lex_state = 94},
+  [42] = {.lex_state = 94},
+  [43] = {.lex_state = 94},
+  [44] = {.lex_state = 94},
+  [45] = {.lex_state = 94},
+  [46] = {.lex_state = 94},
+  [47] = {.lex_state = 94},
+  [48] = {.lex_state = 94},
+  [49] = {.lex_state = 94},
+  [50] = {.lex_state = 94},
+  [51] = {.lex_state = 94},
+  [52] = {.lex_state = 94},
+  [53] = {.lex_state = 94},
+  [54] = {.lex_state = 94},
+  [55] = {.lex_state = 94},
   [56] = {.lex_state = 1},
-  [57] = {.lex_state = 89},
+  [57] = {.lex_state = 94},
   [58] = {.lex_state = 1},
   [59] = {.lex_state = 1},
-  [60] = {.lex_state = 89},
-  [61] = {.lex_state = 89},
-  [62] = {.lex_state = 89},
+  [60] = {.lex_state = 94},
+  [61] = {.lex_state = 94},
+  [62] = {.lex_state = 94},
   [63] = {.lex_state = 1},
   [64] = {.lex_state = 1},
   [65] = {.lex_state = 1},
   [66] = {.lex_state = 1},
-  [67] = {.lex_state = 89},
+  [67] = {.lex_state = 94},
   [68] = {.lex_state = 1},
   [69] = {.lex_state = 1},
   [70] = {.lex_state = 1},
   [71] = {.lex_state = 1},
   [72] = {.lex_state = 1},
-  [73] = {.lex_state = 89},
+  [73] = {.lex_state = 94},
   [74] = {.lex_state = 1},
   [75] = {.lex_state = 1},
   [76] = {.lex_state = 1},
@@ -3330,20 +3819,20 @@ static const TSLexerMode ts_lex_modes[STATE_COUNT] = {
   [80] = {.lex_state = 1},
   [81] = {.lex_state = 1},
   [82] = {.lex_state = 1},
-  [83] = {.lex_state = 89},
-  [84] = {.lex_state = 89},
-  [85] = {.lex_state = 89},
-  [86] = {.lex_state = 89},
-  [87] = {.lex_state = 89},
-  [88] = {.lex_state = 89},
-  [89] = {.lex_state = 89},
-  [90] = {.lex_state = 89},
-  [91] = {.lex_state = 89},
-  [92] = {.lex_state = 89},
-  [93] = {.lex_state = 89},
-  [94] = {.lex_state = 8},
-  [95] = {.lex_state = 89},
-  [96] = {.lex_state = 89},
+  [83] = {.lex_state = 94},
+  [84] = {.lex_state = 94},
+  [85] = {.lex_state = 94},
+  [86] = {.lex_state = 94},
+  [87] = {.lex_state = 94},
+  [88] = {.lex_state = 94},
+  [89] = {.lex_state = 94},
+  [90] = {.lex_state = 94},
+  [91] = {.lex_state = 94},
+  [92] = {.lex_state = 94},
+  [93] = {.lex_state = 94},
+  [94] = {.lex_state = 11},
+  [95] = {.lex_state = 94},
+  [96] = {.lex_state = 94},
   [97] = {.lex_state = 0},
   [98] = {.lex_state = 0},
   [99] = {.lex_state = 0},
@@ -4059,13 +4548,13 @@ static const uint16_t ts_small_parse_table[] = {
   [497] = 3,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(161), 3,
+    ACTIONS(161), 4,
+      aux_sym_include_directive_token1,
       sym_directive_name,
       anon_sym_float,
       anon_sym_clampf,
-    ACTIONS(159), 20,
+    ACTIONS(159), 19,
       ts_builtin_sym_end,
-      aux_sym_include_directive_token1,
       anon_sym_surface,
       anon_sym_light,
       anon_sym_deformation,
@@ -4087,13 +4576,13 @@ static const uint16_t ts_small_parse_table[] = {
   [528] = 3,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(165), 3,
+    ACTIONS(165), 4,
+      aux_sym_include_directive_token1,
       sym_directive_name,
       anon_sym_float,
       anon_sym_clampf,
-    ACTIONS(163), 20,
+    ACTIONS(163), 19,
       ts_builtin_sym_end,
-      aux_sym_include_directive_token1,
       anon_sym_surface,
       anon_sym_light,
       anon_sym_deformation,
@@ -4151,13 +4640,13 @@ static const uint16_t ts_small_parse_table[] = {
   [606] = 3,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(143), 3,
+    ACTIONS(143), 4,
+      aux_sym_include_directive_token1,
       sym_directive_name,
       anon_sym_float,
       anon_sym_clampf,
-    ACTIONS(145), 20,
+    ACTIONS(145), 19,
       ts_builtin_sym_end,
-      aux_sym_include_directive_token1,
       anon_sym_surface,
       anon_sym_light,
       anon_sym_deformation,
@@ -4179,13 +4668,13 @@ static const uint16_t ts_small_parse_table[] = {
   [637] = 3,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(123), 3,
+    ACTIONS(123), 4,
+      aux_sym_include_directive_token1,
       sym_directive_name,
       anon_sym_float,
       anon_sym_clampf,
-    ACTIONS(125), 20,
+    ACTIONS(125), 19,
       ts_builtin_sym_end,
-      aux_sym_include_directive_token1,
       anon_sym_surface,
       anon_sym_light,
       anon_sym_deformation,
@@ -4207,13 +4696,13 @@ static const uint16_t ts_small_parse_table[] = {
   [668] = 3,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(171), 3,
+    ACTIONS(171), 4,
+      aux_sym_include_directive_token1,
       sym_directive_name,
       anon_sym_float,
       anon_sym_clampf,
-    ACTIONS(169), 20,
+    ACTIONS(169), 19,
       ts_builtin_sym_end,
-      aux_sym_include_directive_token1,
       anon_sym_surface,
       anon_sym_light,
       anon_sym_deformation,
@@ -4235,13 +4724,13 @@ static const uint16_t ts_small_parse_table[] = {
   [699] = 3,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(175), 3,
+    ACTIONS(175), 4,
+      aux_sym_include_directive_token1,
       sym_directive_name,
       anon_sym_float,
       anon_sym_clampf,
-    ACTIONS(173), 20,
+    ACTIONS(173), 19,
       ts_builtin_sym_end,
-      aux_sym_include_directive_token1,
       anon_sym_surface,
       anon_sym_light,
       anon_sym_deformation,
@@ -4263,13 +4752,13 @@ static const uint16_t ts_small_parse_table[] = {
   [730] = 3,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(147), 3,
+    ACTIONS(147), 4,
+      aux_sym_include_directive_token1,
       sym_directive_name,
       anon_sym_float,
       anon_sym_clampf,
-    ACTIONS(149), 20,
+    ACTIONS(149), 19,
       ts_builtin_sym_end,
-      aux_sym_include_directive_token1,
       anon_sym_surface,
       anon_sym_light,
       anon_sym_deformation,
@@ -4291,13 +4780,13 @@ static const uint16_t ts_small_parse_table[] = {
   [761] = 3,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(179), 3,
+    ACTIONS(179), 4,
+      aux_sym_include_directive_token1,
       sym_directive_name,
       anon_sym_float,
       anon_sym_clampf,
-    ACTIONS(177), 20,
+    ACTIONS(177), 19,
       ts_builtin_sym_end,
-      aux_sym_include_directive_token1,
       anon_sym_surface,
       anon_sym_light,
       anon_sym_deformation,
@@ -4319,13 +4808,13 @@ static const uint16_t ts_small_parse_table[] = {
   [792] = 3,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(183), 3,
+    ACTIONS(183), 4,
+      aux_sym_include_directive_token1,
       sym_directive_name,
       anon_sym_float,
       anon_sym_clampf,
-    ACTIONS(181), 20,
+    ACTIONS(181), 19,
       ts_builtin_sym_end,
-      aux_sym_include_directive_token1,
       anon_sym_surface,
       anon_sym_light,
       anon_sym_deformation,
@@ -4347,13 +4836,13 @@ static const uint16_t ts_small_parse_table[] = {
   [823] = 3,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(187), 3,
+    ACTIONS(187), 4,
+      aux_sym_include_directive_token1,
       sym_directive_name,
       anon_sym_float,
       anon_sym_clampf,
-    ACTIONS(185), 20,
+    ACTIONS(185), 19,
       ts_builtin_sym_end,
-      aux_sym_include_directive_token1,
       anon_sym_surface,
       anon_sym_light,
       anon_sym_deformation,
@@ -4375,13 +4864,13 @@ static const uint16_t ts_small_parse_table[] = {
   [854] = 3,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(191), 3,
+    ACTIONS(191), 4,
+      aux_sym_include_directive_token1,
       sym_directive_name,
       anon_sym_float,
       anon_sym_clampf,
-    ACTIONS(189), 20,
+    ACTIONS(189), 19,
       ts_builtin_sym_end,
-      aux_sym_include_directive_token1,
       anon_sym_surface,
       anon_sym_light,
       anon_sym_deformation,
@@ -4403,13 +4892,13 @@ static const uint16_t ts_small_parse_table[] = {
   [885] = 3,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(139), 3,
+    ACTIONS(139), 4,
+      aux_sym_include_directive_token1,
       sym_directive_name,
       anon_sym_float,
       anon_sym_clampf,
-    ACTIONS(141), 20,
+    ACTIONS(141), 19,
       ts_builtin_sym_end,
-      aux_sym_include_directive_token1,
       anon_sym_surface,
       anon_sym_light,
       anon_sym_deformation,
@@ -6559,7 +7048,7 @@ static const TSParseActionEntry ts_parse_actions[] = {
   [1] = {.entry = {.count = 1, .reusable = false}}, RECOVER(),
   [3] = {.entry = {.count = 1, .reusable = true}}, SHIFT_EXTRA(),
   [5] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_source_file, 0, 0, 0),
-  [7] = {.entry = {.count = 1, .reusable = true}}, SHIFT(131),
+  [7] = {.entry = {.count = 1, .reusable = false}}, SHIFT(131),
   [9] = {.entry = {.count = 1, .reusable = false}}, SHIFT(16),
   [11] = {.entry = {.count = 1, .reusable = true}}, SHIFT(94),
   [13] = {.entry = {.count = 1, .reusable = true}}, SHIFT(132),
@@ -6594,7 +7083,7 @@ static const TSParseActionEntry ts_parse_actions[] = {
   [81] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(47),
   [84] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_source_file, 1, 0, 0),
   [86] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0),
-  [88] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(131),
+  [88] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(131),
   [91] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(16),
   [94] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(94),
   [97] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(132),

@@ -1,0 +1,143 @@
+//! `rtsl check`: the linter for shader libraries.
+
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use rayon::prelude::*;
+use rtsl_compiler::{analyze, codes::Code, freqmap, Analysis, FsLoader, Options, Severity};
+
+use crate::render;
+use crate::{CheckArgs, Emit, Format};
+
+const EXIT_CLEAN: u8 = 0;
+const EXIT_FAILED: u8 = 1;
+const EXIT_USAGE: u8 = 2;
+
+pub fn run(args: &CheckArgs) -> ExitCode {
+    if let Some(code) = &args.explain {
+        return explain(code);
+    }
+    let mut files = Vec::new();
+    for p in &args.paths {
+        if let Err(e) = collect(p, &mut files) {
+            eprintln!("error: {}: {e}", p.display());
+            return ExitCode::from(EXIT_USAGE);
+        }
+    }
+    let options = Options { include_dirs: args.include.clone() };
+    if let Some(Emit::Frequencies) = args.emit {
+        return emit_frequencies(args, &files, &options);
+    }
+    let results: Vec<Result<Analysis, String>> = files
+        .par_iter()
+        .map(|path| {
+            let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            Ok(analyze(path, text, &FsLoader, &options))
+        })
+        .collect();
+    let mut analyses = Vec::new();
+    for r in results {
+        match r {
+            Ok(a) => analyses.push(a),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(EXIT_USAGE);
+            }
+        }
+    }
+    let color = args.format == Format::Human && std::io::stdout().is_terminal();
+    let out = match args.format {
+        Format::Human => render::human::render(&analyses, color),
+        Format::Json => render::json::render(&analyses),
+        Format::Sarif => render::sarif::render(&analyses),
+        Format::Github => render::github::render(&analyses),
+    };
+    let mut stdout = std::io::stdout().lock();
+    let _ = stdout.write_all(out.as_bytes());
+    let errors: usize = analyses.iter().map(|a| a.errors()).sum();
+    let warnings: usize = analyses.iter().map(|a| a.diagnostics.len()).sum::<usize>() - errors;
+    if matches!(args.format, Format::Human | Format::Github) {
+        let _ = writeln!(stdout, "{}", render::summary(analyses.len(), errors, warnings));
+    }
+    if errors > 0 || (args.deny_warnings && warnings > 0) {
+        ExitCode::from(EXIT_FAILED)
+    } else {
+        ExitCode::from(EXIT_CLEAN)
+    }
+}
+
+/// Files named directly, or `.rtsl` files under a directory (sorted).
+fn collect(path: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
+    let meta = std::fs::metadata(path)?;
+    if meta.is_file() {
+        out.push(path.to_path_buf());
+        return Ok(());
+    }
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(path)?.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    entries.sort();
+    for p in entries {
+        let hidden = p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.'));
+        if hidden {
+            continue;
+        }
+        if p.is_dir() {
+            collect(&p, out)?;
+        } else if p.extension().is_some_and(|e| e == "rtsl") {
+            out.push(p);
+        }
+    }
+    Ok(())
+}
+
+fn explain(name: &str) -> ExitCode {
+    match Code::from_name(name) {
+        Some(c) => {
+            println!("{} ({})\n\n{}\n\n{}", c.as_str(), c.severity().as_str(), c.summary(), c.doc());
+            ExitCode::from(EXIT_CLEAN)
+        }
+        None => {
+            let best = rtsl_compiler::suggest::rank(
+                name,
+                Code::ALL.iter().map(|c| rtsl_compiler::suggest::Candidate { name: c.as_str(), fits: true }),
+            );
+            eprint!("error: unknown diagnostic code `{name}`");
+            match best.first() {
+                Some(b) => eprintln!("; did you mean `{b}`?"),
+                None => eprintln!(),
+            }
+            ExitCode::from(EXIT_USAGE)
+        }
+    }
+}
+
+fn emit_frequencies(args: &CheckArgs, files: &[PathBuf], options: &Options) -> ExitCode {
+    let [path] = files else {
+        eprintln!("error: --emit frequencies takes exactly one file, got {}", files.len());
+        return ExitCode::from(EXIT_USAGE);
+    };
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("error: {}: {e}", path.display());
+            return ExitCode::from(EXIT_USAGE);
+        }
+    };
+    let a = analyze(path, text, &FsLoader, options);
+    let shader = match a.select_shader(args.shader.as_deref()) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {}: {e}", path.display());
+            return ExitCode::from(EXIT_USAGE);
+        }
+    };
+    let map = freqmap::build(&a, shader);
+    match args.format {
+        Format::Json => println!("{}", serde_json::to_string_pretty(&map).unwrap_or_default()),
+        _ => print!("{}", render::human::frequency_table(&map)),
+    }
+    if a.errors() > 0 {
+        eprintln!("note: {} has {} error(s); frequencies may be incomplete", path.display(), a.errors());
+    }
+    ExitCode::from(if a.diagnostics.iter().any(|d| d.severity == Severity::Error) { EXIT_FAILED } else { EXIT_CLEAN })
+}

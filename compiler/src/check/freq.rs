@@ -1,0 +1,681 @@
+//! Frequency inference: computed once per (shader, light binding) by
+//! inlining calls, with provenance for every raise. Produces the side table
+//! every consumer reads ([`FreqTable`]) and the `freq-*` diagnostics.
+
+use std::collections::HashMap;
+use std::rc::Rc;
+
+use super::sema::{Callee, Res, Sema};
+use crate::builtins::{FreqRule, TexDim};
+use crate::codes::Code;
+use crate::diagnostic::Diagnostic;
+use crate::predefined::PREDEFINED;
+use crate::source::Span;
+use crate::syntax::ast::*;
+use crate::types::Type;
+
+/// Inlined expression evaluations allowed per shader (`limit-inline-size`).
+pub const MAX_INLINE: usize = 200_000;
+
+/// A frequency: level plus per-light-ness.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Default)]
+pub struct Freq {
+    pub level: Level,
+    pub perlight: bool,
+}
+
+impl Freq {
+    pub fn join(self, o: Freq) -> Freq {
+        Freq { level: self.level.max(o.level), perlight: self.perlight || o.perlight }
+    }
+}
+
+/// Why a value has its frequency: a span, a reason, and what that came from.
+#[derive(Debug)]
+pub struct Origin {
+    pub span: Span,
+    pub why: String,
+    pub via: Option<Rc<Origin>>,
+}
+
+#[derive(Clone, Debug, Default)]
+struct Val {
+    f: Freq,
+    origin: Option<Rc<Origin>>,
+    pl_origin: Option<Rc<Origin>>,
+    /// The shader parameter a texref value comes from.
+    tex: Option<Span>,
+}
+
+impl Val {
+    fn constant() -> Val {
+        Val::default()
+    }
+    fn join(&self, o: &Val) -> Val {
+        Val {
+            f: self.f.join(o.f),
+            origin: if o.f.level > self.f.level { o.origin.clone() } else { self.origin.clone().or(o.origin.clone()) },
+            pl_origin: self.pl_origin.clone().or_else(|| o.pl_origin.clone()),
+            tex: self.tex.or(o.tex),
+        }
+    }
+}
+
+fn origin(span: Span, why: impl Into<String>, via: Option<Rc<Origin>>) -> Option<Rc<Origin>> {
+    Some(Rc::new(Origin { span, why: why.into(), via }))
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DeclKind {
+    Variable,
+    Parameter,
+}
+
+/// One declaration in one instantiation.
+#[derive(Clone, Debug)]
+pub struct FreqEntry {
+    pub name: String,
+    pub kind: DeclKind,
+    pub span: Span,
+    pub ty: Option<Type>,
+    /// `None` for declarations of functions no shader calls.
+    pub freq: Option<Freq>,
+    pub function: FnId,
+    /// The shader this instantiation belongs to (`None`: not called).
+    pub shader: Option<FnId>,
+    /// Call sites from the shader down to this instantiation.
+    pub call_path: Vec<Span>,
+}
+
+/// The one frequency side table.
+#[derive(Debug, Default)]
+pub struct FreqTable {
+    pub entries: Vec<FreqEntry>,
+    /// Per expression: the join over every instantiation.
+    pub expr: Vec<Option<Freq>>,
+    /// What each shader's result is (for light shaders: `Cl`).
+    pub results: HashMap<FnId, Freq>,
+}
+
+/// The lights a surface shader is analysed with.
+#[derive(Clone, Debug)]
+pub enum Binding {
+    /// One built-in `default_light` returning `{1, 1, 1, 1}`: `Cl` is constant.
+    Default,
+}
+
+struct Inst {
+    f: FnId,
+    ctx: Context,
+    params: Vec<Val>,
+    locals: Vec<Val>,
+    fixed_locals: Vec<bool>,
+    fixed_params: Vec<bool>,
+    /// Recording pass: report diagnostics and record entries.
+    record: bool,
+    /// Analysed without a caller: skip checks that need real arguments.
+    speculative: bool,
+    path: Vec<Span>,
+}
+
+struct Eval<'a> {
+    ast: &'a Ast,
+    sema: &'a Sema,
+    diags: &'a mut Vec<Diagnostic>,
+    table: &'a mut FreqTable,
+    shader: Option<FnId>,
+    cl: Val,
+    memo: HashMap<(FnId, Vec<Freq>), Val>,
+    stack: Vec<FnId>,
+    work: usize,
+    limit_hit: bool,
+    tex_dims: HashMap<Span, (TexDim, Span)>,
+    called: Vec<bool>,
+}
+
+pub fn infer(ast: &Ast, sema: &Sema, diags: &mut Vec<Diagnostic>) -> FreqTable {
+    let mut table = FreqTable { expr: vec![None; ast.exprs.len()], ..FreqTable::default() };
+    let mut called = vec![false; ast.functions.len()];
+    // Light shaders first: a bound light's result is `Cl`.
+    let mut order: Vec<FnId> = ast.fn_ids().filter(|&f| ast.function(f).kind.is_shader()).collect();
+    order.sort_by_key(|&f| ast.function(f).kind != FnKind::LightShader);
+    for f in order {
+        let mut ev = Eval::new(ast, sema, diags, &mut table, Some(f), std::mem::take(&mut called));
+        ev.root(f, Binding::Default);
+        called = ev.called;
+    }
+    for f in ast.fn_ids() {
+        if !called[f.0 as usize] && !ast.function(f).kind.is_shader() {
+            let mut ev = Eval::new(ast, sema, diags, &mut table, None, std::mem::take(&mut called));
+            ev.uncalled(f);
+            called = ev.called;
+        }
+    }
+    table
+}
+
+impl<'a> Eval<'a> {
+    fn new(
+        ast: &'a Ast,
+        sema: &'a Sema,
+        diags: &'a mut Vec<Diagnostic>,
+        table: &'a mut FreqTable,
+        shader: Option<FnId>,
+        called: Vec<bool>,
+    ) -> Self {
+        Eval {
+            ast,
+            sema,
+            diags,
+            table,
+            shader,
+            cl: Val::default(),
+            memo: HashMap::new(),
+            stack: Vec::new(),
+            work: 0,
+            limit_hit: false,
+            tex_dims: HashMap::new(),
+            called,
+        }
+    }
+
+    fn root(&mut self, f: FnId, binding: Binding) {
+        let func = self.ast.function(f);
+        match binding {
+            Binding::Default => {
+                self.cl = Val {
+                    f: Freq { level: Level::Constant, perlight: true },
+                    origin: None,
+                    pl_origin: None,
+                    tex: None,
+                };
+            }
+        }
+        let params: Vec<Val> = func.params.iter().map(|p| self.shader_param(func.kind, p)).collect();
+        let ret = self.instantiate(f, params, true, false, Vec::new());
+        self.table.results.insert(f, ret.f);
+        let Some(ret_expr) = last_return(func) else { return };
+        let span = self.ast.expr(ret_expr).span;
+        match func.kind {
+            FnKind::SurfaceShader if ret.f.perlight => {
+                let mut d = Diagnostic::new(Code::FreqPerlightEscape, span, "a per-light value reaches the shader's result")
+                    .label("this value has one instance per light");
+                d = add_chain(d, &ret.pl_origin);
+                d = d.note("sum the lights first: `integrate(...)`");
+                self.diags.push(d);
+            }
+            FnKind::DeformationShader if ret.f.level > Level::Vertex => {
+                let mut d = Diagnostic::new(Code::FreqStageOutput, span, format!(
+                    "a deformation shader's position must be computed per vertex, but this is {}",
+                    ret.f.level.as_str()
+                ))
+                .label(format!("{} value", ret.f.level.as_str()));
+                d = add_chain(d, &ret.origin);
+                self.diags.push(d);
+            }
+            _ => {}
+        }
+    }
+
+    fn uncalled(&mut self, f: FnId) {
+        let func = self.ast.function(f);
+        let params: Vec<Val> = func
+            .params
+            .iter()
+            .map(|p| Val {
+                f: Freq { level: p.mods.freq.map_or(Level::Constant, |m| m.0), perlight: p.mods.perlight.is_some() },
+                ..Val::default()
+            })
+            .collect();
+        self.instantiate(f, params, true, true, Vec::new());
+    }
+
+    fn shader_param(&self, kind: FnKind, p: &Param) -> Val {
+        let perlight = false;
+        let (level, why) = match p.mods.freq {
+            Some((l, _)) => (l, format!("parameter `{}` is declared `{}`", p.name.name, l.as_str())),
+            None => {
+                let l = match (kind, p.ty) {
+                    (FnKind::LightShader, _) => Level::PrimitiveGroup,
+                    (_, Some(Type::Matrix3 | Type::Matrix4 | Type::Texref)) => Level::PrimitiveGroup,
+                    _ => Level::Vertex,
+                };
+                let t = p.ty.map_or("?", |t| t.name());
+                (l, format!("parameter `{}` is {} (the default for an unqualified `{t}` {} parameter)", p.name.name, l.as_str(), kind.describe()))
+            }
+        };
+        Val {
+            f: Freq { level, perlight },
+            origin: origin(p.name.span, why, None),
+            pl_origin: None,
+            tex: (p.ty == Some(Type::Texref)).then_some(p.name.span),
+        }
+    }
+
+    /// Inlines `f` with the given parameter values; returns the result.
+    fn instantiate(&mut self, f: FnId, params: Vec<Val>, record: bool, speculative: bool, path: Vec<Span>) -> Val {
+        if self.stack.contains(&f) {
+            // Recursion: diagnosed by name resolution.
+            return Val { f: Freq { level: Level::Fragment, perlight: false }, ..Val::default() };
+        }
+        let key = (f, params.iter().map(|p| p.f).collect::<Vec<_>>());
+        if !record {
+            if let Some(v) = self.memo.get(&key) {
+                return v.clone();
+            }
+        } else {
+            self.called[f.0 as usize] = true;
+        }
+        let func = self.ast.function(f);
+        let sf = &self.sema.fns[f.0 as usize];
+        let fixed_params: Vec<bool> = func.params.iter().map(|p| p.mods.freq.is_some()).collect();
+        let mut locals = Vec::with_capacity(sf.locals.len());
+        let mut fixed_locals = Vec::with_capacity(sf.locals.len());
+        for l in &sf.locals {
+            let perlight = l.mods.perlight.is_some();
+            let v = match l.mods.freq {
+                Some((lvl, span)) => Val {
+                    f: Freq { level: lvl, perlight },
+                    origin: origin(span, format!("`{}` is declared `{}`", l.name.name, lvl.as_str()), None),
+                    pl_origin: l.mods.perlight.and_then(|s| origin(s, format!("`{}` is declared `perlight`", l.name.name), None)),
+                    tex: None,
+                },
+                None => Val {
+                    f: Freq { level: Level::Constant, perlight },
+                    pl_origin: l.mods.perlight.and_then(|s| origin(s, format!("`{}` is declared `perlight`", l.name.name), None)),
+                    ..Val::default()
+                },
+            };
+            fixed_locals.push(l.mods.freq.is_some());
+            locals.push(v);
+        }
+        let mut inst = Inst { f, ctx: func.kind.context(), params, locals, fixed_locals, fixed_params, record: false, speculative, path };
+        self.stack.push(f);
+        // Least fixpoint: unqualified locals only rise, and the lattice is
+        // 4 levels x perlight, so this ends within 8 passes per variable.
+        let bound = 2 + 8 * (inst.locals.len() + inst.params.len());
+        let mut ret = Val::default();
+        for _ in 0..bound {
+            let before: Vec<Freq> = inst.locals.iter().chain(&inst.params).map(|v| v.f).collect();
+            ret = self.body(&mut inst);
+            let after: Vec<Freq> = inst.locals.iter().chain(&inst.params).map(|v| v.f).collect();
+            if before == after || self.limit_hit {
+                break;
+            }
+        }
+        if record {
+            inst.record = true;
+            ret = self.body(&mut inst);
+            self.record_entries(&inst);
+        }
+        self.stack.pop();
+        if !record {
+            self.memo.insert(key, ret.clone());
+        }
+        ret
+    }
+
+    fn record_entries(&mut self, inst: &Inst) {
+        let func = self.ast.function(inst.f);
+        let sf = &self.sema.fns[inst.f.0 as usize];
+        let known = !inst.speculative;
+        for (p, v) in func.params.iter().zip(&inst.params) {
+            self.table.entries.push(FreqEntry {
+                name: p.name.name.clone(),
+                kind: DeclKind::Parameter,
+                span: p.name.span,
+                ty: p.ty,
+                freq: known.then_some(v.f),
+                function: inst.f,
+                shader: self.shader,
+                call_path: inst.path.clone(),
+            });
+        }
+        for (l, v) in sf.locals.iter().zip(&inst.locals) {
+            self.table.entries.push(FreqEntry {
+                name: l.name.name.clone(),
+                kind: DeclKind::Variable,
+                span: l.name.span,
+                ty: l.ty,
+                freq: known.then_some(v.f),
+                function: inst.f,
+                shader: self.shader,
+                call_path: inst.path.clone(),
+            });
+        }
+    }
+
+    fn body(&mut self, inst: &mut Inst) -> Val {
+        let func = self.ast.function(inst.f);
+        let sf = &self.sema.fns[inst.f.0 as usize];
+        let mut ret: Option<Val> = None;
+        for (si, stmt) in func.body.iter().enumerate() {
+            match &stmt.kind {
+                StmtKind::Decl(d) => {
+                    let Some(init) = d.init else { continue };
+                    let v = self.expr(inst, init);
+                    if let Some(&l) = sf.decl_local.get(&si) {
+                        self.store(inst, Res::Local(l), v, init);
+                    }
+                }
+                StmtKind::Assign { value: Some(value), .. } => {
+                    let v = self.expr(inst, *value);
+                    if let Some(&res) = sf.assign_target.get(&si) {
+                        self.store(inst, res, v, *value);
+                    }
+                }
+                StmtKind::Assign { value: None, .. } => {}
+                StmtKind::Expr(e) => {
+                    self.expr(inst, *e);
+                }
+                StmtKind::Return(Some(e)) => {
+                    let v = self.expr(inst, *e);
+                    if ret.is_none() {
+                        ret = Some(v);
+                    }
+                }
+                StmtKind::Return(None) => {}
+            }
+        }
+        ret.unwrap_or_default()
+    }
+
+    /// Writes `v` to a variable: raises an unqualified one, checks a
+    /// declared one.
+    fn store(&mut self, inst: &mut Inst, res: Res, v: Val, at: ExprId) {
+        let (slot, fixed, name, mods) = match res {
+            Res::Local(l) => {
+                let info = &self.sema.fns[inst.f.0 as usize].locals[l as usize];
+                (&mut inst.locals[l as usize], inst.fixed_locals[l as usize], &info.name.name, &info.mods)
+            }
+            Res::Param(p) => {
+                let param = &self.ast.function(inst.f).params[p as usize];
+                (&mut inst.params[p as usize], inst.fixed_params[p as usize], &param.name.name, &param.mods)
+            }
+            _ => return,
+        };
+        if !fixed {
+            let raised = slot.join(&v);
+            let why = format!("`{name}` is assigned a {} value", raised.f.level.as_str());
+            let o = if v.f.level > slot.f.level { origin(self.ast.expr(at).span, why, v.origin.clone()) } else { slot.origin.clone() };
+            let pl = slot.pl_origin.clone().or_else(|| {
+                v.f.perlight.then(|| origin(self.ast.expr(at).span, format!("`{name}` is assigned a per-light value"), v.pl_origin.clone())).flatten()
+            });
+            *slot = Val { f: raised.f, origin: o, pl_origin: pl, tex: raised.tex };
+            return;
+        }
+        if !inst.record {
+            return;
+        }
+        let declared = slot.f;
+        let span = self.ast.expr(at).span;
+        if v.f.level > declared.level {
+            let (lvl, mspan) = mods.freq.unwrap_or((declared.level, span));
+            let mut d = Diagnostic::new(Code::FreqDemotion, span, format!(
+                "`{}` variable `{name}` cannot hold a {} value",
+                lvl.as_str(),
+                v.f.level.as_str()
+            ))
+            .label(format!("computed per {}", level_unit(v.f.level)))
+            .secondary(mspan, format!("`{name}` is declared `{}` here", lvl.as_str()));
+            d = add_chain(d, &v.origin);
+            d = d.note("values may be promoted to a higher frequency, never demoted")
+                .fix(format!("declare `{name}` as `{}`", v.f.level.as_str()), mspan, v.f.level.as_str());
+            self.diags.push(d);
+        }
+        if v.f.perlight && !declared.perlight {
+            let mut d = Diagnostic::new(Code::FreqPerlightToNonperlight, span, format!(
+                "variable `{name}` is not `perlight` but is given a per-light value"
+            ))
+            .label("one value per light");
+            d = add_chain(d, &v.pl_origin);
+            if let Some((_, mspan)) = mods.freq {
+                d = d.fix("declare it `perlight`", Span { end: mspan.start, ..mspan }, "perlight ");
+            }
+            d = d.note("sum over the lights with `integrate(...)`, or declare the variable `perlight`");
+            self.diags.push(d);
+        }
+    }
+
+    fn expr(&mut self, inst: &mut Inst, e: ExprId) -> Val {
+        self.work += 1;
+        if inst.record && self.work > MAX_INLINE * 4 && !self.limit_hit {
+            self.limit_hit = true;
+            let span = inst.path.first().copied().unwrap_or(self.ast.expr(e).span);
+            self.diags.push(
+                Diagnostic::new(Code::LimitInlineSize, span, format!(
+                    "inlining this shader's calls produces more than {MAX_INLINE} expression nodes"
+                ))
+                .label("analysis stopped inside this call")
+                .note("frequencies past this point are not inferred; reduce the depth or fan-out of nested calls"),
+            );
+        }
+        if self.limit_hit {
+            return Val { f: Freq { level: Level::Fragment, perlight: false }, ..Val::default() };
+        }
+        let ast = self.ast;
+        let node = ast.expr(e);
+        let v = match &node.kind {
+            ExprKind::Number(_) | ExprKind::Bool(_) | ExprKind::Error => Val::constant(),
+            ExprKind::Paren(x) => self.expr(inst, *x),
+            ExprKind::Unary { operand, .. } => self.expr(inst, *operand),
+            ExprKind::Binary { lhs, rhs, .. } => {
+                let a = self.expr(inst, *lhs);
+                let b = self.expr(inst, *rhs);
+                a.join(&b)
+            }
+            ExprKind::Brace { elems, .. } => {
+                let mut acc = Val::constant();
+                for &x in elems {
+                    let v = self.expr(inst, x);
+                    acc = acc.join(&v);
+                }
+                acc
+            }
+            ExprKind::Index { base, index } => {
+                let b = self.expr(inst, *base);
+                let i = self.expr(inst, *index);
+                if inst.record && i.f.level > Level::Constant {
+                    let mut d = Diagnostic::new(Code::FreqIndexNotConstant, ast.expr(*index).span, format!(
+                        "component index must be a constant, but this is {}",
+                        i.f.level.as_str()
+                    ))
+                    .label(format!("{} value", i.f.level.as_str()));
+                    d = add_chain(d, &i.origin);
+                    self.diags.push(d);
+                }
+                Val { tex: None, ..b.join(&i) }
+            }
+            ExprKind::Name(id) => self.name(inst, e, id),
+            ExprKind::Call { callee, args } => self.call(inst, e, callee, args),
+        };
+        if inst.record {
+            let slot = &mut self.table.expr[e.0 as usize];
+            *slot = Some(slot.map_or(v.f, |s| s.join(v.f)));
+        }
+        v
+    }
+
+    fn name(&mut self, inst: &Inst, e: ExprId, id: &Ident) -> Val {
+        let Some(res) = self.sema.res(e) else { return Val::constant() };
+        let (inner, what) = match res {
+            Res::Local(l) => (inst.locals[l as usize].clone(), "variable"),
+            Res::Param(p) => (inst.params[p as usize].clone(), "parameter"),
+            Res::Constant(_) | Res::Broken => return Val::constant(),
+            Res::Predefined(p) => {
+                let pd = &PREDEFINED[p as usize];
+                if pd.is_light_color() {
+                    let o = origin(id.span, "`Cl` is the colour of each bound light (here the default headlight, a constant)", None);
+                    return Val { f: self.cl.f, origin: o.clone(), pl_origin: o, tex: None };
+                }
+                let perlight = pd.perlight && inst.ctx == Context::Surface;
+                let o = origin(id.span, format!("`{}` is a {} value", pd.name, pd.level.as_str()), None);
+                let pl = perlight.then(|| origin(id.span, format!("`{}` differs for each light", pd.name), None)).flatten();
+                return Val { f: Freq { level: pd.level, perlight }, origin: o, pl_origin: pl, tex: None };
+            }
+        };
+        let lvl = inner.f.level;
+        let o = if lvl > Level::Constant {
+            origin(id.span, format!("{what} `{}` is {}", id.name, lvl.as_str()), inner.origin.clone())
+        } else {
+            None
+        };
+        let pl = if inner.f.perlight {
+            origin(id.span, format!("{what} `{}` is per-light", id.name), inner.pl_origin.clone())
+        } else {
+            None
+        };
+        Val { f: inner.f, origin: o, pl_origin: pl, tex: inner.tex }
+    }
+
+    fn call(&mut self, inst: &mut Inst, e: ExprId, callee: &Ident, args: &[ExprId]) -> Val {
+        let vals: Vec<Val> = args.iter().map(|&a| self.expr(inst, a)).collect();
+        let span = self.ast.expr(e).span;
+        match self.sema.callee(e) {
+            None => vals.iter().fold(Val::constant(), |a, b| a.join(b)),
+            Some(Callee::Builtin(b)) => match b.freq {
+                FreqRule::Join => vals.iter().fold(Val::constant(), |a, b| a.join(b)),
+                FreqRule::Fragment => {
+                    if let (Some(dim), Some(t)) = (b.tex, vals.first()) {
+                        if let (Some(root), true) = (t.tex, inst.record) {
+                            self.texture_dim(root, dim, span);
+                        }
+                    }
+                    let why = match b.tex {
+                        Some(_) => format!("`{}` lookups are always per fragment", b.name),
+                        None => format!("`{}` is only known per fragment", b.name),
+                    };
+                    let joined = vals.iter().fold(Val::constant(), |a, b| a.join(b));
+                    Val { f: Freq { level: Level::Fragment, perlight: joined.f.perlight }, origin: origin(span, why, None), pl_origin: joined.pl_origin, tex: None }
+                }
+                FreqRule::Integrate => {
+                    let v = vals.into_iter().next().unwrap_or_default();
+                    if inst.record && !inst.speculative && !v.f.perlight && inst.ctx == Context::Surface {
+                        self.diags.push(
+                            Diagnostic::new(Code::FreqIntegrateNotPerlight, args.first().map_or(span, |&a| self.ast.expr(a).span), "`integrate` needs a per-light value")
+                                .label("this does not vary per light")
+                                .note("use `L`, `H`, `Sdist`, `Cl` or a perlight variable inside `integrate(...)`"),
+                        );
+                    }
+                    Val { f: Freq { level: v.f.level, perlight: false }, origin: v.origin, pl_origin: None, tex: None }
+                }
+            },
+            Some(Callee::User(g)) => {
+                let func = self.ast.function(g);
+                let mut params = Vec::with_capacity(vals.len());
+                for (i, (p, v)) in func.params.iter().zip(vals).enumerate() {
+                    params.push(self.bind_param(inst, p, v, args.get(i).copied()));
+                }
+                let mut path = Vec::new();
+                if inst.record {
+                    path = inst.path.clone();
+                    path.push(span);
+                }
+                let r = self.instantiate(g, params, inst.record, inst.speculative, path);
+                let o = if r.f.level > Level::Constant {
+                    origin(span, format!("`{}` returns a {} value here", callee.name, r.f.level.as_str()), r.origin.clone())
+                } else {
+                    None
+                };
+                let pl = r.f.perlight.then(|| origin(span, format!("`{}` returns a per-light value here", callee.name), r.pl_origin.clone())).flatten();
+                Val { f: r.f, origin: o, pl_origin: pl, tex: r.tex }
+            }
+        }
+    }
+
+    /// The value a parameter takes for an argument, checking constraints.
+    fn bind_param(&mut self, inst: &Inst, p: &Param, v: Val, arg: Option<ExprId>) -> Val {
+        let perlight = p.mods.perlight.is_some();
+        let Some((lvl, mspan)) = p.mods.freq else {
+            let mut v = v;
+            if perlight && !v.f.perlight {
+                v.f.perlight = true;
+            }
+            return v;
+        };
+        if inst.record {
+            if let Some(a) = arg {
+                let aspan = self.ast.expr(a).span;
+                if v.f.level > lvl {
+                    let mut d = Diagnostic::new(Code::FreqParamConstraint, aspan, format!(
+                        "parameter `{}` is declared `{}`, but this argument is {}",
+                        p.name.name,
+                        lvl.as_str(),
+                        v.f.level.as_str()
+                    ))
+                    .label(format!("computed per {}", level_unit(v.f.level)))
+                    .secondary(mspan, format!("`{}` is declared `{}` here", p.name.name, lvl.as_str()));
+                    d = add_chain(d, &v.origin);
+                    self.diags.push(d);
+                }
+                if v.f.perlight && !perlight {
+                    let mut d = Diagnostic::new(Code::FreqPerlightToNonperlight, aspan, format!(
+                        "parameter `{}` is not `perlight` but this argument is per-light",
+                        p.name.name
+                    ))
+                    .label("one value per light")
+                    .fix("declare the parameter `perlight`", Span { end: mspan.start, ..mspan }, "perlight ");
+                    d = add_chain(d, &v.pl_origin);
+                    self.diags.push(d);
+                }
+            }
+        }
+        Val {
+            f: Freq { level: lvl, perlight },
+            origin: origin(mspan, format!("parameter `{}` is declared `{}`", p.name.name, lvl.as_str()), None),
+            pl_origin: if perlight { v.pl_origin } else { None },
+            tex: v.tex,
+        }
+    }
+
+    fn texture_dim(&mut self, root: Span, dim: TexDim, at: Span) {
+        match self.tex_dims.get(&root) {
+            Some(&(d, first)) if d != dim => {
+                self.diags.push(
+                    Diagnostic::new(Code::TypeTexrefDimension, at, format!("texture used as {} here but as {} before", dim.name(), d.name()))
+                        .label(format!("{} lookup", dim.name()))
+                        .secondary(first, format!("{} lookup", d.name()))
+                        .secondary(root, "the texref"),
+                );
+            }
+            Some(_) => {}
+            None => {
+                self.tex_dims.insert(root, (dim, at));
+            }
+        }
+    }
+}
+
+fn level_unit(l: Level) -> &'static str {
+    match l {
+        Level::Constant => "compilation",
+        Level::PrimitiveGroup => "draw (primitive group)",
+        Level::Vertex => "vertex",
+        Level::Fragment => "fragment",
+    }
+}
+
+/// Secondary labels for the provenance chain (at most three, no repeats).
+fn add_chain(mut d: Diagnostic, o: &Option<Rc<Origin>>) -> Diagnostic {
+    let mut cur = o.clone();
+    let mut n = 0;
+    while let Some(x) = cur {
+        if n == 3 {
+            break;
+        }
+        if x.span != d.primary.span && !d.secondary.iter().any(|l| l.span == x.span) {
+            d = d.secondary(x.span, x.why.clone());
+            n += 1;
+        }
+        cur = x.via.clone();
+    }
+    d
+}
+
+fn last_return(f: &Function) -> Option<ExprId> {
+    f.body.iter().find_map(|s| match s.kind {
+        StmtKind::Return(Some(e)) => Some(e),
+        _ => None,
+    })
+}

@@ -1,0 +1,821 @@
+//! Names, overloads and types: one pass over every body, filling side
+//! tables keyed by expression id. Frequencies are a later pass
+//! ([`super::freq`]) that reads these tables.
+
+use std::collections::HashMap;
+
+use crate::builtins::{self, Builtin};
+use crate::codes::Code;
+use crate::diagnostic::Diagnostic;
+use crate::predefined::{self, PREDEFINED};
+use crate::source::{SourceMap, Span};
+use crate::suggest::{self, Candidate};
+use crate::syntax::ast::*;
+use crate::types::{binary_result, Type};
+
+/// What a name expression refers to.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Res {
+    Local(u32),
+    Param(u32),
+    Constant(u32),
+    Predefined(u32),
+    /// A name declared in a statement lost to a syntax error.
+    Broken,
+}
+
+#[derive(Copy, Clone, Debug)]
+pub enum Callee {
+    User(FnId),
+    Builtin(&'static Builtin),
+}
+
+#[derive(Clone, Debug)]
+pub struct LocalInfo {
+    pub name: Ident,
+    pub ty: Option<Type>,
+    pub mods: Modifiers,
+    pub has_init: bool,
+    pub read: bool,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct FnSema {
+    pub locals: Vec<LocalInfo>,
+    /// Statement index → the local it declares.
+    pub decl_local: HashMap<usize, u32>,
+    /// Statement index → the variable an assignment writes.
+    pub assign_target: HashMap<usize, Res>,
+    pub params_read: Vec<bool>,
+    /// Functions this body calls, with the call expression.
+    pub calls: Vec<(FnId, ExprId)>,
+}
+
+#[derive(Debug, Default)]
+pub struct Sema {
+    pub expr_ty: Vec<Type>,
+    pub names: Vec<Option<Res>>,
+    pub calls: Vec<Option<Callee>>,
+    pub fns: Vec<FnSema>,
+    pub fns_by_name: HashMap<String, Vec<FnId>>,
+    pub constants_by_name: HashMap<String, u32>,
+    pub constant_ty: Vec<Type>,
+}
+
+impl Sema {
+    pub fn ty(&self, e: ExprId) -> Type {
+        self.expr_ty.get(e.0 as usize).copied().unwrap_or(Type::Error)
+    }
+    pub fn res(&self, e: ExprId) -> Option<Res> {
+        self.names.get(e.0 as usize).copied().flatten()
+    }
+    pub fn callee(&self, e: ExprId) -> Option<Callee> {
+        self.calls.get(e.0 as usize).copied().flatten()
+    }
+}
+
+/// `name(float3, texref) -> float`
+pub fn signature_text(f: &Function) -> String {
+    let params: Vec<&str> = f.params.iter().map(|p| p.ty.map_or("?", |t| t.name())).collect();
+    format!("{}({}) -> {}", f.name.name, params.join(", "), f.ret.map_or("?", |t| t.name()))
+}
+
+pub fn analyze(ast: &Ast, sources: &SourceMap, diags: &mut Vec<Diagnostic>) -> Sema {
+    let mut s = Checker {
+        ast,
+        sources,
+        diags,
+        sema: Sema {
+            expr_ty: vec![Type::Error; ast.exprs.len()],
+            names: vec![None; ast.exprs.len()],
+            calls: vec![None; ast.exprs.len()],
+            fns: vec![FnSema::default(); ast.functions.len()],
+            ..Sema::default()
+        },
+    };
+    s.collect();
+    for (i, c) in ast.constants.iter().enumerate() {
+        let ty = match c.init {
+            Some(init) => {
+                let mut cx = FnCx::file_scope();
+                let t = s.expr(&mut cx, init);
+                s.expect_type(c.ty, t, init, "constant initialiser");
+                t
+            }
+            None => Type::Error,
+        };
+        s.sema.constant_ty[i] = c.ty.unwrap_or(ty);
+    }
+    for id in ast.fn_ids() {
+        s.function(id);
+    }
+    s.recursion();
+    s.sema
+}
+
+struct Checker<'a> {
+    ast: &'a Ast,
+    sources: &'a SourceMap,
+    diags: &'a mut Vec<Diagnostic>,
+    sema: Sema,
+}
+
+/// Per-body state of the walk.
+struct FnCx {
+    fn_id: Option<FnId>,
+    ctx: Context,
+    visible: HashMap<String, Res>,
+    /// Every local of the body, for "used before its declaration".
+    declared_later: HashMap<String, Span>,
+    broken: Vec<String>,
+    /// Locals with no value yet (declared without initialiser).
+    unset: Vec<bool>,
+}
+
+impl FnCx {
+    fn file_scope() -> FnCx {
+        FnCx {
+            fn_id: None,
+            ctx: Context::Plain,
+            visible: HashMap::new(),
+            declared_later: HashMap::new(),
+            broken: Vec::new(),
+            unset: Vec::new(),
+        }
+    }
+}
+
+impl Checker<'_> {
+    fn collect(&mut self) {
+        let ast = self.ast;
+        let mut shaders: HashMap<&str, Span> = HashMap::new();
+        for id in ast.fn_ids() {
+            let f = ast.function(id);
+            if f.kind.is_shader() {
+                if let Some(&first) = shaders.get(f.name.name.as_str()) {
+                    self.diags.push(
+                        Diagnostic::new(Code::NameRedefined, f.name.span, format!("shader `{}` is defined twice", f.name.name))
+                            .label("second definition")
+                            .secondary(first, "first definition"),
+                    );
+                } else {
+                    shaders.insert(&f.name.name, f.name.span);
+                }
+                continue;
+            }
+            let list = self.sema.fns_by_name.entry(f.name.name.clone()).or_default();
+            let dup = list.iter().copied().find(|&o| {
+                let g = ast.function(o);
+                g.params.len() == f.params.len() && g.params.iter().zip(&f.params).all(|(a, b)| a.ty == b.ty)
+            });
+            if let Some(o) = dup {
+                self.diags.push(
+                    Diagnostic::new(Code::NameDuplicateFunction, f.name.span, format!(
+                        "`{}` is defined twice with the same parameter types",
+                        signature_text(f)
+                    ))
+                    .label("second definition")
+                    .secondary(ast.function(o).name.span, "first definition"),
+                );
+            } else {
+                list.push(id);
+            }
+        }
+        self.sema.constant_ty = vec![Type::Error; ast.constants.len()];
+        for (i, c) in ast.constants.iter().enumerate() {
+            if let Some(&first) = self.sema.constants_by_name.get(&c.name.name) {
+                self.diags.push(
+                    Diagnostic::new(Code::NameRedefined, c.name.span, format!("constant `{}` is defined twice", c.name.name))
+                        .label("second definition")
+                        .secondary(ast.constants[first as usize].name.span, "first definition"),
+                );
+            } else {
+                self.sema.constants_by_name.insert(c.name.name.clone(), i as u32);
+            }
+        }
+    }
+
+    fn function(&mut self, id: FnId) {
+        let ast = self.ast;
+        let f = ast.function(id);
+        let ctx = f.kind.context();
+        let mut cx = FnCx {
+            fn_id: Some(id),
+            ctx,
+            visible: HashMap::new(),
+            declared_later: HashMap::new(),
+            broken: f.broken_decls.clone(),
+            unset: Vec::new(),
+        };
+        self.sema.fns[id.0 as usize].params_read = vec![false; f.params.len()];
+        for (i, p) in f.params.iter().enumerate() {
+            if let Some(span) = p.mods.perlight {
+                if ctx != Context::Surface {
+                    self.perlight_context(span, f);
+                }
+            }
+            if let Some(Res::Param(first)) = cx.visible.get(&p.name.name) {
+                self.diags.push(
+                    Diagnostic::new(Code::NameRedefined, p.name.span, format!("parameter `{}` is declared twice", p.name.name))
+                        .label("second declaration")
+                        .secondary(f.params[*first as usize].name.span, "first declaration"),
+                );
+                continue;
+            }
+            cx.visible.insert(p.name.name.clone(), Res::Param(i as u32));
+        }
+        for s in &f.body {
+            if let StmtKind::Decl(d) = &s.kind {
+                cx.declared_later.entry(d.name.name.clone()).or_insert(d.name.span);
+            }
+        }
+        let mut returned: Option<Span> = None;
+        let mut unreachable_reported = false;
+        for (si, stmt) in f.body.iter().enumerate() {
+            if let (Some(ret), false) = (returned, unreachable_reported) {
+                unreachable_reported = true;
+                let last = f.body.last().map_or(stmt.span, |l| l.span);
+                self.diags.push(
+                    Diagnostic::new(Code::StmtUnreachable, stmt.span.to(last), "unreachable code after `return`")
+                        .label("never executed")
+                        .secondary(ret, "the function returns here"),
+                );
+            }
+            match &stmt.kind {
+                StmtKind::Decl(d) => {
+                    if let Some(span) = d.mods.perlight {
+                        if ctx != Context::Surface {
+                            self.perlight_context(span, f);
+                        }
+                    }
+                    let t = d.init.map(|e| self.expr(&mut cx, e));
+                    if let (Some(t), Some(e)) = (t, d.init) {
+                        self.expect_type(d.ty, t, e, "initialiser");
+                    }
+                    let prev = cx.visible.get(&d.name.name).copied();
+                    let sema_fn = &mut self.sema.fns[id.0 as usize];
+                    let lid = sema_fn.locals.len() as u32;
+                    sema_fn.locals.push(LocalInfo {
+                        name: d.name.clone(),
+                        ty: d.ty,
+                        mods: d.mods.clone(),
+                        has_init: d.init.is_some(),
+                        read: false,
+                    });
+                    sema_fn.decl_local.insert(si, lid);
+                    cx.unset.push(d.init.is_none());
+                    match prev {
+                        Some(Res::Local(o)) => {
+                            let first = self.sema.fns[id.0 as usize].locals[o as usize].name.span;
+                            self.redefined(&d.name, first, "variable");
+                        }
+                        Some(Res::Param(o)) => self.redefined(&d.name, f.params[o as usize].name.span, "parameter"),
+                        _ => {}
+                    }
+                    cx.visible.insert(d.name.name.clone(), Res::Local(lid));
+                }
+                StmtKind::Assign { target, value } => {
+                    let vt = value.map(|v| self.expr(&mut cx, v));
+                    let res = self.lookup_target(&mut cx, target);
+                    if let Some(res) = res {
+                        self.sema.fns[id.0 as usize].assign_target.insert(si, res);
+                        let target_ty = self.res_type(id, res);
+                        if let (Some(vt), Some(v)) = (vt, *value) {
+                            self.expect_type(target_ty, vt, v, "assigned value");
+                        }
+                        if let Res::Local(l) = res {
+                            if let Some(u) = cx.unset.get_mut(l as usize) {
+                                *u = false;
+                            }
+                        }
+                    }
+                }
+                StmtKind::Expr(e) => {
+                    let t = self.expr(&mut cx, *e);
+                    if !t.is_error() {
+                        self.diags.push(
+                            Diagnostic::new(Code::StmtNoEffect, stmt.span, "expression statement has no effect")
+                                .label("value computed and dropped")
+                                .note("RTSL has no side effects; assign the value to a variable or remove the statement"),
+                        );
+                    }
+                }
+                StmtKind::Return(value) => {
+                    match value {
+                        Some(v) => {
+                            let t = self.expr(&mut cx, *v);
+                            self.expect_type(f.ret, t, *v, "return value");
+                        }
+                        None => {
+                            if let Some(rt) = f.ret {
+                                self.diags.push(
+                                    Diagnostic::new(Code::TypeMismatch, stmt.span, format!("`return` without a value in a {} returning `{rt}`", f.kind.describe()))
+                                        .label(format!("expected a `{rt}` value")),
+                                );
+                            }
+                        }
+                    }
+                    returned.get_or_insert(stmt.span);
+                }
+            }
+        }
+        if returned.is_none() && !f.has_syntax_errors {
+            let end = Span { file: f.body_span.file, start: f.body_span.end.saturating_sub(1), end: f.body_span.end };
+            self.diags.push(
+                Diagnostic::new(Code::StmtMissingReturn, end, format!("{} `{}` has no `return` statement", f.kind.describe(), f.name.name))
+                    .label("expected `return ...;` before the end of the body")
+                    .secondary(f.ret_span, format!("declared to return `{}`", f.ret.map_or("a value", |t| t.name()))),
+            );
+        }
+        if !f.has_syntax_errors {
+            self.unused(id);
+        }
+    }
+
+    fn unused(&mut self, id: FnId) {
+        let f = self.ast.function(id);
+        let sf = &self.sema.fns[id.0 as usize];
+        let mut out = Vec::new();
+        for l in &sf.locals {
+            if !l.read && !l.name.name.starts_with('_') {
+                out.push(
+                    Diagnostic::new(Code::UnusedVariable, l.name.span, format!("unused variable `{}`", l.name.name))
+                        .label("never read")
+                        .fix("prefix with `_` to mark it as intentionally unused", l.name.span, format!("_{}", l.name.name)),
+                );
+            }
+        }
+        for (p, &read) in f.params.iter().zip(&sf.params_read) {
+            if !read && !p.name.name.starts_with('_') {
+                out.push(
+                    Diagnostic::new(Code::UnusedParameter, p.name.span, format!("unused parameter `{}`", p.name.name))
+                        .label("never read")
+                        .fix("prefix with `_` to mark it as intentionally unused", p.name.span, format!("_{}", p.name.name)),
+                );
+            }
+        }
+        self.diags.extend(out);
+    }
+
+    fn perlight_context(&mut self, span: Span, f: &Function) {
+        self.diags.push(
+            Diagnostic::new(Code::ModifierPerlightContext, span, format!("`perlight` in a {}", f.kind.describe()))
+                .label("only surface shaders and surface functions are instanced per light")
+                .fix("remove `perlight`", span, ""),
+        );
+    }
+
+    fn redefined(&mut self, name: &Ident, first: Span, what: &str) {
+        self.diags.push(
+            Diagnostic::new(Code::NameRedefined, name.span, format!("`{}` is already declared as a {what} of this function", name.name))
+                .label("second declaration")
+                .secondary(first, "first declaration"),
+        );
+    }
+
+    fn res_type(&self, id: FnId, res: Res) -> Option<Type> {
+        match res {
+            Res::Local(l) => self.sema.fns[id.0 as usize].locals[l as usize].ty,
+            Res::Param(p) => self.ast.function(id).params[p as usize].ty,
+            Res::Constant(c) => Some(self.sema.constant_ty[c as usize]),
+            Res::Predefined(p) => Some(PREDEFINED[p as usize].ty),
+            Res::Broken => None,
+        }
+    }
+
+    fn lookup_target(&mut self, cx: &mut FnCx, target: &Ident) -> Option<Res> {
+        let res = self.resolve_name(cx, target, None)?;
+        match res {
+            Res::Constant(_) | Res::Predefined(_) => {
+                let what = if matches!(res, Res::Constant(_)) { "file-scope constant" } else { "predefined variable" };
+                self.diags.push(
+                    Diagnostic::new(Code::NameAssignReadonly, target.span, format!("cannot assign to {what} `{}`", target.name))
+                        .label("read-only")
+                        .note(format!("declare a local copy first, e.g. `fragment float3 n = {}; n = normalize(n);`", target.name)),
+                );
+                None
+            }
+            r => Some(r),
+        }
+    }
+
+    /// Resolves a name use; reports undefined names. `use_ty` is the type the
+    /// use would like, for ranking suggestions.
+    fn resolve_name(&mut self, cx: &mut FnCx, name: &Ident, want: Option<Type>) -> Option<Res> {
+        if let Some(&r) = cx.visible.get(&name.name) {
+            return Some(r);
+        }
+        if let Some(&c) = self.sema.constants_by_name.get(&name.name) {
+            return Some(Res::Constant(c));
+        }
+        let pre = predefined::lookup(&name.name);
+        if let Some((i, p)) = pre {
+            if p.visible_in(cx.ctx) {
+                return Some(Res::Predefined(i as u32));
+            }
+        }
+        if cx.broken.contains(&name.name) {
+            return Some(Res::Broken);
+        }
+        if let Some(&decl) = cx.declared_later.get(&name.name) {
+            self.diags.push(
+                Diagnostic::new(Code::NameUsedBeforeDeclaration, name.span, format!("`{}` is used before its declaration", name.name))
+                    .label("used here")
+                    .secondary(decl, "declared later here"),
+            );
+            return Some(Res::Broken);
+        }
+        if let Some((_, p)) = pre {
+            let what = cx.fn_id.map_or("file scope", |f| self.ast.function(f).kind.describe());
+            let mut d = Diagnostic::new(Code::NameNotInContext, name.span, format!("predefined variable `{}` is not available in a {what}", name.name))
+                .label(format!("only in {}", p.contexts_text()));
+            if let Some(f) = cx.fn_id.map(|f| self.ast.function(f)) {
+                if f.kind == FnKind::Plain && p.surface {
+                    let at = Span { file: f.span.file, start: f.span.start, end: f.span.start };
+                    d = d.fix("make this a `surface` function", at, "surface ");
+                }
+            }
+            self.diags.push(d);
+            return Some(Res::Broken);
+        }
+        // Undefined: rank everything visible here.
+        let fits = |t: Option<Type>| match (want, t) {
+            (Some(w), Some(t)) => t.assignable_to(w),
+            _ => true,
+        };
+        let mut cands: Vec<Candidate> = Vec::new();
+        let fn_id = cx.fn_id;
+        for (n, &r) in &cx.visible {
+            let t = fn_id.and_then(|f| self.res_type(f, r));
+            cands.push(Candidate { name: n, fits: fits(t) });
+        }
+        for (n, &c) in &self.sema.constants_by_name {
+            cands.push(Candidate { name: n, fits: fits(Some(self.sema.constant_ty[c as usize])) });
+        }
+        for p in PREDEFINED.iter().filter(|p| p.visible_in(cx.ctx)) {
+            cands.push(Candidate { name: p.name, fits: fits(Some(p.ty)) });
+        }
+        let best = suggest::rank(&name.name, cands);
+        let best: Vec<String> = best.into_iter().map(str::to_string).collect();
+        let mut d = Diagnostic::new(Code::NameUndefined, name.span, format!("cannot find `{}` in this scope", name.name));
+        if let Some(b) = best.first() {
+            d = d.label(format!("did you mean `{b}`?"));
+            for b in &best {
+                d = d.fix(format!("replace with `{b}`"), name.span, b.clone());
+            }
+            if best.len() > 1 {
+                let others: Vec<String> = best[1..].iter().map(|b| format!("`{b}`")).collect();
+                d = d.note(format!("other close names: {}", others.join(", ")));
+            }
+        } else {
+            d = d.label("not declared");
+        }
+        self.diags.push(d);
+        Some(Res::Broken)
+    }
+
+    fn expect_type(&mut self, want: Option<Type>, got: Type, at: ExprId, what: &str) {
+        let Some(want) = want else { return };
+        if got.assignable_to(want) {
+            return;
+        }
+        let span = self.ast.expr(at).span;
+        let mut d = Diagnostic::new(Code::TypeMismatch, span, format!("mismatched types: expected `{want}`, found `{got}`"))
+            .label(format!("this {what} is `{got}`"));
+        match (want.float_size(), got.float_size()) {
+            (Some(3), Some(4)) => {
+                d = d.fix("take the first three components with `rgb(...)`", span, format!("rgb({})", self.src_hint(at)));
+            }
+            (Some(w), Some(1)) if w > 1 => {
+                let x = self.src_hint(at);
+                let rep = vec![x; w as usize].join(", ");
+                d = d.fix(format!("broadcast to a `{want}`"), span, format!("{{{rep}}}"));
+            }
+            (Some(4), Some(3)) => {
+                d = d.fix("append a fourth component", span, format!("{{{}, 1}}", self.src_hint(at)));
+            }
+            _ => {}
+        }
+        self.diags.push(d);
+    }
+
+    /// The source text of an expression, for fixes that wrap it.
+    fn src_hint(&self, at: ExprId) -> String {
+        self.sources.slice(self.ast.expr(at).span).to_string()
+    }
+
+    fn set_ty(&mut self, e: ExprId, t: Type) -> Type {
+        self.sema.expr_ty[e.0 as usize] = t;
+        t
+    }
+
+    fn expr(&mut self, cx: &mut FnCx, e: ExprId) -> Type {
+        let ast = self.ast;
+        let node = ast.expr(e);
+        let t = match &node.kind {
+            ExprKind::Number(_) => Type::Float(1),
+            ExprKind::Bool(_) => Type::Bool,
+            ExprKind::Error => Type::Error,
+            ExprKind::Paren(inner) => self.expr(cx, *inner),
+            ExprKind::Name(id) => match self.resolve_name(cx, id, None) {
+                Some(res) => {
+                    self.sema.names[e.0 as usize] = Some(res);
+                    self.mark_read(cx, res, id);
+                    match cx.fn_id {
+                        Some(f) => self.res_type(f, res).unwrap_or(Type::Error),
+                        None => match res {
+                            Res::Constant(c) => self.sema.constant_ty[c as usize],
+                            _ => Type::Error,
+                        },
+                    }
+                }
+                None => Type::Error,
+            },
+            ExprKind::Unary { op, operand } => {
+                let t = self.expr(cx, *operand);
+                let ok = match op {
+                    UnaryOp::Neg => t.is_error() || t.float_size().is_some() || t.matrix_size().is_some(),
+                    UnaryOp::Not => t.is_error() || t == Type::Bool,
+                };
+                if ok {
+                    t.arith()
+                } else {
+                    let sym = if *op == UnaryOp::Neg { "-" } else { "!" };
+                    self.diags.push(
+                        Diagnostic::new(Code::TypeOperator, node.span, format!("cannot apply unary `{sym}` to `{t}`"))
+                            .label(format!("operand is `{t}`")),
+                    );
+                    Type::Error
+                }
+            }
+            ExprKind::Binary { op, lhs, rhs } => {
+                let l = self.expr(cx, *lhs);
+                let r = self.expr(cx, *rhs);
+                match binary_result(*op, l, r) {
+                    Some(t) => t,
+                    None => {
+                        let mut d = Diagnostic::new(Code::TypeOperator, node.span, format!("cannot apply `{}` to `{l}` and `{r}`", op.as_str()))
+                            .label(format!("`{l}` {} `{r}`", op.as_str()))
+                            .secondary(ast.expr(*lhs).span, format!("`{l}`"))
+                            .secondary(ast.expr(*rhs).span, format!("`{r}`"));
+                        if l.matrix_size() == Some(4) && r.float_size() == Some(3) {
+                            d = d.note("a matrix4 transforms a float4: write `{v, 1}` for a point or `{v, 0}` for a direction");
+                        } else if l.float_size().is_some() && r.float_size().is_some() {
+                            d = d.note("component-wise operators need equal sizes or a scalar operand");
+                        } else if matches!(op, BinaryOp::Lt | BinaryOp::Le | BinaryOp::Gt | BinaryOp::Ge | BinaryOp::Eq | BinaryOp::Ne) {
+                            d = d.note("comparisons take scalars; compare components with `v[i]`");
+                        }
+                        self.diags.push(d);
+                        Type::Error
+                    }
+                }
+            }
+            ExprKind::Index { base, index } => {
+                let bt = self.expr(cx, *base);
+                let it = self.expr(cx, *index);
+                if !it.is_error() && it.arith() != Type::Float(1) {
+                    self.diags.push(
+                        Diagnostic::new(Code::TypeMismatch, ast.expr(*index).span, format!("component index must be a `float`, found `{it}`"))
+                            .label("not a number"),
+                    );
+                }
+                let (count, result) = match bt.arith() {
+                    Type::Error => (None, Type::Error),
+                    Type::Float(n) if n >= 2 => (Some(n), Type::Float(1)),
+                    Type::Matrix3 => (Some(3), Type::Float(3)),
+                    Type::Matrix4 => (Some(4), Type::Float(4)),
+                    other => {
+                        self.diags.push(
+                            Diagnostic::new(Code::TypeIndexBase, ast.expr(*base).span, format!("`{other}` has no components to index"))
+                                .label(format!("this is `{other}`")),
+                        );
+                        (None, Type::Error)
+                    }
+                };
+                if let (Some(n), Some(v)) = (count, self.const_value(*index, 0)) {
+                    let ispan = ast.expr(*index).span;
+                    if v.fract() != 0.0 {
+                        self.diags.push(
+                            Diagnostic::new(Code::TypeIndexNotIntegral, ispan, format!("component index `{v}` is not a whole number"))
+                                .label(format!("`{bt}` components are numbered 0 to {}", n - 1)),
+                        );
+                    } else if v < 0.0 || v >= n as f64 {
+                        self.diags.push(
+                            Diagnostic::new(Code::TypeIndexRange, ispan, format!("component index {v} is out of range for `{bt}`"))
+                                .label(format!("valid indices are 0 to {}", n - 1)),
+                        );
+                    }
+                }
+                result
+            }
+            ExprKind::Brace { elems, rows } => {
+                let ts: Vec<Type> = elems.iter().map(|&x| self.expr(cx, x)).collect();
+                self.brace(node.span, elems, &ts, *rows)
+            }
+            ExprKind::Call { callee, args } => {
+                let ts: Vec<Type> = args.iter().map(|&x| self.expr(cx, x)).collect();
+                self.call(cx, e, callee, &ts)
+            }
+        };
+        self.set_ty(e, t)
+    }
+
+    fn mark_read(&mut self, cx: &mut FnCx, res: Res, id: &Ident) {
+        let Some(f) = cx.fn_id else { return };
+        let sf = &mut self.sema.fns[f.0 as usize];
+        match res {
+            Res::Local(l) => {
+                sf.locals[l as usize].read = true;
+                if cx.unset.get(l as usize).copied().unwrap_or(false) {
+                    cx.unset[l as usize] = false; // report once
+                    let decl = sf.locals[l as usize].name.span;
+                    self.diags.push(
+                        Diagnostic::new(Code::NameUninitialized, id.span, format!("`{}` is read before it is given a value", id.name))
+                            .label("read here")
+                            .secondary(decl, "declared without a value here"),
+                    );
+                }
+            }
+            Res::Param(p) => sf.params_read[p as usize] = true,
+            _ => {}
+        }
+    }
+
+    fn brace(&mut self, span: Span, elems: &[ExprId], ts: &[Type], rows: bool) -> Type {
+        if ts.iter().any(|t| t.is_error()) {
+            return Type::Error;
+        }
+        if rows {
+            let n = elems.len();
+            let ok = (n == 3 || n == 4) && ts.iter().all(|t| t.float_size() == Some(n as u8));
+            if ok {
+                return if n == 3 { Type::Matrix3 } else { Type::Matrix4 };
+            }
+            let got: Vec<&str> = ts.iter().map(|t| t.name()).collect();
+            self.diags.push(
+                Diagnostic::new(Code::TypeConstructor, span, format!("matrix constructor needs 3 rows of float3 or 4 rows of float4, found {{{}}}", got.join(", ")))
+                    .label("not a matrix"),
+            );
+            return Type::Error;
+        }
+        let mut total = 0u32;
+        for (&e, t) in elems.iter().zip(ts) {
+            match t.float_size() {
+                Some(n) => total += n as u32,
+                None => {
+                    self.diags.push(
+                        Diagnostic::new(Code::TypeConstructor, self.ast.expr(e).span, format!("a `{t}` cannot be a component of a vector"))
+                            .label("only float scalars and vectors concatenate"),
+                    );
+                    return Type::Error;
+                }
+            }
+        }
+        if total == 0 || total > 4 {
+            self.diags.push(
+                Diagnostic::new(Code::TypeConstructor, span, format!("constructor has {total} components; vectors have 1 to 4"))
+                    .label(format!("{total} components")),
+            );
+            return Type::Error;
+        }
+        Type::Float(total as u8)
+    }
+
+    fn call(&mut self, cx: &mut FnCx, e: ExprId, callee: &Ident, ts: &[Type]) -> Type {
+        let ast = self.ast;
+        let users: Vec<FnId> = self.sema.fns_by_name.get(&callee.name).cloned().unwrap_or_default();
+        for &u in &users {
+            let f = ast.function(u);
+            if f.params.len() == ts.len() && f.params.iter().zip(ts).all(|(p, &t)| p.ty.is_none_or(|pt| t.assignable_to(pt))) {
+                self.sema.calls[e.0 as usize] = Some(Callee::User(u));
+                if let Some(cur) = cx.fn_id {
+                    self.sema.fns[cur.0 as usize].calls.push((u, e));
+                }
+                return f.ret.unwrap_or(Type::Error);
+            }
+        }
+        let builtin = builtins::lookup(&callee.name);
+        if let Some(b) = builtin {
+            for sig in builtins::signatures(b) {
+                if let Some(t) = builtins::match_signature(sig, ts) {
+                    self.sema.calls[e.0 as usize] = Some(Callee::Builtin(b));
+                    if b.freq == builtins::FreqRule::Integrate && cx.ctx != Context::Surface {
+                        let what = cx.fn_id.map_or("file scope", |f| ast.function(f).kind.describe());
+                        self.diags.push(
+                            Diagnostic::new(Code::FreqIntegrateContext, callee.span, format!("`integrate` in a {what}"))
+                                .label("lights are only visible in surface shaders and surface functions"),
+                        );
+                    }
+                    return t;
+                }
+            }
+        }
+        if ts.iter().any(|t| t.is_error()) {
+            return Type::Error;
+        }
+        let mut cands: Vec<(usize, String)> = users.iter().map(|&u| {
+            let f = ast.function(u);
+            (f.params.len(), signature_text(f))
+        }).collect();
+        if let Some(b) = builtin {
+            for s in builtins::signatures(b) {
+                cands.push((s.params.len(), format!("{}{} (built-in)", b.name, s.text)));
+            }
+        }
+        let span = ast.expr(e).span;
+        if cands.is_empty() {
+            let mut names: Vec<&str> = self.sema.fns_by_name.keys().map(String::as_str).collect();
+            names.extend(builtins::BUILTINS.iter().map(|b| b.name));
+            let best = suggest::rank(&callee.name, names.into_iter().map(|n| Candidate { name: n, fits: true }));
+            let mut d = Diagnostic::new(Code::NameUndefinedFunction, callee.span, format!("cannot find function `{}`", callee.name));
+            d = match best.first() {
+                Some(b) => d.label(format!("did you mean `{b}`?")).fix(format!("replace with `{b}`"), callee.span, *b),
+                None => d.label("not a function or built-in"),
+            };
+            if ast.functions.iter().any(|f| f.kind.is_shader() && f.name.name == callee.name) {
+                d = d.note(format!("`{}` is a shader; shaders are bound, not called", callee.name));
+            }
+            self.diags.push(d);
+            return Type::Error;
+        }
+        let got: Vec<&str> = ts.iter().map(|t| t.name()).collect();
+        let list: Vec<String> = cands.iter().map(|(_, s)| format!("  {s}")).collect();
+        let d = if cands.iter().all(|(n, _)| *n != ts.len()) {
+            let arities: Vec<String> = cands.iter().map(|(n, _)| n.to_string()).collect::<std::collections::BTreeSet<_>>().into_iter().collect();
+            Diagnostic::new(Code::TypeArity, span, format!("`{}` takes {} argument(s), but {} were given", callee.name, arities.join(" or "), ts.len()))
+                .label(format!("{} argument(s)", ts.len()))
+        } else {
+            Diagnostic::new(Code::TypeNoOverload, span, format!("no overload of `{}` accepts ({})", callee.name, got.join(", ")))
+                .label(format!("called with ({})", got.join(", ")))
+        };
+        self.diags.push(d.note(format!("candidates:\n{}", list.join("\n"))));
+        Type::Error
+    }
+
+    /// Value of a constant expression, if it can be folded here.
+    pub fn const_value(&self, e: ExprId, depth: usize) -> Option<f64> {
+        if depth > 32 {
+            return None;
+        }
+        match &self.ast.expr(e).kind {
+            ExprKind::Number(v) => Some(*v),
+            ExprKind::Paren(x) => self.const_value(*x, depth + 1),
+            ExprKind::Unary { op: UnaryOp::Neg, operand } => self.const_value(*operand, depth + 1).map(|v| -v),
+            ExprKind::Binary { op, lhs, rhs } => {
+                let (a, b) = (self.const_value(*lhs, depth + 1)?, self.const_value(*rhs, depth + 1)?);
+                match op {
+                    BinaryOp::Add => Some(a + b),
+                    BinaryOp::Sub => Some(a - b),
+                    BinaryOp::Mul => Some(a * b),
+                    BinaryOp::Div => Some(a / b),
+                    _ => None,
+                }
+            }
+            ExprKind::Name(_) => match self.sema.res(e) {
+                Some(Res::Constant(c)) => self.const_value(self.ast.constants[c as usize].init?, depth + 1),
+                _ => None,
+            },
+            _ => None,
+        }
+    }
+
+    /// Reports each call cycle once, at the call that closes it.
+    fn recursion(&mut self) {
+        let n = self.ast.functions.len();
+        // 0 = unvisited, 1 = on stack, 2 = done
+        let mut state = vec![0u8; n];
+        for root in 0..n {
+            if state[root] != 0 {
+                continue;
+            }
+            let mut stack: Vec<(usize, usize)> = vec![(root, 0)];
+            state[root] = 1;
+            while let Some(&mut (f, ref mut i)) = stack.last_mut() {
+                let calls = &self.sema.fns[f].calls;
+                if *i < calls.len() {
+                    let (g, site) = calls[*i];
+                    *i += 1;
+                    let g = g.0 as usize;
+                    if state[g] == 0 {
+                        state[g] = 1;
+                        stack.push((g, 0));
+                    } else if state[g] == 1 {
+                        let start = stack.iter().position(|&(x, _)| x == g).unwrap_or(0);
+                        let mut chain: Vec<&str> = stack[start..].iter().map(|&(x, _)| self.ast.functions[x].name.name.as_str()).collect();
+                        chain.push(&self.ast.functions[g].name.name);
+                        let msg = format!("`{}` calls itself", self.ast.functions[g].name.name);
+                        let note = format!("call cycle: {}", chain.join(" -> "));
+                        let d = Diagnostic::new(Code::NameRecursion, self.ast.expr(site).span, msg)
+                            .label("recursive call")
+                            .note(note)
+                            .note("functions are inlined, so recursion cannot be compiled");
+                        self.diags.push(d);
+                    }
+                } else {
+                    state[f] = 2;
+                    stack.pop();
+                }
+            }
+        }
+    }
+}

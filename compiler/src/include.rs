@@ -1,0 +1,158 @@
+//! Loading a root file and its `#include`s (include-once, cycles and depth
+//! diagnosed). All IO goes through a [`Loader`], so the core does none.
+
+use std::path::{Path, PathBuf};
+
+use crate::codes::Code;
+use crate::diagnostic::Diagnostic;
+use crate::source::{FileId, SourceMap, Span};
+use crate::syntax::{self, ast::Ast};
+
+/// Include chains deeper than this are cut off (`limit-include-depth`).
+pub const MAX_INCLUDE_DEPTH: usize = 32;
+
+/// Where source text comes from: the file system, an editor's buffers, a test.
+pub trait Loader {
+    /// The text of a file, or why it cannot be read.
+    fn load(&self, path: &Path) -> Result<String, String>;
+    /// A stable identity for include-once (the canonical path), if it exists.
+    fn resolve(&self, path: &Path) -> Option<PathBuf>;
+}
+
+/// Reads from disk.
+pub struct FsLoader;
+
+impl Loader for FsLoader {
+    fn load(&self, path: &Path) -> Result<String, String> {
+        std::fs::read_to_string(path).map_err(|e| e.to_string())
+    }
+    fn resolve(&self, path: &Path) -> Option<PathBuf> {
+        std::fs::canonicalize(path).ok().filter(|p| p.is_file())
+    }
+}
+
+/// In-memory files, for tests and editors.
+#[derive(Default)]
+pub struct MemoryLoader {
+    pub files: Vec<(PathBuf, String)>,
+}
+
+impl MemoryLoader {
+    pub fn with(mut self, path: impl Into<PathBuf>, text: impl Into<String>) -> Self {
+        self.files.push((path.into(), text.into()));
+        self
+    }
+}
+
+impl Loader for MemoryLoader {
+    fn load(&self, path: &Path) -> Result<String, String> {
+        self.files.iter().find(|(p, _)| p == path).map(|(_, t)| t.clone()).ok_or_else(|| "no such file".to_string())
+    }
+    fn resolve(&self, path: &Path) -> Option<PathBuf> {
+        let norm = normalize(path);
+        self.files.iter().any(|(p, _)| *p == norm).then_some(norm)
+    }
+}
+
+/// Removes `.` and `..` components lexically.
+fn normalize(path: &Path) -> PathBuf {
+    let mut out = PathBuf::new();
+    for c in path.components() {
+        match c {
+            std::path::Component::CurDir => {}
+            std::path::Component::ParentDir => {
+                out.pop();
+            }
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+pub struct Loaded {
+    pub sources: SourceMap,
+    pub ast: Ast,
+    /// The root file.
+    pub root: FileId,
+}
+
+pub fn load(root_path: &Path, root_text: String, loader: &dyn Loader, include_dirs: &[PathBuf], diags: &mut Vec<Diagnostic>) -> Loaded {
+    let mut l = Loading { loader, include_dirs, sources: SourceMap::new(), ast: Ast::default(), ids: Vec::new(), diags };
+    let identity = loader.resolve(root_path).unwrap_or_else(|| root_path.to_path_buf());
+    let root = l.sources.add(root_path, root_text);
+    l.ids.push(identity.clone());
+    l.file(root, &mut vec![identity]);
+    Loaded { sources: l.sources, ast: l.ast, root }
+}
+
+struct Loading<'a> {
+    loader: &'a dyn Loader,
+    include_dirs: &'a [PathBuf],
+    sources: SourceMap,
+    ast: Ast,
+    /// Canonical identity of each loaded file, by FileId.
+    ids: Vec<PathBuf>,
+    diags: &'a mut Vec<Diagnostic>,
+}
+
+impl Loading<'_> {
+    fn file(&mut self, id: FileId, chain: &mut Vec<PathBuf>) {
+        let text = std::mem::take(self.sources.get_mut_text(id));
+        let parsed = syntax::parse_file(id, &text, &mut self.ast, self.diags);
+        self.sources.set_text(id, text);
+        let dir = self.sources.get(id).path.parent().map(Path::to_path_buf).unwrap_or_default();
+        for inc in parsed.includes {
+            self.include(&dir, &inc.path, inc.span, chain);
+        }
+    }
+
+    fn include(&mut self, dir: &Path, rel: &str, span: Span, chain: &mut Vec<PathBuf>) {
+        let candidates = std::iter::once(dir.join(rel)).chain(self.include_dirs.iter().map(|d| d.join(rel)));
+        let Some((path, identity)) = candidates.into_iter().find_map(|p| self.loader.resolve(&p).map(|id| (p, id))) else {
+            let mut searched = vec![dir.display().to_string()];
+            searched.extend(self.include_dirs.iter().map(|d| d.display().to_string()));
+            self.diags.push(
+                Diagnostic::new(Code::IncludeNotFound, span, format!("cannot find included file `{rel}`"))
+                    .label("not found")
+                    .note(format!("searched: {}", searched.join(", ")))
+                    .note("add a directory with `-I DIR`"),
+            );
+            return;
+        };
+        if let Some(pos) = chain.iter().position(|c| *c == identity) {
+            let cycle: Vec<String> = chain[pos..].iter().chain(std::iter::once(&identity)).map(|p| file_name(p)).collect();
+            self.diags.push(
+                Diagnostic::new(Code::IncludeCycle, span, format!("`{rel}` is already being included: include cycle"))
+                    .label("closes the cycle")
+                    .note(format!("cycle: {}", cycle.join(" -> "))),
+            );
+            return;
+        }
+        if self.ids.contains(&identity) {
+            return; // include-once
+        }
+        if chain.len() >= MAX_INCLUDE_DEPTH {
+            self.diags.push(
+                Diagnostic::new(Code::LimitIncludeDepth, span, format!("includes nested more than {MAX_INCLUDE_DEPTH} deep"))
+                    .label("not included"),
+            );
+            return;
+        }
+        let text = match self.loader.load(&identity) {
+            Ok(t) => t,
+            Err(e) => {
+                self.diags.push(Diagnostic::new(Code::IncludeNotFound, span, format!("cannot read included file `{rel}`: {e}")).label("unreadable"));
+                return;
+            }
+        };
+        let id = self.sources.add(path, text);
+        self.ids.push(identity.clone());
+        chain.push(identity);
+        self.file(id, chain);
+        chain.pop();
+    }
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned())
+}

@@ -1,0 +1,90 @@
+//! "Did you mean" ranking: an edit distance in which look-alike characters
+//! (1/l/I, 0/O, 5/S) cost half an edit, then a preference for candidates
+//! whose type fits the use.
+
+/// Cost of substituting `a` by `b`, in half-edits.
+fn subst_cost(a: char, b: char) -> usize {
+    if a == b {
+        return 0;
+    }
+    const LOOKALIKE: &[&[char]] = &[&['1', 'l', 'I', 'i'], &['0', 'O', 'o'], &['5', 'S', 's'], &['2', 'Z', 'z']];
+    if a.eq_ignore_ascii_case(&b) || LOOKALIKE.iter().any(|g| g.contains(&a) && g.contains(&b)) {
+        1
+    } else {
+        2
+    }
+}
+
+/// Optimal-string-alignment distance in half-edits.
+pub fn distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    let (n, m) = (a.len(), b.len());
+    let mut d = vec![vec![0usize; m + 1]; n + 1];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[0] = 2 * i;
+    }
+    for j in 0..=m {
+        d[0][j] = 2 * j;
+    }
+    for i in 1..=n {
+        for j in 1..=m {
+            let mut v = (d[i - 1][j] + 2).min(d[i][j - 1] + 2).min(d[i - 1][j - 1] + subst_cost(a[i - 1], b[j - 1]));
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                v = v.min(d[i - 2][j - 2] + 2);
+            }
+            d[i][j] = v;
+        }
+    }
+    d[n][m]
+}
+
+/// A candidate name and whether its type (and perlight-ness) fits the use.
+pub struct Candidate<'a> {
+    pub name: &'a str,
+    pub fits: bool,
+}
+
+/// The best suggestions, best first (at most three).
+pub fn rank<'a>(wanted: &str, candidates: impl IntoIterator<Item = Candidate<'a>>) -> Vec<&'a str> {
+    let len = wanted.chars().count();
+    let limit = 2 * (len / 3).clamp(1, 3);
+    let mut scored: Vec<(usize, bool, &str)> = candidates
+        .into_iter()
+        .filter(|c| c.name != wanted)
+        .map(|c| (distance(wanted, c.name), !c.fits, c.name))
+        .filter(|&(d, _, _)| d <= limit)
+        .collect();
+    scored.sort();
+    scored.dedup_by(|a, b| a.2 == b.2);
+    scored.into_iter().take(3).map(|(_, _, n)| n).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lookalikes_rank_first() {
+        assert!(distance("C1", "Cl") < distance("C1", "Ca"));
+        let got = rank("C1", [Candidate { name: "Ca", fits: true }, Candidate { name: "Cl", fits: true }]);
+        assert_eq!(got, vec!["Cl", "Ca"]);
+    }
+
+    #[test]
+    fn deletion_is_one_edit() {
+        assert_eq!(distance("ledgedensity", "edgedensity"), 2);
+        assert_eq!(rank("ledgedensity", [Candidate { name: "edgedensity", fits: true }, Candidate { name: "indensity", fits: true }]), vec!["edgedensity"]);
+    }
+
+    #[test]
+    fn type_fit_breaks_ties() {
+        let got = rank("xa", [Candidate { name: "xb", fits: false }, Candidate { name: "xc", fits: true }]);
+        assert_eq!(got, vec!["xc", "xb"]);
+    }
+
+    #[test]
+    fn far_names_are_not_suggested() {
+        assert!(rank("foo", [Candidate { name: "texture", fits: true }]).is_empty());
+    }
+}

@@ -1,0 +1,371 @@
+//! Lowering of the tree-sitter tree into the AST. Tolerates ERROR and
+//! MISSING nodes: whatever is missing becomes `None` or `ExprKind::Error`.
+
+use tree_sitter::{Node, Parser};
+
+use super::ast::*;
+use super::{errors, MAX_FILE_SIZE, MAX_NESTING};
+use crate::codes::Code;
+use crate::diagnostic::Diagnostic;
+use crate::source::{FileId, Span};
+use crate::types::Type;
+
+/// What one file contributed to the [`Ast`].
+#[derive(Debug, Default)]
+pub struct ParsedFile {
+    pub includes: Vec<Include>,
+    pub functions: Vec<FnId>,
+}
+
+pub fn parse_file(file: FileId, text: &str, ast: &mut Ast, diags: &mut Vec<Diagnostic>) -> ParsedFile {
+    if text.len() > MAX_FILE_SIZE {
+        diags.push(
+            Diagnostic::new(Code::LimitFileSize, Span::new(file, 0, 0), format!(
+                "file is {} bytes; the limit is {} bytes",
+                text.len(),
+                MAX_FILE_SIZE
+            ))
+            .label("file not parsed"),
+        );
+        return ParsedFile::default();
+    }
+    let mut parser = Parser::new();
+    let language = tree_sitter::Language::from(tree_sitter_rtsl::LANGUAGE);
+    if parser.set_language(&language).is_err() {
+        return ParsedFile::default();
+    }
+    let Some(tree) = parser.parse(text, None) else {
+        return ParsedFile::default();
+    };
+    errors::collect(file, text, &language, tree.root_node(), diags);
+    let mut lowerer = Lowerer { file, text, ast, diags, nesting_reported: false };
+    lowerer.source_file(tree.root_node())
+}
+
+struct Lowerer<'a> {
+    file: FileId,
+    text: &'a str,
+    ast: &'a mut Ast,
+    diags: &'a mut Vec<Diagnostic>,
+    nesting_reported: bool,
+}
+
+impl Lowerer<'_> {
+    fn span(&self, node: Node) -> Span {
+        Span::new(self.file, node.start_byte(), node.end_byte())
+    }
+    fn text(&self, node: Node) -> &str {
+        self.text.get(node.byte_range()).unwrap_or("")
+    }
+    fn ident(&self, node: Option<Node>) -> Option<Ident> {
+        let node = node?;
+        if node.is_missing() || node.kind() != "identifier" {
+            return None;
+        }
+        Some(Ident { name: self.text(node).to_string(), span: self.span(node) })
+    }
+
+    fn source_file(&mut self, root: Node) -> ParsedFile {
+        let mut out = ParsedFile::default();
+        let mut cursor = root.walk();
+        for item in root.named_children(&mut cursor) {
+            match item.kind() {
+                "shader_definition" | "function_definition" => {
+                    if let Some(f) = self.function(item) {
+                        self.ast.functions.push(f);
+                        out.functions.push(FnId(self.ast.functions.len() as u32 - 1));
+                    }
+                }
+                "declaration" => {
+                    if let Some(d) = self.declaration(item) {
+                        if !matches!(d.mods.freq, Some((Level::Constant, _))) {
+                            self.diags.push(
+                                Diagnostic::new(Code::ModifierFileScope, d.name.span, format!(
+                                    "file-scope variable `{}` must be `constant`",
+                                    d.name.name
+                                ))
+                                .label("declared outside any function")
+                                .fix("declare it `constant`", Span::new(self.file, item.start_byte(), item.start_byte()), "constant "),
+                            );
+                        }
+                        if d.init.is_none() {
+                            self.diags.push(
+                                Diagnostic::new(Code::DeclMissingInitializer, d.name.span, format!(
+                                    "constant `{}` has no value",
+                                    d.name.name
+                                ))
+                                .label("needs `= value`"),
+                            );
+                        }
+                        self.ast.constants.push(d);
+                    }
+                }
+                "include_directive" => {
+                    if let Some(path) = item.child_by_field_name("path").filter(|p| !p.is_missing()) {
+                        let raw = self.text(path);
+                        let inner = raw.strip_prefix('"').and_then(|s| s.strip_suffix('"')).unwrap_or(raw);
+                        out.includes.push(Include { path: inner.to_string(), span: self.span(item) });
+                    }
+                }
+                "preproc_directive" => {
+                    let name = item.child_by_field_name("directive").map(|d| self.text(d)).unwrap_or("#");
+                    let name: String = name.chars().filter(|c| !c.is_whitespace()).collect();
+                    self.diags.push(
+                        Diagnostic::new(Code::SyntaxUnsupportedDirective, self.span(item), format!(
+                            "unsupported preprocessor directive `{name}`"
+                        ))
+                        .label("ignored")
+                        .note("only `#include \"file.rtsl\"` is supported; the rest of the file is still checked"),
+                    );
+                }
+                _ => {}
+            }
+        }
+        out
+    }
+
+    fn modifiers(&mut self, node: Node) -> Modifiers {
+        let mut mods = Modifiers::default();
+        let mut cursor = node.walk();
+        let list: Vec<Node> = node.children_by_field_name("modifier", &mut cursor).collect();
+        for m in list {
+            let span = self.span(m);
+            if m.kind() == "perlight_modifier" {
+                if mods.perlight.is_some() {
+                    self.duplicate_modifier(span, "perlight");
+                }
+                mods.perlight = Some(span);
+                continue;
+            }
+            let level = match m.child(0).map(|c| c.kind()) {
+                Some("constant") => Level::Constant,
+                Some("primitive") => Level::PrimitiveGroup,
+                Some("vertex") => Level::Vertex,
+                Some("fragment") => Level::Fragment,
+                _ => continue,
+            };
+            match mods.freq {
+                Some((old, _)) if old == level => self.duplicate_modifier(span, level.as_str()),
+                Some((old, old_span)) => self.diags.push(
+                    Diagnostic::new(Code::ModifierConflict, span, format!(
+                        "`{}` contradicts the earlier `{}`",
+                        level.as_str(),
+                        old.as_str()
+                    ))
+                    .label("second frequency")
+                    .secondary(old_span, "first frequency")
+                    .fix("remove this modifier", span, ""),
+                ),
+                None => mods.freq = Some((level, span)),
+            }
+        }
+        mods
+    }
+
+    fn duplicate_modifier(&mut self, span: Span, name: &str) {
+        self.diags.push(
+            Diagnostic::new(Code::ModifierDuplicate, span, format!("`{name}` is written twice"))
+                .label("repeated")
+                .fix("remove the repeated modifier", span, ""),
+        );
+    }
+
+    fn ty(&self, node: Option<Node>) -> Option<Type> {
+        let node = node.filter(|n| !n.is_missing() && n.kind() == "type")?;
+        Type::from_keyword(self.text(node))
+    }
+
+    fn function(&mut self, node: Node) -> Option<Function> {
+        let kind = if node.kind() == "shader_definition" {
+            match node.child_by_field_name("kind").map(|k| self.text(k)) {
+                Some("surface") => FnKind::SurfaceShader,
+                Some("light") => FnKind::LightShader,
+                _ => FnKind::DeformationShader,
+            }
+        } else {
+            match node.child_by_field_name("context").map(|k| self.text(k)) {
+                Some("surface") => FnKind::Surface,
+                Some("light") => FnKind::Light,
+                _ => FnKind::Plain,
+            }
+        };
+        let name = self.ident(node.child_by_field_name("name"))?;
+        let ret_node = node.child_by_field_name("return_type");
+        let ret = self.ty(ret_node);
+        let ret_span = ret_node.map_or(name.span, |n| self.span(n));
+        let mut params = Vec::new();
+        if let Some(list) = node.child_by_field_name("parameters") {
+            let mut cursor = list.walk();
+            let nodes: Vec<Node> = list.named_children(&mut cursor).filter(|n| n.kind() == "parameter").collect();
+            for p in nodes {
+                let Some(pname) = self.ident(p.child_by_field_name("name")) else { continue };
+                let mods = self.modifiers(p);
+                params.push(Param { mods, ty: self.ty(p.child_by_field_name("type")), name: pname, span: self.span(p) });
+            }
+        }
+        let mut body = Vec::new();
+        let mut broken_decls = Vec::new();
+        let body_node = node.child_by_field_name("body");
+        if let Some(block) = body_node {
+            let mut cursor = block.walk();
+            let nodes: Vec<Node> = block.named_children(&mut cursor).collect();
+            for s in nodes {
+                if s.is_error() {
+                    self.broken_declarations(s, &mut broken_decls);
+                } else if let Some(stmt) = self.statement(s) {
+                    body.push(stmt);
+                }
+            }
+        }
+        Some(Function {
+            kind,
+            ret,
+            ret_span,
+            name,
+            params,
+            body,
+            broken_decls,
+            has_syntax_errors: node.has_error(),
+            span: self.span(node),
+            body_span: body_node.map_or(self.span(node), |b| self.span(b)),
+        })
+    }
+
+    /// Names that an ERROR node appears to declare (`type name ...`).
+    fn broken_declarations(&self, node: Node, out: &mut Vec<String>) {
+        let mut cursor = node.walk();
+        let kids: Vec<Node> = node.children(&mut cursor).collect();
+        for pair in kids.windows(2) {
+            if pair[0].kind() == "type" && pair[1].kind() == "identifier" {
+                out.push(self.text(pair[1]).to_string());
+            }
+        }
+        for k in kids {
+            if k.kind() == "declaration" {
+                if let Some(n) = self.ident(k.child_by_field_name("name")) {
+                    out.push(n.name);
+                }
+            }
+        }
+    }
+
+    fn declaration(&mut self, node: Node) -> Option<Decl> {
+        let name = self.ident(node.child_by_field_name("name"))?;
+        let mods = self.modifiers(node);
+        let ty = self.ty(node.child_by_field_name("type"));
+        let init = node.child_by_field_name("value").map(|v| self.expr(v, 0));
+        Some(Decl { mods, ty, name, init, span: self.span(node) })
+    }
+
+    fn statement(&mut self, node: Node) -> Option<Stmt> {
+        let span = self.span(node);
+        let kind = match node.kind() {
+            "declaration" => StmtKind::Decl(self.declaration(node)?),
+            "assignment_statement" => {
+                let target = self.ident(node.child_by_field_name("left"))?;
+                let value = node.child_by_field_name("right").map(|v| self.expr(v, 0));
+                StmtKind::Assign { target, value }
+            }
+            "expression_statement" => StmtKind::Expr(self.expr(node.child_by_field_name("expression")?, 0)),
+            "return_statement" => StmtKind::Return(node.child_by_field_name("value").map(|v| self.expr(v, 0))),
+            _ => return None,
+        };
+        Some(Stmt { kind, span })
+    }
+
+    fn expr(&mut self, node: Node, depth: usize) -> ExprId {
+        let span = self.span(node);
+        if depth > MAX_NESTING {
+            if !self.nesting_reported {
+                self.nesting_reported = true;
+                self.diags.push(
+                    Diagnostic::new(Code::LimitNesting, Span::new(self.file, node.start_byte(), node.start_byte() + 1), format!(
+                        "expression nested more than {MAX_NESTING} levels deep"
+                    ))
+                    .label("nesting limit reached here")
+                    .note("the enclosing expression is not analysed"),
+                );
+            }
+            return self.ast.add_expr(ExprKind::Error, span);
+        }
+        if node.is_missing() || node.is_error() {
+            return self.ast.add_expr(ExprKind::Error, span);
+        }
+        let d = depth + 1;
+        let kind = match node.kind() {
+            "identifier" => ExprKind::Name(Ident { name: self.text(node).to_string(), span }),
+            "number_literal" => match self.text(node).parse::<f64>() {
+                Ok(v) => ExprKind::Number(v),
+                Err(_) => ExprKind::Error,
+            },
+            "boolean_literal" => ExprKind::Bool(self.text(node) == "true"),
+            "call_expression" => {
+                let Some(callee) = self.ident(node.child_by_field_name("function")) else {
+                    return self.ast.add_expr(ExprKind::Error, span);
+                };
+                let mut args = Vec::new();
+                if let Some(list) = node.child_by_field_name("arguments") {
+                    let mut cursor = list.walk();
+                    let nodes: Vec<Node> = list.named_children(&mut cursor).filter(|n| n.kind() != "comment").collect();
+                    for a in nodes {
+                        args.push(self.expr(a, d));
+                    }
+                }
+                ExprKind::Call { callee, args }
+            }
+            "index_expression" => {
+                let (Some(b), Some(i)) = (node.child_by_field_name("value"), node.child_by_field_name("index")) else {
+                    return self.ast.add_expr(ExprKind::Error, span);
+                };
+                let base = self.expr(b, d);
+                let index = self.expr(i, d);
+                ExprKind::Index { base, index }
+            }
+            "parenthesized_expression" => match node.child_by_field_name("expression") {
+                Some(inner) => ExprKind::Paren(self.expr(inner, d)),
+                None => ExprKind::Error,
+            },
+            "constructor_expression" => {
+                let mut cursor = node.walk();
+                let nodes: Vec<Node> = node.children_by_field_name("element", &mut cursor).collect();
+                let rows = !nodes.is_empty() && nodes.iter().all(|n| n.kind() == "constructor_expression");
+                let elems = nodes.into_iter().map(|e| self.expr(e, d)).collect();
+                ExprKind::Brace { elems, rows }
+            }
+            "unary_expression" => {
+                let op = match node.child_by_field_name("operator").map(|o| o.kind()) {
+                    Some("!") => UnaryOp::Not,
+                    _ => UnaryOp::Neg,
+                };
+                match node.child_by_field_name("operand") {
+                    Some(o) => ExprKind::Unary { op, operand: self.expr(o, d) },
+                    None => ExprKind::Error,
+                }
+            }
+            "binary_expression" => {
+                let op = match node.child_by_field_name("operator").map(|o| o.kind()) {
+                    Some("+") => BinaryOp::Add,
+                    Some("-") => BinaryOp::Sub,
+                    Some("*") => BinaryOp::Mul,
+                    Some("/") => BinaryOp::Div,
+                    Some("<") => BinaryOp::Lt,
+                    Some("<=") => BinaryOp::Le,
+                    Some(">") => BinaryOp::Gt,
+                    Some(">=") => BinaryOp::Ge,
+                    Some("==") => BinaryOp::Eq,
+                    Some("!=") => BinaryOp::Ne,
+                    Some("&&") => BinaryOp::And,
+                    _ => BinaryOp::Or,
+                };
+                let (Some(l), Some(r)) = (node.child_by_field_name("left"), node.child_by_field_name("right")) else {
+                    return self.ast.add_expr(ExprKind::Error, span);
+                };
+                let lhs = self.expr(l, d);
+                let rhs = self.expr(r, d);
+                ExprKind::Binary { op, lhs, rhs }
+            }
+            _ => ExprKind::Error,
+        };
+        self.ast.add_expr(kind, span)
+    }
+}

@@ -1,0 +1,12 @@
+//! Parsing: tree-sitter CST to [`ast`], plus syntax diagnostics.
+
+pub mod ast;
+mod errors;
+mod lower;
+
+pub use lower::{parse_file, ParsedFile};
+
+/// Expressions nested deeper than this are not analysed (`limit-nesting`).
+pub const MAX_NESTING: usize = 256;
+/// Files larger than this are not parsed (`limit-file-size`).
+pub const MAX_FILE_SIZE: usize = 4 << 20;
