@@ -48,7 +48,8 @@ pub struct Candidate<'a> {
 /// The best suggestions, best first (at most three).
 pub fn rank<'a>(wanted: &str, candidates: impl IntoIterator<Item = Candidate<'a>>) -> Vec<&'a str> {
     let len = wanted.chars().count();
-    let limit = 2 * (len / 3).clamp(1, 3);
+    // One-letter names are all one edit apart: only case and look-alikes.
+    let limit = if len <= 1 { 1 } else { 2 * (len / 3).clamp(1, 3) };
     let mut scored: Vec<(usize, bool, &str)> = candidates
         .into_iter()
         .filter(|c| c.name != wanted)

@@ -1,5 +1,7 @@
-; Indentation: Neovim (@indent.begin / @indent.end / @indent.branch) and
-; Helix (@indent / @outdent) read the same captures.
+; Indentation. Each node carries the Neovim capture (@indent.begin,
+; @indent.branch, @indent.end) and the Helix one (@indent, @outdent); each
+; editor ignores the other's names. No predicates or #set! properties: Helix
+; rejects ones it does not know.
 [
   (block)
   (parameter_list)

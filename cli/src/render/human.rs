@@ -20,7 +20,7 @@ pub fn to_codespan(d: &Diagnostic) -> CsDiagnostic<FileId> {
     for f in &d.fixes {
         match f.edits.as_slice() {
             [e] if e.replacement.is_empty() => notes.push(format!("help: {}", f.message)),
-            [e] => notes.push(format!("help: {}: `{}`", f.message, e.replacement)),
+            [e] if !f.message.contains(&e.replacement) => notes.push(format!("help: {}: `{}`", f.message, e.replacement)),
             _ => notes.push(format!("help: {}", f.message)),
         }
     }

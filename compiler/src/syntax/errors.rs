@@ -84,7 +84,28 @@ fn describe_missing(kind: &str) -> String {
     }
 }
 
+/// Is a missing identifier here really a missing expression?
+fn wants_expression(node: Node) -> bool {
+    let Some(parent) = node.parent() else { return false };
+    match parent.kind() {
+        "binary_expression" | "unary_expression" | "argument_list" | "parenthesized_expression"
+        | "constructor_expression" | "index_expression" | "return_statement" | "expression_statement" => true,
+        "declaration" | "assignment_statement" => node.prev_sibling().is_some_and(|p| p.kind() == "="),
+        _ => false,
+    }
+}
+
 fn missing(file: FileId, text: &str, node: Node) -> Diagnostic {
+    let expression = node.kind() == "identifier" && wants_expression(node);
+    if expression {
+        let at = prev_token_end(node).unwrap_or(node.start_byte());
+        let after = node.prev_sibling().map(|p| p.kind()).filter(|k| !k.chars().any(|c| c.is_ascii_alphabetic()));
+        let message = match after {
+            Some(op) => format!("expected an expression after `{op}`"),
+            None => format!("expected an expression in {}", node.parent().and_then(|p| construct(p.kind())).unwrap_or("statement")),
+        };
+        return Diagnostic::new(Code::SyntaxMissing, Span::new(file, at, at), message).label("expression expected here");
+    }
     let what = describe_missing(node.kind());
     // Report right after the previous token, where the user would type it.
     let at = prev_token_end(node).unwrap_or(node.start_byte());
