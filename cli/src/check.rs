@@ -67,23 +67,28 @@ pub fn run(args: &CheckArgs) -> ExitCode {
     }
 }
 
-/// Files named directly, or `.rtsl` files under a directory (sorted).
+/// Files named directly, or `.rtsl` files under a directory (sorted),
+/// skipping hidden entries and not following directory links.
 fn collect(path: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
     let meta = std::fs::metadata(path)?;
     if meta.is_file() {
         out.push(path.to_path_buf());
         return Ok(());
     }
-    let mut entries: Vec<PathBuf> = std::fs::read_dir(path)?.filter_map(|e| e.ok().map(|e| e.path())).collect();
-    entries.sort();
-    for p in entries {
+    let mut entries: Vec<(PathBuf, std::fs::FileType)> =
+        std::fs::read_dir(path)?.filter_map(|e| e.ok().and_then(|e| Some((e.path(), e.file_type().ok()?)))).collect();
+    entries.sort_by(|a, b| a.0.cmp(&b.0));
+    for (p, ty) in entries {
         let hidden = p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.'));
         if hidden {
             continue;
         }
-        if p.is_dir() {
+        // The entry's own type: a symbolic link to a directory is not
+        // descended into (a link to `..` would otherwise loop), while a
+        // link to a `.rtsl` file is checked like the file.
+        if ty.is_dir() {
             collect(&p, out)?;
-        } else if p.extension().is_some_and(|e| e == "rtsl") {
+        } else if p.extension().is_some_and(|e| e == "rtsl") && (ty.is_file() || ty.is_symlink() && !p.is_dir()) {
             out.push(p);
         }
     }
@@ -112,6 +117,10 @@ fn explain(name: &str) -> ExitCode {
 }
 
 fn emit_frequencies(args: &CheckArgs, files: &[PathBuf], options: &Options) -> ExitCode {
+    if !matches!(args.format, Format::Human | Format::Json) {
+        eprintln!("error: --emit frequencies supports --format human or json");
+        return ExitCode::from(EXIT_USAGE);
+    }
     let [path] = files else {
         eprintln!("error: --emit frequencies takes exactly one file, got {}", files.len());
         return ExitCode::from(EXIT_USAGE);

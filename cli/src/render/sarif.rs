@@ -3,6 +3,7 @@
 use rtsl_compiler::codes::Code;
 use rtsl_compiler::{Analysis, Severity, SourceMap, Span};
 use serde_json::{json, Value};
+use std::path::Path;
 
 fn region(sources: &SourceMap, s: Span) -> Value {
     let f = sources.get(s.file);
@@ -14,7 +15,7 @@ fn region(sources: &SourceMap, s: Span) -> Value {
 fn location(sources: &SourceMap, s: Span, message: Option<&str>) -> Value {
     let mut loc = json!({
         "physicalLocation": {
-            "artifactLocation": { "uri": uri(&sources.get(s.file).path.display().to_string()) },
+            "artifactLocation": { "uri": uri(&sources.get(s.file).path) },
             "region": region(sources, s),
         }
     });
@@ -24,10 +25,35 @@ fn location(sources: &SourceMap, s: Span, message: Option<&str>) -> Value {
     loc
 }
 
-/// Relative paths stay relative (resolved against the run's working
-/// directory); separators are forward slashes.
-fn uri(path: &str) -> String {
-    path.replace('\\', "/").replace(' ', "%20")
+/// A file path as a URI reference: relative paths stay relative (resolved
+/// against the run's working directory), absolute ones become `file:` URIs.
+/// Separators are forward slashes, and every byte outside the unreserved
+/// set and `/` is percent-encoded, so `#`, `?`, `%`, `:`, spaces and
+/// non-ASCII names survive.
+fn uri(path: &Path) -> String {
+    let text = path.to_string_lossy().replace('\\', "/");
+    let encode = |s: &str| {
+        let mut out = String::with_capacity(s.len());
+        for b in s.bytes() {
+            match b {
+                b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'-' | b'.' | b'_' | b'~' | b'/' => out.push(b as char),
+                _ => out.push_str(&format!("%{b:02X}")),
+            }
+        }
+        out
+    };
+    if !path.is_absolute() {
+        return encode(&text);
+    }
+    let b = text.as_bytes();
+    if b.len() >= 2 && b[0].is_ascii_alphabetic() && b[1] == b':' {
+        // `C:/dir/file` (Windows): the drive letter keeps its colon.
+        format!("file:///{}:{}", &text[..1], encode(&text[2..]))
+    } else if let Some(unc) = text.strip_prefix("//") {
+        format!("file://{}", encode(unc))
+    } else {
+        format!("file://{}", encode(&text))
+    }
 }
 
 pub fn render(analyses: &[Analysis]) -> String {
@@ -70,7 +96,7 @@ pub fn render(analyses: &[Analysis]) -> String {
                 r["fixes"] = Value::Array(d.fixes.iter().map(|f| json!({
                     "description": { "text": f.message },
                     "artifactChanges": f.edits.iter().map(|e| json!({
-                        "artifactLocation": { "uri": uri(&a.sources.get(e.span.file).path.display().to_string()) },
+                        "artifactLocation": { "uri": uri(&a.sources.get(e.span.file).path) },
                         "replacements": [{
                             "deletedRegion": region(&a.sources, e.span),
                             "insertedContent": { "text": e.replacement },
@@ -102,5 +128,25 @@ fn level(s: Severity) -> &'static str {
     match s {
         Severity::Error => "error",
         Severity::Warning => "warning",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::uri;
+    use std::path::Path;
+
+    #[test]
+    fn relative_paths_are_percent_encoded() {
+        assert_eq!(uri(Path::new("examples/flame.rtsl")), "examples/flame.rtsl");
+        assert_eq!(uri(Path::new("my dir/a#b?c%d.rtsl")), "my%20dir/a%23b%3Fc%25d.rtsl");
+        assert_eq!(uri(Path::new("a:b,c.rtsl")), "a%3Ab%2Cc.rtsl");
+        assert_eq!(uri(Path::new("ü.rtsl")), "%C3%BC.rtsl");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn absolute_paths_become_file_uris() {
+        assert_eq!(uri(Path::new("/tmp/x y.rtsl")), "file:///tmp/x%20y.rtsl");
     }
 }

@@ -30,28 +30,73 @@ impl Freq {
     }
 }
 
-/// Why a value has its frequency: a span, a reason, and what that came from.
+/// Why a value has its frequency: a span, a reason, and what that came
+/// from. Reasons are formatted only when a diagnostic needs them.
 #[derive(Debug)]
-pub struct Origin {
+pub struct Origin<'a> {
     pub span: Span,
-    pub why: String,
-    pub via: Option<Rc<Origin>>,
+    pub why: Why<'a>,
+    pub via: Option<Rc<Origin<'a>>>,
 }
 
+#[derive(Debug, Clone, Copy)]
+pub enum Why<'a> {
+    Declared(&'a str, Level),
+    DeclaredPerlight(&'a str),
+    ShaderParam { name: &'a str, level: Level, default_for: Option<(&'static str, &'static str)> },
+    Assigned(&'a str, Level),
+    AssignedPerlight(&'a str),
+    Lookup(&'static str),
+    FragmentOnly(&'static str),
+    LightColor,
+    Predefined(&'static str, Level),
+    PredefinedPerlight(&'static str),
+    Use { what: &'static str, name: &'a str, level: Level },
+    UsePerlight { what: &'static str, name: &'a str },
+    Returns(&'a str, Level),
+    ReturnsPerlight(&'a str),
+}
+
+impl Why<'_> {
+    pub fn text(&self) -> String {
+        match *self {
+            Why::Declared(n, l) => format!("`{n}` is declared `{}`", l.as_str()),
+            Why::DeclaredPerlight(n) => format!("`{n}` is declared `perlight`"),
+            Why::ShaderParam { name, level, default_for: None } => format!("parameter `{name}` is declared `{}`", level.as_str()),
+            Why::ShaderParam { name, level, default_for: Some((ty, kind)) } => {
+                format!("parameter `{name}` is {} (the default for an unqualified `{ty}` {kind} parameter)", level.as_str())
+            }
+            Why::Assigned(n, l) => format!("`{n}` is assigned a {} value", l.as_str()),
+            Why::AssignedPerlight(n) => format!("`{n}` is assigned a per-light value"),
+            Why::Lookup(b) => format!("`{b}` lookups are always per fragment"),
+            Why::FragmentOnly(b) => format!("`{b}` is only known per fragment"),
+            Why::LightColor => "`Cl` is the colour of each bound light (here the default headlight, a constant)".to_string(),
+            Why::Predefined(n, l) => format!("`{n}` is a {} value", l.as_str()),
+            Why::PredefinedPerlight(n) => format!("`{n}` differs for each light"),
+            Why::Use { what, name, level } => format!("{what} `{name}` is {}", level.as_str()),
+            Why::UsePerlight { what, name } => format!("{what} `{name}` is per-light"),
+            Why::Returns(n, l) => format!("`{n}` returns a {} value here", l.as_str()),
+            Why::ReturnsPerlight(n) => format!("`{n}` returns a per-light value here"),
+        }
+    }
+}
+
+type OriginRef<'a> = Option<Rc<Origin<'a>>>;
+
 #[derive(Clone, Debug, Default)]
-struct Val {
+struct Val<'a> {
     f: Freq,
-    origin: Option<Rc<Origin>>,
-    pl_origin: Option<Rc<Origin>>,
+    origin: OriginRef<'a>,
+    pl_origin: OriginRef<'a>,
     /// The shader parameter a texref value comes from.
     tex: Option<Span>,
 }
 
-impl Val {
-    fn constant() -> Val {
+impl<'a> Val<'a> {
+    fn constant() -> Val<'a> {
         Val::default()
     }
-    fn join(&self, o: &Val) -> Val {
+    fn join(&self, o: &Val<'a>) -> Val<'a> {
         Val {
             f: self.f.join(o.f),
             origin: if o.f.level > self.f.level { o.origin.clone() } else { self.origin.clone().or(o.origin.clone()) },
@@ -61,8 +106,8 @@ impl Val {
     }
 }
 
-fn origin(span: Span, why: impl Into<String>, via: Option<Rc<Origin>>) -> Option<Rc<Origin>> {
-    Some(Rc::new(Origin { span, why: why.into(), via }))
+fn origin<'a>(span: Span, why: Why<'a>, via: OriginRef<'a>) -> OriginRef<'a> {
+    Some(Rc::new(Origin { span, why, via }))
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, serde::Serialize)]
@@ -105,11 +150,11 @@ pub enum Binding {
     Default,
 }
 
-struct Inst {
+struct Inst<'a> {
     f: FnId,
     ctx: Context,
-    params: Vec<Val>,
-    locals: Vec<Val>,
+    params: Vec<Val<'a>>,
+    locals: Vec<Val<'a>>,
     fixed_locals: Vec<bool>,
     fixed_params: Vec<bool>,
     /// Recording pass: report diagnostics and record entries.
@@ -119,16 +164,29 @@ struct Inst {
     path: Vec<Span>,
 }
 
+type RecKey = (FnId, Vec<Freq>, Vec<Option<Span>>);
+
+struct Recorded<'a> {
+    ret: Val<'a>,
+    /// Entries with call paths relative to the instantiation.
+    entries: Vec<FreqEntry>,
+    size: usize,
+}
+
 struct Eval<'a> {
     ast: &'a Ast,
     sema: &'a Sema,
     diags: &'a mut Vec<Diagnostic>,
     table: &'a mut FreqTable,
     shader: Option<FnId>,
-    cl: Val,
-    memo: HashMap<(FnId, Vec<Freq>), Val>,
+    cl: Val<'a>,
+    memo: HashMap<(FnId, Vec<Freq>), Val<'a>>,
+    /// Recorded instantiations by arguments: a repeat at another call site
+    /// copies the entries (paths re-rooted) instead of re-inlining.
+    rec_memo: HashMap<RecKey, Recorded<'a>>,
+    /// Expression nodes inlined so far in recorded passes.
+    inlined: usize,
     stack: Vec<FnId>,
-    work: usize,
     limit_hit: bool,
     tex_dims: HashMap<Span, (TexDim, Span)>,
     called: Vec<bool>,
@@ -172,8 +230,9 @@ impl<'a> Eval<'a> {
             shader,
             cl: Val::default(),
             memo: HashMap::new(),
+            rec_memo: HashMap::new(),
+            inlined: 0,
             stack: Vec::new(),
-            work: 0,
             limit_hit: false,
             tex_dims: HashMap::new(),
             called,
@@ -231,10 +290,10 @@ impl<'a> Eval<'a> {
         self.instantiate(f, params, true, true, Vec::new());
     }
 
-    fn shader_param(&self, kind: FnKind, p: &Param) -> Val {
+    fn shader_param(&self, kind: FnKind, p: &'a Param) -> Val<'a> {
         let perlight = false;
         let (level, why) = match p.mods.freq {
-            Some((l, _)) => (l, format!("parameter `{}` is declared `{}`", p.name.name, l.as_str())),
+            Some((l, _)) => (l, Why::ShaderParam { name: &p.name.name, level: l, default_for: None }),
             None => {
                 let l = match (kind, p.ty) {
                     (FnKind::LightShader, _) => Level::PrimitiveGroup,
@@ -242,7 +301,7 @@ impl<'a> Eval<'a> {
                     _ => Level::Vertex,
                 };
                 let t = p.ty.map_or("?", |t| t.name());
-                (l, format!("parameter `{}` is {} (the default for an unqualified `{t}` {} parameter)", p.name.name, l.as_str(), kind.describe()))
+                (l, Why::ShaderParam { name: &p.name.name, level: l, default_for: Some((t, kind.describe())) })
             }
         };
         Val {
@@ -254,18 +313,32 @@ impl<'a> Eval<'a> {
     }
 
     /// Inlines `f` with the given parameter values; returns the result.
-    fn instantiate(&mut self, f: FnId, params: Vec<Val>, record: bool, speculative: bool, path: Vec<Span>) -> Val {
+    fn instantiate(&mut self, f: FnId, params: Vec<Val<'a>>, record: bool, speculative: bool, path: Vec<Span>) -> Val<'a> {
         if self.stack.contains(&f) {
             // Recursion: diagnosed by name resolution.
             return Val { f: Freq { level: Level::Fragment, perlight: false }, ..Val::default() };
         }
         let key = (f, params.iter().map(|p| p.f).collect::<Vec<_>>());
+        let rec_key: RecKey = (f, key.1.clone(), params.iter().map(|p| p.tex).collect());
         if !record {
             if let Some(v) = self.memo.get(&key) {
                 return v.clone();
             }
         } else {
             self.called[f.0 as usize] = true;
+            if let Some(r) = self.rec_memo.get(&rec_key) {
+                let ret = r.ret.clone();
+                let size = r.size;
+                for e in &r.entries {
+                    let mut e = e.clone();
+                    let mut p = path.clone();
+                    p.extend(e.call_path);
+                    e.call_path = p;
+                    self.table.entries.push(e);
+                }
+                self.count_inlined(size, path.first().copied());
+                return ret;
+            }
         }
         let func = self.ast.function(f);
         let sf = &self.sema.fns[f.0 as usize];
@@ -277,13 +350,13 @@ impl<'a> Eval<'a> {
             let v = match l.mods.freq {
                 Some((lvl, span)) => Val {
                     f: Freq { level: lvl, perlight },
-                    origin: origin(span, format!("`{}` is declared `{}`", l.name.name, lvl.as_str()), None),
-                    pl_origin: l.mods.perlight.and_then(|s| origin(s, format!("`{}` is declared `perlight`", l.name.name), None)),
+                    origin: origin(span, Why::Declared(&l.name.name, lvl), None),
+                    pl_origin: l.mods.perlight.and_then(|s| origin(s, Why::DeclaredPerlight(&l.name.name), None)),
                     tex: None,
                 },
                 None => Val {
                     f: Freq { level: Level::Constant, perlight },
-                    pl_origin: l.mods.perlight.and_then(|s| origin(s, format!("`{}` is declared `perlight`", l.name.name), None)),
+                    pl_origin: l.mods.perlight.and_then(|s| origin(s, Why::DeclaredPerlight(&l.name.name), None)),
                     ..Val::default()
                 },
             };
@@ -305,15 +378,39 @@ impl<'a> Eval<'a> {
             }
         }
         if record {
+            let (start, inlined) = (self.table.entries.len(), self.inlined);
             inst.record = true;
             ret = self.body(&mut inst);
             self.record_entries(&inst);
+            let depth = inst.path.len();
+            let entries = self.table.entries[start..]
+                .iter()
+                .map(|e| FreqEntry { call_path: e.call_path.get(depth..).unwrap_or_default().to_vec(), ..e.clone() })
+                .collect();
+            self.rec_memo.insert(rec_key, Recorded { ret: ret.clone(), entries, size: self.inlined - inlined });
         }
         self.stack.pop();
         if !record {
             self.memo.insert(key, ret.clone());
         }
         ret
+    }
+
+    /// Counts inlined expression nodes; past the limit, analysis stops.
+    fn count_inlined(&mut self, n: usize, at: Option<Span>) {
+        self.inlined += n;
+        if self.inlined <= MAX_INLINE || self.limit_hit {
+            return;
+        }
+        self.limit_hit = true;
+        let Some(span) = at else { return };
+        self.diags.push(
+            Diagnostic::new(Code::LimitInlineSize, span, format!(
+                "inlining this shader's calls produces more than {MAX_INLINE} expression nodes"
+            ))
+            .label("analysis stopped inside this call")
+            .note("frequencies past this point are not inferred; reduce the depth or fan-out of nested calls"),
+        );
     }
 
     fn record_entries(&mut self, inst: &Inst) {
@@ -346,7 +443,7 @@ impl<'a> Eval<'a> {
         }
     }
 
-    fn body(&mut self, inst: &mut Inst) -> Val {
+    fn body(&mut self, inst: &mut Inst<'a>) -> Val<'a> {
         let func = self.ast.function(inst.f);
         let sf = &self.sema.fns[inst.f.0 as usize];
         let mut ret: Option<Val> = None;
@@ -383,7 +480,7 @@ impl<'a> Eval<'a> {
 
     /// Writes `v` to a variable: raises an unqualified one, checks a
     /// declared one.
-    fn store(&mut self, inst: &mut Inst, res: Res, v: Val, at: ExprId) {
+    fn store(&mut self, inst: &mut Inst<'a>, res: Res, v: Val<'a>, at: ExprId) {
         let (slot, fixed, name, mods) = match res {
             Res::Local(l) => {
                 let info = &self.sema.fns[inst.f.0 as usize].locals[l as usize];
@@ -397,10 +494,10 @@ impl<'a> Eval<'a> {
         };
         if !fixed {
             let raised = slot.join(&v);
-            let why = format!("`{name}` is assigned a {} value", raised.f.level.as_str());
+            let why = Why::Assigned(name, raised.f.level);
             let o = if v.f.level > slot.f.level { origin(self.ast.expr(at).span, why, v.origin.clone()) } else { slot.origin.clone() };
             let pl = slot.pl_origin.clone().or_else(|| {
-                v.f.perlight.then(|| origin(self.ast.expr(at).span, format!("`{name}` is assigned a per-light value"), v.pl_origin.clone())).flatten()
+                v.f.perlight.then(|| origin(self.ast.expr(at).span, Why::AssignedPerlight(name), v.pl_origin.clone())).flatten()
             });
             *slot = Val { f: raised.f, origin: o, pl_origin: pl, tex: raised.tex };
             return;
@@ -438,18 +535,9 @@ impl<'a> Eval<'a> {
         }
     }
 
-    fn expr(&mut self, inst: &mut Inst, e: ExprId) -> Val {
-        self.work += 1;
-        if inst.record && self.work > MAX_INLINE * 4 && !self.limit_hit {
-            self.limit_hit = true;
-            let span = inst.path.first().copied().unwrap_or(self.ast.expr(e).span);
-            self.diags.push(
-                Diagnostic::new(Code::LimitInlineSize, span, format!(
-                    "inlining this shader's calls produces more than {MAX_INLINE} expression nodes"
-                ))
-                .label("analysis stopped inside this call")
-                .note("frequencies past this point are not inferred; reduce the depth or fan-out of nested calls"),
-            );
+    fn expr(&mut self, inst: &mut Inst<'a>, e: ExprId) -> Val<'a> {
+        if inst.record {
+            self.count_inlined(1, inst.path.first().copied().or(Some(self.ast.expr(e).span)));
         }
         if self.limit_hit {
             return Val { f: Freq { level: Level::Fragment, perlight: false }, ..Val::default() };
@@ -497,7 +585,7 @@ impl<'a> Eval<'a> {
         v
     }
 
-    fn name(&mut self, inst: &Inst, e: ExprId, id: &Ident) -> Val {
+    fn name(&mut self, inst: &Inst<'a>, e: ExprId, id: &'a Ident) -> Val<'a> {
         let Some(res) = self.sema.res(e) else { return Val::constant() };
         let (inner, what) = match res {
             Res::Local(l) => (inst.locals[l as usize].clone(), "variable"),
@@ -506,30 +594,30 @@ impl<'a> Eval<'a> {
             Res::Predefined(p) => {
                 let pd = &PREDEFINED[p as usize];
                 if pd.is_light_color() {
-                    let o = origin(id.span, "`Cl` is the colour of each bound light (here the default headlight, a constant)", None);
+                    let o = origin(id.span, Why::LightColor, None);
                     return Val { f: self.cl.f, origin: o.clone(), pl_origin: o, tex: None };
                 }
                 let perlight = pd.perlight && inst.ctx == Context::Surface;
-                let o = origin(id.span, format!("`{}` is a {} value", pd.name, pd.level.as_str()), None);
-                let pl = perlight.then(|| origin(id.span, format!("`{}` differs for each light", pd.name), None)).flatten();
+                let o = origin(id.span, Why::Predefined(pd.name, pd.level), None);
+                let pl = perlight.then(|| origin(id.span, Why::PredefinedPerlight(pd.name), None)).flatten();
                 return Val { f: Freq { level: pd.level, perlight }, origin: o, pl_origin: pl, tex: None };
             }
         };
         let lvl = inner.f.level;
         let o = if lvl > Level::Constant {
-            origin(id.span, format!("{what} `{}` is {}", id.name, lvl.as_str()), inner.origin.clone())
+            origin(id.span, Why::Use { what, name: &id.name, level: lvl }, inner.origin.clone())
         } else {
             None
         };
         let pl = if inner.f.perlight {
-            origin(id.span, format!("{what} `{}` is per-light", id.name), inner.pl_origin.clone())
+            origin(id.span, Why::UsePerlight { what, name: &id.name }, inner.pl_origin.clone())
         } else {
             None
         };
         Val { f: inner.f, origin: o, pl_origin: pl, tex: inner.tex }
     }
 
-    fn call(&mut self, inst: &mut Inst, e: ExprId, callee: &Ident, args: &[ExprId]) -> Val {
+    fn call(&mut self, inst: &mut Inst<'a>, e: ExprId, callee: &'a Ident, args: &'a [ExprId]) -> Val<'a> {
         let vals: Vec<Val> = args.iter().map(|&a| self.expr(inst, a)).collect();
         let span = self.ast.expr(e).span;
         match self.sema.callee(e) {
@@ -543,8 +631,8 @@ impl<'a> Eval<'a> {
                         }
                     }
                     let why = match b.tex {
-                        Some(_) => format!("`{}` lookups are always per fragment", b.name),
-                        None => format!("`{}` is only known per fragment", b.name),
+                        Some(_) => Why::Lookup(b.name),
+                        None => Why::FragmentOnly(b.name),
                     };
                     let joined = vals.iter().fold(Val::constant(), |a, b| a.join(b));
                     Val { f: Freq { level: Level::Fragment, perlight: joined.f.perlight }, origin: origin(span, why, None), pl_origin: joined.pl_origin, tex: None }
@@ -574,18 +662,18 @@ impl<'a> Eval<'a> {
                 }
                 let r = self.instantiate(g, params, inst.record, inst.speculative, path);
                 let o = if r.f.level > Level::Constant {
-                    origin(span, format!("`{}` returns a {} value here", callee.name, r.f.level.as_str()), r.origin.clone())
+                    origin(span, Why::Returns(&callee.name, r.f.level), r.origin.clone())
                 } else {
                     None
                 };
-                let pl = r.f.perlight.then(|| origin(span, format!("`{}` returns a per-light value here", callee.name), r.pl_origin.clone())).flatten();
+                let pl = r.f.perlight.then(|| origin(span, Why::ReturnsPerlight(&callee.name), r.pl_origin.clone())).flatten();
                 Val { f: r.f, origin: o, pl_origin: pl, tex: r.tex }
             }
         }
     }
 
     /// The value a parameter takes for an argument, checking constraints.
-    fn bind_param(&mut self, inst: &Inst, p: &Param, v: Val, arg: Option<ExprId>) -> Val {
+    fn bind_param(&mut self, inst: &Inst<'a>, p: &'a Param, v: Val<'a>, arg: Option<ExprId>) -> Val<'a> {
         let perlight = p.mods.perlight.is_some();
         let Some((lvl, mspan)) = p.mods.freq else {
             let mut v = v;
@@ -623,7 +711,7 @@ impl<'a> Eval<'a> {
         }
         Val {
             f: Freq { level: lvl, perlight },
-            origin: origin(mspan, format!("parameter `{}` is declared `{}`", p.name.name, lvl.as_str()), None),
+            origin: origin(mspan, Why::ShaderParam { name: &p.name.name, level: lvl, default_for: None }, None),
             pl_origin: if perlight { v.pl_origin } else { None },
             tex: v.tex,
         }
@@ -657,7 +745,7 @@ fn level_unit(l: Level) -> &'static str {
 }
 
 /// Secondary labels for the provenance chain (at most three, no repeats).
-fn add_chain(mut d: Diagnostic, o: &Option<Rc<Origin>>) -> Diagnostic {
+fn add_chain(mut d: Diagnostic, o: &OriginRef) -> Diagnostic {
     let mut cur = o.clone();
     let mut n = 0;
     while let Some(x) = cur {
@@ -665,7 +753,7 @@ fn add_chain(mut d: Diagnostic, o: &Option<Rc<Origin>>) -> Diagnostic {
             break;
         }
         if x.span != d.primary.span && !d.secondary.iter().any(|l| l.span == x.span) {
-            d = d.secondary(x.span, x.why.clone());
+            d = d.secondary(x.span, x.why.text());
             n += 1;
         }
         cur = x.via.clone();

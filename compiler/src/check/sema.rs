@@ -130,6 +130,9 @@ struct FnCx {
     broken: Vec<String>,
     /// Locals with no value yet (declared without initialiser).
     unset: Vec<bool>,
+    /// Names already reported as used before their declaration: that
+    /// declaration's local is not reported as unused as well.
+    used_early: Vec<String>,
 }
 
 impl FnCx {
@@ -141,6 +144,7 @@ impl FnCx {
             declared_later: HashMap::new(),
             broken: Vec::new(),
             unset: Vec::new(),
+            used_early: Vec::new(),
         }
     }
 }
@@ -206,6 +210,7 @@ impl Checker<'_> {
             declared_later: HashMap::new(),
             broken: f.broken_decls.clone(),
             unset: Vec::new(),
+            used_early: Vec::new(),
         };
         self.sema.fns[id.0 as usize].params_read = vec![false; f.params.len()];
         for (i, p) in f.params.iter().enumerate() {
@@ -215,6 +220,8 @@ impl Checker<'_> {
                 }
             }
             if let Some(Res::Param(first)) = cx.visible.get(&p.name.name) {
+                // Reported here; not also as an unused parameter.
+                self.sema.fns[id.0 as usize].params_read[i] = true;
                 self.diags.push(
                     Diagnostic::new(Code::NameRedefined, p.name.span, format!("parameter `{}` is declared twice", p.name.name))
                         .label("second declaration")
@@ -260,16 +267,23 @@ impl Checker<'_> {
                         ty: d.ty,
                         mods: d.mods.clone(),
                         has_init: d.init.is_some(),
-                        read: false,
+                        read: cx.used_early.contains(&d.name.name),
                     });
                     sema_fn.decl_local.insert(si, lid);
                     cx.unset.push(d.init.is_none());
+                    // The redefinition is the error; the shadowed first
+                    // declaration is not also reported as unused.
                     match prev {
                         Some(Res::Local(o)) => {
-                            let first = self.sema.fns[id.0 as usize].locals[o as usize].name.span;
+                            let first = &mut self.sema.fns[id.0 as usize].locals[o as usize];
+                            first.read = true;
+                            let first = first.name.span;
                             self.redefined(&d.name, first, "variable");
                         }
-                        Some(Res::Param(o)) => self.redefined(&d.name, f.params[o as usize].name.span, "parameter"),
+                        Some(Res::Param(o)) => {
+                            self.sema.fns[id.0 as usize].params_read[o as usize] = true;
+                            self.redefined(&d.name, f.params[o as usize].name.span, "parameter");
+                        }
                         _ => {}
                     }
                     cx.visible.insert(d.name.name.clone(), Res::Local(lid));
@@ -292,7 +306,7 @@ impl Checker<'_> {
                 }
                 StmtKind::Expr(e) => {
                     let t = self.expr(&mut cx, *e);
-                    if !t.is_error() {
+                    if !t.is_error() && !f.broken_tails.contains(&si) {
                         self.diags.push(
                             Diagnostic::new(Code::StmtNoEffect, stmt.span, "expression statement has no effect")
                                 .label("value computed and dropped")
@@ -418,6 +432,7 @@ impl Checker<'_> {
             return Some(Res::Broken);
         }
         if let Some(&decl) = cx.declared_later.get(&name.name) {
+            cx.used_early.push(name.name.clone());
             self.diags.push(
                 Diagnostic::new(Code::NameUsedBeforeDeclaration, name.span, format!("`{}` is used before its declaration", name.name))
                     .label("used here")
@@ -742,7 +757,13 @@ impl Checker<'_> {
         let list: Vec<String> = cands.iter().map(|(_, s)| format!("  {s}")).collect();
         let d = if cands.iter().all(|(n, _)| *n != ts.len()) {
             let arities: Vec<String> = cands.iter().map(|(n, _)| n.to_string()).collect::<std::collections::BTreeSet<_>>().into_iter().collect();
-            Diagnostic::new(Code::TypeArity, span, format!("`{}` takes {} argument(s), but {} were given", callee.name, arities.join(" or "), ts.len()))
+            Diagnostic::new(Code::TypeArity, span, format!(
+                "`{}` takes {} argument(s), but {} {} given",
+                callee.name,
+                arities.join(" or "),
+                ts.len(),
+                if ts.len() == 1 { "was" } else { "were" }
+            ))
                 .label(format!("{} argument(s)", ts.len()))
         } else {
             Diagnostic::new(Code::TypeNoOverload, span, format!("no overload of `{}` accepts ({})", callee.name, got.join(", ")))

@@ -6,12 +6,16 @@ use tree_sitter::{Language, Node};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
 use crate::source::{FileId, Span};
+use crate::suggest::{self, Candidate};
 
 /// Past this many, further syntax errors in one file are not reported: they
 /// are almost always one mistake seen many times.
 const MAX_SYNTAX_ERRORS: usize = 50;
 
-pub fn collect(file: FileId, text: &str, language: &Language, root: Node, diags: &mut Vec<Diagnostic>) {
+/// Reports the errors of the tree. Errors that reach `cut` or beyond (where
+/// an unclosed comment ends the text early) are consequences of that and
+/// are not reported.
+pub fn collect(file: FileId, text: &str, language: &Language, root: Node, cut: usize, diags: &mut Vec<Diagnostic>) {
     if !root.has_error() {
         return;
     }
@@ -22,11 +26,15 @@ pub fn collect(file: FileId, text: &str, language: &Language, root: Node, diags:
         let node = cursor.node();
         let mut descend = node.has_error() && !node.is_error();
         if node.is_missing() {
-            diags.push(missing(file, text, node));
-            count += 1;
+            if prev_token_end(node).unwrap_or(node.start_byte()) < cut {
+                diags.push(missing(file, text, node));
+                count += 1;
+            }
         } else if node.is_error() {
-            diags.push(unexpected(file, text, language, node));
-            count += 1;
+            if node.end_byte() < cut && !is_broken_tail(node) {
+                diags.push(unexpected(file, text, language, node));
+                count += 1;
+            }
             descend = false;
         }
         if count >= MAX_SYNTAX_ERRORS {
@@ -44,6 +52,55 @@ pub fn collect(file: FileId, text: &str, language: &Language, root: Node, diags:
             }
         }
     }
+}
+
+/// A file-level error right after a definition that has errors itself: the
+/// rest of that body, cut off when the parser closed it early (as after
+/// `if (c) { ... }`). The error inside the definition is the one to report.
+fn is_broken_tail(node: Node) -> bool {
+    node.parent().is_some_and(|p| p.kind() == "source_file")
+        && node
+            .prev_sibling()
+            .is_some_and(|p| p.has_error() && matches!(p.kind(), "shader_definition" | "function_definition"))
+}
+
+const TYPE_NAMES: &[&str] =
+    &["float", "float1", "float2", "float3", "float4", "bool", "matrix3", "matrix4", "texref", "clampf", "clampf3", "clampf4"];
+
+/// A declaration whose type is not a type name: `flot3 n = N;` (the parser
+/// sees an assignment to `flot3` with a stray `n`) or `flot3 n` in a
+/// parameter list. Given the ERROR node, returns (type name, declared name).
+pub fn unknown_type<'t>(node: Node<'t>) -> Option<(Node<'t>, Node<'t>)> {
+    if !node.is_error() {
+        return None;
+    }
+    let parent = node.parent()?;
+    let mut cursor = node.walk();
+    let kids: Vec<Node> = node.children(&mut cursor).collect();
+    let names: Vec<Node> = kids.iter().copied().filter(|k| k.kind() == "identifier").collect();
+    match parent.kind() {
+        "assignment_statement" => {
+            let left = parent.child_by_field_name("left")?;
+            (kids.len() == 1 && names.len() == 1 && node.prev_sibling() == Some(left)).then_some((left, names[0]))
+        }
+        "parameter_list" => {
+            let rest_ok = kids.iter().skip(2).all(|k| k.kind() == ",");
+            (names.len() == 2 && kids[0] == names[0] && kids[1] == names[1] && rest_ok).then_some((names[0], names[1]))
+        }
+        _ => None,
+    }
+}
+
+fn unknown_type_diagnostic(file: FileId, text: &str, ty: Node) -> Diagnostic {
+    let name = text.get(ty.byte_range()).unwrap_or("");
+    let span = Span::new(file, ty.start_byte(), ty.end_byte());
+    let best = suggest::rank(name, TYPE_NAMES.iter().map(|&n| Candidate { name: n, fits: true }));
+    let d = Diagnostic::new(Code::SyntaxError, span, format!("unknown type `{name}`"));
+    match best.first() {
+        Some(&b) => d.label(format!("did you mean `{b}`?")).fix(format!("replace with `{b}`"), span, b),
+        None => d.label("not a type"),
+    }
+    .note(format!("the types are {}", TYPE_NAMES.iter().map(|t| format!("`{t}`")).collect::<Vec<_>>().join(", ")))
 }
 
 /// What the parent construct is called, for "after ..." / "in ...".
@@ -72,7 +129,8 @@ fn construct(kind: &str) -> Option<&'static str> {
 fn describe_missing(kind: &str) -> String {
     match kind {
         "identifier" => "a name".into(),
-        "type" => "a type".into(),
+        "type" | "float" | "float1" | "float2" | "float3" | "float4" | "bool" | "matrix3" | "matrix4" | "texref"
+        | "clampf" | "clampf3" | "clampf4" => "a type".into(),
         "number_literal" => "a number".into(),
         "string_literal" => "a quoted file name".into(),
         "block" => "a `{ ... }` body".into(),
@@ -110,7 +168,9 @@ fn missing(file: FileId, text: &str, node: Node) -> Diagnostic {
     // Report right after the previous token, where the user would type it.
     let at = prev_token_end(node).unwrap_or(node.start_byte());
     let mut message = format!("expected {what}");
-    if let Some(c) = node.parent().and_then(|p| construct(p.kind())) {
+    // A missing type keyword sits inside a `type` node: name what holds that.
+    let parent = node.parent().and_then(|p| if p.kind() == "type" { p.parent() } else { Some(p) });
+    if let Some(c) = parent.and_then(|p| construct(p.kind())) {
         let prep = if matches!(node.kind(), ";" | ")" | "]" | "}") { "after" } else { "in" };
         let prep = if prep == "after" && matches!(node.kind(), ")" | "]" | "}") { "to close the" } else { prep };
         message = format!("{message} {prep} {c}");
@@ -143,6 +203,9 @@ fn first_leaf(node: Node) -> Node {
 }
 
 fn unexpected(file: FileId, text: &str, language: &Language, node: Node) -> Diagnostic {
+    if let Some((ty, _)) = unknown_type(node) {
+        return unknown_type_diagnostic(file, text, ty);
+    }
     let leaf = first_leaf(node);
     let whole = text.get(node.byte_range()).unwrap_or("");
     let (span, shown) = if whole.len() <= 24 && !whole.contains('\n') {
@@ -152,12 +215,12 @@ fn unexpected(file: FileId, text: &str, language: &Language, node: Node) -> Diag
         let shown: String = t.chars().take(24).collect();
         (Span::new(file, leaf.start_byte(), leaf.end_byte().max(leaf.start_byte() + 1).min(text.len())), shown)
     };
+    let expected = expected_tokens(language, node, &shown);
     let shown = if shown.is_empty() { "end of file".to_string() } else { format!("`{shown}`") };
     let mut message = format!("unexpected {shown}");
     if let Some(c) = node.parent().and_then(|p| construct(p.kind())) {
         message = format!("{message} in {c}");
     }
-    let expected = expected_tokens(language, node);
     let mut d = Diagnostic::new(Code::SyntaxError, span, message.clone());
     if !expected.is_empty() {
         let list = expected.join(", ");
@@ -166,11 +229,16 @@ fn unexpected(file: FileId, text: &str, language: &Language, node: Node) -> Diag
     } else {
         d = d.label("not valid here");
     }
+    if matches!(text.get(leaf.byte_range()), Some("if" | "else" | "for" | "while" | "do")) {
+        d = d.note("RTSL has no control flow: write conditionals as `select(condition, a, b)`");
+    }
     d
 }
 
-/// Up to six tokens the parser would have accepted where the error starts.
-fn expected_tokens(language: &Language, node: Node) -> Vec<String> {
+/// Up to six tokens the parser would have accepted where the error starts,
+/// without `shown` (the unexpected text itself). Only tokens are named: the
+/// grammar's own rule names (`parameter_list_repeat1`, ...) never appear.
+fn expected_tokens(language: &Language, node: Node, shown: &str) -> Vec<String> {
     let state = match node.prev_sibling() {
         Some(p) => p.next_parse_state(),
         None => match node.parent() {
@@ -178,21 +246,28 @@ fn expected_tokens(language: &Language, node: Node) -> Vec<String> {
             None => return Vec::new(),
         },
     };
-    let Some(mut iter) = language.lookahead_iterator(state) else { return Vec::new() };
+    let Some(iter) = language.lookahead_iterator(state) else { return Vec::new() };
     let mut names: Vec<String> = Vec::new();
     let mut expression = false;
-    for sym in iter.iter_names() {
-        let s = match sym {
-            "identifier" | "number_literal" | "true" | "false" | "(" | "{" | "-" | "!" => {
+    for sym in iter {
+        if !language.node_kind_is_visible(sym) {
+            continue;
+        }
+        let Some(name) = language.node_kind_for_id(sym) else { continue };
+        let s = match name {
+            "identifier" | "number_literal" | "boolean_literal" | "true" | "false" | "(" | "{" | "-" | "!" => {
                 expression = true;
                 continue;
             }
-            "end" | "comment" | "ERROR" => continue,
             "type" | "float" | "float1" | "float2" | "float3" | "float4" | "bool" | "matrix3" | "matrix4" | "texref"
             | "clampf" | "clampf3" | "clampf4" => "a type".to_string(),
-            s if s.starts_with('_') || s.contains("_directive") || s == "directive_name" || s == "directive_argument" => {
-                continue
-            }
+            "perlight_modifier" => "`perlight`".to_string(),
+            "string_literal" => "a quoted file name".to_string(),
+            // Other named symbols are rules or tokens such as comments and
+            // directives: their first tokens are listed on their own.
+            _ if language.node_kind_is_named(sym) => continue,
+            "end" | "ERROR" => continue,
+            s if s == shown => continue,
             s => format!("`{s}`"),
         };
         if !names.contains(&s) {
@@ -206,4 +281,35 @@ fn expected_tokens(language: &Language, node: Node) -> Vec<String> {
         return Vec::new();
     }
     names
+}
+
+/// The offset of a `/*` that is never closed, if any (outside `//` comments
+/// and string literals, as the lexer sees it).
+pub fn unterminated_comment(text: &str) -> Option<usize> {
+    let b = text.as_bytes();
+    let mut i = 0;
+    while i < b.len() {
+        match (b[i], b.get(i + 1)) {
+            (b'/', Some(b'/')) => i = text[i..].find('\n').map_or(b.len(), |k| i + k),
+            (b'/', Some(b'*')) => match text[i + 2..].find("*/") {
+                Some(k) => i += 2 + k + 2,
+                None => return Some(i),
+            },
+            (b'"', _) => match text[i + 1..].find(['"', '\n']) {
+                Some(k) if b[i + 1 + k] == b'"' => i += k + 2,
+                _ => i += 1,
+            },
+            _ => i += 1,
+        }
+    }
+    None
+}
+
+/// `text` with everything from `at` on blanked out (newlines kept), so that
+/// offsets, lines and columns stay the same.
+pub fn blank_from(text: &str, at: usize) -> String {
+    let mut out = String::with_capacity(text.len());
+    out.push_str(&text[..at]);
+    out.extend(text[at..].bytes().map(|c| if c == b'\n' { '\n' } else { ' ' }));
+    out
 }

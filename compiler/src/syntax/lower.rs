@@ -34,10 +34,29 @@ pub fn parse_file(file: FileId, text: &str, ast: &mut Ast, diags: &mut Vec<Diagn
     if parser.set_language(&language).is_err() {
         return ParsedFile::default();
     }
+    // An unclosed `/*` comments out the rest of the file: parse without it,
+    // and drop the syntax errors that only say the file ends too soon.
+    let unclosed = errors::unterminated_comment(text);
+    let masked;
+    let text = match unclosed {
+        Some(at) => {
+            masked = errors::blank_from(text, at);
+            masked.as_str()
+        }
+        None => text,
+    };
     let Some(tree) = parser.parse(text, None) else {
         return ParsedFile::default();
     };
-    errors::collect(file, text, &language, tree.root_node(), diags);
+    let cut = unclosed.map_or(usize::MAX, |at| text[..at].trim_end().len());
+    errors::collect(file, text, &language, tree.root_node(), cut, diags);
+    if let Some(at) = unclosed {
+        diags.push(
+            Diagnostic::new(Code::SyntaxError, Span::new(file, at, at + 2), "unterminated comment: this `/*` has no closing `*/`")
+                .label("comment starts here")
+                .note("everything from here to the end of the file is part of the comment"),
+        );
+    }
     let mut lowerer = Lowerer { file, text, ast, diags, nesting_reported: false };
     lowerer.source_file(tree.root_node())
 }
@@ -196,8 +215,14 @@ impl Lowerer<'_> {
         let mut params = Vec::new();
         if let Some(list) = node.child_by_field_name("parameters") {
             let mut cursor = list.walk();
-            let nodes: Vec<Node> = list.named_children(&mut cursor).filter(|n| n.kind() == "parameter").collect();
+            let nodes: Vec<Node> = list.named_children(&mut cursor).filter(|n| n.kind() == "parameter" || n.is_error()).collect();
             for p in nodes {
+                if let Some((_, name)) = errors::unknown_type(p) {
+                    // `flot3 a`: already reported; a parameter of unknown type.
+                    let name = self.ident(Some(name))?;
+                    params.push(Param { mods: Modifiers::default(), ty: None, name, span: self.span(p) });
+                    continue;
+                }
                 let Some(pname) = self.ident(p.child_by_field_name("name")) else { continue };
                 let mods = self.modifiers(p);
                 params.push(Param { mods, ty: self.ty(p.child_by_field_name("type")), name: pname, span: self.span(p) });
@@ -205,16 +230,28 @@ impl Lowerer<'_> {
         }
         let mut body = Vec::new();
         let mut broken_decls = Vec::new();
+        let mut broken_tails = Vec::new();
         let body_node = node.child_by_field_name("body");
         if let Some(block) = body_node {
             let mut cursor = block.walk();
             let nodes: Vec<Node> = block.named_children(&mut cursor).collect();
+            let mut after_error = false;
             for s in nodes {
                 if s.is_error() {
                     self.broken_declarations(s, &mut broken_decls);
-                } else if let Some(stmt) = self.statement(s) {
+                    after_error = true;
+                    continue;
+                }
+                if s.kind() == "comment" {
+                    continue;
+                }
+                if let Some(stmt) = self.statement(s) {
+                    if after_error && s.kind() == "expression_statement" {
+                        broken_tails.push(body.len());
+                    }
                     body.push(stmt);
                 }
+                after_error = false;
             }
         }
         Some(Function {
@@ -225,6 +262,7 @@ impl Lowerer<'_> {
             params,
             body,
             broken_decls,
+            broken_tails,
             has_syntax_errors: node.has_error(),
             span: self.span(node),
             body_span: body_node.map_or(self.span(node), |b| self.span(b)),
@@ -253,7 +291,16 @@ impl Lowerer<'_> {
         let name = self.ident(node.child_by_field_name("name"))?;
         let mods = self.modifiers(node);
         let ty = self.ty(node.child_by_field_name("type"));
-        let init = node.child_by_field_name("value").map(|v| self.expr(v, 0));
+        let init = match node.child_by_field_name("value") {
+            Some(v) => Some(self.expr(v, 0)),
+            None => {
+                // `float x = "hi";`: the initialiser is lost to a syntax error
+                // (already reported), but the variable was meant to have one.
+                let mut cursor = node.walk();
+                let lost = node.children(&mut cursor).find(|c| c.is_error() || c.kind() == "=");
+                lost.map(|c| self.ast.add_expr(ExprKind::Error, self.span(c)))
+            }
+        };
         Some(Decl { mods, ty, name, init, span: self.span(node) })
     }
 
@@ -262,6 +309,14 @@ impl Lowerer<'_> {
         let kind = match node.kind() {
             "declaration" => StmtKind::Decl(self.declaration(node)?),
             "assignment_statement" => {
+                let mut cursor = node.walk();
+                let typo = node.children(&mut cursor).find_map(errors::unknown_type);
+                if let Some((_, name)) = typo {
+                    // `flot3 n = N;`: already reported; a local of unknown type.
+                    let name = self.ident(Some(name))?;
+                    let init = node.child_by_field_name("right").map(|v| self.expr(v, 0));
+                    return Some(Stmt { kind: StmtKind::Decl(Decl { mods: Modifiers::default(), ty: None, name, init, span }), span });
+                }
                 let target = self.ident(node.child_by_field_name("left"))?;
                 let value = node.child_by_field_name("right").map(|v| self.expr(v, 0));
                 StmtKind::Assign { target, value }

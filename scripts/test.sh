@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Runs every test suite: formatting, the grammar (generated parser up to date,
+# corpus and highlight tests), and the Rust workspace (unit, snapshot, CLI,
+# robustness and property tests). Installs what is missing first.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+if ! command -v cargo >/dev/null 2>&1; then
+  echo "test.sh: cargo not found; install Rust (rustup) first" >&2
+  exit 2
+fi
+rustup component list --installed 2>/dev/null | grep -q '^rustfmt' || rustup component add rustfmt 2>/dev/null || true
+
+echo "== rustfmt"
+cargo fmt --all -- --check
+
+echo "== grammar (installs tree-sitter-cli 0.27.1 when missing)"
+scripts/grammar-check.sh
+
+echo "== cargo test"
+cargo test --workspace --locked
+
+echo "== all test suites passed"
