@@ -625,12 +625,14 @@ fn crlf_corpus_is_clean() {
 #[test]
 fn zz_probe() {
     let n: usize = std::env::var("N").unwrap().parse().unwrap();
-    let mut line = String::from("surface shader float4 s(float4 uv) { float a0 = uv[0];");
-    for i in 0..n {
-        line.push_str(&format!(" float a{} = a{i} * 0.5 + 1;", i + 1));
-    }
-    line.push_str(&format!(" return {{a{n}, a{n}, a{n}, 1}}; }}\n"));
+        let mut text = format!("float c{n}(float x) {{ return x * 2; }}\n");
+        for i in (0..n).rev() {
+            text.push_str(&format!("float c{i}(float x) {{ return c{}(x) + 1; }}\n", i + 1));
+        }
+        if std::env::var_os("SHADER").is_some() {
+        text.push_str("surface shader float4 s(float4 uv) {\n    float y = c0(uv[0]);\n    return {y, y, y, 1};\n}\n");
+        }
     let t = Instant::now();
-    let a = analyze_str(&line);
+    let a = analyze_str(&text);
     eprintln!("{n}: {:?} {:?}", t.elapsed(), codes(&a));
 }

@@ -57,7 +57,7 @@ pub struct CheckArgs {
     /// Emit an analysis result instead of diagnostics (one file).
     #[arg(long, value_enum)]
     emit: Option<Emit>,
-    /// The surface shader to analyse, when a file has several.
+    /// The shader to analyse (default: the only surface shader of the file).
     #[arg(long, value_name = "NAME")]
     shader: Option<String>,
     /// Extra include directory (repeatable), searched after the file's own.

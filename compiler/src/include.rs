@@ -109,7 +109,9 @@ impl Loading<'_> {
     fn include(&mut self, dir: &Path, rel: &str, span: Span, chain: &mut Vec<PathBuf>) {
         let candidates = std::iter::once(dir.join(rel)).chain(self.include_dirs.iter().map(|d| d.join(rel)));
         let Some((path, identity)) = candidates.into_iter().find_map(|p| self.loader.resolve(&p).map(|id| (p, id))) else {
-            let mut searched = vec![dir.display().to_string()];
+            // A root file named without a directory is in the current one.
+            let here = if dir.as_os_str().is_empty() { ".".to_string() } else { dir.display().to_string() };
+            let mut searched = vec![here];
             searched.extend(self.include_dirs.iter().map(|d| d.display().to_string()));
             self.diags.push(
                 Diagnostic::new(Code::IncludeNotFound, span, format!("cannot find included file `{rel}`"))

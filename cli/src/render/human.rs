@@ -45,7 +45,8 @@ pub fn frequency_table(map: &FrequencyMap) -> String {
     for d in &map.declarations {
         let freq = d.frequency.unwrap_or("(not called)");
         let pl = if d.perlight == Some(true) { " perlight" } else { "" };
-        let site = d.call_site.as_ref().map_or(String::new(), |c| format!("  (call at {}:{})", c.line, c.column));
+        let path: Vec<String> = d.call_path.iter().map(|c| format!("{}:{}", c.line, c.column)).collect();
+        let site = if path.is_empty() { String::new() } else { format!("  (via {})", path.join(" > ")) };
         out.push_str(&format!(
             "{:>5}:{:<3} {:<18} {:<8} {}{}  in {}{}\n",
             d.line,

@@ -39,6 +39,21 @@ pub struct Origin<'a> {
     pub via: Option<Rc<Origin<'a>>>,
 }
 
+impl Drop for Origin<'_> {
+    /// Unlinks the `via` chain iteratively: a long chain of variables
+    /// (`a1 = a0 * 2; a2 = a1 * 2; ...`) gives an equally long chain, and
+    /// the default recursive drop would overflow the stack.
+    fn drop(&mut self) {
+        let mut next = self.via.take();
+        while let Some(rc) = next {
+            next = match Rc::try_unwrap(rc) {
+                Ok(mut o) => o.via.take(),
+                Err(_) => None,
+            };
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy)]
 pub enum Why<'a> {
     Declared(&'a str, Level),

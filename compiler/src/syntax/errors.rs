@@ -81,11 +81,12 @@ pub fn unknown_type<'t>(node: Node<'t>) -> Option<(Node<'t>, Node<'t>)> {
     match parent.kind() {
         "assignment_statement" => {
             let left = parent.child_by_field_name("left")?;
-            (kids.len() == 1 && names.len() == 1 && node.prev_sibling() == Some(left)).then_some((left, names[0]))
+            (kids.len() == 1 && names.len() == 1 && node.prev_sibling() == Some(left)).then(|| (left, names[0]))
         }
         "parameter_list" => {
-            let rest_ok = kids.iter().skip(2).all(|k| k.kind() == ",");
-            (names.len() == 2 && kids[0] == names[0] && kids[1] == names[1] && rest_ok).then_some((names[0], names[1]))
+            let commas = kids.iter().filter(|k| k.kind() == ",").count();
+            let adjacent = names.len() == 2 && names[0].next_sibling() == Some(names[1]);
+            (adjacent && names.len() + commas == kids.len()).then(|| (names[0], names[1]))
         }
         _ => None,
     }

@@ -57,11 +57,70 @@ pub fn parse_file(file: FileId, text: &str, ast: &mut Ast, diags: &mut Vec<Diagn
                 .note("everything from here to the end of the file is part of the comment"),
         );
     }
-    let mut lowerer = Lowerer { file, text, ast, diags, nesting_reported: false };
+    let mut lowerer = Lowerer { f: Fields::new(&language), file, text, ast, diags, nesting_reported: false };
     lowerer.source_file(tree.root_node())
 }
 
+/// Field ids, looked up once per parse (by-name lookup scans a table).
+struct Fields {
+    arguments: u16,
+    body: u16,
+    context: u16,
+    directive: u16,
+    element: u16,
+    expression: u16,
+    function: u16,
+    index: u16,
+    kind: u16,
+    left: u16,
+    modifier: u16,
+    name: u16,
+    operand: u16,
+    operator: u16,
+    parameters: u16,
+    path: u16,
+    return_type: u16,
+    right: u16,
+    ty: u16,
+    value: u16,
+}
+
+impl Fields {
+    fn new(language: &tree_sitter::Language) -> Fields {
+        let id = |n: &str| language.field_id_for_name(n).map_or(0, |f| f.get());
+        Fields {
+            arguments: id("arguments"),
+            body: id("body"),
+            context: id("context"),
+            directive: id("directive"),
+            element: id("element"),
+            expression: id("expression"),
+            function: id("function"),
+            index: id("index"),
+            kind: id("kind"),
+            left: id("left"),
+            modifier: id("modifier"),
+            name: id("name"),
+            operand: id("operand"),
+            operator: id("operator"),
+            parameters: id("parameters"),
+            path: id("path"),
+            return_type: id("return_type"),
+            right: id("right"),
+            ty: id("type"),
+            value: id("value"),
+        }
+    }
+}
+
+fn field_children(node: Node, field: u16) -> Vec<Node> {
+    let Some(id) = std::num::NonZeroU16::new(field) else { return Vec::new() };
+    let mut cursor = node.walk();
+    node.children_by_field_id(id, &mut cursor).collect()
+}
+
 struct Lowerer<'a> {
+    f: Fields,
     file: FileId,
     text: &'a str,
     ast: &'a mut Ast,
@@ -120,14 +179,14 @@ impl Lowerer<'_> {
                     }
                 }
                 "include_directive" => {
-                    if let Some(path) = item.child_by_field_name("path").filter(|p| !p.is_missing()) {
+                    if let Some(path) = item.child_by_field_id(self.f.path).filter(|p| !p.is_missing()) {
                         let raw = self.text(path);
                         let inner = raw.strip_prefix('"').and_then(|s| s.strip_suffix('"')).unwrap_or(raw);
                         out.includes.push(Include { path: inner.to_string(), span: self.span(item) });
                     }
                 }
                 "preproc_directive" => {
-                    let name = item.child_by_field_name("directive").map(|d| self.text(d)).unwrap_or("#");
+                    let name = item.child_by_field_id(self.f.directive).map(|d| self.text(d)).unwrap_or("#");
                     let name: String = name.chars().filter(|c| !c.is_whitespace()).collect();
                     self.diags.push(
                         Diagnostic::new(Code::SyntaxUnsupportedDirective, self.span(item), format!(
@@ -145,8 +204,7 @@ impl Lowerer<'_> {
 
     fn modifiers(&mut self, node: Node) -> Modifiers {
         let mut mods = Modifiers::default();
-        let mut cursor = node.walk();
-        let list: Vec<Node> = node.children_by_field_name("modifier", &mut cursor).collect();
+        let list = field_children(node, self.f.modifier);
         for m in list {
             let span = self.span(m);
             if m.kind() == "perlight_modifier" {
@@ -196,24 +254,24 @@ impl Lowerer<'_> {
 
     fn function(&mut self, node: Node) -> Option<Function> {
         let kind = if node.kind() == "shader_definition" {
-            match node.child_by_field_name("kind").map(|k| self.text(k)) {
+            match node.child_by_field_id(self.f.kind).map(|k| self.text(k)) {
                 Some("surface") => FnKind::SurfaceShader,
                 Some("light") => FnKind::LightShader,
                 _ => FnKind::DeformationShader,
             }
         } else {
-            match node.child_by_field_name("context").map(|k| self.text(k)) {
+            match node.child_by_field_id(self.f.context).map(|k| self.text(k)) {
                 Some("surface") => FnKind::Surface,
                 Some("light") => FnKind::Light,
                 _ => FnKind::Plain,
             }
         };
-        let name = self.ident(node.child_by_field_name("name"))?;
-        let ret_node = node.child_by_field_name("return_type");
+        let name = self.ident(node.child_by_field_id(self.f.name))?;
+        let ret_node = node.child_by_field_id(self.f.return_type);
         let ret = self.ty(ret_node);
         let ret_span = ret_node.map_or(name.span, |n| self.span(n));
         let mut params = Vec::new();
-        if let Some(list) = node.child_by_field_name("parameters") {
+        if let Some(list) = node.child_by_field_id(self.f.parameters) {
             let mut cursor = list.walk();
             let nodes: Vec<Node> = list.named_children(&mut cursor).filter(|n| n.kind() == "parameter" || n.is_error()).collect();
             for p in nodes {
@@ -223,15 +281,15 @@ impl Lowerer<'_> {
                     params.push(Param { mods: Modifiers::default(), ty: None, name, span: self.span(p) });
                     continue;
                 }
-                let Some(pname) = self.ident(p.child_by_field_name("name")) else { continue };
+                let Some(pname) = self.ident(p.child_by_field_id(self.f.name)) else { continue };
                 let mods = self.modifiers(p);
-                params.push(Param { mods, ty: self.ty(p.child_by_field_name("type")), name: pname, span: self.span(p) });
+                params.push(Param { mods, ty: self.ty(p.child_by_field_id(self.f.ty)), name: pname, span: self.span(p) });
             }
         }
         let mut body = Vec::new();
         let mut broken_decls = Vec::new();
         let mut broken_tails = Vec::new();
-        let body_node = node.child_by_field_name("body");
+        let body_node = node.child_by_field_id(self.f.body);
         if let Some(block) = body_node {
             let mut cursor = block.walk();
             let nodes: Vec<Node> = block.named_children(&mut cursor).collect();
@@ -280,7 +338,7 @@ impl Lowerer<'_> {
         }
         for k in kids {
             if k.kind() == "declaration" {
-                if let Some(n) = self.ident(k.child_by_field_name("name")) {
+                if let Some(n) = self.ident(k.child_by_field_id(self.f.name)) {
                     out.push(n.name);
                 }
             }
@@ -288,10 +346,10 @@ impl Lowerer<'_> {
     }
 
     fn declaration(&mut self, node: Node) -> Option<Decl> {
-        let name = self.ident(node.child_by_field_name("name"))?;
+        let name = self.ident(node.child_by_field_id(self.f.name))?;
         let mods = self.modifiers(node);
-        let ty = self.ty(node.child_by_field_name("type"));
-        let init = match node.child_by_field_name("value") {
+        let ty = self.ty(node.child_by_field_id(self.f.ty));
+        let init = match node.child_by_field_id(self.f.value) {
             Some(v) => Some(self.expr(v, 0)),
             None => {
                 // `float x = "hi";`: the initialiser is lost to a syntax error
@@ -314,15 +372,15 @@ impl Lowerer<'_> {
                 if let Some((_, name)) = typo {
                     // `flot3 n = N;`: already reported; a local of unknown type.
                     let name = self.ident(Some(name))?;
-                    let init = node.child_by_field_name("right").map(|v| self.expr(v, 0));
+                    let init = node.child_by_field_id(self.f.right).map(|v| self.expr(v, 0));
                     return Some(Stmt { kind: StmtKind::Decl(Decl { mods: Modifiers::default(), ty: None, name, init, span }), span });
                 }
-                let target = self.ident(node.child_by_field_name("left"))?;
-                let value = node.child_by_field_name("right").map(|v| self.expr(v, 0));
+                let target = self.ident(node.child_by_field_id(self.f.left))?;
+                let value = node.child_by_field_id(self.f.right).map(|v| self.expr(v, 0));
                 StmtKind::Assign { target, value }
             }
-            "expression_statement" => StmtKind::Expr(self.expr(node.child_by_field_name("expression")?, 0)),
-            "return_statement" => StmtKind::Return(node.child_by_field_name("value").map(|v| self.expr(v, 0))),
+            "expression_statement" => StmtKind::Expr(self.expr(node.child_by_field_id(self.f.expression)?, 0)),
+            "return_statement" => StmtKind::Return(node.child_by_field_id(self.f.value).map(|v| self.expr(v, 0))),
             _ => return None,
         };
         Some(Stmt { kind, span })
@@ -355,11 +413,11 @@ impl Lowerer<'_> {
             },
             "boolean_literal" => ExprKind::Bool(self.text(node) == "true"),
             "call_expression" => {
-                let Some(callee) = self.ident(node.child_by_field_name("function")) else {
+                let Some(callee) = self.ident(node.child_by_field_id(self.f.function)) else {
                     return self.ast.add_expr(ExprKind::Error, span);
                 };
                 let mut args = Vec::new();
-                if let Some(list) = node.child_by_field_name("arguments") {
+                if let Some(list) = node.child_by_field_id(self.f.arguments) {
                     let mut cursor = list.walk();
                     let nodes: Vec<Node> = list.named_children(&mut cursor).filter(|n| n.kind() != "comment").collect();
                     for a in nodes {
@@ -369,36 +427,35 @@ impl Lowerer<'_> {
                 ExprKind::Call { callee, args }
             }
             "index_expression" => {
-                let (Some(b), Some(i)) = (node.child_by_field_name("value"), node.child_by_field_name("index")) else {
+                let (Some(b), Some(i)) = (node.child_by_field_id(self.f.value), node.child_by_field_id(self.f.index)) else {
                     return self.ast.add_expr(ExprKind::Error, span);
                 };
                 let base = self.expr(b, d);
                 let index = self.expr(i, d);
                 ExprKind::Index { base, index }
             }
-            "parenthesized_expression" => match node.child_by_field_name("expression") {
+            "parenthesized_expression" => match node.child_by_field_id(self.f.expression) {
                 Some(inner) => ExprKind::Paren(self.expr(inner, d)),
                 None => ExprKind::Error,
             },
             "constructor_expression" => {
-                let mut cursor = node.walk();
-                let nodes: Vec<Node> = node.children_by_field_name("element", &mut cursor).collect();
+                let nodes = field_children(node, self.f.element);
                 let rows = !nodes.is_empty() && nodes.iter().all(|n| n.kind() == "constructor_expression");
                 let elems = nodes.into_iter().map(|e| self.expr(e, d)).collect();
                 ExprKind::Brace { elems, rows }
             }
             "unary_expression" => {
-                let op = match node.child_by_field_name("operator").map(|o| o.kind()) {
+                let op = match node.child_by_field_id(self.f.operator).map(|o| o.kind()) {
                     Some("!") => UnaryOp::Not,
                     _ => UnaryOp::Neg,
                 };
-                match node.child_by_field_name("operand") {
+                match node.child_by_field_id(self.f.operand) {
                     Some(o) => ExprKind::Unary { op, operand: self.expr(o, d) },
                     None => ExprKind::Error,
                 }
             }
             "binary_expression" => {
-                let op = match node.child_by_field_name("operator").map(|o| o.kind()) {
+                let op = match node.child_by_field_id(self.f.operator).map(|o| o.kind()) {
                     Some("+") => BinaryOp::Add,
                     Some("-") => BinaryOp::Sub,
                     Some("*") => BinaryOp::Mul,
@@ -412,7 +469,7 @@ impl Lowerer<'_> {
                     Some("&&") => BinaryOp::And,
                     _ => BinaryOp::Or,
                 };
-                let (Some(l), Some(r)) = (node.child_by_field_name("left"), node.child_by_field_name("right")) else {
+                let (Some(l), Some(r)) = (node.child_by_field_id(self.f.left), node.child_by_field_id(self.f.right)) else {
                     return self.ast.add_expr(ExprKind::Error, span);
                 };
                 let lhs = self.expr(l, d);
