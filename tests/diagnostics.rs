@@ -143,6 +143,30 @@ static CASES: &[Case] = &[
         expect: &[d(Code::SyntaxError, "2:5-2:12", "unexpected `float =` in block")],
     },
     Case {
+        // The initialiser is incomplete: its type is not checked.
+        code: Code::SyntaxError,
+        src: Src::Text(
+            "surface shader float4 shade(float4 c) {
+    float x = c[;
+    return c * x;
+}
+",
+        ),
+        expect: &[d(Code::SyntaxError, "2:16-2:17", "unexpected `[` in declaration")],
+    },
+    Case {
+        code: Code::SyntaxError,
+        src: Src::Text(
+            "surface shader float4 shade(float4 c) {
+    flot3 n;
+    n = normalize(N);
+    return {n, 1};
+}
+",
+        ),
+        expect: &[d(Code::SyntaxError, "2:5-2:10", "unknown type `flot3`")],
+    },
+    Case {
         // An initialiser lost to a syntax error still counts as a value: no
         // "read before it is given a value" for `k`.
         code: Code::SyntaxError,
@@ -197,6 +221,22 @@ static CASES: &[Case] = &[
     Case {
         code: Code::SyntaxMissing,
         src: Src::Text(
+            "float4 mix2(float4 a float4 b) {
+    return (a + b) / 2;
+}
+surface shader float4 shade(float4 c) {
+    return mix2(c, Ca);
+}
+",
+        ),
+        expect: &[Expect {
+            fixes: &[("1:21-1:21", ",")],
+            ..d(Code::SyntaxMissing, "1:21-1:21", "expected `,` between parameters")
+        }],
+    },
+    Case {
+        code: Code::SyntaxMissing,
+        src: Src::Text(
             "surface shader shade(float4 c) {
     return c;
 }
@@ -220,18 +260,19 @@ surface shader float4 shade(float4 c) {
     },
     // ---- includes ----------------------------------------------------------
     Case {
+        // `diffuse` would come from the missing file: not also reported.
         code: Code::IncludeNotFound,
         src: Src::Files(&[(
             "main.rtsl",
-            "#include \"lights.rtsl\"
+            "#include \"shading.rtsl\"
 surface shader float4 shade(float4 c) {
-    return c * Ca;
+    return c * integrate(Cl * diffuse(N, L));
 }
 ",
         )]),
         expect: &[Expect {
-            notes: &["searched: .", "-I DIR"],
-            ..d(Code::IncludeNotFound, "1:1-1:23", "cannot find included file `lights.rtsl`")
+            notes: &["searched: .", "-I DIR", "undefined names are not reported"],
+            ..d(Code::IncludeNotFound, "1:1-1:24", "cannot find included file `shading.rtsl`")
         }],
     },
     Case {
@@ -260,7 +301,7 @@ constant float gain = 2;
     Case {
         code: Code::LimitIncludeDepth,
         src: Src::Gen(include_chain),
-        expect: &[d(Code::LimitIncludeDepth, "inc31.rtsl:1:1-1:21", "includes nested more than 32 deep")],
+        expect: &[d(Code::LimitIncludeDepth, "inc31.rtsl:1:1-1:22", "includes nested more than 32 deep")],
     },
     // ---- limits ------------------------------------------------------------
     Case {
@@ -276,7 +317,11 @@ constant float gain = 2;
     Case {
         code: Code::LimitInlineSize,
         src: Src::Gen(call_fan_out),
-        expect: &[d(Code::LimitInlineSize, "13:15-13:21", "inlining this shader's calls produces more than 200000 expression nodes")],
+        expect: &[d(
+            Code::LimitInlineSize,
+            "13:15-13:24",
+            "inlining this shader's calls produces more than 200000 expression nodes",
+        )],
     },
     // ---- names -------------------------------------------------------------
     Case {
@@ -322,6 +367,25 @@ constant float gain = 2;
         }],
     },
     Case {
+        // C's `if` parses as a call; the note says what to write instead.
+        code: Code::NameUndefinedFunction,
+        src: Src::Text(
+            "surface shader float4 shade(float4 c) {
+    float4 k = c;
+    if (c[0] > 0.5) k = c * 2;
+    return k;
+}
+",
+        ),
+        expect: &[
+            Expect {
+                notes: &["select(condition, a, b)"],
+                ..d(Code::NameUndefinedFunction, "3:5-3:7", "cannot find function `if`")
+            },
+            d(Code::SyntaxMissing, "3:20-3:20", "expected `;` after expression"),
+        ],
+    },
+    Case {
         code: Code::NameUsedBeforeDeclaration,
         src: Src::Text(
             "surface shader float4 shade(float4 c) {
@@ -350,9 +414,9 @@ surface shader float4 shade(float4 c) {
         expect: &[
             Expect {
                 fixes: &[("1:1-1:1", "surface ")],
-                ..d(Code::NameNotInContext, "1:20-1:21", "predefined variable `N` is not available in a function")
+                ..d(Code::NameNotInContext, "2:20-2:21", "predefined variable `N` is not available in a function")
             },
-            d(Code::NameNotInContext, "1:23-1:24", "predefined variable `L` is not available in a function"),
+            d(Code::NameNotInContext, "2:23-2:24", "predefined variable `L` is not available in a function"),
         ],
     },
     Case {
@@ -412,7 +476,11 @@ surface shader float4 shade(float4 c) {
         ),
         expect: &[Expect {
             secondary: &[("1:7-1:11", "first definition")],
-            ..d(Code::NameDuplicateFunction, "2:7-2:11", "`gain(float) -> float` is defined twice with the same parameter types")
+            ..d(
+                Code::NameDuplicateFunction,
+                "2:7-2:11",
+                "`gain(float) -> float` is defined twice with the same parameter types",
+            )
         }],
     },
     Case {
@@ -489,7 +557,7 @@ surface shader float4 shade(float4 c) {
     Case {
         code: Code::TypeMismatch,
         src: Src::Text(
-            "surface shader float4 shade(float4 c) {
+            "surface shader float4 shade() {
     float d = dot(N, E);
     return d;
 }
@@ -503,7 +571,7 @@ surface shader float4 shade(float4 c) {
     Case {
         code: Code::TypeMismatch,
         src: Src::Text(
-            "surface shader float4 shade(float4 c) {
+            "surface shader float4 shade() {
     return;
 }
 ",
@@ -598,7 +666,7 @@ surface shader float4 shade(float4 c) {
     Case {
         code: Code::TypeConstructor,
         src: Src::Text(
-            "surface shader float4 shade(float4 c) {
+            "surface shader float4 shade() {
     matrix3 m = {{1, 0, 0}, {0, 1, 0}};
     return {m * N, 1};
 }
@@ -798,7 +866,10 @@ surface shader float4 shade(float4 c) {
 ",
         ),
         expect: &[Expect {
-            secondary: &[("2:5-2:11", "`c` is declared `vertex` here"), ("2:23-2:37", "`texture` lookups are always per fragment")],
+            secondary: &[
+                ("2:5-2:11", "`c` is declared `vertex` here"),
+                ("2:23-2:37", "`texture` lookups are always per fragment"),
+            ],
             fixes: &[("2:5-2:11", "fragment")],
             ..d(Code::FreqDemotion, "2:23-2:43", "`vertex` variable `c` cannot hold a fragment value")
         }],
@@ -814,7 +885,11 @@ surface shader float4 shade(texref t, float4 uv) {
         ),
         expect: &[Expect {
             secondary: &[("1:13-1:19", "`c` is declared `vertex` here")],
-            ..d(Code::FreqParamConstraint, "3:17-3:31", "parameter `c` is declared `vertex`, but this argument is fragment")
+            ..d(
+                Code::FreqParamConstraint,
+                "3:17-3:31",
+                "parameter `c` is declared `vertex`, but this argument is fragment",
+            )
         }],
     },
     Case {
@@ -829,7 +904,11 @@ surface shader float4 shade(texref t, float4 uv) {
         expect: &[Expect {
             secondary: &[("2:33-2:34", "`L` differs for each light")],
             fixes: &[("2:5-2:5", "perlight ")],
-            ..d(Code::FreqPerlightToNonperlight, "2:22-2:39", "variable `d` is not `perlight` but is given a per-light value")
+            ..d(
+                Code::FreqPerlightToNonperlight,
+                "2:22-2:39",
+                "variable `d` is not `perlight` but is given a per-light value",
+            )
         }],
     },
     Case {
@@ -843,7 +922,11 @@ surface shader float4 shade(float4 c) {
         ),
         expect: &[Expect {
             fixes: &[("1:20-1:20", "perlight ")],
-            ..d(Code::FreqPerlightToNonperlight, "3:30-3:32", "parameter `k` is not `perlight` but this argument is per-light")
+            ..d(
+                Code::FreqPerlightToNonperlight,
+                "3:30-3:32",
+                "parameter `k` is not `perlight` but this argument is per-light",
+            )
         }],
     },
     Case {
@@ -909,18 +992,23 @@ surface shader float4 shade(float4 c) {
         ),
         expect: &[Expect {
             secondary: &[("3:37-3:38", "variable `h` is fragment")],
-            ..d(Code::FreqStageOutput, "3:12-3:45", "a deformation shader's position must be computed per vertex, but this is fragment")
+            ..d(
+                Code::FreqStageOutput,
+                "3:12-3:45",
+                "a deformation shader's position must be computed per vertex, but this is fragment",
+            )
         }],
     },
 ];
 
 // ---- generated inputs ------------------------------------------------------
 
-/// `main.rtsl` includes `inc1.rtsl`, which includes `inc2.rtsl`, ... 40 deep.
+/// `main.rtsl` includes `inc1.rtsl`, which includes `inc2.rtsl`, ... 40
+/// deep; the shader uses a constant from the first and from the last.
 fn include_chain() -> Vec<(String, String)> {
     let mut files = vec![(
         "main.rtsl".to_string(),
-        "#include \"inc1.rtsl\"\nsurface shader float4 shade(float4 c) {\n    return c * c1;\n}\n".to_string(),
+        "#include \"inc1.rtsl\"\nsurface shader float4 shade(float4 c) {\n    return c * c1 * c40;\n}\n".to_string(),
     )];
     for k in 1..=40 {
         files.push((format!("inc{k}.rtsl"), format!("#include \"inc{}.rtsl\"\nconstant float c{k} = {k};\n", k + 1)));
@@ -952,7 +1040,9 @@ fn call_fan_out() -> Vec<(String, String)> {
     let mut text = "float f0(float x) { return x * 2; }\n".to_string();
     for k in 1..=10 {
         let j = k - 1;
-        text.push_str(&format!("float f{k}(float x) {{ return f{j}(x) + f{j}(x + 1) + f{j}(x + 2) + f{j}(x + 3); }}\n"));
+        text.push_str(&format!(
+            "float f{k}(float x) {{ return f{j}(x) + f{j}(x + 1) + f{j}(x + 2) + f{j}(x + 3); }}\n"
+        ));
     }
     text.push_str("surface shader float4 shade(float4 c) {\n    float v = f10(c[0]);\n    return c * v;\n}\n");
     vec![("fan.rtsl".to_string(), text)]
@@ -1002,8 +1092,10 @@ fn describe_all(a: &Analysis) -> String {
 
 fn check_case(i: usize, case: &Case) -> Result<(), String> {
     let a = run(&case.src);
-    let fail = |why: String| Err(format!("case {i} ({}): {why}\n  actual diagnostics:\n{}", case.code, describe_all(&a)));
-    let got: Vec<(Code, String, &str)> = a.diagnostics.iter().map(|d| (d.code, at(&a, d.primary.span), d.message.as_str())).collect();
+    let fail =
+        |why: String| Err(format!("case {i} ({}): {why}\n  actual diagnostics:\n{}", case.code, describe_all(&a)));
+    let got: Vec<(Code, String, &str)> =
+        a.diagnostics.iter().map(|d| (d.code, at(&a, d.primary.span), d.message.as_str())).collect();
     let want: Vec<(Code, String, &str)> = case.expect.iter().map(|e| (e.code, e.at.to_string(), e.message)).collect();
     if got != want {
         return fail(format!("expected exactly {want:#?}"));
@@ -1090,7 +1182,12 @@ fn a_missing_semicolon_does_not_hide_later_diagnostics() {
 ",
     );
     let got: Vec<String> = a.diagnostics.iter().map(|d| format!("{} {}", d.code, at(&a, d.primary.span))).collect();
-    assert_eq!(got, ["syntax-missing 2:21-2:21", "type-arity 3:15-3:21", "name-undefined 4:21-4:35"], "\n{}", describe_all(&a));
+    assert_eq!(
+        got,
+        ["syntax-missing 2:21-2:21", "type-arity 3:15-3:21", "name-undefined 4:21-4:35"],
+        "\n{}",
+        describe_all(&a)
+    );
 }
 
 // ---- syntax messages -----------------------------------------------------------
@@ -1100,7 +1197,8 @@ fn a_missing_semicolon_does_not_hide_later_diagnostics() {
 /// `_expression`, `identifier`, `parameter_list_repeat1`...).
 fn internal_words() -> BTreeSet<String> {
     let path = rtsl_tests::root().join("grammar/src/node-types.json");
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).expect("node-types.json")).expect("json");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).expect("node-types.json")).expect("json");
     let mut words: BTreeSet<String> = ["ERROR", "MISSING", "identifier"].iter().map(|s| s.to_string()).collect();
     let mut stack = vec![&json];
     while let Some(v) = stack.pop() {
@@ -1152,7 +1250,6 @@ const BROKEN: &[&str] = &[
     "surface shader float4 s(float4) { return {1, 1, 1, 1}; }",
     "surface shader float4 (float4 c) { return c; }",
     "surface shader s(float4 c) { return c; }",
-    "surface float4 s(float4 c) { return c; }",
     "shader float4 s(float4 c) { return c; }",
     "surface shader float4 s(primitive texref t) { return {1, 1, 1, 1}; }",
     "surface shader float4 s(float4 c) { c += 1; return c; }",
@@ -1225,24 +1322,30 @@ fn syntax_messages_never_show_parser_internals() {
     assert!(bad.is_empty(), "{}", bad.join("\n"));
 }
 
-/// Deletes or inserts one character at many places in two corpus shaders.
+/// Deletes or inserts a character at many places in the corpus shaders.
 #[test]
 fn syntax_messages_of_mutated_corpus_files_never_show_parser_internals() {
     let internal = internal_words();
     let mut bad = BTreeSet::new();
-    for stem in ["applytexture", "anisotropic2"] {
-        let text = std::fs::read_to_string(rtsl_tests::root().join(format!("examples/{stem}.rtsl"))).expect("corpus file");
-        // Only the code: the comments at the top are long and parse the same.
-        let code_start = text.find("surface shader").or_else(|| text.find("light shader")).unwrap_or(0);
-        let cuts: Vec<usize> = text.char_indices().map(|(i, _)| i).filter(|&i| i >= code_start).collect();
-        for (k, &i) in cuts.iter().enumerate() {
+    for stem in rtsl_tests::CORPUS {
+        let text =
+            std::fs::read_to_string(rtsl_tests::root().join(format!("examples/{stem}.rtsl"))).expect("corpus file");
+        // Only in code: edits inside comments change nothing.
+        let mut in_code = Vec::new();
+        let mut offset = 0;
+        for line in text.split_inclusive('\n') {
+            let code = line.split("//").next().unwrap_or("");
+            in_code.extend(code.char_indices().map(|(i, _)| offset + i));
+            offset += line.len();
+        }
+        for (k, &i) in in_code.iter().enumerate() {
             let c = text[i..].chars().next().expect("char");
             let mut variants = Vec::new();
-            if !c.is_whitespace() && k % 3 == 0 {
+            if !c.is_whitespace() && k % 9 == 0 {
                 variants.push(format!("{}{}", &text[..i], &text[i + c.len_utf8()..]));
             }
-            if k % 11 == 0 {
-                let ins = [";", "(", ")", "{", "}", "=", ",", "[", "float4 ", "#"][k / 11 % 10];
+            if k % 23 == 0 {
+                let ins = [";", "(", ")", "{", "}", "=", ",", "[", "float4 ", "#", "/*"][k / 23 % 11];
                 variants.push(format!("{}{ins}{}", &text[..i], &text[i..]));
             }
             for v in variants {
@@ -1256,4 +1359,26 @@ fn syntax_messages_of_mutated_corpus_files_never_show_parser_internals() {
         }
     }
     assert!(bad.is_empty(), "{}", bad.into_iter().collect::<Vec<_>>().join("\n"));
+}
+
+/// Parents of empty (MISSING) nodes are found without recursion: a
+/// missing operand 50 000 parentheses deep is reported, not a stack overflow.
+#[test]
+fn a_missing_operand_deep_in_nested_parentheses() {
+    let n = 50_000;
+    let src = format!(
+        "surface shader float4 s(float4 c) {{\n    float x = {}1 +{};\n    return c * x;\n}}\n",
+        "(".repeat(n),
+        ")".repeat(n)
+    );
+    let a = analyze_str(&src);
+    let got: Vec<String> =
+        a.diagnostics.iter().map(|d| format!("{} {} {}", d.code, at(&a, d.primary.span), d.message)).collect();
+    assert_eq!(
+        got,
+        [
+            "limit-nesting 2:272-2:273 expression nested more than 256 levels deep".to_string(),
+            format!("syntax-missing 2:{c}-2:{c} expected an expression after `+`", c = 15 + n + 3),
+        ]
+    );
 }

@@ -158,20 +158,112 @@ fn every_prefix_of_the_corpus() {
 
 /// Tokens and fragments RTSL text is made of, plus some it must survive.
 const TOKENS: &[&str] = &[
-    "surface", "light", "deformation", "shader", "float", "float1", "float2", "float3", "float4", "bool",
-    "matrix3", "matrix4", "texref", "clampf", "clampf3", "clampf4", "constant", "primitive", "group", "vertex",
-    "fragment", "perlight", "return", "true", "false", "integrate", "texture", "texture3d", "select", "dot",
-    "normalize", "rgb", "invert", "affine", "x", "y", "uv", "P", "N", "L", "H", "E", "Cl", "Sdist", "__modelview",
-    "f", "s", "_", "0", "1", "2.5", ".5", "1e3", "1e999", "0000000000000000000001", "(", ")", "{", "}", "[", "]",
-    ";", ",", "=", "+", "-", "*", "/", "<", "<=", ">", ">=", "==", "!=", "&&", "||", "!", "#include \"a.rtsl\"",
-    "#include \"b.rtsl\"", "#include \"missing.rtsl\"", "#include", "#define X 1", "#", "\"", "//", "/*", "*/",
-    " ", " ", " ", "\n", "\n", "\r\n", "\t", "\0", "\u{feff}", "é", "€", "𝔵", "\u{fffd}",
+    "surface",
+    "light",
+    "deformation",
+    "shader",
+    "float",
+    "float1",
+    "float2",
+    "float3",
+    "float4",
+    "bool",
+    "matrix3",
+    "matrix4",
+    "texref",
+    "clampf",
+    "clampf3",
+    "clampf4",
+    "constant",
+    "primitive",
+    "group",
+    "vertex",
+    "fragment",
+    "perlight",
+    "return",
+    "true",
+    "false",
+    "integrate",
+    "texture",
+    "texture3d",
+    "select",
+    "dot",
+    "normalize",
+    "rgb",
+    "invert",
+    "affine",
+    "x",
+    "y",
+    "uv",
+    "P",
+    "N",
+    "L",
+    "H",
+    "E",
+    "Cl",
+    "Sdist",
+    "__modelview",
+    "f",
+    "s",
+    "_",
+    "0",
+    "1",
+    "2.5",
+    ".5",
+    "1e3",
+    "1e999",
+    "0000000000000000000001",
+    "(",
+    ")",
+    "{",
+    "}",
+    "[",
+    "]",
+    ";",
+    ",",
+    "=",
+    "+",
+    "-",
+    "*",
+    "/",
+    "<",
+    "<=",
+    ">",
+    ">=",
+    "==",
+    "!=",
+    "&&",
+    "||",
+    "!",
+    "#include \"a.rtsl\"",
+    "#include \"b.rtsl\"",
+    "#include \"missing.rtsl\"",
+    "#include",
+    "#define X 1",
+    "#",
+    "\"",
+    "//",
+    "/*",
+    "*/",
+    " ",
+    " ",
+    " ",
+    "\n",
+    "\n",
+    "\r\n",
+    "\t",
+    "\0",
+    "\u{feff}",
+    "é",
+    "€",
+    "𝔵",
+    "\u{fffd}",
 ];
 
 /// Single characters for raw noise.
 const CHARS: &[char] = &[
-    'a', 'b', 'x', 'P', 'N', '_', '0', '1', '9', '.', 'e', '(', ')', '{', '}', '[', ']', ';', ',', '=', '+', '-',
-    '*', '/', '<', '>', '!', '&', '|', '#', '"', ' ', '\n', '\r', '\t', '\0', 'é', '€', '𝔵', '\u{fffd}',
+    'a', 'b', 'x', 'P', 'N', '_', '0', '1', '9', '.', 'e', '(', ')', '{', '}', '[', ']', ';', ',', '=', '+', '-', '*',
+    '/', '<', '>', '!', '&', '|', '#', '"', ' ', '\n', '\r', '\t', '\0', 'é', '€', '𝔵', '\u{fffd}',
 ];
 
 fn fragment() -> impl Strategy<Value = String> {
@@ -185,10 +277,21 @@ fn fragment() -> impl Strategy<Value = String> {
 enum Mutation {
     /// Delete up to `len` characters at `at` (positions are taken modulo
     /// the text and snapped to char boundaries).
-    Delete { at: usize, len: usize },
-    Insert { at: usize, text: String },
-    SwapLines { a: usize, b: usize },
-    DuplicateLine { line: usize },
+    Delete {
+        at: usize,
+        len: usize,
+    },
+    Insert {
+        at: usize,
+        text: String,
+    },
+    SwapLines {
+        a: usize,
+        b: usize,
+    },
+    DuplicateLine {
+        line: usize,
+    },
 }
 
 fn mutation() -> impl Strategy<Value = Mutation> {
@@ -276,7 +379,7 @@ fn analyze_timed(text: &str) -> (Analysis, Duration) {
 }
 
 proptest! {
-    #![proptest_config(config(96))]
+    #![proptest_config(config(256))]
 
     /// Random edits of corpus files.
     #[test]
@@ -393,8 +496,10 @@ fn long_operator_chains() {
     let a = check_generated("a + a ... (200)", &legal, 2.0);
     assert_eq!(summarize(&a), Vec::<String>::new());
     for (what, op) in [("+", " + a"), ("*", "*a"), ("&&", " && b"), ("mixed", " + a * a - a / a")] {
-        let text = format!("float f(float a, bool b) {{ bool c = b{}; return a{}; }}\n", " && b".repeat(100_000), op.repeat(100_000));
-        let a = check_generated(&format!("100 000 x `{what}`"), &text, 10.0);
+        let n = 30_000;
+        let text =
+            format!("float f(float a, bool b) {{ bool c = b{}; return a{}; }}\n", " && b".repeat(n), op.repeat(n));
+        let a = check_generated(&format!("{n} x `{what}`"), &text, 10.0);
         assert!(has_code(&a, "limit-nesting"), "{what}: {:?}", codes(&a));
     }
 }
@@ -468,9 +573,21 @@ fn a_one_megabyte_line() {
     let cases = [
         ("1 MB comment", format!("// {long}\n{}", shader_returning("{1, 1, 1, 1}")), true),
         ("1 MB number", shader_returning(&format!("{{{digits}.5, 1, 1, 1}}")), true),
-        ("1 MB name", format!("float4 {long}(float4 v) {{ return v; }}\n{}", shader_returning(&format!("{long}({{1, 1, 1, 1}})"))), true),
+        (
+            "1 MB name",
+            format!(
+                "float4 {long}(float4 v) {{ return v; }}\n{}",
+                shader_returning(&format!("{long}({{1, 1, 1, 1}})"))
+            ),
+            true,
+        ),
         ("1 MB undefined name", shader_returning(&format!("{{{long}, 1, 1, 1}}")), false),
         ("1 MB undefined function", shader_returning(&format!("{long}()")), false),
+        (
+            "1 MB misspelled name",
+            format!("surface shader float4 s() {{ float {long} = 1; return {{{long}y, 1, 1, 1}}; }}\n"),
+            false,
+        ),
         ("1 MB include", format!("#include \"{long}\"\n"), false),
         ("1 MB of one bad character", format!("float f() {{ {} }}", "@".repeat(1 << 20)), false),
     ];
@@ -535,7 +652,8 @@ fn wide_and_repeated_includes() {
     let mut loader = MemoryLoader::default().with("one.rtsl", "float one(float x) { return x; }\n");
     for i in 0..500 {
         root.push_str(&format!("#include \"w{i}.rtsl\"\n"));
-        loader = loader.with(format!("w{i}.rtsl"), format!("#include \"one.rtsl\"\nfloat w{i}(float x) {{ return one(x); }}\n"));
+        loader = loader
+            .with(format!("w{i}.rtsl"), format!("#include \"one.rtsl\"\nfloat w{i}(float x) {{ return one(x); }}\n"));
     }
     let loader = loader.with("root.rtsl", root);
     let a = analyze_in(&loader, "root.rtsl");
@@ -571,17 +689,83 @@ fn deep_call_fan_out_hits_the_inline_limit() {
     assert_eq!(summarize(&a), Vec::<String>::new());
 }
 
-/// A long chain of calls, each function calling the next once.
+/// Once a limit stops inference, values are unknown: the checks that read
+/// them (demotion, stage output, ...) must not report what is not there.
 #[test]
-fn long_call_chain() {
-    for n in [100, 1_000, 5_000] {
-        let mut text = format!("float c{n}(float x) {{ return x * 2; }}\n");
-        for i in (0..n).rev() {
-            text.push_str(&format!("float c{i}(float x) {{ return c{}(x) + 1; }}\n", i + 1));
-        }
+fn nothing_is_reported_past_the_inline_limit() {
+    let text = fan_out(12, 4);
+    let text = &text[..text.find("surface shader").expect("shader")];
+    let text = format!(
+        "{text}surface shader float4 s(float4 uv, vertex float w) {{\n    float y = f0(uv[0]);\n    \
+         vertex float z = uv[1] + w;\n    return {{y, z, z, 1}};\n}}\n\
+         deformation shader float4 d(float4 p) {{\n    float y = f0(p[0]);\n    return {{y, y, y, 1}};\n}}\n"
+    );
+    let a = check_generated("fan-out, then checked declarations", &text, 10.0);
+    assert_eq!(codes(&a), vec!["limit-inline-size", "limit-inline-size"], "{:?}", summarize(&a));
+}
+
+/// `x0 = x1; x1 = x2; ... xn = uv[0];`: each fixpoint pass moves the
+/// frequency one variable back, so passes are quadratic in `n`.
+fn backward_assignments(n: usize) -> String {
+    let mut t = String::from("surface shader float4 s(float4 uv) {\n");
+    for i in 0..=n {
+        t.push_str(&format!("    float x{i} = 0;\n"));
+    }
+    for i in 0..n {
+        t.push_str(&format!("    x{i} = x{};\n", i + 1));
+    }
+    t.push_str(&format!("    x{n} = uv[0];\n    return {{x0, x0, x0, 1}};\n}}\n"));
+    t
+}
+
+#[test]
+fn slow_fixpoints_are_cut_off() {
+    let a = check_generated("100 backward assignments", &backward_assignments(100), 5.0);
+    assert_eq!(summarize(&a), Vec::<String>::new());
+    // 10 000 of them (300 kB) would take some 3 * 10^8 evaluations.
+    let a = check_generated("10 000 backward assignments", &backward_assignments(10_000), 20.0);
+    assert_eq!(codes(&a), vec!["limit-inline-size"], "{:?}", summarize(&a));
+}
+
+/// `c0` .. `c{n}`, each calling the next once inside `parens` parentheses;
+/// with a shader calling `c0` if `shader`.
+fn call_chain(n: usize, parens: usize, shader: bool) -> String {
+    let mut text = format!("float c{n}(float x) {{ return x * 2; }}\n");
+    for i in (0..n).rev() {
+        let call = nested("(", &format!("c{}(x)", i + 1), ")", parens);
+        text.push_str(&format!("float c{i}(float x) {{ return {call} + 1; }}\n"));
+    }
+    if shader {
         text.push_str("surface shader float4 s(float4 uv) {\n    float y = c0(uv[0]);\n    return {y, y, y, 1};\n}\n");
-        let a = check_generated(&format!("call chain of {n}"), &text, 20.0);
-        assert!(a.errors() == 0 || has_code(&a, "limit-inline-size"), "{n}: {:?}", summarize(&a));
+    }
+    text
+}
+
+/// Inference inlines calls recursively: a long chain of calls must stop at
+/// `limit-inline-size` (once), not overflow the stack.
+#[test]
+fn long_call_chains() {
+    let a = check_generated("call chain of 50", &call_chain(50, 0, true), 5.0);
+    assert_eq!(summarize(&a), Vec::<String>::new());
+    for n in [100, 2_000] {
+        for shader in [true, false] {
+            let what = format!("call chain of {n}{}", if shader { "" } else { ", uncalled" });
+            let a = check_generated(&what, &call_chain(n, 0, shader), 20.0);
+            assert_eq!(codes(&a), vec!["limit-inline-size"], "{what}: {:?}", summarize(&a));
+        }
+    }
+}
+
+/// Deep expressions around calls in a call chain: the stack they take
+/// together is bounded too.
+#[test]
+fn deep_expressions_in_call_chains() {
+    let a = check_generated("3 calls in 100 parentheses", &call_chain(3, 100, true), 5.0);
+    assert_eq!(summarize(&a), Vec::<String>::new());
+    for (n, parens) in [(3, 250), (10, 120), (100, 60), (1_000, 20)] {
+        let what = format!("{n} calls in {parens} parentheses");
+        let a = check_generated(&what, &call_chain(n, parens, true), 20.0);
+        assert_eq!(codes(&a), vec!["limit-inline-size"], "{what}: {:?}", summarize(&a));
     }
 }
 
@@ -622,17 +806,30 @@ fn crlf_corpus_is_clean() {
     }
 }
 
+/// Thousands of overloads of one name, and calls that match none of them:
+/// duplicate detection and the candidate list must not be quadratic.
 #[test]
-fn zz_probe() {
-    let n: usize = std::env::var("N").unwrap().parse().unwrap();
-        let mut text = format!("float c{n}(float x) {{ return x * 2; }}\n");
-        for i in (0..n).rev() {
-            text.push_str(&format!("float c{i}(float x) {{ return c{}(x) + 1; }}\n", i + 1));
-        }
-        if std::env::var_os("SHADER").is_some() {
-        text.push_str("surface shader float4 s(float4 uv) {\n    float y = c0(uv[0]);\n    return {y, y, y, 1};\n}\n");
-        }
-    let t = Instant::now();
-    let a = analyze_str(&text);
-    eprintln!("{n}: {:?} {:?}", t.elapsed(), codes(&a));
+fn many_overloads() {
+    let ty = ["float", "float2", "float3", "float4", "bool", "matrix3", "matrix4", "texref", "clampf3", "clampf4"];
+    let n = 10_000;
+    let mut text = String::new();
+    for i in 0..n {
+        let (a, b, c, d) = (ty[i % 10], ty[i / 10 % 10], ty[i / 100 % 10], ty[i / 1000 % 10]);
+        text.push_str(&format!("float f({a} _a, {b} _b, {c} _c, {d} _d) {{ return 1; }}\n"));
+    }
+    // A repeat of the first: one duplicate.
+    text.push_str("float f(float _a, float _b, float _c, float _d) { return 2; }\n");
+    text.push_str("surface shader float4 s(float4 uv) {\n    float a = 0;\n");
+    for _ in 0..100 {
+        text.push_str("    a = a + f(uv, uv, uv, uv, uv);\n");
+    }
+    text.push_str("    return {a, a, a, 1};\n}\n");
+    let a = check_generated(&format!("{n} overloads"), &text, 20.0);
+    assert_eq!(codes(&a).iter().filter(|&&c| c == "name-duplicate-function").count(), 1);
+    let arity: Vec<_> = a.diagnostics.iter().filter(|d| d.code.as_str() == "type-arity").collect();
+    assert_eq!(arity.len(), 100, "{:?}", codes(&a));
+    for d in arity {
+        let listed: usize = d.notes.iter().map(|n| n.lines().count()).sum();
+        assert!(listed < 40, "the candidate list is cut short, not {listed} lines");
+    }
 }

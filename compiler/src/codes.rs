@@ -52,7 +52,8 @@ file is still checked.";
 
     IncludeNotFound = "include-not-found", Error, "An #include names a file that cannot be read.",
 "The path is resolved relative to the including file, then in each include
-directory (`-I DIR`), in order.";
+directory (`-I DIR`), in order. Until it is found, undefined names are not
+reported: the missing file may declare them.";
     IncludeCycle = "include-cycle", Error, "Files include each other in a cycle.",
 "Includes are include-once, so a cycle does not loop, but it is almost
 always a mistake: a file that includes itself, or `a.rtsl` including

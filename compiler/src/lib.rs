@@ -48,7 +48,29 @@ pub struct Analysis {
 pub fn analyze(path: &Path, text: String, loader: &dyn Loader, options: &Options) -> Analysis {
     let mut diags = Vec::new();
     let loaded = include::load(path, text, loader, &options.include_dirs, &mut diags);
+    // A file that could not be loaded or parsed may declare any name: names
+    // are then not reported as undefined, which would only be a cascade.
+    let mut incomplete = false;
+    for d in &mut diags {
+        let lost = match d.code {
+            Code::IncludeNotFound | Code::LimitIncludeDepth => true,
+            Code::LimitFileSize => d.primary.span.file != loaded.root,
+            _ => false,
+        };
+        if lost {
+            incomplete = true;
+            d.notes.push("undefined names are not reported until this is resolved".to_string());
+        }
+    }
+    let before = diags.len();
     let sema = check::sema::analyze(&loaded.ast, &loaded.sources, &mut diags);
+    if incomplete {
+        let mut i = 0;
+        diags.retain(|d| {
+            i += 1;
+            i <= before || !matches!(d.code, Code::NameUndefined | Code::NameUndefinedFunction)
+        });
+    }
     let freq = check::freq::infer(&loaded.ast, &sema, &mut diags);
     diagnostic::sort_and_dedup(&mut diags);
     Analysis { sources: loaded.sources, root: loaded.root, ast: loaded.ast, sema, freq, diagnostics: diags }

@@ -45,14 +45,23 @@ pub struct Candidate<'a> {
     pub fits: bool,
 }
 
+/// Names longer than this (in characters) get no suggestions.
+pub const MAX_SUGGEST_LEN: usize = 64;
+
 /// The best suggestions, best first (at most three).
 pub fn rank<'a>(wanted: &str, candidates: impl IntoIterator<Item = Candidate<'a>>) -> Vec<&'a str> {
     let len = wanted.chars().count();
+    // The distance takes time and memory in the product of the lengths.
+    if len > MAX_SUGGEST_LEN {
+        return Vec::new();
+    }
     // One-letter names are all one edit apart: only case and look-alikes.
     let limit = if len <= 1 { 1 } else { 2 * (len / 3).clamp(1, 3) };
     let mut scored: Vec<(usize, bool, &str)> = candidates
         .into_iter()
         .filter(|c| c.name != wanted)
+        // Each character of length difference is a whole edit (2).
+        .filter(|c| 2 * c.name.chars().take(len + limit + 1).count().abs_diff(len) <= limit)
         .map(|c| (distance(wanted, c.name), !c.fits, c.name))
         .filter(|&(d, _, _)| d <= limit)
         .collect();

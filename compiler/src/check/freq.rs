@@ -17,6 +17,23 @@ use crate::types::Type;
 /// Inlined expression evaluations allowed per shader (`limit-inline-size`).
 pub const MAX_INLINE: usize = 200_000;
 
+/// How deeply inlining may nest, in expression levels, a call counting as
+/// [`CALL_DEPTH_COST`] of them (`limit-inline-size`). Inference recurses
+/// through nested expressions and calls, so this bounds its stack: some
+/// 1 MiB in a debug build, half a 2 MiB thread's stack. It allows a chain of
+/// about 80 nested calls, or a few calls inside maximally nested expressions.
+pub const MAX_INLINE_DEPTH: usize = 512;
+/// The stack an inlined call takes, in expression levels.
+pub const CALL_DEPTH_COST: usize = 4;
+
+/// Expression evaluations allowed in the fixpoint passes of the whole
+/// program, per expression node of the program plus a base
+/// (`limit-inline-size`). A body usually settles in two or three passes, but
+/// values flowing backwards (`x1 = x2; x2 = x3; ... xn = P;`) take a pass
+/// per variable, quadratic in the body's length.
+pub const FIXPOINT_WORK_PER_EXPR: usize = 8;
+pub const FIXPOINT_WORK_BASE: usize = 16 * MAX_INLINE;
+
 /// A frequency: level plus per-light-ness.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Default)]
 pub struct Freq {
@@ -202,6 +219,17 @@ struct Eval<'a> {
     /// Expression nodes inlined so far in recorded passes.
     inlined: usize,
     stack: Vec<FnId>,
+    /// Current inlining depth (see [`MAX_INLINE_DEPTH`]).
+    depth: usize,
+    /// Expression evaluations in fixpoint passes so far, by this and
+    /// earlier analyses, and the budget (see [`FIXPOINT_WORK_PER_EXPR`]).
+    fix_work: usize,
+    fix_budget: usize,
+    /// The fixpoint budget was spent and reported.
+    fix_reported: bool,
+    /// The depth limit was reported (by this or, for uncalled functions,
+    /// an earlier analysis: a long chain of them reports it once).
+    depth_reported: bool,
     limit_hit: bool,
     tex_dims: HashMap<Span, (TexDim, Span)>,
     called: Vec<bool>,
@@ -213,16 +241,28 @@ pub fn infer(ast: &Ast, sema: &Sema, diags: &mut Vec<Diagnostic>) -> FreqTable {
     // Light shaders first: a bound light's result is `Cl`.
     let mut order: Vec<FnId> = ast.fn_ids().filter(|&f| ast.function(f).kind.is_shader()).collect();
     order.sort_by_key(|&f| ast.function(f).kind != FnKind::LightShader);
+    // Each shader reports the depth limit; uncalled functions (those past
+    // where a shader's analysis stopped, too) report it once in all.
+    let mut depth_reported = false;
+    // The fixpoint budget is shared by all analyses.
+    let mut fix = (0, FIXPOINT_WORK_BASE.saturating_add(FIXPOINT_WORK_PER_EXPR.saturating_mul(ast.exprs.len())), false);
     for f in order {
         let mut ev = Eval::new(ast, sema, diags, &mut table, Some(f), std::mem::take(&mut called));
+        (ev.fix_work, ev.fix_budget, ev.fix_reported) = fix;
         ev.root(f, Binding::Default);
         called = ev.called;
+        depth_reported |= ev.depth_reported;
+        fix = (ev.fix_work, ev.fix_budget, ev.fix_reported);
     }
     for f in ast.fn_ids() {
         if !called[f.0 as usize] && !ast.function(f).kind.is_shader() {
             let mut ev = Eval::new(ast, sema, diags, &mut table, None, std::mem::take(&mut called));
+            ev.depth_reported = depth_reported;
+            (ev.fix_work, ev.fix_budget, ev.fix_reported) = fix;
             ev.uncalled(f);
             called = ev.called;
+            depth_reported = ev.depth_reported;
+            fix = (ev.fix_work, ev.fix_budget, ev.fix_reported);
         }
     }
     table
@@ -248,6 +288,11 @@ impl<'a> Eval<'a> {
             rec_memo: HashMap::new(),
             inlined: 0,
             stack: Vec::new(),
+            depth: 0,
+            fix_work: 0,
+            fix_budget: usize::MAX,
+            fix_reported: false,
+            depth_reported: false,
             limit_hit: false,
             tex_dims: HashMap::new(),
             called,
@@ -269,6 +314,10 @@ impl<'a> Eval<'a> {
         let params: Vec<Val> = func.params.iter().map(|p| self.shader_param(func.kind, p)).collect();
         let ret = self.instantiate(f, params, true, false, Vec::new());
         self.table.results.insert(f, ret.f);
+        // Past a limit values are unknown (reported as fragment): no checks.
+        if self.limit_hit {
+            return;
+        }
         let Some(ret_expr) = last_return(func) else { return };
         let span = self.ast.expr(ret_expr).span;
         match func.kind {
@@ -380,6 +429,7 @@ impl<'a> Eval<'a> {
         }
         let mut inst = Inst { f, ctx: func.kind.context(), params, locals, fixed_locals, fixed_params, record: false, speculative, path };
         self.stack.push(f);
+        self.depth += CALL_DEPTH_COST;
         // Least fixpoint: unqualified locals only rise, and the lattice is
         // 4 levels x perlight, so this ends within 8 passes per variable.
         let bound = 2 + 8 * (inst.locals.len() + inst.params.len());
@@ -405,6 +455,7 @@ impl<'a> Eval<'a> {
             self.rec_memo.insert(rec_key, Recorded { ret: ret.clone(), entries, size: self.inlined - inlined });
         }
         self.stack.pop();
+        self.depth -= CALL_DEPTH_COST;
         if !record {
             self.memo.insert(key, ret.clone());
         }
@@ -425,6 +476,41 @@ impl<'a> Eval<'a> {
             ))
             .label("analysis stopped inside this call")
             .note("frequencies past this point are not inferred; reduce the depth or fan-out of nested calls"),
+        );
+    }
+
+    /// Inlining nests too deeply: analysis stops (see [`MAX_INLINE_DEPTH`]).
+    fn too_deep(&mut self, span: Span) {
+        self.limit_hit = true;
+        if std::mem::replace(&mut self.depth_reported, true) {
+            return;
+        }
+        self.diags.push(
+            Diagnostic::new(Code::LimitInlineSize, span, format!(
+                "calls and expressions nest more than {MAX_INLINE_DEPTH} levels deep when inlined"
+            ))
+            .label("analysis stopped inside this call")
+            .note(format!("each call counts as {CALL_DEPTH_COST} levels; frequencies past this point are not inferred"))
+            .note("reduce the depth of nested calls or of the expressions around them"),
+        );
+    }
+
+    /// The fixpoint passes took too long: analysis stops, for good (see
+    /// [`FIXPOINT_WORK_PER_EXPR`]).
+    fn fixpoint_spent(&mut self, span: Span) {
+        self.limit_hit = true;
+        if std::mem::replace(&mut self.fix_reported, true) {
+            return;
+        }
+        self.diags.push(
+            Diagnostic::new(
+                Code::LimitInlineSize,
+                span,
+                format!("frequency inference needs more than {} evaluations to settle", self.fix_budget),
+            )
+            .label("analysis stopped here")
+            .note("values flowing backwards through many assignments (`a = b; b = c; ...`) take one pass each")
+            .note("frequencies past this point are not inferred"),
         );
     }
 
@@ -517,7 +603,7 @@ impl<'a> Eval<'a> {
             *slot = Val { f: raised.f, origin: o, pl_origin: pl, tex: raised.tex };
             return;
         }
-        if !inst.record {
+        if !inst.record || self.limit_hit {
             return;
         }
         let declared = slot.f;
@@ -557,6 +643,18 @@ impl<'a> Eval<'a> {
         if self.limit_hit {
             return Val { f: Freq { level: Level::Fragment, perlight: false }, ..Val::default() };
         }
+        if !inst.record {
+            self.fix_work += 1;
+            if self.fix_work > self.fix_budget {
+                self.fixpoint_spent(inst.path.first().copied().unwrap_or(self.ast.expr(e).span));
+                return Val { f: Freq { level: Level::Fragment, perlight: false }, ..Val::default() };
+            }
+        }
+        if self.depth >= MAX_INLINE_DEPTH {
+            self.too_deep(inst.path.first().copied().unwrap_or(self.ast.expr(e).span));
+            return Val { f: Freq { level: Level::Fragment, perlight: false }, ..Val::default() };
+        }
+        self.depth += 1;
         let ast = self.ast;
         let node = ast.expr(e);
         let v = match &node.kind {
@@ -593,6 +691,7 @@ impl<'a> Eval<'a> {
             ExprKind::Name(id) => self.name(inst, e, id),
             ExprKind::Call { callee, args } => self.call(inst, e, callee, args),
         };
+        self.depth -= 1;
         if inst.record {
             let slot = &mut self.table.expr[e.0 as usize];
             *slot = Some(slot.map_or(v.f, |s| s.join(v.f)));
@@ -654,7 +753,12 @@ impl<'a> Eval<'a> {
                 }
                 FreqRule::Integrate => {
                     let v = vals.into_iter().next().unwrap_or_default();
-                    if inst.record && !inst.speculative && !v.f.perlight && inst.ctx == Context::Surface {
+                    if inst.record
+                        && !inst.speculative
+                        && !self.limit_hit
+                        && !v.f.perlight
+                        && inst.ctx == Context::Surface
+                    {
                         self.diags.push(
                             Diagnostic::new(Code::FreqIntegrateNotPerlight, args.first().map_or(span, |&a| self.ast.expr(a).span), "`integrate` needs a per-light value")
                                 .label("this does not vary per light")
@@ -697,7 +801,7 @@ impl<'a> Eval<'a> {
             }
             return v;
         };
-        if inst.record {
+        if inst.record && !self.limit_hit {
             if let Some(a) = arg {
                 let aspan = self.ast.expr(a).span;
                 if v.f.level > lvl {
@@ -724,6 +828,11 @@ impl<'a> Eval<'a> {
                 }
             }
         }
+        // A per-light argument stays per-light even where the parameter is
+        // wrongly declared without `perlight` (reported above): what follows
+        // is then checked as it will be once the parameter is fixed, and
+        // `integrate(f(Cl))` is not also reported as not per-light.
+        let perlight = perlight || v.f.perlight;
         Val {
             f: Freq { level: lvl, perlight },
             origin: origin(mspan, Why::ShaderParam { name: &p.name.name, level: lvl, default_for: None }, None),

@@ -153,6 +153,9 @@ impl Checker<'_> {
     fn collect(&mut self) {
         let ast = self.ast;
         let mut shaders: HashMap<&str, Span> = HashMap::new();
+        // Name and parameter types of each function kept: a hash, not a scan
+        // of the overloads, so that many overloads are not quadratic.
+        let mut signatures: HashMap<(&str, Vec<Option<Type>>), FnId> = HashMap::new();
         for id in ast.fn_ids() {
             let f = ast.function(id);
             if f.kind.is_shader() {
@@ -167,12 +170,8 @@ impl Checker<'_> {
                 }
                 continue;
             }
-            let list = self.sema.fns_by_name.entry(f.name.name.clone()).or_default();
-            let dup = list.iter().copied().find(|&o| {
-                let g = ast.function(o);
-                g.params.len() == f.params.len() && g.params.iter().zip(&f.params).all(|(a, b)| a.ty == b.ty)
-            });
-            if let Some(o) = dup {
+            let signature = (f.name.name.as_str(), f.params.iter().map(|p| p.ty).collect::<Vec<_>>());
+            if let Some(&o) = signatures.get(&signature) {
                 self.diags.push(
                     Diagnostic::new(Code::NameDuplicateFunction, f.name.span, format!(
                         "`{}` is defined twice with the same parameter types",
@@ -182,7 +181,8 @@ impl Checker<'_> {
                     .secondary(ast.function(o).name.span, "first definition"),
                 );
             } else {
-                list.push(id);
+                signatures.insert(signature, id);
+                self.sema.fns_by_name.entry(f.name.name.clone()).or_default().push(id);
             }
         }
         self.sema.constant_ty = vec![Type::Error; ast.constants.len()];
@@ -239,6 +239,7 @@ impl Checker<'_> {
         let mut returned: Option<Span> = None;
         let mut unreachable_reported = false;
         for (si, stmt) in f.body.iter().enumerate() {
+            let broken = f.broken_stmts.contains(&si);
             if let (Some(ret), false) = (returned, unreachable_reported) {
                 unreachable_reported = true;
                 let last = f.body.last().map_or(stmt.span, |l| l.span);
@@ -256,7 +257,7 @@ impl Checker<'_> {
                         }
                     }
                     let t = d.init.map(|e| self.expr(&mut cx, e));
-                    if let (Some(t), Some(e)) = (t, d.init) {
+                    if let (Some(t), Some(e), false) = (t, d.init, broken) {
                         self.expect_type(d.ty, t, e, "initialiser");
                     }
                     let prev = cx.visible.get(&d.name.name).copied();
@@ -273,7 +274,7 @@ impl Checker<'_> {
                     cx.unset.push(d.init.is_none());
                     // The redefinition is the error; the shadowed first
                     // declaration is not also reported as unused.
-                    match prev {
+                    match prev.filter(|_| !broken) {
                         Some(Res::Local(o)) => {
                             let first = &mut self.sema.fns[id.0 as usize].locals[o as usize];
                             first.read = true;
@@ -294,7 +295,7 @@ impl Checker<'_> {
                     if let Some(res) = res {
                         self.sema.fns[id.0 as usize].assign_target.insert(si, res);
                         let target_ty = self.res_type(id, res);
-                        if let (Some(vt), Some(v)) = (vt, *value) {
+                        if let (Some(vt), Some(v), false) = (vt, *value, broken) {
                             self.expect_type(target_ty, vt, v, "assigned value");
                         }
                         if let Res::Local(l) = res {
@@ -306,7 +307,7 @@ impl Checker<'_> {
                 }
                 StmtKind::Expr(e) => {
                     let t = self.expr(&mut cx, *e);
-                    if !t.is_error() && !f.broken_tails.contains(&si) {
+                    if !t.is_error() && !broken {
                         self.diags.push(
                             Diagnostic::new(Code::StmtNoEffect, stmt.span, "expression statement has no effect")
                                 .label("value computed and dropped")
@@ -318,10 +319,12 @@ impl Checker<'_> {
                     match value {
                         Some(v) => {
                             let t = self.expr(&mut cx, *v);
-                            self.expect_type(f.ret, t, *v, "return value");
+                            if !broken {
+                                self.expect_type(f.ret, t, *v, "return value");
+                            }
                         }
                         None => {
-                            if let Some(rt) = f.ret {
+                            if let (Some(rt), false) = (f.ret, broken) {
                                 self.diags.push(
                                     Diagnostic::new(Code::TypeMismatch, stmt.span, format!("`return` without a value in a {} returning `{rt}`", f.kind.describe()))
                                         .label(format!("expected a `{rt}` value")),
@@ -472,6 +475,15 @@ impl Checker<'_> {
         }
         let best = suggest::rank(&name.name, cands);
         let best: Vec<String> = best.into_iter().map(str::to_string).collect();
+        // The variable the user most likely meant (`ledgedensity` for
+        // `edgedensity`) is not also reported as unused.
+        if let (Some(f), Some(&r)) = (fn_id, best.first().and_then(|b| cx.visible.get(b))) {
+            match r {
+                Res::Local(l) => self.sema.fns[f.0 as usize].locals[l as usize].read = true,
+                Res::Param(p) => self.sema.fns[f.0 as usize].params_read[p as usize] = true,
+                _ => {}
+            }
+        }
         let mut d = Diagnostic::new(Code::NameUndefined, name.span, format!("cannot find `{}` in this scope", name.name));
         if let Some(b) = best.first() {
             d = d.label(format!("did you mean `{b}`?"));
@@ -728,9 +740,12 @@ impl Checker<'_> {
         if ts.iter().any(|t| t.is_error()) {
             return Type::Error;
         }
-        let mut cands: Vec<(usize, String)> = users.iter().map(|&u| {
+        // A name may have thousands of overloads: the note lists the first
+        // few, and only those are formatted.
+        const LISTED: usize = 16;
+        let mut cands: Vec<(usize, String)> = users.iter().enumerate().map(|(i, &u)| {
             let f = ast.function(u);
-            (f.params.len(), signature_text(f))
+            (f.params.len(), if i < LISTED { signature_text(f) } else { String::new() })
         }).collect();
         if let Some(b) = builtin {
             for s in builtins::signatures(b) {
@@ -747,6 +762,9 @@ impl Checker<'_> {
                 Some(b) => d.label(format!("did you mean `{b}`?")).fix(format!("replace with `{b}`"), callee.span, *b),
                 None => d.label("not a function or built-in"),
             };
+            if matches!(callee.name.as_str(), "if" | "while" | "for" | "switch") {
+                d = d.note("RTSL has no control flow: write conditionals as `select(condition, a, b)`");
+            }
             if ast.functions.iter().any(|f| f.kind.is_shader() && f.name.name == callee.name) {
                 d = d.note(format!("`{}` is a shader; shaders are bound, not called", callee.name));
             }
@@ -754,7 +772,10 @@ impl Checker<'_> {
             return Type::Error;
         }
         let got: Vec<&str> = ts.iter().map(|t| t.name()).collect();
-        let list: Vec<String> = cands.iter().map(|(_, s)| format!("  {s}")).collect();
+        let mut list: Vec<String> = cands.iter().take(LISTED).map(|(_, s)| format!("  {s}")).collect();
+        if cands.len() > LISTED {
+            list.push(format!("  ... and {} more", cands.len() - LISTED));
+        }
         let d = if cands.iter().all(|(n, _)| *n != ts.len()) {
             let arities: Vec<String> = cands.iter().map(|(n, _)| n.to_string()).collect::<std::collections::BTreeSet<_>>().into_iter().collect();
             Diagnostic::new(Code::TypeArity, span, format!(

@@ -132,10 +132,11 @@ pub struct Function {
     /// Names of declarations swallowed by syntax errors: known to exist,
     /// of unknown type, so that their uses do not cascade.
     pub broken_decls: Vec<String>,
-    /// Indices in `body` of expression statements that directly follow a
-    /// syntax error: most likely the tail of the broken statement (`float =
-    /// 3;` leaves `3;`), so not reported as having no effect.
-    pub broken_tails: Vec<usize>,
+    /// Indices in `body` of statements damaged by a syntax error: those that
+    /// contain one, and expression statements right after one (the tail of a
+    /// broken statement: `float = 3;` leaves `3;`). Their values may be
+    /// incomplete, so they get no type, redefinition or no-effect diagnostics.
+    pub broken_stmts: Vec<usize>,
     pub has_syntax_errors: bool,
     pub span: Span,
     pub body_span: Span,

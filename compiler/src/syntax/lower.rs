@@ -52,9 +52,13 @@ pub fn parse_file(file: FileId, text: &str, ast: &mut Ast, diags: &mut Vec<Diagn
     errors::collect(file, text, &language, tree.root_node(), cut, diags);
     if let Some(at) = unclosed {
         diags.push(
-            Diagnostic::new(Code::SyntaxError, Span::new(file, at, at + 2), "unterminated comment: this `/*` has no closing `*/`")
-                .label("comment starts here")
-                .note("everything from here to the end of the file is part of the comment"),
+            Diagnostic::new(
+                Code::SyntaxError,
+                Span::new(file, at, at + 2),
+                "unterminated comment: this `/*` has no closing `*/`",
+            )
+            .label("comment starts here")
+            .note("everything from here to the end of the file is part of the comment"),
         );
     }
     let mut lowerer = Lowerer { f: Fields::new(&language), file, text, ast, diags, nesting_reported: false };
@@ -273,14 +277,17 @@ impl Lowerer<'_> {
         let mut params = Vec::new();
         if let Some(list) = node.child_by_field_id(self.f.parameters) {
             let mut cursor = list.walk();
-            let nodes: Vec<Node> = list.named_children(&mut cursor).filter(|n| n.kind() == "parameter" || n.is_error()).collect();
+            let nodes: Vec<Node> =
+                list.named_children(&mut cursor).filter(|n| n.kind() == "parameter" || n.is_error()).collect();
             for p in nodes {
-                if let Some((_, name)) = errors::unknown_type(p) {
+                if let Some((_, name)) = errors::unknown_type(p, list) {
                     // `flot3 a`: already reported; a parameter of unknown type.
                     let name = self.ident(Some(name))?;
                     params.push(Param { mods: Modifiers::default(), ty: None, name, span: self.span(p) });
                     continue;
                 }
+                // `float a float b`: the first parameter, without its comma.
+                let p = errors::param_in_error(p, list).unwrap_or(p);
                 let Some(pname) = self.ident(p.child_by_field_id(self.f.name)) else { continue };
                 let mods = self.modifiers(p);
                 params.push(Param { mods, ty: self.ty(p.child_by_field_id(self.f.ty)), name: pname, span: self.span(p) });
@@ -288,7 +295,7 @@ impl Lowerer<'_> {
         }
         let mut body = Vec::new();
         let mut broken_decls = Vec::new();
-        let mut broken_tails = Vec::new();
+        let mut broken_stmts = Vec::new();
         let body_node = node.child_by_field_id(self.f.body);
         if let Some(block) = body_node {
             let mut cursor = block.walk();
@@ -304,8 +311,8 @@ impl Lowerer<'_> {
                     continue;
                 }
                 if let Some(stmt) = self.statement(s) {
-                    if after_error && s.kind() == "expression_statement" {
-                        broken_tails.push(body.len());
+                    if errors::contains_error(s) || (after_error && s.kind() == "expression_statement") {
+                        broken_stmts.push(body.len());
                     }
                     body.push(stmt);
                 }
@@ -320,7 +327,7 @@ impl Lowerer<'_> {
             params,
             body,
             broken_decls,
-            broken_tails,
+            broken_stmts,
             has_syntax_errors: node.has_error(),
             span: self.span(node),
             body_span: body_node.map_or(self.span(node), |b| self.span(b)),
@@ -368,18 +375,33 @@ impl Lowerer<'_> {
             "declaration" => StmtKind::Decl(self.declaration(node)?),
             "assignment_statement" => {
                 let mut cursor = node.walk();
-                let typo = node.children(&mut cursor).find_map(errors::unknown_type);
+                let typo = node.children(&mut cursor).find_map(|c| errors::unknown_type(c, node));
                 if let Some((_, name)) = typo {
                     // `flot3 n = N;`: already reported; a local of unknown type.
                     let name = self.ident(Some(name))?;
                     let init = node.child_by_field_id(self.f.right).map(|v| self.expr(v, 0));
-                    return Some(Stmt { kind: StmtKind::Decl(Decl { mods: Modifiers::default(), ty: None, name, init, span }), span });
+                    return Some(Stmt {
+                        kind: StmtKind::Decl(Decl { mods: Modifiers::default(), ty: None, name, init, span }),
+                        span,
+                    });
                 }
                 let target = self.ident(node.child_by_field_id(self.f.left))?;
                 let value = node.child_by_field_id(self.f.right).map(|v| self.expr(v, 0));
                 StmtKind::Assign { target, value }
             }
-            "expression_statement" => StmtKind::Expr(self.expr(node.child_by_field_id(self.f.expression)?, 0)),
+            "expression_statement" => {
+                let mut cursor = node.walk();
+                let typo = node.children(&mut cursor).find_map(|c| errors::unknown_type(c, node));
+                if let Some((_, name)) = typo {
+                    // `flot3 n;`: already reported; a local of unknown type.
+                    let name = self.ident(Some(name))?;
+                    return Some(Stmt {
+                        kind: StmtKind::Decl(Decl { mods: Modifiers::default(), ty: None, name, init: None, span }),
+                        span,
+                    });
+                }
+                StmtKind::Expr(self.expr(node.child_by_field_id(self.f.expression)?, 0))
+            }
             "return_statement" => StmtKind::Return(node.child_by_field_id(self.f.value).map(|v| self.expr(v, 0))),
             _ => return None,
         };
