@@ -63,7 +63,8 @@ fn frequencies_agree_with_the_chapter() {
 #[test]
 fn inlined_functions_get_one_entry_per_call_site() {
     let m = map("flame");
-    let t: Vec<_> = m.declarations.iter().filter(|d| d.function.as_deref() == Some("noise3D") && d.name == "T").collect();
+    let t: Vec<_> =
+        m.declarations.iter().filter(|d| d.function.as_deref() == Some("noise3D") && d.name == "T").collect();
     assert_eq!(t.len(), 4, "noise3D is called four times");
     let mut sites: Vec<usize> = t.iter().map(|d| d.call_site.as_ref().expect("called").line).collect();
     sites.dedup();
@@ -79,7 +80,8 @@ fn inlined_functions_get_one_entry_per_call_site() {
 #[test]
 fn uncalled_functions_have_null_frequency() {
     let m = map("volume");
-    let v4: Vec<_> = m.declarations.iter().filter(|d| d.function.as_deref() == Some("objectspace") && d.ty == "float4").collect();
+    let v4: Vec<_> =
+        m.declarations.iter().filter(|d| d.function.as_deref() == Some("objectspace") && d.ty == "float4").collect();
     assert_eq!(v4.len(), 1);
     assert_eq!(v4[0].frequency, None);
     assert_eq!(v4[0].perlight, None);
@@ -97,7 +99,15 @@ fn frequency_maps_snapshot() {
                 let pl = if d.perlight == Some(true) { " perlight" } else { "" };
                 let path: Vec<String> = d.call_path.iter().map(|p| format!("{}:{}", p.line, p.column)).collect();
                 let via = if path.is_empty() { String::new() } else { format!(" via {}", path.join(" > ")) };
-                format!("{}:{} {} {} {} = {freq}{pl} in {}{via}", d.line, d.column, d.kind, d.ty, d.name, d.function.as_deref().unwrap_or("-"))
+                format!(
+                    "{}:{} {} {} {} = {freq}{pl} in {}{via}",
+                    d.line,
+                    d.column,
+                    d.kind,
+                    d.ty,
+                    d.name,
+                    d.function.as_deref().unwrap_or("-")
+                )
             })
             .collect();
         insta::assert_snapshot!(format!("frequencies_{stem}"), lines.join("\n"));

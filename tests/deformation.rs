@@ -34,7 +34,9 @@ fn texture_in_a_deformation_shader_is_a_stage_error() {
     let a = analyze_repo_file("tests/fixtures/deformation/textured.rtsl");
     assert_eq!(
         summarize(&a),
-        vec!["freq-stage-output 6:12 a deformation shader's position must be computed per vertex, but this is fragment"]
+        vec![
+            "freq-stage-output 6:12 a deformation shader's position must be computed per vertex, but this is fragment"
+        ]
     );
     let d = &a.diagnostics[0];
     let labels: Vec<&str> = d.secondary.iter().map(|l| l.message.as_str()).collect();
@@ -44,5 +46,8 @@ fn texture_in_a_deformation_shader_is_a_stage_error() {
 #[test]
 fn deformation_context_has_no_surface_variables() {
     let a = rtsl_compiler::analyze_str("deformation shader float4 d() { return P; }");
-    assert_eq!(summarize(&a), vec!["name-not-in-context 1:40 predefined variable `P` is not available in a deformation shader"]);
+    assert_eq!(
+        summarize(&a),
+        vec!["name-not-in-context 1:40 predefined variable `P` is not available in a deformation shader"]
+    );
 }

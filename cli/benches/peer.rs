@@ -20,7 +20,8 @@ fn time_process(cmd: &Path, args: &[&str], cwd: &Path) -> Option<Duration> {
     let mut times = Vec::with_capacity(RUNS);
     for _ in 0..RUNS {
         let t = Instant::now();
-        let status = Command::new(cmd).args(args).current_dir(cwd).stdout(Stdio::null()).stderr(Stdio::null()).status().ok()?;
+        let status =
+            Command::new(cmd).args(args).current_dir(cwd).stdout(Stdio::null()).stderr(Stdio::null()).status().ok()?;
         times.push(t.elapsed());
         if !status.success() {
             return None;

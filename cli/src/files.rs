@@ -21,9 +21,11 @@ impl<'a> Files<'a> for Sources<'a> {
     }
     fn line_range(&'a self, id: FileId, line_index: usize) -> Result<std::ops::Range<usize>, Error> {
         let f = self.0.get(id);
-        f.line_range(line_index).or_else(|| {
-            // One past the last line: an empty range at the end.
-            (line_index == f.line_count()).then(|| f.text.len()..f.text.len())
-        }).ok_or(Error::LineTooLarge { given: line_index, max: f.line_count() })
+        f.line_range(line_index)
+            .or_else(|| {
+                // One past the last line: an empty range at the end.
+                (line_index == f.line_count()).then(|| f.text.len()..f.text.len())
+            })
+            .ok_or(Error::LineTooLarge { given: line_index, max: f.line_count() })
     }
 }

@@ -18,10 +18,7 @@ use serde_json::Value;
 // ---------------------------------------------------------------- helpers
 
 fn repo_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("cli/ has a parent")
-        .to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("cli/ has a parent").to_path_buf()
 }
 
 struct Run {
@@ -32,21 +29,13 @@ struct Run {
 
 impl std::fmt::Debug for Run {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "exit {}\n--- stdout\n{}\n--- stderr\n{}",
-            self.code, self.stdout, self.stderr
-        )
+        write!(f, "exit {}\n--- stdout\n{}\n--- stderr\n{}", self.code, self.stdout, self.stderr)
     }
 }
 
 /// Runs `rtsl ARGS` in `dir`.
 fn rtsl_in(dir: &Path, args: &[&str]) -> Run {
-    let out = Command::new(env!("CARGO_BIN_EXE_rtsl"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run rtsl");
+    let out = Command::new(env!("CARGO_BIN_EXE_rtsl")).args(args).current_dir(dir).output().expect("run rtsl");
     Run {
         code: out.status.code().expect("rtsl exited by a signal"),
         stdout: String::from_utf8(out.stdout).expect("stdout is UTF-8"),
@@ -60,15 +49,12 @@ fn rtsl(args: &[&str]) -> Run {
 }
 
 fn json(run: &Run) -> Value {
-    serde_json::from_str(&run.stdout)
-        .unwrap_or_else(|e| panic!("stdout is not JSON ({e}):\n{run:?}"))
+    serde_json::from_str(&run.stdout).unwrap_or_else(|e| panic!("stdout is not JSON ({e}):\n{run:?}"))
 }
 
 /// A fresh, empty directory for one test.
 fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("cli")
-        .join(name);
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli").join(name);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
@@ -101,12 +87,7 @@ fn plural(n: u64, word: &str) -> String {
 }
 
 fn summary_line(files: u64, errors: u64, warnings: u64) -> String {
-    format!(
-        "checked {}: {}, {}",
-        plural(files, "file"),
-        plural(errors, "error"),
-        plural(warnings, "warning")
-    )
+    format!("checked {}: {}, {}", plural(files, "file"), plural(errors, "error"), plural(warnings, "warning"))
 }
 
 fn last_line(s: &str) -> &str {
@@ -114,18 +95,15 @@ fn last_line(s: &str) -> &str {
 }
 
 fn as_u64(v: &Value, what: &str) -> u64 {
-    v.as_u64()
-        .unwrap_or_else(|| panic!("{what} is not a non-negative integer: {v}"))
+    v.as_u64().unwrap_or_else(|| panic!("{what} is not a non-negative integer: {v}"))
 }
 
 fn as_str<'a>(v: &'a Value, what: &str) -> &'a str {
-    v.as_str()
-        .unwrap_or_else(|| panic!("{what} is not a string: {v}"))
+    v.as_str().unwrap_or_else(|| panic!("{what} is not a string: {v}"))
 }
 
 fn as_array<'a>(v: &'a Value, what: &str) -> &'a Vec<Value> {
-    v.as_array()
-        .unwrap_or_else(|| panic!("{what} is not an array: {v}"))
+    v.as_array().unwrap_or_else(|| panic!("{what} is not an array: {v}"))
 }
 
 /// Decodes `%XX` escapes.
@@ -136,9 +114,7 @@ fn percent_decode(s: &str) -> String {
     while i < b.len() {
         if b[i] == b'%' && i + 2 < b.len() {
             let hex = std::str::from_utf8(&b[i + 1..i + 3]).unwrap();
-            out.push(
-                u8::from_str_radix(hex, 16).unwrap_or_else(|_| panic!("bad escape %{hex} in {s}")),
-            );
+            out.push(u8::from_str_radix(hex, 16).unwrap_or_else(|_| panic!("bad escape %{hex} in {s}")));
             i += 3;
         } else {
             out.push(b[i]);
@@ -154,11 +130,7 @@ fn percent_decode(s: &str) -> String {
 fn clean_directory_exits_0_with_summary() {
     let run = rtsl(&["check", "examples"]);
     assert_eq!(run.code, 0, "{run:?}");
-    assert_eq!(
-        run.stdout.trim_end(),
-        summary_line(examples().len() as u64, 0, 0),
-        "{run:?}"
-    );
+    assert_eq!(run.stdout.trim_end(), summary_line(examples().len() as u64, 0, 0), "{run:?}");
     assert!(run.stderr.is_empty(), "{run:?}");
 }
 
@@ -170,27 +142,16 @@ fn errors_exit_1_and_summary_matches_json() {
     assert_eq!(j.code, 1, "{j:?}");
     let v = json(&j);
     let s = &v["summary"];
-    let (files, errors, warnings) = (
-        as_u64(&s["files"], "files"),
-        as_u64(&s["errors"], "errors"),
-        as_u64(&s["warnings"], "warnings"),
-    );
+    let (files, errors, warnings) =
+        (as_u64(&s["files"], "files"), as_u64(&s["errors"], "errors"), as_u64(&s["warnings"], "warnings"));
     assert_eq!(files, 2);
     assert!(errors >= 1, "the printed listings have known errors: {v}");
-    assert_eq!(
-        last_line(&human.stdout),
-        summary_line(files, errors, warnings)
-    );
+    assert_eq!(last_line(&human.stdout), summary_line(files, errors, warnings));
     // The known misprints: `ledgedensity` (flame) and `C1` (volume).
-    let codes: Vec<&str> = as_array(&v["diagnostics"], "diagnostics")
-        .iter()
-        .map(|d| as_str(&d["code"], "code"))
-        .collect();
+    let codes: Vec<&str> =
+        as_array(&v["diagnostics"], "diagnostics").iter().map(|d| as_str(&d["code"], "code")).collect();
     assert!(codes.iter().all(|c| *c == "name-undefined"), "{codes:?}");
-    assert!(
-        human.stdout.contains("did you mean `edgedensity`?"),
-        "{human:?}"
-    );
+    assert!(human.stdout.contains("did you mean `edgedensity`?"), "{human:?}");
     assert!(human.stdout.contains("did you mean `Cl`?"), "{human:?}");
 }
 
@@ -206,10 +167,7 @@ fn nonexistent_path_exits_2() {
     let run = rtsl(&["check", "examples", "no/such/dir.rtsl"]);
     assert_eq!(run.code, 2, "{run:?}");
     assert!(run.stderr.contains("no/such/dir.rtsl"), "{run:?}");
-    assert!(
-        run.stdout.is_empty(),
-        "nothing is checked on a usage error: {run:?}"
-    );
+    assert!(run.stdout.is_empty(), "nothing is checked on a usage error: {run:?}");
 }
 
 #[test]
@@ -275,15 +233,9 @@ fn directory_walk_finds_nested_rtsl_only() {
     let run = rtsl_in(&dir, &["check", "--format", "json", "."]);
     assert_eq!(run.code, 0, "{run:?}");
     let v = json(&run);
-    let files: Vec<String> = as_array(&v["files"], "files")
-        .iter()
-        .map(|f| as_str(f, "file").replace('\\', "/"))
-        .collect();
-    assert_eq!(
-        files,
-        ["./a/b/c/deep.rtsl", "./a/sibling.rtsl", "./top.rtsl"],
-        "sorted, nested, nothing else"
-    );
+    let files: Vec<String> =
+        as_array(&v["files"], "files").iter().map(|f| as_str(f, "file").replace('\\', "/")).collect();
+    assert_eq!(files, ["./a/b/c/deep.rtsl", "./a/sibling.rtsl", "./top.rtsl"], "sorted, nested, nothing else");
     assert_eq!(v["summary"]["files"], 3);
 
     let human = rtsl_in(&dir, &["check", "."]);
@@ -307,18 +259,11 @@ fn empty_directory_is_clean() {
 
 #[test]
 fn no_colour_when_stdout_is_not_a_terminal() {
-    let run = rtsl(&[
-        "check",
-        "tests/fixtures/printed",
-        "tests/fixtures/cli/warnings_only.rtsl",
-    ]);
+    let run = rtsl(&["check", "tests/fixtures/printed", "tests/fixtures/cli/warnings_only.rtsl"]);
     assert_eq!(run.code, 1);
     assert!(run.stdout.contains("error[name-undefined]"), "{run:?}");
     assert!(run.stdout.contains("warning[unused-variable]"), "{run:?}");
-    assert!(
-        !run.stdout.contains('\u{1b}'),
-        "ANSI escape in piped output: {run:?}"
-    );
+    assert!(!run.stdout.contains('\u{1b}'), "ANSI escape in piped output: {run:?}");
     assert!(!run.stderr.contains('\u{1b}'), "{run:?}");
 }
 
@@ -329,11 +274,7 @@ fn no_colour_when_stdout_is_not_a_terminal() {
 fn colour_on_a_terminal() {
     let bin = env!("CARGO_BIN_EXE_rtsl");
     let cmd = format!("'{bin}' check tests/fixtures/printed");
-    let Ok(out) = Command::new("script")
-        .args(["-qec", &cmd, "/dev/null"])
-        .current_dir(repo_root())
-        .output()
-    else {
+    let Ok(out) = Command::new("script").args(["-qec", &cmd, "/dev/null"]).current_dir(repo_root()).output() else {
         eprintln!("skipped: no `script`");
         return;
     };
@@ -350,10 +291,7 @@ fn colour_on_a_terminal() {
 fn check_position(v: &Value, what: &str) -> (u64, u64) {
     let line = as_u64(&v["line"], &format!("{what}.line"));
     let column = as_u64(&v["column"], &format!("{what}.column"));
-    assert!(
-        line >= 1 && column >= 1,
-        "{what}: positions are 1-based: {v}"
-    );
+    assert!(line >= 1 && column >= 1, "{what}: positions are 1-based: {v}");
     (line, column)
 }
 
@@ -368,19 +306,12 @@ fn check_span(v: &Value, what: &str) {
     let b1 = as_u64(&v["byte_end"], "byte_end") as usize;
     assert!(b0 <= b1, "{v}");
     let text = std::fs::read_to_string(repo_root().join(file)).unwrap();
-    assert!(
-        b1 <= text.len(),
-        "{what}: byte_end past the end of {file}: {v}"
-    );
+    assert!(b1 <= text.len(), "{what}: byte_end past the end of {file}: {v}");
     // line/column (characters) agree with the byte offset.
     let before = &text[..b0];
     let line = before.matches('\n').count() as u64 + 1;
     let column = before.rsplit('\n').next().unwrap().chars().count() as u64 + 1;
-    assert_eq!(
-        (line, column),
-        start,
-        "{what}: line/column disagree with byte_start: {v}"
-    );
+    assert_eq!((line, column), start, "{what}: line/column disagree with byte_start: {v}");
 }
 
 #[test]
@@ -398,12 +329,7 @@ fn json_diagnostics_schema() {
     assert_eq!(v["schema"], "rtsl.diagnostics/1");
     let files = as_array(&v["files"], "files");
     assert_eq!(files.len(), 5);
-    assert!(
-        files
-            .iter()
-            .all(|f| f.as_str().is_some_and(|f| f.ends_with(".rtsl"))),
-        "{v}"
-    );
+    assert!(files.iter().all(|f| f.as_str().is_some_and(|f| f.ends_with(".rtsl"))), "{v}");
 
     let diags = as_array(&v["diagnostics"], "diagnostics");
     let (mut errors, mut warnings) = (0, 0);
@@ -421,10 +347,7 @@ fn json_diagnostics_schema() {
         assert!(!as_str(&d["message"], "message").is_empty(), "{d}");
         as_str(&d["label"], "label");
         check_span(&d["span"], "span");
-        assert!(
-            files.contains(&d["span"]["file"]),
-            "diagnostic outside the checked files: {d}"
-        );
+        assert!(files.contains(&d["span"]["file"]), "diagnostic outside the checked files: {d}");
         for l in as_array(&d["labels"], "labels") {
             check_span(&l["span"], "labels[].span");
             assert!(!as_str(&l["message"], "labels[].message").is_empty(), "{d}");
@@ -445,10 +368,7 @@ fn json_diagnostics_schema() {
             saw_fixes = true;
         }
     }
-    assert!(
-        saw_labels && saw_fixes && saw_notes,
-        "the inputs exercise labels, fixes and notes"
-    );
+    assert!(saw_labels && saw_fixes && saw_notes, "the inputs exercise labels, fixes and notes");
     assert_eq!(v["summary"]["files"], 5);
     assert_eq!(v["summary"]["errors"], errors);
     assert_eq!(v["summary"]["warnings"], warnings);
@@ -456,10 +376,7 @@ fn json_diagnostics_schema() {
 
     // The demotion: primary on the value, labels on the declarations, a fix
     // that raises the variable's frequency.
-    let demote = diags
-        .iter()
-        .find(|d| d["code"] == "freq-demotion")
-        .expect("freq-demotion reported");
+    let demote = diags.iter().find(|d| d["code"] == "freq-demotion").expect("freq-demotion reported");
     assert_eq!(demote["span"]["file"], "tests/fixtures/cli/demotion.rtsl");
     assert_eq!(demote["span"]["start"]["line"], 6);
     assert_eq!(demote["labels"].as_array().unwrap().len(), 2);
@@ -473,14 +390,8 @@ fn json_clean_has_empty_diagnostics() {
     let v = json(&run);
     assert_eq!(v["schema"], "rtsl.diagnostics/1");
     assert_eq!(v["diagnostics"], serde_json::json!([]));
-    assert_eq!(
-        v["summary"],
-        serde_json::json!({ "files": examples().len(), "errors": 0, "warnings": 0 })
-    );
-    let files: Vec<&str> = as_array(&v["files"], "files")
-        .iter()
-        .map(|f| as_str(f, "file"))
-        .collect();
+    assert_eq!(v["summary"], serde_json::json!({ "files": examples().len(), "errors": 0, "warnings": 0 }));
+    let files: Vec<&str> = as_array(&v["files"], "files").iter().map(|f| as_str(f, "file")).collect();
     assert_eq!(files, examples());
 }
 
@@ -507,10 +418,7 @@ fn check_region(r: &Value, what: &str) -> (u64, u64) {
 fn check_location(loc: &Value, what: &str) -> (String, u64, u64) {
     let phys = &loc["physicalLocation"];
     let uri = as_str(&phys["artifactLocation"]["uri"], &format!("{what}.uri"));
-    assert!(
-        !uri.is_empty() && !uri.contains([' ', '#', '?', '\\']),
-        "{what}: not a URI reference: {uri}"
-    );
+    assert!(!uri.is_empty() && !uri.contains([' ', '#', '?', '\\']), "{what}: not a URI reference: {uri}");
     let (l, c) = check_region(&phys["region"], &format!("{what}.region"));
     (uri.to_string(), l, c)
 }
@@ -519,10 +427,7 @@ fn check_location(loc: &Value, what: &str) -> (String, u64, u64) {
 fn check_sarif(v: &Value) -> Vec<Value> {
     assert_eq!(v["version"], "2.1.0");
     let schema = as_str(&v["$schema"], "$schema");
-    assert!(
-        schema.starts_with("https://") && schema.contains("sarif") && schema.contains("2.1.0"),
-        "{schema}"
-    );
+    assert!(schema.starts_with("https://") && schema.contains("sarif") && schema.contains("2.1.0"), "{schema}");
     let runs = as_array(&v["runs"], "runs");
     assert_eq!(runs.len(), 1);
     let run = &runs[0];
@@ -532,10 +437,7 @@ fn check_sarif(v: &Value) -> Vec<Value> {
     let driver = &run["tool"]["driver"];
     assert_eq!(driver["name"], "rtsl");
     let rules = as_array(&driver["rules"], "rules");
-    let ids: Vec<&str> = rules
-        .iter()
-        .map(|r| as_str(&r["id"], "rules[].id"))
-        .collect();
+    let ids: Vec<&str> = rules.iter().map(|r| as_str(&r["id"], "rules[].id")).collect();
     let unique: HashSet<&&str> = ids.iter().collect();
     assert_eq!(unique.len(), ids.len(), "rule ids are unique");
     let all: Vec<&str> = Code::ALL.iter().map(|c| c.as_str()).collect();
@@ -550,15 +452,9 @@ fn check_sarif(v: &Value) -> Vec<Value> {
         let rule_id = as_str(&r["ruleId"], "ruleId");
         let index = as_u64(&r["ruleIndex"], "ruleIndex") as usize;
         assert!(index < rules.len(), "{r}");
-        assert_eq!(
-            rules[index]["id"], rule_id,
-            "ruleIndex points at the rule with that id"
-        );
+        assert_eq!(rules[index]["id"], rule_id, "ruleIndex points at the rule with that id");
         assert!(SARIF_LEVELS.contains(&as_str(&r["level"], "level")), "{r}");
-        assert!(
-            !as_str(&r["message"]["text"], "message.text").is_empty(),
-            "{r}"
-        );
+        assert!(!as_str(&r["message"]["text"], "message.text").is_empty(), "{r}");
         let locs = as_array(&r["locations"], "locations");
         assert!(!locs.is_empty(), "{r}");
         check_location(&locs[0], "locations[0]");
@@ -591,18 +487,12 @@ fn check_sarif(v: &Value) -> Vec<Value> {
 
 #[test]
 fn sarif_is_valid_and_matches_json() {
-    let paths = [
-        "tests/fixtures/printed",
-        "tests/fixtures/cli/demotion.rtsl",
-        "tests/fixtures/cli/warnings_only.rtsl",
-    ];
+    let paths = ["tests/fixtures/printed", "tests/fixtures/cli/demotion.rtsl", "tests/fixtures/cli/warnings_only.rtsl"];
     let run = rtsl(&[&["check", "--format", "sarif"][..], &paths].concat());
     assert_eq!(run.code, 1, "{run:?}");
     let sarif: Value = serde_json::from_str(&run.stdout).expect("SARIF is JSON");
     let results = check_sarif(&sarif);
-    let j = json(&rtsl(
-        &[&["check", "--format", "json"][..], &paths].concat(),
-    ));
+    let j = json(&rtsl(&[&["check", "--format", "json"][..], &paths].concat()));
     let diags = as_array(&j["diagnostics"], "diagnostics");
     assert_eq!(results.len(), diags.len(), "one result per diagnostic");
     let mut saw_related = false;
@@ -612,23 +502,12 @@ fn sarif_is_valid_and_matches_json() {
         assert!(as_str(&r["message"]["text"], "text").starts_with(as_str(&d["message"], "message")));
         let (uri, line, col) = check_location(&r["locations"][0], "locations[0]");
         assert_eq!(uri, as_str(&d["span"]["file"], "file"));
-        assert_eq!(
-            (line, col),
-            (
-                as_u64(&d["span"]["start"]["line"], "l"),
-                as_u64(&d["span"]["start"]["column"], "c")
-            )
-        );
+        assert_eq!((line, col), (as_u64(&d["span"]["start"]["line"], "l"), as_u64(&d["span"]["start"]["column"], "c")));
         let labels = as_array(&d["labels"], "labels").len();
-        let related = r
-            .get("relatedLocations")
-            .map_or(0, |v| v.as_array().unwrap().len());
+        let related = r.get("relatedLocations").map_or(0, |v| v.as_array().unwrap().len());
         assert_eq!(related, labels, "{r}");
         saw_related |= related > 1;
-        assert_eq!(
-            r.get("fixes").map_or(0, |v| v.as_array().unwrap().len()),
-            as_array(&d["fixes"], "fixes").len()
-        );
+        assert_eq!(r.get("fixes").map_or(0, |v| v.as_array().unwrap().len()), as_array(&d["fixes"], "fixes").len());
     }
     assert!(saw_related, "the demotion has several related locations");
 }
@@ -645,19 +524,13 @@ fn sarif_clean_run_is_valid() {
 #[test]
 fn sarif_uris_are_percent_encoded() {
     let dir = scratch("sarif-uri");
-    write(
-        &dir.join("odd dir/a#1?b%c.rtsl"),
-        "surface shader float4 s () { return nope; }\n",
-    );
+    write(&dir.join("odd dir/a#1?b%c.rtsl"), "surface shader float4 s () { return nope; }\n");
     let run = rtsl_in(&dir, &["check", "--format", "sarif", "odd dir"]);
     assert_eq!(run.code, 1, "{run:?}");
     let v: Value = serde_json::from_str(&run.stdout).unwrap();
     let results = check_sarif(&v);
     assert!(!results.is_empty());
-    let uri = as_str(
-        &results[0]["locations"][0]["physicalLocation"]["artifactLocation"]["uri"],
-        "uri",
-    );
+    let uri = as_str(&results[0]["locations"][0]["physicalLocation"]["artifactLocation"]["uri"], "uri");
     assert_eq!(percent_decode(uri), "odd dir/a#1?b%c.rtsl", "{uri}");
 
     // Absolute paths become file: URIs.
@@ -665,13 +538,8 @@ fn sarif_uris_are_percent_encoded() {
     let run = rtsl(&["check", "--format", "sarif", abs.to_str().unwrap()]);
     let v: Value = serde_json::from_str(&run.stdout).unwrap();
     let results = check_sarif(&v);
-    let uri = as_str(
-        &results[0]["locations"][0]["physicalLocation"]["artifactLocation"]["uri"],
-        "uri",
-    );
-    let path = uri
-        .strip_prefix("file://")
-        .unwrap_or_else(|| panic!("not a file URI: {uri}"));
+    let uri = as_str(&results[0]["locations"][0]["physicalLocation"]["artifactLocation"]["uri"], "uri");
+    let path = uri.strip_prefix("file://").unwrap_or_else(|| panic!("not a file URI: {uri}"));
     assert_eq!(percent_decode(path), abs.to_str().unwrap());
 }
 
@@ -690,102 +558,58 @@ struct Annotation {
 
 impl Annotation {
     fn prop(&self, key: &str) -> Option<&str> {
-        self.props
-            .iter()
-            .find(|(k, _)| k == key)
-            .map(|(_, v)| v.as_str())
+        self.props.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
     }
 }
 
 /// Parses `::KIND key=value,...::message`; escaped values contain no raw
 /// `,` or `:`, so splitting on them is exact.
 fn parse_annotation(line: &str) -> Annotation {
-    let rest = line
-        .strip_prefix("::")
-        .unwrap_or_else(|| panic!("not a workflow command: {line}"));
+    let rest = line.strip_prefix("::").unwrap_or_else(|| panic!("not a workflow command: {line}"));
     let (kind, rest) = rest.split_once(' ').unwrap();
-    let (props, message) = rest
-        .split_once("::")
-        .unwrap_or_else(|| panic!("no `::` before the message: {line}"));
+    let (props, message) = rest.split_once("::").unwrap_or_else(|| panic!("no `::` before the message: {line}"));
     let props = props
         .split(',')
         .map(|kv| {
-            let (k, v) = kv
-                .split_once('=')
-                .unwrap_or_else(|| panic!("bad property `{kv}` in {line}"));
+            let (k, v) = kv.split_once('=').unwrap_or_else(|| panic!("bad property `{kv}` in {line}"));
             assert!(!v.contains(':'), "unescaped `:` in property: {line}");
             (k.to_string(), unescape_command(v))
         })
         .collect();
     assert!(!message.contains('\r'), "unescaped carriage return: {line}");
-    let bad_percent = message
-        .match_indices('%')
-        .any(|(i, _)| !matches!(message.get(i + 1..i + 3), Some("25" | "0A" | "0D")));
+    let bad_percent =
+        message.match_indices('%').any(|(i, _)| !matches!(message.get(i + 1..i + 3), Some("25" | "0A" | "0D")));
     assert!(!bad_percent, "unescaped `%` in the message: {line}");
-    Annotation {
-        kind: kind.to_string(),
-        props,
-        message: unescape_command(message),
-    }
+    Annotation { kind: kind.to_string(), props, message: unescape_command(message) }
 }
 
 /// Every diagnostic is one annotation at its position, with the message and
 /// primary label; then the summary line.
 fn check_github_against_json(dir: &Path, paths: &[&str]) -> Vec<Annotation> {
     let gh = rtsl_in(dir, &[&["check", "--format", "github"][..], paths].concat());
-    let j = json(&rtsl_in(
-        dir,
-        &[&["check", "--format", "json"][..], paths].concat(),
-    ));
+    let j = json(&rtsl_in(dir, &[&["check", "--format", "json"][..], paths].concat()));
     let diags = as_array(&j["diagnostics"], "diagnostics");
     let lines: Vec<&str> = gh.stdout.lines().collect();
-    assert_eq!(
-        lines.len(),
-        diags.len() + 1,
-        "one line per diagnostic plus the summary: {gh:?}"
-    );
+    assert_eq!(lines.len(), diags.len() + 1, "one line per diagnostic plus the summary: {gh:?}");
     let s = &j["summary"];
     assert_eq!(
         *lines.last().unwrap(),
-        summary_line(
-            as_u64(&s["files"], "f"),
-            as_u64(&s["errors"], "e"),
-            as_u64(&s["warnings"], "w")
-        )
+        summary_line(as_u64(&s["files"], "f"), as_u64(&s["errors"], "e"), as_u64(&s["warnings"], "w"))
     );
     let mut out = Vec::new();
     for (line, d) in lines.iter().zip(diags) {
         let a = parse_annotation(line);
         assert_eq!(a.kind, as_str(&d["severity"], "severity"), "{line}");
         assert_eq!(a.prop("file"), d["span"]["file"].as_str(), "{line}");
-        assert_eq!(
-            a.prop("line"),
-            Some(d["span"]["start"]["line"].to_string().as_str()),
-            "{line}"
-        );
-        assert_eq!(
-            a.prop("col"),
-            Some(d["span"]["start"]["column"].to_string().as_str()),
-            "{line}"
-        );
+        assert_eq!(a.prop("line"), Some(d["span"]["start"]["line"].to_string().as_str()), "{line}");
+        assert_eq!(a.prop("col"), Some(d["span"]["start"]["column"].to_string().as_str()), "{line}");
         let end = &d["span"]["end"];
         if end["line"] == d["span"]["start"]["line"] {
-            assert_eq!(
-                a.prop("endColumn"),
-                Some(end["column"].to_string().as_str()),
-                "{line}"
-            );
+            assert_eq!(a.prop("endColumn"), Some(end["column"].to_string().as_str()), "{line}");
         } else {
-            assert_eq!(
-                a.prop("endLine"),
-                Some(end["line"].to_string().as_str()),
-                "{line}"
-            );
+            assert_eq!(a.prop("endLine"), Some(end["line"].to_string().as_str()), "{line}");
         }
-        assert_eq!(
-            a.prop("title"),
-            Some(format!("rtsl {}", as_str(&d["code"], "code")).as_str())
-        );
+        assert_eq!(a.prop("title"), Some(format!("rtsl {}", as_str(&d["code"], "code")).as_str()));
         let label = as_str(&d["label"], "label");
         let mut expected = as_str(&d["message"], "message").to_string();
         if !label.is_empty() {
@@ -803,20 +627,12 @@ fn check_github_against_json(dir: &Path, paths: &[&str]) -> Vec<Annotation> {
 fn github_annotations_match_json() {
     let anns = check_github_against_json(
         &repo_root(),
-        &[
-            "tests/fixtures/printed",
-            "tests/fixtures/cli/demotion.rtsl",
-            "tests/fixtures/cli/warnings_only.rtsl",
-        ],
+        &["tests/fixtures/printed", "tests/fixtures/cli/demotion.rtsl", "tests/fixtures/cli/warnings_only.rtsl"],
     );
     assert!(anns.iter().any(|a| a.kind == "error") && anns.iter().any(|a| a.kind == "warning"));
     let clean = rtsl(&["check", "--format", "github", "examples"]);
     assert_eq!(clean.code, 0);
-    assert_eq!(
-        clean.stdout.trim_end(),
-        summary_line(examples().len() as u64, 0, 0),
-        "no annotations when clean"
-    );
+    assert_eq!(clean.stdout.trim_end(), summary_line(examples().len() as u64, 0, 0), "no annotations when clean");
 }
 
 #[cfg(unix)]
@@ -826,7 +642,10 @@ fn github_escapes_properties_and_messages() {
     // A path with `,` `:` `%`, and messages that quote source text holding a
     // `%` and a line break.
     let name = "we,ird:dir/p%c.rtsl";
-    write(&dir.join(name), "surface shader float4 w () {\n    float x = 1 % 2;\n    float y = 1 @\n @ 2;\n    return {1, 1, 1, 1};\n}\n");
+    write(
+        &dir.join(name),
+        "surface shader float4 w () {\n    float x = 1 % 2;\n    float y = 1 @\n @ 2;\n    return {1, 1, 1, 1};\n}\n",
+    );
     let anns = check_github_against_json(&dir, &[name]);
     assert!(!anns.is_empty());
     let gh = rtsl_in(&dir, &["check", "--format", "github", name]);
@@ -834,18 +653,9 @@ fn github_escapes_properties_and_messages() {
     assert!(first.contains("file=we%2Cird%3Adir/p%25c.rtsl,"), "{first}");
     assert!(anns.iter().all(|a| a.prop("file") == Some(name)));
     // The inputs must reach the escaping of the message part.
-    assert!(
-        anns.iter().any(|a| a.message.contains('%')),
-        "no message with `%`: {gh:?}"
-    );
-    assert!(
-        anns.iter().any(|a| a.message.contains('\n')),
-        "no message with a line break: {gh:?}"
-    );
-    assert!(
-        gh.stdout.contains("%25") && gh.stdout.contains("%0A"),
-        "{gh:?}"
-    );
+    assert!(anns.iter().any(|a| a.message.contains('%')), "no message with `%`: {gh:?}");
+    assert!(anns.iter().any(|a| a.message.contains('\n')), "no message with a line break: {gh:?}");
+    assert!(gh.stdout.contains("%25") && gh.stdout.contains("%0A"), "{gh:?}");
 }
 
 // ---------------------------------------------------------------- explain
@@ -869,31 +679,19 @@ fn explain_every_code() {
 
 #[test]
 fn explain_unknown_code_suggests() {
-    for (typo, meant) in [
-        ("name-undefind", "name-undefined"),
-        ("freq-demotoin", "freq-demotion"),
-        ("unused-varible", "unused-variable"),
-    ] {
+    for (typo, meant) in
+        [("name-undefind", "name-undefined"), ("freq-demotoin", "freq-demotion"), ("unused-varible", "unused-variable")]
+    {
         let run = rtsl(&["check", "--explain", typo]);
         assert_eq!(run.code, 2, "{run:?}");
         assert!(run.stdout.is_empty(), "{run:?}");
-        assert!(
-            run.stderr
-                .contains(&format!("unknown diagnostic code `{typo}`")),
-            "{run:?}"
-        );
-        assert!(
-            run.stderr.contains(&format!("did you mean `{meant}`?")),
-            "{run:?}"
-        );
+        assert!(run.stderr.contains(&format!("unknown diagnostic code `{typo}`")), "{run:?}");
+        assert!(run.stderr.contains(&format!("did you mean `{meant}`?")), "{run:?}");
     }
     let far = rtsl(&["check", "--explain", "qqqqqqqqqqqqqqqqqqqq"]);
     assert_eq!(far.code, 2, "{far:?}");
     assert!(far.stderr.contains("unknown diagnostic code"), "{far:?}");
-    assert!(
-        !far.stderr.contains("did you mean"),
-        "no suggestion for a far name: {far:?}"
-    );
+    assert!(!far.stderr.contains("did you mean"), "no suggestion for a far name: {far:?}");
 }
 
 // ------------------------------------------------------------ frequencies
@@ -928,10 +726,7 @@ fn check_frequency_map(v: &Value, file: &str) -> Vec<Value> {
         let (line, column) = check_position(d, "declaration");
         as_str(&d["type"], "type");
         match &d["frequency"] {
-            Value::Null => assert!(
-                d["perlight"].is_null(),
-                "perlight is null with frequency: {d}"
-            ),
+            Value::Null => assert!(d["perlight"].is_null(), "perlight is null with frequency: {d}"),
             Value::String(f) => {
                 assert!(FREQUENCIES.contains(&f.as_str()), "{d}");
                 assert!(d["perlight"].is_boolean(), "{d}");
@@ -939,10 +734,7 @@ fn check_frequency_map(v: &Value, file: &str) -> Vec<Value> {
             other => panic!("frequency {other}"),
         }
         match &d["function"] {
-            Value::Null => assert_eq!(
-                kind, "constant",
-                "only file-scope constants have no function: {d}"
-            ),
+            Value::Null => assert_eq!(kind, "constant", "only file-scope constants have no function: {d}"),
             Value::String(f) => assert!(!f.is_empty()),
             other => panic!("function {other}"),
         }
@@ -954,24 +746,14 @@ fn check_frequency_map(v: &Value, file: &str) -> Vec<Value> {
             Value::Null => assert!(path.is_empty(), "{d}"),
             site => {
                 check_pos_object(site, "call_site");
-                assert_eq!(
-                    Some(site),
-                    path.last(),
-                    "call_site is the innermost call: {d}"
-                );
+                assert_eq!(Some(site), path.last(), "call_site is the innermost call: {d}");
             }
         }
         // The position is where the name is written.
         let text = std::fs::read_to_string(repo_root().join(dfile)).unwrap();
-        let src_line = text
-            .lines()
-            .nth(line as usize - 1)
-            .unwrap_or_else(|| panic!("{dfile} has no line {line}"));
+        let src_line = text.lines().nth(line as usize - 1).unwrap_or_else(|| panic!("{dfile} has no line {line}"));
         let at: String = src_line.chars().skip(column as usize - 1).collect();
-        assert!(
-            at.starts_with(name),
-            "{dfile}:{line}:{column} is `{at}`, not `{name}`"
-        );
+        assert!(at.starts_with(name), "{dfile}:{line}:{column} is `{at}`, not `{name}`");
     }
     decls.clone()
 }
@@ -986,69 +768,30 @@ fn frequencies_for_every_example() {
         // The chosen shader is declared as a surface shader in the file.
         let text = std::fs::read_to_string(repo_root().join(&file)).unwrap();
         let shader = v["shader"].as_str().unwrap();
-        assert!(
-            text.contains("surface shader") && text.contains(shader),
-            "{file}"
-        );
-        assert!(
-            decls.iter().any(|d| d["function"] == shader),
-            "{file}: nothing inside {shader}"
-        );
+        assert!(text.contains("surface shader") && text.contains(shader), "{file}");
+        assert!(decls.iter().any(|d| d["function"] == shader), "{file}: nothing inside {shader}");
     }
 }
 
 #[test]
 fn frequencies_human_table() {
-    let run = rtsl(&[
-        "check",
-        "--emit",
-        "frequencies",
-        "examples/applytexture.rtsl",
-    ]);
+    let run = rtsl(&["check", "--emit", "frequencies", "examples/applytexture.rtsl"]);
     assert_eq!(run.code, 0, "{run:?}");
-    assert!(
-        run.stdout
-            .starts_with("examples/applytexture.rtsl `applytexture` under the default binding\n"),
-        "{run:?}"
-    );
-    let v = json(&rtsl(&[
-        "check",
-        "--emit",
-        "frequencies",
-        "--format",
-        "json",
-        "examples/applytexture.rtsl",
-    ]));
-    assert_eq!(
-        run.stdout.lines().count(),
-        1 + v["declarations"].as_array().unwrap().len()
-    );
+    assert!(run.stdout.starts_with("examples/applytexture.rtsl `applytexture` under the default binding\n"), "{run:?}");
+    let v = json(&rtsl(&["check", "--emit", "frequencies", "--format", "json", "examples/applytexture.rtsl"]));
+    assert_eq!(run.stdout.lines().count(), 1 + v["declarations"].as_array().unwrap().len());
 }
 
 #[test]
 fn frequencies_usage_errors() {
     // More than one file.
-    let run = rtsl(&[
-        "check",
-        "--emit",
-        "frequencies",
-        "--format",
-        "json",
-        "examples",
-    ]);
+    let run = rtsl(&["check", "--emit", "frequencies", "--format", "json", "examples"]);
     assert_eq!(run.code, 2, "{run:?}");
     assert!(run.stderr.contains("exactly one file"), "{run:?}");
     assert!(run.stdout.is_empty());
     // Formats that cannot carry a frequency map.
     for format in ["sarif", "github"] {
-        let run = rtsl(&[
-            "check",
-            "--emit",
-            "frequencies",
-            "--format",
-            format,
-            "examples/flame.rtsl",
-        ]);
+        let run = rtsl(&["check", "--emit", "frequencies", "--format", format, "examples/flame.rtsl"]);
         assert_eq!(run.code, 2, "{format}: {run:?}");
         assert!(run.stdout.is_empty(), "{format}: {run:?}");
     }
@@ -1056,20 +799,10 @@ fn frequencies_usage_errors() {
 
 #[test]
 fn frequencies_exit_1_on_errors() {
-    let run = rtsl(&[
-        "check",
-        "--emit",
-        "frequencies",
-        "--format",
-        "json",
-        "tests/fixtures/printed/volume.rtsl",
-    ]);
+    let run = rtsl(&["check", "--emit", "frequencies", "--format", "json", "tests/fixtures/printed/volume.rtsl"]);
     assert_eq!(run.code, 1, "{run:?}");
     check_frequency_map(&json(&run), "tests/fixtures/printed/volume.rtsl");
-    assert!(
-        run.stderr.contains("frequencies may be incomplete"),
-        "{run:?}"
-    );
+    assert!(run.stderr.contains("frequencies may be incomplete"), "{run:?}");
 }
 
 #[test]
@@ -1081,66 +814,31 @@ fn shader_must_be_chosen_among_several() {
     let run = rtsl(&["check", "--emit", "frequencies", "--format", "json", file]);
     assert_eq!(run.code, 2, "{run:?}");
     assert!(run.stdout.is_empty(), "{run:?}");
-    assert!(
-        run.stderr.contains("matte") && run.stderr.contains("tinted"),
-        "lists the shaders: {run:?}"
-    );
+    assert!(run.stderr.contains("matte") && run.stderr.contains("tinted"), "lists the shaders: {run:?}");
     assert!(run.stderr.contains("--shader"), "{run:?}");
 
     let unknown = rtsl(&["check", "--emit", "frequencies", "--shader", "glossy", file]);
     assert_eq!(unknown.code, 2, "{unknown:?}");
-    assert!(
-        unknown.stderr.contains("glossy") && unknown.stderr.contains("matte, tinted"),
-        "{unknown:?}"
-    );
+    assert!(unknown.stderr.contains("glossy") && unknown.stderr.contains("matte, tinted"), "{unknown:?}");
 
     for (shader, other) in [("tinted", "matte"), ("matte", "tinted")] {
-        let run = rtsl(&[
-            "check",
-            "--emit",
-            "frequencies",
-            "--format",
-            "json",
-            "--shader",
-            shader,
-            file,
-        ]);
+        let run = rtsl(&["check", "--emit", "frequencies", "--format", "json", "--shader", shader, file]);
         assert_eq!(run.code, 0, "{shader}: {run:?}");
         let v = json(&run);
         assert_eq!(v["shader"], shader);
         let decls = check_frequency_map(&v, file);
         assert!(decls.iter().any(|d| d["function"] == shader), "{v}");
-        assert!(
-            decls.iter().all(|d| d["function"] != other),
-            "only the chosen shader: {v}"
-        );
+        assert!(decls.iter().all(|d| d["function"] != other), "only the chosen shader: {v}");
         // The file-scope constant is listed either way.
-        let grey = decls
-            .iter()
-            .find(|d| d["name"] == "grey")
-            .expect("file-scope constant");
+        let grey = decls.iter().find(|d| d["name"] == "grey").expect("file-scope constant");
         assert_eq!(grey["kind"], "constant");
         assert_eq!(grey["frequency"], "constant");
         assert!(grey["function"].is_null());
     }
     // Frequencies of the chosen shader's declarations.
-    let v = json(&rtsl(&[
-        "check",
-        "--emit",
-        "frequencies",
-        "--format",
-        "json",
-        "--shader",
-        "tinted",
-        file,
-    ]));
+    let v = json(&rtsl(&["check", "--emit", "frequencies", "--format", "json", "--shader", "tinted", file]));
     let freq_of = |name: &str| {
-        v["declarations"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|d| d["name"] == name)
-            .map(|d| d["frequency"].clone())
+        v["declarations"].as_array().unwrap().iter().find(|d| d["name"] == name).map(|d| d["frequency"].clone())
     };
     assert_eq!(freq_of("tint"), Some("primitive group".into()));
     assert_eq!(freq_of("lit"), Some("vertex".into()));
@@ -1161,44 +859,21 @@ fn include_dir_resolves_include() {
     assert!(codes.contains("include-not-found"), "{codes:?}");
 
     for flag in ["-I", "--include"] {
-        let with = rtsl(&[
-            "check",
-            "--format",
-            "json",
-            flag,
-            "tests/fixtures/include/lib",
-            file,
-        ]);
+        let with = rtsl(&["check", "--format", "json", flag, "tests/fixtures/include/lib", file]);
         assert_eq!(with.code, 0, "{flag}: {with:?}");
         let v = json(&with);
         assert_eq!(v["diagnostics"], serde_json::json!([]), "{v}");
-        assert_eq!(
-            v["files"],
-            serde_json::json!([file]),
-            "included files are not roots"
-        );
+        assert_eq!(v["files"], serde_json::json!([file]), "included files are not roots");
     }
     // A directory that lacks the file does not help.
     let wrong = rtsl(&["check", "-I", "examples", file]);
     assert_eq!(wrong.code, 1, "{wrong:?}");
 
     // The included function's parameter appears, inlined at the call.
-    let run = rtsl(&[
-        "check",
-        "--emit",
-        "frequencies",
-        "--format",
-        "json",
-        "-I",
-        "tests/fixtures/include/lib",
-        file,
-    ]);
+    let run = rtsl(&["check", "--emit", "frequencies", "--format", "json", "-I", "tests/fixtures/include/lib", file]);
     assert_eq!(run.code, 0, "{run:?}");
     let decls = check_frequency_map(&json(&run), file);
-    let v = decls
-        .iter()
-        .find(|d| d["name"] == "v")
-        .expect("scale2's parameter");
+    let v = decls.iter().find(|d| d["name"] == "v").expect("scale2's parameter");
     assert_eq!(v["file"], "tests/fixtures/include/lib/common.rtsl");
     assert_eq!(v["function"], "scale2");
     assert_eq!(v["call_site"]["file"], file);

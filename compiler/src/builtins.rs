@@ -53,18 +53,43 @@ macro_rules! b {
 }
 
 pub static BUILTINS: &[Builtin] = &[
-    b!("texture", ["(texref, float2) -> float4", "(texref, float3) -> float4", "(texref, float4) -> float4"], Fragment, Some(TexDim::D2),
-       "2D texture lookup at (s, t); a float4 coordinate is divided by q. Always a fragment value."),
-    b!("texture3d", ["(texref, float3) -> float4", "(texref, float4) -> float4"], Fragment, Some(TexDim::D3),
-       "3D texture lookup at (s, t, r). Always a fragment value."),
-    b!("texturecube", ["(texref, float3) -> float4"], Fragment, Some(TexDim::Cube),
-       "Cube-map lookup in direction (x, y, z). Always a fragment value."),
-    b!("xyz_screen", ["() -> float4"], Fragment, None,
-       "Window position {x, y, depth, 1} of the fragment: pixels, origin lower-left, depth in [0, 1]."),
+    b!(
+        "texture",
+        ["(texref, float2) -> float4", "(texref, float3) -> float4", "(texref, float4) -> float4"],
+        Fragment,
+        Some(TexDim::D2),
+        "2D texture lookup at (s, t); a float4 coordinate is divided by q. Always a fragment value."
+    ),
+    b!(
+        "texture3d",
+        ["(texref, float3) -> float4", "(texref, float4) -> float4"],
+        Fragment,
+        Some(TexDim::D3),
+        "3D texture lookup at (s, t, r). Always a fragment value."
+    ),
+    b!(
+        "texturecube",
+        ["(texref, float3) -> float4"],
+        Fragment,
+        Some(TexDim::Cube),
+        "Cube-map lookup in direction (x, y, z). Always a fragment value."
+    ),
+    b!(
+        "xyz_screen",
+        ["() -> float4"],
+        Fragment,
+        None,
+        "Window position {x, y, depth, 1} of the fragment: pixels, origin lower-left, depth in [0, 1]."
+    ),
     b!("ddx", ["(floatN) -> floatN"], Fragment, None, "Screen-space derivative along x."),
     b!("ddy", ["(floatN) -> floatN"], Fragment, None, "Screen-space derivative along y."),
-    b!("integrate", ["(T) -> T"], Integrate, None,
-       "Sum of a perlight value over all bound lights; the result is not perlight."),
+    b!(
+        "integrate",
+        ["(T) -> T"],
+        Integrate,
+        None,
+        "Sum of a perlight value over all bound lights; the result is not perlight."
+    ),
     b!("normalize", ["(floatN) -> floatN"], Join, None, "The vector scaled to unit length."),
     b!("dot", ["(floatN, floatN) -> float"], Join, None, "Dot product."),
     b!("cross", ["(float3, float3) -> float3"], Join, None, "Cross product."),
@@ -72,9 +97,21 @@ pub static BUILTINS: &[Builtin] = &[
     b!("distance", ["(floatN, floatN) -> float"], Join, None, "Distance between two points."),
     b!("min", ["(floatN|float, floatN|float) -> floatN"], Join, None, "Component-wise minimum."),
     b!("max", ["(floatN|float, floatN|float) -> floatN"], Join, None, "Component-wise maximum."),
-    b!("clamp", ["(floatN, floatN|float, floatN|float) -> floatN"], Join, None, "clamp(x, lo, hi): x limited to [lo, hi], component-wise."),
+    b!(
+        "clamp",
+        ["(floatN, floatN|float, floatN|float) -> floatN"],
+        Join,
+        None,
+        "clamp(x, lo, hi): x limited to [lo, hi], component-wise."
+    ),
     b!("clamp01", ["(floatN) -> floatN"], Join, None, "x limited to [0, 1], component-wise."),
-    b!("lerp", ["(floatN|float, floatN|float, floatN|float) -> floatN"], Join, None, "lerp(a, b, t) = a + t * (b - a), component-wise."),
+    b!(
+        "lerp",
+        ["(floatN|float, floatN|float, floatN|float) -> floatN"],
+        Join,
+        None,
+        "lerp(a, b, t) = a + t * (b - a), component-wise."
+    ),
     b!("abs", ["(floatN) -> floatN"], Join, None, "Absolute value, component-wise."),
     b!("floor", ["(floatN) -> floatN"], Join, None, "Largest whole number not above x, component-wise."),
     b!("frac", ["(floatN) -> floatN"], Join, None, "x - floor(x), component-wise."),
@@ -86,7 +123,13 @@ pub static BUILTINS: &[Builtin] = &[
     b!("log2", ["(floatN) -> floatN"], Join, None, "Base-2 logarithm, component-wise."),
     b!("sin", ["(floatN) -> floatN"], Join, None, "Sine (radians), component-wise."),
     b!("cos", ["(floatN) -> floatN"], Join, None, "Cosine (radians), component-wise."),
-    b!("select", ["(bool, T, T) -> T"], Join, None, "select(c, a, b): a where c is true, else b; both arms are evaluated."),
+    b!(
+        "select",
+        ["(bool, T, T) -> T"],
+        Join,
+        None,
+        "select(c, a, b): a where c is true, else b; both arms are evaluated."
+    ),
     b!("rgb", ["(float4) -> float3", "(float3) -> float3"], Join, None, "The first three components."),
     b!("alpha", ["(float4) -> float"], Join, None, "The fourth component."),
     b!("invert", ["(matrixN) -> matrixN"], Join, None, "Matrix inverse; cheapest at primitive-group frequency."),

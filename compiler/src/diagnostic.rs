@@ -74,10 +74,7 @@ impl Diagnostic {
         self
     }
     pub fn fix(mut self, message: impl Into<String>, span: Span, replacement: impl Into<String>) -> Self {
-        self.fixes.push(Fix {
-            message: message.into(),
-            edits: vec![Edit { span, replacement: replacement.into() }],
-        });
+        self.fixes.push(Fix { message: message.into(), edits: vec![Edit { span, replacement: replacement.into() }] });
         self
     }
     pub fn span(&self) -> Span {
@@ -89,8 +86,12 @@ impl Diagnostic {
 /// call sites reports a body error once).
 pub fn sort_and_dedup(diags: &mut Vec<Diagnostic>) {
     diags.sort_by(|a, b| {
-        (a.primary.span.file, a.primary.span.start, a.code.as_str(), &a.message)
-            .cmp(&(b.primary.span.file, b.primary.span.start, b.code.as_str(), &b.message))
+        (a.primary.span.file, a.primary.span.start, a.code.as_str(), &a.message).cmp(&(
+            b.primary.span.file,
+            b.primary.span.start,
+            b.code.as_str(),
+            &b.message,
+        ))
     });
     diags.dedup_by(|a, b| a.code == b.code && a.primary.span == b.primary.span && a.message == b.message);
 }

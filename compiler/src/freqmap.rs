@@ -114,7 +114,10 @@ pub fn build(a: &Analysis, shader: FnId) -> FrequencyMap {
         schema: SCHEMA,
         file: a.sources.get(a.root).path.display().to_string(),
         shader: a.ast.function(shader).name.name.clone(),
-        binding: Binding { name: "default", lights: vec![Light { shader: "default_light", position: [0.0, 0.0, 0.0, 1.0] }] },
+        binding: Binding {
+            name: "default",
+            lights: vec![Light { shader: "default_light", position: [0.0, 0.0, 0.0, 1.0] }],
+        },
         declarations: decls,
     }
 }

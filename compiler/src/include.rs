@@ -76,8 +76,15 @@ pub struct Loaded {
     pub root: FileId,
 }
 
-pub fn load(root_path: &Path, root_text: String, loader: &dyn Loader, include_dirs: &[PathBuf], diags: &mut Vec<Diagnostic>) -> Loaded {
-    let mut l = Loading { loader, include_dirs, sources: SourceMap::new(), ast: Ast::default(), ids: Vec::new(), diags };
+pub fn load(
+    root_path: &Path,
+    root_text: String,
+    loader: &dyn Loader,
+    include_dirs: &[PathBuf],
+    diags: &mut Vec<Diagnostic>,
+) -> Loaded {
+    let mut l =
+        Loading { loader, include_dirs, sources: SourceMap::new(), ast: Ast::default(), ids: Vec::new(), diags };
     let identity = loader.resolve(root_path).unwrap_or_else(|| root_path.to_path_buf());
     let root = l.sources.add(root_path, root_text);
     l.ids.push(identity.clone());
@@ -108,7 +115,8 @@ impl Loading<'_> {
 
     fn include(&mut self, dir: &Path, rel: &str, span: Span, chain: &mut Vec<PathBuf>) {
         let candidates = std::iter::once(dir.join(rel)).chain(self.include_dirs.iter().map(|d| d.join(rel)));
-        let Some((path, identity)) = candidates.into_iter().find_map(|p| self.loader.resolve(&p).map(|id| (p, id))) else {
+        let Some((path, identity)) = candidates.into_iter().find_map(|p| self.loader.resolve(&p).map(|id| (p, id)))
+        else {
             // A root file named without a directory is in the current one.
             let here = if dir.as_os_str().is_empty() { ".".to_string() } else { dir.display().to_string() };
             let mut searched = vec![here];
@@ -122,7 +130,8 @@ impl Loading<'_> {
             return;
         };
         if let Some(pos) = chain.iter().position(|c| *c == identity) {
-            let cycle: Vec<String> = chain[pos..].iter().chain(std::iter::once(&identity)).map(|p| file_name(p)).collect();
+            let cycle: Vec<String> =
+                chain[pos..].iter().chain(std::iter::once(&identity)).map(|p| file_name(p)).collect();
             self.diags.push(
                 Diagnostic::new(Code::IncludeCycle, span, format!("`{rel}` is already being included: include cycle"))
                     .label("closes the cycle")
@@ -135,15 +144,22 @@ impl Loading<'_> {
         }
         if chain.len() >= MAX_INCLUDE_DEPTH {
             self.diags.push(
-                Diagnostic::new(Code::LimitIncludeDepth, span, format!("includes nested more than {MAX_INCLUDE_DEPTH} deep"))
-                    .label("not included"),
+                Diagnostic::new(
+                    Code::LimitIncludeDepth,
+                    span,
+                    format!("includes nested more than {MAX_INCLUDE_DEPTH} deep"),
+                )
+                .label("not included"),
             );
             return;
         }
         let text = match self.loader.load(&identity) {
             Ok(t) => t,
             Err(e) => {
-                self.diags.push(Diagnostic::new(Code::IncludeNotFound, span, format!("cannot read included file `{rel}`: {e}")).label("unreadable"));
+                self.diags.push(
+                    Diagnostic::new(Code::IncludeNotFound, span, format!("cannot read included file `{rel}`: {e}"))
+                        .label("unreadable"),
+                );
                 return;
             }
         };

@@ -91,10 +91,17 @@ impl Analysis {
         let all: Vec<FnId> = self.ast.fn_ids().filter(|&f| self.ast.function(f).kind.is_shader()).collect();
         if let Some(n) = name {
             return all.into_iter().find(|&f| self.ast.function(f).name.name == n).ok_or_else(|| {
-                format!("no shader named `{n}`; shaders here: {}", self.shader_list(&self.shaders(FnKind::SurfaceShader)))
+                format!(
+                    "no shader named `{n}`; shaders here: {}",
+                    self.shader_list(&self.shaders(FnKind::SurfaceShader))
+                )
             });
         }
-        let surfaces: Vec<FnId> = self.shaders(FnKind::SurfaceShader).into_iter().filter(|&f| self.ast.function(f).span.file == self.root).collect();
+        let surfaces: Vec<FnId> = self
+            .shaders(FnKind::SurfaceShader)
+            .into_iter()
+            .filter(|&f| self.ast.function(f).span.file == self.root)
+            .collect();
         match surfaces.as_slice() {
             [one] => Ok(*one),
             [] => Err("no surface shader in this file".to_string()),

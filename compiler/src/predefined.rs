@@ -42,7 +42,16 @@ impl Predefined {
 
 macro_rules! p {
     ($name:literal, $ty:expr, $level:ident, $s:expr, $l:expr, $d:expr, $pl:expr, $doc:literal) => {
-        Predefined { name: $name, ty: $ty, level: Level::$level, surface: $s, light: $l, deformation: $d, perlight: $pl, doc: $doc }
+        Predefined {
+            name: $name,
+            ty: $ty,
+            level: Level::$level,
+            surface: $s,
+            light: $l,
+            deformation: $d,
+            perlight: $pl,
+            doc: $doc,
+        }
     };
 }
 
@@ -67,9 +76,36 @@ pub static PREDEFINED: &[Predefined] = &[
     p!("__color", F4, Vertex, true, true, true, false, "Vertex colour."),
     p!("__modelview", Type::Matrix4, PrimitiveGroup, true, true, true, false, "Object-to-eye transform."),
     p!("__projection", Type::Matrix4, PrimitiveGroup, true, true, true, false, "Eye-to-clip transform."),
-    p!("__mvp", Type::Matrix4, PrimitiveGroup, true, true, true, false, "Object-to-clip transform (projection x modelview)."),
-    p!("__modelview3", Type::Matrix3, PrimitiveGroup, true, true, true, false, "Upper-left 3x3 of the modelview matrix."),
-    p!("__invmodelview3", Type::Matrix3, PrimitiveGroup, true, true, true, false, "Inverse transpose of `__modelview3` (transforms normals)."),
+    p!(
+        "__mvp",
+        Type::Matrix4,
+        PrimitiveGroup,
+        true,
+        true,
+        true,
+        false,
+        "Object-to-clip transform (projection x modelview)."
+    ),
+    p!(
+        "__modelview3",
+        Type::Matrix3,
+        PrimitiveGroup,
+        true,
+        true,
+        true,
+        false,
+        "Upper-left 3x3 of the modelview matrix."
+    ),
+    p!(
+        "__invmodelview3",
+        Type::Matrix3,
+        PrimitiveGroup,
+        true,
+        true,
+        true,
+        false,
+        "Inverse transpose of `__modelview3` (transforms normals)."
+    ),
     p!("__ambient", F4, PrimitiveGroup, true, true, true, false, "Global ambient colour."),
     p!("P", F4, Vertex, true, true, false, false, "Eye-space surface position, `__modelview * __position`."),
     p!("Pobj", F4, Vertex, true, true, false, false, "Object-space surface position, w = 1."),
@@ -80,7 +116,16 @@ pub static PREDEFINED: &[Predefined] = &[
     p!("L", F3, Vertex, true, true, false, true, "Eye-space unit vector from the surface to the light (per light)."),
     p!("H", F3, Vertex, true, true, false, true, "Unit half-angle vector `normalize(L + E)` (per light)."),
     p!("Sdist", Type::Float(1), Vertex, true, true, false, true, "Distance from the surface to the light (per light)."),
-    p!("Cl", F4, Constant, true, false, false, true, "Colour of the light: the bound light shader's result (per light)."),
+    p!(
+        "Cl",
+        F4,
+        Constant,
+        true,
+        false,
+        false,
+        true,
+        "Colour of the light: the bound light shader's result (per light)."
+    ),
     p!("Ca", F4, PrimitiveGroup, true, false, false, false, "Colour of the global ambient light."),
 ];
 

@@ -84,7 +84,13 @@ mod tests {
     #[test]
     fn deletion_is_one_edit() {
         assert_eq!(distance("ledgedensity", "edgedensity"), 2);
-        assert_eq!(rank("ledgedensity", [Candidate { name: "edgedensity", fits: true }, Candidate { name: "indensity", fits: true }]), vec!["edgedensity"]);
+        assert_eq!(
+            rank(
+                "ledgedensity",
+                [Candidate { name: "edgedensity", fits: true }, Candidate { name: "indensity", fits: true }]
+            ),
+            vec!["edgedensity"]
+        );
     }
 
     #[test]

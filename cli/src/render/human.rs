@@ -20,11 +20,17 @@ pub fn to_codespan(d: &Diagnostic) -> CsDiagnostic<FileId> {
     for f in &d.fixes {
         match f.edits.as_slice() {
             [e] if e.replacement.is_empty() => notes.push(format!("help: {}", f.message)),
-            [e] if !f.message.contains(&e.replacement) => notes.push(format!("help: {}: `{}`", f.message, e.replacement)),
+            [e] if !f.message.contains(&e.replacement) => {
+                notes.push(format!("help: {}: `{}`", f.message, e.replacement))
+            }
             _ => notes.push(format!("help: {}", f.message)),
         }
     }
-    CsDiagnostic::new(severity).with_code(d.code.as_str()).with_message(&d.message).with_labels(labels).with_notes(notes)
+    CsDiagnostic::new(severity)
+        .with_code(d.code.as_str())
+        .with_message(&d.message)
+        .with_labels(labels)
+        .with_notes(notes)
 }
 
 pub fn render(analyses: &[Analysis], color: bool) -> String {

@@ -35,7 +35,8 @@ pub fn diagnostic(sources: &SourceMap, d: &Diagnostic) -> Value {
 }
 
 pub fn render(analyses: &[Analysis]) -> String {
-    let diags: Vec<Value> = analyses.iter().flat_map(|a| a.diagnostics.iter().map(|d| diagnostic(&a.sources, d))).collect();
+    let diags: Vec<Value> =
+        analyses.iter().flat_map(|a| a.diagnostics.iter().map(|d| diagnostic(&a.sources, d))).collect();
     let errors: usize = analyses.iter().map(|a| a.errors()).sum();
     let total: usize = analyses.iter().map(|a| a.diagnostics.len()).sum();
     let v = json!({

@@ -85,24 +85,35 @@ pub fn render(analyses: &[Analysis]) -> String {
             });
             if !d.secondary.is_empty() {
                 r["relatedLocations"] = Value::Array(
-                    d.secondary.iter().enumerate().map(|(i, l)| {
-                        let mut v = location(&a.sources, l.span, Some(&l.message));
-                        v["id"] = json!(i);
-                        v
-                    }).collect(),
+                    d.secondary
+                        .iter()
+                        .enumerate()
+                        .map(|(i, l)| {
+                            let mut v = location(&a.sources, l.span, Some(&l.message));
+                            v["id"] = json!(i);
+                            v
+                        })
+                        .collect(),
                 );
             }
             if !d.fixes.is_empty() {
-                r["fixes"] = Value::Array(d.fixes.iter().map(|f| json!({
-                    "description": { "text": f.message },
-                    "artifactChanges": f.edits.iter().map(|e| json!({
-                        "artifactLocation": { "uri": uri(&a.sources.get(e.span.file).path) },
-                        "replacements": [{
-                            "deletedRegion": region(&a.sources, e.span),
-                            "insertedContent": { "text": e.replacement },
-                        }],
-                    })).collect::<Vec<_>>(),
-                })).collect());
+                r["fixes"] = Value::Array(
+                    d.fixes
+                        .iter()
+                        .map(|f| {
+                            json!({
+                                "description": { "text": f.message },
+                                "artifactChanges": f.edits.iter().map(|e| json!({
+                                    "artifactLocation": { "uri": uri(&a.sources.get(e.span.file).path) },
+                                    "replacements": [{
+                                        "deletedRegion": region(&a.sources, e.span),
+                                        "insertedContent": { "text": e.replacement },
+                                    }],
+                                })).collect::<Vec<_>>(),
+                            })
+                        })
+                        .collect(),
+                );
             }
             results.push(r);
         }

@@ -94,15 +94,22 @@ impl Why<'_> {
         match *self {
             Why::Declared(n, l) => format!("`{n}` is declared `{}`", l.as_str()),
             Why::DeclaredPerlight(n) => format!("`{n}` is declared `perlight`"),
-            Why::ShaderParam { name, level, default_for: None } => format!("parameter `{name}` is declared `{}`", level.as_str()),
+            Why::ShaderParam { name, level, default_for: None } => {
+                format!("parameter `{name}` is declared `{}`", level.as_str())
+            }
             Why::ShaderParam { name, level, default_for: Some((ty, kind)) } => {
-                format!("parameter `{name}` is {} (the default for an unqualified `{ty}` {kind} parameter)", level.as_str())
+                format!(
+                    "parameter `{name}` is {} (the default for an unqualified `{ty}` {kind} parameter)",
+                    level.as_str()
+                )
             }
             Why::Assigned(n, l) => format!("`{n}` is assigned a {} value", l.as_str()),
             Why::AssignedPerlight(n) => format!("`{n}` is assigned a per-light value"),
             Why::Lookup(b) => format!("`{b}` lookups are always per fragment"),
             Why::FragmentOnly(b) => format!("`{b}` is only known per fragment"),
-            Why::LightColor => "`Cl` is the colour of each bound light (here the default headlight, a constant)".to_string(),
+            Why::LightColor => {
+                "`Cl` is the colour of each bound light (here the default headlight, a constant)".to_string()
+            }
             Why::Predefined(n, l) => format!("`{n}` is a {} value", l.as_str()),
             Why::PredefinedPerlight(n) => format!("`{n}` differs for each light"),
             Why::Use { what, name, level } => format!("{what} `{name}` is {}", level.as_str()),
@@ -322,17 +329,22 @@ impl<'a> Eval<'a> {
         let span = self.ast.expr(ret_expr).span;
         match func.kind {
             FnKind::SurfaceShader if ret.f.perlight => {
-                let mut d = Diagnostic::new(Code::FreqPerlightEscape, span, "a per-light value reaches the shader's result")
-                    .label("this value has one instance per light");
+                let mut d =
+                    Diagnostic::new(Code::FreqPerlightEscape, span, "a per-light value reaches the shader's result")
+                        .label("this value has one instance per light");
                 d = add_chain(d, &ret.pl_origin);
                 d = d.note("sum the lights first: `integrate(...)`");
                 self.diags.push(d);
             }
             FnKind::DeformationShader if ret.f.level > Level::Vertex => {
-                let mut d = Diagnostic::new(Code::FreqStageOutput, span, format!(
-                    "a deformation shader's position must be computed per vertex, but this is {}",
-                    ret.f.level.as_str()
-                ))
+                let mut d = Diagnostic::new(
+                    Code::FreqStageOutput,
+                    span,
+                    format!(
+                        "a deformation shader's position must be computed per vertex, but this is {}",
+                        ret.f.level.as_str()
+                    ),
+                )
                 .label(format!("{} value", ret.f.level.as_str()));
                 d = add_chain(d, &ret.origin);
                 self.diags.push(d);
@@ -377,7 +389,14 @@ impl<'a> Eval<'a> {
     }
 
     /// Inlines `f` with the given parameter values; returns the result.
-    fn instantiate(&mut self, f: FnId, params: Vec<Val<'a>>, record: bool, speculative: bool, path: Vec<Span>) -> Val<'a> {
+    fn instantiate(
+        &mut self,
+        f: FnId,
+        params: Vec<Val<'a>>,
+        record: bool,
+        speculative: bool,
+        path: Vec<Span>,
+    ) -> Val<'a> {
         if self.stack.contains(&f) {
             // Recursion: diagnosed by name resolution.
             return Val { f: Freq { level: Level::Fragment, perlight: false }, ..Val::default() };
@@ -427,7 +446,17 @@ impl<'a> Eval<'a> {
             fixed_locals.push(l.mods.freq.is_some());
             locals.push(v);
         }
-        let mut inst = Inst { f, ctx: func.kind.context(), params, locals, fixed_locals, fixed_params, record: false, speculative, path };
+        let mut inst = Inst {
+            f,
+            ctx: func.kind.context(),
+            params,
+            locals,
+            fixed_locals,
+            fixed_params,
+            record: false,
+            speculative,
+            path,
+        };
         self.stack.push(f);
         self.depth += CALL_DEPTH_COST;
         // Least fixpoint: unqualified locals only rise, and the lattice is
@@ -471,9 +500,11 @@ impl<'a> Eval<'a> {
         self.limit_hit = true;
         let Some(span) = at else { return };
         self.diags.push(
-            Diagnostic::new(Code::LimitInlineSize, span, format!(
-                "inlining this shader's calls produces more than {MAX_INLINE} expression nodes"
-            ))
+            Diagnostic::new(
+                Code::LimitInlineSize,
+                span,
+                format!("inlining this shader's calls produces more than {MAX_INLINE} expression nodes"),
+            )
             .label("analysis stopped inside this call")
             .note("frequencies past this point are not inferred; reduce the depth or fan-out of nested calls"),
         );
@@ -486,9 +517,11 @@ impl<'a> Eval<'a> {
             return;
         }
         self.diags.push(
-            Diagnostic::new(Code::LimitInlineSize, span, format!(
-                "calls and expressions nest more than {MAX_INLINE_DEPTH} levels deep when inlined"
-            ))
+            Diagnostic::new(
+                Code::LimitInlineSize,
+                span,
+                format!("calls and expressions nest more than {MAX_INLINE_DEPTH} levels deep when inlined"),
+            )
             .label("analysis stopped inside this call")
             .note(format!("each call counts as {CALL_DEPTH_COST} levels; frequencies past this point are not inferred"))
             .note("reduce the depth of nested calls or of the expressions around them"),
@@ -596,9 +629,15 @@ impl<'a> Eval<'a> {
         if !fixed {
             let raised = slot.join(&v);
             let why = Why::Assigned(name, raised.f.level);
-            let o = if v.f.level > slot.f.level { origin(self.ast.expr(at).span, why, v.origin.clone()) } else { slot.origin.clone() };
+            let o = if v.f.level > slot.f.level {
+                origin(self.ast.expr(at).span, why, v.origin.clone())
+            } else {
+                slot.origin.clone()
+            };
             let pl = slot.pl_origin.clone().or_else(|| {
-                v.f.perlight.then(|| origin(self.ast.expr(at).span, Why::AssignedPerlight(name), v.pl_origin.clone())).flatten()
+                v.f.perlight
+                    .then(|| origin(self.ast.expr(at).span, Why::AssignedPerlight(name), v.pl_origin.clone()))
+                    .flatten()
             });
             *slot = Val { f: raised.f, origin: o, pl_origin: pl, tex: raised.tex };
             return;
@@ -610,22 +649,27 @@ impl<'a> Eval<'a> {
         let span = self.ast.expr(at).span;
         if v.f.level > declared.level {
             let (lvl, mspan) = mods.freq.unwrap_or((declared.level, span));
-            let mut d = Diagnostic::new(Code::FreqDemotion, span, format!(
-                "`{}` variable `{name}` cannot hold a {} value",
-                lvl.as_str(),
-                v.f.level.as_str()
-            ))
+            let mut d = Diagnostic::new(
+                Code::FreqDemotion,
+                span,
+                format!("`{}` variable `{name}` cannot hold a {} value", lvl.as_str(), v.f.level.as_str()),
+            )
             .label(format!("computed per {}", level_unit(v.f.level)))
             .secondary(mspan, format!("`{name}` is declared `{}` here", lvl.as_str()));
             d = add_chain(d, &v.origin);
-            d = d.note("values may be promoted to a higher frequency, never demoted")
-                .fix(format!("declare `{name}` as `{}`", v.f.level.as_str()), mspan, v.f.level.as_str());
+            d = d.note("values may be promoted to a higher frequency, never demoted").fix(
+                format!("declare `{name}` as `{}`", v.f.level.as_str()),
+                mspan,
+                v.f.level.as_str(),
+            );
             self.diags.push(d);
         }
         if v.f.perlight && !declared.perlight {
-            let mut d = Diagnostic::new(Code::FreqPerlightToNonperlight, span, format!(
-                "variable `{name}` is not `perlight` but is given a per-light value"
-            ))
+            let mut d = Diagnostic::new(
+                Code::FreqPerlightToNonperlight,
+                span,
+                format!("variable `{name}` is not `perlight` but is given a per-light value"),
+            )
             .label("one value per light");
             d = add_chain(d, &v.pl_origin);
             if let Some((_, mspan)) = mods.freq {
@@ -678,10 +722,11 @@ impl<'a> Eval<'a> {
                 let b = self.expr(inst, *base);
                 let i = self.expr(inst, *index);
                 if inst.record && i.f.level > Level::Constant {
-                    let mut d = Diagnostic::new(Code::FreqIndexNotConstant, ast.expr(*index).span, format!(
-                        "component index must be a constant, but this is {}",
-                        i.f.level.as_str()
-                    ))
+                    let mut d = Diagnostic::new(
+                        Code::FreqIndexNotConstant,
+                        ast.expr(*index).span,
+                        format!("component index must be a constant, but this is {}", i.f.level.as_str()),
+                    )
                     .label(format!("{} value", i.f.level.as_str()));
                     d = add_chain(d, &i.origin);
                     self.diags.push(d);
@@ -749,7 +794,12 @@ impl<'a> Eval<'a> {
                         None => Why::FragmentOnly(b.name),
                     };
                     let joined = vals.iter().fold(Val::constant(), |a, b| a.join(b));
-                    Val { f: Freq { level: Level::Fragment, perlight: joined.f.perlight }, origin: origin(span, why, None), pl_origin: joined.pl_origin, tex: None }
+                    Val {
+                        f: Freq { level: Level::Fragment, perlight: joined.f.perlight },
+                        origin: origin(span, why, None),
+                        pl_origin: joined.pl_origin,
+                        tex: None,
+                    }
                 }
                 FreqRule::Integrate => {
                     let v = vals.into_iter().next().unwrap_or_default();
@@ -760,9 +810,13 @@ impl<'a> Eval<'a> {
                         && inst.ctx == Context::Surface
                     {
                         self.diags.push(
-                            Diagnostic::new(Code::FreqIntegrateNotPerlight, args.first().map_or(span, |&a| self.ast.expr(a).span), "`integrate` needs a per-light value")
-                                .label("this does not vary per light")
-                                .note("use `L`, `H`, `Sdist`, `Cl` or a perlight variable inside `integrate(...)`"),
+                            Diagnostic::new(
+                                Code::FreqIntegrateNotPerlight,
+                                args.first().map_or(span, |&a| self.ast.expr(a).span),
+                                "`integrate` needs a per-light value",
+                            )
+                            .label("this does not vary per light")
+                            .note("use `L`, `H`, `Sdist`, `Cl` or a perlight variable inside `integrate(...)`"),
                         );
                     }
                     Val { f: Freq { level: v.f.level, perlight: false }, origin: v.origin, pl_origin: None, tex: None }
@@ -785,7 +839,10 @@ impl<'a> Eval<'a> {
                 } else {
                     None
                 };
-                let pl = r.f.perlight.then(|| origin(span, Why::ReturnsPerlight(&callee.name), r.pl_origin.clone())).flatten();
+                let pl =
+                    r.f.perlight
+                        .then(|| origin(span, Why::ReturnsPerlight(&callee.name), r.pl_origin.clone()))
+                        .flatten();
                 Val { f: r.f, origin: o, pl_origin: pl, tex: r.tex }
             }
         }
@@ -805,24 +862,33 @@ impl<'a> Eval<'a> {
             if let Some(a) = arg {
                 let aspan = self.ast.expr(a).span;
                 if v.f.level > lvl {
-                    let mut d = Diagnostic::new(Code::FreqParamConstraint, aspan, format!(
-                        "parameter `{}` is declared `{}`, but this argument is {}",
-                        p.name.name,
-                        lvl.as_str(),
-                        v.f.level.as_str()
-                    ))
+                    let mut d = Diagnostic::new(
+                        Code::FreqParamConstraint,
+                        aspan,
+                        format!(
+                            "parameter `{}` is declared `{}`, but this argument is {}",
+                            p.name.name,
+                            lvl.as_str(),
+                            v.f.level.as_str()
+                        ),
+                    )
                     .label(format!("computed per {}", level_unit(v.f.level)))
                     .secondary(mspan, format!("`{}` is declared `{}` here", p.name.name, lvl.as_str()));
                     d = add_chain(d, &v.origin);
                     self.diags.push(d);
                 }
                 if v.f.perlight && !perlight {
-                    let mut d = Diagnostic::new(Code::FreqPerlightToNonperlight, aspan, format!(
-                        "parameter `{}` is not `perlight` but this argument is per-light",
-                        p.name.name
-                    ))
+                    let mut d = Diagnostic::new(
+                        Code::FreqPerlightToNonperlight,
+                        aspan,
+                        format!("parameter `{}` is not `perlight` but this argument is per-light", p.name.name),
+                    )
                     .label("one value per light")
-                    .fix("declare the parameter `perlight`", Span { end: mspan.start, ..mspan }, "perlight ");
+                    .fix(
+                        "declare the parameter `perlight`",
+                        Span { end: mspan.start, ..mspan },
+                        "perlight ",
+                    );
                     d = add_chain(d, &v.pl_origin);
                     self.diags.push(d);
                 }
@@ -845,10 +911,14 @@ impl<'a> Eval<'a> {
         match self.tex_dims.get(&root) {
             Some(&(d, first)) if d != dim => {
                 self.diags.push(
-                    Diagnostic::new(Code::TypeTexrefDimension, at, format!("texture used as {} here but as {} before", dim.name(), d.name()))
-                        .label(format!("{} lookup", dim.name()))
-                        .secondary(first, format!("{} lookup", d.name()))
-                        .secondary(root, "the texref"),
+                    Diagnostic::new(
+                        Code::TypeTexrefDimension,
+                        at,
+                        format!("texture used as {} here but as {} before", dim.name(), d.name()),
+                    )
+                    .label(format!("{} lookup", dim.name()))
+                    .secondary(first, format!("{} lookup", d.name()))
+                    .secondary(root, "the texref"),
                 );
             }
             Some(_) => {}

@@ -161,9 +161,13 @@ impl Checker<'_> {
             if f.kind.is_shader() {
                 if let Some(&first) = shaders.get(f.name.name.as_str()) {
                     self.diags.push(
-                        Diagnostic::new(Code::NameRedefined, f.name.span, format!("shader `{}` is defined twice", f.name.name))
-                            .label("second definition")
-                            .secondary(first, "first definition"),
+                        Diagnostic::new(
+                            Code::NameRedefined,
+                            f.name.span,
+                            format!("shader `{}` is defined twice", f.name.name),
+                        )
+                        .label("second definition")
+                        .secondary(first, "first definition"),
                     );
                 } else {
                     shaders.insert(&f.name.name, f.name.span);
@@ -173,10 +177,11 @@ impl Checker<'_> {
             let signature = (f.name.name.as_str(), f.params.iter().map(|p| p.ty).collect::<Vec<_>>());
             if let Some(&o) = signatures.get(&signature) {
                 self.diags.push(
-                    Diagnostic::new(Code::NameDuplicateFunction, f.name.span, format!(
-                        "`{}` is defined twice with the same parameter types",
-                        signature_text(f)
-                    ))
+                    Diagnostic::new(
+                        Code::NameDuplicateFunction,
+                        f.name.span,
+                        format!("`{}` is defined twice with the same parameter types", signature_text(f)),
+                    )
                     .label("second definition")
                     .secondary(ast.function(o).name.span, "first definition"),
                 );
@@ -189,9 +194,13 @@ impl Checker<'_> {
         for (i, c) in ast.constants.iter().enumerate() {
             if let Some(&first) = self.sema.constants_by_name.get(&c.name.name) {
                 self.diags.push(
-                    Diagnostic::new(Code::NameRedefined, c.name.span, format!("constant `{}` is defined twice", c.name.name))
-                        .label("second definition")
-                        .secondary(ast.constants[first as usize].name.span, "first definition"),
+                    Diagnostic::new(
+                        Code::NameRedefined,
+                        c.name.span,
+                        format!("constant `{}` is defined twice", c.name.name),
+                    )
+                    .label("second definition")
+                    .secondary(ast.constants[first as usize].name.span, "first definition"),
                 );
             } else {
                 self.sema.constants_by_name.insert(c.name.name.clone(), i as u32);
@@ -223,9 +232,13 @@ impl Checker<'_> {
                 // Reported here; not also as an unused parameter.
                 self.sema.fns[id.0 as usize].params_read[i] = true;
                 self.diags.push(
-                    Diagnostic::new(Code::NameRedefined, p.name.span, format!("parameter `{}` is declared twice", p.name.name))
-                        .label("second declaration")
-                        .secondary(f.params[*first as usize].name.span, "first declaration"),
+                    Diagnostic::new(
+                        Code::NameRedefined,
+                        p.name.span,
+                        format!("parameter `{}` is declared twice", p.name.name),
+                    )
+                    .label("second declaration")
+                    .secondary(f.params[*first as usize].name.span, "first declaration"),
                 );
                 continue;
             }
@@ -311,7 +324,9 @@ impl Checker<'_> {
                         self.diags.push(
                             Diagnostic::new(Code::StmtNoEffect, stmt.span, "expression statement has no effect")
                                 .label("value computed and dropped")
-                                .note("RTSL has no side effects; assign the value to a variable or remove the statement"),
+                                .note(
+                                    "RTSL has no side effects; assign the value to a variable or remove the statement",
+                                ),
                         );
                     }
                 }
@@ -326,8 +341,12 @@ impl Checker<'_> {
                         None => {
                             if let (Some(rt), false) = (f.ret, broken) {
                                 self.diags.push(
-                                    Diagnostic::new(Code::TypeMismatch, stmt.span, format!("`return` without a value in a {} returning `{rt}`", f.kind.describe()))
-                                        .label(format!("expected a `{rt}` value")),
+                                    Diagnostic::new(
+                                        Code::TypeMismatch,
+                                        stmt.span,
+                                        format!("`return` without a value in a {} returning `{rt}`", f.kind.describe()),
+                                    )
+                                    .label(format!("expected a `{rt}` value")),
                                 );
                             }
                         }
@@ -339,9 +358,13 @@ impl Checker<'_> {
         if returned.is_none() && !f.has_syntax_errors {
             let end = Span { file: f.body_span.file, start: f.body_span.end.saturating_sub(1), end: f.body_span.end };
             self.diags.push(
-                Diagnostic::new(Code::StmtMissingReturn, end, format!("{} `{}` has no `return` statement", f.kind.describe(), f.name.name))
-                    .label("expected `return ...;` before the end of the body")
-                    .secondary(f.ret_span, format!("declared to return `{}`", f.ret.map_or("a value", |t| t.name()))),
+                Diagnostic::new(
+                    Code::StmtMissingReturn,
+                    end,
+                    format!("{} `{}` has no `return` statement", f.kind.describe(), f.name.name),
+                )
+                .label("expected `return ...;` before the end of the body")
+                .secondary(f.ret_span, format!("declared to return `{}`", f.ret.map_or("a value", |t| t.name()))),
             );
         }
         if !f.has_syntax_errors {
@@ -358,7 +381,11 @@ impl Checker<'_> {
                 out.push(
                     Diagnostic::new(Code::UnusedVariable, l.name.span, format!("unused variable `{}`", l.name.name))
                         .label("never read")
-                        .fix("prefix with `_` to mark it as intentionally unused", l.name.span, format!("_{}", l.name.name)),
+                        .fix(
+                            "prefix with `_` to mark it as intentionally unused",
+                            l.name.span,
+                            format!("_{}", l.name.name),
+                        ),
                 );
             }
         }
@@ -367,7 +394,11 @@ impl Checker<'_> {
                 out.push(
                     Diagnostic::new(Code::UnusedParameter, p.name.span, format!("unused parameter `{}`", p.name.name))
                         .label("never read")
-                        .fix("prefix with `_` to mark it as intentionally unused", p.name.span, format!("_{}", p.name.name)),
+                        .fix(
+                            "prefix with `_` to mark it as intentionally unused",
+                            p.name.span,
+                            format!("_{}", p.name.name),
+                        ),
                 );
             }
         }
@@ -384,9 +415,13 @@ impl Checker<'_> {
 
     fn redefined(&mut self, name: &Ident, first: Span, what: &str) {
         self.diags.push(
-            Diagnostic::new(Code::NameRedefined, name.span, format!("`{}` is already declared as a {what} of this function", name.name))
-                .label("second declaration")
-                .secondary(first, "first declaration"),
+            Diagnostic::new(
+                Code::NameRedefined,
+                name.span,
+                format!("`{}` is already declared as a {what} of this function", name.name),
+            )
+            .label("second declaration")
+            .secondary(first, "first declaration"),
         );
     }
 
@@ -406,9 +441,16 @@ impl Checker<'_> {
             Res::Constant(_) | Res::Predefined(_) => {
                 let what = if matches!(res, Res::Constant(_)) { "file-scope constant" } else { "predefined variable" };
                 self.diags.push(
-                    Diagnostic::new(Code::NameAssignReadonly, target.span, format!("cannot assign to {what} `{}`", target.name))
-                        .label("read-only")
-                        .note(format!("declare a local copy first, e.g. `fragment float3 n = {}; n = normalize(n);`", target.name)),
+                    Diagnostic::new(
+                        Code::NameAssignReadonly,
+                        target.span,
+                        format!("cannot assign to {what} `{}`", target.name),
+                    )
+                    .label("read-only")
+                    .note(format!(
+                        "declare a local copy first, e.g. `fragment float3 n = {}; n = normalize(n);`",
+                        target.name
+                    )),
                 );
                 None
             }
@@ -437,16 +479,24 @@ impl Checker<'_> {
         if let Some(&decl) = cx.declared_later.get(&name.name) {
             cx.used_early.push(name.name.clone());
             self.diags.push(
-                Diagnostic::new(Code::NameUsedBeforeDeclaration, name.span, format!("`{}` is used before its declaration", name.name))
-                    .label("used here")
-                    .secondary(decl, "declared later here"),
+                Diagnostic::new(
+                    Code::NameUsedBeforeDeclaration,
+                    name.span,
+                    format!("`{}` is used before its declaration", name.name),
+                )
+                .label("used here")
+                .secondary(decl, "declared later here"),
             );
             return Some(Res::Broken);
         }
         if let Some((_, p)) = pre {
             let what = cx.fn_id.map_or("file scope", |f| self.ast.function(f).kind.describe());
-            let mut d = Diagnostic::new(Code::NameNotInContext, name.span, format!("predefined variable `{}` is not available in a {what}", name.name))
-                .label(format!("only in {}", p.contexts_text()));
+            let mut d = Diagnostic::new(
+                Code::NameNotInContext,
+                name.span,
+                format!("predefined variable `{}` is not available in a {what}", name.name),
+            )
+            .label(format!("only in {}", p.contexts_text()));
             if let Some(f) = cx.fn_id.map(|f| self.ast.function(f)) {
                 if f.kind == FnKind::Plain && p.surface {
                     let at = Span { file: f.span.file, start: f.span.start, end: f.span.start };
@@ -484,7 +534,8 @@ impl Checker<'_> {
                 _ => {}
             }
         }
-        let mut d = Diagnostic::new(Code::NameUndefined, name.span, format!("cannot find `{}` in this scope", name.name));
+        let mut d =
+            Diagnostic::new(Code::NameUndefined, name.span, format!("cannot find `{}` in this scope", name.name));
         if let Some(b) = best.first() {
             d = d.label(format!("did you mean `{b}`?"));
             for b in &best {
@@ -507,11 +558,16 @@ impl Checker<'_> {
             return;
         }
         let span = self.ast.expr(at).span;
-        let mut d = Diagnostic::new(Code::TypeMismatch, span, format!("mismatched types: expected `{want}`, found `{got}`"))
-            .label(format!("this {what} is `{got}`"));
+        let mut d =
+            Diagnostic::new(Code::TypeMismatch, span, format!("mismatched types: expected `{want}`, found `{got}`"))
+                .label(format!("this {what} is `{got}`"));
         match (want.float_size(), got.float_size()) {
             (Some(3), Some(4)) => {
-                d = d.fix("take the first three components with `rgb(...)`", span, format!("rgb({})", self.src_hint(at)));
+                d = d.fix(
+                    "take the first three components with `rgb(...)`",
+                    span,
+                    format!("rgb({})", self.src_hint(at)),
+                );
             }
             (Some(w), Some(1)) if w > 1 => {
                 let x = self.src_hint(at);
@@ -581,15 +637,24 @@ impl Checker<'_> {
                 match binary_result(*op, l, r) {
                     Some(t) => t,
                     None => {
-                        let mut d = Diagnostic::new(Code::TypeOperator, node.span, format!("cannot apply `{}` to `{l}` and `{r}`", op.as_str()))
-                            .label(format!("`{l}` {} `{r}`", op.as_str()))
-                            .secondary(ast.expr(*lhs).span, format!("`{l}`"))
-                            .secondary(ast.expr(*rhs).span, format!("`{r}`"));
+                        let mut d = Diagnostic::new(
+                            Code::TypeOperator,
+                            node.span,
+                            format!("cannot apply `{}` to `{l}` and `{r}`", op.as_str()),
+                        )
+                        .label(format!("`{l}` {} `{r}`", op.as_str()))
+                        .secondary(ast.expr(*lhs).span, format!("`{l}`"))
+                        .secondary(ast.expr(*rhs).span, format!("`{r}`"));
                         if l.matrix_size() == Some(4) && r.float_size() == Some(3) {
-                            d = d.note("a matrix4 transforms a float4: write `{v, 1}` for a point or `{v, 0}` for a direction");
+                            d = d.note(
+                                "a matrix4 transforms a float4: write `{v, 1}` for a point or `{v, 0}` for a direction",
+                            );
                         } else if l.float_size().is_some() && r.float_size().is_some() {
                             d = d.note("component-wise operators need equal sizes or a scalar operand");
-                        } else if matches!(op, BinaryOp::Lt | BinaryOp::Le | BinaryOp::Gt | BinaryOp::Ge | BinaryOp::Eq | BinaryOp::Ne) {
+                        } else if matches!(
+                            op,
+                            BinaryOp::Lt | BinaryOp::Le | BinaryOp::Gt | BinaryOp::Ge | BinaryOp::Eq | BinaryOp::Ne
+                        ) {
                             d = d.note("comparisons take scalars; compare components with `v[i]`");
                         }
                         self.diags.push(d);
@@ -602,8 +667,12 @@ impl Checker<'_> {
                 let it = self.expr(cx, *index);
                 if !it.is_error() && it.arith() != Type::Float(1) {
                     self.diags.push(
-                        Diagnostic::new(Code::TypeMismatch, ast.expr(*index).span, format!("component index must be a `float`, found `{it}`"))
-                            .label("not a number"),
+                        Diagnostic::new(
+                            Code::TypeMismatch,
+                            ast.expr(*index).span,
+                            format!("component index must be a `float`, found `{it}`"),
+                        )
+                        .label("not a number"),
                     );
                 }
                 let (count, result) = match bt.arith() {
@@ -613,8 +682,12 @@ impl Checker<'_> {
                     Type::Matrix4 => (Some(4), Type::Float(4)),
                     other => {
                         self.diags.push(
-                            Diagnostic::new(Code::TypeIndexBase, ast.expr(*base).span, format!("`{other}` has no components to index"))
-                                .label(format!("this is `{other}`")),
+                            Diagnostic::new(
+                                Code::TypeIndexBase,
+                                ast.expr(*base).span,
+                                format!("`{other}` has no components to index"),
+                            )
+                            .label(format!("this is `{other}`")),
                         );
                         (None, Type::Error)
                     }
@@ -623,13 +696,21 @@ impl Checker<'_> {
                     let ispan = ast.expr(*index).span;
                     if v.fract() != 0.0 {
                         self.diags.push(
-                            Diagnostic::new(Code::TypeIndexNotIntegral, ispan, format!("component index `{v}` is not a whole number"))
-                                .label(format!("`{bt}` components are numbered 0 to {}", n - 1)),
+                            Diagnostic::new(
+                                Code::TypeIndexNotIntegral,
+                                ispan,
+                                format!("component index `{v}` is not a whole number"),
+                            )
+                            .label(format!("`{bt}` components are numbered 0 to {}", n - 1)),
                         );
                     } else if v < 0.0 || v >= n as f64 {
                         self.diags.push(
-                            Diagnostic::new(Code::TypeIndexRange, ispan, format!("component index {v} is out of range for `{bt}`"))
-                                .label(format!("valid indices are 0 to {}", n - 1)),
+                            Diagnostic::new(
+                                Code::TypeIndexRange,
+                                ispan,
+                                format!("component index {v} is out of range for `{bt}`"),
+                            )
+                            .label(format!("valid indices are 0 to {}", n - 1)),
                         );
                     }
                 }
@@ -657,9 +738,13 @@ impl Checker<'_> {
                     cx.unset[l as usize] = false; // report once
                     let decl = sf.locals[l as usize].name.span;
                     self.diags.push(
-                        Diagnostic::new(Code::NameUninitialized, id.span, format!("`{}` is read before it is given a value", id.name))
-                            .label("read here")
-                            .secondary(decl, "declared without a value here"),
+                        Diagnostic::new(
+                            Code::NameUninitialized,
+                            id.span,
+                            format!("`{}` is read before it is given a value", id.name),
+                        )
+                        .label("read here")
+                        .secondary(decl, "declared without a value here"),
                     );
                 }
             }
@@ -680,8 +765,15 @@ impl Checker<'_> {
             }
             let got: Vec<&str> = ts.iter().map(|t| t.name()).collect();
             self.diags.push(
-                Diagnostic::new(Code::TypeConstructor, span, format!("matrix constructor needs 3 rows of float3 or 4 rows of float4, found {{{}}}", got.join(", ")))
-                    .label("not a matrix"),
+                Diagnostic::new(
+                    Code::TypeConstructor,
+                    span,
+                    format!(
+                        "matrix constructor needs 3 rows of float3 or 4 rows of float4, found {{{}}}",
+                        got.join(", ")
+                    ),
+                )
+                .label("not a matrix"),
             );
             return Type::Error;
         }
@@ -691,8 +783,12 @@ impl Checker<'_> {
                 Some(n) => total += n as u32,
                 None => {
                     self.diags.push(
-                        Diagnostic::new(Code::TypeConstructor, self.ast.expr(e).span, format!("a `{t}` cannot be a component of a vector"))
-                            .label("only float scalars and vectors concatenate"),
+                        Diagnostic::new(
+                            Code::TypeConstructor,
+                            self.ast.expr(e).span,
+                            format!("a `{t}` cannot be a component of a vector"),
+                        )
+                        .label("only float scalars and vectors concatenate"),
                     );
                     return Type::Error;
                 }
@@ -700,8 +796,12 @@ impl Checker<'_> {
         }
         if total == 0 || total > 4 {
             self.diags.push(
-                Diagnostic::new(Code::TypeConstructor, span, format!("constructor has {total} components; vectors have 1 to 4"))
-                    .label(format!("{total} components")),
+                Diagnostic::new(
+                    Code::TypeConstructor,
+                    span,
+                    format!("constructor has {total} components; vectors have 1 to 4"),
+                )
+                .label(format!("{total} components")),
             );
             return Type::Error;
         }
@@ -713,7 +813,9 @@ impl Checker<'_> {
         let users: Vec<FnId> = self.sema.fns_by_name.get(&callee.name).cloned().unwrap_or_default();
         for &u in &users {
             let f = ast.function(u);
-            if f.params.len() == ts.len() && f.params.iter().zip(ts).all(|(p, &t)| p.ty.is_none_or(|pt| t.assignable_to(pt))) {
+            if f.params.len() == ts.len()
+                && f.params.iter().zip(ts).all(|(p, &t)| p.ty.is_none_or(|pt| t.assignable_to(pt)))
+            {
                 self.sema.calls[e.0 as usize] = Some(Callee::User(u));
                 if let Some(cur) = cx.fn_id {
                     self.sema.fns[cur.0 as usize].calls.push((u, e));
@@ -729,8 +831,12 @@ impl Checker<'_> {
                     if b.freq == builtins::FreqRule::Integrate && cx.ctx != Context::Surface {
                         let what = cx.fn_id.map_or("file scope", |f| ast.function(f).kind.describe());
                         self.diags.push(
-                            Diagnostic::new(Code::FreqIntegrateContext, callee.span, format!("`integrate` in a {what}"))
-                                .label("lights are only visible in surface shaders and surface functions"),
+                            Diagnostic::new(
+                                Code::FreqIntegrateContext,
+                                callee.span,
+                                format!("`integrate` in a {what}"),
+                            )
+                            .label("lights are only visible in surface shaders and surface functions"),
                         );
                     }
                     return t;
@@ -743,10 +849,14 @@ impl Checker<'_> {
         // A name may have thousands of overloads: the note lists the first
         // few, and only those are formatted.
         const LISTED: usize = 16;
-        let mut cands: Vec<(usize, String)> = users.iter().enumerate().map(|(i, &u)| {
-            let f = ast.function(u);
-            (f.params.len(), if i < LISTED { signature_text(f) } else { String::new() })
-        }).collect();
+        let mut cands: Vec<(usize, String)> = users
+            .iter()
+            .enumerate()
+            .map(|(i, &u)| {
+                let f = ast.function(u);
+                (f.params.len(), if i < LISTED { signature_text(f) } else { String::new() })
+            })
+            .collect();
         if let Some(b) = builtin {
             for s in builtins::signatures(b) {
                 cands.push((s.params.len(), format!("{}{} (built-in)", b.name, s.text)));
@@ -757,7 +867,11 @@ impl Checker<'_> {
             let mut names: Vec<&str> = self.sema.fns_by_name.keys().map(String::as_str).collect();
             names.extend(builtins::BUILTINS.iter().map(|b| b.name));
             let best = suggest::rank(&callee.name, names.into_iter().map(|n| Candidate { name: n, fits: true }));
-            let mut d = Diagnostic::new(Code::NameUndefinedFunction, callee.span, format!("cannot find function `{}`", callee.name));
+            let mut d = Diagnostic::new(
+                Code::NameUndefinedFunction,
+                callee.span,
+                format!("cannot find function `{}`", callee.name),
+            );
             d = match best.first() {
                 Some(b) => d.label(format!("did you mean `{b}`?")).fix(format!("replace with `{b}`"), callee.span, *b),
                 None => d.label("not a function or built-in"),
@@ -777,18 +891,31 @@ impl Checker<'_> {
             list.push(format!("  ... and {} more", cands.len() - LISTED));
         }
         let d = if cands.iter().all(|(n, _)| *n != ts.len()) {
-            let arities: Vec<String> = cands.iter().map(|(n, _)| n.to_string()).collect::<std::collections::BTreeSet<_>>().into_iter().collect();
-            Diagnostic::new(Code::TypeArity, span, format!(
-                "`{}` takes {} argument(s), but {} {} given",
-                callee.name,
-                arities.join(" or "),
-                ts.len(),
-                if ts.len() == 1 { "was" } else { "were" }
-            ))
-                .label(format!("{} argument(s)", ts.len()))
+            let arities: Vec<String> = cands
+                .iter()
+                .map(|(n, _)| n.to_string())
+                .collect::<std::collections::BTreeSet<_>>()
+                .into_iter()
+                .collect();
+            Diagnostic::new(
+                Code::TypeArity,
+                span,
+                format!(
+                    "`{}` takes {} argument(s), but {} {} given",
+                    callee.name,
+                    arities.join(" or "),
+                    ts.len(),
+                    if ts.len() == 1 { "was" } else { "were" }
+                ),
+            )
+            .label(format!("{} argument(s)", ts.len()))
         } else {
-            Diagnostic::new(Code::TypeNoOverload, span, format!("no overload of `{}` accepts ({})", callee.name, got.join(", ")))
-                .label(format!("called with ({})", got.join(", ")))
+            Diagnostic::new(
+                Code::TypeNoOverload,
+                span,
+                format!("no overload of `{}` accepts ({})", callee.name, got.join(", ")),
+            )
+            .label(format!("called with ({})", got.join(", ")))
         };
         self.diags.push(d.note(format!("candidates:\n{}", list.join("\n"))));
         Type::Error
@@ -843,7 +970,8 @@ impl Checker<'_> {
                         stack.push((g, 0));
                     } else if state[g] == 1 {
                         let start = stack.iter().position(|&(x, _)| x == g).unwrap_or(0);
-                        let mut chain: Vec<&str> = stack[start..].iter().map(|&(x, _)| self.ast.functions[x].name.name.as_str()).collect();
+                        let mut chain: Vec<&str> =
+                            stack[start..].iter().map(|&(x, _)| self.ast.functions[x].name.name.as_str()).collect();
                         chain.push(&self.ast.functions[g].name.name);
                         let msg = format!("`{}` calls itself", self.ast.functions[g].name.name);
                         let note = format!("call cycle: {}", chain.join(" -> "));

@@ -188,12 +188,28 @@ pub enum ExprKind {
     Number(f64),
     Bool(bool),
     Name(Ident),
-    Call { callee: Ident, args: Vec<ExprId> },
-    Index { base: ExprId, index: ExprId },
-    Unary { op: UnaryOp, operand: ExprId },
-    Binary { op: BinaryOp, lhs: ExprId, rhs: ExprId },
+    Call {
+        callee: Ident,
+        args: Vec<ExprId>,
+    },
+    Index {
+        base: ExprId,
+        index: ExprId,
+    },
+    Unary {
+        op: UnaryOp,
+        operand: ExprId,
+    },
+    Binary {
+        op: BinaryOp,
+        lhs: ExprId,
+        rhs: ExprId,
+    },
     /// `{...}`; `rows` when every element is itself a brace list.
-    Brace { elems: Vec<ExprId>, rows: bool },
+    Brace {
+        elems: Vec<ExprId>,
+        rows: bool,
+    },
     Paren(ExprId),
     /// Erroneous or missing; already diagnosed.
     Error,

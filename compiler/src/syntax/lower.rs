@@ -20,11 +20,11 @@ pub struct ParsedFile {
 pub fn parse_file(file: FileId, text: &str, ast: &mut Ast, diags: &mut Vec<Diagnostic>) -> ParsedFile {
     if text.len() > MAX_FILE_SIZE {
         diags.push(
-            Diagnostic::new(Code::LimitFileSize, Span::new(file, 0, 0), format!(
-                "file is {} bytes; the limit is {} bytes",
-                text.len(),
-                MAX_FILE_SIZE
-            ))
+            Diagnostic::new(
+                Code::LimitFileSize,
+                Span::new(file, 0, 0),
+                format!("file is {} bytes; the limit is {} bytes", text.len(), MAX_FILE_SIZE),
+            )
             .label("file not parsed"),
         );
         return ParsedFile::default();
@@ -162,20 +162,26 @@ impl Lowerer<'_> {
                     if let Some(d) = self.declaration(item) {
                         if !matches!(d.mods.freq, Some((Level::Constant, _))) {
                             self.diags.push(
-                                Diagnostic::new(Code::ModifierFileScope, d.name.span, format!(
-                                    "file-scope variable `{}` must be `constant`",
-                                    d.name.name
-                                ))
+                                Diagnostic::new(
+                                    Code::ModifierFileScope,
+                                    d.name.span,
+                                    format!("file-scope variable `{}` must be `constant`", d.name.name),
+                                )
                                 .label("declared outside any function")
-                                .fix("declare it `constant`", Span::new(self.file, item.start_byte(), item.start_byte()), "constant "),
+                                .fix(
+                                    "declare it `constant`",
+                                    Span::new(self.file, item.start_byte(), item.start_byte()),
+                                    "constant ",
+                                ),
                             );
                         }
                         if d.init.is_none() {
                             self.diags.push(
-                                Diagnostic::new(Code::DeclMissingInitializer, d.name.span, format!(
-                                    "constant `{}` has no value",
-                                    d.name.name
-                                ))
+                                Diagnostic::new(
+                                    Code::DeclMissingInitializer,
+                                    d.name.span,
+                                    format!("constant `{}` has no value", d.name.name),
+                                )
                                 .label("needs `= value`"),
                             );
                         }
@@ -193,9 +199,11 @@ impl Lowerer<'_> {
                     let name = item.child_by_field_id(self.f.directive).map(|d| self.text(d)).unwrap_or("#");
                     let name: String = name.chars().filter(|c| !c.is_whitespace()).collect();
                     self.diags.push(
-                        Diagnostic::new(Code::SyntaxUnsupportedDirective, self.span(item), format!(
-                            "unsupported preprocessor directive `{name}`"
-                        ))
+                        Diagnostic::new(
+                            Code::SyntaxUnsupportedDirective,
+                            self.span(item),
+                            format!("unsupported preprocessor directive `{name}`"),
+                        )
                         .label("ignored")
                         .note("only `#include \"file.rtsl\"` is supported; the rest of the file is still checked"),
                     );
@@ -228,11 +236,11 @@ impl Lowerer<'_> {
             match mods.freq {
                 Some((old, _)) if old == level => self.duplicate_modifier(span, level.as_str()),
                 Some((old, old_span)) => self.diags.push(
-                    Diagnostic::new(Code::ModifierConflict, span, format!(
-                        "`{}` contradicts the earlier `{}`",
-                        level.as_str(),
-                        old.as_str()
-                    ))
+                    Diagnostic::new(
+                        Code::ModifierConflict,
+                        span,
+                        format!("`{}` contradicts the earlier `{}`", level.as_str(), old.as_str()),
+                    )
                     .label("second frequency")
                     .secondary(old_span, "first frequency")
                     .fix("remove this modifier", span, ""),
@@ -245,9 +253,11 @@ impl Lowerer<'_> {
 
     fn duplicate_modifier(&mut self, span: Span, name: &str) {
         self.diags.push(
-            Diagnostic::new(Code::ModifierDuplicate, span, format!("`{name}` is written twice"))
-                .label("repeated")
-                .fix("remove the repeated modifier", span, ""),
+            Diagnostic::new(Code::ModifierDuplicate, span, format!("`{name}` is written twice")).label("repeated").fix(
+                "remove the repeated modifier",
+                span,
+                "",
+            ),
         );
     }
 
@@ -290,7 +300,12 @@ impl Lowerer<'_> {
                 let p = errors::param_in_error(p, list).unwrap_or(p);
                 let Some(pname) = self.ident(p.child_by_field_id(self.f.name)) else { continue };
                 let mods = self.modifiers(p);
-                params.push(Param { mods, ty: self.ty(p.child_by_field_id(self.f.ty)), name: pname, span: self.span(p) });
+                params.push(Param {
+                    mods,
+                    ty: self.ty(p.child_by_field_id(self.f.ty)),
+                    name: pname,
+                    span: self.span(p),
+                });
             }
         }
         let mut body = Vec::new();
@@ -414,9 +429,11 @@ impl Lowerer<'_> {
             if !self.nesting_reported {
                 self.nesting_reported = true;
                 self.diags.push(
-                    Diagnostic::new(Code::LimitNesting, Span::new(self.file, node.start_byte(), node.start_byte() + 1), format!(
-                        "expression nested more than {MAX_NESTING} levels deep"
-                    ))
+                    Diagnostic::new(
+                        Code::LimitNesting,
+                        Span::new(self.file, node.start_byte(), node.start_byte() + 1),
+                        format!("expression nested more than {MAX_NESTING} levels deep"),
+                    )
                     .label("nesting limit reached here")
                     .note("the enclosing expression is not analysed"),
                 );
@@ -449,7 +466,8 @@ impl Lowerer<'_> {
                 ExprKind::Call { callee, args }
             }
             "index_expression" => {
-                let (Some(b), Some(i)) = (node.child_by_field_id(self.f.value), node.child_by_field_id(self.f.index)) else {
+                let (Some(b), Some(i)) = (node.child_by_field_id(self.f.value), node.child_by_field_id(self.f.index))
+                else {
                     return self.ast.add_expr(ExprKind::Error, span);
                 };
                 let base = self.expr(b, d);
@@ -491,7 +509,8 @@ impl Lowerer<'_> {
                     Some("&&") => BinaryOp::And,
                     _ => BinaryOp::Or,
                 };
-                let (Some(l), Some(r)) = (node.child_by_field_id(self.f.left), node.child_by_field_id(self.f.right)) else {
+                let (Some(l), Some(r)) = (node.child_by_field_id(self.f.left), node.child_by_field_id(self.f.right))
+                else {
                     return self.ast.add_expr(ExprKind::Error, span);
                 };
                 let lhs = self.expr(l, d);

@@ -67,12 +67,7 @@ mod tests {
             if path.extension().is_some_and(|e| e == "rtsl") {
                 let text = std::fs::read_to_string(&path).unwrap();
                 let tree = parser.parse(&text, None).unwrap();
-                assert!(
-                    !tree.root_node().has_error(),
-                    "{}: {}",
-                    path.display(),
-                    tree.root_node().to_sexp()
-                );
+                assert!(!tree.root_node().has_error(), "{}: {}", path.display(), tree.root_node().to_sexp());
                 n += 1;
             }
         }
