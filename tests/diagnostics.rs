@@ -810,6 +810,105 @@ surface shader float4 shade(float4 c) {
         }],
     },
     Case {
+        code: Code::ModifierPerlightContext,
+        src: Src::Text(
+            "surface shader float4 shade(perlight float4 c) {
+    return c;
+}
+",
+        ),
+        expect: &[Expect {
+            fixes: &[("1:29-1:37", "")],
+            ..d(Code::ModifierPerlightContext, "1:29-1:37", "`perlight` on a parameter of a surface shader")
+        }],
+    },
+    Case {
+        code: Code::NameCallContext,
+        src: Src::Text(
+            "surface float3 lit(float3 n) {
+    return integrate(max(dot(n, L), 0) * rgb(Cl));
+}
+light shader float4 lamp(float4 color) {
+    return {lit(N), 1} * color;
+}
+",
+        ),
+        expect: &[d(Code::NameCallContext, "5:13-5:16", "a surface function cannot be called from a light shader")],
+    },
+    Case {
+        code: Code::TypeMismatch,
+        src: Src::Text(
+            "surface shader float3 shade(float3 c) {
+    return c;
+}
+",
+        ),
+        expect: &[Expect {
+            fixes: &[("1:16-1:22", "float4")],
+            ..d(Code::TypeMismatch, "1:16-1:22", "a surface shader returns `float4`, not `float3`")
+        }],
+    },
+    Case {
+        code: Code::DeclMissingInitializer,
+        src: Src::Text(
+            "float f(float x) {
+    constant float k;
+    return x;
+}
+",
+        ),
+        expect: &[
+            d(Code::DeclMissingInitializer, "2:20-2:21", "constant `k` has no value"),
+            d(Code::UnusedVariable, "2:20-2:21", "unused variable `k`"),
+        ],
+    },
+    Case {
+        code: Code::FreqDemotion,
+        src: Src::Text(
+            "constant float4 q = xyz_screen();
+",
+        ),
+        expect: &[d(Code::FreqDemotion, "1:21-1:33", "constant `q` cannot hold a fragment value")],
+    },
+    Case {
+        code: Code::FreqDemotion,
+        src: Src::Text(
+            "surface shader float4 shade(texref t, float4 uv) {
+    uv = texture(t, uv);
+    return uv;
+}
+",
+        ),
+        expect: &[Expect {
+            fixes: &[("1:39-1:39", "fragment ")],
+            ..d(Code::FreqDemotion, "2:10-2:24", "`vertex` variable `uv` cannot hold a fragment value")
+        }],
+    },
+    Case {
+        code: Code::SyntaxError,
+        src: Src::Text(
+            "float f(float x) {
+    float return = x;
+    return x;
+}
+",
+        ),
+        expect: &[
+            d(Code::SyntaxError, "2:11-2:17", "`return` is a keyword and cannot be used as a name"),
+            d(Code::UnusedVariable, "2:11-2:17", "unused variable `return`"),
+        ],
+    },
+    Case {
+        code: Code::TypeOperator,
+        src: Src::Text(
+            "float4 f(matrix4 m, float4 v) {
+    return (2 / m) * v;
+}
+",
+        ),
+        expect: &[d(Code::TypeOperator, "2:13-2:18", "cannot apply `/` to `float` and `matrix4`")],
+    },
+    Case {
         code: Code::ModifierFileScope,
         src: Src::Text(
             "float gain = 2;

@@ -810,11 +810,12 @@ fn crlf_corpus_is_clean() {
 /// duplicate detection and the candidate list must not be quadratic.
 #[test]
 fn many_overloads() {
-    let ty = ["float", "float2", "float3", "float4", "bool", "matrix3", "matrix4", "texref", "clampf3", "clampf4"];
-    let n = 10_000;
+    // Distinct arithmetic types only: `clampf3` and `float3` overloads clash.
+    let ty = ["float", "float2", "float3", "float4", "bool", "matrix3", "matrix4", "texref"];
+    let n = 8 * 8 * 8 * 8;
     let mut text = String::new();
     for i in 0..n {
-        let (a, b, c, d) = (ty[i % 10], ty[i / 10 % 10], ty[i / 100 % 10], ty[i / 1000 % 10]);
+        let (a, b, c, d) = (ty[i % 8], ty[i / 8 % 8], ty[i / 64 % 8], ty[i / 512 % 8]);
         text.push_str(&format!("float f({a} _a, {b} _b, {c} _c, {d} _d) {{ return 1; }}\n"));
     }
     // A repeat of the first: one duplicate.

@@ -68,9 +68,13 @@ are not analysed; the outer expression is treated as erroneous.";
     LimitIncludeDepth = "limit-include-depth", Error, "Includes are nested too deeply.",
 "An include chain more than 32 files deep is cut off at that depth.";
     LimitInlineSize = "limit-inline-size", Error, "Inlining the shader's calls would produce too much code.",
-"Functions are inlined at each call. When the inlined program passes 200 000
-expression nodes, analysis stops at that call: the call tree multiplies
-(a function calling another four times, eight levels deep, is 65 536 copies).";
+"Functions are inlined at each call, so the analysed program can be far larger
+than the source. Analysis stops, reporting this once, when (a) the inlined
+program passes 200 000 expression nodes (a function calling another four times,
+eight levels deep, is 65 536 copies), (b) calls and expressions nest more than
+512 levels (a call counts 4), or (c) frequency inference needs more passes than
+its budget (long chains of assignments that feed earlier variables). No further
+frequency errors are reported after it.";
 
     NameUndefined = "name-undefined", Error, "A name that is not declared.",
 "No local, parameter, file-scope constant or predefined variable of this name
@@ -89,6 +93,11 @@ suggested.";
 surface shaders and `surface` functions (and, except `Cl` and `Ca`, in light
 shaders and `light` functions); plain functions see none of them. Make the
 function a `surface` function, or pass the value as a parameter.";
+    NameCallContext = "name-call-context", Error, "A surface or light function called from another context.",
+"A `surface` function sees the surface context (`N`, `L`, `Cl`, `integrate`) and
+can only be called from surface shaders and surface functions; a `light`
+function likewise only from light shaders and light functions. Plain
+functions can be called from anywhere.";
     NameRedefined = "name-redefined", Error, "A name declared twice in one scope.",
 "A local may not repeat a parameter or an earlier local of the same function,
 and file-scope constants and shader names must be unique. Shadowing a
@@ -107,8 +116,8 @@ its first assignment.";
 read-only. Declare a local copy: `fragment float3 n = N; n = normalize(n);`.";
 
     TypeMismatch = "type-mismatch", Error, "A value of the wrong type.",
-"Initialisers, assignments, arguments to user functions and return values
-must have exactly the declared type (`clampf` types convert to and from the
+"Initialisers, assignments and return values must have exactly the declared
+type (a shader returns `float4`) (`clampf` types convert to and from the
 `float` type of the same size). There is no implicit scalar-to-vector
 conversion in declarations: write `{x, x, x}`.";
     TypeOperator = "type-operator", Error, "An operator applied to types it does not accept.",
@@ -138,8 +147,8 @@ lists is a matrix, row by row.";
 kinds of lookup is an error.";
 
     StmtMissingReturn = "stmt-missing-return", Error, "A function or shader without a return statement.",
-"Every function and shader returns a value; the last statement must be
-`return`.";
+"Every function and shader returns a value: its body must contain a `return`
+statement (statements after it are reported as unreachable).";
     StmtUnreachable = "stmt-unreachable", Warning, "Code after a return statement.",
 "Statements after `return` are never executed.";
     StmtNoEffect = "stmt-no-effect", Warning, "An expression statement that computes a value and drops it.",

@@ -119,9 +119,8 @@ pub fn binary_result(op: BinaryOp, lhs: Type, rhs: Type) -> Option<Type> {
             match (l, r) {
                 (m, Type::Float(n)) if op == Mul && m.matrix_size() == Some(n) => Some(Type::Float(n)),
                 (m1, m2) if m1 == m2 && m1.matrix_size().is_some() && matches!(op, Mul | Add | Sub) => Some(m1),
-                (m, Type::Float(1)) | (Type::Float(1), m) if m.matrix_size().is_some() && op != Add && op != Sub => {
-                    Some(m)
-                }
+                (m, Type::Float(1)) if m.matrix_size().is_some() && matches!(op, Mul | Div) => Some(m),
+                (Type::Float(1), m) if m.matrix_size().is_some() && op == Mul => Some(m),
                 _ => None,
             }
         }

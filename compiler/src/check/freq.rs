@@ -425,7 +425,10 @@ impl<'a> Eval<'a> {
         }
         let func = self.ast.function(f);
         let sf = &self.sema.fns[f.0 as usize];
-        let fixed_params: Vec<bool> = func.params.iter().map(|p| p.mods.freq.is_some()).collect();
+        // A shader's parameters are inputs: their frequency (declared or
+        // default) is fixed, so an assignment cannot raise it.
+        let fixed_params: Vec<bool> =
+            func.params.iter().map(|p| func.kind.is_shader() || p.mods.freq.is_some()).collect();
         let mut locals = Vec::with_capacity(sf.locals.len());
         let mut fixed_locals = Vec::with_capacity(sf.locals.len());
         for l in &sf.locals {
@@ -648,7 +651,11 @@ impl<'a> Eval<'a> {
         let declared = slot.f;
         let span = self.ast.expr(at).span;
         if v.f.level > declared.level {
-            let (lvl, mspan) = mods.freq.unwrap_or((declared.level, span));
+            let decl_span = match res {
+                Res::Param(p) => self.ast.function(inst.f).params[p as usize].name.span,
+                _ => span,
+            };
+            let (lvl, mspan) = mods.freq.unwrap_or((declared.level, decl_span));
             let mut d = Diagnostic::new(
                 Code::FreqDemotion,
                 span,
@@ -657,10 +664,21 @@ impl<'a> Eval<'a> {
             .label(format!("computed per {}", level_unit(v.f.level)))
             .secondary(mspan, format!("`{name}` is declared `{}` here", lvl.as_str()));
             d = add_chain(d, &v.origin);
+            let (fix_span, fix_text) = match mods.freq {
+                Some(_) => (mspan, v.f.level.as_str().to_string()),
+                None => {
+                    // Unqualified shader parameter: insert a modifier before its type.
+                    let p = match res {
+                        Res::Param(p) => self.ast.function(inst.f).params[p as usize].span,
+                        _ => span,
+                    };
+                    (Span { end: p.start, ..p }, format!("{} ", v.f.level.as_str()))
+                }
+            };
             d = d.note("values may be promoted to a higher frequency, never demoted").fix(
                 format!("declare `{name}` as `{}`", v.f.level.as_str()),
-                mspan,
-                v.f.level.as_str(),
+                fix_span,
+                fix_text,
             );
             self.diags.push(d);
         }

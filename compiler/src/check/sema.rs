@@ -97,9 +97,20 @@ pub fn analyze(ast: &Ast, sources: &SourceMap, diags: &mut Vec<Diagnostic>) -> S
     for (i, c) in ast.constants.iter().enumerate() {
         let ty = match c.init {
             Some(init) => {
-                let mut cx = FnCx::file_scope();
+                let mut cx = FnCx::file_scope(i as u32);
                 let t = s.expr(&mut cx, init);
                 s.expect_type(c.ty, t, init, "constant initialiser");
+                if let Some((span, b)) = s.fragment_call(init, 0) {
+                    s.diags.push(
+                        Diagnostic::new(
+                            Code::FreqDemotion,
+                            ast.expr(init).span,
+                            format!("constant `{}` cannot hold a fragment value", c.name.name),
+                        )
+                        .label("computed per fragment")
+                        .secondary(span, format!("`{b}` is only known per fragment")),
+                    );
+                }
                 t
             }
             None => Type::Error,
@@ -122,6 +133,8 @@ struct Checker<'a> {
 
 /// Per-body state of the walk.
 struct FnCx {
+    /// Constants at or after this index are not yet declared.
+    const_limit: u32,
     fn_id: Option<FnId>,
     ctx: Context,
     visible: HashMap<String, Res>,
@@ -136,8 +149,11 @@ struct FnCx {
 }
 
 impl FnCx {
-    fn file_scope() -> FnCx {
+    /// File scope while checking constant `index`: only earlier constants
+    /// are visible, so constants cannot refer to each other in a cycle.
+    fn file_scope(index: u32) -> FnCx {
         FnCx {
+            const_limit: index,
             fn_id: None,
             ctx: Context::Plain,
             visible: HashMap::new(),
@@ -174,7 +190,9 @@ impl Checker<'_> {
                 }
                 continue;
             }
-            let signature = (f.name.name.as_str(), f.params.iter().map(|p| p.ty).collect::<Vec<_>>());
+            // `float3` and `clampf3` arguments convert to each other: such
+            // overloads could never be told apart.
+            let signature = (f.name.name.as_str(), f.params.iter().map(|p| p.ty.map(Type::arith)).collect::<Vec<_>>());
             if let Some(&o) = signatures.get(&signature) {
                 self.diags.push(
                     Diagnostic::new(
@@ -213,6 +231,7 @@ impl Checker<'_> {
         let f = ast.function(id);
         let ctx = f.kind.context();
         let mut cx = FnCx {
+            const_limit: u32::MAX,
             fn_id: Some(id),
             ctx,
             visible: HashMap::new(),
@@ -222,9 +241,30 @@ impl Checker<'_> {
             used_early: Vec::new(),
         };
         self.sema.fns[id.0 as usize].params_read = vec![false; f.params.len()];
+        if let Some(rt) = f.ret.filter(|&t| f.kind.is_shader() && t != Type::Float(4)) {
+            self.diags.push(
+                Diagnostic::new(
+                    Code::TypeMismatch,
+                    f.ret_span,
+                    format!("a {} returns `float4`, not `{rt}`", f.kind.describe()),
+                )
+                .label("must be `float4`")
+                .fix("return `float4`", f.ret_span, "float4"),
+            );
+        }
         for (i, p) in f.params.iter().enumerate() {
             if let Some(span) = p.mods.perlight {
-                if ctx != Context::Surface {
+                if f.kind.is_shader() {
+                    self.diags.push(
+                        Diagnostic::new(
+                            Code::ModifierPerlightContext,
+                            span,
+                            format!("`perlight` on a parameter of a {}", f.kind.describe()),
+                        )
+                        .label("shader parameters come from the application, once for all lights")
+                        .fix("remove `perlight`", span, ""),
+                    );
+                } else if ctx != Context::Surface {
                     self.perlight_context(span, f);
                 }
             }
@@ -268,6 +308,16 @@ impl Checker<'_> {
                         if ctx != Context::Surface {
                             self.perlight_context(span, f);
                         }
+                    }
+                    if let (Some((Level::Constant, _)), None, false) = (d.mods.freq, d.init, broken) {
+                        self.diags.push(
+                            Diagnostic::new(
+                                Code::DeclMissingInitializer,
+                                d.name.span,
+                                format!("constant `{}` has no value", d.name.name),
+                            )
+                            .label("needs `= value`"),
+                        );
                     }
                     let t = d.init.map(|e| self.expr(&mut cx, e));
                     if let (Some(t), Some(e), false) = (t, d.init, broken) {
@@ -405,6 +455,33 @@ impl Checker<'_> {
         self.diags.extend(out);
     }
 
+    /// `surface` functions are callable from surface context only, `light`
+    /// functions from light context only; plain functions from anywhere.
+    fn call_context(&mut self, cx: &FnCx, callee_fn: &Function, callee: &Ident) {
+        let needs = match callee_fn.kind {
+            FnKind::Surface => Context::Surface,
+            FnKind::Light => Context::Light,
+            _ => return,
+        };
+        if cx.ctx == needs {
+            return;
+        }
+        let here = cx.fn_id.map_or("file scope", |f| self.ast.function(f).kind.describe());
+        self.diags.push(
+            Diagnostic::new(
+                Code::NameCallContext,
+                callee.span,
+                format!("a {} cannot be called from a {here}", callee_fn.kind.describe()),
+            )
+            .label(format!(
+                "`{}` uses the {} context",
+                callee.name,
+                callee_fn.kind.describe().trim_end_matches(" function")
+            ))
+            .secondary(callee_fn.name.span, format!("declared as a {} here", callee_fn.kind.describe())),
+        );
+    }
+
     fn perlight_context(&mut self, span: Span, f: &Function) {
         self.diags.push(
             Diagnostic::new(Code::ModifierPerlightContext, span, format!("`perlight` in a {}", f.kind.describe()))
@@ -464,7 +541,7 @@ impl Checker<'_> {
         if let Some(&r) = cx.visible.get(&name.name) {
             return Some(r);
         }
-        if let Some(&c) = self.sema.constants_by_name.get(&name.name) {
+        if let Some(&c) = self.sema.constants_by_name.get(&name.name).filter(|&&c| c < cx.const_limit) {
             return Some(Res::Constant(c));
         }
         let pre = predefined::lookup(&name.name);
@@ -817,6 +894,7 @@ impl Checker<'_> {
                 && f.params.iter().zip(ts).all(|(p, &t)| p.ty.is_none_or(|pt| t.assignable_to(pt)))
             {
                 self.sema.calls[e.0 as usize] = Some(Callee::User(u));
+                self.call_context(cx, f, callee);
                 if let Some(cur) = cx.fn_id {
                     self.sema.fns[cur.0 as usize].calls.push((u, e));
                 }
@@ -919,6 +997,31 @@ impl Checker<'_> {
         };
         self.diags.push(d.note(format!("candidates:\n{}", list.join("\n"))));
         Type::Error
+    }
+
+    /// The first built-in call under `e` whose result is per fragment.
+    fn fragment_call(&self, e: ExprId, depth: usize) -> Option<(Span, &'static str)> {
+        if depth > crate::syntax::MAX_NESTING + 2 {
+            return None;
+        }
+        let node = self.ast.expr(e);
+        let kids: Vec<ExprId> = match &node.kind {
+            ExprKind::Call { args, .. } => {
+                if let Some(Callee::Builtin(b)) = self.sema.callee(e) {
+                    if b.freq == builtins::FreqRule::Fragment {
+                        return Some((node.span, b.name));
+                    }
+                }
+                args.clone()
+            }
+            ExprKind::Index { base, index } => vec![*base, *index],
+            ExprKind::Unary { operand, .. } => vec![*operand],
+            ExprKind::Binary { lhs, rhs, .. } => vec![*lhs, *rhs],
+            ExprKind::Brace { elems, .. } => elems.clone(),
+            ExprKind::Paren(x) => vec![*x],
+            _ => Vec::new(),
+        };
+        kids.into_iter().find_map(|k| self.fragment_call(k, depth + 1))
     }
 
     /// Value of a constant expression, if it can be folded here.

@@ -123,6 +123,35 @@ fn field_children(node: Node, field: u16) -> Vec<Node> {
     node.children_by_field_id(id, &mut cursor).collect()
 }
 
+/// Words of the grammar that cannot name a variable, parameter or function.
+const KEYWORDS: &[&str] = &[
+    "surface",
+    "light",
+    "deformation",
+    "shader",
+    "constant",
+    "primitive",
+    "group",
+    "vertex",
+    "fragment",
+    "perlight",
+    "return",
+    "true",
+    "false",
+    "float",
+    "float1",
+    "float2",
+    "float3",
+    "float4",
+    "bool",
+    "matrix3",
+    "matrix4",
+    "texref",
+    "clampf",
+    "clampf3",
+    "clampf4",
+];
+
 struct Lowerer<'a> {
     f: Fields,
     file: FileId,
@@ -145,6 +174,23 @@ impl Lowerer<'_> {
             return None;
         }
         Some(Ident { name: self.text(node).to_string(), span: self.span(node) })
+    }
+
+    /// A declared name; keywords are refused (the parser's context-aware
+    /// lexing would otherwise accept `float return = 1;`).
+    fn binding_ident(&mut self, node: Option<Node>) -> Option<Ident> {
+        let id = self.ident(node)?;
+        if KEYWORDS.contains(&id.name.as_str()) {
+            self.diags.push(
+                Diagnostic::new(
+                    Code::SyntaxError,
+                    id.span,
+                    format!("`{}` is a keyword and cannot be used as a name", id.name),
+                )
+                .label("keyword"),
+            );
+        }
+        Some(id)
     }
 
     fn source_file(&mut self, root: Node) -> ParsedFile {
@@ -173,6 +219,17 @@ impl Lowerer<'_> {
                                     Span::new(self.file, item.start_byte(), item.start_byte()),
                                     "constant ",
                                 ),
+                            );
+                        }
+                        if let Some(span) = d.mods.perlight {
+                            self.diags.push(
+                                Diagnostic::new(
+                                    Code::ModifierPerlightContext,
+                                    span,
+                                    "`perlight` on a file-scope constant",
+                                )
+                                .label("constants have one value for every light")
+                                .fix("remove `perlight`", span, ""),
                             );
                         }
                         if d.init.is_none() {
@@ -280,7 +337,7 @@ impl Lowerer<'_> {
                 _ => FnKind::Plain,
             }
         };
-        let name = self.ident(node.child_by_field_id(self.f.name))?;
+        let name = self.binding_ident(node.child_by_field_id(self.f.name))?;
         let ret_node = node.child_by_field_id(self.f.return_type);
         let ret = self.ty(ret_node);
         let ret_span = ret_node.map_or(name.span, |n| self.span(n));
@@ -298,7 +355,7 @@ impl Lowerer<'_> {
                 }
                 // `float a float b`: the first parameter, without its comma.
                 let p = errors::param_in_error(p, list).unwrap_or(p);
-                let Some(pname) = self.ident(p.child_by_field_id(self.f.name)) else { continue };
+                let Some(pname) = self.binding_ident(p.child_by_field_id(self.f.name)) else { continue };
                 let mods = self.modifiers(p);
                 params.push(Param {
                     mods,
@@ -368,7 +425,7 @@ impl Lowerer<'_> {
     }
 
     fn declaration(&mut self, node: Node) -> Option<Decl> {
-        let name = self.ident(node.child_by_field_id(self.f.name))?;
+        let name = self.binding_ident(node.child_by_field_id(self.f.name))?;
         let mods = self.modifiers(node);
         let ty = self.ty(node.child_by_field_id(self.f.ty));
         let init = match node.child_by_field_id(self.f.value) {
