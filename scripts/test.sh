@@ -11,6 +11,12 @@ if ! command -v cargo >/dev/null 2>&1; then
 fi
 rustup component list --installed 2>/dev/null | grep -q '^rustfmt' || rustup component add rustfmt 2>/dev/null || true
 
+# Peer validators for the back ends' output (Debian packages).
+if ! command -v glslangValidator >/dev/null 2>&1; then
+  echo "== installing glslang-tools"
+  if [ "$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq glslang-tools >/dev/null; else sudo apt-get update -qq && sudo apt-get install -y -qq glslang-tools >/dev/null; fi
+fi
+
 echo "== rustfmt"
 cargo fmt --all -- --check
 

@@ -25,7 +25,7 @@ pub fn run(args: &CheckArgs) -> ExitCode {
             return ExitCode::from(EXIT_USAGE);
         }
     }
-    let options = Options { include_dirs: args.include.clone() };
+    let options = Options { include_dirs: args.include.clone(), ..Options::default() };
     if let Some(Emit::Frequencies) = args.emit {
         return emit_frequencies(args, &files, &options);
     }

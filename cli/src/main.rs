@@ -1,5 +1,6 @@
 //! `rtsl`: the command-line front of the RTSL toolchain.
 
+mod build;
 mod check;
 mod files;
 mod render;
@@ -20,6 +21,8 @@ struct Cli {
 enum Command {
     /// Check shaders: syntax, names, types and computation frequencies.
     Check(CheckArgs),
+    /// Compile a surface shader with its lights to GPU programs.
+    Build(build::BuildArgs),
 }
 
 #[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
@@ -69,5 +72,6 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Check(args) => check::run(&args),
+        Command::Build(args) => build::run(&args),
     }
 }

@@ -83,12 +83,31 @@ pub fn load(
     include_dirs: &[PathBuf],
     diags: &mut Vec<Diagnostic>,
 ) -> Loaded {
+    load_with(root_path, root_text, &[], loader, include_dirs, diags)
+}
+
+/// Loads `extra` files (light files of a binding) as if the root included
+/// them, after its own includes. Paths are tried as given, then relative to
+/// the include directories.
+pub fn load_with(
+    root_path: &Path,
+    root_text: String,
+    extra: &[PathBuf],
+    loader: &dyn Loader,
+    include_dirs: &[PathBuf],
+    diags: &mut Vec<Diagnostic>,
+) -> Loaded {
     let mut l =
         Loading { loader, include_dirs, sources: SourceMap::new(), ast: Ast::default(), ids: Vec::new(), diags };
     let identity = loader.resolve(root_path).unwrap_or_else(|| root_path.to_path_buf());
     let root = l.sources.add(root_path, root_text);
     l.ids.push(identity.clone());
-    l.file(root, &mut vec![identity]);
+    let mut chain = vec![identity];
+    l.file(root, &mut chain);
+    let span = Span::new(root, 0, 0);
+    for e in extra {
+        l.include(Path::new(""), &e.display().to_string(), span, &mut chain);
+    }
     Loaded { sources: l.sources, ast: l.ast, root }
 }
 

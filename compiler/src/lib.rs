@@ -5,12 +5,15 @@
 //! the AST, the side tables and the diagnostics. It does no IO of its own
 //! (a [`Loader`] supplies text) and never panics on user input.
 
+pub mod backend;
+pub mod binding;
 pub mod builtins;
 pub mod check;
 pub mod codes;
 pub mod diagnostic;
 pub mod freqmap;
 pub mod include;
+pub mod ir;
 pub mod predefined;
 pub mod source;
 pub mod suggest;
@@ -31,6 +34,8 @@ use syntax::ast::{Ast, FnId, FnKind};
 pub struct Options {
     /// Searched, in order, after the including file's directory.
     pub include_dirs: Vec<PathBuf>,
+    /// Light files of a binding, loaded as if the root included them.
+    pub light_files: Vec<PathBuf>,
 }
 
 /// Everything known about one root file.
@@ -47,7 +52,7 @@ pub struct Analysis {
 
 pub fn analyze(path: &Path, text: String, loader: &dyn Loader, options: &Options) -> Analysis {
     let mut diags = Vec::new();
-    let loaded = include::load(path, text, loader, &options.include_dirs, &mut diags);
+    let loaded = include::load_with(path, text, &options.light_files, loader, &options.include_dirs, &mut diags);
     // A file that could not be loaded or parsed may declare any name: names
     // are then not reported as undefined, which would only be a cascade.
     let mut incomplete = false;
@@ -115,5 +120,22 @@ impl Analysis {
 
     pub fn errors(&self) -> usize {
         self.diagnostics.iter().filter(|d| d.severity == Severity::Error).count()
+    }
+}
+
+impl Analysis {
+    /// Lowers `shader` with these lights to the stage IR. Frequencies are
+    /// inferred again for this binding (a light shader's result is `Cl`);
+    /// any error there is returned instead.
+    pub fn lower(&self, shader: FnId, lights: &[ir::build::LightBinding]) -> Result<ir::Program, Vec<Diagnostic>> {
+        let bound: Vec<FnId> = lights.iter().filter_map(|l| l.shader).collect();
+        let mut diags = Vec::new();
+        let table = check::freq::infer_bound(&self.ast, &self.sema, shader, &bound, &mut diags);
+        diags.retain(|d| d.severity == Severity::Error);
+        diagnostic::sort_and_dedup(&mut diags);
+        if !diags.is_empty() {
+            return Err(diags);
+        }
+        Ok(ir::build::build(self, shader, lights, &table))
     }
 }

@@ -149,7 +149,7 @@ fn origin<'a>(span: Span, why: Why<'a>, via: OriginRef<'a>) -> OriginRef<'a> {
     Some(Rc::new(Origin { span, why, via }))
 }
 
-#[derive(Copy, Clone, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum DeclKind {
     Variable,
@@ -187,6 +187,9 @@ pub struct FreqTable {
 pub enum Binding {
     /// One built-in `default_light` returning `{1, 1, 1, 1}`: `Cl` is constant.
     Default,
+    /// These light shaders (analysed earlier in the same table): `Cl` has
+    /// the highest frequency of their results.
+    Lights(Vec<FnId>),
 }
 
 struct Inst<'a> {
@@ -275,6 +278,24 @@ pub fn infer(ast: &Ast, sema: &Sema, diags: &mut Vec<Diagnostic>) -> FreqTable {
     table
 }
 
+/// Frequencies of one surface shader under `binding` (for building it),
+/// after its bound light shaders.
+pub fn infer_bound(ast: &Ast, sema: &Sema, shader: FnId, lights: &[FnId], diags: &mut Vec<Diagnostic>) -> FreqTable {
+    let mut table = FreqTable { expr: vec![None; ast.exprs.len()], ..FreqTable::default() };
+    let mut called = vec![false; ast.functions.len()];
+    let fix = (0, FIXPOINT_WORK_BASE.saturating_add(FIXPOINT_WORK_PER_EXPR.saturating_mul(ast.exprs.len())), false);
+    let mut roots: Vec<(FnId, Binding)> = lights.iter().map(|&l| (l, Binding::Default)).collect();
+    roots.dedup_by_key(|r| r.0);
+    roots.push((shader, if lights.is_empty() { Binding::Default } else { Binding::Lights(lights.to_vec()) }));
+    for (f, binding) in roots {
+        let mut ev = Eval::new(ast, sema, diags, &mut table, Some(f), std::mem::take(&mut called));
+        (ev.fix_work, ev.fix_budget, ev.fix_reported) = fix;
+        ev.root(f, binding);
+        called = ev.called;
+    }
+    table
+}
+
 impl<'a> Eval<'a> {
     fn new(
         ast: &'a Ast,
@@ -308,14 +329,15 @@ impl<'a> Eval<'a> {
 
     fn root(&mut self, f: FnId, binding: Binding) {
         let func = self.ast.function(f);
+        let cl_level = match &binding {
+            Binding::Default => Level::Constant,
+            Binding::Lights(ls) => {
+                ls.iter().filter_map(|l| self.table.results.get(l)).map(|f| f.level).max().unwrap_or(Level::Constant)
+            }
+        };
         match binding {
-            Binding::Default => {
-                self.cl = Val {
-                    f: Freq { level: Level::Constant, perlight: true },
-                    origin: None,
-                    pl_origin: None,
-                    tex: None,
-                };
+            Binding::Default | Binding::Lights(_) => {
+                self.cl = Val { f: Freq { level: cl_level, perlight: true }, origin: None, pl_origin: None, tex: None };
             }
         }
         let params: Vec<Val> = func.params.iter().map(|p| self.shader_param(func.kind, p)).collect();

@@ -1,0 +1,144 @@
+//! `rtsl build`: binding, stage split and code generation.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::ValueEnum;
+use rtsl_compiler::backend::{emit, interface::interface, Target};
+use rtsl_compiler::binding::{parse_light, resolve};
+use rtsl_compiler::ir::build::LightBinding;
+use rtsl_compiler::{analyze, ir, FsLoader, Options};
+
+use crate::render;
+
+#[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
+pub enum BuildTarget {
+    /// One WGSL module with `vs_main` and `fs_main` (for wgpu).
+    Wgsl,
+    /// GLSL 4.50 (Vulkan) vertex and fragment shaders.
+    Glsl,
+    /// The stage IR, as text.
+    Ir,
+    /// The interface JSON (`rtsl.interface/1`).
+    Interface,
+}
+
+#[derive(clap::Args)]
+pub struct BuildArgs {
+    /// The shader file.
+    file: PathBuf,
+    /// What to produce.
+    #[arg(long, value_enum, default_value = "wgsl")]
+    target: BuildTarget,
+    /// Write files into this directory instead of standard output.
+    #[arg(short = 'o', long = "out-dir", value_name = "DIR")]
+    out_dir: Option<PathBuf>,
+    /// Bind a light (repeatable): `NAME[:position=[x,y,z,w],param=value,...]`,
+    /// e.g. `simple_light:position=[0,0,5,1],lightcolor=[1,1,1,1],ac=1,al=0.01`.
+    /// Without any, the default headlight `default_light` is bound.
+    #[arg(long = "light", value_name = "SPEC")]
+    lights: Vec<String>,
+    /// A file with light shaders to bind from (repeatable).
+    #[arg(long = "light-file", value_name = "FILE")]
+    light_files: Vec<PathBuf>,
+    /// The surface shader, when the file has several.
+    #[arg(long, value_name = "NAME")]
+    shader: Option<String>,
+    /// Extra include directory (repeatable).
+    #[arg(short = 'I', long = "include", value_name = "DIR")]
+    include: Vec<PathBuf>,
+}
+
+fn fail(code: u8, msg: impl std::fmt::Display) -> ExitCode {
+    eprintln!("error: {msg}");
+    ExitCode::from(code)
+}
+
+pub fn run(args: &BuildArgs) -> ExitCode {
+    let text = match std::fs::read_to_string(&args.file) {
+        Ok(t) => t,
+        Err(e) => return fail(2, format!("{}: {e}", args.file.display())),
+    };
+    let options = Options { include_dirs: args.include.clone(), light_files: args.light_files.clone() };
+    let a = analyze(&args.file, text, &FsLoader, &options);
+    let color = std::io::stderr().is_terminal();
+    if !a.diagnostics.is_empty() {
+        eprint!("{}", render::human::render(std::slice::from_ref(&a), color));
+    }
+    if a.errors() > 0 {
+        return fail(1, format!("{}: {} error(s); nothing built", args.file.display(), a.errors()));
+    }
+    let shader = match a.select_shader(args.shader.as_deref()) {
+        Ok(s) => s,
+        Err(e) => return fail(2, format!("{}: {e}", args.file.display())),
+    };
+    let mut specs = Vec::new();
+    for l in &args.lights {
+        match parse_light(l) {
+            Ok(s) => specs.push(s),
+            Err(e) => return fail(2, format!("--light {l}: {e}")),
+        }
+    }
+    let lights = if specs.is_empty() {
+        vec![LightBinding::default_light()]
+    } else {
+        match resolve(&a, &specs) {
+            Ok(l) => l,
+            Err(errors) => {
+                for e in errors {
+                    eprintln!("error{e}");
+                }
+                return ExitCode::from(2);
+            }
+        }
+    };
+    let program = match a.lower(shader, &lights) {
+        Ok(p) => p,
+        Err(diags) => {
+            let mut b = analyze(&args.file, a.sources.get(a.root).text.clone(), &FsLoader, &options);
+            b.diagnostics = diags;
+            eprint!("{}", render::human::render(std::slice::from_ref(&b), color));
+            return fail(1, "the shader does not check with these lights");
+        }
+    };
+    let outputs = outputs(&program, &a.sources, args.target);
+    match &args.out_dir {
+        None => {
+            for (_, text) in &outputs {
+                print!("{text}");
+            }
+        }
+        Some(dir) => {
+            if let Err(e) = std::fs::create_dir_all(dir) {
+                return fail(2, format!("{}: {e}", dir.display()));
+            }
+            for (name, text) in &outputs {
+                let path = dir.join(name);
+                if let Err(e) = std::fs::write(&path, text) {
+                    return fail(2, format!("{}: {e}", path.display()));
+                }
+                eprintln!("wrote {}", path.display());
+            }
+        }
+    }
+    ExitCode::SUCCESS
+}
+
+/// File names and contents for a target.
+fn outputs(p: &ir::Program, sources: &rtsl_compiler::SourceMap, target: BuildTarget) -> Vec<(String, String)> {
+    let name = &p.shader;
+    match target {
+        BuildTarget::Wgsl => vec![(format!("{name}.wgsl"), emit(p, sources, Target::Wgsl).0)],
+        BuildTarget::Glsl => {
+            let (v, f, _) = emit(p, sources, Target::Glsl);
+            vec![(format!("{name}.vert"), v), (format!("{name}.frag"), f)]
+        }
+        BuildTarget::Ir => vec![(format!("{name}.ir"), ir::text::print(p))],
+        BuildTarget::Interface => {
+            let (_, _, plan) = emit(p, sources, Target::Wgsl);
+            let json = serde_json::to_string_pretty(&interface(p, &plan)).unwrap_or_default();
+            vec![(format!("{name}.interface.json"), format!("{json}\n"))]
+        }
+    }
+}

@@ -1,0 +1,350 @@
+//! One emitter, two dialects. Output is readable: source names kept, a
+//! comment with the source line of each statement, stable order.
+
+use std::fmt::Write;
+
+use super::plan::{plan, Plan};
+use crate::ir::{Handle, Input, Op, Program};
+use crate::source::SourceMap;
+use crate::syntax::ast::{BinaryOp, Level, UnaryOp};
+use crate::types::Type;
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Target {
+    Wgsl,
+    Glsl,
+}
+
+/// Emits the vertex and fragment programs. GLSL returns them as two
+/// sources; WGSL puts both entry points in one module (second is empty).
+pub fn emit(p: &Program, sources: &SourceMap, target: Target) -> (String, String, Plan) {
+    let plan = plan(p);
+    let e = Emitter { p, plan: &plan, sources, t: target };
+    let out = match target {
+        Target::Wgsl => (e.wgsl(), String::new()),
+        Target::Glsl => (e.glsl_stage(Level::Vertex), e.glsl_stage(Level::Fragment)),
+    };
+    (out.0, out.1, plan)
+}
+
+struct Emitter<'a> {
+    p: &'a Program,
+    plan: &'a Plan,
+    sources: &'a SourceMap,
+    t: Target,
+}
+
+/// A float literal with a decimal point or exponent, as both dialects want.
+fn float(x: f64) -> String {
+    let x = if x.is_finite() { x } else { 0.0 };
+    let s = format!("{:?}", x as f32);
+    if s.contains('.') || s.contains('e') || s.contains("inf") || s.contains("NaN") {
+        s
+    } else {
+        format!("{s}.0")
+    }
+}
+
+impl Emitter<'_> {
+    fn ty(&self, ty: Type) -> String {
+        let n = ty.float_size();
+        match (self.t, ty) {
+            (_, _) if n == Some(1) => if self.t == Target::Wgsl { "f32" } else { "float" }.to_string(),
+            (Target::Wgsl, _) if n.is_some() => format!("vec{}<f32>", n.unwrap_or(4)),
+            (Target::Glsl, _) if n.is_some() => format!("vec{}", n.unwrap_or(4)),
+            (Target::Wgsl, Type::Matrix3) => "mat3x3<f32>".into(),
+            (Target::Wgsl, Type::Matrix4) => "mat4x4<f32>".into(),
+            (Target::Glsl, Type::Matrix3) => "mat3".into(),
+            (Target::Glsl, Type::Matrix4) => "mat4".into(),
+            _ => "bool".into(),
+        }
+    }
+
+    fn splat(&self, arg: String, from: Type, to: Type) -> String {
+        if from.float_size() == Some(1) && to.float_size().unwrap_or(1) > 1 {
+            format!("{}({arg})", self.ty(to))
+        } else {
+            arg
+        }
+    }
+
+    /// How node `h` is referred to from `stage`.
+    fn r(&self, h: Handle, stage: Level) -> String {
+        let n = self.p.node(h);
+        let name = &self.plan.names[h.0 as usize];
+        match &n.op {
+            Op::Const(v) => self.literal(n.ty, &v.iter().map(|b| b.get()).collect::<Vec<_>>()),
+            Op::Bool(b) => b.to_string(),
+            Op::Promote(inner) => self.r(*inner, stage),
+            Op::Input(Input::Param { .. }) if n.ty == Type::Texref => name.clone(),
+            _ if n.stage <= Level::PrimitiveGroup => format!("u.{name}"),
+            Op::Input(_) if stage == Level::Vertex => match self.t {
+                Target::Wgsl => format!("vin.{name}"),
+                Target::Glsl => format!("a_{name}"),
+            },
+            _ if n.stage == Level::Vertex && stage == Level::Fragment => match self.t {
+                Target::Wgsl => format!("fin.v_{name}"),
+                Target::Glsl => format!("v_{name}"),
+            },
+            _ => name.clone(),
+        }
+    }
+
+    fn literal(&self, ty: Type, v: &[f64]) -> String {
+        let parts: Vec<String> = v.iter().map(|&x| float(x)).collect();
+        match ty {
+            Type::Matrix3 | Type::Matrix4 => {
+                let k = if ty == Type::Matrix3 { 3 } else { 4 };
+                let rows: Vec<String> =
+                    parts.chunks(k).map(|r| format!("{}({})", self.ty(Type::Float(k as u8)), r.join(", "))).collect();
+                format!("transpose({}({}))", self.ty(ty), rows.join(", "))
+            }
+            _ if parts.len() == 1 => parts[0].clone(),
+            _ => format!("{}({})", self.ty(ty), parts.join(", ")),
+        }
+    }
+
+    fn expr(&self, h: Handle, stage: Level) -> String {
+        let n = self.p.node(h);
+        let r = |x: &Handle| self.r(*x, stage);
+        let ty_of = |x: &Handle| self.p.node(*x).ty;
+        match &n.op {
+            Op::Unary(UnaryOp::Neg, a) => format!("-({})", r(a)),
+            Op::Unary(UnaryOp::Not, a) => format!("!({})", r(a)),
+            Op::Binary(BinaryOp::Div, a, b) if ty_of(a).matrix_size().is_some() => {
+                format!("({} * (1.0 / {}))", r(a), r(b))
+            }
+            Op::Binary(op, a, b) => format!("({} {} {})", r(a), op.as_str(), r(b)),
+            Op::Index(a, i) if ty_of(a).matrix_size().is_some() => format!("transpose({})[{i}]", r(a)),
+            Op::Index(a, i) => format!("{}[{i}]", r(a)),
+            Op::Construct(v) if v.len() == 1 && ty_of(&v[0]) == n.ty => r(&v[0]),
+            Op::Construct(v) => format!("{}({})", self.ty(n.ty), v.iter().map(r).collect::<Vec<_>>().join(", ")),
+            Op::Rows(v) => format!("transpose({}({}))", self.ty(n.ty), v.iter().map(r).collect::<Vec<_>>().join(", ")),
+            Op::Call(f, args) => self.call(f, args, n.ty, stage),
+            Op::Promote(a) => r(a),
+            Op::Const(_) | Op::Bool(_) | Op::Input(_) => self.r(h, stage),
+        }
+    }
+
+    fn call(&self, f: &str, args: &[Handle], ty: Type, stage: Level) -> String {
+        let a: Vec<String> = args.iter().map(|x| self.r(*x, stage)).collect();
+        let at = |i: usize| self.p.node(args[i]).ty;
+        let s = |i: usize| self.splat(a[i].clone(), at(i), ty);
+        let wgsl = self.t == Target::Wgsl;
+        match f {
+            "frac" => format!("fract({})", a[0]),
+            "rsqrt" => format!("{}({})", if wgsl { "inverseSqrt" } else { "inversesqrt" }, a[0]),
+            "rcp" => format!("(1.0 / {})", a[0]),
+            "clamp01" => format!(
+                "clamp({}, {}, {})",
+                a[0],
+                self.splat("0.0".into(), Type::Float(1), ty),
+                self.splat("1.0".into(), Type::Float(1), ty)
+            ),
+            "lerp" => format!("mix({}, {}, {})", s(0), s(1), s(2)),
+            "min" | "max" | "pow" => format!("{f}({}, {})", s(0), s(1)),
+            "clamp" => format!("clamp({}, {}, {})", s(0), s(1), s(2)),
+            "select" if wgsl => format!("select({}, {}, {})", a[2], a[1], a[0]),
+            "select" => format!("({} ? {} : {})", a[0], a[1], a[2]),
+            "rgb" if at(0) == Type::Float(3) => a[0].clone(),
+            "rgb" => format!("{}.xyz", a[0]),
+            "alpha" => format!("{}.w", a[0]),
+            "affine" => format!("{}({}[0].xyz, {}[1].xyz, {}[2].xyz)", self.ty(Type::Matrix3), a[0], a[0], a[0]),
+            "invert" if wgsl => format!("rtsl_inverse{}({})", if ty == Type::Matrix3 { 3 } else { 4 }, a[0]),
+            "invert" => format!("inverse({})", a[0]),
+            "ddx" => format!("{}({})", if wgsl { "dpdx" } else { "dFdx" }, a[0]),
+            "ddy" => format!("{}({})", if wgsl { "dpdy" } else { "dFdy" }, a[0]),
+            "xyz_screen" => {
+                let (c, vp) =
+                    if wgsl { ("fin.frag_coord", "u.rtsl_viewport") } else { ("gl_FragCoord", "u.rtsl_viewport") };
+                let v4 = self.ty(Type::Float(4));
+                format!("{v4}({c}.x, {vp}.y - {c}.y, {c}.z, 1.0)")
+            }
+            "texture" | "texture3d" | "texturecube" => {
+                let c = &a[1];
+                let coord = match (f, at(1).float_size()) {
+                    ("texture", Some(2)) | ("texture3d", Some(3)) | ("texturecube", _) => c.clone(),
+                    ("texture", Some(3)) => format!("{c}.xy"),
+                    ("texture", _) => format!("({c}.xy / {c}.w)"),
+                    _ => format!("({c}.xyz / {c}.w)"),
+                };
+                if wgsl {
+                    format!("textureSample({0}_tex, {0}_smp, {coord})", a[0])
+                } else {
+                    format!("texture({}, {coord})", a[0])
+                }
+            }
+            _ => format!("{f}({})", a.join(", ")),
+        }
+    }
+
+    fn source_comment(&self, h: Handle) -> String {
+        let span = self.p.node(h).span;
+        let (line, _) = self.sources.line_col(span);
+        let file =
+            self.sources.get(span.file).path.file_name().map_or_else(String::new, |f| f.to_string_lossy().into_owned());
+        format!("// {file}:{line}")
+    }
+
+    fn body(&self, out: &mut String, nodes: &[Handle], stage: Level) {
+        for &h in nodes {
+            let n = self.p.node(h);
+            if matches!(n.op, Op::Promote(_) | Op::Input(_)) {
+                continue;
+            }
+            let name = &self.plan.names[h.0 as usize];
+            let e = self.expr(h, stage);
+            let c = self.source_comment(h);
+            match self.t {
+                Target::Wgsl => writeln!(out, "    let {name} = {e}; {c}").ok(),
+                Target::Glsl => writeln!(out, "    {} {name} = {e}; {c}", self.ty(n.ty)).ok(),
+            };
+        }
+    }
+
+    fn uses_inverse(&self, k: u8) -> bool {
+        let ty = if k == 3 { Type::Matrix3 } else { Type::Matrix4 };
+        self.plan.vertex.iter().chain(&self.plan.fragment).any(|&h| {
+            let n = self.p.node(h);
+            matches!(n.op, Op::Call("invert", _)) && n.ty == ty
+        })
+    }
+
+    fn wgsl(&self) -> String {
+        let p = self.plan;
+        let mut o = format!("// Generated by rtsl from surface shader `{}`.\n\n", self.p.shader);
+        o.push_str("struct Uniforms {\n");
+        for u in &p.uniforms {
+            let ty = Type::from_keyword(u.ty).unwrap_or(Type::Float(4));
+            writeln!(o, "    {}: {}, // offset {}", u.name, self.ty(ty), u.offset).ok();
+        }
+        if p.uniforms.is_empty() {
+            o.push_str("    rtsl_unused: vec4<f32>,\n");
+        }
+        o.push_str("}\n\n@group(0) @binding(0) var<uniform> u: Uniforms;\n");
+        for t in &p.textures {
+            let kind = match t.dimension {
+                "3D" => "texture_3d<f32>",
+                "cube" => "texture_cube<f32>",
+                _ => "texture_2d<f32>",
+            };
+            writeln!(o, "@group(0) @binding({}) var {}_tex: {kind};", t.binding, t.name).ok();
+            writeln!(o, "@group(0) @binding({}) var {}_smp: sampler;", t.binding + 1, t.name).ok();
+        }
+        o.push_str("\nstruct VertexInput {\n");
+        for a in &p.attributes {
+            let ty = Type::from_keyword(a.ty).unwrap_or(Type::Float(4));
+            writeln!(o, "    @location({}) {}: {},", a.location, a.name, self.ty(ty)).ok();
+        }
+        if p.attributes.is_empty() {
+            o.push_str("    @builtin(vertex_index) rtsl_index: u32,\n");
+        }
+        o.push_str("}\n\nstruct VertexOutput {\n    @builtin(position) frag_coord: vec4<f32>,\n");
+        for v in &p.interpolants {
+            let ty = Type::from_keyword(v.ty).unwrap_or(Type::Float(4));
+            writeln!(o, "    @location({}) {}: {},", v.location, v.name, self.ty(ty)).ok();
+        }
+        o.push_str("}\n\n");
+        if self.uses_inverse(3) {
+            o.push_str(WGSL_INVERSE3);
+        }
+        if self.uses_inverse(4) {
+            o.push_str(WGSL_INVERSE4);
+        }
+        o.push_str("@vertex\nfn vs_main(vin: VertexInput) -> VertexOutput {\n    var out: VertexOutput;\n");
+        self.body(&mut o, &p.vertex, Level::Vertex);
+        for v in &p.interpolants {
+            writeln!(o, "    out.{} = {};", v.name, self.r(v.node, Level::Vertex)).ok();
+        }
+        writeln!(o, "    out.frag_coord = {};\n    return out;\n}}\n", self.r(self.p.position, Level::Vertex)).ok();
+        o.push_str("@fragment\nfn fs_main(fin: VertexOutput) -> @location(0) vec4<f32> {\n");
+        self.body(&mut o, &p.fragment, Level::Fragment);
+        writeln!(o, "    return {};\n}}", self.r(self.p.color, Level::Fragment)).ok();
+        o
+    }
+
+    fn glsl_stage(&self, stage: Level) -> String {
+        let p = self.plan;
+        let mut o = format!(
+            "#version 450\n// Generated by rtsl from surface shader `{}`: {} program.\n\n",
+            self.p.shader,
+            if stage == Level::Vertex { "vertex" } else { "fragment" }
+        );
+        o.push_str("layout(std140, set = 0, binding = 0) uniform Uniforms {\n");
+        for u in &p.uniforms {
+            let ty = Type::from_keyword(u.ty).unwrap_or(Type::Float(4));
+            writeln!(o, "    {} {}; // offset {}", self.ty(ty), u.name, u.offset).ok();
+        }
+        if p.uniforms.is_empty() {
+            o.push_str("    vec4 rtsl_unused;\n");
+        }
+        o.push_str("} u;\n");
+        if stage == Level::Fragment {
+            for t in &p.textures {
+                let kind = match t.dimension {
+                    "3D" => "sampler3D",
+                    "cube" => "samplerCube",
+                    _ => "sampler2D",
+                };
+                writeln!(o, "layout(set = 0, binding = {}) uniform {kind} {};", t.binding, t.name).ok();
+            }
+        }
+        o.push('\n');
+        let dir = if stage == Level::Vertex { "out" } else { "in" };
+        if stage == Level::Vertex {
+            for a in &p.attributes {
+                let ty = Type::from_keyword(a.ty).unwrap_or(Type::Float(4));
+                writeln!(o, "layout(location = {}) in {} a_{};", a.location, self.ty(ty), a.name).ok();
+            }
+        }
+        for v in &p.interpolants {
+            let ty = Type::from_keyword(v.ty).unwrap_or(Type::Float(4));
+            writeln!(o, "layout(location = {}) {dir} {} {};", v.location, self.ty(ty), v.name).ok();
+        }
+        if stage == Level::Fragment {
+            o.push_str("layout(location = 0) out vec4 rtsl_color;\n");
+        }
+        o.push_str("\nvoid main() {\n");
+        if stage == Level::Vertex {
+            self.body(&mut o, &p.vertex, Level::Vertex);
+            for v in &p.interpolants {
+                writeln!(o, "    {} = {};", v.name, self.r(v.node, Level::Vertex)).ok();
+            }
+            writeln!(o, "    gl_Position = {};", self.r(self.p.position, Level::Vertex)).ok();
+        } else {
+            self.body(&mut o, &p.fragment, Level::Fragment);
+            writeln!(o, "    rtsl_color = {};", self.r(self.p.color, Level::Fragment)).ok();
+        }
+        o.push_str("}\n");
+        o
+    }
+}
+
+const WGSL_INVERSE3: &str = "fn rtsl_inverse3(m: mat3x3<f32>) -> mat3x3<f32> {
+    let a = m[0];
+    let b = m[1];
+    let c = m[2];
+    let r0 = cross(b, c);
+    let r1 = cross(c, a);
+    let r2 = cross(a, b);
+    let det = dot(a, r0);
+    return transpose(mat3x3<f32>(r0, r1, r2)) * (1.0 / det);
+}
+
+";
+
+const WGSL_INVERSE4: &str = "fn rtsl_inverse4(m: mat4x4<f32>) -> mat4x4<f32> {
+    let a = m[0]; let b = m[1]; let c = m[2]; let d = m[3];
+    let s0 = a.x * b.y - b.x * a.y; let s1 = a.x * b.z - b.x * a.z; let s2 = a.x * b.w - b.x * a.w;
+    let s3 = a.y * b.z - b.y * a.z; let s4 = a.y * b.w - b.y * a.w; let s5 = a.z * b.w - b.z * a.w;
+    let c5 = c.z * d.w - d.z * c.w; let c4 = c.y * d.w - d.y * c.w; let c3 = c.y * d.z - d.y * c.z;
+    let c2 = c.x * d.w - d.x * c.w; let c1 = c.x * d.z - d.x * c.z; let c0 = c.x * d.y - d.x * c.y;
+    let inv = 1.0 / (s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0);
+    return mat4x4<f32>(
+        vec4<f32>(b.y * c5 - b.z * c4 + b.w * c3, -a.y * c5 + a.z * c4 - a.w * c3, d.y * s5 - d.z * s4 + d.w * s3, -c.y * s5 + c.z * s4 - c.w * s3),
+        vec4<f32>(-b.x * c5 + b.z * c2 - b.w * c1, a.x * c5 - a.z * c2 + a.w * c1, -d.x * s5 + d.z * s2 - d.w * s1, c.x * s5 - c.z * s2 + c.w * s1),
+        vec4<f32>(b.x * c4 - b.y * c2 + b.w * c0, -a.x * c4 + a.y * c2 - a.w * c0, d.x * s4 - d.y * s2 + d.w * s0, -c.x * s4 + c.y * s2 - c.w * s0),
+        vec4<f32>(-b.x * c3 + b.y * c1 - b.z * c0, a.x * c3 - a.y * c1 + a.z * c0, -d.x * s3 + d.y * s1 - d.z * s0, c.x * s3 - c.y * s1 + c.z * s0)) * inv;
+}
+
+";

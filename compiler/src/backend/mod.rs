@@ -1,0 +1,9 @@
+//! Back ends: WGSL (for wgpu) and GLSL 4.50 (Vulkan), from one emitter over
+//! the [`plan`] of a stage [`crate::ir::Program`]. Stages come from the IR
+//! as the frequency table gave them; the emitters never recompute them.
+
+mod emit;
+pub mod interface;
+pub mod plan;
+
+pub use emit::{emit, Target};

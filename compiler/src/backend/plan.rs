@@ -1,0 +1,229 @@
+//! What a program needs from the outside and where each live node runs:
+//! the interface (vertex attributes, uniforms, textures, interpolants) and
+//! the per-stage node lists the emitters walk. Only what the outputs reach
+//! is modelled.
+
+use serde::Serialize;
+
+use crate::builtins::TexDim;
+use crate::ir::{Handle, Input, Op, Program};
+use crate::syntax::ast::Level;
+use crate::types::Type;
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Attribute {
+    pub location: u32,
+    pub name: String,
+    #[serde(rename = "type")]
+    pub ty: &'static str,
+    /// `predefined` (`__position`, ...) or `parameter` (a vertex-frequency
+    /// shader parameter the scene maps mesh data to).
+    pub source: &'static str,
+    #[serde(skip)]
+    pub node: Handle,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Uniform {
+    pub name: String,
+    #[serde(rename = "type")]
+    pub ty: &'static str,
+    /// Byte offset in the uniform block (std140 / WGSL uniform layout).
+    pub offset: u32,
+    pub size: u32,
+    /// `parameter`, `predefined`, `light`, `viewport` or `host` (computed by
+    /// the host program each draw).
+    pub source: &'static str,
+    /// Matrices are stored column-major.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub layout: Option<&'static str>,
+    #[serde(skip)]
+    pub node: Option<Handle>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Texture {
+    pub name: String,
+    pub dimension: &'static str,
+    /// Binding of the texture; its sampler is at `binding + 1`.
+    pub binding: u32,
+    #[serde(skip)]
+    pub param: usize,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Interpolant {
+    pub location: u32,
+    pub name: String,
+    #[serde(rename = "type")]
+    pub ty: &'static str,
+    #[serde(skip)]
+    pub node: Handle,
+}
+
+#[derive(Clone, Debug)]
+pub struct Plan {
+    pub attributes: Vec<Attribute>,
+    pub uniforms: Vec<Uniform>,
+    pub uniform_size: u32,
+    pub textures: Vec<Texture>,
+    pub interpolants: Vec<Interpolant>,
+    /// Live nodes computed in the vertex stage, in order.
+    pub vertex: Vec<Handle>,
+    /// Live nodes computed in the fragment stage, in order.
+    pub fragment: Vec<Handle>,
+    /// Live host nodes (primitive group, not inputs): the host program.
+    pub host: Vec<Handle>,
+    /// Source-derived identifier of each node (index = handle).
+    pub names: Vec<String>,
+    pub uses_viewport: bool,
+}
+
+/// std140 alignment and size of a uniform of this type.
+fn layout(ty: Type) -> (u32, u32) {
+    match ty {
+        Type::Float(1) | Type::Clampf(1) | Type::Bool => (4, 4),
+        Type::Float(2) => (8, 8),
+        Type::Float(3) | Type::Clampf(3) => (16, 12),
+        Type::Matrix3 => (16, 48),
+        Type::Matrix4 => (16, 64),
+        _ => (16, 16),
+    }
+}
+
+fn ident(s: &str) -> String {
+    let s: String = s.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
+    s.trim_start_matches('_').to_string()
+}
+
+pub fn plan(p: &Program) -> Plan {
+    let live = p.live();
+    let n = p.nodes.len();
+    // Highest stage that reads each node.
+    let mut used_at = vec![None::<Level>; n];
+    for (i, node) in p.nodes.iter().enumerate() {
+        if !live[i] {
+            continue;
+        }
+        for o in p.operands(Handle(i as u32)) {
+            let u = &mut used_at[o.0 as usize];
+            *u = Some(u.map_or(node.stage, |x| x.max(node.stage)));
+        }
+    }
+    used_at[p.color.0 as usize] = Some(Level::Fragment);
+    let pos = &mut used_at[p.position.0 as usize];
+    *pos = Some(pos.map_or(Level::Vertex, |x| x.max(Level::Vertex)));
+
+    let mut names = Vec::with_capacity(n);
+    for (i, node) in p.nodes.iter().enumerate() {
+        let base = match (&node.op, &node.name) {
+            (Op::Input(Input::Param { name, .. }), _) => ident(name),
+            (Op::Input(Input::Predefined(name)), _) => ident(name),
+            (Op::Input(Input::LightPosition(l)), _) => format!("light{l}_position"),
+            (Op::Input(Input::LightParam { light, name, .. }), _) => format!("light{light}_{}", ident(name)),
+            (Op::Input(Input::Viewport), _) => "viewport".to_string(),
+            (_, Some(name)) => format!("{}_{i}", ident(name)),
+            _ => format!("t{i}"),
+        };
+        names.push(if base.is_empty() { format!("t{i}") } else { base });
+    }
+
+    let mut plan = Plan {
+        attributes: Vec::new(),
+        uniforms: Vec::new(),
+        uniform_size: 0,
+        textures: Vec::new(),
+        interpolants: Vec::new(),
+        vertex: Vec::new(),
+        fragment: Vec::new(),
+        host: Vec::new(),
+        names,
+        uses_viewport: false,
+    };
+    let mut offset = 0u32;
+    let mut add_uniform = |plan: &mut Plan, name: String, ty: Type, source: &'static str, node: Option<Handle>| {
+        let (align, size) = layout(ty);
+        offset = offset.div_ceil(align) * align;
+        let layout = ty.matrix_size().map(|_| "column_major");
+        plan.uniforms.push(Uniform { name, ty: ty.name(), offset, size, source, layout, node });
+        offset += size;
+    };
+    for (i, node) in p.nodes.iter().enumerate() {
+        let h = Handle(i as u32);
+        if !live[i] {
+            continue;
+        }
+        let gpu_use = used_at[i].is_some_and(|l| l >= Level::Vertex);
+        match (&node.op, node.stage) {
+            (Op::Const(_) | Op::Bool(_), _) => {}
+            (Op::Input(Input::Param { index, name }), _) if node.ty == Type::Texref => {
+                let dim = texture_dim(p, h);
+                let binding = 1 + 2 * plan.textures.len() as u32;
+                plan.textures.push(Texture { name: ident(name), dimension: dim.name(), binding, param: *index });
+            }
+            (Op::Input(input), Level::Vertex) => {
+                let source = if matches!(input, Input::Param { .. }) { "parameter" } else { "predefined" };
+                let location = plan.attributes.len() as u32;
+                let name = plan.names[i].clone();
+                plan.attributes.push(Attribute { location, name, ty: node.ty.name(), source, node: h });
+                if used_at[i] == Some(Level::Fragment) {
+                    let location = plan.interpolants.len() as u32;
+                    let name = format!("v_{}", plan.names[i]);
+                    plan.interpolants.push(Interpolant { location, name, ty: node.ty.name(), node: h });
+                }
+            }
+            (Op::Input(input), _) if gpu_use => {
+                let source = match input {
+                    Input::Param { .. } => "parameter",
+                    Input::Predefined(_) => "predefined",
+                    Input::LightPosition(_) | Input::LightParam { .. } => "light",
+                    Input::Viewport => "viewport",
+                };
+                let name = plan.names[i].clone();
+                add_uniform(&mut plan, name, node.ty, source, Some(h));
+            }
+            (_, Level::Constant | Level::PrimitiveGroup) => {
+                plan.host.push(h);
+                if gpu_use {
+                    let name = plan.names[i].clone();
+                    add_uniform(&mut plan, name, node.ty, "host", Some(h));
+                }
+            }
+            (_, Level::Vertex) => {
+                plan.vertex.push(h);
+                if used_at[i] == Some(Level::Fragment) {
+                    let location = plan.interpolants.len() as u32;
+                    let name = format!("v_{}", plan.names[i]);
+                    plan.interpolants.push(Interpolant { location, name, ty: node.ty.name(), node: h });
+                }
+            }
+            (_, Level::Fragment) => {
+                if matches!(node.op, Op::Call("xyz_screen", _)) {
+                    plan.uses_viewport = true;
+                }
+                plan.fragment.push(h);
+            }
+        }
+    }
+    if plan.uses_viewport {
+        add_uniform(&mut plan, "rtsl_viewport".to_string(), Type::Float(4), "viewport", None);
+    }
+    plan.uniform_size = offset.div_ceil(16).max(1) * 16;
+    plan
+}
+
+/// The lookup that uses a texref decides its dimension (2D if unused).
+fn texture_dim(p: &Program, tex: Handle) -> TexDim {
+    for n in &p.nodes {
+        if let Op::Call(name, args) = &n.op {
+            if args.first() == Some(&tex) {
+                return match *name {
+                    "texture3d" => TexDim::D3,
+                    "texturecube" => TexDim::Cube,
+                    _ => TexDim::D2,
+                };
+            }
+        }
+    }
+    TexDim::D2
+}

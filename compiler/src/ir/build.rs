@@ -1,0 +1,533 @@
+//! Lowering a checked surface shader and its bound lights to the stage IR:
+//! calls are inlined, per-light values become one node per light,
+//! `integrate` their sum, and every stored value is promoted to the
+//! frequency the frequency table gives its variable (no recomputation).
+
+use std::collections::HashMap;
+
+use super::{Bits, Handle, Input, Light, Node, Op, Program};
+use crate::check::freq::{DeclKind, Freq, FreqTable};
+use crate::check::sema::{Callee, Res};
+use crate::predefined::PREDEFINED;
+use crate::source::Span;
+use crate::syntax::ast::*;
+use crate::types::Type;
+use crate::Analysis;
+
+/// A light instance to build with: `None` is the built-in `default_light`.
+#[derive(Clone, Debug)]
+pub struct LightBinding {
+    pub shader: Option<FnId>,
+    pub position: [f64; 4],
+    /// Initial values of the light shader's parameters, by name.
+    pub values: Vec<(String, Vec<f64>)>,
+}
+
+impl LightBinding {
+    /// The headlight of the default binding.
+    pub fn default_light() -> LightBinding {
+        LightBinding { shader: None, position: [0.0, 0.0, 0.0, 1.0], values: Vec::new() }
+    }
+}
+
+/// A value during lowering: one node, or one per bound light.
+#[derive(Clone, Debug)]
+enum V {
+    One(Handle),
+    Lights(Vec<Handle>),
+}
+
+pub fn build(a: &Analysis, shader: FnId, lights: &[LightBinding], table: &FreqTable) -> Program {
+    let mut levels = HashMap::new();
+    for e in &table.entries {
+        if let (Some(f), Some(s)) = (e.freq, e.shader) {
+            if s == shader || lights.iter().any(|l| l.shader == Some(s)) {
+                levels.insert((e.span, e.call_path.clone(), e.kind), f);
+            }
+        }
+    }
+    let mut b = Builder {
+        a,
+        levels,
+        nodes: Vec::new(),
+        intern: HashMap::new(),
+        predefined: HashMap::new(),
+        constants: HashMap::new(),
+        path: Vec::new(),
+        light: None,
+        n_lights: lights.len().max(1),
+        cl: Vec::new(),
+    };
+    let lights: Vec<LightBinding> =
+        if lights.is_empty() { vec![LightBinding::default_light()] } else { lights.to_vec() };
+    // Each light's colour, evaluated in light context.
+    let mut program_lights = Vec::new();
+    for (i, l) in lights.iter().enumerate() {
+        let span = a.ast.function(shader).name.span;
+        let (name, params, cl) = match l.shader {
+            None => {
+                let one = b.constant(vec![1.0; 4], span);
+                ("default_light".to_string(), Vec::new(), one)
+            }
+            Some(ls) => {
+                let f = a.ast.function(ls);
+                b.light = Some(i);
+                let mut args = Vec::new();
+                let mut params = Vec::new();
+                for (pi, p) in f.params.iter().enumerate() {
+                    let ty = p.ty.unwrap_or(Type::Error);
+                    let init =
+                        l.values.iter().find(|(n, _)| *n == p.name.name).map(|(_, v)| v.clone()).unwrap_or_default();
+                    params.push((p.name.name.clone(), ty, init));
+                    let input = Input::LightParam { light: i, index: pi, name: p.name.name.clone() };
+                    args.push(V::One(b.input(input, ty, Level::PrimitiveGroup, p.name.span)));
+                }
+                let r = b.function(ls, args);
+                b.light = None;
+                (f.name.name.clone(), params, b.one(r))
+            }
+        };
+        b.cl.push(cl);
+        program_lights.push(Light { shader: name, position: l.position, params });
+    }
+    let f = a.ast.function(shader);
+    let mut args = Vec::new();
+    let mut params = Vec::new();
+    for (i, p) in f.params.iter().enumerate() {
+        let ty = p.ty.unwrap_or(Type::Error);
+        let level = b.level(p.name.span, DeclKind::Parameter).map_or(Level::Vertex, |f| f.level);
+        params.push((p.name.name.clone(), ty, level));
+        args.push(V::One(b.input(Input::Param { index: i, name: p.name.name.clone() }, ty, level, p.name.span)));
+    }
+    let color = b.function(shader, args);
+    let color = b.one(color);
+    let span = f.name.span;
+    let mvp = b.predefined_input("__mvp", span);
+    let pos = b.predefined_input("__position", span);
+    let position = b.mk(Op::Binary(BinaryOp::Mul, mvp, pos), Type::Float(4), span);
+    Program { shader: f.name.name.clone(), nodes: b.nodes, color, position, lights: program_lights, params }
+}
+
+struct Builder<'a> {
+    a: &'a Analysis,
+    levels: HashMap<(Span, Vec<Span>, DeclKind), Freq>,
+    nodes: Vec<Node>,
+    intern: HashMap<(Op, Level), Handle>,
+    predefined: HashMap<(&'static str, Option<usize>), V>,
+    constants: HashMap<u32, Handle>,
+    path: Vec<Span>,
+    /// The light whose shader is being lowered.
+    light: Option<usize>,
+    n_lights: usize,
+    cl: Vec<Handle>,
+}
+
+impl Builder<'_> {
+    fn level(&self, span: Span, kind: DeclKind) -> Option<Freq> {
+        self.levels.get(&(span, self.path.clone(), kind)).copied()
+    }
+
+    fn stage_of(&self, op: &Op) -> Level {
+        let max = |hs: &[Handle]| hs.iter().map(|h| self.nodes[h.0 as usize].stage).max().unwrap_or(Level::Constant);
+        match op {
+            Op::Const(_) | Op::Bool(_) => Level::Constant,
+            Op::Input(_) | Op::Promote(_) => unreachable_stage(),
+            Op::Unary(_, a) | Op::Index(a, _) => max(&[*a]),
+            Op::Binary(_, a, b) => max(&[*a, *b]),
+            Op::Construct(v) | Op::Rows(v) => max(v),
+            Op::Call(name, v) => match *name {
+                "texture" | "texture3d" | "texturecube" | "xyz_screen" | "ddx" | "ddy" => Level::Fragment,
+                _ => max(v),
+            },
+        }
+    }
+
+    /// Adds (or finds) a node; folds constant arithmetic.
+    fn mk(&mut self, op: Op, ty: Type, span: Span) -> Handle {
+        let stage = self.stage_of(&op);
+        if let Some(folded) = self.fold(&op) {
+            return self.constant(folded, span);
+        }
+        self.push(op, ty, stage, span)
+    }
+
+    fn push(&mut self, op: Op, ty: Type, stage: Level, span: Span) -> Handle {
+        if let Some(&h) = self.intern.get(&(op.clone(), stage)) {
+            return h;
+        }
+        let h = Handle(self.nodes.len() as u32);
+        self.nodes.push(Node { op: op.clone(), ty, stage, span, name: None });
+        self.intern.insert((op, stage), h);
+        h
+    }
+
+    fn constant(&mut self, v: Vec<f64>, span: Span) -> Handle {
+        let ty = match v.len() {
+            9 => Type::Matrix3,
+            16 => Type::Matrix4,
+            n => Type::Float(n as u8),
+        };
+        self.push(Op::Const(v.into_iter().map(|x| Bits(x.to_bits())).collect()), ty, Level::Constant, span)
+    }
+
+    fn const_value(&self, h: Handle) -> Option<Vec<f64>> {
+        match &self.nodes[h.0 as usize].op {
+            Op::Const(v) => Some(v.iter().map(|b| b.get()).collect()),
+            _ => None,
+        }
+    }
+
+    /// Constant folding of float arithmetic on vectors (f64, as the
+    /// reference semantics); matrices and calls are left to run time.
+    fn fold(&self, op: &Op) -> Option<Vec<f64>> {
+        let c = |h: &Handle| self.const_value(*h).filter(|v| v.len() <= 4);
+        match op {
+            Op::Unary(UnaryOp::Neg, a) => Some(c(a)?.into_iter().map(|x| -x).collect()),
+            Op::Binary(op, a, b) => {
+                let (x, y) = (c(a)?, c(b)?);
+                let n = x.len().max(y.len());
+                if x.len() != y.len() && x.len() != 1 && y.len() != 1 {
+                    return None;
+                }
+                let at = |v: &Vec<f64>, i: usize| if v.len() == 1 { v[0] } else { v[i] };
+                let f = match op {
+                    BinaryOp::Add => |p: f64, q: f64| p + q,
+                    BinaryOp::Sub => |p: f64, q: f64| p - q,
+                    BinaryOp::Mul => |p: f64, q: f64| p * q,
+                    BinaryOp::Div => |p: f64, q: f64| p / q,
+                    _ => return None,
+                };
+                let out: Vec<f64> = (0..n).map(|i| f(at(&x, i), at(&y, i))).collect();
+                out.iter().all(|v| v.is_finite()).then_some(out)
+            }
+            Op::Index(a, i) => Some(vec![*c(a)?.get(*i as usize)?]),
+            Op::Construct(v) => {
+                let mut out = Vec::new();
+                for h in v {
+                    out.extend(c(h)?);
+                }
+                (out.len() <= 4).then_some(out)
+            }
+            _ => None,
+        }
+    }
+
+    fn input(&mut self, input: Input, ty: Type, stage: Level, span: Span) -> Handle {
+        self.push(Op::Input(input), ty, stage, span)
+    }
+
+    fn predefined_input(&mut self, name: &'static str, span: Span) -> Handle {
+        let name = match name {
+            "__objnormal" => "__normal",
+            "__objbinormal" => "__binormal",
+            n => n,
+        };
+        let (ty, level) =
+            PREDEFINED.iter().find(|p| p.name == name).map_or((Type::Float(4), Level::Vertex), |p| (p.ty, p.level));
+        self.input(Input::Predefined(name), ty, level, span)
+    }
+
+    fn promote(&mut self, h: Handle, to: Level) -> Handle {
+        let n = &self.nodes[h.0 as usize];
+        if n.stage >= to || n.stage == Level::Constant {
+            return h;
+        }
+        let (ty, span) = (n.ty, n.span);
+        self.push(Op::Promote(h), ty, to, span)
+    }
+
+    fn one(&mut self, v: V) -> Handle {
+        match v {
+            V::One(h) => h,
+            // A per-light value where one is needed: already diagnosed
+            // (`freq-perlight-escape`); take the first light's.
+            V::Lights(hs) => hs[0],
+        }
+    }
+
+    fn name(&mut self, h: Handle, name: &str) {
+        let n = &mut self.nodes[h.0 as usize];
+        if n.name.is_none() && !matches!(n.op, Op::Const(_) | Op::Input(_)) {
+            n.name = Some(name.to_string());
+        }
+    }
+
+    fn map(&mut self, vs: &[V], f: &mut dyn FnMut(&mut Self, &[Handle]) -> Handle) -> V {
+        let lights = vs.iter().find_map(|v| match v {
+            V::Lights(hs) => Some(hs.len()),
+            V::One(_) => None,
+        });
+        match lights {
+            None => {
+                let hs: Vec<Handle> = vs.iter().map(|v| if let V::One(h) = v { *h } else { Handle(0) }).collect();
+                V::One(f(self, &hs))
+            }
+            Some(n) => V::Lights(
+                (0..n)
+                    .map(|i| {
+                        let hs: Vec<Handle> = vs
+                            .iter()
+                            .map(|v| match v {
+                                V::One(h) => *h,
+                                V::Lights(ls) => ls[i.min(ls.len() - 1)],
+                            })
+                            .collect();
+                        f(self, &hs)
+                    })
+                    .collect(),
+            ),
+        }
+    }
+
+    /// Inlines `f` with these argument values.
+    fn function(&mut self, f: FnId, args: Vec<V>) -> V {
+        let a = self.a;
+        let func = a.ast.function(f);
+        let sf = &a.sema.fns[f.0 as usize];
+        let mut params: Vec<V> = Vec::with_capacity(args.len());
+        for (p, v) in func.params.iter().zip(args) {
+            let v = self.store(v, p.name.span, DeclKind::Parameter, &p.name.name);
+            params.push(v);
+        }
+        let mut locals: Vec<Option<V>> = vec![None; sf.locals.len()];
+        for (si, stmt) in func.body.iter().enumerate() {
+            match &stmt.kind {
+                StmtKind::Decl(d) => {
+                    let (Some(init), Some(&l)) = (d.init, sf.decl_local.get(&si)) else { continue };
+                    let v = self.expr(init, &params, &locals);
+                    locals[l as usize] = Some(self.store(v, d.name.span, DeclKind::Variable, &d.name.name));
+                }
+                StmtKind::Assign { target, value: Some(value) } => {
+                    let v = self.expr(*value, &params, &locals);
+                    match sf.assign_target.get(&si) {
+                        Some(Res::Local(l)) => {
+                            let span = sf.locals[*l as usize].name.span;
+                            locals[*l as usize] = Some(self.store(v, span, DeclKind::Variable, &target.name));
+                        }
+                        Some(Res::Param(p)) => {
+                            let span = func.params[*p as usize].name.span;
+                            params[*p as usize] = self.store(v, span, DeclKind::Parameter, &target.name);
+                        }
+                        _ => {}
+                    }
+                }
+                StmtKind::Return(Some(e)) => return self.expr(*e, &params, &locals),
+                _ => {}
+            }
+        }
+        V::One(self.constant(vec![0.0; 4], func.span))
+    }
+
+    /// Stores a value in a variable: promoted to the variable's frequency.
+    fn store(&mut self, v: V, decl: Span, kind: DeclKind, name: &str) -> V {
+        let level = self.level(decl, kind).map(|f| f.level);
+        let fix = |b: &mut Self, h: Handle| {
+            let h = match level {
+                Some(l) => b.promote(h, l),
+                None => h,
+            };
+            b.name(h, name);
+            h
+        };
+        match v {
+            V::One(h) => V::One(fix(self, h)),
+            V::Lights(hs) => V::Lights(hs.into_iter().map(|h| fix(self, h)).collect()),
+        }
+    }
+
+    fn expr(&mut self, e: ExprId, params: &[V], locals: &[Option<V>]) -> V {
+        let a = self.a;
+        let node = a.ast.expr(e);
+        let ty = a.sema.ty(e);
+        let span = node.span;
+        match &node.kind {
+            ExprKind::Number(x) => V::One(self.constant(vec![*x], span)),
+            ExprKind::Bool(b) => V::One(self.push(Op::Bool(*b), Type::Bool, Level::Constant, span)),
+            ExprKind::Error => V::One(self.constant(vec![0.0], span)),
+            ExprKind::Paren(x) => self.expr(*x, params, locals),
+            ExprKind::Name(id) => match a.sema.res(e) {
+                Some(Res::Local(l)) => {
+                    locals[l as usize].clone().unwrap_or_else(|| V::One(self.constant(vec![0.0], span)))
+                }
+                Some(Res::Param(p)) => params[p as usize].clone(),
+                Some(Res::Constant(c)) => V::One(self.file_constant(c)),
+                Some(Res::Predefined(p)) => self.predefined_value(PREDEFINED[p as usize].name, span),
+                _ => {
+                    let _ = id;
+                    V::One(self.constant(vec![0.0], span))
+                }
+            },
+            ExprKind::Unary { op, operand } => {
+                let v = self.expr(*operand, params, locals);
+                let op = *op;
+                self.map(&[v], &mut |b, h| b.mk(Op::Unary(op, h[0]), ty, span))
+            }
+            ExprKind::Binary { op, lhs, rhs } => {
+                let l = self.expr(*lhs, params, locals);
+                let r = self.expr(*rhs, params, locals);
+                let op = *op;
+                self.map(&[l, r], &mut |b, h| b.mk(Op::Binary(op, h[0], h[1]), ty, span))
+            }
+            ExprKind::Index { base, index } => {
+                let v = self.expr(*base, params, locals);
+                let i = self.expr(*index, params, locals);
+                let i = match i {
+                    V::One(h) => self.const_value(h).and_then(|v| v.first().copied()).unwrap_or(0.0),
+                    V::Lights(_) => 0.0,
+                };
+                let i = i.max(0.0) as u8;
+                self.map(&[v], &mut |b, h| b.mk(Op::Index(h[0], i), ty, span))
+            }
+            ExprKind::Brace { elems, rows } => {
+                let vs: Vec<V> = elems.iter().map(|&x| self.expr(x, params, locals)).collect();
+                let rows = *rows;
+                self.map(&vs, &mut |b, h| {
+                    b.mk(if rows { Op::Rows(h.to_vec()) } else { Op::Construct(h.to_vec()) }, ty, span)
+                })
+            }
+            ExprKind::Call { args, .. } => {
+                let vs: Vec<V> = args.iter().map(|&x| self.expr(x, params, locals)).collect();
+                match a.sema.callee(e) {
+                    Some(Callee::User(g)) => {
+                        self.path.push(span);
+                        let r = self.function(g, vs);
+                        self.path.pop();
+                        r
+                    }
+                    Some(Callee::Builtin(bi)) if bi.name == "integrate" => match vs.into_iter().next() {
+                        Some(V::Lights(hs)) => {
+                            let mut acc = hs[0];
+                            for &h in &hs[1..] {
+                                acc = self.mk(Op::Binary(BinaryOp::Add, acc, h), ty, span);
+                            }
+                            V::One(acc)
+                        }
+                        Some(V::One(h)) => {
+                            // Not perlight (diagnosed): one term per light.
+                            let mut acc = h;
+                            for _ in 1..self.n_lights {
+                                acc = self.mk(Op::Binary(BinaryOp::Add, acc, h), ty, span);
+                            }
+                            V::One(acc)
+                        }
+                        None => V::One(self.constant(vec![0.0], span)),
+                    },
+                    Some(Callee::Builtin(bi)) => {
+                        let name = bi.name;
+                        self.map(&vs, &mut |b, h| b.mk(Op::Call(name, h.to_vec()), ty, span))
+                    }
+                    None => V::One(self.constant(vec![0.0], span)),
+                }
+            }
+        }
+    }
+
+    fn file_constant(&mut self, c: u32) -> Handle {
+        if let Some(&h) = self.constants.get(&c) {
+            return h;
+        }
+        let a = self.a;
+        let d = &a.ast.constants[c as usize];
+        let h = match d.init {
+            Some(init) => {
+                let saved = std::mem::take(&mut self.path);
+                let v = self.expr(init, &[], &[]);
+                self.path = saved;
+                self.one(v)
+            }
+            None => self.constant(vec![0.0], d.span),
+        };
+        self.name(h, &d.name.name);
+        self.constants.insert(c, h);
+        h
+    }
+
+    /// The lighting context: predefined names computed from the API inputs
+    /// and the bound lights (LANGUAGE.md, "The lighting context").
+    fn predefined_value(&mut self, name: &'static str, span: Span) -> V {
+        let per_light = matches!(name, "L" | "H" | "Sdist" | "Cl");
+        let key = (name, if per_light { self.light } else { None });
+        if let Some(v) = self.predefined.get(&key) {
+            return v.clone();
+        }
+        let f3 = Type::Float(3);
+        let v = match name {
+            "P" => {
+                let mv = self.predefined_input("__modelview", span);
+                let pos = self.predefined_input("__position", span);
+                V::One(self.mk(Op::Binary(BinaryOp::Mul, mv, pos), Type::Float(4), span))
+            }
+            "Pobj" => V::One(self.predefined_input("__position", span)),
+            "Ca" => V::One(self.predefined_input("__ambient", span)),
+            "E" => {
+                let pe = self.eye_position(span);
+                let neg = self.mk(Op::Unary(UnaryOp::Neg, pe), f3, span);
+                V::One(self.mk(Op::Call("normalize", vec![neg]), f3, span))
+            }
+            "N" | "B" | "T" => {
+                let (m, src) = match name {
+                    "N" => ("__invmodelview3", "__normal"),
+                    "B" => ("__modelview3", "__binormal"),
+                    _ => ("__modelview3", "__tangent"),
+                };
+                let m = self.predefined_input(m, span);
+                let v = self.predefined_input(src, span);
+                let t = self.mk(Op::Binary(BinaryOp::Mul, m, v), f3, span);
+                V::One(self.mk(Op::Call("normalize", vec![t]), f3, span))
+            }
+            "L" | "H" | "Sdist" | "Cl" => match self.light {
+                Some(i) => V::One(self.light_value(name, i, span)),
+                None => {
+                    let hs = (0..self.n_lights).map(|i| self.light_value(name, i, span)).collect();
+                    V::Lights(hs)
+                }
+            },
+            other => V::One(self.predefined_input(other, span)),
+        };
+        self.predefined.insert(key, v.clone());
+        v
+    }
+
+    fn eye_position(&mut self, span: Span) -> Handle {
+        let p = match self.predefined_value("P", span) {
+            V::One(h) => h,
+            V::Lights(hs) => hs[0],
+        };
+        let xyz: Vec<Handle> = (0..3).map(|i| self.mk(Op::Index(p, i), Type::Float(1), span)).collect();
+        let v3 = self.mk(Op::Construct(xyz), Type::Float(3), span);
+        let w = self.mk(Op::Index(p, 3), Type::Float(1), span);
+        self.mk(Op::Binary(BinaryOp::Div, v3, w), Type::Float(3), span)
+    }
+
+    fn light_value(&mut self, name: &str, i: usize, span: Span) -> Handle {
+        let f3 = Type::Float(3);
+        if name == "Cl" {
+            return self.cl.get(i).copied().unwrap_or_else(|| self.constant(vec![1.0; 4], span));
+        }
+        let lp = self.input(Input::LightPosition(i), Type::Float(4), Level::PrimitiveGroup, span);
+        let pe = self.eye_position(span);
+        let xyz: Vec<Handle> = (0..3).map(|k| self.mk(Op::Index(lp, k), Type::Float(1), span)).collect();
+        let l3 = self.mk(Op::Construct(xyz), f3, span);
+        let w = self.mk(Op::Index(lp, 3), Type::Float(1), span);
+        let pw = self.mk(Op::Binary(BinaryOp::Mul, pe, w), f3, span);
+        let lvec = self.mk(Op::Binary(BinaryOp::Sub, l3, pw), f3, span);
+        match name {
+            "Sdist" => self.mk(Op::Call("length", vec![lvec]), Type::Float(1), span),
+            "L" => self.mk(Op::Call("normalize", vec![lvec]), f3, span),
+            _ => {
+                let l = self.mk(Op::Call("normalize", vec![lvec]), f3, span);
+                let e = match self.predefined_value("E", span) {
+                    V::One(h) => h,
+                    V::Lights(hs) => hs[0],
+                };
+                let sum = self.mk(Op::Binary(BinaryOp::Add, l, e), f3, span);
+                self.mk(Op::Call("normalize", vec![sum]), f3, span)
+            }
+        }
+    }
+}
+
+/// Inputs and promotions carry their stage explicitly.
+fn unreachable_stage() -> Level {
+    Level::Fragment
+}
