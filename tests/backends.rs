@@ -3,9 +3,15 @@
 
 use std::process::Command;
 
+use std::path::{Path, PathBuf};
+
 use rtsl_compiler::backend::{emit, Target};
+use rtsl_compiler::binding::{parse_light, resolve};
 use rtsl_compiler::ir::build::LightBinding;
-use rtsl_tests::{analyze_repo_file, CORPUS};
+use rtsl_compiler::ir::{Op, Program};
+use rtsl_compiler::syntax::ast::Level;
+use rtsl_compiler::{analyze, Analysis, Options};
+use rtsl_tests::{analyze_repo_file, root, RepoLoader, CORPUS};
 
 fn validate_wgsl(name: &str, src: &str) {
     let module = naga::front::wgsl::parse_str(src)
@@ -49,15 +55,132 @@ fn corpus_compiles_to_valid_wgsl_and_glsl() {
     }
 }
 
+/// A corpus shader with light shaders from the corpus files available.
+fn with_light_files(stem: &str) -> Analysis {
+    let rel = format!("examples/{stem}.rtsl");
+    let text = std::fs::read_to_string(root().join(&rel)).unwrap();
+    let mut light_files: Vec<PathBuf> = Vec::new();
+    for f in ["examples/anisotropic2.rtsl", "examples/volume.rtsl"] {
+        if f != rel {
+            light_files.push(PathBuf::from(f));
+        }
+    }
+    let options = Options { light_files, ..Options::default() };
+    let a = analyze(Path::new(&rel), text, &RepoLoader, &options);
+    assert_eq!(a.errors(), 0, "{stem}: {:?}", a.diagnostics.first());
+    a
+}
+
+fn lights(a: &Analysis, specs: &[&str]) -> Vec<LightBinding> {
+    let specs: Vec<_> = specs.iter().map(|s| parse_light(s).unwrap()).collect();
+    resolve(a, &specs).unwrap()
+}
+
+const SIMPLE: &str = "simple_light:position=[0,0,5,1],lightcolor=[1,1,1,1],ac=1,al=0.01";
+const SIMPLE2: &str = "simple_light:position=[-3,2,1,0],lightcolor=[0.5,0.4,0.3,1],ac=1,al=0.1";
+const CONSTANT: &str = "constant_light:position=[1,1,1,0],color=[0.9,0.9,1,1]";
+
 #[test]
-fn dump_for_review() {
-    if let Ok(stem) = std::env::var("RTSL_DUMP") {
-        let a = analyze_repo_file(&format!("examples/{stem}.rtsl"));
+fn corpus_with_one_and_two_bound_lights_validates() {
+    for stem in CORPUS {
+        let a = with_light_files(stem);
         let shader = a.select_shader(None).unwrap();
-        let p = a.lower(shader, &[LightBinding::default_light()]).unwrap();
-        println!("{}", rtsl_compiler::ir::text::print(&p));
-        println!("{}", emit(&p, &a.sources, Target::Wgsl).0);
+        for (label, specs) in [
+            ("simple", vec![SIMPLE]),
+            ("simple x2", vec![SIMPLE, SIMPLE2]),
+            ("constant", vec![CONSTANT]),
+            ("constant x2", vec![CONSTANT, CONSTANT]),
+            ("mixed", vec![SIMPLE, CONSTANT]),
+        ] {
+            let name = format!("{stem} ({label})");
+            let p = a.lower(shader, &lights(&a, &specs)).unwrap_or_else(|d| panic!("{name}: {d:?}"));
+            assert_eq!(p.lights.len(), specs.len());
+            validate_wgsl(&name, &emit(&p, &a.sources, Target::Wgsl).0);
+            let (v, f, _) = emit(&p, &a.sources, Target::Glsl);
+            let file = format!("{stem}_{}", label.replace(' ', "_"));
+            validate_glsl(&file, "vert", &v);
+            validate_glsl(&file, "frag", &f);
+        }
+    }
+}
+
+/// Work per stage: built-in calls and arithmetic, by name.
+fn work(p: &Program, stage: Level) -> std::collections::BTreeMap<String, usize> {
+    let live = p.live();
+    let mut m = std::collections::BTreeMap::new();
+    for (i, n) in p.nodes.iter().enumerate() {
+        if !live[i] || n.stage != stage {
+            continue;
+        }
+        let k = match &n.op {
+            Op::Call(f, _) => f.to_string(),
+            Op::Binary(op, ..) => op.as_str().to_string(),
+            _ => continue,
+        };
+        *m.entry(k).or_insert(0) += 1;
+    }
+    m
+}
+
+#[test]
+fn anisotropic1_and_anisotropic2_with_simple_light_do_the_same_work() {
+    let a1 = analyze_repo_file("examples/anisotropic1.rtsl");
+    let p1 = a1.lower(a1.select_shader(None).unwrap(), &[LightBinding::default_light()]).unwrap();
+    let a2 = analyze_repo_file("examples/anisotropic2.rtsl");
+    let p2 = a2
+        .lower(a2.select_shader(None).unwrap(), &lights(&a2, &["simple_light:position=[0,0,5,1],ac=1,al=0.01"]))
+        .unwrap();
+    // The same built-in work per stage: normalize, dot, length, max, texture.
+    let calls = |m: std::collections::BTreeMap<String, usize>| {
+        // `rgb` and `alpha` are swizzles: free on the hardware.
+        m.into_iter()
+            .filter(|(k, _)| k.chars().all(|c| c.is_ascii_alphabetic()) && k != "rgb" && k != "alpha")
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(calls(work(&p1, Level::Vertex)), calls(work(&p2, Level::Vertex)), "vertex built-ins");
+    assert_eq!(calls(work(&p1, Level::Fragment)), calls(work(&p2, Level::Fragment)), "fragment built-ins");
+    // Arithmetic differs only by `a / b` versus `a * (1 / b)`.
+    let ops = |p: &Program, s| {
+        let w = work(p, s);
+        ["+", "-", "*", "/"].iter().map(|o| w.get(*o).copied().unwrap_or(0)).sum::<usize>()
+    };
+    let (v1, v2) = (ops(&p1, Level::Vertex), ops(&p2, Level::Vertex));
+    assert!(v1.abs_diff(v2) <= 2, "vertex arithmetic {v1} vs {v2}");
+    assert_eq!(ops(&p1, Level::Fragment), ops(&p2, Level::Fragment), "fragment arithmetic");
+    // The same interfaces between the stages.
+    let (_, _, plan1) = emit(&p1, &a1.sources, Target::Wgsl);
+    let (_, _, plan2) = emit(&p2, &a2.sources, Target::Wgsl);
+    assert_eq!(plan1.interpolants.len(), plan2.interpolants.len(), "interpolants");
+    assert_eq!(plan1.textures.len(), plan2.textures.len());
+}
+
+#[test]
+fn only_what_is_needed_is_modelled() {
+    // An unused parameter and an unused texture reach no output.
+    let a = rtsl_compiler::analyze_str(
+        "surface shader float4 s(texref used, texref _unused, float4 uv, float4 _extra) {
+    float4 dead = texture(_unused, uv) * 2;
+    return texture(used, uv);
+}",
+    );
+    let p = a.lower(a.select_shader(None).unwrap(), &[LightBinding::default_light()]).unwrap();
+    let (wgsl, _, plan) = emit(&p, &a.sources, Target::Wgsl);
+    validate_wgsl("needed", &wgsl);
+    assert_eq!(plan.textures.iter().map(|t| t.name.as_str()).collect::<Vec<_>>(), vec!["used"]);
+    let attrs: Vec<&str> = plan.attributes.iter().map(|a| a.name.as_str()).collect();
+    assert_eq!(attrs, vec!["uv", "position"], "only referenced vertex inputs");
+    assert_eq!(plan.interpolants.len(), 1, "only uv crosses to the fragment stage");
+    assert!(!wgsl.contains("extra") && !wgsl.contains("dead"));
+}
+
+#[test]
+fn emitted_code_snapshots() {
+    for stem in CORPUS {
+        let a = analyze_repo_file(&format!("examples/{stem}.rtsl"));
+        let p = a.lower(a.select_shader(None).unwrap(), &[LightBinding::default_light()]).unwrap();
+        let (wgsl, _, _) = emit(&p, &a.sources, Target::Wgsl);
+        insta::assert_snapshot!(format!("wgsl_{stem}"), wgsl);
         let (v, f, _) = emit(&p, &a.sources, Target::Glsl);
-        println!("{v}\n{f}");
+        insta::assert_snapshot!(format!("glsl_{stem}"), format!("{v}\n{f}"));
     }
 }

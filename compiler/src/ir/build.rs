@@ -250,6 +250,10 @@ impl Builder<'_> {
         if n.name.is_none() && !matches!(n.op, Op::Const(_) | Op::Input(_)) {
             n.name = Some(name.to_string());
         }
+        // A promoted value is emitted as the value it promotes: name that.
+        if let Op::Promote(inner) = n.op {
+            self.name(inner, name);
+        }
     }
 
     fn map(&mut self, vs: &[V], f: &mut dyn FnMut(&mut Self, &[Handle]) -> Handle) -> V {

@@ -1,0 +1,97 @@
+//! `rtsl build` end to end: targets, output files, bindings, exit codes.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn rtsl(args: &[&str]) -> Output {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    Command::new(env!("CARGO_BIN_EXE_rtsl")).args(args).current_dir(root).output().expect("run rtsl")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+const SIMPLE: &str = "simple_light:position=[0,0,5,1],lightcolor=[1,1,1,1],ac=1,al=0.01";
+
+#[test]
+fn every_target_builds_the_corpus() {
+    for stem in ["anisotropic1", "anisotropic2", "applytexture", "flame", "volume"] {
+        let file = format!("examples/{stem}.rtsl");
+        let wgsl = rtsl(&["build", &file, "--target", "wgsl"]);
+        assert!(wgsl.status.success(), "{stem}: {}", String::from_utf8_lossy(&wgsl.stderr));
+        assert!(stdout(&wgsl).contains("@vertex") && stdout(&wgsl).contains("@fragment"));
+        let glsl = rtsl(&["build", &file, "--target", "glsl"]);
+        assert!(glsl.status.success());
+        assert_eq!(stdout(&glsl).matches("#version 450").count(), 2, "vertex and fragment");
+        let ir = rtsl(&["build", &file, "--target", "ir"]);
+        assert!(stdout(&ir).contains("color = %"));
+        let iface = rtsl(&["build", &file, "--target", "interface"]);
+        let v: serde_json::Value = serde_json::from_slice(&iface.stdout).expect("interface is JSON");
+        assert_eq!(v["schema"], "rtsl.interface/1");
+        assert_eq!(v["lights"][0]["shader"], "default_light");
+        assert!(v["uniform_block"]["size"].as_u64().unwrap() % 16 == 0);
+    }
+}
+
+#[test]
+fn out_dir_gets_one_file_per_stage() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("build-out");
+    let _ = std::fs::remove_dir_all(&dir);
+    let d = dir.to_str().unwrap();
+    let o = rtsl(&["build", "examples/flame.rtsl", "--target", "glsl", "-o", d]);
+    assert!(o.status.success());
+    assert!(dir.join("flame.vert").is_file() && dir.join("flame.frag").is_file());
+    let o = rtsl(&["build", "examples/flame.rtsl", "-o", d]);
+    assert!(o.status.success());
+    assert!(std::fs::read_to_string(dir.join("flame.wgsl")).unwrap().contains("fn fs_main"));
+}
+
+#[test]
+fn lights_bind_from_the_file_and_from_light_files() {
+    let o =
+        rtsl(&["build", "examples/anisotropic2.rtsl", "--target", "interface", "--light", SIMPLE, "--light", SIMPLE]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let lights = v["lights"].as_array().unwrap();
+    assert_eq!(lights.len(), 2);
+    assert_eq!(lights[0]["position"], serde_json::json!([0.0, 0.0, 5.0, 1.0]));
+    assert_eq!(lights[0]["parameters"][1]["name"], "ac");
+    assert_eq!(lights[0]["parameters"][1]["initial"], serde_json::json!([1.0]));
+    // A light shader from another file.
+    let o = rtsl(&[
+        "build",
+        "examples/flame.rtsl",
+        "--light-file",
+        "examples/volume.rtsl",
+        "--light",
+        "constant_light:color=[1,1,1,1]",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn binding_errors_exit_2_with_a_code() {
+    let o = rtsl(&["build", "examples/anisotropic2.rtsl", "--light", "simple_lite"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("[bind-unknown-light]") && err.contains("did you mean `simple_light`"), "{err}");
+    let o = rtsl(&["build", "examples/anisotropic2.rtsl", "--light", "simple_light:colour=[1,1,1,1]"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("[bind-unknown-parameter]"));
+    let o = rtsl(&["build", "examples/anisotropic2.rtsl", "--light", "simple_light:ac=[1,2]"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("[bind-value]"));
+    let o = rtsl(&["build", "examples/anisotropic2.rtsl", "--light", "simple_light:ac=[1,2"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn shader_errors_exit_1_like_check() {
+    let o = rtsl(&["build", "tests/fixtures/printed/flame.rtsl"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(o.stdout.is_empty(), "nothing is emitted");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("name-undefined"));
+    let o = rtsl(&["build", "no/such/file.rtsl"]);
+    assert_eq!(o.status.code(), Some(2));
+}
