@@ -8,6 +8,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+use rtsl_compiler::backend::{emit, Target};
+use rtsl_compiler::ir::build::LightBinding;
+
 const RUNS: usize = 30;
 
 fn median(mut v: Vec<Duration>) -> Duration {
@@ -51,6 +54,48 @@ fn main() {
     let glslang = which("glslangValidator")
         .and_then(|g| time_process(&g, &["-V", "bench/peer/flame.frag", "-o", "/dev/null"], &root));
     let ms = |d: Option<Duration>| d.map(|d| d.as_secs_f64() * 1e3);
+    // Source to WGSL and GLSL, in process, per corpus shader; and the
+    // emitted GLSL through glslangValidator, whole processes, same run.
+    let tmp = std::env::temp_dir().join(format!("rtsl-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).expect("temp dir");
+    let glslang_bin = which("glslangValidator");
+    let mut compile = Vec::new();
+    for stem in ["anisotropic1", "anisotropic2", "applytexture", "flame", "volume"] {
+        let text = std::fs::read_to_string(root.join(format!("examples/{stem}.rtsl"))).expect("corpus");
+        let time = |target: Target| {
+            let mut v = Vec::new();
+            for _ in 0..100 {
+                let t = Instant::now();
+                let a = rtsl_compiler::analyze_str(&text);
+                let s = a.select_shader(None).expect("one surface shader");
+                let p = a.lower(s, &[LightBinding::default_light()]).expect("checks");
+                std::hint::black_box(emit(&p, &a.sources, target));
+                v.push(t.elapsed());
+            }
+            median(v)
+        };
+        let (wgsl, glsl) = (time(Target::Wgsl), time(Target::Glsl));
+        let a = rtsl_compiler::analyze_str(&text);
+        let p = a.lower(a.select_shader(None).unwrap(), &[LightBinding::default_light()]).unwrap();
+        let (v, f, _) = emit(&p, &a.sources, Target::Glsl);
+        let (vp, fp) = (tmp.join(format!("{stem}.vert")), tmp.join(format!("{stem}.frag")));
+        std::fs::write(&vp, v).unwrap();
+        std::fs::write(&fp, f).unwrap();
+        let peer = glslang_bin.as_ref().and_then(|g| {
+            let vs = time_process(g, &["-V", vp.to_str()?, "-o", "/dev/null"], &root)?;
+            let fs = time_process(g, &["-V", fp.to_str()?, "-o", "/dev/null"], &root)?;
+            Some(vs + fs)
+        });
+        let whole = time_process(rtsl, &["build", &format!("examples/{stem}.rtsl"), "--target", "glsl"], &root);
+        compile.push(serde_json::json!({
+            "shader": stem,
+            "source_to_wgsl_us": wgsl.as_secs_f64() * 1e6,
+            "source_to_glsl_us": glsl.as_secs_f64() * 1e6,
+            "rtsl_build_glsl_process_ms": ms(whole),
+            "glslangValidator_on_emitted_glsl_ms": ms(peer),
+            "glslang_over_rtsl_build": match (peer, whole) { (Some(p), Some(w)) => Some(p.as_secs_f64() / w.as_secs_f64()), _ => None },
+        }));
+    }
     let ratio = match (rtsl_proc, glslang) {
         (Some(a), Some(b)) => Some(b.as_secs_f64() / a.as_secs_f64()),
         _ => None,
@@ -64,6 +109,7 @@ fn main() {
         "rtsl_check_flame_process_ms": ms(rtsl_proc),
         "glslangValidator_flame_process_ms": ms(glslang),
         "glslang_over_rtsl": ratio,
+        "compile": compile,
     });
     println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
 }

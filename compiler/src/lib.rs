@@ -129,6 +129,10 @@ impl Analysis {
     /// any error there is returned instead.
     pub fn lower(&self, shader: FnId, lights: &[ir::build::LightBinding]) -> Result<ir::Program, Vec<Diagnostic>> {
         let bound: Vec<FnId> = lights.iter().filter_map(|l| l.shader).collect();
+        if bound.is_empty() {
+            // The default binding: the table `analyze` computed is the one.
+            return Ok(ir::build::build(self, shader, lights, &self.freq));
+        }
         let mut diags = Vec::new();
         let table = check::freq::infer_bound(&self.ast, &self.sema, shader, &bound, &mut diags);
         diags.retain(|d| d.severity == Severity::Error);
