@@ -17,6 +17,9 @@ enum Src {
     Files(&'static [(&'static str, &'static str)]),
     /// Generated in-memory files; the first is the root.
     Gen(fn() -> Vec<(String, String)>),
+    /// One file, analysed and then lowered with the default light (the
+    /// diagnostics of `rtsl build`).
+    Build(&'static str),
 }
 
 /// One expected diagnostic. Spans are `line:col-line:col`, 1-based, with
@@ -823,6 +826,18 @@ surface shader float4 shade(float4 c) {
         }],
     },
     Case {
+        code: Code::DeadParameter,
+        src: Src::Build(
+            "surface shader float4 shade(float4 uv, float4 tint) {
+    float4 c = tint * 2;
+    c = uv;
+    return c;
+}
+",
+        ),
+        expect: &[d(Code::DeadParameter, "1:47-1:51", "parameter `tint` reaches no output")],
+    },
+    Case {
         code: Code::NameCallContext,
         src: Src::Text(
             "surface float3 lit(float3 n) {
@@ -1152,6 +1167,14 @@ fn call_fan_out() -> Vec<(String, String)> {
 fn run(src: &Src) -> Analysis {
     let files: Vec<(String, String)> = match src {
         Src::Text(t) => return analyze_str(t),
+        Src::Build(t) => {
+            let mut a = analyze_str(t);
+            let shader = a.select_shader(None).expect("a surface shader");
+            let light = rtsl_compiler::ir::build::LightBinding::default_light();
+            let warnings = a.lower(shader, &[light]).expect("lowers").warnings;
+            a.diagnostics.extend(warnings);
+            return a;
+        }
         Src::Files(fs) => fs.iter().map(|(p, t)| (p.to_string(), t.to_string())).collect(),
         Src::Gen(g) => g(),
     };

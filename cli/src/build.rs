@@ -102,6 +102,11 @@ pub fn run(args: &BuildArgs) -> ExitCode {
             return fail(1, "the shader does not check with these lights");
         }
     };
+    if !program.warnings.is_empty() {
+        let mut shown = analyze(&args.file, a.sources.get(a.root).text.clone(), &FsLoader, &options);
+        shown.diagnostics = program.warnings.clone();
+        eprint!("{}", render::human::render(std::slice::from_ref(&shown), color));
+    }
     let outputs = outputs(&program, &a.sources, args.target);
     match &args.out_dir {
         None => {

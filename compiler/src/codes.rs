@@ -158,6 +158,9 @@ mean to assign it?";
     UnusedVariable = "unused-variable", Warning, "A local whose value is never read.",
 "The variable is declared (and maybe assigned) but never used. Start its name
 with `_` to silence this.";
+    DeadParameter = "dead-parameter", Warning, "A shader parameter whose value reaches no output.",
+"The parameter is read, but only by computations whose results are never
+used: the compiled program has no input for it. Reported by `rtsl build`.";
     UnusedParameter = "unused-parameter", Warning, "A parameter that is never read.",
 "Start its name with `_` to silence this.";
 

@@ -105,7 +105,44 @@ pub fn build(a: &Analysis, shader: FnId, lights: &[LightBinding], table: &FreqTa
     let mvp = b.predefined_input("__mvp", span);
     let pos = b.predefined_input("__position", span);
     let position = b.mk(Op::Binary(BinaryOp::Mul, mvp, pos), Type::Float(4), span);
-    Program { shader: f.name.name.clone(), nodes: b.nodes, color, position, lights: program_lights, params }
+    let mut program = Program {
+        shader: f.name.name.clone(),
+        nodes: b.nodes,
+        color,
+        position,
+        lights: program_lights,
+        params,
+        warnings: Vec::new(),
+    };
+    program.warnings = dead_parameters(a, shader, &program);
+    program
+}
+
+/// Parameters that are read but reach no output.
+fn dead_parameters(a: &Analysis, shader: FnId, p: &Program) -> Vec<crate::Diagnostic> {
+    let live = p.live();
+    let f = a.ast.function(shader);
+    let read = &a.sema.fns[shader.0 as usize].params_read;
+    let mut out = Vec::new();
+    for (i, param) in f.params.iter().enumerate() {
+        let reaches = p
+            .nodes
+            .iter()
+            .enumerate()
+            .any(|(k, n)| live[k] && matches!(&n.op, Op::Input(Input::Param { index, .. }) if *index == i));
+        if read.get(i).copied().unwrap_or(false) && !reaches && !param.name.name.starts_with('_') {
+            out.push(
+                crate::Diagnostic::new(
+                    crate::Code::DeadParameter,
+                    param.name.span,
+                    format!("parameter `{}` reaches no output", param.name.name),
+                )
+                .label("read only by values that are never used")
+                .note("the compiled program has no input for it"),
+            );
+        }
+    }
+    out
 }
 
 struct Builder<'a> {

@@ -94,6 +94,8 @@ pub struct Program {
     pub lights: Vec<Light>,
     /// Surface-shader parameters: name, type and stage (as the table says).
     pub params: Vec<(String, Type, Level)>,
+    /// Warnings found while lowering (`dead-parameter`).
+    pub warnings: Vec<crate::Diagnostic>,
 }
 
 impl Program {
