@@ -10,7 +10,7 @@ use rtsl_compiler::binding::{parse_light, resolve};
 use rtsl_compiler::ir::build::LightBinding;
 use rtsl_compiler::{analyze, ir, FsLoader, Options};
 
-use crate::render;
+use crate::{project, render};
 
 #[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
 pub enum BuildTarget {
@@ -60,7 +60,20 @@ pub fn run(args: &BuildArgs) -> ExitCode {
         Ok(t) => t,
         Err(e) => return fail(2, format!("{}: {e}", args.file.display())),
     };
-    let options = Options { include_dirs: args.include.clone(), light_files: args.light_files.clone() };
+    // The project file adds light files, include directories and, when no
+    // --light is given, the lights to bind.
+    let project = match project::discover(&args.file) {
+        Some(path) => match project::load(&path) {
+            Ok(p) => p,
+            Err(e) => return fail(2, e),
+        },
+        None => project::Project::default(),
+    };
+    let mut include = args.include.clone();
+    include.extend(project.include.iter().cloned());
+    let mut light_files = args.light_files.clone();
+    light_files.extend(project.light_files.iter().cloned());
+    let options = Options { include_dirs: include, light_files };
     let a = analyze(&args.file, text, &FsLoader, &options);
     let color = std::io::stderr().is_terminal();
     if !a.diagnostics.is_empty() {
@@ -79,6 +92,9 @@ pub fn run(args: &BuildArgs) -> ExitCode {
             Ok(s) => specs.push(s),
             Err(e) => return fail(2, format!("--light {l}: {e}")),
         }
+    }
+    if specs.is_empty() {
+        specs = project.lights.clone();
     }
     let lights = if specs.is_empty() {
         vec![LightBinding::default_light()]

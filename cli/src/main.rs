@@ -3,6 +3,7 @@
 mod build;
 mod check;
 mod files;
+mod project;
 mod render;
 
 use std::path::PathBuf;

@@ -95,3 +95,26 @@ fn shader_errors_exit_1_like_check() {
     let o = rtsl(&["build", "no/such/file.rtsl"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn project_file_names_light_files_and_lights() {
+    let o = rtsl(&["build", "tests/fixtures/project/shaders/lit.rtsl", "--target", "interface"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["lights"][0]["shader"], "spot");
+    assert_eq!(v["lights"][0]["position"], serde_json::json!([0.0, 2.0, 4.0, 1.0]));
+    assert_eq!(v["lights"][0]["parameters"][1]["initial"], serde_json::json!([0.05]));
+    // --light wins over the project's lights.
+    let o = rtsl(&[
+        "build",
+        "tests/fixtures/project/shaders/lit.rtsl",
+        "--target",
+        "interface",
+        "--light",
+        "default_light",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["lights"][0]["shader"], "default_light");
+    // The shader checks on its own too (the default headlight).
+    assert!(rtsl(&["check", "tests/fixtures/project/shaders/lit.rtsl"]).status.success());
+}

@@ -1,0 +1,135 @@
+//! `rtsl.toml`: a project file beside the shaders, found by walking up from
+//! the shader's directory. It names light files, include directories and the
+//! lights `rtsl build` binds when no `--light` is given.
+//!
+//! ```toml
+//! light_files = ["lights/common.rtsl"]
+//! include = ["include"]
+//!
+//! [[light]]
+//! shader = "simple_light"
+//! position = [0, 0, 5, 1]
+//! values = { lightcolor = [1, 1, 1, 1], ac = 1, al = 0.01 }
+//! ```
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use rtsl_compiler::binding::LightSpec;
+use serde::Deserialize;
+
+pub const FILE_NAME: &str = "rtsl.toml";
+
+#[derive(Deserialize, Default, Debug)]
+#[serde(deny_unknown_fields)]
+struct Raw {
+    #[serde(default)]
+    light_files: Vec<PathBuf>,
+    #[serde(default)]
+    include: Vec<PathBuf>,
+    #[serde(default)]
+    light: Vec<RawLight>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct RawLight {
+    shader: String,
+    position: Option<Vec<f64>>,
+    #[serde(default)]
+    values: BTreeMap<String, Value>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(untagged)]
+enum Value {
+    One(f64),
+    Many(Vec<f64>),
+}
+
+/// A loaded project file, paths resolved against its directory.
+#[derive(Debug, Default)]
+pub struct Project {
+    pub light_files: Vec<PathBuf>,
+    pub include: Vec<PathBuf>,
+    pub lights: Vec<LightSpec>,
+}
+
+/// The nearest `rtsl.toml` at or above `start`'s directory.
+pub fn discover(start: &Path) -> Option<PathBuf> {
+    let abs = std::fs::canonicalize(start).ok()?;
+    let mut dir = if abs.is_dir() { abs.as_path() } else { abs.parent()? };
+    loop {
+        let candidate = dir.join(FILE_NAME);
+        if candidate.is_file() {
+            return Some(candidate);
+        }
+        dir = dir.parent()?;
+    }
+}
+
+pub fn load(path: &Path) -> Result<Project, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let raw: Raw = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    let mut lights = Vec::new();
+    for l in raw.light {
+        let position = match l.position.as_deref() {
+            None => None,
+            Some([x, y, z]) => Some([*x, *y, *z, 1.0]),
+            Some([x, y, z, w]) => Some([*x, *y, *z, *w]),
+            Some(p) => {
+                return Err(format!(
+                    "{}: light `{}`: `position` takes 3 or 4 numbers, found {}",
+                    path.display(),
+                    l.shader,
+                    p.len()
+                ))
+            }
+        };
+        let values = l
+            .values
+            .into_iter()
+            .map(|(k, v)| {
+                (
+                    k,
+                    match v {
+                        Value::One(x) => vec![x],
+                        Value::Many(v) => v,
+                    },
+                )
+            })
+            .collect();
+        lights.push(LightSpec { shader: l.shader, position, values });
+    }
+    Ok(Project {
+        light_files: raw.light_files.into_iter().map(|p| base.join(p)).collect(),
+        include: raw.include.into_iter().map(|p| base.join(p)).collect(),
+        lights,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_lights_and_resolves_paths() {
+        let dir = std::env::temp_dir().join(format!("rtsl-project-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("sub")).unwrap();
+        let file = dir.join(FILE_NAME);
+        std::fs::write(
+            &file,
+            "light_files = [\"lights.rtsl\"]\n[[light]]\nshader = \"simple_light\"\nposition = [0, 0, 5]\nvalues = { lightcolor = [1, 1, 1, 1], ac = 1 }\n",
+        )
+        .unwrap();
+        assert_eq!(discover(&dir.join("sub")), Some(std::fs::canonicalize(&file).unwrap()));
+        let p = load(&file).unwrap();
+        assert_eq!(p.light_files, vec![dir.join("lights.rtsl")]);
+        assert_eq!(p.lights[0].position, Some([0.0, 0.0, 5.0, 1.0]));
+        assert_eq!(p.lights[0].values, vec![("ac".to_string(), vec![1.0]), ("lightcolor".to_string(), vec![1.0; 4])]);
+        std::fs::write(&file, "lights = 1\n").unwrap();
+        assert!(load(&file).unwrap_err().contains("unknown field"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
