@@ -13,6 +13,7 @@ pub mod codes;
 pub mod diagnostic;
 pub mod freqmap;
 pub mod include;
+pub mod interp;
 pub mod ir;
 pub mod predefined;
 pub mod source;

@@ -118,6 +118,7 @@ pub fn f16_from_bits(bits: u16) -> f64 {
 }
 
 #[cfg(test)]
+#[allow(clippy::excessive_precision)] // exact decimal expansions of f32/f16 values
 mod tests {
     use super::*;
 

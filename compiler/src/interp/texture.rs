@@ -116,13 +116,22 @@ impl Texture {
         match self.dims {
             TexDim::D2 if self.depth != 1 => return bad(format!("a 2D texture has depth {}", self.depth)),
             TexDim::Cube if self.depth != 6 || self.width != self.height => {
-                return bad(format!("a cube map needs 6 square faces, not {}×{}×{}", self.width, self.height, self.depth))
+                return bad(format!(
+                    "a cube map needs 6 square faces, not {}×{}×{}",
+                    self.width, self.height, self.depth
+                ))
             }
             _ => {}
         }
-        let want = (self.width as u64) * (self.height as u64) * (self.depth as u64);
-        if self.texels.len() as u64 != want {
-            return bad(format!("{} texels for a {}×{}×{} texture", self.texels.len(), self.width, self.height, self.depth));
+        let want = (self.width as u128) * (self.height as u128) * (self.depth as u128);
+        if self.texels.len() as u128 != want {
+            return bad(format!(
+                "{} texels for a {}×{}×{} texture",
+                self.texels.len(),
+                self.width,
+                self.height,
+                self.depth
+            ));
         }
         Ok(())
     }
@@ -133,7 +142,8 @@ impl Texture {
         if !(0..w).contains(&x) || !(0..h).contains(&y) || !(0..d).contains(&layer) {
             return None;
         }
-        self.texels.get(((layer * h + y) * w + x) as usize).copied()
+        let at = (layer as i128 * h as i128 + y as i128) * w as i128 + x as i128;
+        usize::try_from(at).ok().and_then(|i| self.texels.get(i)).copied()
     }
 
     fn fetch(&self, x: i64, y: i64, layer: i64) -> [f64; 4] {
@@ -414,6 +424,10 @@ mod tests {
         assert!(matches!(sample2d(&t, &Sampler::default(), 0.5, 0.5), Err(EvalError::InvalidTexture(_))));
         let bad = Texture { width: 2, height: 3, depth: 6, dims: TexDim::Cube, texels: vec![grey(0.0); 36] };
         assert!(bad.validate().is_err());
+        let huge = Texture { width: u32::MAX, height: u32::MAX, depth: u32::MAX, dims: TexDim::D3, texels: vec![] };
+        assert!(huge.validate().is_err());
+        assert_eq!(huge.texel(5, 5, 5), None);
+        assert!(sample3d(&huge, &Sampler::default(), 0.5, 0.5, 0.5).is_err());
         let deep2d = Texture { width: 1, height: 1, depth: 2, dims: TexDim::D2, texels: vec![grey(0.0); 2] };
         assert!(deep2d.validate().is_err());
     }
@@ -530,7 +544,7 @@ mod tests {
         assert_eq!(red(sample3d(&t, &l, 0.75, 0.25, 0.75)), 5.0);
         // Midway in r only, at the centre of column (0, 1).
         assert_eq!(red(sample3d(&t, &l, 0.25, 0.75, 0.5)), 4.0); // (2 + 6) / 2
-        // Trilinear at u = 0.75 (α = 0.25) in every axis: 0.25 * (1 + 2 + 4) = 1.75.
+                                                                 // Trilinear at u = 0.75 (α = 0.25) in every axis: 0.25 * (1 + 2 + 4) = 1.75.
         assert_eq!(red(sample3d(&t, &l, 0.375, 0.375, 0.375)), 1.75);
         // Repeat in r: r = 0 blends layer 1 (wrapped) and layer 0.
         let mut lr = l;
@@ -562,7 +576,7 @@ mod tests {
         assert_eq!(f(0.5, -1.0, -0.5), (3, 0.75, 0.75)); // sc = x, tc = -z
         assert_eq!(f(0.5, -0.5, 1.0), (4, 0.75, 0.75)); // sc = x, tc = -y
         assert_eq!(f(-0.5, -0.5, -1.0), (5, 0.75, 0.75)); // sc = -x, tc = -y
-        // Scale does not matter.
+                                                          // Scale does not matter.
         assert_eq!(f(10.0, -5.0, -5.0), (0, 0.75, 0.75));
         // Ties: z over y over x.
         assert_eq!(f(1.0, 1.0, 1.0).0, 4);
@@ -592,11 +606,11 @@ mod tests {
         assert_eq!(red(sample_cube(&t, &n, 1.0, -0.5, -0.5)), 3.0); // +X, s = t = 0.75 → (1, 1)
         assert_eq!(red(sample_cube(&t, &n, 1.0, 0.5, 0.5)), 0.0); // +X (0, 0)
         assert_eq!(red(sample_cube(&t, &n, 0.5, -0.5, 1.0)), 43.0); // +Z (1, 1)
-        assert_eq!(red(sample_cube(&t, &n, -0.5, 0.5, -1.0)), 50.0); // -Z (0, 0)
+        assert_eq!(red(sample_cube(&t, &n, 0.5, 0.5, -1.0)), 50.0); // -Z sc = -x: (0, 0)
         assert_eq!(red(sample_cube(&t, &n, 0.5, 1.0, -0.5)), 21.0); // +Y (1, 0)
         assert_eq!(red(sample_cube(&t, &n, -0.5, -1.0, -0.5)), 32.0); // -Y (0, 1)
         assert_eq!(red(sample_cube(&t, &n, -1.0, -0.5, -0.5)), 12.0); // -X sc = z: (0, 1)
-        // The edge s = 1 clamps to the face.
+                                                                      // Just inside the +X/-Z edge: still the last column of +X.
         assert_eq!(red(sample_cube(&t, &n, 1.0, -0.5, -1.0 + 1e-12)), 3.0);
         // Wrap modes are ignored.
         let r = Sampler::new(Filter::Nearest, Wrap::Repeat);
@@ -617,12 +631,12 @@ mod tests {
     fn cube_linear_across_an_edge() {
         let t = cube2();
         let l = Sampler::new(Filter::Linear, Wrap::ClampToEdge);
-        // On +X at s = 1 (the -Z edge), t = 0.75 (row 1): taps i = 1 on +X
-        // (texel 3) and i = 2, which is column 0 of -Z, same row: 50 + 2 = 52.
+        // Exactly on the +X/-Z edge, row 1: |x| = |z| ties to -Z (s = 0,
+        // t = 0.75), whose taps are column -1, which is column 1 of +X
+        // (texel 3), and column 0 (texel 52). Seen from +X (just inside,
+        // below) the taps are the same two texels: the point of seamless
+        // filtering.
         let v = red(sample_cube(&t, &l, 1.0, -0.5, -1.0));
-        // Direction (1, -0.5, -1) ties |x| = |z|: the tie goes to -Z, where
-        // sc = -x / 1 = -1 → s = 0, t = 0.75: taps column -1 (from +X) and 0.
-        // Either face gives the same blend, the point of seamless filtering.
         assert_eq!(v, (3.0 + 52.0) / 2.0);
         let just_x = red(sample_cube(&t, &l, 1.0, -0.5, -(1.0 - 1e-9)));
         assert!((just_x - 27.5).abs() < 1e-6, "{just_x}");
@@ -637,19 +651,18 @@ mod tests {
     fn cube_linear_corner_averages_three() {
         let t = cube2();
         let l = Sampler::new(Filter::Linear, Wrap::ClampToEdge);
-        // The +X/+Y/-Z corner seen from +X, a hair inside: s and t near 0.
-        // Direction (1, 1, -1) scaled slightly inward on +X.
+        // A hair inside +X next to its corner with +Y and -Z: s ≈ 1, t ≈ 0,
+        // so the taps are columns 1, 2 and rows -1, 0 of +X, each weight ≈ 1/4.
         let e = 1e-9;
         let v = red(sample_cube(&t, &l, 1.0, 1.0 - e, -(1.0 - e)));
-        // s = (-z + 1) / 2 → 1 - e/2... sc = -z = 1 - e → s ≈ 1, tc = -y ≈ -1 → t ≈ 0.
-        // Taps: (1, 0) inside = 1; (2, 0) → -Z (0, 0) = 50; (1, -1) → +Y;
-        // (2, -1) is the corner: average of (1, 0) on +X, and its neighbours.
-        let plus_y = cube_texel(&t, 0, 1, -1);
-        let corner = cube_texel(&t, 0, 2, -1);
-        assert_eq!(corner[0], (1.0 + 50.0 + plus_y[0]) / 3.0);
-        assert!((v - (1.0 + 50.0 + plus_y[0] + corner[0]) / 4.0).abs() < 1e-6, "{v}");
-        // +X's top edge (t < 0 side, y = +1) borders +Y's x = +1 column:
-        // +X texel (1, -1) is next to the -Z side of +Y, column 1, row 0.
-        assert_eq!(plus_y[0], 21.0);
+        // (1, 0) is inside: 1. (2, 0) is column 0, row 0 of -Z: 50.
+        // (1, -1) is on +Y: its x = +1 column (1), row 0 (the -Z side): 21.
+        // (2, -1) is outside in both directions: the cube corner, the
+        // average of the three texels that meet there: (1 + 50 + 21) / 3.
+        assert_eq!(cube_texel(&t, 0, 1, 0)[0], 1.0);
+        assert_eq!(cube_texel(&t, 0, 2, 0)[0], 50.0);
+        assert_eq!(cube_texel(&t, 0, 1, -1)[0], 21.0);
+        assert_eq!(cube_texel(&t, 0, 2, -1)[0], 24.0);
+        assert!((v - (1.0 + 50.0 + 21.0 + 24.0) / 4.0).abs() < 1e-6, "{v}");
     }
 }
