@@ -37,6 +37,8 @@ use crate::types::Type;
 /// dimension) and [`EvalError::NoLights`] can occur.
 #[derive(Clone, Debug, PartialEq)]
 pub enum EvalError {
+    /// A program input (or node) without a value.
+    Unbound(String),
     /// Not a name in the built-in table.
     UnknownBuiltin(String),
     /// No signature of the built-in accepts arguments of these types.
@@ -69,6 +71,7 @@ fn type_list(ts: &[Type]) -> String {
 impl std::fmt::Display for EvalError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
+            EvalError::Unbound(what) => write!(f, "no value for {what}"),
             EvalError::UnknownBuiltin(n) => write!(f, "`{n}` is not a built-in function"),
             EvalError::Signature { name, args } => {
                 write!(f, "no signature of `{name}` takes ({})", type_list(args))

@@ -37,7 +37,27 @@ enum V {
     Lights(Vec<Handle>),
 }
 
+/// Which optimisations run while the IR is built. Both are on for real
+/// builds; tests turn them off to check that they change no result.
+#[derive(Copy, Clone, Debug)]
+pub struct Passes {
+    /// Fold float arithmetic whose operands are all constants.
+    pub fold: bool,
+    /// Share structurally equal nodes (common-subexpression elimination).
+    pub cse: bool,
+}
+
+impl Default for Passes {
+    fn default() -> Passes {
+        Passes { fold: true, cse: true }
+    }
+}
+
 pub fn build(a: &Analysis, shader: FnId, lights: &[LightBinding], table: &FreqTable) -> Program {
+    build_with(a, shader, lights, table, Passes::default())
+}
+
+pub fn build_with(a: &Analysis, shader: FnId, lights: &[LightBinding], table: &FreqTable, passes: Passes) -> Program {
     let mut levels = HashMap::new();
     for e in &table.entries {
         if let (Some(f), Some(s)) = (e.freq, e.shader) {
@@ -48,6 +68,7 @@ pub fn build(a: &Analysis, shader: FnId, lights: &[LightBinding], table: &FreqTa
     }
     let mut b = Builder {
         a,
+        passes,
         levels,
         nodes: Vec::new(),
         intern: HashMap::new(),
@@ -147,6 +168,7 @@ fn dead_parameters(a: &Analysis, shader: FnId, p: &Program) -> Vec<crate::Diagno
 
 struct Builder<'a> {
     a: &'a Analysis,
+    passes: Passes,
     levels: HashMap<(Span, Vec<Span>, DeclKind), Freq>,
     nodes: Vec<Node>,
     intern: HashMap<(Op, Level), Handle>,
@@ -182,14 +204,17 @@ impl Builder<'_> {
     /// Adds (or finds) a node; folds constant arithmetic.
     fn mk(&mut self, op: Op, ty: Type, span: Span) -> Handle {
         let stage = self.stage_of(&op);
-        if let Some(folded) = self.fold(&op) {
+        if let Some(folded) = self.passes.fold.then(|| self.fold(&op)).flatten() {
             return self.constant(folded, span);
         }
         self.push(op, ty, stage, span)
     }
 
     fn push(&mut self, op: Op, ty: Type, stage: Level, span: Span) -> Handle {
-        if let Some(&h) = self.intern.get(&(op.clone(), stage)) {
+        // Inputs are always shared: one node per input keeps the interface
+        // a set, whatever the passes.
+        let share = self.passes.cse || matches!(op, Op::Input(_));
+        if let Some(&h) = share.then(|| self.intern.get(&(op.clone(), stage))).flatten() {
             return h;
         }
         let h = Handle(self.nodes.len() as u32);

@@ -7,6 +7,7 @@
 //! walk what the outputs reach (dead-code elimination).
 
 pub mod build;
+pub mod eval;
 pub mod text;
 
 use crate::source::Span;

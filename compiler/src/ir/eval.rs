@@ -1,0 +1,123 @@
+//! The CPU reference interpreter over the stage IR: the host program, the
+//! vertex program and the fragment program evaluated with the reference
+//! numerics of [`crate::interp`] in a chosen precision.
+
+use std::collections::HashMap;
+
+use super::{Handle, Input, Op, Program};
+use crate::interp::eval::{binary, call, unary, FragmentInputs};
+use crate::interp::texture::TextureSource;
+use crate::interp::value::{construct, index, Value};
+use crate::interp::{EvalError, Precision};
+use crate::syntax::ast::Level;
+
+/// Everything a program reads from outside.
+#[derive(Clone, Debug, Default)]
+pub struct Inputs {
+    /// Surface-shader parameters by index (a texref is `Value::Texref(unit)`).
+    pub params: Vec<Value>,
+    /// Predefined variables of the geometry API, by name (`__position`...).
+    pub predefined: HashMap<&'static str, Value>,
+    /// Eye-space position of each bound light.
+    pub light_positions: Vec<[f64; 4]>,
+    /// Each bound light's parameter values, by parameter index.
+    pub light_params: Vec<Vec<Value>>,
+    /// `{width, height, 0, 0}` in pixels.
+    pub viewport: [f64; 4],
+}
+
+fn input(inputs: &Inputs, i: &Input) -> Result<Value, EvalError> {
+    let missing = || EvalError::Unbound(format!("{i:?}"));
+    match i {
+        Input::Param { index, .. } => inputs.params.get(*index).cloned().ok_or_else(missing),
+        Input::Predefined(n) => inputs.predefined.get(n).cloned().ok_or_else(missing),
+        Input::LightPosition(l) => inputs.light_positions.get(*l).and_then(|p| Value::vector(p)).ok_or_else(missing),
+        Input::LightParam { light, index, .. } => {
+            inputs.light_params.get(*light).and_then(|v| v.get(*index)).cloned().ok_or_else(missing)
+        }
+        Input::Viewport => Value::vector(&inputs.viewport).ok_or_else(missing),
+    }
+}
+
+/// Evaluates every live node of the program at one point (interpolation is
+/// the identity: the fragment at a vertex). Returns the value of each node
+/// (`None` for dead ones).
+pub fn evaluate(
+    p: &Program,
+    inputs: &Inputs,
+    precision: Precision,
+    textures: &dyn TextureSource,
+    frag: &FragmentInputs,
+) -> Result<Vec<Option<Value>>, EvalError> {
+    run(p, &p.live(), inputs, precision, textures, frag)
+}
+
+/// Evaluates the nodes marked in `which` (their operands must be marked too).
+fn run(
+    p: &Program,
+    which: &[bool],
+    inputs: &Inputs,
+    precision: Precision,
+    textures: &dyn TextureSource,
+    frag: &FragmentInputs,
+) -> Result<Vec<Option<Value>>, EvalError> {
+    let mut vals: Vec<Option<Value>> = vec![None; p.nodes.len()];
+    for (i, n) in p.nodes.iter().enumerate() {
+        if !which[i] {
+            continue;
+        }
+        let get = |h: &Handle| vals[h.0 as usize].clone().ok_or(EvalError::Unbound(format!("node %{}", h.0)));
+        let v = match &n.op {
+            Op::Const(bits) => {
+                let c: Vec<f64> = bits.iter().map(|b| b.get()).collect();
+                match c.len() {
+                    9 => construct(
+                        &c.chunks(3).map(|r| Value::vector(r).unwrap_or(Value::scalar(0.0))).collect::<Vec<_>>(),
+                        true,
+                        precision,
+                    )?,
+                    16 => construct(
+                        &c.chunks(4).map(|r| Value::vector(r).unwrap_or(Value::scalar(0.0))).collect::<Vec<_>>(),
+                        true,
+                        precision,
+                    )?,
+                    _ => Value::vector(&c).ok_or(EvalError::Unbound("constant".into()))?.rounded(precision),
+                }
+            }
+            Op::Bool(b) => Value::Bool(*b),
+            Op::Input(i) => input(inputs, i)?.rounded(precision),
+            Op::Unary(op, a) => unary(*op, &get(a)?, precision)?,
+            Op::Binary(op, a, b) => binary(*op, &get(a)?, &get(b)?, precision)?,
+            Op::Index(a, k) => index(&get(a)?, &Value::scalar(*k as f64), precision)?,
+            Op::Construct(v) => construct(&v.iter().map(get).collect::<Result<Vec<_>, _>>()?, false, precision)?,
+            Op::Rows(v) => construct(&v.iter().map(get).collect::<Result<Vec<_>, _>>()?, true, precision)?,
+            Op::Call(name, args) => {
+                call(name, &args.iter().map(get).collect::<Result<Vec<_>, _>>()?, precision, textures, frag)?
+            }
+            Op::Promote(a) => get(a)?,
+        };
+        vals[i] = Some(v);
+    }
+    Ok(vals)
+}
+
+/// The fragment colour at one point.
+pub fn color(
+    p: &Program,
+    inputs: &Inputs,
+    precision: Precision,
+    textures: &dyn TextureSource,
+    frag: &FragmentInputs,
+) -> Result<Value, EvalError> {
+    let vals = evaluate(p, inputs, precision, textures, frag)?;
+    vals[p.color.0 as usize].clone().ok_or(EvalError::Unbound("color".into()))
+}
+
+/// The host program: the live primitive-group nodes, evaluated once per
+/// draw (no textures: texture lookups are fragment values).
+pub fn host_values(p: &Program, inputs: &Inputs, precision: Precision) -> Result<Vec<(Handle, Value)>, EvalError> {
+    let live = p.live();
+    let which: Vec<bool> = p.nodes.iter().zip(&live).map(|(n, &l)| l && n.stage <= Level::PrimitiveGroup).collect();
+    let vals = run(p, &which, inputs, precision, &crate::interp::texture::NoTextures, &FragmentInputs::default())?;
+    Ok(vals.into_iter().enumerate().filter_map(|(i, v)| v.map(|v| (Handle(i as u32), v))).collect())
+}
