@@ -169,3 +169,69 @@ fn precisions_differ_where_they_should() {
     assert!(err(&c16) > err(&c32), "f16 further than f32");
     assert!(err(&c16) < 0.1, "but still close: {}", err(&c16));
 }
+
+mod pipeline {
+    use super::*;
+    use rtsl_compiler::interp::texture::NoTextures;
+    use rtsl_compiler::ir::eval::shade_triangle;
+
+    fn program(src: &str) -> Program {
+        let a = rtsl_compiler::analyze_str(src);
+        assert!(a.diagnostics.is_empty(), "{:?}", a.diagnostics);
+        a.lower(a.select_shader(None).unwrap(), &[LightBinding::default_light()]).unwrap()
+    }
+
+    fn vertex(uv: [f64; 4], w: f64) -> Inputs {
+        let mut inp = Inputs::default();
+        inp.params.push(Value::vector(&uv).unwrap());
+        let identity = construct(
+            &(0..4)
+                .map(|r| Value::vector(&[0, 1, 2, 3].map(|c| if c == r { 1.0 } else { 0.0 })).unwrap())
+                .collect::<Vec<_>>(),
+            true,
+            Precision::F64,
+        )
+        .unwrap();
+        inp.predefined.insert("__mvp", identity);
+        inp.predefined.insert("__position", Value::vector(&[0.0, 0.0, 0.0, w]).unwrap());
+        inp
+    }
+
+    fn comps(v: &Value) -> Vec<f64> {
+        v.as_vector().unwrap().as_slice().to_vec()
+    }
+
+    #[test]
+    fn vertex_values_are_interpolated_perspective_correctly() {
+        let p = program("surface shader float4 s(float4 uv) { return uv; }");
+        let vs =
+            [vertex([0.0, 0.0, 0.0, 1.0], 1.0), vertex([1.0, 0.0, 0.0, 1.0], 2.0), vertex([0.0, 1.0, 0.0, 1.0], 4.0)];
+        let b = [0.2, 0.3, 0.5];
+        let got = comps(&shade_triangle(&p, &vs, b, Precision::F64, &NoTextures, &FragmentInputs::default()).unwrap());
+        let w = [1.0, 2.0, 4.0];
+        let total: f64 = (0..3).map(|i| b[i] / w[i]).sum();
+        assert!((got[0] - (b[1] / w[1]) / total).abs() < 1e-12, "{got:?}");
+        assert!((got[1] - (b[2] / w[2]) / total).abs() < 1e-12, "{got:?}");
+        assert!((got[3] - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn where_a_value_is_computed_changes_the_result() {
+        // normalize per vertex then interpolate, versus interpolate then
+        // normalize per fragment: the chapter's speed/quality lever.
+        let per_vertex =
+            program("surface shader float4 s(float4 uv) { float3 n = normalize(rgb(uv)); return {n, 1}; }");
+        let per_fragment = program(
+            "surface shader float4 s(float4 uv) { fragment float3 n = rgb(uv); n = normalize(n); return {n, 1}; }",
+        );
+        let vs =
+            [vertex([1.0, 0.0, 0.0, 1.0], 1.0), vertex([0.0, 1.0, 0.0, 1.0], 1.0), vertex([0.0, 0.0, 1.0, 1.0], 1.0)];
+        let b = [1.0 / 3.0; 3];
+        let frag = FragmentInputs::default();
+        let a = comps(&shade_triangle(&per_vertex, &vs, b, Precision::F64, &NoTextures, &frag).unwrap());
+        let f = comps(&shade_triangle(&per_fragment, &vs, b, Precision::F64, &NoTextures, &frag).unwrap());
+        let len = |v: &[f64]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        assert!((len(&f) - 1.0).abs() < 1e-12, "normalised per fragment: unit length");
+        assert!((len(&a) - 1.0 / 3f64.sqrt()).abs() < 1e-12, "interpolated unit vectors are shorter: {}", len(&a));
+    }
+}

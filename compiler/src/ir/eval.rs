@@ -61,7 +61,21 @@ fn run(
     textures: &dyn TextureSource,
     frag: &FragmentInputs,
 ) -> Result<Vec<Option<Value>>, EvalError> {
-    let mut vals: Vec<Option<Value>> = vec![None; p.nodes.len()];
+    run_partial(p, which, &vec![None; p.nodes.len()], inputs, precision, textures, frag)
+}
+
+/// Evaluates the nodes in `which`, reading operands from `known` when they
+/// are not in `which`.
+fn run_partial(
+    p: &Program,
+    which: &[bool],
+    known: &[Option<Value>],
+    inputs: &Inputs,
+    precision: Precision,
+    textures: &dyn TextureSource,
+    frag: &FragmentInputs,
+) -> Result<Vec<Option<Value>>, EvalError> {
+    let mut vals: Vec<Option<Value>> = known.to_vec();
     for (i, n) in p.nodes.iter().enumerate() {
         if !which[i] {
             continue;
@@ -120,4 +134,63 @@ pub fn host_values(p: &Program, inputs: &Inputs, precision: Precision) -> Result
     let which: Vec<bool> = p.nodes.iter().zip(&live).map(|(n, &l)| l && n.stage <= Level::PrimitiveGroup).collect();
     let vals = run(p, &which, inputs, precision, &crate::interp::texture::NoTextures, &FragmentInputs::default())?;
     Ok(vals.into_iter().enumerate().filter_map(|(i, v)| v.map(|v| (Handle(i as u32), v))).collect())
+}
+
+/// One triangle through the whole pipeline: the host program once, the
+/// vertex program at each of the three vertices (each with its own vertex
+/// inputs), then the fragment program at barycentric point `bary`, reading
+/// vertex values interpolated perspective-correctly (weights divided by
+/// each vertex's clip-space w), as the GPU's rasteriser does.
+pub fn shade_triangle(
+    p: &Program,
+    vertices: &[Inputs; 3],
+    bary: [f64; 3],
+    precision: Precision,
+    textures: &dyn TextureSource,
+    frag: &FragmentInputs,
+) -> Result<Value, EvalError> {
+    let live = p.live();
+    let upto_vertex: Vec<bool> = p.nodes.iter().zip(&live).map(|(n, &l)| l && n.stage <= Level::Vertex).collect();
+    let per_vertex: Vec<Vec<Option<Value>>> =
+        vertices.iter().map(|v| run(p, &upto_vertex, v, precision, textures, frag)).collect::<Result<_, _>>()?;
+    let w: Vec<f64> = per_vertex
+        .iter()
+        .map(|vals| {
+            vals[p.position.0 as usize].as_ref().and_then(|v| v.as_vector()).and_then(|v| v.get(3)).unwrap_or(1.0)
+        })
+        .collect();
+    let weights: Vec<f64> = (0..3).map(|i| bary[i] / w[i]).collect();
+    let total: f64 = weights.iter().sum();
+    let mut vals: Vec<Option<Value>> = vec![None; p.nodes.len()];
+    for (i, n) in p.nodes.iter().enumerate() {
+        if !upto_vertex[i] {
+            continue;
+        }
+        vals[i] = match n.stage {
+            // Uniform over the draw: any vertex's value.
+            Level::Constant | Level::PrimitiveGroup => per_vertex[0][i].clone(),
+            _ => interpolate(&per_vertex, i, &weights, total, precision),
+        };
+    }
+    // The fragment program, with vertex values now interpolated.
+    let mut fragment_only = vec![false; p.nodes.len()];
+    for (i, n) in p.nodes.iter().enumerate() {
+        fragment_only[i] = live[i] && n.stage == Level::Fragment;
+    }
+    let fragment = run_partial(p, &fragment_only, &vals, &vertices[0], precision, textures, frag)?;
+    fragment[p.color.0 as usize].clone().ok_or(EvalError::Unbound("color".into()))
+}
+
+fn interpolate(
+    per_vertex: &[Vec<Option<Value>>],
+    i: usize,
+    weights: &[f64],
+    total: f64,
+    p: Precision,
+) -> Option<Value> {
+    let comps: Vec<Vec<f64>> =
+        per_vertex.iter().map(|v| v[i].as_ref()?.as_vector().map(|x| x.as_slice().to_vec())).collect::<Option<_>>()?;
+    let n = comps[0].len();
+    let mixed: Vec<f64> = (0..n).map(|k| (0..3).map(|j| weights[j] * comps[j][k]).sum::<f64>() / total).collect();
+    Value::vector(&mixed).map(|v| v.rounded(p))
 }
