@@ -184,3 +184,20 @@ fn emitted_code_snapshots() {
         insta::assert_snapshot!(format!("glsl_{stem}"), format!("{v}\n{f}"));
     }
 }
+
+#[test]
+fn deformation_shader_output_validates() {
+    let a = analyze_repo_file("tests/fixtures/deformation/wave.rtsl");
+    let shader = a.select_shader(None).unwrap();
+    let ripple = a.select_shader(Some("ripple")).unwrap();
+    let p = a.lower_with(shader, &[LightBinding::default_light()], Some(ripple)).unwrap();
+    assert!(p.deformation.is_some());
+    let (wgsl, _, plan) = emit(&p, &a.sources, Target::Wgsl);
+    validate_wgsl("wave", &wgsl);
+    assert!(plan.attributes.iter().any(|x| x.source == "deformation"));
+    let (v, f, _) = emit(&p, &a.sources, Target::Glsl);
+    validate_glsl("wave", "vert", &v);
+    validate_glsl("wave", "frag", &f);
+    // P (for N.L lighting) and the clip position both use the rippled point.
+    assert!(v.contains("sin("), "{v}");
+}

@@ -8,6 +8,7 @@ use clap::ValueEnum;
 use rtsl_compiler::backend::{emit, interface::interface, Target};
 use rtsl_compiler::binding::{parse_light, resolve};
 use rtsl_compiler::ir::build::LightBinding;
+use rtsl_compiler::syntax::ast::FnKind;
 use rtsl_compiler::{analyze, ir, FsLoader, Options};
 
 use crate::{project, render};
@@ -42,6 +43,9 @@ pub struct BuildArgs {
     /// A file with light shaders to bind from (repeatable).
     #[arg(long = "light-file", value_name = "FILE")]
     light_files: Vec<PathBuf>,
+    /// A deformation shader to bind: its result replaces `__position`.
+    #[arg(long, value_name = "NAME")]
+    deformation: Option<String>,
     /// The surface shader, when the file has several.
     #[arg(long, value_name = "NAME")]
     shader: Option<String>,
@@ -109,7 +113,18 @@ pub fn run(args: &BuildArgs) -> ExitCode {
             }
         }
     };
-    let program = match a.lower(shader, &lights) {
+    let deformation_name = args.deformation.clone().or_else(|| project.deformation.clone());
+    let deformation = match deformation_name {
+        None => None,
+        Some(name) => {
+            let found = a.shaders(FnKind::DeformationShader).into_iter().find(|&f| a.ast.function(f).name.name == name);
+            match found {
+                Some(f) => Some(f),
+                None => return fail(2, format!("[bind-unknown-deformation] no deformation shader `{name}`")),
+            }
+        }
+    };
+    let program = match a.lower_with(shader, &lights, deformation) {
         Ok(p) => p,
         Err(diags) => {
             let mut b = analyze(&args.file, a.sources.get(a.root).text.clone(), &FsLoader, &options);

@@ -5,6 +5,7 @@
 //! ```toml
 //! light_files = ["lights/common.rtsl"]
 //! include = ["include"]
+//! deformation = "ripple"
 //!
 //! [[light]]
 //! shader = "simple_light"
@@ -29,6 +30,7 @@ struct Raw {
     include: Vec<PathBuf>,
     #[serde(default)]
     light: Vec<RawLight>,
+    deformation: Option<String>,
 }
 
 #[derive(Deserialize, Debug)]
@@ -53,6 +55,8 @@ pub struct Project {
     pub light_files: Vec<PathBuf>,
     pub include: Vec<PathBuf>,
     pub lights: Vec<LightSpec>,
+    /// The deformation shader `rtsl build` binds when `--deformation` is not given.
+    pub deformation: Option<String>,
 }
 
 /// The nearest `rtsl.toml` at or above `start`'s directory.
@@ -106,6 +110,7 @@ pub fn load(path: &Path) -> Result<Project, String> {
         light_files: raw.light_files.into_iter().map(|p| base.join(p)).collect(),
         include: raw.include.into_iter().map(|p| base.join(p)).collect(),
         lights,
+        deformation: raw.deformation,
     })
 }
 

@@ -118,3 +118,24 @@ fn project_file_names_light_files_and_lights() {
     // The shader checks on its own too (the default headlight).
     assert!(rtsl(&["check", "tests/fixtures/project/shaders/lit.rtsl"]).status.success());
 }
+
+#[test]
+fn a_deformation_shader_replaces_the_position() {
+    let file = "tests/fixtures/deformation/wave.rtsl";
+    let o = rtsl(&["build", file, "--target", "interface", "--deformation", "ripple"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let sources: Vec<&str> =
+        v["attributes"].as_array().unwrap().iter().map(|a| a["source"].as_str().unwrap()).collect();
+    assert!(sources.contains(&"deformation"), "ripple's uv is a vertex attribute: {sources:?}");
+    let uniforms: Vec<&str> =
+        v["uniform_block"]["fields"].as_array().unwrap().iter().map(|u| u["name"].as_str().unwrap()).collect();
+    assert!(uniforms.contains(&"deform_time") && uniforms.contains(&"deform_amplitude"), "{uniforms:?}");
+    let wgsl = String::from_utf8_lossy(&rtsl(&["build", file, "--deformation", "ripple"]).stdout).into_owned();
+    assert!(wgsl.contains("sin("), "the ripple is computed in the vertex program");
+    let plain = String::from_utf8_lossy(&rtsl(&["build", file]).stdout).into_owned();
+    assert!(!plain.contains("sin("));
+    let o = rtsl(&["build", file, "--deformation", "nope"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("[bind-unknown-deformation]"));
+}

@@ -129,18 +129,30 @@ impl Analysis {
     /// inferred again for this binding (a light shader's result is `Cl`);
     /// any error there is returned instead.
     pub fn lower(&self, shader: FnId, lights: &[ir::build::LightBinding]) -> Result<ir::Program, Vec<Diagnostic>> {
+        self.lower_with(shader, lights, None)
+    }
+
+    /// As [`Analysis::lower`], with a deformation shader whose result
+    /// replaces `__position` downstream.
+    pub fn lower_with(
+        &self,
+        shader: FnId,
+        lights: &[ir::build::LightBinding],
+        deformation: Option<FnId>,
+    ) -> Result<ir::Program, Vec<Diagnostic>> {
         let bound: Vec<FnId> = lights.iter().filter_map(|l| l.shader).collect();
         if bound.is_empty() {
-            // The default binding: the table `analyze` computed is the one.
-            return Ok(ir::build::build(self, shader, lights, &self.freq));
+            // The default binding: the table `analyze` computed is the one
+            // (it analysed every deformation shader too).
+            return Ok(ir::build::build(self, shader, lights, deformation, &self.freq));
         }
         let mut diags = Vec::new();
-        let table = check::freq::infer_bound(&self.ast, &self.sema, shader, &bound, &mut diags);
+        let table = check::freq::infer_bound(&self.ast, &self.sema, shader, &bound, deformation, &mut diags);
         diags.retain(|d| d.severity == Severity::Error);
         diagnostic::sort_and_dedup(&mut diags);
         if !diags.is_empty() {
             return Err(diags);
         }
-        Ok(ir::build::build(self, shader, lights, &table))
+        Ok(ir::build::build(self, shader, lights, deformation, &table))
     }
 }

@@ -122,6 +122,7 @@ pub fn plan(p: &Program) -> Plan {
             (Op::Input(Input::LightPosition(l)), _) => format!("light{l}_position"),
             (Op::Input(Input::LightParam { light, name, .. }), _) => format!("light{light}_{}", ident(name)),
             (Op::Input(Input::Viewport), _) => "viewport".to_string(),
+            (Op::Input(Input::DeformParam { name, .. }), _) => format!("deform_{}", ident(name)),
             (_, Some(name)) => format!("{}_{i}", ident(name)),
             _ => format!("t{i}"),
         };
@@ -162,7 +163,11 @@ pub fn plan(p: &Program) -> Plan {
                 plan.textures.push(Texture { name: ident(name), dimension: dim.name(), binding, param: *index });
             }
             (Op::Input(input), Level::Vertex) => {
-                let source = if matches!(input, Input::Param { .. }) { "parameter" } else { "predefined" };
+                let source = match input {
+                    Input::Param { .. } => "parameter",
+                    Input::DeformParam { .. } => "deformation",
+                    _ => "predefined",
+                };
                 let location = plan.attributes.len() as u32;
                 let name = plan.names[i].clone();
                 plan.attributes.push(Attribute { location, name, ty: node.ty.name(), source, node: h });
@@ -178,6 +183,7 @@ pub fn plan(p: &Program) -> Plan {
                     Input::Predefined(_) => "predefined",
                     Input::LightPosition(_) | Input::LightParam { .. } => "light",
                     Input::Viewport => "viewport",
+                    Input::DeformParam { .. } => "deformation",
                 };
                 let name = plan.names[i].clone();
                 add_uniform(&mut plan, name, node.ty, source, Some(h));

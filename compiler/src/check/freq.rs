@@ -280,12 +280,20 @@ pub fn infer(ast: &Ast, sema: &Sema, diags: &mut Vec<Diagnostic>) -> FreqTable {
 
 /// Frequencies of one surface shader under `binding` (for building it),
 /// after its bound light shaders.
-pub fn infer_bound(ast: &Ast, sema: &Sema, shader: FnId, lights: &[FnId], diags: &mut Vec<Diagnostic>) -> FreqTable {
+pub fn infer_bound(
+    ast: &Ast,
+    sema: &Sema,
+    shader: FnId,
+    lights: &[FnId],
+    deformation: Option<FnId>,
+    diags: &mut Vec<Diagnostic>,
+) -> FreqTable {
     let mut table = FreqTable { expr: vec![None; ast.exprs.len()], ..FreqTable::default() };
     let mut called = vec![false; ast.functions.len()];
     let fix = (0, FIXPOINT_WORK_BASE.saturating_add(FIXPOINT_WORK_PER_EXPR.saturating_mul(ast.exprs.len())), false);
     let mut roots: Vec<(FnId, Binding)> = lights.iter().map(|&l| (l, Binding::Default)).collect();
     roots.dedup_by_key(|r| r.0);
+    roots.extend(deformation.map(|d| (d, Binding::Default)));
     roots.push((shader, if lights.is_empty() { Binding::Default } else { Binding::Lights(lights.to_vec()) }));
     for (f, binding) in roots {
         let mut ev = Eval::new(ast, sema, diags, &mut table, Some(f), std::mem::take(&mut called));

@@ -53,15 +53,31 @@ impl Default for Passes {
     }
 }
 
-pub fn build(a: &Analysis, shader: FnId, lights: &[LightBinding], table: &FreqTable) -> Program {
-    build_with(a, shader, lights, table, Passes::default())
+pub fn build(
+    a: &Analysis,
+    shader: FnId,
+    lights: &[LightBinding],
+    deformation: Option<FnId>,
+    table: &FreqTable,
+) -> Program {
+    build_with(a, shader, lights, deformation, table, Passes::default())
 }
 
-pub fn build_with(a: &Analysis, shader: FnId, lights: &[LightBinding], table: &FreqTable, passes: Passes) -> Program {
+/// Lowers `shader` with `lights` and an optional deformation shader, whose
+/// result replaces `__position` everywhere downstream (P, Pobj, the clip
+/// position).
+pub fn build_with(
+    a: &Analysis,
+    shader: FnId,
+    lights: &[LightBinding],
+    deformation: Option<FnId>,
+    table: &FreqTable,
+    passes: Passes,
+) -> Program {
     let mut levels = HashMap::new();
     for e in &table.entries {
         if let (Some(f), Some(s)) = (e.freq, e.shader) {
-            if s == shader || lights.iter().any(|l| l.shader == Some(s)) {
+            if s == shader || Some(s) == deformation || lights.iter().any(|l| l.shader == Some(s)) {
                 levels.insert((e.span, e.call_path.clone(), e.kind), f);
             }
         }
@@ -78,7 +94,25 @@ pub fn build_with(a: &Analysis, shader: FnId, lights: &[LightBinding], table: &F
         light: None,
         n_lights: lights.len().max(1),
         cl: Vec::new(),
+        deformed: None,
     };
+    let mut deformation_info = None;
+    if let Some(d) = deformation {
+        let f = a.ast.function(d);
+        let mut args = Vec::new();
+        let mut params = Vec::new();
+        for (i, p) in f.params.iter().enumerate() {
+            let ty = p.ty.unwrap_or(Type::Error);
+            let level = b.level(p.name.span, DeclKind::Parameter).map_or(Level::Vertex, |f| f.level);
+            params.push((p.name.name.clone(), ty, level));
+            let input = Input::DeformParam { index: i, name: p.name.name.clone() };
+            args.push(V::One(b.input(input, ty, level, p.name.span)));
+        }
+        let r = b.function(d, args);
+        let r = b.one(r);
+        b.deformed = Some(r);
+        deformation_info = Some((f.name.name.clone(), params));
+    }
     let lights: Vec<LightBinding> =
         if lights.is_empty() { vec![LightBinding::default_light()] } else { lights.to_vec() };
     // Each light's colour, evaluated in light context.
@@ -133,6 +167,7 @@ pub fn build_with(a: &Analysis, shader: FnId, lights: &[LightBinding], table: &F
         position,
         lights: program_lights,
         params,
+        deformation: deformation_info,
         warnings: Vec::new(),
     };
     program.warnings = dead_parameters(a, shader, &program);
@@ -179,6 +214,8 @@ struct Builder<'a> {
     light: Option<usize>,
     n_lights: usize,
     cl: Vec<Handle>,
+    /// The deformation shader's result, which stands for `__position`.
+    deformed: Option<Handle>,
 }
 
 impl Builder<'_> {
@@ -279,6 +316,9 @@ impl Builder<'_> {
     }
 
     fn predefined_input(&mut self, name: &'static str, span: Span) -> Handle {
+        if let (Some(h), "__position") = (self.deformed, name) {
+            return h;
+        }
         let name = match name {
             "__objnormal" => "__normal",
             "__objbinormal" => "__binormal",

@@ -24,6 +24,8 @@ pub struct Inputs {
     pub light_params: Vec<Vec<Value>>,
     /// `{width, height, 0, 0}` in pixels.
     pub viewport: [f64; 4],
+    /// The deformation shader's parameters by index.
+    pub deformation_params: Vec<Value>,
 }
 
 fn input(inputs: &Inputs, i: &Input) -> Result<Value, EvalError> {
@@ -36,6 +38,7 @@ fn input(inputs: &Inputs, i: &Input) -> Result<Value, EvalError> {
             inputs.light_params.get(*light).and_then(|v| v.get(*index)).cloned().ok_or_else(missing)
         }
         Input::Viewport => Value::vector(&inputs.viewport).ok_or_else(missing),
+        Input::DeformParam { index, .. } => inputs.deformation_params.get(*index).cloned().ok_or_else(missing),
     }
 }
 

@@ -31,6 +31,8 @@ pub enum Input {
     LightParam { light: usize, index: usize, name: String },
     /// Viewport size in pixels `{width, height, 0, 0}`, for `xyz_screen`.
     Viewport,
+    /// A parameter of the bound deformation shader.
+    DeformParam { index: usize, name: String },
 }
 
 /// A float constant's bits (so nodes can be hashed).
@@ -95,6 +97,8 @@ pub struct Program {
     pub lights: Vec<Light>,
     /// Surface-shader parameters: name, type and stage (as the table says).
     pub params: Vec<(String, Type, Level)>,
+    /// The bound deformation shader's name and parameters, if any.
+    pub deformation: Option<(String, Vec<(String, Type, Level)>)>,
     /// Warnings found while lowering (`dead-parameter`).
     pub warnings: Vec<crate::Diagnostic>,
 }

@@ -17,6 +17,7 @@ pub fn print(p: &Program) -> String {
             Op::Input(Input::LightPosition(l)) => format!("light{l}.position"),
             Op::Input(Input::LightParam { light, name, .. }) => format!("light{light}.{name}"),
             Op::Input(Input::Viewport) => "viewport".to_string(),
+            Op::Input(Input::DeformParam { name, .. }) => format!("deformation.{name}"),
             Op::Unary(o, a) => format!("{o:?} %{}", a.0),
             Op::Binary(o, a, b) => format!("%{} {} %{}", a.0, o.as_str(), b.0),
             Op::Index(a, k) => format!("%{}[{k}]", a.0),
