@@ -310,14 +310,7 @@ impl Checker<'_> {
                         }
                     }
                     if let (Some((Level::Constant, _)), None, false) = (d.mods.freq, d.init, broken) {
-                        self.diags.push(
-                            Diagnostic::new(
-                                Code::DeclMissingInitializer,
-                                d.name.span,
-                                format!("constant `{}` has no value", d.name.name),
-                            )
-                            .label("needs `= value`"),
-                        );
+                        self.diags.push(crate::syntax::missing_initializer(&d.name));
                     }
                     let t = d.init.map(|e| self.expr(&mut cx, e));
                     if let (Some(t), Some(e), false) = (t, d.init, broken) {

@@ -99,15 +99,7 @@ pub fn build_with(
     let mut deformation_info = None;
     if let Some(d) = deformation {
         let f = a.ast.function(d);
-        let mut args = Vec::new();
-        let mut params = Vec::new();
-        for (i, p) in f.params.iter().enumerate() {
-            let ty = p.ty.unwrap_or(Type::Error);
-            let level = b.level(p.name.span, DeclKind::Parameter).map_or(Level::Vertex, |f| f.level);
-            params.push((p.name.name.clone(), ty, level));
-            let input = Input::DeformParam { index: i, name: p.name.name.clone() };
-            args.push(V::One(b.input(input, ty, level, p.name.span)));
-        }
+        let (args, params) = b.shader_inputs(f, |index, name| Input::DeformParam { index, name });
         let r = b.function(d, args);
         let r = b.one(r);
         b.deformed = Some(r);
@@ -146,14 +138,7 @@ pub fn build_with(
         program_lights.push(Light { shader: name, position: l.position, params });
     }
     let f = a.ast.function(shader);
-    let mut args = Vec::new();
-    let mut params = Vec::new();
-    for (i, p) in f.params.iter().enumerate() {
-        let ty = p.ty.unwrap_or(Type::Error);
-        let level = b.level(p.name.span, DeclKind::Parameter).map_or(Level::Vertex, |f| f.level);
-        params.push((p.name.name.clone(), ty, level));
-        args.push(V::One(b.input(Input::Param { index: i, name: p.name.name.clone() }, ty, level, p.name.span)));
-    }
+    let (args, params) = b.shader_inputs(f, |index, name| Input::Param { index, name });
     let color = b.function(shader, args);
     let color = b.one(color);
     let span = f.name.span;
@@ -219,6 +204,25 @@ struct Builder<'a> {
 }
 
 impl Builder<'_> {
+    /// One input per parameter of a surface or deformation shader, at the
+    /// frequency the table gives it.
+    #[allow(clippy::type_complexity)]
+    fn shader_inputs(
+        &mut self,
+        f: &Function,
+        input: fn(usize, String) -> Input,
+    ) -> (Vec<V>, Vec<(String, Type, Level)>) {
+        let mut args = Vec::new();
+        let mut params = Vec::new();
+        for (i, p) in f.params.iter().enumerate() {
+            let ty = p.ty.unwrap_or(Type::Error);
+            let level = self.level(p.name.span, DeclKind::Parameter).map_or(Level::Vertex, |f| f.level);
+            params.push((p.name.name.clone(), ty, level));
+            args.push(V::One(self.input(input(i, p.name.name.clone()), ty, level, p.name.span)));
+        }
+        (args, params)
+    }
+
     fn level(&self, span: Span, kind: DeclKind) -> Option<Freq> {
         self.levels.get(&(span, self.path.clone(), kind)).copied()
     }

@@ -123,6 +123,12 @@ fn field_children(node: Node, field: u16) -> Vec<Node> {
     node.children_by_field_id(id, &mut cursor).collect()
 }
 
+/// `constant` declarations must give their value (file scope and bodies).
+pub(crate) fn missing_initializer(name: &Ident) -> Diagnostic {
+    Diagnostic::new(Code::DeclMissingInitializer, name.span, format!("constant `{}` has no value", name.name))
+        .label("needs `= value`")
+}
+
 /// Words of the grammar that cannot name a variable, parameter or function.
 const KEYWORDS: &[&str] = &[
     "surface",
@@ -233,14 +239,7 @@ impl Lowerer<'_> {
                             );
                         }
                         if d.init.is_none() {
-                            self.diags.push(
-                                Diagnostic::new(
-                                    Code::DeclMissingInitializer,
-                                    d.name.span,
-                                    format!("constant `{}` has no value", d.name.name),
-                                )
-                                .label("needs `= value`"),
-                            );
+                            self.diags.push(missing_initializer(&d.name));
                         }
                         self.ast.constants.push(d);
                     }

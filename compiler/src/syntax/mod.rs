@@ -4,6 +4,7 @@ pub mod ast;
 mod errors;
 mod lower;
 
+pub(crate) use lower::missing_initializer;
 pub use lower::{parse_file, ParsedFile};
 
 /// Expressions nested deeper than this are not analysed (`limit-nesting`).
