@@ -20,6 +20,9 @@ fi
 echo "== rustfmt"
 cargo fmt --all -- --check
 
+echo "== clippy"
+cargo clippy --workspace --all-targets --locked -q -- -D warnings
+
 echo "== grammar (installs tree-sitter-cli 0.27.1 when missing)"
 scripts/grammar-check.sh
 

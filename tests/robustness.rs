@@ -468,7 +468,7 @@ fn deep_nesting_of_every_kind() {
 
 #[test]
 fn two_hundred_nested_parentheses_are_legal() {
-    assert!(200 < MAX_NESTING);
+    const { assert!(200 < MAX_NESTING) };
     let text = shader_returning(&nested("(", "{1, 1, 1, 1}", ")", 200));
     let a = check_generated("200 nested parentheses", &text, 2.0);
     assert_eq!(summarize(&a), Vec::<String>::new());

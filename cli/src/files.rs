@@ -24,7 +24,7 @@ impl<'a> Files<'a> for Sources<'a> {
         f.line_range(line_index)
             .or_else(|| {
                 // One past the last line: an empty range at the end.
-                (line_index == f.line_count()).then(|| f.text.len()..f.text.len())
+                (line_index == f.line_count()).then_some(f.text.len()..f.text.len())
             })
             .ok_or(Error::LineTooLarge { given: line_index, max: f.line_count() })
     }

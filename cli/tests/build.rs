@@ -30,7 +30,7 @@ fn every_target_builds_the_corpus() {
         let v: serde_json::Value = serde_json::from_slice(&iface.stdout).expect("interface is JSON");
         assert_eq!(v["schema"], "rtsl.interface/1");
         assert_eq!(v["lights"][0]["shader"], "default_light");
-        assert!(v["uniform_block"]["size"].as_u64().unwrap() % 16 == 0);
+        assert!(v["uniform_block"]["size"].as_u64().unwrap().is_multiple_of(16));
     }
 }
 

@@ -24,8 +24,8 @@ pub fn distance(a: &str, b: &str) -> usize {
     for (i, row) in d.iter_mut().enumerate() {
         row[0] = 2 * i;
     }
-    for j in 0..=m {
-        d[0][j] = 2 * j;
+    for (j, cell) in d[0].iter_mut().enumerate() {
+        *cell = 2 * j;
     }
     for i in 1..=n {
         for j in 1..=m {

@@ -83,7 +83,7 @@ fn run_partial(
         if !which[i] {
             continue;
         }
-        let get = |h: &Handle| vals[h.0 as usize].clone().ok_or(EvalError::Unbound(format!("node %{}", h.0)));
+        let get = |h: &Handle| vals[h.0 as usize].ok_or(EvalError::Unbound(format!("node %{}", h.0)));
         let v = match &n.op {
             Op::Const(bits) => {
                 let c: Vec<f64> = bits.iter().map(|b| b.get()).collect();
@@ -127,7 +127,7 @@ pub fn color(
     frag: &FragmentInputs,
 ) -> Result<Value, EvalError> {
     let vals = evaluate(p, inputs, precision, textures, frag)?;
-    vals[p.color.0 as usize].clone().ok_or(EvalError::Unbound("color".into()))
+    vals[p.color.0 as usize].ok_or(EvalError::Unbound("color".into()))
 }
 
 /// The host program: the live primitive-group nodes, evaluated once per
@@ -171,7 +171,7 @@ pub fn shade_triangle(
         }
         vals[i] = match n.stage {
             // Uniform over the draw: any vertex's value.
-            Level::Constant | Level::PrimitiveGroup => per_vertex[0][i].clone(),
+            Level::Constant | Level::PrimitiveGroup => per_vertex[0][i],
             _ => interpolate(&per_vertex, i, &weights, total, precision),
         };
     }
@@ -181,7 +181,7 @@ pub fn shade_triangle(
         fragment_only[i] = live[i] && n.stage == Level::Fragment;
     }
     let fragment = run_partial(p, &fragment_only, &vals, &vertices[0], precision, textures, frag)?;
-    fragment[p.color.0 as usize].clone().ok_or(EvalError::Unbound("color".into()))
+    fragment[p.color.0 as usize].ok_or(EvalError::Unbound("color".into()))
 }
 
 fn interpolate(

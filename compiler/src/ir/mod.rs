@@ -76,6 +76,9 @@ pub struct Node {
     pub name: Option<String>,
 }
 
+/// A shader parameter as the program sees it: name, type, stage.
+pub type ParamInfo = (String, Type, Level);
+
 /// One bound light of the program.
 #[derive(Clone, Debug)]
 pub struct Light {
@@ -96,9 +99,9 @@ pub struct Program {
     pub position: Handle,
     pub lights: Vec<Light>,
     /// Surface-shader parameters: name, type and stage (as the table says).
-    pub params: Vec<(String, Type, Level)>,
+    pub params: Vec<ParamInfo>,
     /// The bound deformation shader's name and parameters, if any.
-    pub deformation: Option<(String, Vec<(String, Type, Level)>)>,
+    pub deformation: Option<(String, Vec<ParamInfo>)>,
     /// Warnings found while lowering (`dead-parameter`).
     pub warnings: Vec<crate::Diagnostic>,
 }
