@@ -20,6 +20,10 @@ enum Src {
     /// One file, analysed and then lowered with the default light (the
     /// diagnostics of `rtsl build`).
     Build(&'static str),
+    /// One file and `--light` specs (binding diagnostics).
+    Bind(&'static str, &'static [&'static str]),
+    /// One file and a `--deformation` name.
+    BindDeformation(&'static str, &'static str),
 }
 
 /// One expected diagnostic. Spans are `line:col-line:col`, 1-based, with
@@ -47,6 +51,11 @@ struct Case {
     /// Every diagnostic of the source, in order.
     expect: &'static [Expect],
 }
+
+/// A surface shader with one light shader, for the binding cases.
+const LIT: &str = "light shader float4 lamp(float4 color) { return color; }
+surface shader float4 lit(float4 albedo) { return albedo * integrate(Cl); }
+";
 
 static CASES: &[Case] = &[
     // ---- syntax ----------------------------------------------------------
@@ -826,6 +835,40 @@ surface shader float4 shade(float4 c) {
         }],
     },
     Case {
+        code: Code::BindSyntax,
+        src: Src::Bind(LIT, &["lamp:color=[1,1,1"]),
+        expect: &[d(Code::BindSyntax, "<bindings>:1:14-1:26", "unbalanced brackets")],
+    },
+    Case {
+        code: Code::BindUnknownLight,
+        src: Src::Bind(LIT, &["lmap"]),
+        expect: &[Expect {
+            notes: &["light shaders: lamp"],
+            ..d(Code::BindUnknownLight, "<bindings>:1:9-1:13", "no light shader `lmap`; did you mean `lamp`?")
+        }],
+    },
+    Case {
+        code: Code::BindUnknownParameter,
+        src: Src::Bind(LIT, &["lamp:colour=[1,1,1,1]"]),
+        expect: &[Expect {
+            notes: &["parameters: color"],
+            ..d(Code::BindUnknownParameter, "<bindings>:1:14-1:20", "light shader `lamp` has no parameter `colour`")
+        }],
+    },
+    Case {
+        code: Code::BindValue,
+        src: Src::Bind(LIT, &["lamp:position=[0,0,1],color=[1,1]"]),
+        expect: &[d(Code::BindValue, "<bindings>:1:31-1:36", "parameter `color` of `lamp` takes 4 number(s), found 2")],
+    },
+    Case {
+        code: Code::BindUnknownDeformation,
+        src: Src::BindDeformation(LIT, "wobble"),
+        expect: &[Expect {
+            notes: &["deformation shaders: none"],
+            ..d(Code::BindUnknownDeformation, "<bindings>:1:15-1:21", "no deformation shader `wobble`")
+        }],
+    },
+    Case {
         code: Code::DeadParameter,
         src: Src::Build(
             "surface shader float4 shade(float4 uv, float4 tint) {
@@ -1167,6 +1210,17 @@ fn call_fan_out() -> Vec<(String, String)> {
 fn run(src: &Src) -> Analysis {
     let files: Vec<(String, String)> = match src {
         Src::Text(t) => return analyze_str(t),
+        Src::Bind(t, specs) => {
+            let mut a = analyze_str(t);
+            let b: Vec<(String, String)> = specs.iter().map(|s| ("--light".to_string(), s.to_string())).collect();
+            let _ = rtsl_compiler::binding::bind_lights(&mut a, &b);
+            return a;
+        }
+        Src::BindDeformation(t, name) => {
+            let mut a = analyze_str(t);
+            let _ = rtsl_compiler::binding::bind_deformation(&mut a, "--deformation", name);
+            return a;
+        }
         Src::Build(t) => {
             let mut a = analyze_str(t);
             let shader = a.select_shader(None).expect("a surface shader");

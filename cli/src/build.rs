@@ -6,9 +6,8 @@ use std::process::ExitCode;
 
 use clap::ValueEnum;
 use rtsl_compiler::backend::{emit, interface::interface, Target};
-use rtsl_compiler::binding::{parse_light, resolve};
+use rtsl_compiler::binding::{bind_deformation, bind_lights};
 use rtsl_compiler::ir::build::LightBinding;
-use rtsl_compiler::syntax::ast::FnKind;
 use rtsl_compiler::{analyze, ir, FsLoader, Options};
 
 use crate::{project, render};
@@ -78,66 +77,48 @@ pub fn run(args: &BuildArgs) -> ExitCode {
     let mut light_files = args.light_files.clone();
     light_files.extend(project.light_files.iter().cloned());
     let options = Options { include_dirs: include, light_files };
-    let a = analyze(&args.file, text, &FsLoader, &options);
+    let mut a = analyze(&args.file, text, &FsLoader, &options);
     let color = std::io::stderr().is_terminal();
-    if !a.diagnostics.is_empty() {
-        eprint!("{}", render::human::render(std::slice::from_ref(&a), color));
-    }
+    let show = |a: &rtsl_compiler::Analysis| {
+        if !a.diagnostics.is_empty() {
+            eprint!("{}", render::human::render(std::slice::from_ref(a), color));
+        }
+    };
     if a.errors() > 0 {
+        show(&a);
         return fail(1, format!("{}: {} error(s); nothing built", args.file.display(), a.errors()));
     }
     let shader = match a.select_shader(args.shader.as_deref()) {
         Ok(s) => s,
         Err(e) => return fail(2, format!("{}: {e}", args.file.display())),
     };
-    let mut specs = Vec::new();
-    for l in &args.lights {
-        match parse_light(l) {
-            Ok(s) => specs.push(s),
-            Err(e) => return fail(2, format!("--light {l}: {e}")),
-        }
-    }
-    if specs.is_empty() {
-        specs = project.lights.clone();
-    }
-    let lights = if specs.is_empty() {
-        vec![LightBinding::default_light()]
+    let bindings: Vec<(String, String)> = if args.lights.is_empty() {
+        project.lights.iter().map(|l| ("rtsl.toml light".to_string(), l.clone())).collect()
     } else {
-        match resolve(&a, &specs) {
-            Ok(l) => l,
-            Err(errors) => {
-                for e in errors {
-                    eprintln!("error{e}");
-                }
-                return ExitCode::from(2);
-            }
-        }
+        args.lights.iter().map(|l| ("--light".to_string(), l.clone())).collect()
     };
-    let deformation_name = args.deformation.clone().or_else(|| project.deformation.clone());
-    let deformation = match deformation_name {
+    let lights =
+        if bindings.is_empty() { Some(vec![LightBinding::default_light()]) } else { bind_lights(&mut a, &bindings) };
+    let deformation = match args.deformation.clone().or_else(|| project.deformation.clone()) {
         None => None,
-        Some(name) => {
-            let found = a.shaders(FnKind::DeformationShader).into_iter().find(|&f| a.ast.function(f).name.name == name);
-            match found {
-                Some(f) => Some(f),
-                None => return fail(2, format!("[bind-unknown-deformation] no deformation shader `{name}`")),
-            }
-        }
+        Some(name) => bind_deformation(&mut a, "--deformation", &name),
     };
+    if a.errors() > 0 {
+        // Binding problems are problems with the command: exit status 2.
+        show(&a);
+        return ExitCode::from(2);
+    }
+    let Some(lights) = lights else { return ExitCode::from(2) };
     let program = match a.lower_with(shader, &lights, deformation) {
         Ok(p) => p,
         Err(diags) => {
-            let mut b = analyze(&args.file, a.sources.get(a.root).text.clone(), &FsLoader, &options);
-            b.diagnostics = diags;
-            eprint!("{}", render::human::render(std::slice::from_ref(&b), color));
+            a.diagnostics = diags;
+            show(&a);
             return fail(1, "the shader does not check with these lights");
         }
     };
-    if !program.warnings.is_empty() {
-        let mut shown = analyze(&args.file, a.sources.get(a.root).text.clone(), &FsLoader, &options);
-        shown.diagnostics = program.warnings.clone();
-        eprint!("{}", render::human::render(std::slice::from_ref(&shown), color));
-    }
+    a.diagnostics.extend(program.warnings.iter().cloned());
+    show(&a);
     let outputs = outputs(&program, &a.sources, args.target);
     match &args.out_dir {
         None => {

@@ -16,7 +16,6 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use rtsl_compiler::binding::LightSpec;
 use serde::Deserialize;
 
 pub const FILE_NAME: &str = "rtsl.toml";
@@ -54,7 +53,8 @@ enum Value {
 pub struct Project {
     pub light_files: Vec<PathBuf>,
     pub include: Vec<PathBuf>,
-    pub lights: Vec<LightSpec>,
+    /// Lights, as `--light` spec text.
+    pub lights: Vec<String>,
     /// The deformation shader `rtsl build` binds when `--deformation` is not given.
     pub deformation: Option<String>,
 }
@@ -91,20 +91,15 @@ pub fn load(path: &Path) -> Result<Project, String> {
                 ))
             }
         };
-        let values = l
-            .values
-            .into_iter()
-            .map(|(k, v)| {
-                (
-                    k,
-                    match v {
-                        Value::One(x) => vec![x],
-                        Value::Many(v) => v,
-                    },
-                )
-            })
-            .collect();
-        lights.push(LightSpec { shader: l.shader, position, values });
+        let list = |v: &[f64]| format!("[{}]", v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(","));
+        let mut items: Vec<String> = position.iter().map(|p| format!("position={}", list(p))).collect();
+        for (k, v) in l.values {
+            items.push(match v {
+                Value::One(x) => format!("{k}={x}"),
+                Value::Many(v) => format!("{k}={}", list(&v)),
+            });
+        }
+        lights.push(if items.is_empty() { l.shader } else { format!("{}:{}", l.shader, items.join(",")) });
     }
     Ok(Project {
         light_files: raw.light_files.into_iter().map(|p| base.join(p)).collect(),
@@ -131,8 +126,7 @@ mod tests {
         assert_eq!(discover(&dir.join("sub")), Some(std::fs::canonicalize(&file).unwrap()));
         let p = load(&file).unwrap();
         assert_eq!(p.light_files, vec![dir.join("lights.rtsl")]);
-        assert_eq!(p.lights[0].position, Some([0.0, 0.0, 5.0, 1.0]));
-        assert_eq!(p.lights[0].values, vec![("ac".to_string(), vec![1.0]), ("lightcolor".to_string(), vec![1.0; 4])]);
+        assert_eq!(p.lights[0], "simple_light:position=[0,0,5,1],ac=1,lightcolor=[1,1,1,1]");
         std::fs::write(&file, "lights = 1\n").unwrap();
         assert!(load(&file).unwrap_err().contains("unknown field"));
         std::fs::remove_dir_all(&dir).unwrap();

@@ -177,6 +177,21 @@ other storage outside shaders and functions.";
     DeclMissingInitializer = "decl-missing-initializer", Error, "A constant without an initialiser.",
 "A `constant` declaration must give its value.";
 
+    BindSyntax = "bind-syntax", Error, "A light binding that does not parse.",
+"`--light NAME[:key=value,...]`: values are numbers or bracketed vectors
+(`lightcolor=[1,1,1,1]`), and `position=[x,y,z]` or `[x,y,z,w]` is the
+light's eye-space position.";
+    BindUnknownLight = "bind-unknown-light", Error, "A binding names a light shader that does not exist.",
+"Light shaders come from the file, its includes, `--light-file` and the
+`light_files` of `rtsl.toml`. `default_light` is the built-in headlight.";
+    BindUnknownParameter = "bind-unknown-parameter", Error, "A binding sets a parameter the light shader does not have.",
+"The note lists the light shader's parameters.";
+    BindValue = "bind-value", Error, "A bound value of the wrong size or type.",
+"A `float` parameter takes one number, a `float3` three; only float
+parameters can be bound from the command line.";
+    BindUnknownDeformation = "bind-unknown-deformation", Error, "A binding names a deformation shader that does not exist.",
+"`--deformation NAME` (or `deformation` in `rtsl.toml`) must name a
+deformation shader of the file or its includes.";
     FreqDemotion = "freq-demotion", Error, "A value flows to a lower computation frequency.",
 "Frequencies order `constant < primitive group < vertex < fragment`. A value
 computed at one frequency can be promoted to a higher one (a vertex value is
