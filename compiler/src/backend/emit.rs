@@ -133,6 +133,10 @@ impl Emitter<'_> {
         let wgsl = self.t == Target::Wgsl;
         match f {
             "frac" => format!("fract({})", a[0]),
+            "normalize" if ty.float_size().unwrap_or(1) > 1 => {
+                format!("rtsl_normalize{}({})", ty.float_size().unwrap_or(3), a[0])
+            }
+            "normalize" => format!("sign({})", a[0]),
             "rsqrt" => format!("{}({})", if wgsl { "inverseSqrt" } else { "inversesqrt" }, a[0]),
             "rcp" => format!("(1.0 / {})", a[0]),
             "clamp01" => format!(
@@ -202,12 +206,42 @@ impl Emitter<'_> {
         }
     }
 
-    fn uses_inverse(&self, k: u8) -> bool {
-        let ty = if k == 3 { Type::Matrix3 } else { Type::Matrix4 };
+    /// Does a GPU stage call built-in `f` with a result of type `ty`?
+    fn uses(&self, f: &str, ty: Type) -> bool {
         self.plan.vertex.iter().chain(&self.plan.fragment).any(|&h| {
             let n = self.p.node(h);
-            matches!(n.op, Op::Call("invert", _)) && n.ty == ty
+            matches!(n.op, Op::Call(g, _) if g == f) && n.ty == ty
         })
+    }
+
+    fn uses_inverse(&self, k: u8) -> bool {
+        self.uses("invert", if k == 3 { Type::Matrix3 } else { Type::Matrix4 })
+    }
+
+    /// `normalize` of a zero vector is the zero vector in the reference
+    /// numerics (docs/numerics.md); GPUs leave it undefined, so the back
+    /// ends guard it.
+    fn normalize_helpers(&self) -> String {
+        let mut o = String::new();
+        for n in 2..=4u8 {
+            let ty = Type::Float(n);
+            if !self.uses("normalize", ty) {
+                continue;
+            }
+            let t = self.ty(ty);
+            match self.t {
+                Target::Wgsl => writeln!(
+                    o,
+                    "fn rtsl_normalize{n}(v: {t}) -> {t} {{\n    let d = dot(v, v);\n    return select(v * inverseSqrt(d), v, d == 0.0);\n}}\n"
+                ),
+                Target::Glsl => writeln!(
+                    o,
+                    "{t} rtsl_normalize{n}({t} v) {{\n    float d = dot(v, v);\n    return d == 0.0 ? v : v * inversesqrt(d);\n}}\n"
+                ),
+            }
+            .ok();
+        }
+        o
     }
 
     fn wgsl(&self) -> String {
@@ -245,6 +279,7 @@ impl Emitter<'_> {
             writeln!(o, "    @location({}) {}: {},", v.location, v.name, self.ty(ty)).ok();
         }
         o.push_str("}\n\n");
+        o.push_str(&self.normalize_helpers());
         if self.uses_inverse(3) {
             o.push_str(WGSL_INVERSE3);
         }
@@ -304,7 +339,9 @@ impl Emitter<'_> {
         if stage == Level::Fragment {
             o.push_str("layout(location = 0) out vec4 rtsl_color;\n");
         }
-        o.push_str("\nvoid main() {\n");
+        o.push('\n');
+        o.push_str(&self.normalize_helpers());
+        o.push_str("void main() {\n");
         if stage == Level::Vertex {
             self.body(&mut o, &p.vertex, Level::Vertex);
             for v in &p.interpolants {
