@@ -24,6 +24,8 @@ enum Src {
     Bind(&'static str, &'static [&'static str]),
     /// One file and a `--deformation` name.
     BindDeformation(&'static str, &'static str),
+    /// One file, lowered with the default light and costed on a profile.
+    Cost(&'static str, &'static str),
 }
 
 /// One expected diagnostic. Spans are `line:col-line:col`, 1-based, with
@@ -869,6 +871,22 @@ surface shader float4 shade(float4 c) {
         }],
     },
     Case {
+        code: Code::LimitProfile,
+        src: Src::Cost(
+            "surface shader float4 busy(float4 uv) {
+    fragment float x = uv[0];
+    x = x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x*x;
+    return {x, x, x, 1};
+}
+",
+            "arb",
+        ),
+        expect: &[Expect {
+            notes: &["largest contributors: line 3 (49)"],
+            ..d(Code::LimitProfile, "1:23-1:27", "the fragment program needs 49 ALU instructions; `arb` allows 48")
+        }],
+    },
+    Case {
         code: Code::DeadParameter,
         src: Src::Build(
             "surface shader float4 shade(float4 uv, float4 tint) {
@@ -1214,6 +1232,17 @@ fn run(src: &Src) -> Analysis {
             let mut a = analyze_str(t);
             let b: Vec<(String, String)> = specs.iter().map(|s| ("--light".to_string(), s.to_string())).collect();
             let _ = rtsl_compiler::binding::bind_lights(&mut a, &b);
+            return a;
+        }
+        Src::Cost(t, prof) => {
+            let mut a = analyze_str(t);
+            let shader = a.select_shader(None).expect("a surface shader");
+            let p = a.lower(shader, &[rtsl_compiler::ir::build::LightBinding::default_light()]).expect("lowers");
+            let prof = rtsl_compiler::cost::profile(prof).expect("profile");
+            let plan = rtsl_compiler::backend::plan::plan(&p);
+            let cost = rtsl_compiler::cost::estimate(&p, &plan, &prof, &a.sources);
+            let span = a.ast.function(shader).name.span;
+            a.diagnostics.extend(rtsl_compiler::cost::limits(&cost, &prof, span));
             return a;
         }
         Src::BindDeformation(t, name) => {

@@ -8,7 +8,7 @@ use clap::ValueEnum;
 use rtsl_compiler::backend::{emit, interface::interface, Target};
 use rtsl_compiler::binding::{bind_deformation, bind_lights};
 use rtsl_compiler::ir::build::LightBinding;
-use rtsl_compiler::{analyze, ir, FsLoader, Options};
+use rtsl_compiler::{analyze, ir, Analysis, FsLoader, Options};
 
 use crate::{project, render};
 
@@ -24,33 +24,40 @@ pub enum BuildTarget {
     Interface,
 }
 
+/// What to compile and with which bindings (shared by `build` and `cost`).
+#[derive(clap::Args)]
+pub struct BindArgs {
+    /// The shader file.
+    pub file: PathBuf,
+    /// Bind a light (repeatable): `NAME[:position=[x,y,z,w],param=value,...]`,
+    /// e.g. `simple_light:position=[0,0,5,1],lightcolor=[1,1,1,1],ac=1,al=0.01`.
+    /// Without any, the lights of `rtsl.toml`, else the default headlight.
+    #[arg(long = "light", value_name = "SPEC")]
+    pub lights: Vec<String>,
+    /// A file with light shaders to bind from (repeatable).
+    #[arg(long = "light-file", value_name = "FILE")]
+    pub light_files: Vec<PathBuf>,
+    /// A deformation shader to bind: its result replaces `__position`.
+    #[arg(long, value_name = "NAME")]
+    pub deformation: Option<String>,
+    /// The surface shader, when the file has several.
+    #[arg(long, value_name = "NAME")]
+    pub shader: Option<String>,
+    /// Extra include directory (repeatable).
+    #[arg(short = 'I', long = "include", value_name = "DIR")]
+    pub include: Vec<PathBuf>,
+}
+
 #[derive(clap::Args)]
 pub struct BuildArgs {
-    /// The shader file.
-    file: PathBuf,
+    #[command(flatten)]
+    pub bind: BindArgs,
     /// What to produce.
     #[arg(long, value_enum, default_value = "wgsl")]
     target: BuildTarget,
     /// Write files into this directory instead of standard output.
     #[arg(short = 'o', long = "out-dir", value_name = "DIR")]
     out_dir: Option<PathBuf>,
-    /// Bind a light (repeatable): `NAME[:position=[x,y,z,w],param=value,...]`,
-    /// e.g. `simple_light:position=[0,0,5,1],lightcolor=[1,1,1,1],ac=1,al=0.01`.
-    /// Without any, the default headlight `default_light` is bound.
-    #[arg(long = "light", value_name = "SPEC")]
-    lights: Vec<String>,
-    /// A file with light shaders to bind from (repeatable).
-    #[arg(long = "light-file", value_name = "FILE")]
-    light_files: Vec<PathBuf>,
-    /// A deformation shader to bind: its result replaces `__position`.
-    #[arg(long, value_name = "NAME")]
-    deformation: Option<String>,
-    /// The surface shader, when the file has several.
-    #[arg(long, value_name = "NAME")]
-    shader: Option<String>,
-    /// Extra include directory (repeatable).
-    #[arg(short = 'I', long = "include", value_name = "DIR")]
-    include: Vec<PathBuf>,
 }
 
 fn fail(code: u8, msg: impl std::fmt::Display) -> ExitCode {
@@ -58,17 +65,19 @@ fn fail(code: u8, msg: impl std::fmt::Display) -> ExitCode {
     ExitCode::from(code)
 }
 
-pub fn run(args: &BuildArgs) -> ExitCode {
+/// Loads, checks, binds and lowers; prints diagnostics on standard error.
+/// On failure, the exit status to return.
+pub fn prepare(args: &BindArgs) -> Result<(Analysis, ir::Program), ExitCode> {
     let text = match std::fs::read_to_string(&args.file) {
         Ok(t) => t,
-        Err(e) => return fail(2, format!("{}: {e}", args.file.display())),
+        Err(e) => return Err(fail(2, format!("{}: {e}", args.file.display()))),
     };
     // The project file adds light files, include directories and, when no
     // --light is given, the lights to bind.
     let project = match project::discover(&args.file) {
         Some(path) => match project::load(&path) {
             Ok(p) => p,
-            Err(e) => return fail(2, e),
+            Err(e) => return Err(fail(2, e)),
         },
         None => project::Project::default(),
     };
@@ -86,11 +95,11 @@ pub fn run(args: &BuildArgs) -> ExitCode {
     };
     if a.errors() > 0 {
         show(&a);
-        return fail(1, format!("{}: {} error(s); nothing built", args.file.display(), a.errors()));
+        return Err(fail(1, format!("{}: {} error(s); nothing built", args.file.display(), a.errors())));
     }
     let shader = match a.select_shader(args.shader.as_deref()) {
         Ok(s) => s,
-        Err(e) => return fail(2, format!("{}: {e}", args.file.display())),
+        Err(e) => return Err(fail(2, format!("{}: {e}", args.file.display()))),
     };
     let bindings: Vec<(String, String)> = if args.lights.is_empty() {
         project.lights.iter().map(|l| ("rtsl.toml light".to_string(), l.clone())).collect()
@@ -106,19 +115,27 @@ pub fn run(args: &BuildArgs) -> ExitCode {
     if a.errors() > 0 {
         // Binding problems are problems with the command: exit status 2.
         show(&a);
-        return ExitCode::from(2);
+        return Err(ExitCode::from(2));
     }
-    let Some(lights) = lights else { return ExitCode::from(2) };
+    let Some(lights) = lights else { return Err(ExitCode::from(2)) };
     let program = match a.lower_with(shader, &lights, deformation) {
         Ok(p) => p,
         Err(diags) => {
             a.diagnostics = diags;
             show(&a);
-            return fail(1, "the shader does not check with these lights");
+            return Err(fail(1, "the shader does not check with these lights"));
         }
     };
     a.diagnostics.extend(program.warnings.iter().cloned());
     show(&a);
+    Ok((a, program))
+}
+
+pub fn run(args: &BuildArgs) -> ExitCode {
+    let (a, program) = match prepare(&args.bind) {
+        Ok(x) => x,
+        Err(code) => return code,
+    };
     let outputs = outputs(&program, &a.sources, args.target);
     match &args.out_dir {
         None => {

@@ -2,6 +2,7 @@
 
 mod build;
 mod check;
+mod cost;
 mod files;
 mod project;
 mod render;
@@ -24,6 +25,8 @@ enum Command {
     Check(CheckArgs),
     /// Compile a surface shader with its lights to GPU programs.
     Build(build::BuildArgs),
+    /// Per-stage cost estimates against a hardware profile.
+    Cost(cost::CostArgs),
 }
 
 #[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
@@ -74,5 +77,6 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Check(args) => check::run(&args),
         Command::Build(args) => build::run(&args),
+        Command::Cost(args) => cost::run(&args),
     }
 }

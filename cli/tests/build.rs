@@ -139,3 +139,21 @@ fn a_deformation_shader_replaces_the_position() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("[bind-unknown-deformation]"));
 }
+
+#[test]
+fn cost_reports_per_stage_and_limits() {
+    let o = rtsl(&["cost", "examples/flame.rtsl"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let t = stdout(&o);
+    assert!(t.starts_with("profile nv30") && t.contains("fragment") && t.contains("largest lines"), "{t}");
+    let o = rtsl(&["cost", "examples/flame.rtsl", "--profile", "modern", "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["schema"], "rtsl.cost/1");
+    assert_eq!(v["cost"]["fragment"]["tex"], 11);
+    assert!(v["cost"]["lines"][0]["fragment"].as_u64().unwrap() > 0);
+    let o = rtsl(&["cost", "examples/flame.rtsl", "--profile", "arb"]);
+    assert_eq!(o.status.code(), Some(1), "over the arb limits");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("limit-profile"));
+    let o = rtsl(&["cost", "examples/flame.rtsl", "--profile", "gf2"]);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -76,6 +76,12 @@ eight levels deep, is 65 536 copies), (b) calls and expressions nest more than
 its budget (long chains of assignments that feed earlier variables). No further
 frequency errors are reported after it.";
 
+    LimitProfile = "limit-profile", Error, "A stage needs more than the hardware profile allows.",
+"The estimate for one stage (instructions, ALU or texture instructions,
+temporaries, interpolants, textures) is over the limit of the chosen profile
+(`--profile nv30|arb|modern`; the limits and the specifications they come
+from are in `compiler/profiles/`). The note lists the source lines that
+contribute most. Move work to a lower frequency, or use a larger profile.";
     NameUndefined = "name-undefined", Error, "A name that is not declared.",
 "No local, parameter, file-scope constant or predefined variable of this name
 is visible here. Look-alike names are suggested first (`C1` for `Cl`), then

@@ -10,6 +10,7 @@ pub mod binding;
 pub mod builtins;
 pub mod check;
 pub mod codes;
+pub mod cost;
 pub mod diagnostic;
 pub mod freqmap;
 pub mod include;

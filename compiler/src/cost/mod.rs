@@ -1,0 +1,291 @@
+//! Per-stage cost estimates over the stage IR, against a hardware profile
+//! kept as data (`compiler/profiles/*.toml`, with the specification each
+//! limit comes from). Counts are of the IR as the back ends emit it:
+//! swizzles, packing and source negation are free; `texture` lookups count
+//! as texture instructions; on vec4 profiles a multiply feeding a single add
+//! fuses into one MAD.
+
+use std::collections::{BTreeMap, HashMap};
+
+use serde::{Deserialize, Serialize};
+
+use crate::backend::plan::Plan;
+use crate::codes::Code;
+use crate::diagnostic::Diagnostic;
+use crate::ir::{Handle, Op, Program};
+use crate::source::{FileId, SourceMap};
+use crate::syntax::ast::{BinaryOp, Level, UnaryOp};
+use crate::types::Type;
+
+#[derive(Clone, Debug, Deserialize, Serialize, Default)]
+pub struct Limits {
+    pub instructions: Option<u32>,
+    pub alu_instructions: Option<u32>,
+    pub tex_instructions: Option<u32>,
+    pub tex_indirections: Option<u32>,
+    pub temporaries: Option<u32>,
+    pub parameters: Option<u32>,
+    pub interpolants: Option<u32>,
+    pub textures: Option<u32>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+pub struct Profile {
+    pub name: String,
+    pub description: String,
+    /// `vec4` (one instruction per vector operation, registers of four
+    /// components) or `scalar`.
+    pub register: String,
+    pub vertex: Limits,
+    pub fragment: Limits,
+    pub cost: HashMap<String, u32>,
+}
+
+const PROFILES: &[(&str, &str)] = &[
+    ("nv30", include_str!("../../profiles/nv30.toml")),
+    ("arb", include_str!("../../profiles/arb.toml")),
+    ("modern", include_str!("../../profiles/modern.toml")),
+];
+
+/// The profile names, default first.
+pub fn profile_names() -> Vec<&'static str> {
+    PROFILES.iter().map(|(n, _)| *n).collect()
+}
+
+pub fn profile(name: &str) -> Option<Profile> {
+    let (_, text) = PROFILES.iter().find(|(n, _)| *n == name)?;
+    toml::from_str(text).ok()
+}
+
+impl Profile {
+    fn op_cost(&self, name: &str) -> u32 {
+        self.cost.get(name).or_else(|| self.cost.get("default")).copied().unwrap_or(1)
+    }
+    fn vec4(&self) -> bool {
+        self.register == "vec4"
+    }
+}
+
+#[derive(Clone, Debug, Default, Serialize, PartialEq, Eq)]
+pub struct StageCost {
+    pub instructions: u32,
+    pub alu: u32,
+    pub tex: u32,
+    /// Peak live registers (vec4 registers, or 32-bit scalars on `modern`).
+    pub temporaries: u32,
+    pub interpolants: u32,
+    pub textures: u32,
+    /// Uniform storage read (vec4 slots, or 32-bit scalars on `modern`).
+    pub parameters: u32,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct LineCost {
+    pub file: String,
+    pub line: usize,
+    pub vertex: u32,
+    pub fragment: u32,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Cost {
+    pub profile: String,
+    /// Operations the host program runs once per draw.
+    pub host_operations: u32,
+    pub vertex: StageCost,
+    pub fragment: StageCost,
+    /// Instructions by source line, largest first.
+    pub lines: Vec<LineCost>,
+}
+
+fn components(ty: Type) -> u32 {
+    match ty {
+        Type::Matrix3 => 9,
+        Type::Matrix4 => 16,
+        t => t.float_size().unwrap_or(1) as u32,
+    }
+}
+
+/// Instructions for one node, or None when it is free.
+fn node_cost(p: &Program, prof: &Profile, h: Handle, fused: &[bool]) -> (u32, u32) {
+    let n = p.node(h);
+    match &n.op {
+        Op::Const(_) | Op::Bool(_) | Op::Input(_) | Op::Promote(_) | Op::Index(..) | Op::Construct(_) | Op::Rows(_) => {
+            (0, 0)
+        }
+        Op::Unary(UnaryOp::Neg, _) => (0, 0),
+        Op::Unary(UnaryOp::Not, _) => (prof.op_cost("not"), 0),
+        Op::Binary(BinaryOp::Mul, a, b) => {
+            let (ta, tb) = (p.node(*a).ty, p.node(*b).ty);
+            if ta.matrix_size().is_some() && tb.float_size().is_some() {
+                let per = prof.op_cost("matrix_vector");
+                // On vec4 machines one DP per row.
+                let rows = if prof.vec4() { ta.matrix_size().unwrap_or(4) as u32 * per / 4 } else { per };
+                return (rows.max(1), 0);
+            }
+            if fused[h.0 as usize] {
+                return (0, 0);
+            }
+            (prof.op_cost("mul"), 0)
+        }
+        Op::Binary(op, ..) => (prof.op_cost(op.as_str()), 0),
+        Op::Call(f, args) => match *f {
+            // A projective (float4) coordinate is divided by q: free in the
+            // vec4 profiles' TXP, one division on a scalar machine.
+            "texture" | "texture3d" if !prof.vec4() && args.get(1).map(|c| p.node(*c).ty) == Some(Type::Float(4)) => {
+                (1, 1)
+            }
+            "texture" | "texture3d" | "texturecube" => (0, 1),
+            "rgb" | "alpha" | "xyz_screen" => (0, 0),
+            name => (prof.op_cost(name), 0),
+        },
+    }
+}
+
+pub fn estimate(p: &Program, plan: &Plan, prof: &Profile, sources: &SourceMap) -> Cost {
+    let live = p.live();
+    // Uses per node within its own stage, for MAD fusion.
+    let mut uses = vec![0u32; p.nodes.len()];
+    for (i, &is_live) in live.iter().enumerate() {
+        if is_live {
+            for o in p.operands(Handle(i as u32)) {
+                uses[o.0 as usize] += 1;
+            }
+        }
+    }
+    let mut fused = vec![false; p.nodes.len()];
+    if prof.vec4() {
+        for (i, n) in p.nodes.iter().enumerate() {
+            if let (true, Op::Binary(BinaryOp::Add | BinaryOp::Sub, a, b)) = (live[i], &n.op) {
+                for m in [a, b] {
+                    let mn = p.node(*m);
+                    let plain_mul =
+                        matches!(mn.op, Op::Binary(BinaryOp::Mul, x, _) if p.node(x).ty.matrix_size().is_none());
+                    if plain_mul && uses[m.0 as usize] == 1 && mn.stage == n.stage {
+                        fused[m.0 as usize] = true;
+                        break;
+                    }
+                }
+            }
+        }
+    }
+    let mut lines: BTreeMap<(FileId, usize), (u32, u32)> = BTreeMap::new();
+    let mut stage = |nodes: &[Handle], level: Level| -> StageCost {
+        let mut c = StageCost::default();
+        for &h in nodes {
+            let (alu, tex) = node_cost(p, prof, h, &fused);
+            c.alu += alu;
+            c.tex += tex;
+            if alu + tex > 0 {
+                let span = p.node(h).span;
+                let (line, _) = sources.line_col(span);
+                let e = lines.entry((span.file, line)).or_default();
+                if level == Level::Vertex {
+                    e.0 += alu + tex;
+                } else {
+                    e.1 += alu + tex;
+                }
+            }
+        }
+        c.instructions = c.alu + c.tex;
+        c.temporaries = peak_live(p, nodes, prof);
+        c
+    };
+    let mut vertex = stage(&plan.vertex, Level::Vertex);
+    let mut fragment = stage(&plan.fragment, Level::Fragment);
+    let width = |ty: &str| if prof.vec4() { 1 } else { Type::from_keyword(ty).map_or(4, components) };
+    let slots: u32 = plan.interpolants.iter().map(|i| width(i.ty)).sum();
+    vertex.interpolants = slots;
+    fragment.interpolants = slots;
+    fragment.textures = plan.textures.len() as u32;
+    let params: u32 = if prof.vec4() { plan.uniform_size / 16 } else { plan.uniform_size / 4 };
+    vertex.parameters = params;
+    fragment.parameters = params;
+    let host_operations = plan.host.iter().map(|&h| node_cost(p, prof, h, &fused).0).sum();
+    let mut lines: Vec<LineCost> = lines
+        .into_iter()
+        .map(|((file, line), (v, f))| LineCost {
+            file: sources.get(file).path.display().to_string(),
+            line,
+            vertex: v,
+            fragment: f,
+        })
+        .collect();
+    lines.sort_by_key(|l| std::cmp::Reverse(l.vertex + l.fragment));
+    Cost { profile: prof.name.clone(), host_operations, vertex, fragment, lines }
+}
+
+/// Peak number of values live at once in a stage's straight-line code.
+/// Inputs, constants and promoted values live in attribute, parameter and
+/// interpolant registers, not temporaries.
+fn peak_live(p: &Program, nodes: &[Handle], prof: &Profile) -> u32 {
+    let pos: HashMap<Handle, usize> = nodes.iter().enumerate().map(|(i, &h)| (h, i)).collect();
+    let mut last_use: Vec<usize> = (0..nodes.len()).collect();
+    for (i, &h) in nodes.iter().enumerate() {
+        for o in p.operands(h) {
+            if let Some(&j) = pos.get(&o) {
+                last_use[j] = last_use[j].max(i);
+            }
+        }
+    }
+    let mut ends: Vec<Vec<usize>> = vec![Vec::new(); nodes.len()];
+    for (j, &e) in last_use.iter().enumerate() {
+        ends[e].push(j);
+    }
+    let size = |h: Handle| match p.node(h).op {
+        Op::Const(_) | Op::Bool(_) | Op::Input(_) | Op::Promote(_) => 0,
+        _ if prof.vec4() => 1,
+        _ => components(p.node(h).ty),
+    };
+    let (mut live, mut peak) = (0u32, 0u32);
+    for (i, &h) in nodes.iter().enumerate() {
+        live += size(h);
+        peak = peak.max(live);
+        for &j in &ends[i] {
+            live -= size(nodes[j]);
+        }
+    }
+    peak
+}
+
+/// Diagnostics for counts over the profile's limits, naming the stage, the
+/// count, the limit and the largest contributors by line.
+pub fn limits(cost: &Cost, prof: &Profile, shader_span: crate::Span) -> Vec<Diagnostic> {
+    let mut out = Vec::new();
+    let top = |vertex: bool| -> String {
+        let mut ls: Vec<&LineCost> =
+            cost.lines.iter().filter(|l| if vertex { l.vertex > 0 } else { l.fragment > 0 }).collect();
+        ls.sort_by_key(|l| std::cmp::Reverse(if vertex { l.vertex } else { l.fragment }));
+        ls.iter()
+            .take(3)
+            .map(|l| format!("line {} ({})", l.line, if vertex { l.vertex } else { l.fragment }))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    for (name, c, l, vertex) in
+        [("vertex", &cost.vertex, &prof.vertex, true), ("fragment", &cost.fragment, &prof.fragment, false)]
+    {
+        let checks = [
+            ("instructions", c.instructions, l.instructions),
+            ("ALU instructions", c.alu, l.alu_instructions),
+            ("texture instructions", c.tex, l.tex_instructions),
+            ("temporaries", c.temporaries, l.temporaries),
+            ("interpolants", c.interpolants, l.interpolants),
+            ("textures", c.textures, l.textures),
+        ];
+        for (what, count, limit) in checks {
+            if let Some(limit) = limit.filter(|&m| count > m) {
+                out.push(
+                    Diagnostic::new(
+                        Code::LimitProfile,
+                        shader_span,
+                        format!("the {name} program needs {count} {what}; `{}` allows {limit}", prof.name),
+                    )
+                    .label(format!("{name} program over the {} limit", prof.name))
+                    .note(format!("largest contributors: {}", top(vertex))),
+                );
+            }
+        }
+    }
+    out
+}
