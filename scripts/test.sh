@@ -11,10 +11,14 @@ if ! command -v cargo >/dev/null 2>&1; then
 fi
 rustup component list --installed 2>/dev/null | grep -q '^rustfmt' || rustup component add rustfmt 2>/dev/null || true
 
-# Peer validators for the back ends' output (Debian packages).
-if ! command -v glslangValidator >/dev/null 2>&1; then
-  echo "== installing glslang-tools"
-  if [ "$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq glslang-tools >/dev/null; else sudo apt-get update -qq && sudo apt-get install -y -qq glslang-tools >/dev/null; fi
+# Peer tools for the back ends' output and the cost model (Debian packages).
+missing=""
+command -v glslangValidator >/dev/null 2>&1 || missing="$missing glslang-tools"
+command -v spirv-opt >/dev/null 2>&1 || missing="$missing spirv-tools"
+if [ -n "$missing" ]; then
+  echo "== installing$missing"
+  sudo_=""; [ "$(id -u)" = 0 ] || sudo_="sudo"
+  $sudo_ apt-get update -qq && $sudo_ apt-get install -y -qq $missing >/dev/null
 fi
 
 echo "== rustfmt"
