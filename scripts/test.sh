@@ -9,7 +9,9 @@ if ! command -v cargo >/dev/null 2>&1; then
   echo "test.sh: cargo not found; install Rust (rustup) first" >&2
   exit 2
 fi
-rustup component list --installed 2>/dev/null | grep -q '^rustfmt' || rustup component add rustfmt 2>/dev/null || true
+for c in rustfmt clippy; do
+  rustup component list --installed 2>/dev/null | grep -q "^$c" || rustup component add "$c" 2>/dev/null || true
+done
 
 # Peer tools for the back ends' output and the cost model (Debian packages).
 missing=""
