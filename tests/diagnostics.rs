@@ -26,6 +26,8 @@ enum Src {
     BindDeformation(&'static str, &'static str),
     /// One file, lowered with the default light and costed on a profile.
     Cost(&'static str, &'static str),
+    /// One file checked against a budget on the default profile.
+    Budget(&'static str, &'static str),
 }
 
 /// One expected diagnostic. Spans are `line:col-line:col`, 1-based, with
@@ -887,6 +889,20 @@ surface shader float4 shade(float4 c) {
         }],
     },
     Case {
+        code: Code::BudgetExceeded,
+        src: Src::Budget(
+            "surface shader float4 tinted(texref t, float4 uv, float4 tint) {
+    return texture(t, uv) * tint + texture(t, uv * 2) * 0.5;
+}
+",
+            "fragment.tex=1",
+        ),
+        expect: &[Expect {
+            notes: &["largest contributors: line 2 (4)"],
+            ..d(Code::BudgetExceeded, "1:23-1:29", "`tinted`: fragment tex is 2, over the budget of 1 (nv30)")
+        }],
+    },
+    Case {
         code: Code::DeadParameter,
         src: Src::Build(
             "surface shader float4 shade(float4 uv, float4 tint) {
@@ -1243,6 +1259,18 @@ fn run(src: &Src) -> Analysis {
             let cost = rtsl_compiler::cost::estimate(&p, &plan, &prof, &a.sources);
             let span = a.ast.function(shader).name.span;
             a.diagnostics.extend(rtsl_compiler::cost::limits(&cost, &prof, span));
+            return a;
+        }
+        Src::Budget(t, spec) => {
+            let mut a = analyze_str(t);
+            let shader = a.select_shader(None).expect("a surface shader");
+            let p = a.lower(shader, &[rtsl_compiler::ir::build::LightBinding::default_light()]).expect("lowers");
+            let prof = rtsl_compiler::cost::profile("nv30").expect("profile");
+            let cost = rtsl_compiler::cost::estimate(&p, &rtsl_compiler::backend::plan::plan(&p), &prof, &a.sources);
+            let budget = rtsl_compiler::cost::parse_budget(spec).expect("budget");
+            let f = a.ast.function(shader);
+            let found = rtsl_compiler::cost::check_budgets(&cost, &[budget], &f.name.name, f.name.span);
+            a.diagnostics.extend(found);
             return a;
         }
         Src::BindDeformation(t, name) => {

@@ -25,7 +25,7 @@ pub enum BuildTarget {
 }
 
 /// What to compile and with which bindings (shared by `build` and `cost`).
-#[derive(clap::Args)]
+#[derive(clap::Args, Clone)]
 pub struct BindArgs {
     /// The shader file.
     pub file: PathBuf,

@@ -26,6 +26,20 @@ pub fn run(args: &CheckArgs) -> ExitCode {
         }
     }
     let options = Options { include_dirs: args.include.clone(), ..Options::default() };
+    let Some(prof) = rtsl_compiler::cost::profile(&args.profile) else {
+        eprintln!(
+            "error: unknown profile `{}`; profiles: {}",
+            args.profile,
+            rtsl_compiler::cost::profile_names().join(", ")
+        );
+        return ExitCode::from(EXIT_USAGE);
+    };
+    for b in &args.budget {
+        if let Err(e) = rtsl_compiler::cost::parse_budget(b) {
+            eprintln!("error: --budget {b}: {e}");
+            return ExitCode::from(EXIT_USAGE);
+        }
+    }
     if let Some(Emit::Frequencies) = args.emit {
         return emit_frequencies(args, &files, &options);
     }
@@ -33,7 +47,9 @@ pub fn run(args: &CheckArgs) -> ExitCode {
         .par_iter()
         .map(|path| {
             let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-            Ok(analyze(path, text, &FsLoader, &options))
+            let mut a = analyze(path, text, &FsLoader, &options);
+            budgets(&mut a, path, &args.budget, &prof)?;
+            Ok(a)
         })
         .collect();
     let mut analyses = Vec::new();
@@ -149,4 +165,30 @@ fn emit_frequencies(args: &CheckArgs, files: &[PathBuf], options: &Options) -> E
         eprintln!("note: {} has {} error(s); frequencies may be incomplete", path.display(), a.errors());
     }
     ExitCode::from(if a.diagnostics.iter().any(|d| d.severity == Severity::Error) { EXIT_FAILED } else { EXIT_CLEAN })
+}
+
+/// Checks the surface shaders of a clean file against the budgets of the
+/// command line and of the file's `rtsl.toml`.
+fn budgets(a: &mut Analysis, path: &Path, flags: &[String], prof: &rtsl_compiler::cost::Profile) -> Result<(), String> {
+    let mut specs: Vec<String> = flags.to_vec();
+    if let Some(project) = crate::project::discover(path) {
+        specs.extend(crate::project::load(&project)?.budget);
+    }
+    if specs.is_empty() || a.errors() > 0 {
+        return Ok(());
+    }
+    let budgets = specs.iter().map(|s| rtsl_compiler::cost::parse_budget(s)).collect::<Result<Vec<_>, _>>()?;
+    let light = [rtsl_compiler::ir::build::LightBinding::default_light()];
+    let mut found = Vec::new();
+    for s in a.shaders(rtsl_compiler::syntax::ast::FnKind::SurfaceShader) {
+        let f = a.ast.function(s);
+        if f.span.file != a.root {
+            continue;
+        }
+        let Ok(p) = a.lower(s, &light) else { continue };
+        let cost = rtsl_compiler::cost::estimate(&p, &rtsl_compiler::backend::plan::plan(&p), prof, &a.sources);
+        found.extend(rtsl_compiler::cost::check_budgets(&cost, &budgets, &f.name.name, f.name.span));
+    }
+    a.diagnostics.extend(found);
+    Ok(())
 }

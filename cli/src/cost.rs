@@ -1,10 +1,13 @@
 //! `rtsl cost`: per-stage estimates against a hardware profile.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::ValueEnum;
 use rtsl_compiler::backend::plan::plan;
 use rtsl_compiler::cost::{estimate, limits, profile, profile_names, Cost};
+use rtsl_compiler::ir;
+use rtsl_compiler::ir::build::LightBinding;
 
 use crate::build::{prepare, BindArgs};
 use crate::render;
@@ -24,6 +27,51 @@ pub struct CostArgs {
     profile: String,
     #[arg(long, value_enum, default_value = "table")]
     format: CostFormat,
+    /// An older revision of the file: report the cost difference against it.
+    #[arg(long, value_name = "OLD")]
+    baseline: Option<PathBuf>,
+}
+
+/// Cost of a file under the command's bindings.
+fn cost_file(
+    bind: &BindArgs,
+    prof: &rtsl_compiler::cost::Profile,
+) -> Result<(rtsl_compiler::Analysis, ir::Program, Cost), ExitCode> {
+    let (a, program) = prepare(bind)?;
+    let cost = estimate(&program, &plan(&program), prof, &a.sources);
+    Ok((a, program, cost))
+}
+
+/// Per bound light, what it adds: the cost with all lights minus the cost
+/// without it (with a single light: the cost of a second copy of it).
+fn marginal(
+    a: &rtsl_compiler::Analysis,
+    program: &ir::Program,
+    lights: &[LightBinding],
+    prof: &rtsl_compiler::cost::Profile,
+    shader: rtsl_compiler::syntax::ast::FnId,
+    base: &Cost,
+) -> Vec<serde_json::Value> {
+    let mut out = Vec::new();
+    for (i, l) in program.lights.iter().enumerate() {
+        let (with, without): (Vec<LightBinding>, Vec<LightBinding>) = if lights.len() > 1 {
+            (lights.to_vec(), lights.iter().enumerate().filter(|(k, _)| *k != i).map(|(_, l)| l.clone()).collect())
+        } else {
+            (vec![lights[0].clone(), lights[0].clone()], lights.to_vec())
+        };
+        let c = |ls: &[LightBinding]| a.lower(shader, ls).ok().map(|p| estimate(&p, &plan(&p), prof, &a.sources));
+        let (Some(cw), Some(co)) = (if lights.len() > 1 { Some(base.clone()) } else { c(&with) }, c(&without)) else {
+            continue;
+        };
+        out.push(serde_json::json!({
+            "light": i,
+            "shader": l.shader,
+            "vertex_instructions": cw.vertex.instructions as i64 - co.vertex.instructions as i64,
+            "fragment_instructions": cw.fragment.instructions as i64 - co.fragment.instructions as i64,
+            "interpolants": cw.vertex.interpolants as i64 - co.vertex.interpolants as i64,
+        }));
+    }
+    out
 }
 
 fn table(c: &Cost) -> String {
@@ -53,20 +101,67 @@ pub fn run(args: &CostArgs) -> ExitCode {
         eprintln!("error: unknown profile `{}`; profiles: {}", args.profile, profile_names().join(", "));
         return ExitCode::from(2);
     };
-    let (mut a, program) = match prepare(&args.bind) {
+    let (mut a, program, cost) = match cost_file(&args.bind, &prof) {
         Ok(x) => x,
         Err(code) => return code,
     };
-    let plan = plan(&program);
-    let cost = estimate(&program, &plan, &prof, &a.sources);
+    let shader = a.select_shader(args.bind.shader.as_deref()).ok();
+    let lights: Vec<LightBinding> = program
+        .lights
+        .iter()
+        .map(|l| LightBinding {
+            shader: a
+                .shaders(rtsl_compiler::syntax::ast::FnKind::LightShader)
+                .into_iter()
+                .find(|&f| a.ast.function(f).name.name == l.shader),
+            position: l.position,
+            values: l.params.iter().map(|(n, _, v)| (n.clone(), v.clone())).collect(),
+        })
+        .collect();
+    let per_light = shader.map(|s| marginal(&a, &program, &lights, &prof, s, &cost)).unwrap_or_default();
+    let baseline = match &args.baseline {
+        None => None,
+        Some(old) => {
+            let bind = BindArgs { file: old.clone(), ..args.bind.clone() };
+            match cost_file(&bind, &prof) {
+                Ok((_, _, c)) => Some(c),
+                Err(code) => return code,
+            }
+        }
+    };
     match args.format {
-        CostFormat::Table => print!("{}", table(&cost)),
+        CostFormat::Table => {
+            print!("{}", table(&cost));
+            for m in &per_light {
+                println!(
+                    "light {} ({}): +{} vertex, +{} fragment instructions",
+                    m["light"],
+                    m["shader"].as_str().unwrap_or("?"),
+                    m["vertex_instructions"],
+                    m["fragment_instructions"]
+                );
+            }
+            if let Some(b) = &baseline {
+                println!("against {}:", args.baseline.as_ref().map(|p| p.display().to_string()).unwrap_or_default());
+                for (name, new, old) in [("vertex", &cost.vertex, &b.vertex), ("fragment", &cost.fragment, &b.fragment)]
+                {
+                    println!(
+                        "  {name:<9} instructions {:+}, temporaries {:+}, interpolants {:+}",
+                        new.instructions as i64 - old.instructions as i64,
+                        new.temporaries as i64 - old.temporaries as i64,
+                        new.interpolants as i64 - old.interpolants as i64
+                    );
+                }
+            }
+        }
         CostFormat::Json => {
-            let v = serde_json::json!({ "schema": "rtsl.cost/1", "shader": program.shader, "cost": cost });
+            let mut v = serde_json::json!({ "schema": "rtsl.cost/1", "shader": program.shader, "cost": cost, "lights": per_light });
+            if let Some(b) = &baseline {
+                v["baseline"] = serde_json::json!(b);
+            }
             println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
         }
     }
-    let shader = a.select_shader(args.bind.shader.as_deref()).ok();
     let span = shader.map(|s| a.ast.function(s).name.span).unwrap_or_default();
     let over = limits(&cost, &prof, span);
     if over.is_empty() {

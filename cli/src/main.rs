@@ -70,6 +70,13 @@ pub struct CheckArgs {
     /// Extra include directory (repeatable), searched after the file's own.
     #[arg(short = 'I', long = "include", value_name = "DIR")]
     include: Vec<PathBuf>,
+    /// A cost budget every surface shader must meet (repeatable), e.g.
+    /// `fragment.instructions=120`; also read from `[budget]` in `rtsl.toml`.
+    #[arg(long, value_name = "STAGE.COUNTER=MAX")]
+    budget: Vec<String>,
+    /// Hardware profile for budgets: nv30 (default), arb or modern.
+    #[arg(long, default_value = "nv30")]
+    profile: String,
 }
 
 fn main() -> ExitCode {

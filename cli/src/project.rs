@@ -7,6 +7,9 @@
 //! include = ["include"]
 //! deformation = "ripple"
 //!
+//! [budget.fragment]
+//! instructions = 120
+//!
 //! [[light]]
 //! shader = "simple_light"
 //! position = [0, 0, 5, 1]
@@ -30,6 +33,9 @@ struct Raw {
     #[serde(default)]
     light: Vec<RawLight>,
     deformation: Option<String>,
+    /// `[budget]` with `[budget.fragment]` style tables: counter = max.
+    #[serde(default)]
+    budget: BTreeMap<String, BTreeMap<String, u32>>,
 }
 
 #[derive(Deserialize, Debug)]
@@ -57,6 +63,8 @@ pub struct Project {
     pub lights: Vec<String>,
     /// The deformation shader `rtsl build` binds when `--deformation` is not given.
     pub deformation: Option<String>,
+    /// Budgets as `stage.counter=max`.
+    pub budget: Vec<String>,
 }
 
 /// The nearest `rtsl.toml` at or above `start`'s directory.
@@ -106,6 +114,11 @@ pub fn load(path: &Path) -> Result<Project, String> {
         include: raw.include.into_iter().map(|p| base.join(p)).collect(),
         lights,
         deformation: raw.deformation,
+        budget: raw
+            .budget
+            .into_iter()
+            .flat_map(|(stage, counters)| counters.into_iter().map(move |(c, max)| format!("{stage}.{c}={max}")))
+            .collect(),
     })
 }
 

@@ -157,3 +157,43 @@ fn cost_reports_per_stage_and_limits() {
     let o = rtsl(&["cost", "examples/flame.rtsl", "--profile", "gf2"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn budgets_from_flags_and_the_project_file() {
+    let o = rtsl(&["check", "examples/flame.rtsl", "--budget", "fragment.instructions=50"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stdout(&o).contains("budget-exceeded"), "{}", stdout(&o));
+    assert!(rtsl(&["check", "examples/flame.rtsl", "--budget", "fragment.instructions=500"]).status.success());
+    let o = rtsl(&["check", "examples/flame.rtsl", "--budget", "pixel.instructions=5"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = rtsl(&["check", "tests/fixtures/budget/"]);
+    assert_eq!(o.status.code(), Some(1), "rtsl.toml's [budget] applies");
+    assert!(stdout(&o).contains("`blend`: fragment instructions is"), "{}", stdout(&o));
+}
+
+#[test]
+fn cost_shows_each_lights_marginal_cost_and_a_baseline_diff() {
+    let two = [
+        "cost",
+        "examples/anisotropic2.rtsl",
+        "--format",
+        "json",
+        "--light",
+        "simple_light:position=[0,0,5,1]",
+        "--light",
+        "simple_light",
+    ];
+    let v: serde_json::Value = serde_json::from_slice(&rtsl(&two).stdout).unwrap();
+    let lights = v["lights"].as_array().unwrap();
+    assert_eq!(lights.len(), 2);
+    assert!(lights[0]["vertex_instructions"].as_i64().unwrap() > 0, "a light adds vertex work: {lights:?}");
+    assert!(lights[0]["fragment_instructions"].as_i64().unwrap() > 0, "and fragment work (one more texture term)");
+    // Against a baseline: the printed listing of flame has no errors in the
+    // functions but fails to check; the same file against itself is zero.
+    let o = rtsl(&["cost", "examples/flame.rtsl", "--baseline", "examples/flame.rtsl"]);
+    assert!(stdout(&o).contains("fragment  instructions +0"), "{}", stdout(&o));
+    let o =
+        rtsl(&["cost", "examples/anisotropic2.rtsl", "--baseline", "examples/anisotropic1.rtsl", "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["baseline"]["fragment"]["instructions"].is_u64());
+}

@@ -82,6 +82,11 @@ temporaries, interpolants, textures) is over the limit of the chosen profile
 (`--profile nv30|arb|modern`; the limits and the specifications they come
 from are in `compiler/profiles/`). The note lists the source lines that
 contribute most. Move work to a lower frequency, or use a larger profile.";
+    BudgetExceeded = "budget-exceeded", Error, "A shader is over a cost budget set for the library.",
+"Budgets (`rtsl check --budget fragment.instructions=120`, or a `[budget]`
+table in `rtsl.toml`) cap a stage's counters on the chosen profile, so a CI
+lint of a shader library catches a shader that grew too expensive. The note
+lists the source lines that contribute most.";
     NameUndefined = "name-undefined", Error, "A name that is not declared.",
 "No local, parameter, file-scope constant or predefined variable of this name
 is visible here. Look-alike names are suggested first (`C1` for `Cl`), then

@@ -289,3 +289,101 @@ pub fn limits(cost: &Cost, prof: &Profile, shader_span: crate::Span) -> Vec<Diag
     }
     out
 }
+
+/// One budget: a stage, a counter and its maximum, e.g.
+/// `fragment.instructions=120`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Budget {
+    pub stage: String,
+    pub field: String,
+    pub max: u32,
+}
+
+const FIELDS: &[&str] = &["instructions", "alu", "tex", "temporaries", "interpolants", "textures", "parameters"];
+
+fn field(c: &StageCost, name: &str) -> Option<u32> {
+    Some(match name {
+        "instructions" => c.instructions,
+        "alu" => c.alu,
+        "tex" => c.tex,
+        "temporaries" => c.temporaries,
+        "interpolants" => c.interpolants,
+        "textures" => c.textures,
+        "parameters" => c.parameters,
+        _ => return None,
+    })
+}
+
+/// Parses `stage.field=max`.
+pub fn parse_budget(s: &str) -> Result<Budget, String> {
+    let (key, max) = s.split_once('=').ok_or_else(|| format!("expected `stage.field=max`, found `{s}`"))?;
+    let (stage, f) = key.trim().split_once('.').ok_or_else(|| format!("expected `stage.field`, found `{key}`"))?;
+    if !matches!(stage, "vertex" | "fragment") {
+        return Err(format!("unknown stage `{stage}`: vertex or fragment"));
+    }
+    if !FIELDS.contains(&f) {
+        return Err(format!("unknown counter `{f}`: {}", FIELDS.join(", ")));
+    }
+    let max = max.trim().parse::<u32>().map_err(|_| format!("`{}` is not a count", max.trim()))?;
+    Ok(Budget { stage: stage.to_string(), field: f.to_string(), max })
+}
+
+/// `budget-exceeded` errors for every budget the cost is over.
+pub fn check_budgets(cost: &Cost, budgets: &[Budget], shader: &str, span: crate::Span) -> Vec<Diagnostic> {
+    let mut out = Vec::new();
+    for b in budgets {
+        let stage = if b.stage == "vertex" { &cost.vertex } else { &cost.fragment };
+        let Some(count) = field(stage, &b.field) else { continue };
+        if count > b.max {
+            let vertex = b.stage == "vertex";
+            let mut top: Vec<&LineCost> =
+                cost.lines.iter().filter(|l| if vertex { l.vertex > 0 } else { l.fragment > 0 }).collect();
+            top.sort_by_key(|l| std::cmp::Reverse(if vertex { l.vertex } else { l.fragment }));
+            let list: Vec<String> = top
+                .iter()
+                .take(3)
+                .map(|l| format!("line {} ({})", l.line, if vertex { l.vertex } else { l.fragment }))
+                .collect();
+            out.push(
+                Diagnostic::new(
+                    Code::BudgetExceeded,
+                    span,
+                    format!(
+                        "`{shader}`: {} {} is {count}, over the budget of {} ({})",
+                        b.stage, b.field, b.max, cost.profile
+                    ),
+                )
+                .label("over budget")
+                .note(format!("largest contributors: {}", list.join(", "))),
+            );
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_profile_parses_and_has_limits() {
+        for name in profile_names() {
+            let p = profile(name).unwrap_or_else(|| panic!("{name}.toml does not parse"));
+            assert_eq!(p.name, name);
+            assert!(p.fragment.instructions.is_some() && p.vertex.instructions.is_some(), "{name}");
+        }
+        assert_eq!(profile_names()[0], "nv30", "the default profile comes first");
+    }
+
+    #[test]
+    fn budgets_parse() {
+        assert_eq!(
+            parse_budget("fragment.instructions=120"),
+            Ok(Budget { stage: "fragment".into(), field: "instructions".into(), max: 120 })
+        );
+        assert!(parse_budget("pixel.instructions=1").is_err());
+        assert!(parse_budget("fragment.cycles=1").is_err());
+        assert!(parse_budget("fragment.instructions=-1").is_err());
+        assert!(parse_budget("fragment.instructions").is_err());
+    }
+}
