@@ -166,9 +166,9 @@ fn only_what_is_needed_is_modelled() {
     let p = a.lower(a.select_shader(None).unwrap(), &[LightBinding::default_light()]).unwrap();
     let (wgsl, _, plan) = emit(&p, &a.sources, Target::Wgsl);
     validate_wgsl("needed", &wgsl);
-    assert_eq!(plan.textures.iter().map(|t| t.name.as_str()).collect::<Vec<_>>(), vec!["used"]);
+    assert_eq!(plan.textures.iter().map(|t| t.name.as_str()).collect::<Vec<_>>(), vec!["p_used"]);
     let attrs: Vec<&str> = plan.attributes.iter().map(|a| a.name.as_str()).collect();
-    assert_eq!(attrs, vec!["uv", "position"], "only referenced vertex inputs");
+    assert_eq!(attrs, vec!["p_uv", "api_position"], "only referenced vertex inputs");
     assert_eq!(plan.interpolants.len(), 1, "only uv crosses to the fragment stage");
     assert!(!wgsl.contains("extra") && !wgsl.contains("dead"));
 }
@@ -200,4 +200,47 @@ fn deformation_shader_output_validates() {
     validate_glsl("wave", "frag", &f);
     // P (for N.L lighting) and the clip position both use the rippled point.
     assert!(v.contains("sin("), "{v}");
+}
+
+#[test]
+fn names_never_collide_and_stay_out_of_keywords() {
+    // A parameter named like a predefined input, one like a generated
+    // temporary, a texref named like the uniform block, underscores.
+    let a = rtsl_compiler::analyze_str(
+        "surface shader float4 s(primitive group float4 mvp, primitive group float4 t5, texref u, float4 position, float4 _x, float4 x) {
+    float4 sample = texture(u, position) * mvp + t5 * _x * x;
+    return sample;
+}",
+    );
+    assert!(a.diagnostics.is_empty(), "{:?}", a.diagnostics);
+    let p = a.lower(a.select_shader(None).unwrap(), &[LightBinding::default_light()]).unwrap();
+    let (wgsl, _, plan) = emit(&p, &a.sources, Target::Wgsl);
+    validate_wgsl("collisions", &wgsl);
+    let (v, f, _) = emit(&p, &a.sources, Target::Glsl);
+    validate_glsl("collisions", "vert", &v);
+    validate_glsl("collisions", "frag", &f);
+    let mut names: Vec<&str> =
+        plan.uniforms.iter().map(|u| u.name.as_str()).chain(plan.attributes.iter().map(|a| a.name.as_str())).collect();
+    let n = names.len();
+    names.sort();
+    names.dedup();
+    assert_eq!(names.len(), n, "unique names: {names:?}");
+}
+
+#[test]
+fn booleans_cross_stages_as_stored_floats() {
+    let a = rtsl_compiler::analyze_str(
+        "surface shader float4 s(bool on, primitive group bool lit, fragment float k) {
+    fragment bool both = on && lit;
+    return select(both, {k, k, k, 1}, {0, 0, 0, 1});
+}",
+    );
+    assert!(a.diagnostics.is_empty(), "{:?}", a.diagnostics);
+    let p = a.lower(a.select_shader(None).unwrap(), &[LightBinding::default_light()]).unwrap();
+    let (wgsl, _, _) = emit(&p, &a.sources, Target::Wgsl);
+    validate_wgsl("bools", &wgsl);
+    assert!(wgsl.contains("@interpolate(flat)"), "{wgsl}");
+    let (v, f, _) = emit(&p, &a.sources, Target::Glsl);
+    validate_glsl("bools", "vert", &v);
+    validate_glsl("bools", "frag", &f);
 }

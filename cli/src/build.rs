@@ -110,7 +110,10 @@ pub fn prepare(args: &BindArgs) -> Result<(Analysis, ir::Program), ExitCode> {
         if bindings.is_empty() { Some(vec![LightBinding::default_light()]) } else { bind_lights(&mut a, &bindings) };
     let deformation = match args.deformation.clone().or_else(|| project.deformation.clone()) {
         None => None,
-        Some(name) => bind_deformation(&mut a, "--deformation", &name),
+        Some(name) => {
+            let label = if args.deformation.is_some() { "--deformation" } else { "rtsl.toml deformation" };
+            bind_deformation(&mut a, label, &name)
+        }
     };
     if a.errors() > 0 {
         // Binding problems are problems with the command: exit status 2.
@@ -139,7 +142,10 @@ pub fn run(args: &BuildArgs) -> ExitCode {
     let outputs = outputs(&program, &a.sources, args.target);
     match &args.out_dir {
         None => {
-            for (_, text) in &outputs {
+            for (i, (name, text)) in outputs.iter().enumerate() {
+                if i > 0 {
+                    println!("// ---- {name} ----");
+                }
                 print!("{text}");
             }
         }

@@ -59,7 +59,14 @@ fn marginal(
         } else {
             (vec![lights[0].clone(), lights[0].clone()], lights.to_vec())
         };
-        let c = |ls: &[LightBinding]| a.lower(shader, ls).ok().map(|p| estimate(&p, &plan(&p), prof, &a.sources));
+        let deformation = program.deformation.as_ref().and_then(|(name, _)| {
+            a.shaders(rtsl_compiler::syntax::ast::FnKind::DeformationShader)
+                .into_iter()
+                .find(|&f| a.ast.function(f).name.name == *name)
+        });
+        let c = |ls: &[LightBinding]| {
+            a.lower_with(shader, ls, deformation).ok().map(|p| estimate(&p, &plan(&p), prof, &a.sources))
+        };
         let (Some(cw), Some(co)) = (if lights.len() > 1 { Some(base.clone()) } else { c(&with) }, c(&without)) else {
             continue;
         };

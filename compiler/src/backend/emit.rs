@@ -36,7 +36,8 @@ struct Emitter<'a> {
 
 /// A float literal with a decimal point or exponent, as both dialects want.
 fn float(x: f64) -> String {
-    let x = if x.is_finite() { x } else { 0.0 };
+    // Neither dialect has infinite literals: the nearest finite f32.
+    let x = if x.is_nan() { 0.0 } else { x.clamp(-(f32::MAX as f64), f32::MAX as f64) };
     let s = format!("{:?}", x as f32);
     if s.contains('.') || s.contains('e') || s.contains("inf") || s.contains("NaN") {
         s
@@ -77,16 +78,51 @@ impl Emitter<'_> {
             Op::Bool(b) => b.to_string(),
             Op::Promote(inner) => self.r(*inner, stage),
             Op::Input(Input::Param { .. }) if n.ty == Type::Texref => name.clone(),
-            _ if n.stage <= Level::PrimitiveGroup => format!("u.{name}"),
+            // Uniforms: host values, and inputs declared `fragment` (set per
+            // draw, read per fragment).
+            _ if n.stage <= Level::PrimitiveGroup || (matches!(n.op, Op::Input(_)) && n.stage == Level::Fragment) => {
+                self.unstore(format!("u.{name}"), n.ty)
+            }
             Op::Input(_) if stage == Level::Vertex => match self.t {
-                Target::Wgsl => format!("vin.{name}"),
-                Target::Glsl => format!("a_{name}"),
+                Target::Wgsl => self.unstore(format!("vin.{name}"), n.ty),
+                Target::Glsl => self.unstore(format!("a_{name}"), n.ty),
             },
             _ if n.stage == Level::Vertex && stage == Level::Fragment => match self.t {
-                Target::Wgsl => format!("fin.v_{name}"),
-                Target::Glsl => format!("v_{name}"),
+                Target::Wgsl => self.unstore(format!("fin.v_{name}"), n.ty),
+                Target::Glsl => self.unstore(format!("v_{name}"), n.ty),
             },
             _ => name.clone(),
+        }
+    }
+
+    /// Booleans cannot be uniforms, attributes or interpolants: they are
+    /// stored as 0.0 / 1.0 and compared when read.
+    fn storage_ty(&self, ty: Type) -> String {
+        self.ty(if ty == Type::Bool { Type::Float(1) } else { ty })
+    }
+
+    fn unstore(&self, stored: String, ty: Type) -> String {
+        if ty == Type::Bool {
+            format!("({stored} != 0.0)")
+        } else {
+            stored
+        }
+    }
+
+    fn store(&self, value: String, ty: Type) -> String {
+        match (ty, self.t) {
+            (Type::Bool, Target::Wgsl) => format!("select(0.0, 1.0, {value})"),
+            (Type::Bool, Target::Glsl) => format!("float({value})"),
+            _ => value,
+        }
+    }
+
+    /// Flat interpolation for stored booleans.
+    fn flat(&self, ty: &str) -> &'static str {
+        match (ty, self.t) {
+            ("bool", Target::Wgsl) => "@interpolate(flat) ",
+            ("bool", Target::Glsl) => "flat ",
+            _ => "",
         }
     }
 
@@ -133,6 +169,7 @@ impl Emitter<'_> {
         let wgsl = self.t == Target::Wgsl;
         match f {
             "frac" => format!("fract({})", a[0]),
+            "dot" if at(0).float_size() == Some(1) => format!("({} * {})", a[0], a[1]),
             "normalize" if ty.float_size().unwrap_or(1) > 1 => {
                 format!("rtsl_normalize{}({})", ty.float_size().unwrap_or(3), a[0])
             }
@@ -250,7 +287,7 @@ impl Emitter<'_> {
         o.push_str("struct Uniforms {\n");
         for u in &p.uniforms {
             let ty = Type::from_keyword(u.ty).unwrap_or(Type::Float(4));
-            writeln!(o, "    {}: {}, // offset {}", u.name, self.ty(ty), u.offset).ok();
+            writeln!(o, "    {}: {}, // offset {}", u.name, self.storage_ty(ty), u.offset).ok();
         }
         if p.uniforms.is_empty() {
             o.push_str("    rtsl_unused: vec4<f32>,\n");
@@ -268,7 +305,7 @@ impl Emitter<'_> {
         o.push_str("\nstruct VertexInput {\n");
         for a in &p.attributes {
             let ty = Type::from_keyword(a.ty).unwrap_or(Type::Float(4));
-            writeln!(o, "    @location({}) {}: {},", a.location, a.name, self.ty(ty)).ok();
+            writeln!(o, "    @location({}) {}: {},", a.location, a.name, self.storage_ty(ty)).ok();
         }
         if p.attributes.is_empty() {
             o.push_str("    @builtin(vertex_index) rtsl_index: u32,\n");
@@ -276,7 +313,7 @@ impl Emitter<'_> {
         o.push_str("}\n\nstruct VertexOutput {\n    @builtin(position) frag_coord: vec4<f32>,\n");
         for v in &p.interpolants {
             let ty = Type::from_keyword(v.ty).unwrap_or(Type::Float(4));
-            writeln!(o, "    @location({}) {}: {},", v.location, v.name, self.ty(ty)).ok();
+            writeln!(o, "    @location({}) {}{}: {},", v.location, self.flat(v.ty), v.name, self.storage_ty(ty)).ok();
         }
         o.push_str("}\n\n");
         o.push_str(&self.normalize_helpers());
@@ -289,7 +326,8 @@ impl Emitter<'_> {
         o.push_str("@vertex\nfn vs_main(vin: VertexInput) -> VertexOutput {\n    var out: VertexOutput;\n");
         self.body(&mut o, &p.vertex, Level::Vertex);
         for v in &p.interpolants {
-            writeln!(o, "    out.{} = {};", v.name, self.r(v.node, Level::Vertex)).ok();
+            let ty = self.p.node(v.node).ty;
+            writeln!(o, "    out.{} = {};", v.name, self.store(self.r(v.node, Level::Vertex), ty)).ok();
         }
         writeln!(o, "    out.frag_coord = {};\n    return out;\n}}\n", self.r(self.p.position, Level::Vertex)).ok();
         o.push_str("@fragment\nfn fs_main(fin: VertexOutput) -> @location(0) vec4<f32> {\n");
@@ -308,7 +346,7 @@ impl Emitter<'_> {
         o.push_str("layout(std140, set = 0, binding = 0) uniform Uniforms {\n");
         for u in &p.uniforms {
             let ty = Type::from_keyword(u.ty).unwrap_or(Type::Float(4));
-            writeln!(o, "    {} {}; // offset {}", self.ty(ty), u.name, u.offset).ok();
+            writeln!(o, "    {} {}; // offset {}", self.storage_ty(ty), u.name, u.offset).ok();
         }
         if p.uniforms.is_empty() {
             o.push_str("    vec4 rtsl_unused;\n");
@@ -329,12 +367,20 @@ impl Emitter<'_> {
         if stage == Level::Vertex {
             for a in &p.attributes {
                 let ty = Type::from_keyword(a.ty).unwrap_or(Type::Float(4));
-                writeln!(o, "layout(location = {}) in {} a_{};", a.location, self.ty(ty), a.name).ok();
+                writeln!(o, "layout(location = {}) in {} a_{};", a.location, self.storage_ty(ty), a.name).ok();
             }
         }
         for v in &p.interpolants {
             let ty = Type::from_keyword(v.ty).unwrap_or(Type::Float(4));
-            writeln!(o, "layout(location = {}) {dir} {} {};", v.location, self.ty(ty), v.name).ok();
+            writeln!(
+                o,
+                "layout(location = {}) {}{dir} {} {};",
+                v.location,
+                self.flat(v.ty),
+                self.storage_ty(ty),
+                v.name
+            )
+            .ok();
         }
         if stage == Level::Fragment {
             o.push_str("layout(location = 0) out vec4 rtsl_color;\n");
@@ -345,7 +391,8 @@ impl Emitter<'_> {
         if stage == Level::Vertex {
             self.body(&mut o, &p.vertex, Level::Vertex);
             for v in &p.interpolants {
-                writeln!(o, "    {} = {};", v.name, self.r(v.node, Level::Vertex)).ok();
+                let ty = self.p.node(v.node).ty;
+                writeln!(o, "    {} = {};", v.name, self.store(self.r(v.node, Level::Vertex), ty)).ok();
             }
             writeln!(o, "    gl_Position = {};", self.r(self.p.position, Level::Vertex)).ok();
         } else {

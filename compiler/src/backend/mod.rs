@@ -2,6 +2,7 @@
 //! the [`plan`] of a stage [`crate::ir::Program`]. Stages come from the IR
 //! as the frequency table gave them; the emitters never recompute them.
 
+pub mod arb;
 mod emit;
 pub mod interface;
 pub mod plan;

@@ -91,9 +91,18 @@ fn layout(ty: Type) -> (u32, u32) {
     }
 }
 
+/// A source name made safe for both dialects: no leading underscores and no
+/// `__` (reserved in GLSL and WGSL).
 fn ident(s: &str) -> String {
-    let s: String = s.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
-    s.trim_start_matches('_').to_string()
+    let mut out = String::new();
+    for c in s.chars() {
+        let c = if c.is_ascii_alphanumeric() { c } else { '_' };
+        if c == '_' && (out.is_empty() || out.ends_with('_')) {
+            continue;
+        }
+        out.push(c);
+    }
+    out.trim_end_matches('_').to_string()
 }
 
 pub fn plan(p: &Program) -> Plan {
@@ -114,19 +123,30 @@ pub fn plan(p: &Program) -> Plan {
     let pos = &mut used_at[p.position.0 as usize];
     *pos = Some(pos.map_or(Level::Vertex, |x| x.max(Level::Vertex)));
 
+    // Identifiers by namespace, so that no two inputs and no input and a
+    // temporary can share a name, and none is a keyword of either dialect:
+    // `p_` parameters, `api_` predefined inputs, `light{i}_`, `deform_`;
+    // temporaries are the source name plus the node number.
     let mut names = Vec::with_capacity(n);
+    let mut taken = std::collections::HashSet::new();
     for (i, node) in p.nodes.iter().enumerate() {
         let base = match (&node.op, &node.name) {
-            (Op::Input(Input::Param { name, .. }), _) => ident(name),
-            (Op::Input(Input::Predefined(name)), _) => ident(name),
+            (Op::Input(Input::Param { name, .. }), _) => format!("p_{}", ident(name)),
+            (Op::Input(Input::Predefined(name)), _) => format!("api_{}", ident(name)),
             (Op::Input(Input::LightPosition(l)), _) => format!("light{l}_position"),
-            (Op::Input(Input::LightParam { light, name, .. }), _) => format!("light{light}_{}", ident(name)),
-            (Op::Input(Input::Viewport), _) => "viewport".to_string(),
+            (Op::Input(Input::LightParam { light, name, .. }), _) => format!("light{light}_p_{}", ident(name)),
+            (Op::Input(Input::Viewport), _) => "rtsl_viewport".to_string(),
             (Op::Input(Input::DeformParam { name, .. }), _) => format!("deform_{}", ident(name)),
-            (_, Some(name)) => format!("{}_{i}", ident(name)),
+            (_, Some(name)) if !ident(name).is_empty() => format!("{}_{i}", ident(name)),
             _ => format!("t{i}"),
         };
-        names.push(if base.is_empty() { format!("t{i}") } else { base });
+        let mut name = base.clone();
+        let mut k = 1;
+        while !taken.insert(name.clone()) {
+            name = format!("{base}_{k}");
+            k += 1;
+        }
+        names.push(name);
     }
 
     let mut plan = Plan {
@@ -157,10 +177,11 @@ pub fn plan(p: &Program) -> Plan {
         let gpu_use = used_at[i].is_some_and(|l| l >= Level::Vertex);
         match (&node.op, node.stage) {
             (Op::Const(_) | Op::Bool(_), _) => {}
-            (Op::Input(Input::Param { index, name }), _) if node.ty == Type::Texref => {
+            (Op::Input(Input::Param { index, .. }), _) if node.ty == Type::Texref => {
                 let dim = texture_dim(p, h);
                 let binding = 1 + 2 * plan.textures.len() as u32;
-                plan.textures.push(Texture { name: ident(name), dimension: dim.name(), binding, param: *index });
+                let name = plan.names[i].clone();
+                plan.textures.push(Texture { name, dimension: dim.name(), binding, param: *index });
             }
             (Op::Input(input), Level::Vertex) => {
                 let source = match input {
@@ -214,6 +235,7 @@ pub fn plan(p: &Program) -> Plan {
     if plan.uses_viewport {
         add_uniform(&mut plan, "rtsl_viewport".to_string(), Type::Float(4), "viewport", None);
     }
+
     plan.uniform_size = offset.div_ceil(16).max(1) * 16;
     plan
 }

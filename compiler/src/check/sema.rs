@@ -36,6 +36,8 @@ pub struct LocalInfo {
     pub ty: Option<Type>,
     pub mods: Modifiers,
     pub has_init: bool,
+    /// The initialiser (for folding `constant` locals).
+    pub init: Option<ExprId>,
     pub read: bool,
 }
 
@@ -82,6 +84,7 @@ pub fn signature_text(f: &Function) -> String {
 
 pub fn analyze(ast: &Ast, sources: &SourceMap, diags: &mut Vec<Diagnostic>) -> Sema {
     let mut s = Checker {
+        folding_fn: None,
         ast,
         sources,
         diags,
@@ -125,6 +128,8 @@ pub fn analyze(ast: &Ast, sources: &SourceMap, diags: &mut Vec<Diagnostic>) -> S
 }
 
 struct Checker<'a> {
+    /// The function whose body is being checked (for folding its locals).
+    folding_fn: Option<FnId>,
     ast: &'a Ast,
     sources: &'a SourceMap,
     diags: &'a mut Vec<Diagnostic>,
@@ -227,6 +232,7 @@ impl Checker<'_> {
     }
 
     fn function(&mut self, id: FnId) {
+        self.folding_fn = Some(id);
         let ast = self.ast;
         let f = ast.function(id);
         let ctx = f.kind.context();
@@ -324,6 +330,7 @@ impl Checker<'_> {
                         ty: d.ty,
                         mods: d.mods.clone(),
                         has_init: d.init.is_some(),
+                        init: d.init,
                         read: cx.used_early.contains(&d.name.name),
                     });
                     sema_fn.decl_local.insert(si, lid);
@@ -1038,8 +1045,38 @@ impl Checker<'_> {
             }
             ExprKind::Name(_) => match self.sema.res(e) {
                 Some(Res::Constant(c)) => self.const_value(self.ast.constants[c as usize].init?, depth + 1),
+                // A local declared `constant`, by its initialiser.
+                Some(Res::Local(l)) => {
+                    let f = self.folding_fn?;
+                    let local = self.sema.fns[f.0 as usize].locals.get(l as usize)?;
+                    match local.mods.freq {
+                        Some((Level::Constant, _)) => self.const_value(local.init?, depth + 1),
+                        _ => None,
+                    }
+                }
                 _ => None,
             },
+            // Pure built-ins of constant scalars (`floor(2.5)`), with the
+            // reference semantics.
+            ExprKind::Call { args, .. } => {
+                let Some(Callee::Builtin(b)) = self.sema.callee(e) else { return None };
+                if b.freq != builtins::FreqRule::Join {
+                    return None;
+                }
+                let vals: Vec<crate::interp::value::Value> = args
+                    .iter()
+                    .map(|&x| self.const_value(x, depth + 1).map(crate::interp::value::Value::scalar))
+                    .collect::<Option<_>>()?;
+                let v = crate::interp::eval::call(
+                    b.name,
+                    &vals,
+                    crate::interp::Precision::F64,
+                    &crate::interp::texture::NoTextures,
+                    &crate::interp::eval::FragmentInputs::default(),
+                )
+                .ok()?;
+                v.as_scalar().filter(|x| x.is_finite())
+            }
             _ => None,
         }
     }

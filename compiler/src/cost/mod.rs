@@ -271,6 +271,7 @@ pub fn limits(cost: &Cost, prof: &Profile, shader_span: crate::Span) -> Vec<Diag
             ("texture instructions", c.tex, l.tex_instructions),
             ("temporaries", c.temporaries, l.temporaries),
             ("interpolants", c.interpolants, l.interpolants),
+            ("parameters", c.parameters, l.parameters),
             ("textures", c.textures, l.textures),
         ];
         for (what, count, limit) in checks {

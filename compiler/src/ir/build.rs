@@ -103,6 +103,9 @@ pub fn build_with(
         let r = b.function(d, args);
         let r = b.one(r);
         b.deformed = Some(r);
+        // What the deformation shader read (`__position` itself) must not
+        // stand for the deformed values downstream.
+        b.predefined.clear();
         deformation_info = Some((f.name.name.clone(), params));
     }
     let lights: Vec<LightBinding> =
@@ -396,7 +399,7 @@ impl Builder<'_> {
         let sf = &a.sema.fns[f.0 as usize];
         let mut params: Vec<V> = Vec::with_capacity(args.len());
         for (p, v) in func.params.iter().zip(args) {
-            let v = self.store(v, p.name.span, DeclKind::Parameter, &p.name.name);
+            let v = self.store(v, p.name.span, DeclKind::Parameter, &p.name.name, p.ty);
             params.push(v);
         }
         let mut locals: Vec<Option<V>> = vec![None; sf.locals.len()];
@@ -405,18 +408,18 @@ impl Builder<'_> {
                 StmtKind::Decl(d) => {
                     let (Some(init), Some(&l)) = (d.init, sf.decl_local.get(&si)) else { continue };
                     let v = self.expr(init, &params, &locals);
-                    locals[l as usize] = Some(self.store(v, d.name.span, DeclKind::Variable, &d.name.name));
+                    locals[l as usize] = Some(self.store(v, d.name.span, DeclKind::Variable, &d.name.name, d.ty));
                 }
                 StmtKind::Assign { target, value: Some(value) } => {
                     let v = self.expr(*value, &params, &locals);
                     match sf.assign_target.get(&si) {
                         Some(Res::Local(l)) => {
-                            let span = sf.locals[*l as usize].name.span;
-                            locals[*l as usize] = Some(self.store(v, span, DeclKind::Variable, &target.name));
+                            let (span, ty) = (sf.locals[*l as usize].name.span, sf.locals[*l as usize].ty);
+                            locals[*l as usize] = Some(self.store(v, span, DeclKind::Variable, &target.name, ty));
                         }
                         Some(Res::Param(p)) => {
-                            let span = func.params[*p as usize].name.span;
-                            params[*p as usize] = self.store(v, span, DeclKind::Parameter, &target.name);
+                            let (span, ty) = (func.params[*p as usize].name.span, func.params[*p as usize].ty);
+                            params[*p as usize] = self.store(v, span, DeclKind::Parameter, &target.name, ty);
                         }
                         _ => {}
                     }
@@ -429,12 +432,20 @@ impl Builder<'_> {
     }
 
     /// Stores a value in a variable: promoted to the variable's frequency.
-    fn store(&mut self, v: V, decl: Span, kind: DeclKind, name: &str) -> V {
+    /// Storing into a `clampf` variable clamps to [0, 1].
+    fn store(&mut self, v: V, decl: Span, kind: DeclKind, name: &str, ty: Option<Type>) -> V {
         let level = self.level(decl, kind).map(|f| f.level);
+        let clamp = matches!(ty, Some(Type::Clampf(_)));
         let fix = |b: &mut Self, h: Handle| {
             let h = match level {
                 Some(l) => b.promote(h, l),
                 None => h,
+            };
+            let h = if clamp {
+                let t = b.nodes[h.0 as usize].ty;
+                b.mk(Op::Call("clamp01", vec![h]), t, decl)
+            } else {
+                h
             };
             b.name(h, name);
             h
@@ -485,8 +496,18 @@ impl Builder<'_> {
                     V::One(h) => self.const_value(h).and_then(|v| v.first().copied()).unwrap_or(0.0),
                     V::Lights(_) => 0.0,
                 };
-                let i = i.max(0.0) as u8;
-                self.map(&[v], &mut |b, h| b.mk(Op::Index(h[0], i), ty, span))
+                // The checker proved the index constant, whole and in range
+                // where it can fold it; anything else is clamped so the
+                // emitted code stays valid.
+                let i = i.round().clamp(0.0, 3.0) as u8;
+                self.map(&[v], &mut |b, h| {
+                    let n = b.nodes[h[0].0 as usize]
+                        .ty
+                        .float_size()
+                        .or(b.nodes[h[0].0 as usize].ty.matrix_size())
+                        .unwrap_or(1);
+                    b.mk(Op::Index(h[0], i.min(n.saturating_sub(1))), ty, span)
+                })
             }
             ExprKind::Brace { elems, rows } => {
                 let vs: Vec<V> = elems.iter().map(|&x| self.expr(x, params, locals)).collect();

@@ -191,6 +191,10 @@ fn interpolate(
     total: f64,
     p: Precision,
 ) -> Option<Value> {
+    // Booleans are not interpolated (flat: the first vertex's value).
+    if let Some(Value::Bool(b)) = per_vertex[0][i] {
+        return Some(Value::Bool(b));
+    }
     let comps: Vec<Vec<f64>> =
         per_vertex.iter().map(|v| v[i].as_ref()?.as_vector().map(|x| x.as_slice().to_vec())).collect::<Option<_>>()?;
     let n = comps[0].len();

@@ -1,0 +1,920 @@
+//! Assembly back ends for the ARB profiles: `!!ARBvp1.0` and `!!ARBfp1.0`.
+//!
+//! The stage and plan rules are those of the WGSL/GLSL emitter: host nodes
+//! read on the GPU are parameters, vertex nodes read by the fragment stage
+//! are interpolants, `Promote` is a reference to its operand.
+//!
+//! Instruction selection works on nodes and writes instructions over
+//! virtual vec4 registers; a linear scan over the straight-line instruction
+//! list with last-use liveness then maps them to the fewest `TEMP`s. The
+//! counts reported are counted from the emitted instruction list, the way
+//! Mesa counts them (`END` is an instruction; texture indirections per
+//! issue 24 of the ARB_fragment_program spec).
+//!
+//! Parameter layout: each uniform of the plan takes consecutive
+//! `program.local[k]` slots, one vec4 each; a scalar is in `.x`; a matrix
+//! takes one slot per **row** (row-major), unlike the std140 block of the
+//! other back ends, which stores matrices column-major. Both programs use
+//! the same slot numbers. Textures are `texture[unit]`, the unit being the
+//! index in the plan's texture list. Interpolant `location` is
+//! `result.texcoord[location]` / `fragment.texcoord[location]`; vertex
+//! attribute `location` is `vertex.attrib[location]`.
+//!
+//! `xyz_screen()` is `fragment.position` with `w = 1` (OpenGL's window
+//! origin is already at the lower left, so no flip is needed). `normalize`
+//! of a zero vector is not guarded here (DP3, RSQ, MUL).
+
+use std::collections::HashMap;
+use std::fmt::Write;
+
+use super::plan::Plan;
+use crate::ir::{Handle, Input, Op, Program};
+use crate::syntax::ast::{BinaryOp, Level, UnaryOp};
+use crate::types::Type;
+
+/// The numbers Mesa reports for a loaded program.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+pub struct ArbCounts {
+    /// All instructions, `END` included.
+    pub instructions: u32,
+    /// Fragment programs: instructions other than texture ones (not `END`).
+    pub alu_instructions: u32,
+    pub tex_instructions: u32,
+    /// Fragment programs: texture indirections (at least 1).
+    pub tex_indirections: u32,
+    /// `TEMP`s declared.
+    pub temporaries: u32,
+    /// Distinct parameter vectors: `program.local` slots read and pooled constants.
+    pub parameters: u32,
+    /// Distinct input attributes read.
+    pub attributes: u32,
+}
+
+#[derive(Clone, Debug)]
+pub struct ArbPrograms {
+    pub vertex: String,
+    pub fragment: String,
+    pub vertex_counts: ArbCounts,
+    pub fragment_counts: ArbCounts,
+}
+
+/// A register: a virtual (later physical) temporary or a named one.
+#[derive(Clone, Debug, PartialEq)]
+enum Reg {
+    Temp(u32),
+    Named(String),
+}
+
+#[derive(Clone, Debug, PartialEq)]
+struct Src {
+    reg: Reg,
+    swz: [u8; 4],
+    neg: bool,
+}
+
+impl Src {
+    fn named(s: String) -> Src {
+        Src { reg: Reg::Named(s), swz: [0, 1, 2, 3], neg: false }
+    }
+    fn temp(t: u32) -> Src {
+        Src { reg: Reg::Temp(t), swz: [0, 1, 2, 3], neg: false }
+    }
+    /// Component `c` (of this operand's swizzle) replicated.
+    fn comp(&self, c: usize) -> Src {
+        let k = self.swz[c];
+        Src { reg: self.reg.clone(), swz: [k; 4], neg: self.neg }
+    }
+    fn negate(&self) -> Src {
+        Src { neg: !self.neg, ..self.clone() }
+    }
+}
+
+#[derive(Clone, Debug)]
+struct Inst {
+    op: &'static str,
+    sat: bool,
+    dst: Reg,
+    mask: u8,
+    srcs: Vec<Src>,
+    /// Texture unit and target of a texture instruction.
+    tex: Option<(usize, &'static str)>,
+}
+
+const XYZW: [char; 4] = ['x', 'y', 'z', 'w'];
+
+fn mask_n(n: u8) -> u8 {
+    (1u8 << n.min(4)) - 1
+}
+
+fn size_of(ty: Type) -> u8 {
+    ty.float_size().unwrap_or(1)
+}
+
+fn fmt_reg(r: &Reg) -> String {
+    match r {
+        Reg::Temp(t) => format!("r{t}"),
+        Reg::Named(s) => s.clone(),
+    }
+}
+
+fn fmt_src(s: &Src) -> String {
+    let mut o = String::new();
+    if s.neg {
+        o.push('-');
+    }
+    o.push_str(&fmt_reg(&s.reg));
+    if s.swz != [0, 1, 2, 3] {
+        o.push('.');
+        if s.swz.iter().all(|&c| c == s.swz[0]) {
+            o.push(XYZW[s.swz[0] as usize]);
+        } else {
+            o.extend(s.swz.iter().map(|&c| XYZW[c as usize]));
+        }
+    }
+    o
+}
+
+fn fmt_float(x: f64) -> String {
+    let x = if x.is_finite() { x as f32 } else { 0.0 };
+    let s = format!("{x:?}");
+    if s.contains('.') || s.contains('e') {
+        s
+    } else {
+        format!("{s}.0")
+    }
+}
+
+/// Where each uniform lives: its first `program.local` slot.
+fn local_slots(plan: &Plan) -> (HashMap<Handle, u32>, Option<u32>) {
+    let mut slots = HashMap::new();
+    let mut viewport = None;
+    let mut k = 0u32;
+    for u in &plan.uniforms {
+        let rows = match u.ty {
+            "matrix3" => 3,
+            "matrix4" => 4,
+            _ => 1,
+        };
+        match u.node {
+            Some(h) => {
+                slots.insert(h, k);
+            }
+            None => viewport = Some(k),
+        }
+        k += rows;
+    }
+    (slots, viewport)
+}
+
+struct Stage<'a> {
+    p: &'a Program,
+    plan: &'a Plan,
+    stage: Level,
+    slots: &'a HashMap<Handle, u32>,
+    insts: Vec<Inst>,
+    next_virtual: u32,
+    /// Value of each node that has one in this stage.
+    vals: HashMap<Handle, Src>,
+    /// Pooled constants, in order of first use.
+    pool: Vec<[u32; 4]>,
+    /// Users of each node (live GPU nodes) plus output roles.
+    uses: &'a [u32],
+    /// The single user of each node with one user.
+    user: &'a [Option<Handle>],
+    fused: Vec<bool>,
+}
+
+fn is_fp(s: &Stage) -> bool {
+    s.stage == Level::Fragment
+}
+
+impl Stage<'_> {
+    fn new_virtual(&mut self) -> u32 {
+        self.next_virtual += 1;
+        self.next_virtual - 1
+    }
+
+    fn emit(&mut self, op: &'static str, dst: u32, mask: u8, srcs: Vec<Src>) {
+        self.insts.push(Inst { op, sat: false, dst: Reg::Temp(dst), mask, srcs, tex: None });
+    }
+
+    /// A pooled constant. As Mesa does for its constant parameters, a new
+    /// vector reuses an earlier one when each component is found in it
+    /// (same position first), read with a swizzle.
+    fn constant(&mut self, v: [f64; 4]) -> Src {
+        let bits = v.map(|x| (x as f32).to_bits());
+        for (i, c) in self.pool.iter().enumerate() {
+            let mut swz = [0u8; 4];
+            let found = (0..4).all(|j| {
+                let k = if c[j] == bits[j] { Some(j) } else { c.iter().position(|x| *x == bits[j]) };
+                k.map(|k| swz[j] = k as u8).is_some()
+            });
+            if found {
+                return Src { swz, ..Src::named(format!("c{i}")) };
+            }
+        }
+        self.pool.push(bits);
+        Src::named(format!("c{}", self.pool.len() - 1))
+    }
+
+    fn scalar(&mut self, x: f64) -> Src {
+        self.constant([x; 4])
+    }
+
+    fn name(&self, h: Handle) -> &str {
+        &self.plan.names[h.0 as usize]
+    }
+
+    /// The operand that reads node `h` from this stage.
+    fn src(&mut self, h: Handle) -> Result<Src, String> {
+        if let Some(s) = self.vals.get(&h) {
+            return Ok(s.clone());
+        }
+        let n = self.p.node(h);
+        let size = size_of(n.ty);
+        let rep = |s: Src| if size == 1 { s.comp(0) } else { s };
+        let s = match &n.op {
+            Op::Const(v) if n.ty.matrix_size().is_none() => {
+                let mut c = [0.0; 4];
+                for (i, x) in v.iter().enumerate().take(4) {
+                    c[i] = x.get();
+                }
+                if v.len() == 1 {
+                    c = [c[0]; 4];
+                }
+                self.constant(c)
+            }
+            Op::Bool(b) => self.scalar(if *b { 1.0 } else { 0.0 }),
+            Op::Promote(a) => self.src(*a)?,
+            _ if n.ty.matrix_size().is_some() => {
+                return Err(format!("matrix value `{}` used as a whole in a GPU stage", self.name(h)))
+            }
+            _ if n.stage <= Level::PrimitiveGroup => match self.slots.get(&h) {
+                Some(k) => rep(Src::named(format!("program.local[{k}]"))),
+                None => return Err(format!("host value `{}` has no parameter slot", self.name(h))),
+            },
+            Op::Input(_) if self.stage == Level::Vertex => match self.plan.attributes.iter().find(|a| a.node == h) {
+                Some(a) => rep(Src::named(format!("vertex.attrib[{}]", a.location))),
+                None => return Err(format!("vertex input `{}` has no attribute", self.name(h))),
+            },
+            _ if n.stage == Level::Vertex && self.stage == Level::Fragment => {
+                match self.plan.interpolants.iter().find(|i| i.node == h) {
+                    Some(i) => rep(Src::named(format!("fragment.texcoord[{}]", i.location))),
+                    None => return Err(format!("vertex value `{}` has no interpolant", self.name(h))),
+                }
+            }
+            Op::Index(a, i) => {
+                let at = self.p.node(*a).ty;
+                if at.matrix_size().is_some() {
+                    self.row(*a, *i as usize)?
+                } else {
+                    self.src(*a)?.comp(*i as usize)
+                }
+            }
+            Op::Unary(UnaryOp::Neg, a) => self.src(*a)?.negate(),
+            Op::Call("rgb", a) => self.src(a[0])?,
+            Op::Call("alpha", a) => self.src(a[0])?.comp(3),
+            Op::Construct(v) if v.len() == 1 && size_of(self.p.node(v[0]).ty) == size => self.src(v[0])?,
+            _ => return Err(format!("internal: `{}` read before it is computed", self.name(h))),
+        };
+        Ok(s)
+    }
+
+    /// Row `i` of a matrix: a parameter, a constant or a `Rows` node.
+    fn row(&mut self, m: Handle, i: usize) -> Result<Src, String> {
+        let n = self.p.node(m);
+        let k = n.ty.matrix_size().unwrap_or(4) as usize;
+        match &n.op {
+            Op::Promote(a) => self.row(*a, i),
+            Op::Const(v) => {
+                let mut c = [0.0; 4];
+                for (j, x) in c.iter_mut().enumerate().take(k) {
+                    *x = v.get(i * k + j).map_or(0.0, |b| b.get());
+                }
+                Ok(self.constant(c))
+            }
+            Op::Rows(v) => self.src(v[i]),
+            _ if n.stage <= Level::PrimitiveGroup => match self.slots.get(&m) {
+                Some(s) => Ok(Src::named(format!("program.local[{}]", s + i as u32))),
+                None => Err(format!("host matrix `{}` has no parameter slots", self.name(m))),
+            },
+            _ => Err(format!(
+                "matrix `{}` computed in the {} stage: ARB profiles keep no matrices in temporaries",
+                self.name(m),
+                self.stage.as_str()
+            )),
+        }
+    }
+
+    /// Is node `h` computed by no instruction of its own?
+    fn is_alias(&self, h: Handle) -> bool {
+        let n = self.p.node(h);
+        match &n.op {
+            Op::Input(_) | Op::Promote(_) | Op::Const(_) | Op::Bool(_) | Op::Rows(_) => true,
+            Op::Index(..) | Op::Unary(UnaryOp::Neg, _) => true,
+            Op::Call("rgb" | "alpha", _) => true,
+            Op::Construct(v) => v.len() == 1 && size_of(self.p.node(v[0]).ty) == size_of(n.ty),
+            _ => false,
+        }
+    }
+
+    /// A `MUL` whose single use is an `ADD`/`SUB` of the same stage becomes part of a `MAD`.
+    fn fusable(&self, h: Handle) -> bool {
+        let n = self.p.node(h);
+        let Op::Binary(BinaryOp::Mul, a, b) = n.op else { return false };
+        if n.ty.float_size().is_none()
+            || self.p.node(a).ty.float_size().is_none()
+            || self.p.node(b).ty.float_size().is_none()
+            || n.stage != self.stage
+            || self.uses[h.0 as usize] != 1
+        {
+            return false;
+        }
+        let Some(u) = self.user[h.0 as usize] else { return false };
+        let un = self.p.node(u);
+        match un.op {
+            Op::Binary(BinaryOp::Add | BinaryOp::Sub, x, y) => {
+                un.stage == self.stage && x != y && un.ty.float_size().is_some()
+            }
+            _ => false,
+        }
+    }
+
+    fn mul_operands(&mut self, h: Handle) -> Result<Option<(Src, Src)>, String> {
+        if !self.fused[h.0 as usize] {
+            return Ok(None);
+        }
+        let Op::Binary(_, a, b) = self.p.node(h).op else { return Ok(None) };
+        Ok(Some((self.src(a)?, self.src(b)?)))
+    }
+
+    fn node(&mut self, h: Handle) -> Result<(), String> {
+        if self.is_alias(h) || self.fused[h.0 as usize] {
+            return Ok(());
+        }
+        let n = self.p.node(h).clone();
+        let size = size_of(n.ty);
+        let m = mask_n(size);
+        let d = self.new_virtual();
+        let ty_of = |s: &Self, x: Handle| s.p.node(x).ty;
+        match &n.op {
+            Op::Binary(op, a, b) if ty_of(self, *a).matrix_size().is_some() => {
+                let k = ty_of(self, *a).matrix_size().unwrap_or(4);
+                if *op != BinaryOp::Mul || ty_of(self, *b).float_size() != Some(k) {
+                    return Err(format!(
+                        "matrix `{}` in the {} stage: only matrix * vector is supported",
+                        self.name(h),
+                        self.stage.as_str()
+                    ));
+                }
+                let v = self.src(*b)?;
+                for i in 0..k as usize {
+                    let r = self.row(*a, i)?;
+                    self.emit(if k == 3 { "DP3" } else { "DP4" }, d, 1 << i, vec![r, v.clone()]);
+                }
+            }
+            Op::Binary(op @ (BinaryOp::Add | BinaryOp::Sub), a, b) => {
+                let (sa, mut sb) = (self.mul_operands(*a)?, self.mul_operands(*b)?);
+                if sa.is_some() {
+                    if let Some((x, y)) = sb.take() {
+                        // Both operands are products: one MUL, one MAD.
+                        let t = self.new_virtual();
+                        self.emit("MUL", t, mask_n(size_of(ty_of(self, *b))), vec![x, y]);
+                        let v = if size_of(ty_of(self, *b)) == 1 { Src::temp(t).comp(0) } else { Src::temp(t) };
+                        self.vals.insert(*b, v);
+                    }
+                }
+                match (sa, sb, op) {
+                    (Some((x, y)), _, _) => {
+                        let c = self.src(*b)?;
+                        let c = if *op == BinaryOp::Sub { c.negate() } else { c };
+                        self.emit("MAD", d, m, vec![x, y, c]);
+                    }
+                    (None, Some((x, y)), _) => {
+                        let c = self.src(*a)?;
+                        let x = if *op == BinaryOp::Sub { x.negate() } else { x };
+                        self.emit("MAD", d, m, vec![x, y, c]);
+                    }
+                    (None, None, BinaryOp::Add) => {
+                        let (x, y) = (self.src(*a)?, self.src(*b)?);
+                        self.emit("ADD", d, m, vec![x, y]);
+                    }
+                    _ => {
+                        let (x, y) = (self.src(*a)?, self.src(*b)?);
+                        self.emit("SUB", d, m, vec![x, y]);
+                    }
+                }
+            }
+            Op::Binary(BinaryOp::Div, a, b) if matches!(self.p.node(*b).op, Op::Const(_)) => {
+                // Division by a constant: a product with its reciprocal.
+                let x = self.src(*a)?;
+                let Op::Const(v) = &self.p.node(*b).op else { unreachable!() };
+                let inv: Vec<f64> = v.iter().map(|c| 1.0 / c.get()).collect();
+                let mut c = [inv[0]; 4];
+                for (i, x) in inv.iter().enumerate().take(4) {
+                    c[i] = *x;
+                }
+                let r = self.constant(c);
+                self.emit("MUL", d, m, vec![x, r]);
+            }
+            Op::Binary(op, a, b) => {
+                let (x, y) = (self.src(*a)?, self.src(*b)?);
+                match op {
+                    BinaryOp::Mul | BinaryOp::And => self.emit("MUL", d, m, vec![x, y]),
+                    BinaryOp::Or => self.emit("MAX", d, m, vec![x, y]),
+                    BinaryOp::Div => {
+                        let bs = size_of(ty_of(self, *b));
+                        let t = self.new_virtual();
+                        for i in 0..bs as usize {
+                            self.emit("RCP", t, 1 << i, vec![y.comp(i)]);
+                        }
+                        let r = if bs == 1 { Src::temp(t).comp(0) } else { Src::temp(t) };
+                        self.emit("MUL", d, m, vec![x, r]);
+                    }
+                    BinaryOp::Lt => self.emit("SLT", d, m, vec![x, y]),
+                    BinaryOp::Gt => self.emit("SLT", d, m, vec![y, x]),
+                    BinaryOp::Le => self.emit("SGE", d, m, vec![y, x]),
+                    BinaryOp::Ge => self.emit("SGE", d, m, vec![x, y]),
+                    BinaryOp::Eq | BinaryOp::Ne => {
+                        let (t, u) = (self.new_virtual(), self.new_virtual());
+                        let (o1, o2) = if *op == BinaryOp::Eq { ("SGE", "MUL") } else { ("SLT", "MAX") };
+                        self.emit(o1, t, m, vec![x.clone(), y.clone()]);
+                        self.emit(o1, u, m, vec![y, x]);
+                        self.emit(o2, d, m, vec![Src::temp(t), Src::temp(u)]);
+                    }
+                    BinaryOp::Add | BinaryOp::Sub => unreachable!(),
+                }
+            }
+            Op::Unary(UnaryOp::Not, a) => {
+                let (one, x) = (self.scalar(1.0), self.src(*a)?);
+                self.emit("SUB", d, m, vec![one, x]);
+            }
+            Op::Construct(v) => {
+                let mut j = 0usize;
+                let mut consts = [0.0f64; 4];
+                let mut cmask = 0u8;
+                for &arg in v {
+                    let an = self.p.node(arg);
+                    let k = size_of(an.ty) as usize;
+                    if let Op::Const(c) = &an.op {
+                        for (i, x) in c.iter().enumerate().take(k) {
+                            if j + i < 4 {
+                                consts[j + i] = x.get();
+                                cmask |= 1 << (j + i);
+                            }
+                        }
+                    } else {
+                        let s = self.src(arg)?;
+                        let mut swz = [s.swz[0]; 4];
+                        let mut mk = 0u8;
+                        for i in 0..k {
+                            if j + i < 4 {
+                                swz[j + i] = s.swz[i];
+                                mk |= 1 << (j + i);
+                            }
+                        }
+                        self.emit("MOV", d, mk, vec![Src { swz, ..s }]);
+                    }
+                    j += k;
+                }
+                if cmask != 0 {
+                    let c = self.constant(consts);
+                    self.emit("MOV", d, cmask, vec![c]);
+                }
+            }
+            Op::Call(f, args) => self.call(f, args, d, size, h)?,
+            _ => return Err(format!("unsupported node `{}` in the {} stage", self.name(h), self.stage.as_str())),
+        }
+        let s = Src::temp(d);
+        self.vals.insert(h, if size == 1 { s.comp(0) } else { s });
+        Ok(())
+    }
+
+    /// `DP` of `a` with itself (or `b`) into `t.x`.
+    fn dot(&mut self, t: u32, a: Src, b: Src, n: u8) {
+        match n {
+            4 => self.emit("DP4", t, 1, vec![a, b]),
+            3 => self.emit("DP3", t, 1, vec![a, b]),
+            2 => {
+                self.emit("MUL", t, 3, vec![a, b]);
+                self.emit("ADD", t, 1, vec![Src::temp(t).comp(0), Src::temp(t).comp(1)]);
+            }
+            _ => self.emit("MUL", t, 1, vec![a, b]),
+        }
+    }
+
+    fn call(&mut self, f: &str, args: &[Handle], d: u32, size: u8, h: Handle) -> Result<(), String> {
+        let fp = is_fp(self);
+        let m = mask_n(size);
+        let mut a = Vec::new();
+        for &x in args {
+            if self.p.node(x).ty == Type::Texref {
+                a.push(Src::named(String::new()));
+            } else {
+                a.push(self.src(x)?);
+            }
+        }
+        let asz = |s: &Self, i: usize| size_of(s.p.node(args[i]).ty);
+        let is_const = |s: &Self, i: usize, v: f64| match &s.p.node(args[i]).op {
+            Op::Const(c) => c.iter().all(|b| b.get() == v),
+            _ => false,
+        };
+        let stage = self.stage.as_str();
+        match f {
+            "normalize" if size > 1 => {
+                let t = self.new_virtual();
+                self.dot(t, a[0].clone(), a[0].clone(), size);
+                self.emit("RSQ", t, 1, vec![Src::temp(t).comp(0)]);
+                self.emit("MUL", d, m, vec![a[0].clone(), Src::temp(t).comp(0)]);
+            }
+            "normalize" => {
+                let (t, u, z) = (self.new_virtual(), self.new_virtual(), self.scalar(0.0));
+                self.emit("SLT", t, 1, vec![z.clone(), a[0].clone()]);
+                self.emit("SLT", u, 1, vec![a[0].clone(), z]);
+                self.emit("SUB", d, 1, vec![Src::temp(t).comp(0), Src::temp(u).comp(0)]);
+            }
+            "dot" => {
+                let n = asz(self, 0).max(asz(self, 1));
+                self.dot(d, a[0].clone(), a[1].clone(), n);
+            }
+            "length" | "distance" => {
+                let n = asz(self, 0).max(if f == "distance" { asz(self, 1) } else { 0 });
+                let t = self.new_virtual();
+                let v = if f == "distance" {
+                    self.emit("SUB", t, mask_n(n), vec![a[0].clone(), a[1].clone()]);
+                    Src::temp(t)
+                } else {
+                    a[0].clone()
+                };
+                if n == 1 {
+                    self.emit("ABS", d, 1, vec![v.comp(0)]);
+                } else {
+                    let u = self.new_virtual();
+                    self.dot(u, v.clone(), v, n);
+                    self.emit("RSQ", u, 1, vec![Src::temp(u).comp(0)]);
+                    self.emit("RCP", d, 1, vec![Src::temp(u).comp(0)]);
+                }
+            }
+            "cross" => self.emit("XPD", d, 7, vec![a[0].clone(), a[1].clone()]),
+            "min" | "max" => {
+                let op = if f == "min" { "MIN" } else { "MAX" };
+                self.emit(op, d, m, vec![a[0].clone(), a[1].clone()]);
+            }
+            "clamp" | "clamp01" => {
+                let sat = f == "clamp01" || (is_const(self, 1, 0.0) && is_const(self, 2, 1.0));
+                if sat && fp {
+                    self.emit("MOV", d, m, vec![a[0].clone()]);
+                    if let Some(i) = self.insts.last_mut() {
+                        i.sat = true;
+                    }
+                } else {
+                    let (lo, hi) = if f == "clamp01" {
+                        (self.scalar(0.0), self.scalar(1.0))
+                    } else {
+                        (a[1].clone(), a[2].clone())
+                    };
+                    let t = self.new_virtual();
+                    self.emit("MAX", t, m, vec![a[0].clone(), lo]);
+                    self.emit("MIN", d, m, vec![Src::temp(t), hi]);
+                }
+            }
+            "lerp" => {
+                if fp {
+                    self.emit("LRP", d, m, vec![a[2].clone(), a[1].clone(), a[0].clone()]);
+                } else {
+                    let t = self.new_virtual();
+                    self.emit("SUB", t, m, vec![a[1].clone(), a[0].clone()]);
+                    self.emit("MAD", d, m, vec![a[2].clone(), Src::temp(t), a[0].clone()]);
+                }
+            }
+            "select" => {
+                if fp {
+                    self.emit("CMP", d, m, vec![a[0].negate(), a[1].clone(), a[2].clone()]);
+                } else {
+                    let t = self.new_virtual();
+                    self.emit("SUB", t, m, vec![a[1].clone(), a[2].clone()]);
+                    self.emit("MAD", d, m, vec![a[0].clone(), Src::temp(t), a[2].clone()]);
+                }
+            }
+            "abs" => self.emit("ABS", d, m, vec![a[0].clone()]),
+            "floor" => self.emit("FLR", d, m, vec![a[0].clone()]),
+            "frac" => self.emit("FRC", d, m, vec![a[0].clone()]),
+            "sqrt" => {
+                let t = self.new_virtual();
+                for i in 0..size as usize {
+                    self.emit("RSQ", t, 1 << i, vec![a[0].comp(i)]);
+                    self.emit("RCP", d, 1 << i, vec![Src::temp(t).comp(i)]);
+                }
+            }
+            "rsqrt" | "rcp" | "exp2" | "log2" | "sin" | "cos" => {
+                let op = match f {
+                    "rsqrt" => "RSQ",
+                    "rcp" => "RCP",
+                    "exp2" => "EX2",
+                    "log2" => "LG2",
+                    "sin" => "SIN",
+                    _ => "COS",
+                };
+                if !fp && (op == "SIN" || op == "COS") {
+                    return Err(format!("`{f}` in the vertex stage: ARB_vertex_program has no {op} instruction"));
+                }
+                for i in 0..size as usize {
+                    self.emit(op, d, 1 << i, vec![a[0].comp(i)]);
+                }
+            }
+            "pow" => {
+                for i in 0..size as usize {
+                    self.emit("POW", d, 1 << i, vec![a[0].comp(i), a[1].comp(i)]);
+                }
+            }
+            "xyz_screen" if fp => {
+                let (s, o) = (self.constant([1.0, 1.0, 1.0, 0.0]), self.constant([0.0, 0.0, 0.0, 1.0]));
+                self.emit("MAD", d, 15, vec![Src::named("fragment.position".into()), s, o]);
+            }
+            "texture" | "texture3d" | "texturecube" if fp => {
+                let Op::Input(Input::Param { index, .. }) = &self.p.node(args[0]).op else {
+                    return Err(format!("`{}`: texture is not a parameter", self.name(h)));
+                };
+                let Some(unit) = self.plan.textures.iter().position(|t| t.param == *index) else {
+                    return Err(format!("`{}`: texture has no unit", self.name(h)));
+                };
+                let target = match f {
+                    "texture3d" => "3D",
+                    "texturecube" => "CUBE",
+                    _ => "2D",
+                };
+                let op = if asz(self, 1) == 4 && f != "texturecube" { "TXP" } else { "TEX" };
+                self.insts.push(Inst {
+                    op,
+                    sat: false,
+                    dst: Reg::Temp(d),
+                    mask: 15,
+                    srcs: vec![a[1].clone()],
+                    tex: Some((unit, target)),
+                });
+            }
+            _ => {
+                return Err(format!(
+                    "`{f}` in the {stage} stage (`{}`) is not supported by the ARB {} profile",
+                    self.name(h),
+                    if fp { "fragment" } else { "vertex" }
+                ))
+            }
+        }
+        Ok(())
+    }
+
+    /// `MOV out, value` for an output.
+    fn output(&mut self, out: String, h: Handle) -> Result<(), String> {
+        let size = size_of(self.p.node(h).ty);
+        let s = self.src(h)?;
+        self.insts.push(Inst {
+            op: "MOV",
+            sat: false,
+            dst: Reg::Named(out),
+            mask: mask_n(size),
+            srcs: vec![s],
+            tex: None,
+        });
+        Ok(())
+    }
+}
+
+/// Retargets a value written only to be moved to an output onto that output.
+fn forward_outputs(insts: &mut Vec<Inst>) {
+    let mut i = 0;
+    while i < insts.len() {
+        let inst = &insts[i];
+        let candidate = match (&inst.dst, inst.srcs.first()) {
+            (Reg::Named(_), Some(Src { reg: Reg::Temp(v), swz, neg: false }))
+                if inst.op == "MOV" && !inst.sat && (0..4).all(|c| inst.mask & (1 << c) == 0 || swz[c] == c as u8) =>
+            {
+                Some(*v)
+            }
+            _ => None,
+        };
+        if let Some(v) = candidate {
+            let reads = insts.iter().flat_map(|x| &x.srcs).filter(|s| s.reg == Reg::Temp(v)).count();
+            let defs: Vec<usize> = (0..i).filter(|&j| insts[j].dst == Reg::Temp(v)).collect();
+            let covered = defs.iter().fold(0u8, |m, &j| m | insts[j].mask);
+            let tex_def = defs.iter().any(|&j| insts[j].tex.is_some());
+            if reads == 1 && !defs.is_empty() && covered & insts[i].mask == insts[i].mask && !tex_def {
+                let out = insts[i].dst.clone();
+                let mask = insts[i].mask;
+                for &j in &defs {
+                    insts[j].dst = out.clone();
+                    insts[j].mask &= mask;
+                }
+                insts.remove(i);
+                // The retargeted definitions may themselves be moves of a value.
+                i = 0;
+                continue;
+            }
+        }
+        i += 1;
+    }
+    insts.retain(|x| x.mask != 0);
+}
+
+/// Linear scan over the instruction list: virtual registers to the fewest
+/// TEMPs. A register is free after the last instruction that reads or
+/// writes its value; a source read for the last time may share its register
+/// with the destination (sources are read before the result is written).
+fn allocate(insts: &mut [Inst]) -> u32 {
+    let mut last: HashMap<u32, usize> = HashMap::new();
+    for (i, inst) in insts.iter().enumerate() {
+        let regs = inst.srcs.iter().map(|s| &s.reg).chain(std::iter::once(&inst.dst));
+        for r in regs {
+            if let Reg::Temp(v) = r {
+                last.insert(*v, i);
+            }
+        }
+    }
+    let mut phys: HashMap<u32, u32> = HashMap::new();
+    let mut free: Vec<u32> = Vec::new();
+    let mut active: Vec<u32> = Vec::new();
+    let mut count = 0u32;
+    for (i, inst) in insts.iter_mut().enumerate() {
+        if let Reg::Temp(v) = inst.dst {
+            if !phys.contains_key(&v) {
+                active.retain(|w| {
+                    let done = last[w] <= i;
+                    if done {
+                        free.push(phys[w]);
+                    }
+                    !done
+                });
+                // Lowest free register first, for a stable, readable output.
+                free.sort_unstable_by(|a, b| b.cmp(a));
+                let r = free.pop().unwrap_or_else(|| {
+                    count += 1;
+                    count - 1
+                });
+                phys.insert(v, r);
+                active.push(v);
+            }
+        }
+        for s in inst.srcs.iter_mut() {
+            if let Reg::Temp(v) = s.reg {
+                s.reg = Reg::Temp(phys[&v]);
+            }
+        }
+        if let Reg::Temp(v) = inst.dst {
+            inst.dst = Reg::Temp(phys[&v]);
+        }
+    }
+    count
+}
+
+fn is_tex(i: &Inst) -> bool {
+    i.tex.is_some()
+}
+
+/// Texture indirections, as Mesa counts them (ARB_fragment_program issue 24).
+fn indirections(insts: &[Inst]) -> u32 {
+    let mut n = 1;
+    let (mut temps_output, mut alu_temps) = (0u64, 0u64);
+    for i in insts {
+        let dst_temp = match i.dst {
+            Reg::Temp(t) => Some(t),
+            _ => None,
+        };
+        if is_tex(i) {
+            let src_written = matches!(i.srcs[0].reg, Reg::Temp(t) if temps_output & (1 << t) != 0);
+            let dst_alu = dst_temp.is_some_and(|t| alu_temps & (1 << t) != 0);
+            if src_written || dst_alu {
+                n += 1;
+                temps_output = 0;
+                alu_temps = 0;
+            }
+        } else {
+            for s in &i.srcs {
+                if let Reg::Temp(t) = s.reg {
+                    alu_temps |= 1 << t;
+                }
+            }
+            if let Some(t) = dst_temp {
+                alu_temps |= 1 << t;
+            }
+        }
+        if let Some(t) = dst_temp {
+            temps_output |= 1 << t;
+        }
+    }
+    n
+}
+
+fn text(header: &str, comment: &str, pool: &[[u32; 4]], temps: u32, insts: &[Inst]) -> String {
+    let mut o = format!("{header}\n# {comment}\n");
+    for (i, c) in pool.iter().enumerate() {
+        let v: Vec<String> = c.iter().map(|b| fmt_float(f32::from_bits(*b) as f64)).collect();
+        writeln!(o, "PARAM c{i} = {{{}}};", v.join(", ")).ok();
+    }
+    if temps > 0 {
+        let names: Vec<String> = (0..temps).map(|t| format!("r{t}")).collect();
+        writeln!(o, "TEMP {};", names.join(", ")).ok();
+    }
+    for i in insts {
+        let mut line = format!("{}{} {}", i.op, if i.sat { "_SAT" } else { "" }, fmt_reg(&i.dst));
+        if i.mask != 15 {
+            line.push('.');
+            line.extend((0..4).filter(|c| i.mask & (1 << c) != 0).map(|c| XYZW[c]));
+        }
+        for s in &i.srcs {
+            write!(line, ", {}", fmt_src(s)).ok();
+        }
+        if let Some((unit, target)) = i.tex {
+            write!(line, ", texture[{unit}], {target}").ok();
+        }
+        writeln!(o, "{line};").ok();
+    }
+    o.push_str("END\n");
+    o
+}
+
+fn counts(insts: &[Inst], temps: u32, fp: bool) -> ArbCounts {
+    let tex = insts.iter().filter(|i| is_tex(i)).count() as u32;
+    let mut params: Vec<String> = Vec::new();
+    let mut attrs: Vec<String> = Vec::new();
+    for s in insts.iter().flat_map(|i| &i.srcs) {
+        if let Reg::Named(n) = &s.reg {
+            let list = if n.starts_with("program.local") || n.starts_with('c') { &mut params } else { &mut attrs };
+            if !list.contains(n) {
+                list.push(n.clone());
+            }
+        }
+    }
+    ArbCounts {
+        instructions: insts.len() as u32 + 1,
+        alu_instructions: if fp { insts.len() as u32 - tex } else { 0 },
+        tex_instructions: if fp { tex } else { 0 },
+        tex_indirections: if fp { indirections(insts) } else { 0 },
+        temporaries: temps,
+        parameters: params.len() as u32,
+        attributes: attrs.len() as u32,
+    }
+}
+
+/// Emits the `!!ARBvp1.0` and `!!ARBfp1.0` programs of `p`.
+pub fn emit_arb(p: &Program, plan: &Plan) -> Result<ArbPrograms, String> {
+    let (slots, _viewport) = local_slots(plan);
+    let n = p.nodes.len();
+    let live = p.live();
+    let mut uses = vec![0u32; n];
+    let mut user = vec![None; n];
+    for (i, node) in p.nodes.iter().enumerate() {
+        if !live[i] || node.stage < Level::Vertex {
+            continue;
+        }
+        for o in p.operands(Handle(i as u32)) {
+            uses[o.0 as usize] += 1;
+            user[o.0 as usize] = Some(Handle(i as u32));
+        }
+    }
+    for h in [p.color, p.position].into_iter().chain(plan.interpolants.iter().map(|i| i.node)) {
+        uses[h.0 as usize] += 1;
+        user[h.0 as usize] = None;
+    }
+    let mut out = Vec::new();
+    for stage in [Level::Vertex, Level::Fragment] {
+        let mut s = Stage {
+            p,
+            plan,
+            stage,
+            slots: &slots,
+            insts: Vec::new(),
+            next_virtual: 0,
+            vals: HashMap::new(),
+            pool: Vec::new(),
+            uses: &uses,
+            user: &user,
+            fused: vec![false; n],
+        };
+        let nodes = if stage == Level::Vertex { &plan.vertex } else { &plan.fragment };
+        for &h in nodes {
+            s.fused[h.0 as usize] = s.fusable(h);
+        }
+        for &h in nodes {
+            s.node(h).map_err(|e| format!("{} ({} program): {e}", p.shader, stage.as_str()))?;
+        }
+        let ctx = |e: String| format!("{} ({} program): {e}", p.shader, stage.as_str());
+        if stage == Level::Vertex {
+            for i in &plan.interpolants {
+                s.output(format!("result.texcoord[{}]", i.location), i.node).map_err(ctx)?;
+            }
+            s.output("result.position".into(), p.position).map_err(ctx)?;
+        } else {
+            s.output("result.color".into(), p.color).map_err(ctx)?;
+        }
+        forward_outputs(&mut s.insts);
+        let temps = allocate(&mut s.insts);
+        let fp = stage == Level::Fragment;
+        let c = counts(&s.insts, temps, fp);
+        let header = if fp { "!!ARBfp1.0" } else { "!!ARBvp1.0" };
+        let comment = format!("Generated by rtsl from surface shader `{}`: {} program.", p.shader, stage.as_str());
+        out.push((text(header, &comment, &s.pool, temps, &s.insts), c));
+    }
+    let (fragment, fragment_counts) = out.pop().unwrap_or_default();
+    let (vertex, vertex_counts) = out.pop().unwrap_or_default();
+    Ok(ArbPrograms { vertex, fragment, vertex_counts, fragment_counts })
+}
