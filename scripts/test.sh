@@ -13,10 +13,15 @@ for c in rustfmt clippy; do
   rustup component list --installed 2>/dev/null | grep -q "^$c" || rustup component add "$c" 2>/dev/null || true
 done
 
-# Peer tools for the back ends' output and the cost model (Debian packages).
+# Peer tools for the back ends' output and the cost model (Debian packages):
+# glslangValidator and spirv-opt for GLSL, Mesa for ARB programs.
 missing=""
 command -v glslangValidator >/dev/null 2>&1 || missing="$missing glslang-tools"
 command -v spirv-opt >/dev/null 2>&1 || missing="$missing spirv-tools"
+# Mesa (EGL + llvmpipe) loads the ARB programs the ARB back end emits.
+ldconfig -p 2>/dev/null | grep -q 'libEGL.so.1 ' || missing="$missing libegl1"
+ls /usr/lib/*/libEGL_mesa.so.0 >/dev/null 2>&1 || missing="$missing libegl-mesa0"
+ls /usr/lib/*/dri/swrast_dri.so >/dev/null 2>&1 || missing="$missing libgl1-mesa-dri"
 if [ -n "$missing" ]; then
   echo "== installing$missing"
   sudo_=""; [ "$(id -u)" = 0 ] || sudo_="sudo"
