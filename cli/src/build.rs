@@ -22,6 +22,8 @@ pub enum BuildTarget {
     Ir,
     /// The interface JSON (`rtsl.interface/1`).
     Interface,
+    /// ARB_vertex_program and ARB_fragment_program assembly.
+    Arb,
 }
 
 /// What to compile and with which bindings (shared by `build` and `cost`).
@@ -144,7 +146,9 @@ pub fn run(args: &BuildArgs) -> ExitCode {
         None => {
             for (i, (name, text)) in outputs.iter().enumerate() {
                 if i > 0 {
-                    println!("// ---- {name} ----");
+                    // A comment in the dialect of the next program.
+                    let mark = if name.ends_with(".arbfp") { "#" } else { "//" };
+                    println!("{mark} ---- {name} ----");
                 }
                 print!("{text}");
             }
@@ -175,6 +179,13 @@ fn outputs(p: &ir::Program, sources: &rtsl_compiler::SourceMap, target: BuildTar
             vec![(format!("{name}.vert"), v), (format!("{name}.frag"), f)]
         }
         BuildTarget::Ir => vec![(format!("{name}.ir"), ir::text::print(p))],
+        BuildTarget::Arb => {
+            let (_, _, plan) = emit(p, sources, Target::Wgsl);
+            match rtsl_compiler::backend::arb::emit_arb(p, &plan) {
+                Ok(arb) => vec![(format!("{name}.arbvp"), arb.vertex), (format!("{name}.arbfp"), arb.fragment)],
+                Err(why) => vec![(format!("{name}.arb.txt"), format!("# not expressible as ARB programs: {why}\n"))],
+            }
+        }
         BuildTarget::Interface => {
             let (_, _, plan) = emit(p, sources, Target::Wgsl);
             let json = serde_json::to_string_pretty(&interface(p, &plan)).unwrap_or_default();

@@ -38,7 +38,14 @@ fn cost_file(
     prof: &rtsl_compiler::cost::Profile,
 ) -> Result<(rtsl_compiler::Analysis, ir::Program, Cost), ExitCode> {
     let (a, program) = prepare(bind)?;
-    let cost = estimate(&program, &plan(&program), prof, &a.sources);
+    let plan = plan(&program);
+    let mut cost = estimate(&program, &plan, prof, &a.sources);
+    if prof.name == "arb" {
+        // The counts of the emitted programs, not an estimate.
+        if let Err(why) = rtsl_compiler::cost::use_emitted_arb(&mut cost, &program, &plan) {
+            eprintln!("note: ARB programs not emitted ({why}); showing the estimate");
+        }
+    }
     Ok((a, program, cost))
 }
 

@@ -197,3 +197,16 @@ fn cost_shows_each_lights_marginal_cost_and_a_baseline_diff() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(v["baseline"]["fragment"]["instructions"].is_u64());
 }
+
+#[test]
+fn arb_target_and_cost_use_the_emitted_programs() {
+    let o = rtsl(&["build", "examples/applytexture.rtsl", "--target", "arb"]);
+    assert!(o.status.success());
+    let t = stdout(&o);
+    assert!(t.starts_with("!!ARBvp1.0") && t.contains("# ---- applytexture.arbfp ----\n!!ARBfp1.0"), "{t}");
+    let o = rtsl(&["cost", "examples/applytexture.rtsl", "--profile", "arb", "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // TXP and the MOV to result.color: the emitted program, END excluded.
+    assert_eq!(v["cost"]["fragment"]["instructions"], 2, "{v}");
+    assert_eq!(v["cost"]["fragment"]["tex"], 1);
+}

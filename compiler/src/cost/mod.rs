@@ -215,6 +215,25 @@ pub fn estimate(p: &Program, plan: &Plan, prof: &Profile, sources: &SourceMap) -
     Cost { profile: prof.name.clone(), host_operations, vertex, fragment, lines }
 }
 
+/// For the `arb` profile, the counts of the programs the ARB back end
+/// actually emits replace the estimate (instructions without `END`, ALU,
+/// texture, temporaries, parameters). Returns why not when the program
+/// cannot be emitted (the estimate then stands).
+pub fn use_emitted_arb(cost: &mut Cost, p: &Program, plan: &Plan) -> Result<(), String> {
+    let arb = crate::backend::arb::emit_arb(p, plan)?;
+    for (stage, c, vertex) in
+        [(&mut cost.vertex, &arb.vertex_counts, true), (&mut cost.fragment, &arb.fragment_counts, false)]
+    {
+        let body = c.instructions.saturating_sub(1);
+        stage.instructions = body;
+        stage.tex = c.tex_instructions;
+        stage.alu = if vertex { body } else { c.alu_instructions };
+        stage.temporaries = c.temporaries;
+        stage.parameters = c.parameters;
+    }
+    Ok(())
+}
+
 /// Peak number of values live at once in a stage's straight-line code.
 /// Inputs, constants and promoted values live in attribute, parameter and
 /// interpolant registers, not temporaries.
