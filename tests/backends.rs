@@ -244,3 +244,14 @@ fn booleans_cross_stages_as_stored_floats() {
     validate_glsl("bools", "vert", &v);
     validate_glsl("bools", "frag", &f);
 }
+
+#[test]
+fn arb_program_snapshots() {
+    for stem in CORPUS {
+        let a = analyze_repo_file(&format!("examples/{stem}.rtsl"));
+        let p = a.lower(a.select_shader(None).unwrap(), &[LightBinding::default_light()]).unwrap();
+        let (_, _, plan) = emit(&p, &a.sources, Target::Wgsl);
+        let arb = rtsl_compiler::backend::arb::emit_arb(&p, &plan).unwrap_or_else(|e| panic!("{stem}: {e}"));
+        insta::assert_snapshot!(format!("arb_{stem}"), format!("{}\n{}", arb.vertex, arb.fragment));
+    }
+}
