@@ -393,6 +393,29 @@ proptest! {
         check_case(&a, took)?;
     }
 
+    /// Edited corpus files that still check clean compile through every
+    /// back end without a panic (a back end may refuse with an error).
+    #[test]
+    fn mutated_clean_files_compile(file in 0..CORPUS.len(), edits in prop::collection::vec(mutation(), 1..3)) {
+        let path = root().join(format!("examples/{}.rtsl", CORPUS[file]));
+        let mut text = std::fs::read_to_string(path).expect("corpus file");
+        for m in &edits {
+            apply(&mut text, m);
+        }
+        let (a, _) = analyze_timed(&text);
+        if a.errors() == 0 {
+            if let Ok(shader) = a.select_shader(None) {
+                let light = rtsl_compiler::ir::build::LightBinding::default_light();
+                if let Ok(p) = a.lower(shader, &[light]) {
+                    for target in [rtsl_compiler::backend::Target::Wgsl, rtsl_compiler::backend::Target::Glsl] {
+                        let (_, _, plan) = rtsl_compiler::backend::emit(&p, &a.sources, target);
+                        let _ = rtsl_compiler::backend::arb::emit_arb(&p, &plan);
+                    }
+                }
+            }
+        }
+    }
+
     /// Random token soup.
     #[test]
     fn random_token_strings(tokens in prop::collection::vec(fragment(), 0..160), spaced in any::<bool>()) {
