@@ -27,6 +27,15 @@ fn flame_on_nv30_against_the_chapters_122() {
     assert!(n >= 61, "an estimate under half of 122 would miss real work, got {n}");
     assert_eq!(c.fragment.tex, 11, "eight noise, two permutation and one depth lookup");
     assert_eq!(c.vertex.interpolants, 2, "u and v");
+    // The program the NV back end actually emits (what `rtsl cost` reports).
+    let p = a.lower(a.select_shader(None).unwrap(), &[LightBinding::default_light()]).unwrap();
+    let mut emitted = c.clone();
+    rtsl_compiler::cost::use_emitted(&mut emitted, &p, &plan(&p)).unwrap();
+    let e = emitted.fragment.instructions;
+    println!("flame !!FP1.0 emitted: {e} instructions (NVIDIA 2002: 122; ratio {:.2})", e as f64 / 122.0);
+    assert_eq!(emitted.fragment.tex, 11);
+    assert!(e >= n, "the emitted program has at least the estimated work");
+    assert!(e <= 2 * 122, "within twice NVIDIA's figure, got {e}");
 }
 
 #[test]

@@ -24,6 +24,8 @@ pub enum BuildTarget {
     Interface,
     /// ARB_vertex_program and ARB_fragment_program assembly.
     Arb,
+    /// NV_vertex_program2 (`!!VP2.0`) and NV_fragment_program (`!!FP1.0`).
+    Nv30,
 }
 
 /// What to compile and with which bindings (shared by `build` and `cost`).
@@ -147,7 +149,7 @@ pub fn run(args: &BuildArgs) -> ExitCode {
             for (i, (name, text)) in outputs.iter().enumerate() {
                 if i > 0 {
                     // A comment in the dialect of the next program.
-                    let mark = if name.ends_with(".arbfp") { "#" } else { "//" };
+                    let mark = if name.ends_with(".arbfp") || name.ends_with(".fp1") { "#" } else { "//" };
                     println!("{mark} ---- {name} ----");
                 }
                 print!("{text}");
@@ -184,6 +186,13 @@ fn outputs(p: &ir::Program, sources: &rtsl_compiler::SourceMap, target: BuildTar
             match rtsl_compiler::backend::arb::emit_arb(p, &plan) {
                 Ok(arb) => vec![(format!("{name}.arbvp"), arb.vertex), (format!("{name}.arbfp"), arb.fragment)],
                 Err(why) => vec![(format!("{name}.arb.txt"), format!("# not expressible as ARB programs: {why}\n"))],
+            }
+        }
+        BuildTarget::Nv30 => {
+            let (_, _, plan) = emit(p, sources, Target::Wgsl);
+            match rtsl_compiler::backend::nv::emit_nv(p, &plan) {
+                Ok(nv) => vec![(format!("{name}.vp2"), nv.vertex), (format!("{name}.fp1"), nv.fragment)],
+                Err(why) => vec![(format!("{name}.nv30.txt"), format!("# not expressible as NV30 programs: {why}\n"))],
             }
         }
         BuildTarget::Interface => {

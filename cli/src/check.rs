@@ -186,7 +186,10 @@ fn budgets(a: &mut Analysis, path: &Path, flags: &[String], prof: &rtsl_compiler
             continue;
         }
         let Ok(p) = a.lower(s, &light) else { continue };
-        let cost = rtsl_compiler::cost::estimate(&p, &rtsl_compiler::backend::plan::plan(&p), prof, &a.sources);
+        let plan = rtsl_compiler::backend::plan::plan(&p);
+        let mut cost = rtsl_compiler::cost::estimate(&p, &plan, prof, &a.sources);
+        // The emitted programs' counts where the profile has a back end.
+        let _ = rtsl_compiler::cost::use_emitted(&mut cost, &p, &plan);
         found.extend(rtsl_compiler::cost::check_budgets(&cost, &budgets, &f.name.name, f.name.span));
     }
     a.diagnostics.extend(found);

@@ -40,11 +40,9 @@ fn cost_file(
     let (a, program) = prepare(bind)?;
     let plan = plan(&program);
     let mut cost = estimate(&program, &plan, prof, &a.sources);
-    if prof.name == "arb" {
-        // The counts of the emitted programs, not an estimate.
-        if let Err(why) = rtsl_compiler::cost::use_emitted_arb(&mut cost, &program, &plan) {
-            eprintln!("note: ARB programs not emitted ({why}); showing the estimate");
-        }
+    // The counts of the emitted programs where the profile has a back end.
+    if let Err(why) = rtsl_compiler::cost::use_emitted(&mut cost, &program, &plan) {
+        eprintln!("note: {} programs not emitted ({why}); showing the estimate", prof.name);
     }
     Ok((a, program, cost))
 }

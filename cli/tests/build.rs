@@ -210,3 +210,22 @@ fn arb_target_and_cost_use_the_emitted_programs() {
     assert_eq!(v["cost"]["fragment"]["instructions"], 2, "{v}");
     assert_eq!(v["cost"]["fragment"]["tex"], 1);
 }
+
+#[test]
+fn nv30_target_passes_the_in_repo_checker() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("nv-out");
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = rtsl(&["build", "examples/flame.rtsl", "--target", "nv30", "-o", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let fp = std::fs::read_to_string(dir.join("flame.fp1")).unwrap();
+    let vp = std::fs::read_to_string(dir.join("flame.vp2")).unwrap();
+    assert!(fp.starts_with("!!FP1.0") && vp.starts_with("!!VP2.0"));
+    let check = rtsl_compiler::backend::nv::check_nv(&fp).expect("FP1.0 passes the checker");
+    let v: serde_json::Value =
+        serde_json::from_slice(&rtsl(&["cost", "examples/flame.rtsl", "--format", "json"]).stdout).unwrap();
+    assert_eq!(
+        v["cost"]["fragment"]["instructions"].as_u64().unwrap() as u32,
+        check.counts.instructions,
+        "cost reports the emitted program"
+    );
+}

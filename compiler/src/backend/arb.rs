@@ -60,47 +60,47 @@ pub struct ArbPrograms {
 
 /// A register: a virtual (later physical) temporary or a named one.
 #[derive(Clone, Debug, PartialEq)]
-enum Reg {
+pub(super) enum Reg {
     Temp(u32),
     Named(String),
 }
 
 #[derive(Clone, Debug, PartialEq)]
-struct Src {
-    reg: Reg,
-    swz: [u8; 4],
-    neg: bool,
+pub(super) struct Src {
+    pub(super) reg: Reg,
+    pub(super) swz: [u8; 4],
+    pub(super) neg: bool,
 }
 
 impl Src {
-    fn named(s: String) -> Src {
+    pub(super) fn named(s: String) -> Src {
         Src { reg: Reg::Named(s), swz: [0, 1, 2, 3], neg: false }
     }
-    fn temp(t: u32) -> Src {
+    pub(super) fn temp(t: u32) -> Src {
         Src { reg: Reg::Temp(t), swz: [0, 1, 2, 3], neg: false }
     }
     /// Component `c` (of this operand's swizzle) replicated.
-    fn comp(&self, c: usize) -> Src {
+    pub(super) fn comp(&self, c: usize) -> Src {
         let k = self.swz[c];
         Src { reg: self.reg.clone(), swz: [k; 4], neg: self.neg }
     }
-    fn negate(&self) -> Src {
+    pub(super) fn negate(&self) -> Src {
         Src { neg: !self.neg, ..self.clone() }
     }
 }
 
 #[derive(Clone, Debug)]
-struct Inst {
-    op: &'static str,
-    sat: bool,
-    dst: Reg,
-    mask: u8,
-    srcs: Vec<Src>,
+pub(super) struct Inst {
+    pub(super) op: &'static str,
+    pub(super) sat: bool,
+    pub(super) dst: Reg,
+    pub(super) mask: u8,
+    pub(super) srcs: Vec<Src>,
     /// Texture unit and target of a texture instruction.
-    tex: Option<(usize, &'static str)>,
+    pub(super) tex: Option<(usize, &'static str)>,
 }
 
-const XYZW: [char; 4] = ['x', 'y', 'z', 'w'];
+pub(super) const XYZW: [char; 4] = ['x', 'y', 'z', 'w'];
 
 fn mask_n(n: u8) -> u8 {
     (1u8 << n.min(4)) - 1
@@ -134,7 +134,7 @@ fn fmt_src(s: &Src) -> String {
     o
 }
 
-fn fmt_float(x: f64) -> String {
+pub(super) fn fmt_float(x: f64) -> String {
     let x = if x.is_finite() { x as f32 } else { 0.0 };
     let s = format!("{x:?}");
     if s.contains('.') || s.contains('e') {
@@ -145,7 +145,7 @@ fn fmt_float(x: f64) -> String {
 }
 
 /// Where each uniform lives: its first `program.local` slot.
-fn local_slots(plan: &Plan) -> (HashMap<Handle, u32>, Option<u32>) {
+pub(super) fn local_slots(plan: &Plan) -> (HashMap<Handle, u32>, Option<u32>) {
     let mut slots = HashMap::new();
     let mut viewport = None;
     let mut k = 0u32;
@@ -681,7 +681,7 @@ impl Stage<'_> {
 }
 
 /// Retargets a value written only to be moved to an output onto that output.
-fn forward_outputs(insts: &mut Vec<Inst>) {
+pub(super) fn forward_outputs(insts: &mut Vec<Inst>) {
     let mut i = 0;
     while i < insts.len() {
         let inst = &insts[i];
@@ -720,7 +720,7 @@ fn forward_outputs(insts: &mut Vec<Inst>) {
 /// TEMPs. A register is free after the last instruction that reads or
 /// writes its value; a source read for the last time may share its register
 /// with the destination (sources are read before the result is written).
-fn allocate(insts: &mut [Inst]) -> u32 {
+pub(super) fn allocate(insts: &mut [Inst]) -> u32 {
     let mut last: HashMap<u32, usize> = HashMap::new();
     for (i, inst) in insts.iter().enumerate() {
         let regs = inst.srcs.iter().map(|s| &s.reg).chain(std::iter::once(&inst.dst));
@@ -855,8 +855,20 @@ fn counts(insts: &[Inst], temps: u32, fp: bool) -> ArbCounts {
     }
 }
 
-/// Emits the `!!ARBvp1.0` and `!!ARBfp1.0` programs of `p`.
-pub fn emit_arb(p: &Program, plan: &Plan) -> Result<ArbPrograms, String> {
+/// One stage's selected code, over virtual registers, before output
+/// forwarding and register allocation (shared with the NV back end).
+pub(super) struct Selected {
+    pub(super) stage: Level,
+    pub(super) insts: Vec<Inst>,
+    /// Pooled constants, `c{i}` in the instruction list.
+    pub(super) pool: Vec<[u32; 4]>,
+    /// The first virtual register not yet used.
+    pub(super) next_virtual: u32,
+}
+
+/// Instruction selection for both stages of `p` (vertex, then fragment),
+/// with the outputs written by `MOV`s to `result.*`.
+pub(super) fn select(p: &Program, plan: &Plan) -> Result<[Selected; 2], String> {
     let (slots, _viewport) = local_slots(plan);
     let n = p.nodes.len();
     let live = p.live();
@@ -906,6 +918,18 @@ pub fn emit_arb(p: &Program, plan: &Plan) -> Result<ArbPrograms, String> {
         } else {
             s.output("result.color".into(), p.color).map_err(ctx)?;
         }
+        out.push(Selected { stage, insts: s.insts, pool: s.pool, next_virtual: s.next_virtual });
+    }
+    let fragment = out.pop().ok_or("internal: no fragment stage")?;
+    let vertex = out.pop().ok_or("internal: no vertex stage")?;
+    Ok([vertex, fragment])
+}
+
+/// Emits the `!!ARBvp1.0` and `!!ARBfp1.0` programs of `p`.
+pub fn emit_arb(p: &Program, plan: &Plan) -> Result<ArbPrograms, String> {
+    let mut out = Vec::new();
+    for mut s in select(p, plan)? {
+        let stage = s.stage;
         forward_outputs(&mut s.insts);
         let temps = allocate(&mut s.insts);
         let fp = stage == Level::Fragment;

@@ -5,6 +5,7 @@
 pub mod arb;
 mod emit;
 pub mod interface;
+pub mod nv;
 pub mod plan;
 
 pub use emit::{emit, Target};

@@ -234,6 +234,30 @@ pub fn use_emitted_arb(cost: &mut Cost, p: &Program, plan: &Plan) -> Result<(), 
     Ok(())
 }
 
+/// For the `nv30` profile, the counts of the `!!VP2.0` / `!!FP1.0`
+/// programs the NV back end emits replace the estimate.
+pub fn use_emitted_nv(cost: &mut Cost, p: &Program, plan: &Plan) -> Result<(), String> {
+    let nv = crate::backend::nv::emit_nv(p, plan)?;
+    for (stage, c) in [(&mut cost.vertex, &nv.vertex_counts), (&mut cost.fragment, &nv.fragment_counts)] {
+        stage.instructions = c.instructions;
+        stage.tex = c.tex_instructions;
+        stage.alu = c.instructions - c.tex_instructions.min(c.instructions);
+        stage.temporaries = c.temporaries;
+    }
+    Ok(())
+}
+
+/// The emitted programs' counts where the profile has a back end (`nv30`,
+/// `arb`); the estimate stands for `modern` or when emission fails (the
+/// reason is returned).
+pub fn use_emitted(cost: &mut Cost, p: &Program, plan: &Plan) -> Result<(), String> {
+    match cost.profile.as_str() {
+        "arb" => use_emitted_arb(cost, p, plan),
+        "nv30" => use_emitted_nv(cost, p, plan),
+        _ => Ok(()),
+    }
+}
+
 /// Peak number of values live at once in a stage's straight-line code.
 /// Inputs, constants and promoted values live in attribute, parameter and
 /// interpolant registers, not temporaries.
