@@ -72,6 +72,21 @@ fn anisotropic_shaders_cost_the_same_on_every_profile() {
         let dv = c1.vertex.instructions.abs_diff(c2.vertex.instructions);
         assert!(dv <= 2, "{prof}: vertex {} vs {}", c1.vertex.instructions, c2.vertex.instructions);
     }
+    // The same on the programs the nv30 and arb back ends emit.
+    for prof in ["nv30", "arb"] {
+        let emitted = |a: &Analysis, lights: &[LightBinding]| {
+            let p = a.lower(a.select_shader(None).unwrap(), lights).unwrap();
+            let mut c = estimate(&p, &plan(&p), &profile(prof).unwrap(), &a.sources);
+            rtsl_compiler::cost::use_emitted(&mut c, &p, &plan(&p)).unwrap();
+            c
+        };
+        let (c1, c2) = (emitted(&a1, &[LightBinding::default_light()]), emitted(&a2, &l2));
+        assert_eq!(c1.fragment.instructions, c2.fragment.instructions, "{prof}: emitted fragment programs");
+        assert_eq!(c1.fragment.tex, c2.fragment.tex);
+        let dv = c1.vertex.instructions.abs_diff(c2.vertex.instructions);
+        println!("{prof}: emitted vertex {} vs {}", c1.vertex.instructions, c2.vertex.instructions);
+        assert!(dv <= 2, "{prof}: emitted vertex {} vs {}", c1.vertex.instructions, c2.vertex.instructions);
+    }
 }
 
 #[test]

@@ -26,14 +26,13 @@ pub fn run(args: &CheckArgs) -> ExitCode {
         }
     }
     let options = Options { include_dirs: args.include.clone(), ..Options::default() };
-    let Some(prof) = rtsl_compiler::cost::profile(&args.profile) else {
-        eprintln!(
-            "error: unknown profile `{}`; profiles: {}",
-            args.profile,
-            rtsl_compiler::cost::profile_names().join(", ")
-        );
-        return ExitCode::from(EXIT_USAGE);
-    };
+    if let Some(name) = &args.profile {
+        if rtsl_compiler::cost::profile(name).is_none() {
+            let names = rtsl_compiler::cost::profile_names().join(", ");
+            eprintln!("error: unknown profile `{name}`; profiles: {names}");
+            return ExitCode::from(EXIT_USAGE);
+        }
+    }
     for b in &args.budget {
         if let Err(e) = rtsl_compiler::cost::parse_budget(b) {
             eprintln!("error: --budget {b}: {e}");
@@ -48,7 +47,7 @@ pub fn run(args: &CheckArgs) -> ExitCode {
         .map(|path| {
             let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
             let mut a = analyze(path, text, &FsLoader, &options);
-            budgets(&mut a, path, &args.budget, &prof)?;
+            budgets(&mut a, path, &args.budget, args.profile.as_deref())?;
             Ok(a)
         })
         .collect();
@@ -169,7 +168,7 @@ fn emit_frequencies(args: &CheckArgs, files: &[PathBuf], options: &Options) -> E
 
 /// Checks the surface shaders of a clean file against the budgets of the
 /// command line and of the file's `rtsl.toml`.
-fn budgets(a: &mut Analysis, path: &Path, flags: &[String], prof: &rtsl_compiler::cost::Profile) -> Result<(), String> {
+fn budgets(a: &mut Analysis, path: &Path, flags: &[String], profile: Option<&str>) -> Result<(), String> {
     let mut specs: Vec<String> = flags.to_vec();
     if let Some(project) = crate::project::discover(path) {
         specs.extend(crate::project::load(&project)?.budget);
@@ -177,6 +176,9 @@ fn budgets(a: &mut Analysis, path: &Path, flags: &[String], prof: &rtsl_compiler
     if specs.is_empty() || a.errors() > 0 {
         return Ok(());
     }
+    let name = crate::project::profile_name(profile, path)?;
+    let prof = rtsl_compiler::cost::profile(&name).ok_or_else(|| format!("unknown profile `{name}` in rtsl.toml"))?;
+    let prof = &prof;
     let budgets = specs.iter().map(|s| rtsl_compiler::cost::parse_budget(s)).collect::<Result<Vec<_>, _>>()?;
     let light = [rtsl_compiler::ir::build::LightBinding::default_light()];
     let mut found = Vec::new();

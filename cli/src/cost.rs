@@ -22,9 +22,10 @@ pub enum CostFormat {
 pub struct CostArgs {
     #[command(flatten)]
     bind: BindArgs,
-    /// Hardware profile: nv30 (default), arb or modern.
-    #[arg(long, default_value = "nv30")]
-    profile: String,
+    /// Hardware profile: nv30, arb or modern (default: `profile` of
+    /// `rtsl.toml`, else nv30).
+    #[arg(long)]
+    profile: Option<String>,
     #[arg(long, value_enum, default_value = "table")]
     format: CostFormat,
     /// An older revision of the file: report the cost difference against it.
@@ -109,8 +110,15 @@ fn table(c: &Cost) -> String {
 }
 
 pub fn run(args: &CostArgs) -> ExitCode {
-    let Some(prof) = profile(&args.profile) else {
-        eprintln!("error: unknown profile `{}`; profiles: {}", args.profile, profile_names().join(", "));
+    let name = match crate::project::profile_name(args.profile.as_deref(), &args.bind.file) {
+        Ok(n) => n,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let Some(prof) = profile(&name) else {
+        eprintln!("error: unknown profile `{name}`; profiles: {}", profile_names().join(", "));
         return ExitCode::from(2);
     };
     let (mut a, program, cost) = match cost_file(&args.bind, &prof) {

@@ -74,9 +74,10 @@ pub struct CheckArgs {
     /// `fragment.instructions=120`; also read from `[budget]` in `rtsl.toml`.
     #[arg(long, value_name = "STAGE.COUNTER=MAX")]
     budget: Vec<String>,
-    /// Hardware profile for budgets: nv30 (default), arb or modern.
-    #[arg(long, default_value = "nv30")]
-    profile: String,
+    /// Hardware profile for budgets: nv30, arb or modern (default: `profile`
+    /// of the file's `rtsl.toml`, else nv30).
+    #[arg(long)]
+    profile: Option<String>,
 }
 
 fn main() -> ExitCode {

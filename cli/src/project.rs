@@ -6,6 +6,7 @@
 //! light_files = ["lights/common.rtsl"]
 //! include = ["include"]
 //! deformation = "ripple"
+//! profile = "arb"
 //!
 //! [budget.fragment]
 //! instructions = 120
@@ -33,6 +34,8 @@ struct Raw {
     #[serde(default)]
     light: Vec<RawLight>,
     deformation: Option<String>,
+    /// The hardware profile for `cost` and budgets (default `nv30`).
+    profile: Option<String>,
     /// `[budget]` with `[budget.fragment]` style tables: counter = max.
     #[serde(default)]
     budget: BTreeMap<String, BTreeMap<String, u32>>,
@@ -65,6 +68,8 @@ pub struct Project {
     pub deformation: Option<String>,
     /// Budgets as `stage.counter=max`.
     pub budget: Vec<String>,
+    /// The hardware profile named by the project, if any.
+    pub profile: Option<String>,
 }
 
 /// The nearest `rtsl.toml` at or above `start`'s directory.
@@ -114,12 +119,25 @@ pub fn load(path: &Path) -> Result<Project, String> {
         include: raw.include.into_iter().map(|p| base.join(p)).collect(),
         lights,
         deformation: raw.deformation,
+        profile: raw.profile,
         budget: raw
             .budget
             .into_iter()
             .flat_map(|(stage, counters)| counters.into_iter().map(move |(c, max)| format!("{stage}.{c}={max}")))
             .collect(),
     })
+}
+
+/// The profile to use for `file`: the flag, else its project's, else `nv30`.
+pub fn profile_name(flag: Option<&str>, file: &Path) -> Result<String, String> {
+    if let Some(f) = flag {
+        return Ok(f.to_string());
+    }
+    let from_project = match discover(file) {
+        Some(path) => load(&path)?.profile,
+        None => None,
+    };
+    Ok(from_project.unwrap_or_else(|| "nv30".to_string()))
 }
 
 #[cfg(test)]

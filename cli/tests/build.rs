@@ -229,3 +229,12 @@ fn nv30_target_passes_the_in_repo_checker() {
         "cost reports the emitted program"
     );
 }
+
+#[test]
+fn the_project_file_chooses_the_profile() {
+    let o = rtsl(&["cost", "tests/fixtures/project/shaders/lit.rtsl"]);
+    assert!(stdout(&o).starts_with("profile arb"), "{}", stdout(&o));
+    let o = rtsl(&["cost", "tests/fixtures/project/shaders/lit.rtsl", "--profile", "modern"]);
+    assert!(stdout(&o).starts_with("profile modern"), "the flag wins");
+    assert!(stdout(&rtsl(&["cost", "examples/flame.rtsl"])).starts_with("profile nv30"), "nv30 by default");
+}
