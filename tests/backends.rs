@@ -255,3 +255,20 @@ fn arb_program_snapshots() {
         insta::assert_snapshot!(format!("arb_{stem}"), format!("{}\n{}", arb.vertex, arb.fragment));
     }
 }
+
+#[test]
+fn select_of_matrices_validates() {
+    let a = rtsl_compiler::analyze_str(
+        "surface shader float4 s(float4 uv, matrix4 m, matrix4 n) {
+    matrix4 k = select(uv[0] > 0.5, m, n);
+    return k * uv;
+}",
+    );
+    assert!(a.diagnostics.is_empty(), "{:?}", a.diagnostics);
+    let p = a.lower(a.select_shader(None).unwrap(), &[LightBinding::default_light()]).unwrap();
+    let (wgsl, _, _) = emit(&p, &a.sources, Target::Wgsl);
+    validate_wgsl("select-matrix", &wgsl);
+    let (v, f, _) = emit(&p, &a.sources, Target::Glsl);
+    validate_glsl("select-matrix", "vert", &v);
+    validate_glsl("select-matrix", "frag", &f);
+}

@@ -137,6 +137,22 @@ pub static BUILTINS: &[Builtin] = &[
     b!("affine", ["(matrix4) -> matrix3"], Join, None, "The upper-left 3x3 of a matrix4."),
 ];
 
+impl Builtin {
+    /// The built-in's exact reference semantics: f64 (or each operation
+    /// rounded to f32 or f16), with the edge cases GPUs leave undefined
+    /// decided and documented in docs/numerics.md (one row per built-in,
+    /// enforced by a test). The CPU interpreter and constant folding use it.
+    pub fn evaluate(
+        &self,
+        args: &[crate::interp::value::Value],
+        precision: crate::interp::Precision,
+        textures: &dyn crate::interp::texture::TextureSource,
+        frag: &crate::interp::eval::FragmentInputs,
+    ) -> Result<crate::interp::value::Value, crate::interp::EvalError> {
+        crate::interp::eval::call(self.name, args, precision, textures, frag)
+    }
+}
+
 pub fn lookup(name: &str) -> Option<&'static Builtin> {
     BUILTINS.iter().find(|b| b.name == name)
 }

@@ -185,6 +185,13 @@ impl Emitter<'_> {
             "lerp" => format!("mix({}, {}, {})", s(0), s(1), s(2)),
             "min" | "max" | "pow" => format!("{f}({}, {})", s(0), s(1)),
             "clamp" => format!("clamp({}, {}, {})", s(0), s(1), s(2)),
+            // WGSL's select takes scalars and vectors: a matrix column by column.
+            "select" if wgsl && ty.matrix_size().is_some() => {
+                let k = ty.matrix_size().unwrap_or(4);
+                let cols: Vec<String> =
+                    (0..k).map(|i| format!("select({}[{i}], {}[{i}], {})", a[2], a[1], a[0])).collect();
+                format!("{}({})", self.ty(ty), cols.join(", "))
+            }
             "select" if wgsl => format!("select({}, {}, {})", a[2], a[1], a[0]),
             "select" => format!("({} ? {} : {})", a[0], a[1], a[2]),
             "rgb" if at(0) == Type::Float(3) => a[0].clone(),

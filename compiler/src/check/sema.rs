@@ -1067,14 +1067,14 @@ impl Checker<'_> {
                     .iter()
                     .map(|&x| self.const_value(x, depth + 1).map(crate::interp::value::Value::scalar))
                     .collect::<Option<_>>()?;
-                let v = crate::interp::eval::call(
-                    b.name,
-                    &vals,
-                    crate::interp::Precision::F64,
-                    &crate::interp::texture::NoTextures,
-                    &crate::interp::eval::FragmentInputs::default(),
-                )
-                .ok()?;
+                let v = b
+                    .evaluate(
+                        &vals,
+                        crate::interp::Precision::F64,
+                        &crate::interp::texture::NoTextures,
+                        &crate::interp::eval::FragmentInputs::default(),
+                    )
+                    .ok()?;
                 v.as_scalar().filter(|x| x.is_finite())
             }
             _ => None,
