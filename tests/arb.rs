@@ -6,10 +6,7 @@ use std::ffi::{c_char, c_void, CStr, CString};
 
 use rtsl_compiler::backend::arb::{emit_arb, ArbCounts};
 use rtsl_compiler::backend::plan::plan;
-use rtsl_compiler::binding::{parse_light, resolve};
-use rtsl_compiler::ir::build::LightBinding;
 use rtsl_compiler::ir::Program;
-use rtsl_tests::{analyze_repo_file, CORPUS};
 
 const EGL_PLATFORM_SURFACELESS_MESA: u32 = 0x31DD;
 const EGL_RENDERABLE_TYPE: i32 = 0x3040;
@@ -168,17 +165,7 @@ impl Gl {
 }
 
 fn cases() -> Vec<(String, Program)> {
-    let mut v = Vec::new();
-    for stem in CORPUS {
-        let a = analyze_repo_file(&format!("examples/{stem}.rtsl"));
-        let p = a.lower(a.select_shader(None).unwrap(), &[LightBinding::default_light()]).unwrap();
-        v.push((stem.to_string(), p));
-    }
-    let a = analyze_repo_file("examples/anisotropic2.rtsl");
-    let spec = parse_light("simple_light:position=[0,0,5,1],lightcolor=[1,1,1,1],ac=1,al=0.01").unwrap();
-    let lights = resolve(&a, &[spec]).unwrap();
-    v.push(("anisotropic2+simple".into(), a.lower(a.select_shader(None).unwrap(), &lights).unwrap()));
-    v
+    rtsl_tests::corpus_programs()
 }
 
 fn row(c: &ArbCounts) -> String {

@@ -6,26 +6,13 @@
 
 use rtsl_compiler::backend::nv::{check_nv, emit_nv, NvCounts};
 use rtsl_compiler::backend::plan::plan;
-use rtsl_compiler::binding::{parse_light, resolve};
-use rtsl_compiler::ir::build::LightBinding;
 use rtsl_compiler::ir::Program;
-use rtsl_tests::{analyze_repo_file, CORPUS};
 
 /// The flame fragment program's instruction count reported by the NVIDIA compiler in the chapter.
 const FLAME_NV_FP_CHAPTER: u32 = 122;
 
 fn cases() -> Vec<(String, Program)> {
-    let mut v = Vec::new();
-    for stem in CORPUS {
-        let a = analyze_repo_file(&format!("examples/{stem}.rtsl"));
-        let p = a.lower(a.select_shader(None).unwrap(), &[LightBinding::default_light()]).unwrap();
-        v.push((stem.to_string(), p));
-    }
-    let a = analyze_repo_file("examples/anisotropic2.rtsl");
-    let spec = parse_light("simple_light:position=[0,0,5,1],lightcolor=[1,1,1,1],ac=1,al=0.01").unwrap();
-    let lights = resolve(&a, &[spec]).unwrap();
-    v.push(("anisotropic2+simple".into(), a.lower(a.select_shader(None).unwrap(), &lights).unwrap()));
-    v
+    rtsl_tests::corpus_programs()
 }
 
 fn row(c: &NvCounts) -> String {
