@@ -27,6 +27,8 @@ enum Command {
     Build(build::BuildArgs),
     /// Per-stage cost estimates against a hardware profile.
     Cost(cost::CostArgs),
+    /// Run the language server on standard input and output.
+    Lsp,
 }
 
 #[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
@@ -86,5 +88,12 @@ fn main() -> ExitCode {
         Command::Check(args) => check::run(&args),
         Command::Build(args) => build::run(&args),
         Command::Cost(args) => cost::run(&args),
+        Command::Lsp => match rtsl_lsp::run_stdio() {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: language server: {e}");
+                ExitCode::from(1)
+            }
+        },
     }
 }

@@ -1,0 +1,108 @@
+//! `rtsl lsp` end to end over JSON-RPC on stdio: diagnostics as you type,
+//! hover with frequency, inlay hints, clean shutdown.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::process::{Command, Stdio};
+
+use serde_json::{json, Value};
+
+struct Client {
+    child: std::process::Child,
+    out: BufReader<std::process::ChildStdout>,
+}
+
+impl Client {
+    fn start() -> Client {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_rtsl"))
+            .arg("lsp")
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .spawn()
+            .expect("start rtsl lsp");
+        let out = BufReader::new(child.stdout.take().unwrap());
+        Client { child, out }
+    }
+    fn send(&mut self, v: Value) {
+        let body = v.to_string();
+        let stdin = self.child.stdin.as_mut().unwrap();
+        write!(stdin, "Content-Length: {}\r\n\r\n{body}", body.len()).unwrap();
+        stdin.flush().unwrap();
+    }
+    fn recv(&mut self) -> Value {
+        let mut len = 0;
+        loop {
+            let mut line = String::new();
+            self.out.read_line(&mut line).unwrap();
+            let line = line.trim_end();
+            if line.is_empty() {
+                break;
+            }
+            if let Some(n) = line.strip_prefix("Content-Length: ") {
+                len = n.parse().unwrap();
+            }
+        }
+        let mut buf = vec![0; len];
+        self.out.read_exact(&mut buf).unwrap();
+        serde_json::from_slice(&buf).unwrap()
+    }
+    /// The next message with this id or method.
+    fn wait(&mut self, pred: impl Fn(&Value) -> bool) -> Value {
+        for _ in 0..50 {
+            let m = self.recv();
+            if pred(&m) {
+                return m;
+            }
+        }
+        panic!("message not received");
+    }
+}
+
+const URI: &str = "file:///tmp/rtsl-lsp-test/shader.rtsl";
+
+#[test]
+fn diagnostics_hover_inlay_hints_and_shutdown() {
+    let mut c = Client::start();
+    c.send(json!({"jsonrpc": "2.0", "id": 1, "method": "initialize", "params": {"capabilities": {}}}));
+    let init = c.wait(|m| m["id"] == 1);
+    assert_eq!(init["result"]["capabilities"]["hoverProvider"], true);
+    c.send(json!({"jsonrpc": "2.0", "method": "initialized", "params": {}}));
+
+    // A typo: published as a diagnostic with our code and the did-you-mean.
+    let broken =
+        "surface shader float4 s(texref t, float4 uv) {\n    float4 surf = texture(t, uv);\n    return sruf;\n}\n";
+    c.send(json!({"jsonrpc": "2.0", "method": "textDocument/didOpen", "params": {"textDocument": {"uri": URI, "languageId": "rtsl", "version": 1, "text": broken}}}));
+    let d = c.wait(|m| m["method"] == "textDocument/publishDiagnostics");
+    let diags = d["params"]["diagnostics"].as_array().unwrap();
+    assert_eq!(diags.len(), 1, "{diags:?}");
+    assert_eq!(diags[0]["code"], "name-undefined");
+    assert_eq!(diags[0]["range"]["start"], json!({"line": 2, "character": 11}));
+
+    // Fixed as you type: the diagnostics go away.
+    let fixed = broken.replace("sruf", "surf");
+    c.send(json!({"jsonrpc": "2.0", "method": "textDocument/didChange", "params": {"textDocument": {"uri": URI, "version": 2}, "contentChanges": [{"text": fixed}]}}));
+    let d = c.wait(|m| m["method"] == "textDocument/publishDiagnostics");
+    assert_eq!(d["params"]["diagnostics"], json!([]));
+
+    // Hover on `surf` in the return: its type and where it is computed.
+    c.send(json!({"jsonrpc": "2.0", "id": 2, "method": "textDocument/hover", "params": {"textDocument": {"uri": URI}, "position": {"line": 2, "character": 12}}}));
+    let h = c.wait(|m| m["id"] == 2);
+    let text = h["result"]["contents"]["value"].as_str().unwrap().to_string();
+    assert!(text.contains("`float4`") && text.contains("per **fragment**"), "{text}");
+
+    // Inlay hints: each declaration's frequency.
+    c.send(json!({"jsonrpc": "2.0", "id": 3, "method": "textDocument/inlayHint", "params": {"textDocument": {"uri": URI}, "range": {"start": {"line": 0, "character": 0}, "end": {"line": 9, "character": 0}}}}));
+    let r = c.wait(|m| m["id"] == 3);
+    let labels: Vec<String> =
+        r["result"].as_array().unwrap().iter().map(|h| h["label"].as_str().unwrap().to_string()).collect();
+    assert_eq!(labels, vec![": primitive group", ": vertex", ": fragment"], "t, uv, surf");
+
+    // An unknown request gets an error, not a crash.
+    c.send(json!({"jsonrpc": "2.0", "id": 4, "method": "textDocument/foo", "params": {}}));
+    assert!(c.wait(|m| m["id"] == 4)["error"].is_object());
+
+    c.send(json!({"jsonrpc": "2.0", "id": 5, "method": "shutdown", "params": null}));
+    c.wait(|m| m["id"] == 5);
+    c.send(json!({"jsonrpc": "2.0", "method": "exit", "params": null}));
+    let status = c.child.wait().unwrap();
+    assert!(status.success(), "clean exit: {status}");
+}
