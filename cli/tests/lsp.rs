@@ -76,6 +76,15 @@ fn diagnostics_hover_inlay_hints_and_shutdown() {
     assert_eq!(diags.len(), 1, "{diags:?}");
     assert_eq!(diags[0]["code"], "name-undefined");
     assert_eq!(diags[0]["range"]["start"], json!({"line": 2, "character": 11}));
+    assert_eq!(d["params"]["version"], 1);
+
+    // The did-you-mean as a quick fix.
+    c.send(json!({"jsonrpc": "2.0", "id": 10, "method": "textDocument/codeAction", "params": {"textDocument": {"uri": URI}, "range": diags[0]["range"], "context": {"diagnostics": []}}}));
+    let r = c.wait(|m| m["id"] == 10);
+    let action = &r["result"][0];
+    assert_eq!(action["title"], "replace with `surf`");
+    assert_eq!(action["kind"], "quickfix");
+    assert_eq!(action["edit"]["changes"][URI][0]["newText"], "surf");
 
     // Fixed as you type: the diagnostics go away.
     let fixed = broken.replace("sruf", "surf");
@@ -88,6 +97,12 @@ fn diagnostics_hover_inlay_hints_and_shutdown() {
     let h = c.wait(|m| m["id"] == 2);
     let text = h["result"]["contents"]["value"].as_str().unwrap().to_string();
     assert!(text.contains("`float4`") && text.contains("per **fragment**"), "{text}");
+
+    // Go to definition: `surf` in the return goes to its declaration.
+    c.send(json!({"jsonrpc": "2.0", "id": 11, "method": "textDocument/definition", "params": {"textDocument": {"uri": URI}, "position": {"line": 2, "character": 12}}}));
+    let r = c.wait(|m| m["id"] == 11);
+    assert_eq!(r["result"]["uri"], URI);
+    assert_eq!(r["result"]["range"]["start"], json!({"line": 1, "character": 11}));
 
     // Inlay hints: each declaration's frequency.
     c.send(json!({"jsonrpc": "2.0", "id": 3, "method": "textDocument/inlayHint", "params": {"textDocument": {"uri": URI}, "range": {"start": {"line": 0, "character": 0}, "end": {"line": 9, "character": 0}}}}));

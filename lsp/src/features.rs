@@ -100,3 +100,68 @@ pub fn inlay_hints(a: &Analysis) -> Vec<InlayHint> {
         })
         .collect()
 }
+
+/// Quick fixes: the diagnostics' own fixes, for those overlapping `range`.
+// `WorkspaceEdit::changes` is lsp-types' own map keyed by `Uri`.
+#[allow(clippy::mutable_key_type)]
+pub fn code_actions(
+    a: &Analysis,
+    uri: &lsp_types::Uri,
+    range: lsp_types::Range,
+) -> Vec<lsp_types::CodeActionOrCommand> {
+    use lsp_types::{CodeAction, CodeActionKind, CodeActionOrCommand, TextEdit, WorkspaceEdit};
+    let file = a.sources.get(a.root);
+    let start = convert::offset(file, range.start) as u32;
+    let end = convert::offset(file, range.end) as u32;
+    let mut out = Vec::new();
+    for d in a.diagnostics.iter().filter(|d| d.primary.span.file == a.root) {
+        let s = d.primary.span;
+        if s.end < start || s.start > end {
+            continue;
+        }
+        for (i, f) in d.fixes.iter().enumerate() {
+            if f.edits.iter().any(|e| e.span.file != a.root) {
+                continue;
+            }
+            let edits: Vec<TextEdit> = f
+                .edits
+                .iter()
+                .map(|e| TextEdit { range: convert::range(file, e.span), new_text: e.replacement.clone() })
+                .collect();
+            let mut changes = std::collections::HashMap::new();
+            changes.insert(uri.clone(), edits);
+            out.push(CodeActionOrCommand::CodeAction(CodeAction {
+                title: f.message.clone(),
+                kind: Some(CodeActionKind::QUICKFIX),
+                diagnostics: None,
+                edit: Some(WorkspaceEdit { changes: Some(changes), ..WorkspaceEdit::default() }),
+                is_preferred: Some(i == 0),
+                ..CodeAction::default()
+            }));
+        }
+    }
+    out
+}
+
+/// Where the name or call at `offset` is declared (same file or an include).
+pub fn definition(a: &Analysis, offset: usize) -> Option<rtsl_compiler::Span> {
+    let e = expr_at(a, offset)?;
+    match &a.ast.expr(e).kind {
+        ExprKind::Name(_) => {
+            let f = a.ast.functions.iter().position(|f| {
+                f.body_span.start as usize <= offset && offset < f.body_span.end as usize && f.body_span.file == a.root
+            })?;
+            match a.sema.res(e)? {
+                Res::Local(l) => a.sema.fns[f].locals.get(l as usize).map(|l| l.name.span),
+                Res::Param(p) => a.ast.functions[f].params.get(p as usize).map(|p| p.name.span),
+                Res::Constant(c) => a.ast.constants.get(c as usize).map(|c| c.name.span),
+                _ => None,
+            }
+        }
+        ExprKind::Call { .. } => match a.sema.callee(e)? {
+            Callee::User(f) => Some(a.ast.function(f).name.span),
+            Callee::Builtin(_) => None,
+        },
+        _ => None,
+    }
+}

@@ -10,11 +10,12 @@ use lsp_server::{Connection, ErrorCode, Message, Notification, Request, Response
 use lsp_types::notification::{
     DidChangeTextDocument, DidCloseTextDocument, DidOpenTextDocument, Notification as _, PublishDiagnostics,
 };
-use lsp_types::request::{HoverRequest, InlayHintRequest, Request as _};
+use lsp_types::request::{CodeActionRequest, GotoDefinition, HoverRequest, InlayHintRequest, Request as _};
 use lsp_types::{
-    Diagnostic, DiagnosticRelatedInformation, DiagnosticSeverity, HoverParams, HoverProviderCapability,
-    InlayHintParams, Location, NumberOrString, OneOf, PublishDiagnosticsParams, ServerCapabilities,
-    TextDocumentSyncCapability, TextDocumentSyncKind, Uri,
+    CodeActionParams, CodeActionProviderCapability, Diagnostic, DiagnosticRelatedInformation, DiagnosticSeverity,
+    GotoDefinitionParams, GotoDefinitionResponse, HoverParams, HoverProviderCapability, InlayHintParams, Location,
+    NumberOrString, OneOf, PublishDiagnosticsParams, ServerCapabilities, TextDocumentSyncCapability,
+    TextDocumentSyncKind, Uri,
 };
 use rtsl_compiler::{analyze, Analysis, FsLoader, Loader, Options, Severity};
 
@@ -41,6 +42,7 @@ impl Loader for Buffers<'_> {
 struct State {
     docs: HashMap<PathBuf, String>,
     uris: HashMap<PathBuf, Uri>,
+    versions: HashMap<PathBuf, i32>,
 }
 
 impl State {
@@ -94,7 +96,8 @@ fn diagnostics(a: &Analysis, uri: &Uri) -> Vec<Diagnostic> {
 fn publish(conn: &Connection, state: &State, path: &Path) {
     let Some(uri) = state.uris.get(path) else { return };
     let diags = state.analysis(path).map(|a| diagnostics(&a, uri)).unwrap_or_default();
-    let params = PublishDiagnosticsParams { uri: uri.clone(), diagnostics: diags, version: None };
+    let version = state.versions.get(path).copied();
+    let params = PublishDiagnosticsParams { uri: uri.clone(), diagnostics: diags, version };
     let _ = conn.sender.send(Message::Notification(Notification::new(PublishDiagnostics::METHOD.to_string(), params)));
 }
 
@@ -105,6 +108,7 @@ fn notification(conn: &Connection, state: &mut State, n: Notification) {
                 let path = convert::path(&p.text_document.uri);
                 state.docs.insert(path.clone(), p.text_document.text);
                 state.uris.insert(path.clone(), p.text_document.uri);
+                state.versions.insert(path.clone(), p.text_document.version);
                 publish(conn, state, &path);
             }
         }
@@ -115,6 +119,7 @@ fn notification(conn: &Connection, state: &mut State, n: Notification) {
                 if let Some(c) = p.content_changes.into_iter().last() {
                     state.docs.insert(path.clone(), c.text);
                 }
+                state.versions.insert(path.clone(), p.text_document.version);
                 publish(conn, state, &path);
             }
         }
@@ -150,6 +155,25 @@ fn request(state: &State, req: &Request) -> Result<serde_json::Value, (ErrorCode
             let Some(a) = state.analysis(&path) else { return Ok(serde_json::Value::Null) };
             Ok(serde_json::to_value(features::inlay_hints(&a)).unwrap_or_default())
         }
+        CodeActionRequest::METHOD => {
+            let p: CodeActionParams = serde_json::from_value(req.params.clone()).map_err(bad)?;
+            let path = convert::path(&p.text_document.uri);
+            let Some(a) = state.analysis(&path) else { return Ok(serde_json::Value::Null) };
+            Ok(serde_json::to_value(features::code_actions(&a, &p.text_document.uri, p.range)).unwrap_or_default())
+        }
+        GotoDefinition::METHOD => {
+            let p: GotoDefinitionParams = serde_json::from_value(req.params.clone()).map_err(bad)?;
+            let uri = p.text_document_position_params.text_document.uri;
+            let path = convert::path(&uri);
+            let Some(a) = state.analysis(&path) else { return Ok(serde_json::Value::Null) };
+            let off = convert::offset(a.sources.get(a.root), p.text_document_position_params.position);
+            let Some(span) = features::definition(&a, off) else { return Ok(serde_json::Value::Null) };
+            let f = a.sources.get(span.file);
+            let target = if span.file == a.root { Some(uri) } else { file_uri(&f.path) };
+            let loc =
+                target.map(|uri| GotoDefinitionResponse::Scalar(Location { uri, range: convert::range(f, span) }));
+            Ok(serde_json::to_value(loc).unwrap_or_default())
+        }
         m => Err((ErrorCode::MethodNotFound, format!("unhandled method {m}"))),
     }
 }
@@ -161,11 +185,13 @@ pub fn run_stdio() -> Result<(), String> {
         text_document_sync: Some(TextDocumentSyncCapability::Kind(TextDocumentSyncKind::FULL)),
         hover_provider: Some(HoverProviderCapability::Simple(true)),
         inlay_hint_provider: Some(OneOf::Left(true)),
+        code_action_provider: Some(CodeActionProviderCapability::Simple(true)),
+        definition_provider: Some(OneOf::Left(true)),
         ..ServerCapabilities::default()
     };
     let caps = serde_json::to_value(caps).map_err(|e| e.to_string())?;
     conn.initialize(caps).map_err(|e| e.to_string())?;
-    let mut state = State { docs: HashMap::new(), uris: HashMap::new() };
+    let mut state = State { docs: HashMap::new(), uris: HashMap::new(), versions: HashMap::new() };
     for msg in &conn.receiver {
         match msg {
             Message::Request(req) => {
