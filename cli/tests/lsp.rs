@@ -104,6 +104,27 @@ fn diagnostics_hover_inlay_hints_and_shutdown() {
     assert_eq!(r["result"]["uri"], URI);
     assert_eq!(r["result"]["range"]["start"], json!({"line": 1, "character": 11}));
 
+    // Semantic tokens carry the frequency as a modifier.
+    let legend = &init["result"]["capabilities"]["semanticTokensProvider"]["legend"];
+    let mods: Vec<&str> = legend["tokenModifiers"].as_array().unwrap().iter().map(|m| m.as_str().unwrap()).collect();
+    let bit = |m: &str| 1u64 << mods.iter().position(|x| *x == m).unwrap();
+    c.send(json!({"jsonrpc": "2.0", "id": 12, "method": "textDocument/semanticTokens/full", "params": {"textDocument": {"uri": URI}}}));
+    let r = c.wait(|m| m["id"] == 12);
+    let data: Vec<u64> = r["result"]["data"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
+    let (mut line, mut col) = (0, 0);
+    let mut tokens = std::collections::HashMap::new();
+    for t in data.chunks(5) {
+        line += t[0];
+        col = if t[0] == 0 { col + t[1] } else { t[1] };
+        tokens.insert((line, col), (t[2], t[3], t[4]));
+    }
+    let surf_decl = tokens[&(1, 11)];
+    assert_eq!(surf_decl.2, bit("declaration") | bit("fragment"), "{surf_decl:?}");
+    let texture_call = tokens[&(1, 18)];
+    assert_eq!(texture_call.2, bit("defaultLibrary") | bit("fragment"));
+    let uv_param = tokens[&(0, 41)];
+    assert_eq!(uv_param.2, bit("declaration") | bit("vertex"));
+
     // Inlay hints: each declaration's frequency.
     c.send(json!({"jsonrpc": "2.0", "id": 3, "method": "textDocument/inlayHint", "params": {"textDocument": {"uri": URI}, "range": {"start": {"line": 0, "character": 0}, "end": {"line": 9, "character": 0}}}}));
     let r = c.wait(|m| m["id"] == 3);

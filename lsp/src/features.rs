@@ -165,3 +165,94 @@ pub fn definition(a: &Analysis, offset: usize) -> Option<rtsl_compiler::Span> {
         _ => None,
     }
 }
+
+/// Semantic token types and modifiers, in legend order.
+pub const TOKEN_TYPES: &[&str] = &["variable", "parameter", "function"];
+pub const TOKEN_MODIFIERS: &[&str] =
+    &["declaration", "defaultLibrary", "constant", "primitiveGroup", "vertex", "fragment", "perlight"];
+
+fn freq_bits(f: Option<Freq>) -> u32 {
+    let Some(f) = f else { return 0 };
+    let level = match f.level {
+        rtsl_compiler::syntax::ast::Level::Constant => 1 << 2,
+        rtsl_compiler::syntax::ast::Level::PrimitiveGroup => 1 << 3,
+        rtsl_compiler::syntax::ast::Level::Vertex => 1 << 4,
+        rtsl_compiler::syntax::ast::Level::Fragment => 1 << 5,
+    };
+    level | if f.perlight { 1 << 6 } else { 0 }
+}
+
+/// Every name in the root file with its kind and the frequency it is
+/// computed at (declarations: the join over their instantiations).
+pub fn semantic_tokens(a: &Analysis) -> Vec<lsp_types::SemanticToken> {
+    let file = a.sources.get(a.root);
+    // (start, end, type, modifiers)
+    let mut toks: Vec<(u32, u32, u32, u32)> = Vec::new();
+    let mut decl_freq: std::collections::HashMap<(u32, u32), Freq> = std::collections::HashMap::new();
+    for en in a.freq.entries.iter().filter(|e| e.span.file == a.root) {
+        if let Some(f) = en.freq {
+            let slot = decl_freq.entry((en.span.start, en.span.end)).or_insert(f);
+            *slot = slot.join(f);
+        }
+    }
+    for f in &a.ast.functions {
+        if f.name.span.file == a.root {
+            toks.push((f.name.span.start, f.name.span.end, 2, 1));
+        }
+        for p in &f.params {
+            let bits = freq_bits(decl_freq.get(&(p.name.span.start, p.name.span.end)).copied());
+            toks.push((p.name.span.start, p.name.span.end, 1, 1 | bits));
+        }
+    }
+    for fs in &a.sema.fns {
+        for l in &fs.locals {
+            let bits = freq_bits(decl_freq.get(&(l.name.span.start, l.name.span.end)).copied());
+            toks.push((l.name.span.start, l.name.span.end, 0, 1 | bits));
+        }
+    }
+    for (i, e) in a.ast.exprs.iter().enumerate() {
+        if e.span.file != a.root {
+            continue;
+        }
+        let id = ExprId(i as u32);
+        let bits = freq_bits(a.freq.expr.get(i).copied().flatten());
+        match &e.kind {
+            ExprKind::Name(n) => {
+                let (ty, lib) = match a.sema.res(id) {
+                    Some(Res::Param(_)) => (1, 0),
+                    Some(Res::Predefined(_)) => (0, 2),
+                    _ => (0, 0),
+                };
+                toks.push((n.span.start, n.span.end, ty, lib | bits));
+            }
+            ExprKind::Call { callee, .. } => {
+                let lib = if matches!(a.sema.callee(id), Some(Callee::Builtin(_))) { 2 } else { 0 };
+                toks.push((callee.span.start, callee.span.end, 2, lib | bits));
+            }
+            _ => {}
+        }
+    }
+    toks.retain(|t| t.0 < t.1);
+    toks.sort();
+    toks.dedup_by_key(|t| t.0);
+    let mut out = Vec::with_capacity(toks.len());
+    let (mut line, mut col) = (0u32, 0u32);
+    for (start, end, ty, mods) in toks {
+        let p = convert::position(file, start);
+        let q = convert::position(file, end);
+        if q.line != p.line {
+            continue;
+        }
+        let delta_line = p.line - line;
+        let delta_start = if delta_line == 0 { p.character - col } else { p.character };
+        out.push(lsp_types::SemanticToken {
+            delta_line,
+            delta_start,
+            length: q.character - p.character,
+            token_type: ty,
+            token_modifiers_bitset: mods,
+        });
+        (line, col) = (p.line, p.character);
+    }
+    out
+}

@@ -10,7 +10,9 @@ use lsp_server::{Connection, ErrorCode, Message, Notification, Request, Response
 use lsp_types::notification::{
     DidChangeTextDocument, DidCloseTextDocument, DidOpenTextDocument, Notification as _, PublishDiagnostics,
 };
-use lsp_types::request::{CodeActionRequest, GotoDefinition, HoverRequest, InlayHintRequest, Request as _};
+use lsp_types::request::{
+    CodeActionRequest, GotoDefinition, HoverRequest, InlayHintRequest, Request as _, SemanticTokensFullRequest,
+};
 use lsp_types::{
     CodeActionParams, CodeActionProviderCapability, Diagnostic, DiagnosticRelatedInformation, DiagnosticSeverity,
     GotoDefinitionParams, GotoDefinitionResponse, HoverParams, HoverProviderCapability, InlayHintParams, Location,
@@ -174,6 +176,13 @@ fn request(state: &State, req: &Request) -> Result<serde_json::Value, (ErrorCode
                 target.map(|uri| GotoDefinitionResponse::Scalar(Location { uri, range: convert::range(f, span) }));
             Ok(serde_json::to_value(loc).unwrap_or_default())
         }
+        SemanticTokensFullRequest::METHOD => {
+            let p: lsp_types::SemanticTokensParams = serde_json::from_value(req.params.clone()).map_err(bad)?;
+            let path = convert::path(&p.text_document.uri);
+            let Some(a) = state.analysis(&path) else { return Ok(serde_json::Value::Null) };
+            let tokens = lsp_types::SemanticTokens { result_id: None, data: features::semantic_tokens(&a) };
+            Ok(serde_json::to_value(tokens).unwrap_or_default())
+        }
         m => Err((ErrorCode::MethodNotFound, format!("unhandled method {m}"))),
     }
 }
@@ -187,6 +196,20 @@ pub fn run_stdio() -> Result<(), String> {
         inlay_hint_provider: Some(OneOf::Left(true)),
         code_action_provider: Some(CodeActionProviderCapability::Simple(true)),
         definition_provider: Some(OneOf::Left(true)),
+        semantic_tokens_provider: Some(lsp_types::SemanticTokensServerCapabilities::SemanticTokensOptions(
+            lsp_types::SemanticTokensOptions {
+                legend: lsp_types::SemanticTokensLegend {
+                    token_types: features::TOKEN_TYPES.iter().map(|t| lsp_types::SemanticTokenType::new(t)).collect(),
+                    token_modifiers: features::TOKEN_MODIFIERS
+                        .iter()
+                        .map(|m| lsp_types::SemanticTokenModifier::new(m))
+                        .collect(),
+                },
+                full: Some(lsp_types::SemanticTokensFullOptions::Bool(true)),
+                range: None,
+                ..lsp_types::SemanticTokensOptions::default()
+            },
+        )),
         ..ServerCapabilities::default()
     };
     let caps = serde_json::to_value(caps).map_err(|e| e.to_string())?;
