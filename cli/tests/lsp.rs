@@ -142,3 +142,77 @@ fn diagnostics_hover_inlay_hints_and_shutdown() {
     let status = c.child.wait().unwrap();
     assert!(status.success(), "clean exit: {status}");
 }
+
+/// Hundreds of random edits (inserts, deletes, astral characters) and
+/// requests at random positions: the server answers everything, and after
+/// each edit its diagnostics are those of a fresh check of the same text.
+#[test]
+fn random_edits_keep_diagnostics_equal_to_a_fresh_check() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut text: Vec<char> = std::fs::read_to_string(root.join("examples/flame.rtsl")).unwrap().chars().collect();
+    let uri = "file:///tmp/rtsl-lsp-random/flame.rtsl";
+    let mut c = Client::start();
+    c.send(json!({"jsonrpc": "2.0", "id": 1, "method": "initialize", "params": {"capabilities": {}}}));
+    c.wait(|m| m["id"] == 1);
+    c.send(json!({"jsonrpc": "2.0", "method": "initialized", "params": {}}));
+    let s: String = text.iter().collect();
+    c.send(json!({"jsonrpc": "2.0", "method": "textDocument/didOpen", "params": {"textDocument": {"uri": uri, "languageId": "rtsl", "version": 0, "text": s}}}));
+    c.wait(|m| m["method"] == "textDocument/publishDiagnostics");
+    let mut seed: u64 = 0x9E3779B97F4A7C15;
+    let mut rand = |n: usize| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed % n.max(1) as u64) as usize
+    };
+    const ALPHABET: &[char] =
+        &['a', 'x', '1', ' ', ';', '(', ')', '{', '}', '=', '+', '*', '\n', 'é', '𝔵', '/', '[', ','];
+    for step in 1..=300 {
+        let at = rand(text.len() + 1);
+        if rand(2) == 0 && !text.is_empty() {
+            text.remove(at.min(text.len() - 1));
+        } else {
+            text.insert(at, ALPHABET[rand(ALPHABET.len())]);
+        }
+        let s: String = text.iter().collect();
+        c.send(json!({"jsonrpc": "2.0", "method": "textDocument/didChange", "params": {"textDocument": {"uri": uri, "version": step}, "contentChanges": [{"text": s}]}}));
+        let d = c.wait(|m| m["method"] == "textDocument/publishDiagnostics");
+        assert_eq!(d["params"]["version"], step);
+        let got: Vec<String> = d["params"]["diagnostics"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x["code"].as_str().unwrap().to_string())
+            .collect();
+        let fresh = rtsl_compiler::analyze(
+            std::path::Path::new("/tmp/rtsl-lsp-random/flame.rtsl"),
+            s.clone(),
+            &rtsl_compiler::FsLoader,
+            &rtsl_compiler::Options::default(),
+        );
+        let want: Vec<String> = fresh
+            .diagnostics
+            .iter()
+            .filter(|x| x.primary.span.file == fresh.root)
+            .map(|x| x.code.as_str().to_string())
+            .collect();
+        assert_eq!(got, want, "step {step}");
+        if step % 10 == 0 {
+            let line = rand(s.lines().count().max(1)) as u64;
+            let character = rand(40) as u64;
+            for (id, method) in [
+                (1000 + step, "textDocument/hover"),
+                (2000 + step, "textDocument/semanticTokens/full"),
+                (3000 + step, "textDocument/inlayHint"),
+            ] {
+                c.send(json!({"jsonrpc": "2.0", "id": id, "method": method, "params": {"textDocument": {"uri": uri}, "position": {"line": line, "character": character}, "range": {"start": {"line": 0, "character": 0}, "end": {"line": line, "character": character}}}}));
+                let r = c.wait(|m| m["id"] == id);
+                assert!(r.get("error").is_none(), "{method} at step {step}: {r}");
+            }
+        }
+    }
+    c.send(json!({"jsonrpc": "2.0", "id": 9, "method": "shutdown", "params": null}));
+    c.wait(|m| m["id"] == 9);
+    c.send(json!({"jsonrpc": "2.0", "method": "exit", "params": null}));
+    assert!(c.child.wait().unwrap().success());
+}
