@@ -125,6 +125,17 @@ fn diagnostics_hover_inlay_hints_and_shutdown() {
     let uv_param = tokens[&(0, 41)];
     assert_eq!(uv_param.2, bit("declaration") | bit("vertex"));
 
+    // Completion inside the body: locals in scope, predefined variables of
+    // the context, built-ins with docs, keywords.
+    c.send(json!({"jsonrpc": "2.0", "id": 13, "method": "textDocument/completion", "params": {"textDocument": {"uri": URI}, "position": {"line": 2, "character": 11}}}));
+    let r = c.wait(|m| m["id"] == 13);
+    let items = r["result"].as_array().unwrap();
+    let label = |l: &str| items.iter().find(|i| i["label"] == l).cloned();
+    assert!(label("surf").is_some() && label("uv").is_some(), "locals and parameters");
+    assert!(label("Cl").is_some(), "surface context sees Cl");
+    assert!(label("normalize").unwrap()["documentation"].is_string(), "built-ins with docs");
+    assert!(label("fragment").is_some(), "keywords");
+
     // Inlay hints: each declaration's frequency.
     c.send(json!({"jsonrpc": "2.0", "id": 3, "method": "textDocument/inlayHint", "params": {"textDocument": {"uri": URI}, "range": {"start": {"line": 0, "character": 0}, "end": {"line": 9, "character": 0}}}}));
     let r = c.wait(|m| m["id"] == 3);

@@ -256,3 +256,91 @@ pub fn semantic_tokens(a: &Analysis) -> Vec<lsp_types::SemanticToken> {
     }
     out
 }
+
+const KEYWORDS: &[&str] = &[
+    "surface",
+    "light",
+    "deformation",
+    "shader",
+    "constant",
+    "primitive group",
+    "vertex",
+    "fragment",
+    "perlight",
+    "return",
+    "true",
+    "false",
+    "float",
+    "float2",
+    "float3",
+    "float4",
+    "bool",
+    "matrix3",
+    "matrix4",
+    "texref",
+    "clampf",
+    "clampf3",
+    "clampf4",
+];
+
+/// Completion at `offset`: the locals and parameters declared before it in
+/// the enclosing function, the predefined variables its context sees, user
+/// functions, built-ins (with signatures and docs), file constants and
+/// keywords.
+pub fn completion(a: &Analysis, offset: usize) -> Vec<lsp_types::CompletionItem> {
+    use lsp_types::{CompletionItem, CompletionItemKind, Documentation};
+    let item = |label: &str, kind: CompletionItemKind, detail: Option<String>, doc: Option<&str>| CompletionItem {
+        label: label.to_string(),
+        kind: Some(kind),
+        detail,
+        documentation: doc.map(|d| Documentation::String(d.to_string())),
+        ..CompletionItem::default()
+    };
+    let mut out = Vec::new();
+    let enclosing = a.ast.fn_ids().find(|&f| {
+        let b = a.ast.function(f).body_span;
+        b.file == a.root && (b.start as usize) <= offset && offset <= b.end as usize
+    });
+    if let Some(f) = enclosing {
+        let func = a.ast.function(f);
+        for p in &func.params {
+            out.push(item(
+                &p.name.name,
+                CompletionItemKind::VARIABLE,
+                p.ty.map(|t| format!("parameter: {}", t.name())),
+                None,
+            ));
+        }
+        for l in &a.sema.fns[f.0 as usize].locals {
+            if (l.name.span.end as usize) <= offset {
+                out.push(item(&l.name.name, CompletionItemKind::VARIABLE, l.ty.map(|t| t.name().to_string()), None));
+            }
+        }
+        for p in PREDEFINED.iter().filter(|p| p.visible_in(func.kind.context())) {
+            out.push(item(p.name, CompletionItemKind::CONSTANT, Some(p.ty.name().to_string()), Some(p.doc)));
+        }
+    }
+    for c in &a.ast.constants {
+        out.push(item(
+            &c.name.name,
+            CompletionItemKind::CONSTANT,
+            c.ty.map(|t| format!("constant {}", t.name())),
+            None,
+        ));
+    }
+    for f in a.ast.functions.iter().filter(|f| !f.kind.is_shader()) {
+        out.push(item(
+            &f.name.name,
+            CompletionItemKind::FUNCTION,
+            Some(rtsl_compiler::check::sema::signature_text(f)),
+            None,
+        ));
+    }
+    for b in rtsl_compiler::builtins::BUILTINS {
+        out.push(item(b.name, CompletionItemKind::FUNCTION, Some(b.sigs.join("; ")), Some(b.doc)));
+    }
+    for k in KEYWORDS {
+        out.push(item(k, CompletionItemKind::KEYWORD, None, None));
+    }
+    out
+}

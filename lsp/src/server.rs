@@ -11,7 +11,8 @@ use lsp_types::notification::{
     DidChangeTextDocument, DidCloseTextDocument, DidOpenTextDocument, Notification as _, PublishDiagnostics,
 };
 use lsp_types::request::{
-    CodeActionRequest, GotoDefinition, HoverRequest, InlayHintRequest, Request as _, SemanticTokensFullRequest,
+    CodeActionRequest, Completion, GotoDefinition, HoverRequest, InlayHintRequest, Request as _,
+    SemanticTokensFullRequest,
 };
 use lsp_types::{
     CodeActionParams, CodeActionProviderCapability, Diagnostic, DiagnosticRelatedInformation, DiagnosticSeverity,
@@ -176,6 +177,13 @@ fn request(state: &State, req: &Request) -> Result<serde_json::Value, (ErrorCode
                 target.map(|uri| GotoDefinitionResponse::Scalar(Location { uri, range: convert::range(f, span) }));
             Ok(serde_json::to_value(loc).unwrap_or_default())
         }
+        Completion::METHOD => {
+            let p: lsp_types::CompletionParams = serde_json::from_value(req.params.clone()).map_err(bad)?;
+            let path = convert::path(&p.text_document_position.text_document.uri);
+            let Some(a) = state.analysis(&path) else { return Ok(serde_json::Value::Null) };
+            let off = convert::offset(a.sources.get(a.root), p.text_document_position.position);
+            Ok(serde_json::to_value(features::completion(&a, off)).unwrap_or_default())
+        }
         SemanticTokensFullRequest::METHOD => {
             let p: lsp_types::SemanticTokensParams = serde_json::from_value(req.params.clone()).map_err(bad)?;
             let path = convert::path(&p.text_document.uri);
@@ -196,6 +204,7 @@ pub fn run_stdio() -> Result<(), String> {
         inlay_hint_provider: Some(OneOf::Left(true)),
         code_action_provider: Some(CodeActionProviderCapability::Simple(true)),
         definition_provider: Some(OneOf::Left(true)),
+        completion_provider: Some(lsp_types::CompletionOptions::default()),
         semantic_tokens_provider: Some(lsp_types::SemanticTokensServerCapabilities::SemanticTokensOptions(
             lsp_types::SemanticTokensOptions {
                 legend: lsp_types::SemanticTokensLegend {
