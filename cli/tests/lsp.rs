@@ -136,6 +136,13 @@ fn diagnostics_hover_inlay_hints_and_shutdown() {
     assert!(label("normalize").unwrap()["documentation"].is_string(), "built-ins with docs");
     assert!(label("fragment").is_some(), "keywords");
 
+    // A cost lens on the shader.
+    c.send(json!({"jsonrpc": "2.0", "id": 14, "method": "textDocument/codeLens", "params": {"textDocument": {"uri": URI}}}));
+    let r = c.wait(|m| m["id"] == 14);
+    let title = r["result"][0]["command"]["title"].as_str().unwrap().to_string();
+    assert!(title.starts_with("nv30: vertex ") && title.contains("fragment 2 instr (1 tex)"), "{title}");
+    assert_eq!(r["result"][0]["range"]["start"], json!({"line": 0, "character": 22}));
+
     // Inlay hints: each declaration's frequency.
     c.send(json!({"jsonrpc": "2.0", "id": 3, "method": "textDocument/inlayHint", "params": {"textDocument": {"uri": URI}, "range": {"start": {"line": 0, "character": 0}, "end": {"line": 9, "character": 0}}}}));
     let r = c.wait(|m| m["id"] == 3);

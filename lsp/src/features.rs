@@ -344,3 +344,43 @@ pub fn completion(a: &Analysis, offset: usize) -> Vec<lsp_types::CompletionItem>
     }
     out
 }
+
+/// A code lens on each surface shader of the file: per-stage instructions
+/// and temporaries of the compiled program on the default profile (nv30)
+/// with the default light.
+pub fn code_lenses(a: &Analysis) -> Vec<lsp_types::CodeLens> {
+    use rtsl_compiler::syntax::ast::FnKind;
+    let file = a.sources.get(a.root);
+    let Some(prof) = rtsl_compiler::cost::profile("nv30") else { return Vec::new() };
+    let mut out = Vec::new();
+    if a.errors() > 0 {
+        return out;
+    }
+    for s in a.shaders(FnKind::SurfaceShader) {
+        let f = a.ast.function(s);
+        if f.name.span.file != a.root {
+            continue;
+        }
+        let light = [rtsl_compiler::ir::build::LightBinding::default_light()];
+        let Ok(p) = a.lower(s, &light) else { continue };
+        let plan = rtsl_compiler::backend::plan::plan(&p);
+        let mut c = rtsl_compiler::cost::estimate(&p, &plan, &prof, &a.sources);
+        let _ = rtsl_compiler::cost::use_emitted(&mut c, &p, &plan);
+        let title = format!(
+            "{}: vertex {} instr, {} temps · fragment {} instr ({} tex), {} temps · {} interpolants",
+            prof.name,
+            c.vertex.instructions,
+            c.vertex.temporaries,
+            c.fragment.instructions,
+            c.fragment.tex,
+            c.fragment.temporaries,
+            c.fragment.interpolants
+        );
+        out.push(lsp_types::CodeLens {
+            range: convert::range(file, f.name.span),
+            command: Some(lsp_types::Command { title, command: String::new(), arguments: None }),
+            data: None,
+        });
+    }
+    out
+}

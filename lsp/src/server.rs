@@ -11,7 +11,7 @@ use lsp_types::notification::{
     DidChangeTextDocument, DidCloseTextDocument, DidOpenTextDocument, Notification as _, PublishDiagnostics,
 };
 use lsp_types::request::{
-    CodeActionRequest, Completion, GotoDefinition, HoverRequest, InlayHintRequest, Request as _,
+    CodeActionRequest, CodeLensRequest, Completion, GotoDefinition, HoverRequest, InlayHintRequest, Request as _,
     SemanticTokensFullRequest,
 };
 use lsp_types::{
@@ -177,6 +177,12 @@ fn request(state: &State, req: &Request) -> Result<serde_json::Value, (ErrorCode
                 target.map(|uri| GotoDefinitionResponse::Scalar(Location { uri, range: convert::range(f, span) }));
             Ok(serde_json::to_value(loc).unwrap_or_default())
         }
+        CodeLensRequest::METHOD => {
+            let p: lsp_types::CodeLensParams = serde_json::from_value(req.params.clone()).map_err(bad)?;
+            let path = convert::path(&p.text_document.uri);
+            let Some(a) = state.analysis(&path) else { return Ok(serde_json::Value::Null) };
+            Ok(serde_json::to_value(features::code_lenses(&a)).unwrap_or_default())
+        }
         Completion::METHOD => {
             let p: lsp_types::CompletionParams = serde_json::from_value(req.params.clone()).map_err(bad)?;
             let path = convert::path(&p.text_document_position.text_document.uri);
@@ -205,6 +211,7 @@ pub fn run_stdio() -> Result<(), String> {
         code_action_provider: Some(CodeActionProviderCapability::Simple(true)),
         definition_provider: Some(OneOf::Left(true)),
         completion_provider: Some(lsp_types::CompletionOptions::default()),
+        code_lens_provider: Some(lsp_types::CodeLensOptions { resolve_provider: Some(false) }),
         semantic_tokens_provider: Some(lsp_types::SemanticTokensServerCapabilities::SemanticTokensOptions(
             lsp_types::SemanticTokensOptions {
                 legend: lsp_types::SemanticTokensLegend {
