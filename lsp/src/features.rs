@@ -257,32 +257,6 @@ pub fn semantic_tokens(a: &Analysis) -> Vec<lsp_types::SemanticToken> {
     out
 }
 
-const KEYWORDS: &[&str] = &[
-    "surface",
-    "light",
-    "deformation",
-    "shader",
-    "constant",
-    "primitive group",
-    "vertex",
-    "fragment",
-    "perlight",
-    "return",
-    "true",
-    "false",
-    "float",
-    "float2",
-    "float3",
-    "float4",
-    "bool",
-    "matrix3",
-    "matrix4",
-    "texref",
-    "clampf",
-    "clampf3",
-    "clampf4",
-];
-
 /// Completion at `offset`: the locals and parameters declared before it in
 /// the enclosing function, the predefined variables its context sees, user
 /// functions, built-ins (with signatures and docs), file constants and
@@ -339,7 +313,7 @@ pub fn completion(a: &Analysis, offset: usize) -> Vec<lsp_types::CompletionItem>
     for b in rtsl_compiler::builtins::BUILTINS {
         out.push(item(b.name, CompletionItemKind::FUNCTION, Some(b.sigs.join("; ")), Some(b.doc)));
     }
-    for k in KEYWORDS {
+    for k in rtsl_compiler::syntax::KEYWORDS {
         out.push(item(k, CompletionItemKind::KEYWORD, None, None));
     }
     out

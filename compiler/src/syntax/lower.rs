@@ -130,7 +130,7 @@ pub(crate) fn missing_initializer(name: &Ident) -> Diagnostic {
 }
 
 /// Words of the grammar that cannot name a variable, parameter or function.
-const KEYWORDS: &[&str] = &[
+pub const KEYWORDS: &[&str] = &[
     "surface",
     "light",
     "deformation",
