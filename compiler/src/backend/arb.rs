@@ -123,13 +123,21 @@ fn fmt_src(s: &Src) -> String {
         o.push('-');
     }
     o.push_str(&fmt_reg(&s.reg));
-    if s.swz != [0, 1, 2, 3] {
-        o.push('.');
-        if s.swz.iter().all(|&c| c == s.swz[0]) {
-            o.push(XYZW[s.swz[0] as usize]);
-        } else {
-            o.extend(s.swz.iter().map(|&c| XYZW[c as usize]));
-        }
+    o.push_str(&fmt_swizzle(s));
+    o
+}
+
+/// `.xyzw`-style suffix of a source (empty for the identity, one letter
+/// when all four agree); shared with the NV back end.
+pub(super) fn fmt_swizzle(s: &Src) -> String {
+    if s.swz == [0, 1, 2, 3] {
+        return String::new();
+    }
+    let mut o = String::from(".");
+    if s.swz.iter().all(|&c| c == s.swz[0]) {
+        o.push(XYZW[s.swz[0] as usize]);
+    } else {
+        o.extend(s.swz.iter().map(|&c| XYZW[c as usize]));
     }
     o
 }

@@ -230,14 +230,7 @@ fn fmt_src(s: &Src, fp: bool, locals: u32) -> Result<String, String> {
         o.push('-');
     }
     o.push_str(&nv_reg(&s.reg, fp, locals)?);
-    if s.swz != [0, 1, 2, 3] {
-        o.push('.');
-        if s.swz.iter().all(|&c| c == s.swz[0]) {
-            o.push(XYZW[s.swz[0] as usize]);
-        } else {
-            o.extend(s.swz.iter().map(|&c| XYZW[c as usize]));
-        }
-    }
+    o.push_str(&super::arb::fmt_swizzle(s));
     Ok(o)
 }
 
