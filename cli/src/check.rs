@@ -84,7 +84,7 @@ pub fn run(args: &CheckArgs) -> ExitCode {
 
 /// Files named directly, or `.rtsl` files under a directory (sorted),
 /// skipping hidden entries and not following directory links.
-fn collect(path: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
+pub(crate) fn collect(path: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
     let meta = std::fs::metadata(path)?;
     if meta.is_file() {
         out.push(path.to_path_buf());

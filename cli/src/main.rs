@@ -4,6 +4,7 @@ mod build;
 mod check;
 mod cost;
 mod files;
+mod fmt;
 mod project;
 mod render;
 
@@ -27,6 +28,8 @@ enum Command {
     Build(build::BuildArgs),
     /// Per-stage cost estimates against a hardware profile.
     Cost(cost::CostArgs),
+    /// Format shaders in place (comments kept; `--check` only reports).
+    Fmt(fmt::FmtArgs),
     /// Run the language server on standard input and output.
     Lsp,
 }
@@ -88,6 +91,7 @@ fn main() -> ExitCode {
         Command::Check(args) => check::run(&args),
         Command::Build(args) => build::run(&args),
         Command::Cost(args) => cost::run(&args),
+        Command::Fmt(args) => fmt::run(&args),
         Command::Lsp => match rtsl_lsp::run_stdio() {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {

@@ -12,6 +12,7 @@ pub mod check;
 pub mod codes;
 pub mod cost;
 pub mod diagnostic;
+pub mod format;
 pub mod freqmap;
 pub mod include;
 pub mod interp;
