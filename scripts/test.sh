@@ -22,6 +22,8 @@ command -v spirv-opt >/dev/null 2>&1 || missing="$missing spirv-tools"
 ldconfig -p 2>/dev/null | grep -q 'libEGL.so.1 ' || missing="$missing libegl1"
 ls /usr/lib/*/libEGL_mesa.so.0 >/dev/null 2>&1 || missing="$missing libegl-mesa0"
 ls /usr/lib/*/dri/swrast_dri.so >/dev/null 2>&1 || missing="$missing libgl1-mesa-dri"
+# Neovim (0.7 or later) is the real LSP client of cli/tests/nvim.rs.
+command -v nvim >/dev/null 2>&1 || missing="$missing neovim"
 if [ -n "$missing" ]; then
   echo "== installing$missing"
   sudo_=""; [ "$(id -u)" = 0 ] || sudo_="sudo"
