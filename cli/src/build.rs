@@ -5,12 +5,13 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::ValueEnum;
-use rtsl_compiler::backend::{emit, interface::interface, Target};
+use rtsl_compiler::backend::{artifacts, Artifact};
 use rtsl_compiler::binding::{bind_deformation, bind_lights};
 use rtsl_compiler::ir::build::LightBinding;
 use rtsl_compiler::{analyze, ir, Analysis, FsLoader, Options};
 
-use crate::{project, render};
+use crate::render;
+use rtsl_compiler::project;
 
 #[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
 pub enum BuildTarget {
@@ -143,7 +144,7 @@ pub fn run(args: &BuildArgs) -> ExitCode {
         Ok(x) => x,
         Err(code) => return code,
     };
-    let outputs = outputs(&program, &a.sources, args.target);
+    let outputs = artifacts(&program, &a.sources, args.target.into());
     match &args.out_dir {
         None => {
             for (i, (name, text)) in outputs.iter().enumerate() {
@@ -171,34 +172,15 @@ pub fn run(args: &BuildArgs) -> ExitCode {
     ExitCode::SUCCESS
 }
 
-/// File names and contents for a target.
-fn outputs(p: &ir::Program, sources: &rtsl_compiler::SourceMap, target: BuildTarget) -> Vec<(String, String)> {
-    let name = &p.shader;
-    match target {
-        BuildTarget::Wgsl => vec![(format!("{name}.wgsl"), emit(p, sources, Target::Wgsl).0)],
-        BuildTarget::Glsl => {
-            let (v, f, _) = emit(p, sources, Target::Glsl);
-            vec![(format!("{name}.vert"), v), (format!("{name}.frag"), f)]
-        }
-        BuildTarget::Ir => vec![(format!("{name}.ir"), ir::text::print(p))],
-        BuildTarget::Arb => {
-            let (_, _, plan) = emit(p, sources, Target::Wgsl);
-            match rtsl_compiler::backend::arb::emit_arb(p, &plan) {
-                Ok(arb) => vec![(format!("{name}.arbvp"), arb.vertex), (format!("{name}.arbfp"), arb.fragment)],
-                Err(why) => vec![(format!("{name}.arb.txt"), format!("# not expressible as ARB programs: {why}\n"))],
-            }
-        }
-        BuildTarget::Nv30 => {
-            let (_, _, plan) = emit(p, sources, Target::Wgsl);
-            match rtsl_compiler::backend::nv::emit_nv(p, &plan) {
-                Ok(nv) => vec![(format!("{name}.vp2"), nv.vertex), (format!("{name}.fp1"), nv.fragment)],
-                Err(why) => vec![(format!("{name}.nv30.txt"), format!("# not expressible as NV30 programs: {why}\n"))],
-            }
-        }
-        BuildTarget::Interface => {
-            let (_, _, plan) = emit(p, sources, Target::Wgsl);
-            let json = serde_json::to_string_pretty(&interface(p, &plan)).unwrap_or_default();
-            vec![(format!("{name}.interface.json"), format!("{json}\n"))]
+impl From<BuildTarget> for Artifact {
+    fn from(t: BuildTarget) -> Artifact {
+        match t {
+            BuildTarget::Wgsl => Artifact::Wgsl,
+            BuildTarget::Glsl => Artifact::Glsl,
+            BuildTarget::Ir => Artifact::Ir,
+            BuildTarget::Interface => Artifact::Interface,
+            BuildTarget::Arb => Artifact::Arb,
+            BuildTarget::Nv30 => Artifact::Nv30,
         }
     }
 }

@@ -47,7 +47,7 @@ pub fn run(args: &CheckArgs) -> ExitCode {
         .map(|path| {
             let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
             let mut a = analyze(path, text, &FsLoader, &options);
-            budgets(&mut a, path, &args.budget, args.profile.as_deref())?;
+            limits_and_budgets(&mut a, path, &args.budget, args.profile.as_deref())?;
             Ok(a)
         })
         .collect();
@@ -166,34 +166,19 @@ fn emit_frequencies(args: &CheckArgs, files: &[PathBuf], options: &Options) -> E
     ExitCode::from(if a.diagnostics.iter().any(|d| d.severity == Severity::Error) { EXIT_FAILED } else { EXIT_CLEAN })
 }
 
-/// Checks the surface shaders of a clean file against the budgets of the
-/// command line and of the file's `rtsl.toml`.
-fn budgets(a: &mut Analysis, path: &Path, flags: &[String], profile: Option<&str>) -> Result<(), String> {
+/// Checks the surface shaders of a clean file against the limits of the
+/// profile and the budgets of the command line and of the file's `rtsl.toml`.
+fn limits_and_budgets(a: &mut Analysis, path: &Path, flags: &[String], profile: Option<&str>) -> Result<(), String> {
     let mut specs: Vec<String> = flags.to_vec();
-    if let Some(project) = crate::project::discover(path) {
-        specs.extend(crate::project::load(&project)?.budget);
+    if let Some(project) = rtsl_compiler::project::discover(path) {
+        specs.extend(rtsl_compiler::project::load(&project)?.budget);
     }
-    if specs.is_empty() || a.errors() > 0 {
-        return Ok(());
-    }
-    let name = crate::project::profile_name(profile, path)?;
-    let prof = rtsl_compiler::cost::profile(&name).ok_or_else(|| format!("unknown profile `{name}` in rtsl.toml"))?;
-    let prof = &prof;
+    let name = rtsl_compiler::project::profile_name(profile, path)?;
+    let prof = rtsl_compiler::cost::profile(&name).ok_or_else(|| format!("unknown profile `{name}`"))?;
     let budgets = specs.iter().map(|s| rtsl_compiler::cost::parse_budget(s)).collect::<Result<Vec<_>, _>>()?;
     let light = [rtsl_compiler::ir::build::LightBinding::default_light()];
-    let mut found = Vec::new();
-    for s in a.shaders(rtsl_compiler::syntax::ast::FnKind::SurfaceShader) {
-        let f = a.ast.function(s);
-        if f.span.file != a.root {
-            continue;
-        }
-        let Ok(p) = a.lower(s, &light) else { continue };
-        let plan = rtsl_compiler::backend::plan::plan(&p);
-        let mut cost = rtsl_compiler::cost::estimate(&p, &plan, prof, &a.sources);
-        // The emitted programs' counts where the profile has a back end.
-        let _ = rtsl_compiler::cost::use_emitted(&mut cost, &p, &plan);
-        found.extend(rtsl_compiler::cost::check_budgets(&cost, &budgets, &f.name.name, f.name.span));
-    }
+    let found = rtsl_compiler::cost::review(a, &prof, &budgets, &light, None);
     a.diagnostics.extend(found);
+    rtsl_compiler::diagnostic::sort_and_dedup(&mut a.diagnostics);
     Ok(())
 }

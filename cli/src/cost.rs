@@ -110,7 +110,7 @@ fn table(c: &Cost) -> String {
 }
 
 pub fn run(args: &CostArgs) -> ExitCode {
-    let name = match crate::project::profile_name(args.profile.as_deref(), &args.bind.file) {
+    let name = match rtsl_compiler::project::profile_name(args.profile.as_deref(), &args.bind.file) {
         Ok(n) => n,
         Err(e) => {
             eprintln!("error: {e}");

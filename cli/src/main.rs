@@ -5,7 +5,6 @@ mod check;
 mod cost;
 mod files;
 mod fmt;
-mod project;
 mod render;
 
 use std::path::PathBuf;

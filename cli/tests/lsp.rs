@@ -1,134 +1,165 @@
-//! `rtsl lsp` end to end over JSON-RPC on stdio: diagnostics as you type,
-//! hover with frequency, inlay hints, clean shutdown.
+//! `rtsl lsp` end to end over JSON-RPC on stdio, one test per area of the
+//! protocol; long responses are snapshot-tested.
 
-use std::io::{BufRead, BufReader, Read, Write};
-use std::process::{Command, Stdio};
+#[path = "support/lsp_client.rs"]
+mod lsp_client;
 
+use std::path::{Path, PathBuf};
+
+use lsp_client::Client;
 use serde_json::{json, Value};
 
-struct Client {
-    child: std::process::Child,
-    out: BufReader<std::process::ChildStdout>,
+const BIN: &str = env!("CARGO_BIN_EXE_rtsl");
+
+fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples")
 }
 
-impl Client {
-    fn start() -> Client {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_rtsl"))
-            .arg("lsp")
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .spawn()
-            .expect("start rtsl lsp");
-        let out = BufReader::new(child.stdout.take().unwrap());
-        Client { child, out }
-    }
-    fn send(&mut self, v: Value) {
-        let body = v.to_string();
-        let stdin = self.child.stdin.as_mut().unwrap();
-        write!(stdin, "Content-Length: {}\r\n\r\n{body}", body.len()).unwrap();
-        stdin.flush().unwrap();
-    }
-    fn recv(&mut self) -> Value {
-        let mut len = 0;
-        loop {
-            let mut line = String::new();
-            self.out.read_line(&mut line).unwrap();
-            let line = line.trim_end();
-            if line.is_empty() {
-                break;
-            }
-            if let Some(n) = line.strip_prefix("Content-Length: ") {
-                len = n.parse().unwrap();
-            }
-        }
-        let mut buf = vec![0; len];
-        self.out.read_exact(&mut buf).unwrap();
-        serde_json::from_slice(&buf).unwrap()
-    }
-    /// The next message with this id or method.
-    fn wait(&mut self, pred: impl Fn(&Value) -> bool) -> Value {
-        for _ in 0..50 {
-            let m = self.recv();
-            if pred(&m) {
-                return m;
-            }
-        }
-        panic!("message not received");
-    }
+fn example(name: &str) -> String {
+    std::fs::read_to_string(examples().join(name)).unwrap()
 }
 
-const URI: &str = "file:///tmp/rtsl-lsp-test/shader.rtsl";
+/// A fresh directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("rtsl-lsp-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn uri(p: &Path) -> String {
+    format!("file://{}", p.display())
+}
+
+/// The position of the `nth` occurrence of `needle`, UTF-16 columns.
+fn pos(text: &str, needle: &str, nth: usize) -> Value {
+    let at = text.match_indices(needle).nth(nth).unwrap_or_else(|| panic!("{needle} #{nth}")).0;
+    let line = text[..at].matches('\n').count();
+    let start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+    json!({"line": line, "character": text[start..at].encode_utf16().count()})
+}
+
+fn doc(u: &str) -> Value {
+    json!({"uri": u})
+}
+
+fn at(u: &str, p: Value) -> Value {
+    json!({"textDocument": {"uri": u}, "position": p})
+}
+
+/// `text` with a list of LSP text edits applied (UTF-16 positions).
+fn apply(text: &str, edits: &Value) -> String {
+    let offset = |p: &Value| {
+        let line = p["line"].as_u64().unwrap() as usize;
+        let start: usize = text.split_inclusive('\n').take(line).map(str::len).sum();
+        let col = p["character"].as_u64().unwrap() as usize;
+        let line_text = &text[start..];
+        let mut units = 0;
+        for (i, ch) in line_text.char_indices() {
+            if units >= col {
+                return start + i;
+            }
+            units += ch.len_utf16();
+        }
+        text.len()
+    };
+    let mut edits: Vec<(usize, usize, String)> = edits
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| (offset(&e["range"]["start"]), offset(&e["range"]["end"]), e["newText"].as_str().unwrap().to_string()))
+        .collect();
+    edits.sort_by_key(|e| std::cmp::Reverse((e.0, e.1)));
+    let mut out = text.to_string();
+    for (s, e, t) in edits {
+        out.replace_range(s..e, &t);
+    }
+    out
+}
+
+fn started(caps: Value, options: Value) -> (Client, Value) {
+    let mut c = Client::start(BIN);
+    let init = c.initialize(caps, options);
+    (c, init)
+}
+
+/// Semantic tokens as absolute (line, column, length, type, modifiers).
+fn decode(data: &Value) -> Vec<[u64; 5]> {
+    let data: Vec<u64> = data.as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
+    let (mut line, mut col) = (0, 0);
+    data.chunks(5)
+        .map(|t| {
+            line += t[0];
+            col = if t[0] == 0 { col + t[1] } else { t[1] };
+            [line, col, t[2], t[3], t[4]]
+        })
+        .collect()
+}
 
 #[test]
-fn diagnostics_hover_inlay_hints_and_shutdown() {
-    let mut c = Client::start();
-    c.send(json!({"jsonrpc": "2.0", "id": 1, "method": "initialize", "params": {"capabilities": {}}}));
-    let init = c.wait(|m| m["id"] == 1);
-    assert_eq!(init["result"]["capabilities"]["hoverProvider"], true);
-    c.send(json!({"jsonrpc": "2.0", "method": "initialized", "params": {}}));
+fn capabilities_and_position_encoding() {
+    let (c, init) = started(json!({"general": {"positionEncodings": ["utf-8", "utf-16"]}}), Value::Null);
+    assert_eq!(init["result"]["capabilities"]["positionEncoding"], "utf-8");
+    insta::assert_json_snapshot!("lsp_capabilities", init["result"]["capabilities"]);
+    c.shutdown();
+    let (c, init) = started(json!({}), Value::Null);
+    assert_eq!(init["result"]["capabilities"]["positionEncoding"], "utf-16", "the protocol default");
+    assert_eq!(init["result"]["capabilities"]["textDocumentSync"]["change"], 2, "incremental");
+    assert!(init["result"]["capabilities"].get("diagnosticProvider").is_none(), "push only");
+    c.shutdown();
+}
 
+#[test]
+fn diagnostics_fixes_hover_definition_tokens_completion_lens_hints() {
+    let (mut c, init) = started(json!({}), Value::Null);
+    let u = "file:///tmp/rtsl-lsp-test/shader.rtsl";
     // A typo: published as a diagnostic with our code and the did-you-mean.
     let broken =
         "surface shader float4 s(texref t, float4 uv) {\n    float4 surf = texture(t, uv);\n    return sruf;\n}\n";
-    c.send(json!({"jsonrpc": "2.0", "method": "textDocument/didOpen", "params": {"textDocument": {"uri": URI, "languageId": "rtsl", "version": 1, "text": broken}}}));
-    let d = c.wait(|m| m["method"] == "textDocument/publishDiagnostics");
-    let diags = d["params"]["diagnostics"].as_array().unwrap();
+    c.open(u, broken);
+    let d = c.diagnostics(u);
+    let diags = d["params"]["diagnostics"].as_array().unwrap().clone();
     assert_eq!(diags.len(), 1, "{diags:?}");
     assert_eq!(diags[0]["code"], "name-undefined");
     assert_eq!(diags[0]["range"]["start"], json!({"line": 2, "character": 11}));
-    assert_eq!(d["params"]["version"], 1);
+    assert_eq!(d["params"]["version"], 0);
 
-    // The did-you-mean as a quick fix.
-    c.send(json!({"jsonrpc": "2.0", "id": 10, "method": "textDocument/codeAction", "params": {"textDocument": {"uri": URI}, "range": diags[0]["range"], "context": {"diagnostics": []}}}));
-    let r = c.wait(|m| m["id"] == 10);
+    let r = c.request(
+        "textDocument/codeAction",
+        json!({"textDocument": doc(u), "range": diags[0]["range"], "context": {"diagnostics": []}}),
+    );
     let action = &r["result"][0];
     assert_eq!(action["title"], "replace with `surf`");
     assert_eq!(action["kind"], "quickfix");
-    assert_eq!(action["edit"]["changes"][URI][0]["newText"], "surf");
+    assert_eq!(action["edit"]["changes"][u][0]["newText"], "surf");
 
-    // Fixed as you type: the diagnostics go away.
-    let fixed = broken.replace("sruf", "surf");
-    c.send(json!({"jsonrpc": "2.0", "method": "textDocument/didChange", "params": {"textDocument": {"uri": URI, "version": 2}, "contentChanges": [{"text": fixed}]}}));
-    let d = c.wait(|m| m["method"] == "textDocument/publishDiagnostics");
+    // Fixed as you type (an incremental edit): the diagnostics go away.
+    c.notify("textDocument/didChange", json!({"textDocument": {"uri": u, "version": 2}, "contentChanges": [{"range": {"start": {"line": 2, "character": 12}, "end": {"line": 2, "character": 14}}, "text": "ur"}]}));
+    let d = c.diagnostics(u);
     assert_eq!(d["params"]["diagnostics"], json!([]));
+    assert_eq!(d["params"]["version"], 2);
 
-    // Hover on `surf` in the return: its type and where it is computed.
-    c.send(json!({"jsonrpc": "2.0", "id": 2, "method": "textDocument/hover", "params": {"textDocument": {"uri": URI}, "position": {"line": 2, "character": 12}}}));
-    let h = c.wait(|m| m["id"] == 2);
+    let h = c.request("textDocument/hover", at(u, json!({"line": 2, "character": 12})));
     let text = h["result"]["contents"]["value"].as_str().unwrap().to_string();
-    assert!(text.contains("`float4`") && text.contains("per **fragment**"), "{text}");
+    assert!(text.contains("`float4`") && text.contains("per **fragment**, in the fragment program"), "{text}");
+    assert!(text.contains("`texture` lookups are always per fragment"), "why: {text}");
 
-    // Go to definition: `surf` in the return goes to its declaration.
-    c.send(json!({"jsonrpc": "2.0", "id": 11, "method": "textDocument/definition", "params": {"textDocument": {"uri": URI}, "position": {"line": 2, "character": 12}}}));
-    let r = c.wait(|m| m["id"] == 11);
-    assert_eq!(r["result"]["uri"], URI);
+    let r = c.request("textDocument/definition", at(u, json!({"line": 2, "character": 12})));
+    assert_eq!(r["result"]["uri"], u);
     assert_eq!(r["result"]["range"]["start"], json!({"line": 1, "character": 11}));
 
     // Semantic tokens carry the frequency as a modifier.
     let legend = &init["result"]["capabilities"]["semanticTokensProvider"]["legend"];
     let mods: Vec<&str> = legend["tokenModifiers"].as_array().unwrap().iter().map(|m| m.as_str().unwrap()).collect();
     let bit = |m: &str| 1u64 << mods.iter().position(|x| *x == m).unwrap();
-    c.send(json!({"jsonrpc": "2.0", "id": 12, "method": "textDocument/semanticTokens/full", "params": {"textDocument": {"uri": URI}}}));
-    let r = c.wait(|m| m["id"] == 12);
-    let data: Vec<u64> = r["result"]["data"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
-    let (mut line, mut col) = (0, 0);
-    let mut tokens = std::collections::HashMap::new();
-    for t in data.chunks(5) {
-        line += t[0];
-        col = if t[0] == 0 { col + t[1] } else { t[1] };
-        tokens.insert((line, col), (t[2], t[3], t[4]));
-    }
-    let surf_decl = tokens[&(1, 11)];
-    assert_eq!(surf_decl.2, bit("declaration") | bit("fragment"), "{surf_decl:?}");
-    let texture_call = tokens[&(1, 18)];
-    assert_eq!(texture_call.2, bit("defaultLibrary") | bit("fragment"));
-    let uv_param = tokens[&(0, 41)];
-    assert_eq!(uv_param.2, bit("declaration") | bit("vertex"));
+    let r = c.request("textDocument/semanticTokens/full", json!({"textDocument": doc(u)}));
+    let tokens: std::collections::HashMap<(u64, u64), [u64; 5]> =
+        decode(&r["result"]["data"]).into_iter().map(|t| ((t[0], t[1]), t)).collect();
+    assert_eq!(tokens[&(1, 11)][4], bit("declaration") | bit("fragment"), "surf");
+    assert_eq!(tokens[&(1, 18)][4], bit("defaultLibrary") | bit("fragment"), "texture");
+    assert_eq!(tokens[&(0, 41)][4], bit("declaration") | bit("vertex"), "uv");
 
-    // Completion inside the body: locals in scope, predefined variables of
-    // the context, built-ins with docs, keywords.
-    c.send(json!({"jsonrpc": "2.0", "id": 13, "method": "textDocument/completion", "params": {"textDocument": {"uri": URI}, "position": {"line": 2, "character": 11}}}));
-    let r = c.wait(|m| m["id"] == 13);
+    let r = c.request("textDocument/completion", at(u, json!({"line": 2, "character": 11})));
     let items = r["result"].as_array().unwrap();
     let label = |l: &str| items.iter().find(|i| i["label"] == l).cloned();
     assert!(label("surf").is_some() && label("uv").is_some(), "locals and parameters");
@@ -136,101 +167,697 @@ fn diagnostics_hover_inlay_hints_and_shutdown() {
     assert!(label("normalize").unwrap()["documentation"].is_string(), "built-ins with docs");
     assert!(label("fragment").is_some(), "keywords");
 
-    // A cost lens on the shader.
-    c.send(json!({"jsonrpc": "2.0", "id": 14, "method": "textDocument/codeLens", "params": {"textDocument": {"uri": URI}}}));
-    let r = c.wait(|m| m["id"] == 14);
+    let r = c.request("textDocument/codeLens", json!({"textDocument": doc(u)}));
     let title = r["result"][0]["command"]["title"].as_str().unwrap().to_string();
-    assert!(title.starts_with("nv30: vertex ") && title.contains("fragment 2 instr (1 tex)"), "{title}");
+    assert!(
+        title.starts_with("nv30 · default_light: vertex ") && title.contains("fragment 2 instr (1 tex)"),
+        "{title}"
+    );
     assert_eq!(r["result"][0]["range"]["start"], json!({"line": 0, "character": 22}));
 
-    // Inlay hints: each declaration's frequency.
-    c.send(json!({"jsonrpc": "2.0", "id": 3, "method": "textDocument/inlayHint", "params": {"textDocument": {"uri": URI}, "range": {"start": {"line": 0, "character": 0}, "end": {"line": 9, "character": 0}}}}));
-    let r = c.wait(|m| m["id"] == 3);
-    let labels: Vec<String> =
-        r["result"].as_array().unwrap().iter().map(|h| h["label"].as_str().unwrap().to_string()).collect();
-    assert_eq!(labels, vec![": primitive group", ": vertex", ": fragment"], "t, uv, surf");
+    let r = c.request("textDocument/inlayHint", json!({"textDocument": doc(u), "range": {"start": {"line": 0, "character": 0}, "end": {"line": 9, "character": 0}}}));
+    let labels: Vec<(u64, u64, String)> = r["result"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|h| {
+            let p = &h["position"];
+            (p["line"].as_u64().unwrap(), p["character"].as_u64().unwrap(), h["label"].as_str().unwrap().to_string())
+        })
+        .collect();
+    let want = [
+        (0, 32, ": primitive group"),
+        (0, 43, ": vertex"),
+        (1, 15, ": fragment"),
+        (1, 27, "⇡ uploaded"),
+        (1, 31, "⇢ interpolated"),
+    ];
+    assert_eq!(labels, want.map(|(l, c, s)| (l, c, s.to_string())), "t, uv, surf; t uploaded, uv interpolated");
+    // A range selects the hints inside it.
+    let r = c.request("textDocument/inlayHint", json!({"textDocument": doc(u), "range": {"start": {"line": 1, "character": 0}, "end": {"line": 1, "character": 28}}}));
+    assert_eq!(r["result"].as_array().unwrap().len(), 2);
 
     // An unknown request gets an error, not a crash.
-    c.send(json!({"jsonrpc": "2.0", "id": 4, "method": "textDocument/foo", "params": {}}));
-    assert!(c.wait(|m| m["id"] == 4)["error"].is_object());
-
-    c.send(json!({"jsonrpc": "2.0", "id": 5, "method": "shutdown", "params": null}));
-    c.wait(|m| m["id"] == 5);
-    c.send(json!({"jsonrpc": "2.0", "method": "exit", "params": null}));
-    let status = c.child.wait().unwrap();
-    assert!(status.success(), "clean exit: {status}");
+    assert!(c.request("textDocument/foo", json!({}))["error"].is_object());
+    c.notify("textDocument/didClose", json!({"textDocument": doc(u)}));
+    assert_eq!(c.diagnostics(u)["params"]["diagnostics"], json!([]), "closing clears");
+    c.shutdown();
 }
 
-/// Hundreds of random edits (inserts, deletes, astral characters) and
-/// requests at random positions: the server answers everything, and after
-/// each edit its diagnostics are those of a fresh check of the same text.
+/// An edit after an astral character, in each negotiated encoding.
+#[test]
+fn incremental_edits_in_utf8_and_utf16() {
+    let text = "surface shader float4 s(float4 uv) {\n    float4 surf = uv;\n    return /*𝔵é*/ surf;\n}\n";
+    for (encodings, col) in [(json!(["utf-16"]), 19), (json!(["utf-8"]), 22)] {
+        let (mut c, init) = started(json!({"general": {"positionEncodings": encodings}}), Value::Null);
+        assert_eq!(init["result"]["capabilities"]["positionEncoding"], encodings[0]);
+        let u = "file:///tmp/rtsl-lsp-enc/s.rtsl";
+        c.open(u, text);
+        assert_eq!(c.diagnostics(u)["params"]["diagnostics"], json!([]));
+        // `surf` → `sruf` at the encoding's column of `surf`.
+        let range = json!({"start": {"line": 2, "character": col + 1}, "end": {"line": 2, "character": col + 3}});
+        c.notify(
+            "textDocument/didChange",
+            json!({"textDocument": {"uri": u, "version": 1}, "contentChanges": [{"range": range, "text": "ru"}]}),
+        );
+        let d = c.diagnostics(u);
+        assert_eq!(d["params"]["diagnostics"][0]["code"], "name-undefined", "{d}");
+        assert_eq!(d["params"]["diagnostics"][0]["range"]["start"], json!({"line": 2, "character": col}));
+        c.shutdown();
+    }
+}
+
+#[test]
+fn hover_explains_frequency_stage_and_cost() {
+    let (mut c, _) = started(json!({}), Value::Null);
+    let dir = scratch("hover");
+    let (flame, aniso) = (example("flame.rtsl"), example("anisotropic2.rtsl"));
+    let (fu, au) = (uri(&dir.join("flame.rtsl")), uri(&dir.join("anisotropic2.rtsl")));
+    c.open(&fu, &flame);
+    c.open(&au, &aniso);
+    let hover = |c: &mut Client, u: &str, text: &str, needle: &str, nth: usize| {
+        let r = c.request("textDocument/hover", at(u, pos(text, needle, nth)));
+        r["result"]["contents"]["value"].as_str().unwrap().to_string()
+    };
+    // `framediff` is per draw because `time` is; its line costs nothing on the GPU.
+    let h = hover(&mut c, &fu, &flame, "framediff", 1);
+    insta::assert_snapshot!("lsp_hover_flame_framediff", h);
+    // A per-vertex value, its reasons, and the line's vertex instructions.
+    let h = hover(&mut c, &au, &aniso, "surf_uv", 1);
+    insta::assert_snapshot!("lsp_hover_aniso_surf_uv", h);
+    // A per-light value, computed once per light.
+    let h = hover(&mut c, &au, &aniso, "aniso_uv", 1);
+    assert!(h.contains("perlight vertex") && h.contains("once for each bound light"), "{h}");
+    // A built-in call: documentation and signatures.
+    let h = hover(&mut c, &fu, &flame, "texture(noisetex", 0);
+    assert!(h.contains("built-in `texture`") && h.contains("`(texref, float2) -> float4`"), "{h}");
+    c.shutdown();
+}
+
+#[test]
+fn inlay_hints_mark_interpolated_and_uploaded_values() {
+    let (mut c, _) = started(json!({}), Value::Null);
+    let dir = scratch("hints");
+    let text = example("flame.rtsl");
+    let u = uri(&dir.join("flame.rtsl"));
+    c.open(&u, &text);
+    let r = c.request("textDocument/inlayHint", json!({"textDocument": doc(&u), "range": {"start": {"line": 60, "character": 0}, "end": {"line": 80, "character": 0}}}));
+    let hints: Vec<String> = r["result"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|h| format!("{}:{} {}", h["position"]["line"], h["position"]["character"], h["label"].as_str().unwrap()))
+        .collect();
+    insta::assert_snapshot!("lsp_inlay_hints_flame", hints.join("\n"));
+    c.shutdown();
+}
+
+#[test]
+fn semantic_tokens_range_and_delta() {
+    let (mut c, _) = started(json!({}), Value::Null);
+    let text = example("flame.rtsl");
+    let u = "file:///tmp/rtsl-lsp-tokens/flame.rtsl";
+    c.open(u, &text);
+    let full = c.request("textDocument/semanticTokens/full", json!({"textDocument": doc(u)}));
+    let id = full["result"]["resultId"].as_str().unwrap().to_string();
+    let all = decode(&full["result"]["data"]);
+    // A range gives the same tokens as the full result, restricted.
+    let r = c.request("textDocument/semanticTokens/range", json!({"textDocument": doc(u), "range": {"start": {"line": 61, "character": 0}, "end": {"line": 71, "character": 0}}}));
+    let part = decode(&r["result"]["data"]);
+    let want: Vec<[u64; 5]> = all.iter().copied().filter(|t| (61..71).contains(&t[0])).collect();
+    assert!(!want.is_empty());
+    assert_eq!(part, want);
+    // An edit, then a delta: applied to the old data it gives the new full data.
+    c.notify("textDocument/didChange", json!({"textDocument": {"uri": u, "version": 1}, "contentChanges": [{"range": {"start": {"line": 69, "character": 4}, "end": {"line": 69, "character": 4}}, "text": "float extra = u * 2;\n    "}]}));
+    c.diagnostics(u);
+    let old: Vec<u64> = full["result"]["data"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
+    let r =
+        c.request("textDocument/semanticTokens/full/delta", json!({"textDocument": doc(u), "previousResultId": id}));
+    let edits = r["result"]["edits"].as_array().unwrap();
+    assert_eq!(edits.len(), 1);
+    let mut data = old.clone();
+    let (s, n) = (edits[0]["start"].as_u64().unwrap() as usize, edits[0]["deleteCount"].as_u64().unwrap() as usize);
+    let ins: Vec<u64> = edits[0]["data"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
+    assert!(ins.len() < old.len() / 4, "a small edit, not the whole file");
+    data.splice(s..s + n, ins);
+    let fresh = c.request("textDocument/semanticTokens/full", json!({"textDocument": doc(u)}));
+    let want: Vec<u64> = fresh["result"]["data"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
+    assert_eq!(data, want);
+    // An unknown previous result: the whole tokens instead.
+    let r = c
+        .request("textDocument/semanticTokens/full/delta", json!({"textDocument": doc(u), "previousResultId": "nope"}));
+    assert!(r["result"]["data"].is_array());
+    c.shutdown();
+}
+
+/// A workspace of three files: a library, a file using it (open) and
+/// another using it (on disk only).
+fn library_workspace(name: &str) -> (PathBuf, String, String) {
+    let dir = scratch(name);
+    std::fs::write(
+        dir.join("lib.rtsl"),
+        "constant float GAIN = 2;\nfloat scale2(float x) {\n    return x * GAIN;\n}\n",
+    )
+    .unwrap();
+    let a = "#include \"lib.rtsl\"\nsurface shader float4 a(float4 uv) {\n    float s = scale2(uv[0]);\n    float t = s + scale2(s);\n    t = t * GAIN;\n    return {s, t, 0, 1};\n}\n";
+    std::fs::write(dir.join("a.rtsl"), a).unwrap();
+    std::fs::write(
+        dir.join("b.rtsl"),
+        "#include \"lib.rtsl\"\nsurface shader float4 b(float4 uv) {\n    return {scale2(uv[1]), 0, 0, 1};\n}\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("other.rtsl"), "float scale2(float x) {\n    return x;\n}\n").unwrap();
+    let u = uri(&dir.join("a.rtsl"));
+    (dir, u, a.to_string())
+}
+
+#[test]
+fn navigation_references_and_rename_across_the_workspace() {
+    let (dir, u, a) = library_workspace("nav");
+    let (mut c, _) = started(json!({}), Value::Null);
+    c.send(json!({"jsonrpc": "2.0", "method": "workspace/didChangeWorkspaceFolders", "params": {"event": {"added": [{"uri": uri(&dir), "name": "ws"}], "removed": []}}}));
+    c.open(&u, &a);
+    assert_eq!(c.diagnostics(&u)["params"]["diagnostics"], json!([]));
+    let lib = uri(&dir.join("lib.rtsl"));
+    // Definition across the include.
+    let r = c.request("textDocument/definition", at(&u, pos(&a, "scale2", 0)));
+    assert_eq!(r["result"]["uri"], lib);
+    assert_eq!(r["result"]["range"]["start"], json!({"line": 1, "character": 6}));
+    // References: the declaration, both calls here, the call in b.rtsl;
+    // not other.rtsl's unrelated function of the same name.
+    let r = c.request(
+        "textDocument/references",
+        json!({"textDocument": doc(&u), "position": pos(&a, "scale2", 1), "context": {"includeDeclaration": true}}),
+    );
+    let mut refs: Vec<String> = r["result"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| {
+            format!(
+                "{} {}:{}",
+                l["uri"].as_str().unwrap().rsplit('/').next().unwrap(),
+                l["range"]["start"]["line"],
+                l["range"]["start"]["character"]
+            )
+        })
+        .collect();
+    refs.sort();
+    assert_eq!(refs, ["a.rtsl 2:14", "a.rtsl 3:18", "b.rtsl 2:12", "lib.rtsl 1:6"]);
+    // Highlight of a local: its declaration, reads and the write.
+    let r = c.request("textDocument/documentHighlight", at(&u, pos(&a, "t = t", 0)));
+    let kinds: Vec<(u64, u64)> = r["result"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|h| (h["range"]["start"]["line"].as_u64().unwrap(), h["kind"].as_u64().unwrap()))
+        .collect();
+    assert_eq!(kinds, [(3, 3), (4, 3), (4, 2), (5, 2)], "decl (write), assignment (write), reads");
+    // Rename: prepare, refusals, then edits in every file.
+    let r = c.request("textDocument/prepareRename", at(&u, pos(&a, "scale2", 0)));
+    assert_eq!(r["result"]["placeholder"], "scale2");
+    let r = c.request("textDocument/prepareRename", at(&u, pos(&a, "uv[0]", 0)));
+    assert_eq!(r["result"]["placeholder"], "uv");
+    let r = c.request(
+        "textDocument/rename",
+        json!({"textDocument": doc(&u), "position": pos(&a, "s ", 0), "newName": "return"}),
+    );
+    assert!(r["error"]["message"].as_str().unwrap().contains("keyword"), "{r}");
+    let r = c
+        .request("textDocument/rename", json!({"textDocument": doc(&u), "position": pos(&a, "s ", 0), "newName": "t"}));
+    assert!(r["error"]["message"].as_str().unwrap().contains("already declared"), "{r}");
+    let r = c.request(
+        "textDocument/rename",
+        json!({"textDocument": doc(&u), "position": pos(&a, "scale2", 0), "newName": "twice"}),
+    );
+    let changes = &r["result"]["changes"];
+    let count = |f: &str| changes[uri(&dir.join(f))].as_array().map_or(0, |v| v.len());
+    assert_eq!((count("a.rtsl"), count("b.rtsl"), count("lib.rtsl"), count("other.rtsl")), (2, 1, 1, 0));
+    let r = c.request(
+        "textDocument/rename",
+        json!({"textDocument": doc(&u), "position": pos(&a, "GAIN", 0), "newName": "K"}),
+    );
+    assert_eq!(
+        (r["result"]["changes"][&u].as_array().unwrap().len(), r["result"]["changes"][&lib].as_array().unwrap().len()),
+        (1, 2)
+    );
+    // Symbols of the document, and of the workspace by query.
+    let r = c.request("textDocument/documentSymbol", json!({"textDocument": doc(&u)}));
+    insta::assert_json_snapshot!("lsp_document_symbols", r["result"]);
+    let r = c.request("workspace/symbol", json!({"query": "scl2"}));
+    let mut found: Vec<String> = r["result"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| format!("{} in {}", s["name"].as_str().unwrap(), s["containerName"].as_str().unwrap()))
+        .collect();
+    found.sort();
+    assert_eq!(found, ["scale2 in lib.rtsl", "scale2 in other.rtsl"]);
+    c.shutdown();
+}
+
+#[test]
+fn structure_folding_and_selection() {
+    let (mut c, _) = started(json!({}), Value::Null);
+    let text = example("flame.rtsl");
+    let u = "file:///tmp/rtsl-lsp-structure/flame.rtsl";
+    c.open(u, &text);
+    let r = c.request("textDocument/foldingRange", json!({"textDocument": doc(u)}));
+    let folds: Vec<String> = r["result"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| format!("{}-{} {}", f["startLine"], f["endLine"], f["kind"].as_str().unwrap_or("")))
+        .collect();
+    insta::assert_snapshot!("lsp_folding_flame", folds.join("\n"));
+    // Selection: `time` in `time*0.2` widens to the product, the
+    // declaration, the body, the shader.
+    let r = c.request(
+        "textDocument/selectionRange",
+        json!({"textDocument": doc(u), "positions": [pos(&text, "time*0.2", 0)]}),
+    );
+    let mut chain = Vec::new();
+    let mut cur = &r["result"][0];
+    while cur.is_object() {
+        chain.push(format!(
+            "{}:{}-{}:{}",
+            cur["range"]["start"]["line"],
+            cur["range"]["start"]["character"],
+            cur["range"]["end"]["line"],
+            cur["range"]["end"]["character"]
+        ));
+        cur = &cur["parent"];
+    }
+    assert_eq!(chain, ["69:22-69:26", "69:22-69:30", "69:4-69:31", "63:24-164:1", "60:0-164:1"]);
+    c.shutdown();
+}
+
+#[test]
+fn signature_help_and_include_completion() {
+    let dir = scratch("sig");
+    std::fs::create_dir_all(dir.join("inc/deep")).unwrap();
+    std::fs::write(dir.join("inc/noise.rtsl"), "float n(float x) { return x; }\n").unwrap();
+    std::fs::write(dir.join("inc/notes.txt"), "").unwrap();
+    std::fs::write(dir.join("common.rtsl"), "").unwrap();
+    let (mut c, _) = started(json!({}), json!({"rtsl": {"include": [dir.join("inc")]}}));
+    let text = "#include \"\nsurface shader float4 s(float4 uv) {\n    float d = dot(uv, \n}\n";
+    let u = uri(&dir.join("s.rtsl"));
+    c.open(&u, text);
+    let r = c.request("textDocument/completion", at(&u, json!({"line": 0, "character": 10})));
+    let mut labels: Vec<&str> = r["result"].as_array().unwrap().iter().map(|i| i["label"].as_str().unwrap()).collect();
+    labels.sort();
+    assert_eq!(labels, ["common.rtsl", "deep/", "inc/", "noise.rtsl"], "beside the file and in include dirs");
+    let r = c.request("textDocument/signatureHelp", at(&u, json!({"line": 2, "character": 22})));
+    let h = &r["result"];
+    assert_eq!(h["activeParameter"], 1);
+    let sig = &h["signatures"][h["activeSignature"].as_u64().unwrap() as usize];
+    assert!(sig["label"].as_str().unwrap().starts_with("dot("), "{h}");
+    assert!(sig["documentation"].is_string());
+    c.shutdown();
+}
+
+#[test]
+fn code_actions_fix_and_move_computation_between_stages() {
+    let (mut c, _) = started(json!({}), Value::Null);
+    let u = "file:///tmp/rtsl-lsp-actions/s.rtsl";
+    // A per-light value stored without `perlight`: the fix adds the modifier.
+    let text =
+        "surface shader float4 s() {\n    fragment float3 l = L;\n    return integrate(Cl * max(dot(N, l), 0));\n}\n";
+    c.open(u, text);
+    let d = c.diagnostics(u);
+    let diag = d["params"]["diagnostics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|d| d["code"] == "freq-perlight-to-nonperlight")
+        .cloned();
+    let diag = diag.unwrap_or_else(|| panic!("{d}"));
+    let r = c.request(
+        "textDocument/codeAction",
+        json!({"textDocument": doc(u), "range": diag["range"], "context": {"diagnostics": [diag]}}),
+    );
+    let fix = r["result"].as_array().unwrap().iter().find(|a| a["title"] == "declare it `perlight`").cloned().unwrap();
+    assert_eq!(fix["edit"]["changes"][u][0]["newText"], "perlight ");
+    // A per-vertex declaration: "compute per fragment" interpolates its
+    // inputs instead of its result, and says what that costs.
+    let text = "surface shader float4 s(float4 uv) {\n    float4 n = normalize(uv);\n    return n;\n}\n";
+    c.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": u, "version": 1}, "contentChanges": [{"text": text}]}),
+    );
+    assert_eq!(c.diagnostics(u)["params"]["diagnostics"], json!([]));
+    let r = c.request("textDocument/codeAction", json!({"textDocument": doc(u), "range": {"start": {"line": 1, "character": 12}, "end": {"line": 1, "character": 12}}, "context": {"diagnostics": []}}));
+    let actions = r["result"].as_array().unwrap();
+    assert_eq!(actions.len(), 1, "{actions:?}");
+    let edited = apply(text, &actions[0]["edit"]["changes"][u]);
+    assert_eq!(edited, "surface shader float4 s(float4 uv) {\n    fragment float4 uv_frag = uv;\n    float4 n = normalize(uv_frag);\n    return n;\n}\n");
+    // The change in the title is what `rtsl cost` says of the two texts.
+    let cost = |t: &str| {
+        let dir = scratch("action-cost");
+        std::fs::write(dir.join("s.rtsl"), t).unwrap();
+        let out = std::process::Command::new(BIN)
+            .args(["cost", "--format", "json"])
+            .arg(dir.join("s.rtsl"))
+            .output()
+            .unwrap();
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+        let n = |stage: &str| v["cost"][stage]["instructions"].as_i64().unwrap();
+        (n("vertex"), n("fragment"))
+    };
+    let ((v0, f0), (v1, f1)) = (cost(text), cost(&edited));
+    assert!(v1 < v0 && f1 > f0, "work moves to the fragment program");
+    assert_eq!(
+        actions[0]["title"].as_str().unwrap(),
+        format!(
+            "Compute `n` per fragment (interpolate `uv`): vertex −{}, fragment +{} instructions (nv30)",
+            v0 - v1,
+            f1 - f0
+        )
+    );
+    // A `fragment` declaration of a per-vertex value: "compute per vertex"
+    // moves what depends on it to the vertex program (flame's `u`).
+    let flame = example("flame.rtsl");
+    c.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": u, "version": 2}, "contentChanges": [{"text": flame}]}),
+    );
+    c.diagnostics(u);
+    let r = c.request("textDocument/codeAction", json!({"textDocument": doc(u), "range": {"start": pos(&flame, "fragment float u", 0), "end": pos(&flame, "fragment float u", 0)}, "context": {"diagnostics": []}}));
+    let titles: Vec<&str> = r["result"].as_array().unwrap().iter().map(|a| a["title"].as_str().unwrap()).collect();
+    assert_eq!(titles.len(), 1, "{titles:?}");
+    assert!(
+        titles[0].starts_with("Compute `u` per vertex: vertex +") && titles[0].contains("fragment −"),
+        "{titles:?}"
+    );
+    c.shutdown();
+}
+
+#[test]
+fn configuration_drives_lens_limits_and_bindings() {
+    let dir = scratch("config");
+    std::fs::write(dir.join("rtsl.toml"), "profile = \"arb\"\n[[light]]\nshader = \"simple_light\"\nvalues = { lightcolor = [1, 1, 1, 1], ac = 1, al = 0.01 }\n[budget.fragment]\ninstructions = 3\n").unwrap();
+    let text = example("anisotropic2.rtsl");
+    let u = uri(&dir.join("anisotropic2.rtsl"));
+    let (mut c, _) = started(json!({"workspace": {"configuration": true}}), Value::Null);
+    // The server asks for its settings; answer with none at first.
+    let req = c.wait(|m| m["method"] == "workspace/configuration");
+    assert_eq!(req["params"]["items"][0]["section"], "rtsl");
+    c.send(json!({"jsonrpc": "2.0", "id": req["id"], "result": [null]}));
+    c.open(&u, &text);
+    // rtsl.toml: the arb profile, one simple_light, a fragment budget.
+    let d = c.diagnostics(&u);
+    let codes: Vec<&str> =
+        d["params"]["diagnostics"].as_array().unwrap().iter().map(|d| d["code"].as_str().unwrap()).collect();
+    assert_eq!(codes, ["budget-exceeded"], "{d}");
+    let lens = c.request("textDocument/codeLens", json!({"textDocument": doc(&u)}));
+    let title = lens["result"][0]["command"]["title"].as_str().unwrap().to_string();
+    assert!(title.starts_with("arb · simple_light: vertex "), "{title}");
+    // Client settings override: two lights on nv30.
+    c.notify(
+        "workspace/didChangeConfiguration",
+        json!({"settings": {"rtsl": {"profile": "nv30", "lights": ["simple_light:ac=1", "simple_light:ac=2"]}}}),
+    );
+    let d = c.diagnostics(&u);
+    assert_eq!(d["params"]["diagnostics"][0]["code"], "budget-exceeded");
+    let lens = c.request("textDocument/codeLens", json!({"textDocument": doc(&u)}));
+    let two = lens["result"][0]["command"]["title"].as_str().unwrap().to_string();
+    assert!(two.starts_with("nv30 · 2 lights (simple_light, simple_light): vertex "), "{two}");
+    // A bad binding is reported on the first line, not silently ignored.
+    c.notify("workspace/didChangeConfiguration", json!({"settings": {"rtsl": {"lights": ["no_such_light"]}}}));
+    let d = c.diagnostics(&u);
+    let bad =
+        d["params"]["diagnostics"].as_array().unwrap().iter().find(|d| d["code"] == "bind-unknown-light").cloned();
+    assert!(bad.unwrap()["message"].as_str().unwrap().starts_with("configured binding: no light shader"), "{d}");
+    c.shutdown();
+}
+
+#[test]
+fn pull_diagnostics_with_result_ids() {
+    let (mut c, init) = started(json!({"textDocument": {"diagnostic": {}}}), Value::Null);
+    assert_eq!(init["result"]["capabilities"]["diagnosticProvider"]["identifier"], "rtsl");
+    let u = "file:///tmp/rtsl-lsp-pull/s.rtsl";
+    c.open(u, "surface shader float4 s() {\n    return {1, 2, 3};\n}\n");
+    let r = c.request("textDocument/diagnostic", json!({"textDocument": doc(u)}));
+    assert_eq!(r["result"]["kind"], "full");
+    assert_eq!(r["result"]["items"][0]["code"], "type-mismatch");
+    let id = r["result"]["resultId"].clone();
+    let r = c.request("textDocument/diagnostic", json!({"textDocument": doc(u), "previousResultId": id}));
+    assert_eq!(r["result"]["kind"], "unchanged");
+    c.notify("textDocument/didChange", json!({"textDocument": {"uri": u, "version": 1}, "contentChanges": [{"text": "surface shader float4 s() {\n    return {1, 2, 3, 4};\n}\n"}]}));
+    let r = c.request("textDocument/diagnostic", json!({"textDocument": doc(u), "previousResultId": id}));
+    assert_eq!((r["result"]["kind"].as_str(), r["result"]["items"].as_array().map(Vec::len)), (Some("full"), Some(0)));
+    // Nothing was pushed: the first message after these is our response.
+    let probe = c.send_request("textDocument/hover", at(u, json!({"line": 0, "character": 0})));
+    let next = c.wait(|_| true);
+    assert_eq!(next["id"], probe, "{next}");
+    c.shutdown();
+}
+
+#[test]
+fn a_cancelled_request_still_queued_is_not_run() {
+    let (mut c, _) = started(json!({}), Value::Null);
+    let u = "file:///tmp/rtsl-lsp-cancel/big.rtsl";
+    let big = example("flame.rtsl").replace("flame (", "flame0 (");
+    let mut lib = String::new();
+    for i in 0..60 {
+        lib.push_str(&big.replace("flame0", &format!("flame{i}")).replace("float abs(", &format!("float abs{i}(")));
+    }
+    c.open(u, &lib);
+    c.diagnostics(u);
+    // One write: a change (slow to analyse), a hover, and its cancellation.
+    let frames: String = [
+        json!({"jsonrpc": "2.0", "method": "textDocument/didChange", "params": {"textDocument": {"uri": u, "version": 1}, "contentChanges": [{"range": {"start": {"line": 0, "character": 0}, "end": {"line": 0, "character": 0}}, "text": " "}]}}),
+        json!({"jsonrpc": "2.0", "id": 777, "method": "textDocument/hover", "params": at(u, json!({"line": 70, "character": 10}))}),
+        json!({"jsonrpc": "2.0", "method": "$/cancelRequest", "params": {"id": 777}}),
+    ]
+    .iter()
+    .map(|m| format!("Content-Length: {}\r\n\r\n{m}", m.to_string().len()))
+    .collect();
+    use std::io::Write;
+    let stdin = c.child.stdin.as_mut().unwrap();
+    stdin.write_all(frames.as_bytes()).unwrap();
+    stdin.flush().unwrap();
+    let r = c.wait(|m| m["id"] == 777);
+    assert_eq!(r["error"]["code"], -32800, "RequestCancelled: {r}");
+    // The server goes on.
+    let h = c.request("textDocument/hover", at(u, json!({"line": 70, "character": 10})));
+    assert!(h.get("error").is_none());
+    c.shutdown();
+}
+
+#[test]
+fn reads_only_inside_workspace_folders_and_include_paths() {
+    let dir = scratch("guard");
+    std::fs::create_dir_all(dir.join("ws")).unwrap();
+    std::fs::create_dir_all(dir.join("outside")).unwrap();
+    std::fs::write(dir.join("outside/secret.rtsl"), "float secret(float x) { return x; }\n").unwrap();
+    let text = "#include \"../outside/secret.rtsl\"\nsurface shader float4 s(float4 uv) {\n    return {secret(uv[0]), 0, 0, 1};\n}\n";
+    let u = uri(&dir.join("ws/s.rtsl"));
+    let mut c = Client::start(BIN);
+    c.request(
+        "initialize",
+        json!({"capabilities": {}, "workspaceFolders": [{"uri": uri(&dir.join("ws")), "name": "ws"}]}),
+    );
+    c.notify("initialized", json!({}));
+    c.open(&u, text);
+    let d = c.diagnostics(&u);
+    let msg = d["params"]["diagnostics"][0]["message"].as_str().unwrap().to_string();
+    assert!(msg.contains("outside the workspace folders"), "{msg}");
+    // Naming the directory as an include path makes it readable.
+    c.notify("workspace/didChangeConfiguration", json!({"settings": {"rtsl": {"include": [dir.join("outside")]}}}));
+    assert_eq!(c.diagnostics(&u)["params"]["diagnostics"], json!([]));
+    c.shutdown();
+}
+
+#[test]
+fn custom_requests_compiled_cost_frequencies() {
+    let dir = scratch("custom");
+    let text = example("flame.rtsl");
+    let path = dir.join("flame.rtsl");
+    std::fs::write(&path, &text).unwrap();
+    let u = uri(&path);
+    let (mut c, init) = started(json!({}), Value::Null);
+    assert_eq!(init["result"]["capabilities"]["experimental"]["rtsl"]["requests"][0], "rtsl/compiled");
+    c.open(&u, &text);
+    let r = c.request("rtsl/compiled", json!({"textDocument": doc(&u), "target": "wgsl"}));
+    let file = &r["result"]["shaders"][0]["files"][0];
+    assert_eq!(file["name"], "flame.wgsl");
+    let out: Vec<&str> = file["text"].as_str().unwrap().lines().collect();
+    let map = file["sourceMap"].as_array().unwrap();
+    assert!(map.len() > 20, "{map:?}");
+    let src: Vec<&str> = text.lines().collect();
+    for m in map {
+        let (o, s) = (m["outputLine"].as_u64().unwrap() as usize, m["line"].as_u64().unwrap() as usize);
+        assert_eq!(m["uri"], u);
+        assert!(out[o].ends_with(&format!("flame.rtsl:{}", s + 1)), "{}", out[o]);
+        assert!(s < src.len());
+    }
+    let built = std::process::Command::new(BIN).args(["build", "--target", "nv30"]).arg(&path).output().unwrap();
+    let r = c.request("rtsl/compiled", json!({"textDocument": doc(&u), "target": "nv30"}));
+    let files = r["result"]["shaders"][0]["files"].as_array().unwrap();
+    let joined =
+        format!("{}# ---- flame.fp1 ----\n{}", files[0]["text"].as_str().unwrap(), files[1]["text"].as_str().unwrap());
+    assert_eq!(joined, String::from_utf8_lossy(&built.stdout), "the same programs as `rtsl build`");
+    assert!(c.request("rtsl/compiled", json!({"textDocument": doc(&u), "target": "hlsl"}))["error"]["message"]
+        .as_str()
+        .unwrap()
+        .contains("targets: wgsl"));
+    let r = c.request("rtsl/cost", json!({"textDocument": doc(&u)}));
+    let cli = std::process::Command::new(BIN).args(["cost", "--format", "json"]).arg(&path).output().unwrap();
+    let cli: Value = serde_json::from_slice(&cli.stdout).unwrap();
+    assert_eq!(r["result"]["shaders"][0]["cost"], cli["cost"]);
+    let r = c.request("rtsl/frequencies", json!({"textDocument": doc(&u)}));
+    let cli = std::process::Command::new(BIN)
+        .args(["check", "--emit", "frequencies", "--format", "json"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    let cli: Value = serde_json::from_slice(&cli.stdout).unwrap();
+    assert_eq!(r["result"], cli);
+    c.shutdown();
+}
+
+/// Thousands of random edits (inserts, deletes, undo; ASCII, é and astral
+/// 𝔵), sent as incremental changes in UTF-16, with requests of every kind
+/// at random positions: the server answers everything without an internal
+/// error, and after each edit its diagnostics are those of a fresh check.
 #[test]
 fn random_edits_keep_diagnostics_equal_to_a_fresh_check() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let mut text: Vec<char> = std::fs::read_to_string(root.join("examples/flame.rtsl")).unwrap().chars().collect();
-    let uri = "file:///tmp/rtsl-lsp-random/flame.rtsl";
-    let mut c = Client::start();
-    c.send(json!({"jsonrpc": "2.0", "id": 1, "method": "initialize", "params": {"capabilities": {}}}));
-    c.wait(|m| m["id"] == 1);
-    c.send(json!({"jsonrpc": "2.0", "method": "initialized", "params": {}}));
-    let s: String = text.iter().collect();
-    c.send(json!({"jsonrpc": "2.0", "method": "textDocument/didOpen", "params": {"textDocument": {"uri": uri, "languageId": "rtsl", "version": 0, "text": s}}}));
-    c.wait(|m| m["method"] == "textDocument/publishDiagnostics");
+    let corpus = ["flame.rtsl", "anisotropic2.rtsl", "volume.rtsl"];
+    let (mut c, _) = started(json!({}), Value::Null);
     let mut seed: u64 = 0x9E3779B97F4A7C15;
-    let mut rand = |n: usize| {
+    let mut rand = move |n: usize| {
         seed ^= seed << 13;
         seed ^= seed >> 7;
         seed ^= seed << 17;
         (seed % n.max(1) as u64) as usize
     };
-    const ALPHABET: &[char] =
-        &['a', 'x', '1', ' ', ';', '(', ')', '{', '}', '=', '+', '*', '\n', 'é', '𝔵', '/', '[', ','];
-    for step in 1..=300 {
-        let at = rand(text.len() + 1);
-        if rand(2) == 0 && !text.is_empty() {
-            text.remove(at.min(text.len() - 1));
-        } else {
-            text.insert(at, ALPHABET[rand(ALPHABET.len())]);
-        }
-        let s: String = text.iter().collect();
-        c.send(json!({"jsonrpc": "2.0", "method": "textDocument/didChange", "params": {"textDocument": {"uri": uri, "version": step}, "contentChanges": [{"text": s}]}}));
-        let d = c.wait(|m| m["method"] == "textDocument/publishDiagnostics");
-        assert_eq!(d["params"]["version"], step);
-        let got: Vec<String> = d["params"]["diagnostics"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x["code"].as_str().unwrap().to_string())
-            .collect();
-        let fresh = rtsl_compiler::analyze(
-            std::path::Path::new("/tmp/rtsl-lsp-random/flame.rtsl"),
-            s.clone(),
-            &rtsl_compiler::FsLoader,
-            &rtsl_compiler::Options::default(),
-        );
-        let want: Vec<String> = fresh
-            .diagnostics
-            .iter()
-            .filter(|x| x.primary.span.file == fresh.root)
-            .map(|x| x.code.as_str().to_string())
-            .collect();
-        assert_eq!(got, want, "step {step}");
-        if step % 10 == 0 {
-            let line = rand(s.lines().count().max(1)) as u64;
-            let character = rand(40) as u64;
-            for (id, method) in [
-                (1000 + step, "textDocument/hover"),
-                (2000 + step, "textDocument/semanticTokens/full"),
-                (3000 + step, "textDocument/inlayHint"),
-            ] {
-                c.send(json!({"jsonrpc": "2.0", "id": id, "method": method, "params": {"textDocument": {"uri": uri}, "position": {"line": line, "character": character}, "range": {"start": {"line": 0, "character": 0}, "end": {"line": line, "character": character}}}}));
-                let r = c.wait(|m| m["id"] == id);
-                assert!(r.get("error").is_none(), "{method} at step {step}: {r}");
+    const ALPHABET: &[&str] = &[
+        "a",
+        "x",
+        "1",
+        " ",
+        ";",
+        "(",
+        ")",
+        "{",
+        "}",
+        "=",
+        "+",
+        "*",
+        "\n",
+        "é",
+        "𝔵",
+        "/",
+        "[",
+        ",",
+        "float ",
+        "perlight ",
+        "uv",
+    ];
+    const REQUESTS: &[&str] = &[
+        "textDocument/hover",
+        "textDocument/semanticTokens/full",
+        "textDocument/inlayHint",
+        "textDocument/completion",
+        "textDocument/signatureHelp",
+        "textDocument/definition",
+        "textDocument/references",
+        "textDocument/documentHighlight",
+        "textDocument/prepareRename",
+        "textDocument/codeAction",
+        "textDocument/codeLens",
+        "textDocument/documentSymbol",
+        "textDocument/foldingRange",
+        "textDocument/selectionRange",
+        "textDocument/formatting",
+        "textDocument/semanticTokens/range",
+    ];
+    let steps_per_file = 700;
+    for (fi, name) in corpus.iter().enumerate() {
+        let path = format!("/tmp/rtsl-lsp-random/{name}");
+        let u = format!("file://{path}");
+        let mut text = example(name);
+        c.open(&u, &text);
+        c.diagnostics(&u);
+        let mut history: Vec<(usize, usize, String)> = Vec::new(); // (start, inserted len, removed text)
+        for step in 1..=steps_per_file {
+            let version = (fi * 10_000 + step) as i64;
+            let chars: Vec<(usize, char)> = text.char_indices().collect();
+            let (start, end, insert) = if rand(6) == 0 && !history.is_empty() {
+                // Undo the last edit.
+                let (s, len, removed) = history.pop().unwrap();
+                (s, s + len, removed)
+            } else {
+                let i = rand(chars.len() + 1);
+                let s = chars.get(i).map_or(text.len(), |c| c.0);
+                let e = if rand(2) == 0 { chars.get(i + 1 + rand(3)).map_or(text.len(), |c| c.0) } else { s };
+                let ins =
+                    if s == e || rand(2) == 0 { ALPHABET[rand(ALPHABET.len())].to_string() } else { String::new() };
+                history.push((s, ins.len(), text[s..e].to_string()));
+                (s, e, ins)
+            };
+            let lsp_pos = |off: usize| {
+                let line = text[..off].matches('\n').count();
+                let ls = text[..off].rfind('\n').map_or(0, |i| i + 1);
+                json!({"line": line, "character": text[ls..off].encode_utf16().count()})
+            };
+            let range = json!({"start": lsp_pos(start), "end": lsp_pos(end)});
+            c.notify("textDocument/didChange", json!({"textDocument": {"uri": u, "version": version}, "contentChanges": [{"range": range, "text": insert}]}));
+            text.replace_range(start..end, &insert);
+            let d = c.diagnostics(&u);
+            assert_eq!(d["params"]["version"], version);
+            let got: Vec<String> = d["params"]["diagnostics"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| {
+                    format!(
+                        "{} {}",
+                        x["code"].as_str().unwrap_or(""),
+                        x["message"].as_str().unwrap().lines().next().unwrap()
+                    )
+                })
+                .collect();
+            let fresh = rtsl_compiler::analyze(
+                Path::new(&path),
+                text.clone(),
+                &rtsl_compiler::FsLoader,
+                &rtsl_compiler::Options::default(),
+            );
+            let want: Vec<String> = fresh
+                .diagnostics
+                .iter()
+                .filter(|x| x.primary.span.file == fresh.root)
+                .map(|x| {
+                    let label = &x.primary.message;
+                    let suffix = if label.is_empty() || x.message.contains(label.as_str()) {
+                        String::new()
+                    } else {
+                        format!(" ({label})")
+                    };
+                    format!("{} {}{suffix}", x.code.as_str(), x.message)
+                })
+                .collect();
+            assert_eq!(got, want, "{name} step {step}:\n{text}");
+            if step % 7 == 0 {
+                let lines = text.lines().count().max(1);
+                let p = json!({"line": rand(lines + 1), "character": rand(50)});
+                let q = json!({"line": rand(lines + 1), "character": rand(50)});
+                let method = REQUESTS[rand(REQUESTS.len())];
+                let params = json!({
+                    "textDocument": {"uri": u}, "position": p, "positions": [p, q],
+                    "range": {"start": p, "end": q}, "context": {"diagnostics": [], "includeDeclaration": true, "triggerKind": 1, "isRetrigger": false},
+                    "options": {"tabSize": 4, "insertSpaces": true},
+                });
+                let r = c.request(method, params);
+                let code = r["error"]["code"].as_i64();
+                // Failures are for the user (nothing to rename, cannot format), never internal.
+                assert!(code.is_none() || code == Some(-32803), "{method} at {name} step {step}: {r}");
             }
         }
+        c.notify("textDocument/didClose", json!({"textDocument": {"uri": u}}));
+        c.diagnostics(&u);
     }
-    c.send(json!({"jsonrpc": "2.0", "id": 9, "method": "shutdown", "params": null}));
-    c.wait(|m| m["id"] == 9);
-    c.send(json!({"jsonrpc": "2.0", "method": "exit", "params": null}));
-    assert!(c.child.wait().unwrap().success());
+    c.shutdown();
 }

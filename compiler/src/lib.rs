@@ -18,6 +18,7 @@ pub mod include;
 pub mod interp;
 pub mod ir;
 pub mod predefined;
+pub mod project;
 pub mod source;
 pub mod suggest;
 pub mod syntax;

@@ -1,36 +1,107 @@
-//! Byte offsets ↔ LSP positions (UTF-16 code units, the protocol default)
-//! and file URIs ↔ paths.
+//! Byte offsets ↔ LSP positions in the negotiated encoding (UTF-8 when the
+//! client offers it, else the protocol's default UTF-16), and file URIs ↔
+//! paths.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use lsp_types::{Position, Range, Uri};
 use rtsl_compiler::source::SourceFile;
 use rtsl_compiler::Span;
 
-pub fn position(f: &SourceFile, offset: u32) -> Position {
-    let line = f.line_index(offset);
-    let start = f.line_start(line).unwrap_or(0);
-    let end = (offset as usize).min(f.text.len());
-    let col: usize = f.text.get(start..end).map_or(0, |s| s.chars().map(char::len_utf16).sum());
-    Position { line: line as u32, character: col as u32 }
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Default)]
+pub enum Encoding {
+    Utf8,
+    #[default]
+    Utf16,
 }
 
-pub fn range(f: &SourceFile, span: Span) -> Range {
-    Range { start: position(f, span.start), end: position(f, span.end) }
-}
-
-/// The byte offset of an LSP position (clamped into the text).
-pub fn offset(f: &SourceFile, p: Position) -> usize {
-    let Some(range) = f.line_range(p.line as usize) else { return f.text.len() };
-    let line = &f.text[range.clone()];
-    let mut units = 0u32;
-    for (i, c) in line.char_indices() {
-        if units >= p.character || c == '\n' {
-            return range.start + i;
+impl Encoding {
+    fn width(self, c: char) -> u32 {
+        match self {
+            Encoding::Utf8 => c.len_utf8() as u32,
+            Encoding::Utf16 => c.len_utf16() as u32,
         }
-        units += c.len_utf16() as u32;
     }
-    range.end
+}
+
+/// Line starts of a text, for converting without a [`SourceFile`].
+pub struct Lines<'a> {
+    text: &'a str,
+    starts: Vec<usize>,
+}
+
+impl<'a> Lines<'a> {
+    pub fn new(text: &'a str) -> Lines<'a> {
+        let mut starts = vec![0];
+        starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
+        Lines { text, starts }
+    }
+
+    pub fn position(&self, enc: Encoding, offset: usize) -> Position {
+        let offset = floor_char(self.text, offset.min(self.text.len()));
+        let line = self.starts.partition_point(|&s| s <= offset) - 1;
+        let start = self.starts[line];
+        let col: u32 = self.text[start..offset].chars().map(|c| enc.width(c)).sum();
+        Position { line: line as u32, character: col }
+    }
+
+    /// The byte offset of `p`, clamped into the text: a column past the end
+    /// of its line is the line's end, a line past the end is the text's end.
+    pub fn offset(&self, enc: Encoding, p: Position) -> usize {
+        let Some(&start) = self.starts.get(p.line as usize) else { return self.text.len() };
+        let end = self.starts.get(p.line as usize + 1).map_or(self.text.len(), |&e| e - 1);
+        let mut units = 0u32;
+        for (i, c) in self.text[start..end].char_indices() {
+            if units >= p.character {
+                return start + i;
+            }
+            units += enc.width(c);
+        }
+        end
+    }
+}
+
+fn floor_char(s: &str, mut i: usize) -> usize {
+    while !s.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
+}
+
+/// Conversions for one file of an analysis.
+#[derive(Copy, Clone)]
+pub struct Conv<'a> {
+    pub file: &'a SourceFile,
+    pub enc: Encoding,
+}
+
+impl Conv<'_> {
+    pub fn position(&self, offset: u32) -> Position {
+        let f = self.file;
+        let line = f.line_index(offset);
+        let start = f.line_start(line).unwrap_or(0);
+        let end = floor_char(&f.text, (offset as usize).min(f.text.len()));
+        let col: u32 = f.text.get(start..end).map_or(0, |s| s.chars().map(|c| self.enc.width(c)).sum());
+        Position { line: line as u32, character: col }
+    }
+
+    pub fn range(&self, span: Span) -> Range {
+        Range { start: self.position(span.start), end: self.position(span.end) }
+    }
+
+    /// The byte offset of `p` (clamped into the text).
+    pub fn offset(&self, p: Position) -> usize {
+        let f = self.file;
+        let Some(range) = f.line_range(p.line as usize) else { return f.text.len() };
+        let mut units = 0u32;
+        for (i, c) in f.text[range.clone()].char_indices() {
+            if units >= p.character || c == '\n' {
+                return range.start + i;
+            }
+            units += self.enc.width(c);
+        }
+        range.end
+    }
 }
 
 pub fn path(uri: &Uri) -> PathBuf {
@@ -55,23 +126,52 @@ pub fn path(uri: &Uri) -> PathBuf {
     PathBuf::from(String::from_utf8_lossy(&out).into_owned())
 }
 
+pub fn uri(path: &Path) -> Option<Uri> {
+    let mut s = String::from("file://");
+    for b in path.to_string_lossy().bytes() {
+        match b {
+            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'/' | b'-' | b'_' | b'.' | b'~' => s.push(b as char),
+            _ => s.push_str(&format!("%{b:02X}")),
+        }
+    }
+    s.parse().ok()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn utf16_columns_round_trip() {
+    fn columns_round_trip_in_both_encodings() {
         let f = SourceFile::new("x".into(), "a\n// é𝔵 x\nb".into());
         let x = f.text.rfind('x').unwrap() as u32;
-        let p = position(&f, x);
+        let c16 = Conv { file: &f, enc: Encoding::Utf16 };
+        let p = c16.position(x);
         assert_eq!(p, Position { line: 1, character: 7 }, "é is one unit, 𝔵 two");
-        assert_eq!(offset(&f, p), x as usize);
-        assert_eq!(offset(&f, Position { line: 9, character: 0 }), f.text.len());
+        assert_eq!(c16.offset(p), x as usize);
+        assert_eq!(c16.offset(Position { line: 9, character: 0 }), f.text.len());
+        let c8 = Conv { file: &f, enc: Encoding::Utf8 };
+        let p = c8.position(x);
+        assert_eq!(p, Position { line: 1, character: 10 }, "é is two bytes, 𝔵 four");
+        assert_eq!(c8.offset(p), x as usize);
+        let lines = Lines::new(&f.text);
+        for enc in [Encoding::Utf8, Encoding::Utf16] {
+            for off in 0..=f.text.len() {
+                if f.text.is_char_boundary(off) {
+                    let conv = Conv { file: &f, enc };
+                    assert_eq!(lines.position(enc, off), conv.position(off as u32));
+                    assert_eq!(lines.offset(enc, lines.position(enc, off)), off);
+                }
+            }
+        }
+        // A position inside a surrogate pair rounds up past the character.
+        assert_eq!(lines.offset(Encoding::Utf16, Position { line: 1, character: 5 }), x as usize - 1);
     }
 
     #[test]
-    fn file_uris_decode() {
+    fn file_uris_round_trip() {
         let uri: Uri = "file:///tmp/a%20b/c.rtsl".parse().unwrap();
         assert_eq!(path(&uri), PathBuf::from("/tmp/a b/c.rtsl"));
+        assert_eq!(super::uri(&path(&uri)).unwrap().as_str(), uri.as_str());
     }
 }

@@ -1,10 +1,17 @@
-//! The RTSL language server: diagnostics as you type, hover with type,
-//! frequency and provenance, inlay hints with each declaration's frequency.
-//! Only this crate knows the protocol; the analysis comes from
-//! `rtsl-compiler`, run on the open buffer (includes from disk).
+//! The RTSL language server: diagnostics as you type, frequencies and
+//! costs made visible (semantic tokens, inlay hints, hover, code lenses),
+//! navigation, rename, formatting and code actions. Only this crate knows
+//! the protocol; the analysis comes from `rtsl-compiler`.
 
+mod capabilities;
+mod config;
 mod convert;
+mod diagnostics;
+mod documents;
 mod features;
+mod format;
+mod handlers;
 mod server;
+mod snapshot;
 
-pub use server::run_stdio;
+pub use server::{run_stdio, serve};

@@ -1,243 +1,328 @@
-//! The main loop: full-text sync, diagnostics on every change, hover and
-//! inlay hints. Every request runs under `catch_unwind`, so a bug answers
-//! one request with an error instead of killing the editor's server.
+//! The main loop. Messages are read into a queue and handled strictly in
+//! order. A request whose `$/cancelRequest` is already queued behind it is
+//! answered as cancelled without being run; diagnostics are published only
+//! for the last of several queued changes to a document. Every handler runs
+//! under `catch_unwind`, so a bug answers one request with an error instead
+//! of killing the editor's server.
 
-use std::collections::HashMap;
+use std::cell::RefCell;
+use std::collections::{HashMap, VecDeque};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
+use std::rc::Rc;
 
-use lsp_server::{Connection, ErrorCode, Message, Notification, Request, Response};
+use lsp_server::{Connection, ErrorCode, Message, Notification, Request, RequestId, Response};
 use lsp_types::notification::{
-    DidChangeTextDocument, DidCloseTextDocument, DidOpenTextDocument, Notification as _, PublishDiagnostics,
+    Cancel, DidChangeConfiguration, DidChangeTextDocument, DidChangeWorkspaceFolders, DidCloseTextDocument,
+    DidOpenTextDocument, Notification as _, PublishDiagnostics,
 };
-use lsp_types::request::{
-    CodeActionRequest, CodeLensRequest, Completion, GotoDefinition, HoverRequest, InlayHintRequest, Request as _,
-    SemanticTokensFullRequest,
-};
+use lsp_types::request::{Request as _, WorkspaceConfiguration};
 use lsp_types::{
-    CodeActionParams, CodeActionProviderCapability, Diagnostic, DiagnosticRelatedInformation, DiagnosticSeverity,
-    GotoDefinitionParams, GotoDefinitionResponse, HoverParams, HoverProviderCapability, InlayHintParams, Location,
-    NumberOrString, OneOf, PublishDiagnosticsParams, ServerCapabilities, TextDocumentSyncCapability,
-    TextDocumentSyncKind, Uri,
+    ConfigurationItem, ConfigurationParams, InitializeParams, PositionEncodingKind, PublishDiagnosticsParams,
+    SemanticToken, Uri,
 };
-use rtsl_compiler::{analyze, Analysis, FsLoader, Loader, Options, Severity};
+use serde_json::Value;
 
-use crate::{convert, features};
+use crate::config::{GuardedLoader, Resolved, Settings, Workspace};
+use crate::convert::{self, Encoding};
+use crate::documents::{Document, Documents};
+use crate::features::Ctx;
+use crate::snapshot::Snapshot;
+use crate::{capabilities, handlers};
 
-/// Open buffers first, then the disk (for includes).
-struct Buffers<'a>(&'a HashMap<PathBuf, String>);
+/// Analyses kept for reuse; others are dropped (and recomputed on demand),
+/// which bounds memory with many open files.
+const CACHE: usize = 8;
 
-impl Loader for Buffers<'_> {
-    fn load(&self, path: &Path) -> Result<String, String> {
-        match self.0.get(path) {
-            Some(t) => Ok(t.clone()),
-            None => FsLoader.load(path),
-        }
-    }
-    fn resolve(&self, path: &Path) -> Option<PathBuf> {
-        if self.0.contains_key(path) {
-            return Some(path.to_path_buf());
-        }
-        FsLoader.resolve(path)
-    }
-}
-
-struct State {
-    docs: HashMap<PathBuf, String>,
-    uris: HashMap<PathBuf, Uri>,
-    versions: HashMap<PathBuf, i32>,
+pub struct State {
+    pub docs: Documents,
+    pub ws: Workspace,
+    pub enc: Encoding,
+    /// The client pulls diagnostics (`textDocument/diagnostic`): don't push.
+    pub pull: bool,
+    cache: RefCell<VecDeque<(PathBuf, u64, Rc<Snapshot>)>>,
+    /// The last semantic tokens sent per document, for deltas.
+    pub tokens: RefCell<HashMap<PathBuf, (String, Vec<SemanticToken>)>>,
+    pub next_result: std::cell::Cell<u64>,
 }
 
 impl State {
-    fn analysis(&self, path: &Path) -> Option<Analysis> {
-        let text = self.docs.get(path)?.clone();
-        Some(analyze(path, text, &Buffers(&self.docs), &Options::default()))
-    }
-}
-
-fn file_uri(path: &Path) -> Option<Uri> {
-    format!("file://{}", path.display()).replace(' ', "%20").parse().ok()
-}
-
-fn diagnostics(a: &Analysis, uri: &Uri) -> Vec<Diagnostic> {
-    let file = a.sources.get(a.root);
-    let mut out = Vec::new();
-    for d in a.diagnostics.iter().filter(|d| d.primary.span.file == a.root) {
-        let related: Vec<DiagnosticRelatedInformation> = d
-            .secondary
-            .iter()
-            .filter_map(|l| {
-                let f = a.sources.get(l.span.file);
-                let uri = if l.span.file == a.root { Some(uri.clone()) } else { file_uri(&f.path) }?;
-                Some(DiagnosticRelatedInformation {
-                    location: Location { uri, range: convert::range(f, l.span) },
-                    message: l.message.clone(),
-                })
-            })
-            .collect();
-        let mut message = d.message.clone();
-        for n in &d.notes {
-            message.push_str("\nnote: ");
-            message.push_str(n);
+    fn new(ws: Workspace, enc: Encoding, pull: bool) -> State {
+        State {
+            docs: Documents::default(),
+            ws,
+            enc,
+            pull,
+            cache: RefCell::new(VecDeque::new()),
+            tokens: RefCell::new(HashMap::new()),
+            next_result: std::cell::Cell::new(1),
         }
-        out.push(Diagnostic {
-            range: convert::range(file, d.primary.span),
-            severity: Some(match d.severity {
-                Severity::Error => DiagnosticSeverity::ERROR,
-                Severity::Warning => DiagnosticSeverity::WARNING,
-            }),
-            code: Some(NumberOrString::String(d.code.as_str().to_string())),
-            source: Some("rtsl".to_string()),
-            message,
-            related_information: (!related.is_empty()).then_some(related),
-            ..Diagnostic::default()
-        });
     }
-    out
+
+    pub fn result_id(&self) -> String {
+        let n = self.next_result.get();
+        self.next_result.set(n + 1);
+        n.to_string()
+    }
+
+    /// Analyses `text` as if it were the document at `path`.
+    pub fn analyse_text(&self, path: &Path, text: String) -> Snapshot {
+        let config: Resolved = self.ws.resolve(path);
+        let loader = GuardedLoader { docs: &self.docs, ws: &self.ws, config: &config, root: path };
+        Snapshot::new(path, text, &loader, config.clone())
+    }
+
+    /// The current analysis of an open document (cached per generation).
+    pub fn snapshot(&self, path: &Path) -> Option<Rc<Snapshot>> {
+        let gen = self.docs.generation;
+        let mut cache = self.cache.borrow_mut();
+        if let Some(i) = cache.iter().position(|(p, g, _)| p == path && *g == gen) {
+            let hit = cache.remove(i)?;
+            let s = hit.2.clone();
+            cache.push_front(hit);
+            return Some(s);
+        }
+        let text = self.docs.get(path)?.text.clone();
+        drop(cache);
+        let s = Rc::new(self.analyse_text(path, text));
+        let mut cache = self.cache.borrow_mut();
+        cache.retain(|(p, g, _)| p != path && *g == gen);
+        cache.push_front((path.to_path_buf(), gen, s.clone()));
+        cache.truncate(CACHE);
+        Some(s)
+    }
+
+    /// The snapshot of `uri` with a context to run features in.
+    pub fn with<T>(&self, uri: &Uri, f: impl FnOnce(&Ctx) -> T) -> Option<T> {
+        let s = self.snapshot(&convert::path(uri))?;
+        Some(f(&Ctx::new(&s, self.enc, uri)))
+    }
+
+    /// Files of the workspace folders and open documents (for workspace-wide
+    /// symbols, references and rename), bounded in number and depth.
+    pub fn workspace_files(&self) -> Vec<PathBuf> {
+        const MAX_FILES: usize = 2000;
+        let mut out: Vec<PathBuf> = self.docs.iter().map(|(p, _)| p.clone()).collect();
+        let mut stack: Vec<(PathBuf, usize)> = self.ws.folders.iter().map(|f| (f.clone(), 0)).collect();
+        while let Some((dir, depth)) = stack.pop() {
+            let Ok(entries) = std::fs::read_dir(&dir) else { continue };
+            for e in entries.flatten() {
+                let path = e.path();
+                let name = e.file_name().to_string_lossy().into_owned();
+                if name.starts_with('.') || name == "target" || name == "node_modules" {
+                    continue;
+                }
+                match e.file_type() {
+                    Ok(t) if t.is_dir() && depth < 16 => stack.push((path, depth + 1)),
+                    Ok(t) if t.is_file() && path.extension().is_some_and(|x| x == "rtsl") && !out.contains(&path) => {
+                        out.push(path)
+                    }
+                    _ => {}
+                }
+                if out.len() >= MAX_FILES {
+                    return out;
+                }
+            }
+        }
+        out
+    }
+
+    /// An analysis of a workspace file: the open document's, else the disk's.
+    pub fn analyse_file(&self, path: &Path) -> Option<Rc<Snapshot>> {
+        if self.docs.get(path).is_some() {
+            return self.snapshot(path);
+        }
+        if !self.ws.readable(path, None) {
+            return None;
+        }
+        let text = std::fs::read_to_string(path).ok()?;
+        Some(Rc::new(self.analyse_text(path, text)))
+    }
+}
+
+fn send_notification<P: serde::Serialize>(conn: &Connection, method: &str, params: P) {
+    let _ = conn.sender.send(Message::Notification(Notification::new(method.to_string(), params)));
 }
 
 fn publish(conn: &Connection, state: &State, path: &Path) {
-    let Some(uri) = state.uris.get(path) else { return };
-    let diags = state.analysis(path).map(|a| diagnostics(&a, uri)).unwrap_or_default();
-    let version = state.versions.get(path).copied();
-    let params = PublishDiagnosticsParams { uri: uri.clone(), diagnostics: diags, version };
-    let _ = conn.sender.send(Message::Notification(Notification::new(PublishDiagnostics::METHOD.to_string(), params)));
+    if state.pull {
+        return;
+    }
+    let Some(doc) = state.docs.get(path) else { return };
+    let (uri, version) = (doc.uri.clone(), doc.version);
+    let diagnostics = state.with(&uri, crate::diagnostics::diagnostics).unwrap_or_default();
+    send_notification(
+        conn,
+        PublishDiagnostics::METHOD,
+        PublishDiagnosticsParams { uri, diagnostics, version: Some(version) },
+    );
 }
 
-fn notification(conn: &Connection, state: &mut State, n: Notification) {
+fn publish_all(conn: &Connection, state: &State) {
+    let paths: Vec<PathBuf> = state.docs.iter().map(|(p, _)| p.clone()).collect();
+    for p in paths {
+        publish(conn, state, &p);
+    }
+}
+
+/// Whether `m` is a `$/cancelRequest` for request `id`.
+fn cancels(m: &Message, id: &RequestId) -> bool {
+    let Message::Notification(n) = m else { return false };
+    if n.method != Cancel::METHOD {
+        return false;
+    }
+    match serde_json::from_value::<lsp_types::CancelParams>(n.params.clone()).map(|p| p.id) {
+        Ok(lsp_types::NumberOrString::Number(x)) => RequestId::from(x) == *id,
+        Ok(lsp_types::NumberOrString::String(x)) => RequestId::from(x) == *id,
+        Err(_) => false,
+    }
+}
+
+/// Whether a later queued message changes or closes the same document.
+fn superseded(queue: &VecDeque<Message>, uri: &Uri) -> bool {
+    queue.iter().any(|m| match m {
+        Message::Notification(n)
+            if n.method == DidChangeTextDocument::METHOD || n.method == DidCloseTextDocument::METHOD =>
+        {
+            n.params.pointer("/textDocument/uri").and_then(Value::as_str) == Some(uri.as_str())
+        }
+        _ => false,
+    })
+}
+
+fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &mut VecDeque<Message>) {
     match n.method.as_str() {
         DidOpenTextDocument::METHOD => {
             if let Ok(p) = serde_json::from_value::<lsp_types::DidOpenTextDocumentParams>(n.params) {
                 let path = convert::path(&p.text_document.uri);
-                state.docs.insert(path.clone(), p.text_document.text);
-                state.uris.insert(path.clone(), p.text_document.uri);
-                state.versions.insert(path.clone(), p.text_document.version);
+                let d = p.text_document;
+                state.docs.open(path.clone(), Document { uri: d.uri, text: d.text, version: d.version });
                 publish(conn, state, &path);
             }
         }
         DidChangeTextDocument::METHOD => {
             if let Ok(p) = serde_json::from_value::<lsp_types::DidChangeTextDocumentParams>(n.params) {
                 let path = convert::path(&p.text_document.uri);
-                // Full sync: the last change holds the whole text.
-                if let Some(c) = p.content_changes.into_iter().last() {
-                    state.docs.insert(path.clone(), c.text);
+                state.docs.change(&path, p.text_document.version, p.content_changes, state.enc);
+                if !superseded(queue, &p.text_document.uri) {
+                    publish(conn, state, &path);
                 }
-                state.versions.insert(path.clone(), p.text_document.version);
-                publish(conn, state, &path);
             }
         }
         DidCloseTextDocument::METHOD => {
             if let Ok(p) = serde_json::from_value::<lsp_types::DidCloseTextDocumentParams>(n.params) {
                 let path = convert::path(&p.text_document.uri);
-                state.docs.remove(&path);
-                let params =
-                    PublishDiagnosticsParams { uri: p.text_document.uri, diagnostics: Vec::new(), version: None };
-                let _ = conn
-                    .sender
-                    .send(Message::Notification(Notification::new(PublishDiagnostics::METHOD.to_string(), params)));
-                state.uris.remove(&path);
+                state.docs.close(&path);
+                state.tokens.borrow_mut().remove(&path);
+                if !state.pull {
+                    let params =
+                        PublishDiagnosticsParams { uri: p.text_document.uri, diagnostics: Vec::new(), version: None };
+                    send_notification(conn, PublishDiagnostics::METHOD, params);
+                }
             }
         }
+        DidChangeConfiguration::METHOD => {
+            let p: Option<lsp_types::DidChangeConfigurationParams> = serde_json::from_value(n.params).ok();
+            match p.and_then(|p| Settings::from_json(&p.settings)) {
+                Some(s) => apply_settings(conn, state, s),
+                // Settings not in the notification: ask for them.
+                None => request_configuration(conn),
+            }
+        }
+        DidChangeWorkspaceFolders::METHOD => {
+            if let Ok(p) = serde_json::from_value::<lsp_types::DidChangeWorkspaceFoldersParams>(n.params) {
+                let removed: Vec<PathBuf> = p.event.removed.iter().map(|f| convert::path(&f.uri)).collect();
+                state.ws.folders.retain(|f| !removed.contains(f));
+                state.ws.folders.extend(p.event.added.iter().map(|f| convert::path(&f.uri)));
+                state.docs.generation += 1;
+                publish_all(conn, state);
+            }
+        }
+        // A cancellation after its request: that request was answered
+        // already (one still queued is answered as cancelled when reached).
+        Cancel::METHOD => {}
         _ => {}
     }
 }
 
-fn request(state: &State, req: &Request) -> Result<serde_json::Value, (ErrorCode, String)> {
-    let bad = |e: serde_json::Error| (ErrorCode::InvalidParams, e.to_string());
-    match req.method.as_str() {
-        HoverRequest::METHOD => {
-            let p: HoverParams = serde_json::from_value(req.params.clone()).map_err(bad)?;
-            let path = convert::path(&p.text_document_position_params.text_document.uri);
-            let Some(a) = state.analysis(&path) else { return Ok(serde_json::Value::Null) };
-            let off = convert::offset(a.sources.get(a.root), p.text_document_position_params.position);
-            Ok(serde_json::to_value(features::hover(&a, off)).unwrap_or_default())
-        }
-        InlayHintRequest::METHOD => {
-            let p: InlayHintParams = serde_json::from_value(req.params.clone()).map_err(bad)?;
-            let path = convert::path(&p.text_document.uri);
-            let Some(a) = state.analysis(&path) else { return Ok(serde_json::Value::Null) };
-            Ok(serde_json::to_value(features::inlay_hints(&a)).unwrap_or_default())
-        }
-        CodeActionRequest::METHOD => {
-            let p: CodeActionParams = serde_json::from_value(req.params.clone()).map_err(bad)?;
-            let path = convert::path(&p.text_document.uri);
-            let Some(a) = state.analysis(&path) else { return Ok(serde_json::Value::Null) };
-            Ok(serde_json::to_value(features::code_actions(&a, &p.text_document.uri, p.range)).unwrap_or_default())
-        }
-        GotoDefinition::METHOD => {
-            let p: GotoDefinitionParams = serde_json::from_value(req.params.clone()).map_err(bad)?;
-            let uri = p.text_document_position_params.text_document.uri;
-            let path = convert::path(&uri);
-            let Some(a) = state.analysis(&path) else { return Ok(serde_json::Value::Null) };
-            let off = convert::offset(a.sources.get(a.root), p.text_document_position_params.position);
-            let Some(span) = features::definition(&a, off) else { return Ok(serde_json::Value::Null) };
-            let f = a.sources.get(span.file);
-            let target = if span.file == a.root { Some(uri) } else { file_uri(&f.path) };
-            let loc =
-                target.map(|uri| GotoDefinitionResponse::Scalar(Location { uri, range: convert::range(f, span) }));
-            Ok(serde_json::to_value(loc).unwrap_or_default())
-        }
-        CodeLensRequest::METHOD => {
-            let p: lsp_types::CodeLensParams = serde_json::from_value(req.params.clone()).map_err(bad)?;
-            let path = convert::path(&p.text_document.uri);
-            let Some(a) = state.analysis(&path) else { return Ok(serde_json::Value::Null) };
-            Ok(serde_json::to_value(features::code_lenses(&a)).unwrap_or_default())
-        }
-        Completion::METHOD => {
-            let p: lsp_types::CompletionParams = serde_json::from_value(req.params.clone()).map_err(bad)?;
-            let path = convert::path(&p.text_document_position.text_document.uri);
-            let Some(a) = state.analysis(&path) else { return Ok(serde_json::Value::Null) };
-            let off = convert::offset(a.sources.get(a.root), p.text_document_position.position);
-            Ok(serde_json::to_value(features::completion(&a, off)).unwrap_or_default())
-        }
-        SemanticTokensFullRequest::METHOD => {
-            let p: lsp_types::SemanticTokensParams = serde_json::from_value(req.params.clone()).map_err(bad)?;
-            let path = convert::path(&p.text_document.uri);
-            let Some(a) = state.analysis(&path) else { return Ok(serde_json::Value::Null) };
-            let tokens = lsp_types::SemanticTokens { result_id: None, data: features::semantic_tokens(&a) };
-            Ok(serde_json::to_value(tokens).unwrap_or_default())
-        }
-        m => Err((ErrorCode::MethodNotFound, format!("unhandled method {m}"))),
+fn apply_settings(conn: &Connection, state: &mut State, s: Settings) {
+    if s != state.ws.settings {
+        state.ws.settings = s;
+        state.docs.generation += 1;
+        publish_all(conn, state);
     }
+}
+
+const CONFIG_REQUEST: &str = "rtsl/configuration";
+
+fn request_configuration(conn: &Connection) {
+    let params =
+        ConfigurationParams { items: vec![ConfigurationItem { scope_uri: None, section: Some("rtsl".to_string()) }] };
+    let req =
+        Request::new(RequestId::from(CONFIG_REQUEST.to_string()), WorkspaceConfiguration::METHOD.to_string(), params);
+    let _ = conn.sender.send(Message::Request(req));
 }
 
 /// Serves on standard input and output until the client shuts down.
 pub fn run_stdio() -> Result<(), String> {
     let (conn, io) = Connection::stdio();
-    let caps = ServerCapabilities {
-        text_document_sync: Some(TextDocumentSyncCapability::Kind(TextDocumentSyncKind::FULL)),
-        hover_provider: Some(HoverProviderCapability::Simple(true)),
-        inlay_hint_provider: Some(OneOf::Left(true)),
-        code_action_provider: Some(CodeActionProviderCapability::Simple(true)),
-        definition_provider: Some(OneOf::Left(true)),
-        completion_provider: Some(lsp_types::CompletionOptions::default()),
-        code_lens_provider: Some(lsp_types::CodeLensOptions { resolve_provider: Some(false) }),
-        semantic_tokens_provider: Some(lsp_types::SemanticTokensServerCapabilities::SemanticTokensOptions(
-            lsp_types::SemanticTokensOptions {
-                legend: lsp_types::SemanticTokensLegend {
-                    token_types: features::TOKEN_TYPES.iter().map(|t| lsp_types::SemanticTokenType::new(t)).collect(),
-                    token_modifiers: features::TOKEN_MODIFIERS
-                        .iter()
-                        .map(|m| lsp_types::SemanticTokenModifier::new(m))
-                        .collect(),
-                },
-                full: Some(lsp_types::SemanticTokensFullOptions::Bool(true)),
-                range: None,
-                ..lsp_types::SemanticTokensOptions::default()
-            },
-        )),
-        ..ServerCapabilities::default()
-    };
-    let caps = serde_json::to_value(caps).map_err(|e| e.to_string())?;
-    conn.initialize(caps).map_err(|e| e.to_string())?;
-    let mut state = State { docs: HashMap::new(), uris: HashMap::new(), versions: HashMap::new() };
-    for msg in &conn.receiver {
+    serve(&conn)?;
+    // The IO threads end once the connection (and its sender) is gone.
+    drop(conn);
+    io.join().map_err(|e| e.to_string())
+}
+
+/// Runs the server on a connection (stdio, or in memory in tests).
+pub fn serve(conn: &Connection) -> Result<(), String> {
+    let (id, params) = conn.initialize_start().map_err(|e| e.to_string())?;
+    let init: InitializeParams = serde_json::from_value(params).unwrap_or_default();
+    let caps = &init.capabilities;
+    let utf8 = caps
+        .general
+        .as_ref()
+        .and_then(|g| g.position_encodings.as_ref())
+        .is_some_and(|e| e.contains(&PositionEncodingKind::UTF8));
+    let enc = if utf8 { Encoding::Utf8 } else { Encoding::Utf16 };
+    let pull = caps.text_document.as_ref().is_some_and(|t| t.diagnostic.is_some());
+    let wants_config = caps.workspace.as_ref().and_then(|w| w.configuration).unwrap_or(false);
+    #[allow(deprecated)] // `root_uri`: clients without workspace folders still send it.
+    let mut folders: Vec<PathBuf> = init.workspace_folders.iter().flatten().map(|f| convert::path(&f.uri)).collect();
+    #[allow(deprecated)]
+    if folders.is_empty() {
+        folders.extend(init.root_uri.as_ref().map(convert::path));
+    }
+    let settings = init.initialization_options.as_ref().and_then(Settings::from_json).unwrap_or_default();
+    let result = serde_json::json!({
+        "capabilities": capabilities::server(enc, pull),
+        "serverInfo": {"name": "rtsl", "version": env!("CARGO_PKG_VERSION")},
+    });
+    conn.initialize_finish(id, result).map_err(|e| e.to_string())?;
+    let mut state = State::new(Workspace { folders, settings }, enc, pull);
+    if wants_config {
+        request_configuration(conn);
+    }
+    let mut queue: VecDeque<Message> = VecDeque::new();
+    loop {
+        if queue.is_empty() {
+            match conn.receiver.recv() {
+                Ok(m) => queue.push_back(m),
+                Err(_) => return Ok(()),
+            }
+        }
+        queue.extend(conn.receiver.try_iter());
+        let Some(msg) = queue.pop_front() else { continue };
         match msg {
             Message::Request(req) => {
                 if conn.handle_shutdown(&req).map_err(|e| e.to_string())? {
-                    break;
+                    return Ok(());
                 }
-                let result = catch_unwind(AssertUnwindSafe(|| request(&state, &req))).unwrap_or_else(|_| {
+                if let Some(i) = queue.iter().position(|m| cancels(m, &req.id)) {
+                    queue.remove(i);
+                    let resp = Response::new_err(req.id, ErrorCode::RequestCanceled as i32, "cancelled".to_string());
+                    let _ = conn.sender.send(Message::Response(resp));
+                    continue;
+                }
+                let result = catch_unwind(AssertUnwindSafe(|| handlers::request(&state, &req))).unwrap_or_else(|_| {
                     Err((ErrorCode::InternalError, "the server failed on this request".to_string()))
                 });
                 let resp = match result {
@@ -247,12 +332,16 @@ pub fn run_stdio() -> Result<(), String> {
                 let _ = conn.sender.send(Message::Response(resp));
             }
             Message::Notification(n) => {
-                let _ = catch_unwind(AssertUnwindSafe(|| notification(&conn, &mut state, n)));
+                let _ = catch_unwind(AssertUnwindSafe(|| notification(conn, &mut state, n, &mut queue)));
             }
-            Message::Response(_) => {}
+            Message::Response(r) => {
+                if r.id == RequestId::from(CONFIG_REQUEST.to_string()) {
+                    let first = r.response_result.as_ref().ok().and_then(|v| v.get(0)).cloned();
+                    if let Some(s) = first.as_ref().and_then(Settings::from_json) {
+                        let _ = catch_unwind(AssertUnwindSafe(|| apply_settings(conn, &mut state, s)));
+                    }
+                }
+            }
         }
     }
-    // The IO threads end once the connection (and its sender) is gone.
-    drop(conn);
-    io.join().map_err(|e| e.to_string())
 }

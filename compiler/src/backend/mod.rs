@@ -3,9 +3,11 @@
 //! as the frequency table gave them; the emitters never recompute them.
 
 pub mod arb;
+mod artifact;
 mod emit;
 pub mod interface;
 pub mod nv;
 pub mod plan;
 
+pub use artifact::{artifacts, Artifact};
 pub use emit::{emit, Target};

@@ -180,6 +180,11 @@ pub struct FreqTable {
     pub expr: Vec<Option<Freq>>,
     /// What each shader's result is (for light shaders: `Cl`).
     pub results: HashMap<FnId, Freq>,
+    /// With [`provenance`]: the expression asked about, and why it has its
+    /// highest frequency (outermost reason first).
+    probe: Option<ExprId>,
+    pub chain: Vec<(Span, String)>,
+    chain_freq: Option<Freq>,
 }
 
 /// The lights a surface shader is analysed with.
@@ -246,7 +251,19 @@ struct Eval<'a> {
 }
 
 pub fn infer(ast: &Ast, sema: &Sema, diags: &mut Vec<Diagnostic>) -> FreqTable {
-    let mut table = FreqTable { expr: vec![None; ast.exprs.len()], ..FreqTable::default() };
+    infer_probing(ast, sema, diags, None)
+}
+
+/// Why `e` has its frequency: the chain of reasons (span, text) behind its
+/// highest frequency over every instantiation, outermost first. Runs the
+/// inference again, keeping the provenance of this one expression.
+pub fn provenance(ast: &Ast, sema: &Sema, e: ExprId) -> Vec<(Span, String)> {
+    let mut diags = Vec::new();
+    infer_probing(ast, sema, &mut diags, Some(e)).chain
+}
+
+fn infer_probing(ast: &Ast, sema: &Sema, diags: &mut Vec<Diagnostic>, probe: Option<ExprId>) -> FreqTable {
+    let mut table = FreqTable { expr: vec![None; ast.exprs.len()], probe, ..FreqTable::default() };
     let mut called = vec![false; ast.functions.len()];
     // Light shaders first: a bound light's result is `Cl`.
     let mut order: Vec<FnId> = ast.fn_ids().filter(|&f| ast.function(f).kind.is_shader()).collect();
@@ -788,6 +805,10 @@ impl<'a> Eval<'a> {
         if inst.record {
             let slot = &mut self.table.expr[e.0 as usize];
             *slot = Some(slot.map_or(v.f, |s| s.join(v.f)));
+            if self.table.probe == Some(e) && self.table.chain_freq.is_none_or(|f| f.join(v.f) != f) {
+                self.table.chain_freq = Some(v.f);
+                self.table.chain = chain_of(&v);
+            }
         }
         v
     }
@@ -1001,6 +1022,26 @@ fn add_chain(mut d: Diagnostic, o: &OriginRef) -> Diagnostic {
         cur = x.via.clone();
     }
     d
+}
+
+/// The reasons behind a value: its level's chain, then its per-light one.
+fn chain_of(v: &Val) -> Vec<(Span, String)> {
+    let mut out: Vec<(Span, String)> = Vec::new();
+    for start in [&v.origin, &v.pl_origin] {
+        let mut cur = start.clone();
+        while let Some(x) = cur {
+            // Bounded: a chain of variables can be as long as the program.
+            if out.len() == 32 {
+                return out;
+            }
+            let text = x.why.text();
+            if !out.iter().any(|(s, t)| *s == x.span && *t == text) {
+                out.push((x.span, text));
+            }
+            cur = x.via.clone();
+        }
+    }
+    out
 }
 
 fn last_return(f: &Function) -> Option<ExprId> {

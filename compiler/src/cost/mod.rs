@@ -258,6 +258,52 @@ pub fn use_emitted(cost: &mut Cost, p: &Program, plan: &Plan) -> Result<(), Stri
     }
 }
 
+/// The cost of a lowered program on `prof`: the emitted programs' counts
+/// where the profile has a back end, else the estimate (with the reason).
+pub fn measure(p: &Program, prof: &Profile, sources: &SourceMap) -> (Cost, Option<String>) {
+    let plan = crate::backend::plan::plan(p);
+    let mut cost = estimate(p, &plan, prof, sources);
+    let note = use_emitted(&mut cost, p, &plan).err();
+    (cost, note)
+}
+
+/// Limit and budget diagnostics for every surface shader of the root file
+/// (none while the file has errors), under these lights and deformation.
+pub fn review(
+    a: &crate::Analysis,
+    prof: &Profile,
+    budgets: &[Budget],
+    lights: &[crate::ir::build::LightBinding],
+    deformation: Option<crate::syntax::ast::FnId>,
+) -> Vec<Diagnostic> {
+    let mut out = Vec::new();
+    if a.errors() > 0 {
+        return out;
+    }
+    for s in a.shaders(crate::syntax::ast::FnKind::SurfaceShader) {
+        let f = a.ast.function(s);
+        if f.span.file != a.root {
+            continue;
+        }
+        let Ok(p) = a.lower_with(s, lights, deformation) else { continue };
+        let (cost, _) = measure(&p, prof, &a.sources);
+        out.extend(problems(&cost, prof, budgets, f));
+    }
+    out
+}
+
+/// The limit and budget diagnostics of one shader's cost.
+pub fn problems(
+    cost: &Cost,
+    prof: &Profile,
+    budgets: &[Budget],
+    shader: &crate::syntax::ast::Function,
+) -> Vec<Diagnostic> {
+    let mut out = limits(cost, prof, shader.name.span);
+    out.extend(check_budgets(cost, budgets, &shader.name.name, shader.name.span));
+    out
+}
+
 /// Peak number of values live at once in a stage's straight-line code.
 /// Inputs, constants and promoted values live in attribute, parameter and
 /// interpolant registers, not temporaries.

@@ -247,6 +247,17 @@ impl Ast {
         self.exprs.push(Expr { kind, span });
         ExprId(self.exprs.len() as u32 - 1)
     }
+    /// The direct operands of an expression, in source order.
+    pub fn children(&self, id: ExprId) -> Vec<ExprId> {
+        match &self.expr(id).kind {
+            ExprKind::Number(_) | ExprKind::Bool(_) | ExprKind::Name(_) | ExprKind::Error => Vec::new(),
+            ExprKind::Call { args, .. } => args.clone(),
+            ExprKind::Index { base, index } => vec![*base, *index],
+            ExprKind::Unary { operand, .. } | ExprKind::Paren(operand) => vec![*operand],
+            ExprKind::Binary { lhs, rhs, .. } => vec![*lhs, *rhs],
+            ExprKind::Brace { elems, .. } => elems.clone(),
+        }
+    }
     pub fn fn_ids(&self) -> impl Iterator<Item = FnId> {
         (0..self.functions.len() as u32).map(FnId)
     }

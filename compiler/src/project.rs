@@ -74,7 +74,11 @@ pub struct Project {
 
 /// The nearest `rtsl.toml` at or above `start`'s directory.
 pub fn discover(start: &Path) -> Option<PathBuf> {
-    let abs = std::fs::canonicalize(start).ok()?;
+    // An editor's unsaved buffer has no file yet: start from its directory.
+    let abs = match std::fs::canonicalize(start) {
+        Ok(p) => p,
+        Err(_) => std::fs::canonicalize(start.parent()?).ok()?,
+    };
     let mut dir = if abs.is_dir() { abs.as_path() } else { abs.parent()? };
     loop {
         let candidate = dir.join(FILE_NAME);

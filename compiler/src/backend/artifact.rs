@@ -1,0 +1,74 @@
+//! What `rtsl build` writes and the language server shows: each target's
+//! files (name, text) for one lowered program.
+
+use crate::backend::{arb, emit, interface, nv, Target};
+use crate::ir::{self, Program};
+use crate::source::SourceMap;
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Artifact {
+    /// One WGSL module with `vs_main` and `fs_main`.
+    Wgsl,
+    /// GLSL 4.50 vertex and fragment shaders.
+    Glsl,
+    /// The stage IR as text.
+    Ir,
+    /// `rtsl.interface/1` JSON.
+    Interface,
+    /// ARB_vertex_program / ARB_fragment_program.
+    Arb,
+    /// NV_vertex_program2 / NV_fragment_program.
+    Nv30,
+}
+
+impl Artifact {
+    pub const ALL: [Artifact; 6] =
+        [Artifact::Wgsl, Artifact::Glsl, Artifact::Ir, Artifact::Interface, Artifact::Arb, Artifact::Nv30];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Artifact::Wgsl => "wgsl",
+            Artifact::Glsl => "glsl",
+            Artifact::Ir => "ir",
+            Artifact::Interface => "interface",
+            Artifact::Arb => "arb",
+            Artifact::Nv30 => "nv30",
+        }
+    }
+
+    pub fn from_name(s: &str) -> Option<Artifact> {
+        Artifact::ALL.into_iter().find(|a| a.name() == s)
+    }
+}
+
+/// File names and contents of `target` for `p`.
+pub fn artifacts(p: &Program, sources: &SourceMap, target: Artifact) -> Vec<(String, String)> {
+    let name = &p.shader;
+    match target {
+        Artifact::Wgsl => vec![(format!("{name}.wgsl"), emit(p, sources, Target::Wgsl).0)],
+        Artifact::Glsl => {
+            let (v, f, _) = emit(p, sources, Target::Glsl);
+            vec![(format!("{name}.vert"), v), (format!("{name}.frag"), f)]
+        }
+        Artifact::Ir => vec![(format!("{name}.ir"), ir::text::print(p))],
+        Artifact::Arb => {
+            let plan = crate::backend::plan::plan(p);
+            match arb::emit_arb(p, &plan) {
+                Ok(arb) => vec![(format!("{name}.arbvp"), arb.vertex), (format!("{name}.arbfp"), arb.fragment)],
+                Err(why) => vec![(format!("{name}.arb.txt"), format!("# not expressible as ARB programs: {why}\n"))],
+            }
+        }
+        Artifact::Nv30 => {
+            let plan = crate::backend::plan::plan(p);
+            match nv::emit_nv(p, &plan) {
+                Ok(nv) => vec![(format!("{name}.vp2"), nv.vertex), (format!("{name}.fp1"), nv.fragment)],
+                Err(why) => vec![(format!("{name}.nv30.txt"), format!("# not expressible as NV30 programs: {why}\n"))],
+            }
+        }
+        Artifact::Interface => {
+            let plan = crate::backend::plan::plan(p);
+            let json = serde_json::to_string_pretty(&interface::interface(p, &plan)).unwrap_or_default();
+            vec![(format!("{name}.interface.json"), format!("{json}\n"))]
+        }
+    }
+}

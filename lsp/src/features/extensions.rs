@@ -1,0 +1,83 @@
+//! The server's own requests (documented in docs/lsp-extensions.md):
+//! `rtsl/compiled` (generated code per target with a source map),
+//! `rtsl/cost` and `rtsl/frequencies`.
+
+use rtsl_compiler::backend::{artifacts, Artifact};
+use serde::Serialize;
+use serde_json::{json, Value};
+
+use super::Ctx;
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct MapEntry {
+    /// 0-based line of the generated text.
+    output_line: usize,
+    uri: String,
+    /// 0-based source line.
+    line: usize,
+}
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct File {
+    name: String,
+    text: String,
+    source_map: Vec<MapEntry>,
+}
+
+/// `// flame.rtsl:12` (WGSL, GLSL) or `# flame.rtsl:12` (ARB, NV) at a
+/// line's end names its source line.
+fn source_map(cx: &Ctx, text: &str) -> Vec<MapEntry> {
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let Some(pos) = line.rfind("// ").map(|p| p + 3).or_else(|| line.rfind("# ").map(|p| p + 2)) else { continue };
+        let Some((file, n)) = line[pos..].trim().rsplit_once(':') else { continue };
+        let Ok(n) = n.parse::<usize>() else { continue };
+        let found = cx.a.sources.files().find(|(_, f)| f.path.file_name().is_some_and(|x| x.to_string_lossy() == file));
+        let Some(uri) = found.and_then(|(id, _)| cx.uri_of(id)) else { continue };
+        out.push(MapEntry { output_line: i, uri: uri.as_str().to_string(), line: n.saturating_sub(1) });
+    }
+    out
+}
+
+fn shader_costs<'a>(cx: &'a Ctx, shader: Option<&str>) -> Result<Vec<&'a crate::snapshot::ShaderCost>, String> {
+    if cx.a.errors() > 0 {
+        return Err(format!("the file has {} error(s)", cx.a.errors()));
+    }
+    let all: Vec<_> = cx.s.costs().iter().filter(|c| shader.is_none_or(|n| c.program.shader == n)).collect();
+    if all.is_empty() {
+        return Err(match shader {
+            Some(n) => format!("no surface shader `{n}` that compiles in this file"),
+            None => "no surface shader that compiles in this file".to_string(),
+        });
+    }
+    Ok(all)
+}
+
+pub fn compiled(cx: &Ctx, target: &str, shader: Option<&str>) -> Result<Value, String> {
+    let t = Artifact::from_name(target).ok_or_else(|| {
+        let names: Vec<&str> = Artifact::ALL.iter().map(|a| a.name()).collect();
+        format!("unknown target `{target}`; targets: {}", names.join(", "))
+    })?;
+    let mut shaders = Vec::new();
+    for c in shader_costs(cx, shader)? {
+        let files: Vec<File> = artifacts(&c.program, &cx.a.sources, t)
+            .into_iter()
+            .map(|(name, text)| File { source_map: source_map(cx, &text), name, text })
+            .collect();
+        shaders.push(json!({"shader": c.program.shader, "target": t.name(), "files": files}));
+    }
+    Ok(json!({ "shaders": shaders }))
+}
+
+pub fn cost(cx: &Ctx, shader: Option<&str>) -> Result<Value, String> {
+    let list: Vec<Value> =
+        shader_costs(cx, shader)?.iter().map(|c| json!({"shader": c.program.shader, "cost": c.cost})).collect();
+    Ok(json!({ "profile": cx.s.config.profile, "shaders": list }))
+}
+
+pub fn frequencies(cx: &Ctx, shader: Option<&str>) -> Result<Value, String> {
+    let s = cx.a.select_shader(shader)?;
+    serde_json::to_value(rtsl_compiler::freqmap::build(cx.a, s)).map_err(|e| e.to_string())
+}

@@ -1,0 +1,330 @@
+//! Requests: parameters in, JSON out. Each asks the [`State`] for the
+//! document's analysis and runs a feature on it.
+
+use std::collections::HashMap;
+
+use lsp_server::{ErrorCode, Request};
+use lsp_types::request::Request as _;
+use lsp_types::request::*;
+use lsp_types::*;
+use serde::de::DeserializeOwned;
+use serde_json::Value;
+
+use crate::convert::{self, Conv};
+use crate::features::navigation::{self, Role, Symbol};
+use crate::features::{actions, completion, extensions, hints, hover, lens, signature, structure, symbols, tokens};
+use crate::server::State;
+
+type Reply = Result<Value, (ErrorCode, String)>;
+
+fn params<P: DeserializeOwned>(req: &Request) -> Result<P, (ErrorCode, String)> {
+    serde_json::from_value(req.params.clone()).map_err(|e| (ErrorCode::InvalidParams, e.to_string()))
+}
+
+fn json<T: serde::Serialize>(v: Option<T>) -> Reply {
+    Ok(serde_json::to_value(v).unwrap_or(Value::Null))
+}
+
+fn failed(msg: String) -> (ErrorCode, String) {
+    (ErrorCode::RequestFailed, msg)
+}
+
+pub fn request(state: &State, req: &Request) -> Reply {
+    match req.method.as_str() {
+        HoverRequest::METHOD => {
+            let p: HoverParams = params(req)?;
+            let tp = p.text_document_position_params;
+            json(state.with(&tp.text_document.uri, |cx| hover::hover(cx, cx.offset(tp.position))).flatten())
+        }
+        InlayHintRequest::METHOD => {
+            let p: InlayHintParams = params(req)?;
+            json(state.with(&p.text_document.uri, |cx| {
+                hints::inlay_hints(cx, cx.offset(p.range.start), cx.offset(p.range.end))
+            }))
+        }
+        CodeActionRequest::METHOD => {
+            let p: CodeActionParams = params(req)?;
+            let path = convert::path(&p.text_document.uri);
+            let reanalyse = |text: String| state.analyse_text(&path, text);
+            json(state.with(&p.text_document.uri, |cx| actions::code_actions(cx, p.range, &reanalyse)))
+        }
+        GotoDefinition::METHOD => {
+            let p: GotoDefinitionParams = params(req)?;
+            let tp = p.text_document_position_params;
+            json(state.with(&tp.text_document.uri, |cx| {
+                let spans = navigation::definition(cx, cx.offset(tp.position));
+                let locs: Vec<Location> = spans.into_iter().filter_map(|s| cx.location(s)).collect();
+                match locs.len() {
+                    0 => None,
+                    1 => Some(GotoDefinitionResponse::Scalar(locs[0].clone())),
+                    _ => Some(GotoDefinitionResponse::Array(locs)),
+                }
+            }))
+        }
+        References::METHOD => {
+            let p: ReferenceParams = params(req)?;
+            let tp = p.text_document_position;
+            let decl = p.context.include_declaration;
+            let occ = occurrences(state, &tp.text_document.uri, tp.position)?;
+            let locs: Vec<Location> =
+                occ.into_iter().filter(|(_, r)| decl || *r != Role::Declaration).map(|(l, _)| l).collect();
+            json(Some(locs))
+        }
+        DocumentHighlightRequest::METHOD => {
+            let p: DocumentHighlightParams = params(req)?;
+            let tp = p.text_document_position_params;
+            json(
+                state
+                    .with(&tp.text_document.uri, |cx| {
+                        let (sym, _) = navigation::symbol_at(cx.a, cx.offset(tp.position))?;
+                        let conv = cx.conv();
+                        let list: Vec<DocumentHighlight> = navigation::occurrences(cx.a, &sym)
+                            .into_iter()
+                            .filter(|(s, _)| s.file == cx.a.root)
+                            .map(|(s, r)| DocumentHighlight {
+                                range: conv.range(s),
+                                kind: Some(if r == Role::Read {
+                                    DocumentHighlightKind::READ
+                                } else {
+                                    DocumentHighlightKind::WRITE
+                                }),
+                            })
+                            .collect();
+                        Some(list)
+                    })
+                    .flatten(),
+            )
+        }
+        PrepareRenameRequest::METHOD => {
+            let p: TextDocumentPositionParams = params(req)?;
+            let r = state.with(&p.text_document.uri, |cx| {
+                let Some((sym, span)) = navigation::symbol_at(cx.a, cx.offset(p.position)) else {
+                    return Err(failed("no name to rename here".to_string()));
+                };
+                if let Some(why) = navigation::rename_refusal(&sym) {
+                    return Err(failed(why));
+                }
+                let placeholder = cx.a.sources.slice(span).to_string();
+                Ok(PrepareRenameResponse::RangeWithPlaceholder { range: cx.conv().range(span), placeholder })
+            });
+            json(r.transpose()?)
+        }
+        Rename::METHOD => {
+            let p: RenameParams = params(req)?;
+            rename(state, &p.text_document_position, &p.new_name)
+        }
+        DocumentSymbolRequest::METHOD => {
+            let p: DocumentSymbolParams = params(req)?;
+            json(state.with(&p.text_document.uri, |cx| DocumentSymbolResponse::Nested(symbols::document_symbols(cx))))
+        }
+        WorkspaceSymbolRequest::METHOD => {
+            let p: WorkspaceSymbolParams = params(req)?;
+            json(Some(workspace_symbols(state, &p.query)))
+        }
+        FoldingRangeRequest::METHOD => {
+            let p: FoldingRangeParams = params(req)?;
+            json(state.with(&p.text_document.uri, structure::folding_ranges))
+        }
+        SelectionRangeRequest::METHOD => {
+            let p: SelectionRangeParams = params(req)?;
+            json(state.with(&p.text_document.uri, |cx| {
+                let offsets: Vec<usize> = p.positions.iter().map(|&q| cx.offset(q)).collect();
+                structure::selection_ranges(cx, &offsets)
+            }))
+        }
+        Formatting::METHOD => {
+            let p: DocumentFormattingParams = params(req)?;
+            let path = convert::path(&p.text_document.uri);
+            let Some(doc) = state.docs.get(&path) else { return json(None::<Value>) };
+            let formatted = rtsl_compiler::format::format(&doc.text).map_err(|e| failed(e.to_string()))?;
+            json(Some(crate::format::edits(&doc.text, &formatted, state.enc)))
+        }
+        CodeLensRequest::METHOD => {
+            let p: CodeLensParams = params(req)?;
+            json(state.with(&p.text_document.uri, lens::code_lenses))
+        }
+        Completion::METHOD => {
+            let p: CompletionParams = params(req)?;
+            let tp = p.text_document_position;
+            json(state.with(&tp.text_document.uri, |cx| completion::completion(cx, cx.offset(tp.position))))
+        }
+        SignatureHelpRequest::METHOD => {
+            let p: SignatureHelpParams = params(req)?;
+            let tp = p.text_document_position_params;
+            json(
+                state.with(&tp.text_document.uri, |cx| signature::signature_help(cx, cx.offset(tp.position))).flatten(),
+            )
+        }
+        SemanticTokensFullRequest::METHOD => {
+            let p: SemanticTokensParams = params(req)?;
+            let uri = p.text_document.uri;
+            let Some(data) = state.with(&uri, |cx| tokens::semantic_tokens(cx, 0, usize::MAX)) else {
+                return json(None::<Value>);
+            };
+            let id = state.result_id();
+            state.tokens.borrow_mut().insert(convert::path(&uri), (id.clone(), data.clone()));
+            json(Some(SemanticTokens { result_id: Some(id), data }))
+        }
+        SemanticTokensFullDeltaRequest::METHOD => {
+            let p: SemanticTokensDeltaParams = params(req)?;
+            let uri = p.text_document.uri;
+            let Some(data) = state.with(&uri, |cx| tokens::semantic_tokens(cx, 0, usize::MAX)) else {
+                return json(None::<Value>);
+            };
+            let id = state.result_id();
+            let path = convert::path(&uri);
+            let prev = state.tokens.borrow_mut().insert(path, (id.clone(), data.clone()));
+            match prev {
+                Some((prev_id, old)) if prev_id == p.previous_result_id => {
+                    json(Some(SemanticTokensFullDeltaResult::TokensDelta(SemanticTokensDelta {
+                        result_id: Some(id),
+                        edits: tokens::delta(&old, &data),
+                    })))
+                }
+                _ => json(Some(SemanticTokensFullDeltaResult::Tokens(SemanticTokens { result_id: Some(id), data }))),
+            }
+        }
+        SemanticTokensRangeRequest::METHOD => {
+            let p: SemanticTokensRangeParams = params(req)?;
+            json(state.with(&p.text_document.uri, |cx| {
+                let data = tokens::semantic_tokens(cx, cx.offset(p.range.start), cx.offset(p.range.end));
+                SemanticTokensRangeResult::Tokens(SemanticTokens { result_id: None, data })
+            }))
+        }
+        DocumentDiagnosticRequest::METHOD => {
+            let p: DocumentDiagnosticParams = params(req)?;
+            let uri = p.text_document.uri;
+            let path = convert::path(&uri);
+            let Some(doc) = state.docs.get(&path) else {
+                return Err(failed("the document is not open".to_string()));
+            };
+            // One result per generation of the open documents (an included
+            // buffer's change changes this file's diagnostics too).
+            let id = format!("{}", state.docs.generation);
+            let _ = doc;
+            if p.previous_result_id.as_deref() == Some(id.as_str()) {
+                return json(Some(DocumentDiagnosticReportResult::Report(DocumentDiagnosticReport::Unchanged(
+                    RelatedUnchangedDocumentDiagnosticReport {
+                        related_documents: None,
+                        unchanged_document_diagnostic_report: UnchangedDocumentDiagnosticReport { result_id: id },
+                    },
+                ))));
+            }
+            let items = state.with(&uri, crate::diagnostics::diagnostics).unwrap_or_default();
+            json(Some(DocumentDiagnosticReportResult::Report(DocumentDiagnosticReport::Full(
+                RelatedFullDocumentDiagnosticReport {
+                    related_documents: None,
+                    full_document_diagnostic_report: FullDocumentDiagnosticReport { result_id: Some(id), items },
+                },
+            ))))
+        }
+        "rtsl/compiled" | "rtsl/cost" | "rtsl/frequencies" => {
+            let p: Value = req.params.clone();
+            let uri: Uri = p
+                .pointer("/textDocument/uri")
+                .and_then(Value::as_str)
+                .and_then(|s| s.parse().ok())
+                .ok_or((ErrorCode::InvalidParams, "missing textDocument.uri".to_string()))?;
+            let shader = p.get("shader").and_then(Value::as_str);
+            let target = p.get("target").and_then(Value::as_str).unwrap_or("wgsl");
+            let r = state
+                .with(&uri, |cx| match req.method.as_str() {
+                    "rtsl/compiled" => extensions::compiled(cx, target, shader),
+                    "rtsl/cost" => extensions::cost(cx, shader),
+                    _ => extensions::frequencies(cx, shader),
+                })
+                .ok_or_else(|| failed("the document is not open".to_string()))?;
+            r.map_err(failed)
+        }
+        m => Err((ErrorCode::MethodNotFound, format!("unhandled method {m}"))),
+    }
+}
+
+/// Every occurrence of the symbol at `pos`, in this document and, for
+/// functions and constants, in every workspace file that sees the same
+/// declaration.
+fn occurrences(state: &State, uri: &Uri, pos: Position) -> Result<Vec<(Location, Role)>, (ErrorCode, String)> {
+    let found = state.with(uri, |cx| {
+        let (sym, _) = navigation::symbol_at(cx.a, cx.offset(pos))?;
+        let here: Vec<(Location, Role)> =
+            navigation::occurrences(cx.a, &sym).into_iter().filter_map(|(s, r)| Some((cx.location(s)?, r))).collect();
+        let decl_files: Vec<std::path::PathBuf> = navigation::occurrences(cx.a, &sym)
+            .into_iter()
+            .filter(|(_, r)| *r == Role::Declaration)
+            .map(|(s, _)| cx.a.sources.get(s.file).path.clone())
+            .collect();
+        Some((sym, here, decl_files))
+    });
+    let Some((sym, mut out, decl_files)) = found.flatten() else { return Ok(Vec::new()) };
+    if matches!(sym, Symbol::Function(_) | Symbol::Constant(..)) {
+        let this = convert::path(uri);
+        for path in state.workspace_files() {
+            if path == this {
+                continue;
+            }
+            let Some(s) = state.analyse_file(&path) else { continue };
+            let a = &s.a;
+            // Only analyses that include a file declaring the symbol.
+            if !decl_files.iter().any(|d| a.sources.find(d).is_some()) {
+                continue;
+            }
+            let Some(file_uri) = convert::uri(&path) else { continue };
+            let cx = crate::features::Ctx::new(&s, state.enc, &file_uri);
+            for (span, role) in navigation::occurrences(a, &sym) {
+                if let Some(loc) = cx.location(span) {
+                    if !out.iter().any(|(l, _)| *l == loc) {
+                        out.push((loc, role));
+                    }
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+// `WorkspaceEdit::changes` is lsp-types' own map keyed by `Uri`.
+#[allow(clippy::mutable_key_type)]
+fn rename(state: &State, tp: &TextDocumentPositionParams, new_name: &str) -> Reply {
+    let check = state.with(&tp.text_document.uri, |cx| {
+        let (sym, _) = navigation::symbol_at(cx.a, cx.offset(tp.position))?;
+        Some(
+            navigation::rename_refusal(&sym)
+                .or_else(|| navigation::invalid_name(new_name))
+                .or_else(|| navigation::conflict(cx.a, &sym, new_name)),
+        )
+    });
+    match check.flatten() {
+        None => return Err(failed("no name to rename here".to_string())),
+        Some(Some(why)) => return Err(failed(why)),
+        Some(None) => {}
+    }
+    let mut changes: HashMap<Uri, Vec<TextEdit>> = HashMap::new();
+    for (loc, _) in occurrences(state, &tp.text_document.uri, tp.position)? {
+        changes.entry(loc.uri).or_default().push(TextEdit { range: loc.range, new_text: new_name.to_string() });
+    }
+    json(Some(WorkspaceEdit { changes: Some(changes), ..WorkspaceEdit::default() }))
+}
+
+#[allow(deprecated)] // `SymbolInformation::deprecated` must be named to build one.
+fn workspace_symbols(state: &State, query: &str) -> Vec<SymbolInformation> {
+    let mut out = Vec::new();
+    for path in state.workspace_files() {
+        let Some(s) = state.analyse_file(&path) else { continue };
+        let Some(uri) = convert::uri(&path) else { continue };
+        let conv = Conv { file: s.a.sources.get(s.a.root), enc: state.enc };
+        for (name, kind, span) in symbols::top_level(&s.a, query) {
+            out.push(SymbolInformation {
+                name,
+                kind,
+                tags: None,
+                deprecated: None,
+                location: Location { uri: uri.clone(), range: conv.range(span) },
+                container_name: path.file_name().map(|n| n.to_string_lossy().into_owned()),
+            });
+        }
+        if out.len() > 1000 {
+            break;
+        }
+    }
+    out
+}
