@@ -164,7 +164,7 @@ impl Gl {
     }
 }
 
-fn cases() -> Vec<(String, Program)> {
+fn cases() -> Vec<(String, Program, rtsl_compiler::SourceMap)> {
     rtsl_tests::corpus_programs()
 }
 
@@ -184,8 +184,10 @@ fn arb_programs_load_into_mesa_with_our_counts() {
         "shader", "stage", "", "ours: inst alu tex ind tmp par", "mesa: inst alu tex ind tmp par"
     );
     let mut failures = Vec::new();
-    for (name, p) in cases() {
+    for (name, p, sources) in cases() {
         let plan = plan(&p);
+        // The text users get from `rtsl build`, with `# file:line` comments.
+        let files = rtsl_compiler::backend::artifacts(&p, &sources, rtsl_compiler::backend::Artifact::Arb);
         let progs = match emit_arb(&p, &plan) {
             Ok(x) => x,
             Err(e) => {
@@ -194,8 +196,8 @@ fn arb_programs_load_into_mesa_with_our_counts() {
             }
         };
         for (stage, target, src, ours) in [
-            ("vp", GL_VERTEX_PROGRAM_ARB, &progs.vertex, progs.vertex_counts),
-            ("fp", GL_FRAGMENT_PROGRAM_ARB, &progs.fragment, progs.fragment_counts),
+            ("vp", GL_VERTEX_PROGRAM_ARB, &files[0].1, progs.vertex_counts),
+            ("fp", GL_FRAGMENT_PROGRAM_ARB, &files[1].1, progs.fragment_counts),
         ] {
             match gl.load(target, src) {
                 Err(e) => failures.push(format!("{name} {stage}: Mesa rejects the program: {e}\n{src}")),

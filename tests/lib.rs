@@ -44,19 +44,19 @@ pub fn summarize(a: &Analysis) -> Vec<String> {
 
 /// Every corpus shader lowered with the default light, plus anisotropic2
 /// with `simple_light` bound: the programs the back-end tests emit.
-pub fn corpus_programs() -> Vec<(String, rtsl_compiler::ir::Program)> {
+pub fn corpus_programs() -> Vec<(String, rtsl_compiler::ir::Program, rtsl_compiler::SourceMap)> {
     use rtsl_compiler::binding::{parse_light, resolve};
     use rtsl_compiler::ir::build::LightBinding;
     let mut v = Vec::new();
     for stem in CORPUS {
         let a = analyze_repo_file(&format!("examples/{stem}.rtsl"));
         let p = a.lower(a.select_shader(None).expect("one surface shader"), &[LightBinding::default_light()]);
-        v.push((stem.to_string(), p.expect("corpus shaders lower")));
+        v.push((stem.to_string(), p.expect("corpus shaders lower"), a.sources));
     }
     let a = analyze_repo_file("examples/anisotropic2.rtsl");
     let spec = parse_light("simple_light:position=[0,0,5,1],lightcolor=[1,1,1,1],ac=1,al=0.01").expect("spec");
     let lights = resolve(&a, &[spec]).expect("simple_light binds");
     let p = a.lower(a.select_shader(None).expect("one surface shader"), &lights).expect("lowers");
-    v.push(("anisotropic2+simple".into(), p));
+    v.push(("anisotropic2+simple".into(), p, a.sources));
     v
 }

@@ -11,7 +11,7 @@ use rtsl_compiler::ir::Program;
 /// The flame fragment program's instruction count reported by the NVIDIA compiler in the chapter.
 const FLAME_NV_FP_CHAPTER: u32 = 122;
 
-fn cases() -> Vec<(String, Program)> {
+fn cases() -> Vec<(String, Program, rtsl_compiler::SourceMap)> {
     rtsl_tests::corpus_programs()
 }
 
@@ -23,8 +23,10 @@ fn row(c: &NvCounts) -> String {
 fn nv_programs_pass_the_checker_with_our_counts() {
     println!("{:<22} {:<5} {:>19} | {:>19}", "shader", "stage", "ours: inst tex tmp hs", "check: inst tex tmp hs");
     let mut failures = Vec::new();
-    for (name, p) in cases() {
+    for (name, p, sources) in cases() {
         let plan = plan(&p);
+        // The text users get from `rtsl build`, with `# file:line` comments.
+        let files = rtsl_compiler::backend::artifacts(&p, &sources, rtsl_compiler::backend::Artifact::Nv30);
         let progs = match emit_nv(&p, &plan) {
             Ok(x) => x,
             Err(e) => {
@@ -33,7 +35,7 @@ fn nv_programs_pass_the_checker_with_our_counts() {
             }
         };
         for (stage, src, ours, fragment) in
-            [("vp", &progs.vertex, progs.vertex_counts, false), ("fp", &progs.fragment, progs.fragment_counts, true)]
+            [("vp", &files[0].1, progs.vertex_counts, false), ("fp", &files[1].1, progs.fragment_counts, true)]
         {
             if std::env::var_os("RTSL_NV_DUMP").is_some() {
                 println!("{src}");

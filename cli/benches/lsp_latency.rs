@@ -313,7 +313,7 @@ fn rename(text: &str, names: &HashSet<String>, k: usize) -> String {
 
 /// About `lines` lines: the corpus shaders again and again, each copy's
 /// top-level functions and shaders renamed apart.
-fn library(corpus: &[String], lines: usize) -> String {
+fn library(corpus: &[String], lines: usize) -> (String, usize) {
     let named: Vec<(&String, HashSet<String>)> = corpus.iter().map(|t| (t, top_level_names(t))).collect();
     let mut s = String::new();
     let (mut k, mut n) = (0, 0);
@@ -326,7 +326,7 @@ fn library(corpus: &[String], lines: usize) -> String {
         }
         k += 1;
     }
-    s
+    (s, k)
 }
 
 /// A small deterministic generator (64-bit LCG, high bits).
@@ -346,13 +346,14 @@ struct Edit10k {
     open_us: f64,
     front_end_us: f64,
     lower_cost_us: f64,
+    surface_shaders: usize,
     open_loop: Value,
 }
 
 /// In-process median of the front end alone and of lowering + nv30 cost of
 /// every surface shader (what publishing a clean file's limits adds).
-fn in_process(lib: &str, runs: usize) -> (f64, f64) {
-    let (mut fe, mut lc) = (Vec::new(), Vec::new());
+fn in_process(lib: &str, runs: usize) -> (f64, f64, usize) {
+    let (mut fe, mut lc, mut shaders) = (Vec::new(), Vec::new(), 0);
     let prof = rtsl_compiler::cost::profile("nv30").expect("nv30 profile");
     let light = [rtsl_compiler::ir::build::LightBinding::default_light()];
     for _ in 0..runs {
@@ -361,6 +362,7 @@ fn in_process(lib: &str, runs: usize) -> (f64, f64) {
         fe.push(t.elapsed());
         assert_eq!(a.errors(), 0, "the generated library checks: {:?}", a.diagnostics.first());
         let t = Instant::now();
+        shaders = a.shaders(FnKind::SurfaceShader).len();
         for s in a.shaders(FnKind::SurfaceShader) {
             let p = a.lower_with(s, &light, None).expect("lowers");
             std::hint::black_box(rtsl_compiler::cost::measure(&p, &prof, &a.sources));
@@ -369,13 +371,13 @@ fn in_process(lib: &str, runs: usize) -> (f64, f64) {
     }
     fe.sort();
     lc.sort();
-    (Samples::us(fe[fe.len() / 2]), Samples::us(lc[lc.len() / 2]))
+    (Samples::us(fe[fe.len() / 2]), Samples::us(lc[lc.len() / 2]), shaders)
 }
 
 /// 2. Single-space edits on a 10 000-line document.
 fn edit_10k(bin: &str, lib: &str, plan: &Plan) -> Edit10k {
     let lines: Vec<&str> = lib.lines().collect();
-    let (front_end_us, lower_cost_us) = in_process(lib, plan.front_end_runs);
+    let (front_end_us, lower_cost_us, surface_shaders) = in_process(lib, plan.front_end_runs);
     let mut c = start(bin);
     let t = Instant::now();
     c.open(LIB_URI, lib);
@@ -410,7 +412,7 @@ fn edit_10k(bin: &str, lib: &str, plan: &Plan) -> Edit10k {
     }
     let open_loop = open_loop(&mut c, &lines, version, plan.open_loop_keys);
     c.shutdown();
-    Edit10k { f, insert, delete, open_us, front_end_us, lower_cost_us, open_loop }
+    Edit10k { f, insert, delete, open_us, front_end_us, lower_cost_us, surface_shaders, open_loop }
 }
 
 /// Ten characters a second typed into a comment at the end of the middle
@@ -560,7 +562,7 @@ fn main() {
     let t_flame = t.elapsed();
 
     let t = Instant::now();
-    let lib = library(&corpus, 10_000);
+    let (lib, copies) = library(&corpus, 10_000);
     let e = edit_10k(bin, &lib, &plan);
     let t_10k = t.elapsed();
 
@@ -582,6 +584,8 @@ fn main() {
         "edit_10k_lines": {
             "lines": lib.lines().count(),
             "bytes": lib.len(),
+            "corpus_copies": copies,
+            "surface_shaders": e.surface_shaders,
             "open_to_first_diagnostics_us": e.open_us,
             "in_process_front_end_us": e.front_end_us,
             "in_process_lower_and_cost_all_surface_shaders_us": e.lower_cost_us,

@@ -85,6 +85,13 @@ pub struct CheckArgs {
 }
 
 fn main() -> ExitCode {
+    // `rtsl check … | head` must end quietly when the pipe closes, as Unix
+    // tools do, not panic in `println!` (Rust ignores SIGPIPE by default).
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of a signal before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     match cli.command {
         Command::Check(args) => check::run(&args),

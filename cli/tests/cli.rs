@@ -879,3 +879,20 @@ fn include_dir_resolves_include() {
     assert_eq!(v["call_site"]["file"], file);
     assert_eq!(v["frequency"], "vertex");
 }
+
+/// A closed pipe (`rtsl … | head`) ends the program quietly, not with a
+/// panic about a broken pipe.
+#[test]
+fn a_closed_stdout_is_not_a_panic() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rtsl"))
+        .args(["build", "--target", "ir", "examples/flame.rtsl"])
+        .current_dir(repo_root())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}

@@ -698,6 +698,13 @@ fn custom_requests_compiled_cost_frequencies() {
     let joined =
         format!("{}# ---- flame.fp1 ----\n{}", files[0]["text"].as_str().unwrap(), files[1]["text"].as_str().unwrap());
     assert_eq!(joined, String::from_utf8_lossy(&built.stdout), "the same programs as `rtsl build`");
+    // Assembly maps too: every instruction of the fragment program computes a source line.
+    let fp_map = files[1]["sourceMap"].as_array().unwrap();
+    let fp_text = files[1]["text"].as_str().unwrap();
+    let instructions =
+        fp_text.lines().filter(|l| !["!!", "#", "DECLARE", "DEFINE", "END"].iter().any(|p| l.starts_with(p))).count();
+    assert_eq!(fp_map.len(), instructions);
+    assert!(fp_map.len() >= 100, "{}", fp_map.len());
     assert!(c.request("rtsl/compiled", json!({"textDocument": doc(&u), "target": "hlsl"}))["error"]["message"]
         .as_str()
         .unwrap()

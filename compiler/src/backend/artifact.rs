@@ -54,14 +54,20 @@ pub fn artifacts(p: &Program, sources: &SourceMap, target: Artifact) -> Vec<(Str
         Artifact::Arb => {
             let plan = crate::backend::plan::plan(p);
             match arb::emit_arb(p, &plan) {
-                Ok(arb) => vec![(format!("{name}.arbvp"), arb.vertex), (format!("{name}.arbfp"), arb.fragment)],
+                Ok(arb) => vec![
+                    (format!("{name}.arbvp"), annotate(&arb.vertex, &arb.vertex_lines, sources)),
+                    (format!("{name}.arbfp"), annotate(&arb.fragment, &arb.fragment_lines, sources)),
+                ],
                 Err(why) => vec![(format!("{name}.arb.txt"), format!("# not expressible as ARB programs: {why}\n"))],
             }
         }
         Artifact::Nv30 => {
             let plan = crate::backend::plan::plan(p);
             match nv::emit_nv(p, &plan) {
-                Ok(nv) => vec![(format!("{name}.vp2"), nv.vertex), (format!("{name}.fp1"), nv.fragment)],
+                Ok(nv) => vec![
+                    (format!("{name}.vp2"), annotate(&nv.vertex, &nv.vertex_lines, sources)),
+                    (format!("{name}.fp1"), annotate(&nv.fragment, &nv.fragment_lines, sources)),
+                ],
                 Err(why) => vec![(format!("{name}.nv30.txt"), format!("# not expressible as NV30 programs: {why}\n"))],
             }
         }
@@ -71,4 +77,19 @@ pub fn artifacts(p: &Program, sources: &SourceMap, target: Artifact) -> Vec<(Str
             vec![(format!("{name}.interface.json"), format!("{json}\n"))]
         }
     }
+}
+
+/// An assembly program with `# file:line` after each instruction that
+/// computes something of the source (as the WGSL and GLSL carry `//` ones).
+fn annotate(text: &str, lines: &[Option<crate::Span>], sources: &SourceMap) -> String {
+    let mut out = String::with_capacity(text.len() * 3 / 2);
+    for (i, line) in text.lines().enumerate() {
+        out.push_str(line);
+        if let Some(Some(span)) = lines.get(i) {
+            out.push_str(" # ");
+            out.push_str(&crate::backend::source_place(sources, *span));
+        }
+        out.push('\n');
+    }
+    out
 }

@@ -227,11 +227,7 @@ impl Emitter<'_> {
     }
 
     fn source_comment(&self, h: Handle) -> String {
-        let span = self.p.node(h).span;
-        let (line, _) = self.sources.line_col(span);
-        let file =
-            self.sources.get(span.file).path.file_name().map_or_else(String::new, |f| f.to_string_lossy().into_owned());
-        format!("// {file}:{line}")
+        format!("// {}", super::source_place(self.sources, self.p.node(h).span))
     }
 
     fn body(&self, out: &mut String, nodes: &[Handle], stage: Level) {

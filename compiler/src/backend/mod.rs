@@ -11,3 +11,10 @@ pub mod plan;
 
 pub use artifact::{artifacts, Artifact};
 pub use emit::{emit, Target};
+
+/// `flame.rtsl:65`: where a generated line comes from, for comments.
+pub(crate) fn source_place(sources: &crate::SourceMap, span: crate::Span) -> String {
+    let (line, _) = sources.line_col(span);
+    let file = sources.get(span.file).path.file_name().map_or_else(String::new, |f| f.to_string_lossy().into_owned());
+    format!("{file}:{line}")
+}

@@ -49,6 +49,7 @@ use std::fmt::Write;
 use super::arb::{allocate, fmt_float, forward_outputs, select, Inst, Reg, Src, XYZW};
 use super::plan::Plan;
 use crate::ir::Program;
+use crate::source::Span;
 use crate::syntax::ast::Level;
 
 /// Counts of one NV program; equal to what [`check_nv`] counts in its text.
@@ -72,6 +73,9 @@ pub struct NvPrograms {
     pub fragment_counts: NvCounts,
     /// `c[n]` registers of the vertex program that hold constants, and their values.
     pub vertex_constants: Vec<(u32, [f32; 4])>,
+    /// Per line of each text, the source it computes.
+    pub vertex_lines: Vec<Option<Span>>,
+    pub fragment_lines: Vec<Option<Span>>,
 }
 
 const VP_MAX_INSTRUCTIONS: u32 = 256;
@@ -88,8 +92,9 @@ fn sw(s: &Src, p: [usize; 4]) -> Src {
     Src { swz: p.map(|k| s.swz[k]), ..s.clone() }
 }
 
-fn inst(op: &'static str, dst: Reg, mask: u8, srcs: Vec<Src>) -> Inst {
-    Inst { op, sat: false, dst, mask, srcs, tex: None }
+/// An instruction added for `of` (same source).
+fn inst(op: &'static str, dst: Reg, mask: u8, srcs: Vec<Src>, of: &Inst) -> Inst {
+    Inst { op, sat: false, dst, mask, srcs, tex: None, span: of.span }
 }
 
 /// ARB opcodes to NV ones, over virtual registers.
@@ -119,7 +124,7 @@ fn lower(insts: Vec<Inst>, next: &mut u32, fp: bool) -> Vec<Inst> {
             }
             "XPD" => {
                 let (a, b, t) = (i.srcs[0].clone(), i.srcs[1].clone(), fresh());
-                out.push(inst("MUL", Reg::Temp(t), 7, vec![sw(&a, [2, 0, 1, 3]), sw(&b, [1, 2, 0, 3])]));
+                out.push(inst("MUL", Reg::Temp(t), 7, vec![sw(&a, [2, 0, 1, 3]), sw(&b, [1, 2, 0, 3])], &i));
                 out.push(Inst {
                     op: "MAD",
                     srcs: vec![sw(&a, [1, 2, 0, 3]), sw(&b, [2, 0, 1, 3]), Src::temp(t).negate()],
@@ -128,8 +133,8 @@ fn lower(insts: Vec<Inst>, next: &mut u32, fp: bool) -> Vec<Inst> {
             }
             "POW" if !fp => {
                 let t = fresh();
-                out.push(inst("LG2", Reg::Temp(t), 1, vec![i.srcs[0].clone()]));
-                out.push(inst("MUL", Reg::Temp(t), 1, vec![Src::temp(t).comp(0), i.srcs[1].clone()]));
+                out.push(inst("LG2", Reg::Temp(t), 1, vec![i.srcs[0].clone()], &i));
+                out.push(inst("MUL", Reg::Temp(t), 1, vec![Src::temp(t).comp(0), i.srcs[1].clone()], &i));
                 out.push(Inst { op: "EX2", srcs: vec![Src::temp(t).comp(0)], ..i });
             }
             _ => out.push(i),
@@ -164,7 +169,8 @@ fn legalize(insts: Vec<Inst>, next: &mut u32) -> Vec<Inst> {
             for r in seen.into_iter().skip(1) {
                 let t = *next;
                 *next += 1;
-                out.push(inst("MOV", Reg::Temp(t), 15, vec![Src { reg: r.clone(), swz: [0, 1, 2, 3], neg: false }]));
+                let src = Src { reg: r.clone(), swz: [0, 1, 2, 3], neg: false };
+                out.push(inst("MOV", Reg::Temp(t), 15, vec![src], &i));
                 for s in i.srcs.iter_mut().filter(|s| s.reg == r) {
                     s.reg = Reg::Temp(t);
                 }
@@ -287,6 +293,8 @@ pub fn emit_nv(p: &Program, plan: &Plan) -> Result<NvPrograms, String> {
         vertex_counts: NvCounts::default(),
         fragment_counts: NvCounts::default(),
         vertex_constants: Vec::new(),
+        vertex_lines: Vec::new(),
+        fragment_lines: Vec::new(),
     };
     for s in select(p, plan)? {
         let fp = s.stage == Level::Fragment;
@@ -332,16 +340,21 @@ pub fn emit_nv(p: &Program, plan: &Plan) -> Result<NvPrograms, String> {
                 progs.vertex_constants.push((r, values(c)));
             }
         }
+        let mut lines = vec![None; o.lines().count()];
         for i in &insts {
             writeln!(o, "{}", line(i, fp, locals).map_err(ctx)?).ok();
+            lines.push(i.span);
         }
         o.push_str("END\n");
+        lines.push(None);
         if fp {
             progs.fragment = o;
             progs.fragment_counts = counts;
+            progs.fragment_lines = lines;
         } else {
             progs.vertex = o;
             progs.vertex_counts = counts;
+            progs.vertex_lines = lines;
         }
     }
     Ok(progs)

@@ -95,7 +95,8 @@ mod tests {
     fn finds_the_call_and_argument_under_the_cursor() {
         let t = "x = mix(a, f(b, c), ";
         assert_eq!(call_at(t, t.len()), Some(("mix", 2)));
-        assert_eq!(call_at(t, 14), Some(("f", 1)));
+        assert_eq!(call_at(t, 15), Some(("f", 1)));
+        assert_eq!(call_at(t, 14), Some(("f", 0)));
         assert_eq!(call_at("x = {1, 2", 9), None);
         assert_eq!(call_at("(a, b", 5), None);
         assert_eq!(call_at("é(", 3), None, "not a name");
