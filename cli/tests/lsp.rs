@@ -417,6 +417,29 @@ fn navigation_references_and_rename_across_the_workspace() {
 }
 
 #[test]
+fn editing_an_included_buffer_updates_its_includers() {
+    let (dir, u, a) = library_workspace("deps");
+    let (mut c, _) = started(json!({}), Value::Null);
+    let lib_path = dir.join("lib.rtsl");
+    let lib = uri(&lib_path);
+    c.open(&u, &a);
+    assert_eq!(c.diagnostics(&u)["params"]["diagnostics"], json!([]));
+    c.open(&lib, &std::fs::read_to_string(&lib_path).unwrap());
+    // Opening the library republishes its includer (now reading the buffer).
+    assert_eq!(c.diagnostics(&u)["params"]["diagnostics"], json!([]));
+    // Renaming the function in the (unsaved) library breaks the includer.
+    c.notify("textDocument/didChange", json!({"textDocument": {"uri": lib, "version": 1}, "contentChanges": [{"range": {"start": {"line": 1, "character": 6}, "end": {"line": 1, "character": 12}}, "text": "scale3"}]}));
+    let d = c.diagnostics(&u);
+    let codes: Vec<&str> =
+        d["params"]["diagnostics"].as_array().unwrap().iter().map(|d| d["code"].as_str().unwrap()).collect();
+    assert_eq!(codes, ["name-undefined-function", "name-undefined-function"], "{d}");
+    // Closing the buffer: the includer reads the file on disk again.
+    c.notify("textDocument/didClose", json!({"textDocument": doc(&lib)}));
+    assert_eq!(c.diagnostics(&u)["params"]["diagnostics"], json!([]));
+    c.shutdown();
+}
+
+#[test]
 fn structure_folding_and_selection() {
     let (mut c, _) = started(json!({}), Value::Null);
     let text = example("flame.rtsl");
@@ -473,6 +496,39 @@ fn signature_help_and_include_completion() {
     let sig = &h["signatures"][h["activeSignature"].as_u64().unwrap() as usize];
     assert!(sig["label"].as_str().unwrap().starts_with("dot("), "{h}");
     assert!(sig["documentation"].is_string());
+    c.shutdown();
+}
+
+#[test]
+fn formatting_is_one_minimal_edit_and_refuses_broken_text() {
+    let (mut c, _) = started(json!({}), Value::Null);
+    let u = "file:///tmp/rtsl-lsp-fmt/s.rtsl";
+    let messy =
+        "// keep me\nsurface shader float4 s(float4 uv){\nfloat4 n=normalize( uv ) ;// and me\n\n\n   return n;}\n";
+    c.open(u, messy);
+    let opts = json!({"tabSize": 4, "insertSpaces": true});
+    let r = c.request("textDocument/formatting", json!({"textDocument": doc(u), "options": opts}));
+    let edits = &r["result"];
+    assert_eq!(edits.as_array().unwrap().len(), 1, "{r}");
+    let formatted = apply(messy, edits);
+    assert_eq!(formatted, rtsl_compiler::format::format(messy).unwrap(), "the same as `rtsl fmt`");
+    assert!(formatted.contains("// keep me") && formatted.contains("// and me"), "{formatted}");
+    assert!(edits[0]["range"]["start"]["line"].as_u64().unwrap() >= 1, "the unchanged first line is not rewritten");
+    // Formatting formatted text changes nothing.
+    c.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": u, "version": 1}, "contentChanges": [{"text": formatted}]}),
+    );
+    let r = c.request("textDocument/formatting", json!({"textDocument": doc(u), "options": opts}));
+    assert_eq!(r["result"], json!([]));
+    // Broken text is refused with the reason, not mangled.
+    c.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": u, "version": 2}, "contentChanges": [{"text": "surface shader float4 s( {"}]}),
+    );
+    let r = c.request("textDocument/formatting", json!({"textDocument": doc(u), "options": opts}));
+    assert_eq!(r["error"]["code"], -32803, "{r}");
+    assert!(r["error"]["message"].as_str().unwrap().contains("line 1"), "{r}");
     c.shutdown();
 }
 
@@ -588,6 +644,24 @@ fn configuration_drives_lens_limits_and_bindings() {
     let bad =
         d["params"]["diagnostics"].as_array().unwrap().iter().find(|d| d["code"] == "bind-unknown-light").cloned();
     assert!(bad.unwrap()["message"].as_str().unwrap().starts_with("configured binding: no light shader"), "{d}");
+    c.shutdown();
+}
+
+#[test]
+fn a_limit_overrun_of_the_configured_profile_is_a_diagnostic() {
+    let (mut c, _) = started(json!({}), json!({"rtsl": {"profile": "arb"}}));
+    let text = example("flame.rtsl");
+    let u = "file:///tmp/rtsl-lsp-limit/flame.rtsl";
+    c.open(u, &text);
+    let d = c.diagnostics(u);
+    let over: Vec<&Value> =
+        d["params"]["diagnostics"].as_array().unwrap().iter().filter(|d| d["code"] == "limit-profile").collect();
+    assert!(!over.is_empty(), "{d}");
+    assert_eq!(over[0]["range"]["start"], pos(&text, "flame (", 0), "on the shader's name");
+    assert!(over[0]["message"].as_str().unwrap().contains("`arb` allows"), "{d}");
+    // The same file on nv30 (the default) fits.
+    c.notify("workspace/didChangeConfiguration", json!({"settings": {"rtsl": {"profile": "nv30"}}}));
+    assert_eq!(c.diagnostics(u)["params"]["diagnostics"], json!([]));
     c.shutdown();
 }
 

@@ -41,6 +41,9 @@ pub struct State {
     /// The client pulls diagnostics (`textDocument/diagnostic`): don't push.
     pub pull: bool,
     cache: RefCell<VecDeque<(PathBuf, u64, Rc<Snapshot>)>>,
+    /// The files each open document's last analysis read (itself included):
+    /// a change to one of them changes that document's diagnostics.
+    deps: RefCell<HashMap<PathBuf, Vec<PathBuf>>>,
     /// The last semantic tokens sent per document, for deltas.
     pub tokens: RefCell<HashMap<PathBuf, (String, Vec<SemanticToken>)>>,
     pub next_result: std::cell::Cell<u64>,
@@ -54,6 +57,7 @@ impl State {
             enc,
             pull,
             cache: RefCell::new(VecDeque::new()),
+            deps: RefCell::new(HashMap::new()),
             tokens: RefCell::new(HashMap::new()),
             next_result: std::cell::Cell::new(1),
         }
@@ -85,6 +89,8 @@ impl State {
         let text = self.docs.get(path)?.text.clone();
         drop(cache);
         let s = Rc::new(self.analyse_text(path, text));
+        let files = s.a.sources.files().map(|(_, f)| f.path.clone()).collect();
+        self.deps.borrow_mut().insert(path.to_path_buf(), files);
         let mut cache = self.cache.borrow_mut();
         cache.retain(|(p, g, _)| p != path && *g == gen);
         cache.push_front((path.to_path_buf(), gen, s.clone()));
@@ -158,6 +164,21 @@ fn publish(conn: &Connection, state: &State, path: &Path) {
     );
 }
 
+/// Publishes for the open documents (other than `changed`) whose last
+/// analysis read `changed`.
+fn publish_dependents(conn: &Connection, state: &State, changed: &Path) {
+    let dependents: Vec<PathBuf> = state
+        .deps
+        .borrow()
+        .iter()
+        .filter(|(d, files)| d.as_path() != changed && files.iter().any(|f| f == changed))
+        .map(|(d, _)| d.clone())
+        .collect();
+    for d in dependents {
+        publish(conn, state, &d);
+    }
+}
+
 fn publish_all(conn: &Connection, state: &State) {
     let paths: Vec<PathBuf> = state.docs.iter().map(|(p, _)| p.clone()).collect();
     for p in paths {
@@ -198,6 +219,7 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
                 let d = p.text_document;
                 state.docs.open(path.clone(), Document { uri: d.uri, text: d.text, version: d.version });
                 publish(conn, state, &path);
+                publish_dependents(conn, state, &path);
             }
         }
         DidChangeTextDocument::METHOD => {
@@ -206,6 +228,7 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
                 state.docs.change(&path, p.text_document.version, p.content_changes, state.enc);
                 if !superseded(queue, &p.text_document.uri) {
                     publish(conn, state, &path);
+                    publish_dependents(conn, state, &path);
                 }
             }
         }
@@ -214,6 +237,9 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
                 let path = convert::path(&p.text_document.uri);
                 state.docs.close(&path);
                 state.tokens.borrow_mut().remove(&path);
+                state.deps.borrow_mut().remove(&path);
+                // Includers now read the file from disk.
+                publish_dependents(conn, state, &path);
                 if !state.pull {
                     let params =
                         PublishDiagnosticsParams { uri: p.text_document.uri, diagnostics: Vec::new(), version: None };
