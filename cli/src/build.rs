@@ -4,7 +4,6 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::ValueEnum;
 use rtsl_compiler::backend::{artifacts, Artifact};
 use rtsl_compiler::binding::{bind_deformation, bind_lights};
 use rtsl_compiler::ir::build::LightBinding;
@@ -13,20 +12,11 @@ use rtsl_compiler::{analyze, ir, Analysis, FsLoader, Options};
 use crate::render;
 use rtsl_compiler::project;
 
-#[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
-pub enum BuildTarget {
-    /// One WGSL module with `vs_main` and `fs_main` (for wgpu).
-    Wgsl,
-    /// GLSL 4.50 (Vulkan) vertex and fragment shaders.
-    Glsl,
-    /// The stage IR, as text.
-    Ir,
-    /// The interface JSON (`rtsl.interface/1`).
-    Interface,
-    /// ARB_vertex_program and ARB_fragment_program assembly.
-    Arb,
-    /// NV_vertex_program2 (`!!VP2.0`) and NV_fragment_program (`!!FP1.0`).
-    Nv30,
+/// `--target`: the compiler's artifacts, with their descriptions as help.
+fn target_parser() -> impl clap::builder::TypedValueParser<Value = Artifact> {
+    use clap::builder::TypedValueParser;
+    let values = Artifact::ALL.map(|a| clap::builder::PossibleValue::new(a.name()).help(a.describe()));
+    clap::builder::PossibleValuesParser::new(values).map(|s| Artifact::from_name(&s).unwrap_or(Artifact::Wgsl))
 }
 
 /// What to compile and with which bindings (shared by `build` and `cost`).
@@ -58,8 +48,8 @@ pub struct BuildArgs {
     #[command(flatten)]
     pub bind: BindArgs,
     /// What to produce.
-    #[arg(long, value_enum, default_value = "wgsl")]
-    target: BuildTarget,
+    #[arg(long, value_parser = target_parser(), default_value = "wgsl")]
+    target: Artifact,
     /// Write files into this directory instead of standard output.
     #[arg(short = 'o', long = "out-dir", value_name = "DIR")]
     out_dir: Option<PathBuf>,
@@ -144,7 +134,7 @@ pub fn run(args: &BuildArgs) -> ExitCode {
         Ok(x) => x,
         Err(code) => return code,
     };
-    let outputs = artifacts(&program, &a.sources, args.target.into());
+    let outputs = artifacts(&program, &a.sources, args.target);
     match &args.out_dir {
         None => {
             for (i, (name, text)) in outputs.iter().enumerate() {
@@ -170,17 +160,4 @@ pub fn run(args: &BuildArgs) -> ExitCode {
         }
     }
     ExitCode::SUCCESS
-}
-
-impl From<BuildTarget> for Artifact {
-    fn from(t: BuildTarget) -> Artifact {
-        match t {
-            BuildTarget::Wgsl => Artifact::Wgsl,
-            BuildTarget::Glsl => Artifact::Glsl,
-            BuildTarget::Ir => Artifact::Ir,
-            BuildTarget::Interface => Artifact::Interface,
-            BuildTarget::Arb => Artifact::Arb,
-            BuildTarget::Nv30 => Artifact::Nv30,
-        }
-    }
 }

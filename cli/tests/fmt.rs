@@ -36,17 +36,12 @@ fn rtsl(dir: &Path, args: &[&str], input: &str) -> Run {
     }
 }
 
-/// A fresh, empty directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fmt").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+#[path = "support/scratch.rs"]
+mod support;
+use support::write;
 
-fn write(path: &Path, text: &str) {
-    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-    std::fs::write(path, text).unwrap();
+fn scratch(name: &str) -> PathBuf {
+    support::scratch("fmt", name)
 }
 
 fn read(path: &Path) -> String {

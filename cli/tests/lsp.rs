@@ -19,12 +19,11 @@ fn example(name: &str) -> String {
     std::fs::read_to_string(examples().join(name)).unwrap()
 }
 
-/// A fresh directory for one test.
+#[path = "support/scratch.rs"]
+mod support;
+
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("rtsl-lsp-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    support::scratch("lsp", name)
 }
 
 fn uri(p: &Path) -> String {

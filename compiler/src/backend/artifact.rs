@@ -7,17 +7,11 @@ use crate::source::SourceMap;
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub enum Artifact {
-    /// One WGSL module with `vs_main` and `fs_main`.
     Wgsl,
-    /// GLSL 4.50 vertex and fragment shaders.
     Glsl,
-    /// The stage IR as text.
     Ir,
-    /// `rtsl.interface/1` JSON.
     Interface,
-    /// ARB_vertex_program / ARB_fragment_program.
     Arb,
-    /// NV_vertex_program2 / NV_fragment_program.
     Nv30,
 }
 
@@ -33,6 +27,17 @@ impl Artifact {
             Artifact::Interface => "interface",
             Artifact::Arb => "arb",
             Artifact::Nv30 => "nv30",
+        }
+    }
+
+    pub fn describe(self) -> &'static str {
+        match self {
+            Artifact::Wgsl => "One WGSL module with `vs_main` and `fs_main` (for wgpu)",
+            Artifact::Glsl => "GLSL 4.50 (Vulkan) vertex and fragment shaders",
+            Artifact::Ir => "The stage IR, as text",
+            Artifact::Interface => "The interface JSON (`rtsl.interface/1`)",
+            Artifact::Arb => "ARB_vertex_program and ARB_fragment_program assembly",
+            Artifact::Nv30 => "NV_vertex_program2 (`!!VP2.0`) and NV_fragment_program (`!!FP1.0`)",
         }
     }
 
