@@ -620,7 +620,7 @@ fn configuration_drives_lens_limits_and_bindings() {
     c.send(json!({"jsonrpc": "2.0", "id": req["id"], "result": [null]}));
     c.open(&u, &text);
     // rtsl.toml: the arb profile, one simple_light, a fragment budget.
-    let d = c.diagnostics(&u);
+    let d = c.diagnostics_with(&u, "budget-exceeded");
     let codes: Vec<&str> =
         d["params"]["diagnostics"].as_array().unwrap().iter().map(|d| d["code"].as_str().unwrap()).collect();
     assert_eq!(codes, ["budget-exceeded"], "{d}");
@@ -632,8 +632,8 @@ fn configuration_drives_lens_limits_and_bindings() {
         "workspace/didChangeConfiguration",
         json!({"settings": {"rtsl": {"profile": "nv30", "lights": ["simple_light:ac=1", "simple_light:ac=2"]}}}),
     );
-    let d = c.diagnostics(&u);
-    assert_eq!(d["params"]["diagnostics"][0]["code"], "budget-exceeded");
+    let d = c.diagnostics_with(&u, "budget-exceeded");
+    assert!(d["params"]["diagnostics"][0]["message"].as_str().unwrap().contains("(nv30)"), "{d}");
     let lens = c.request("textDocument/codeLens", json!({"textDocument": doc(&u)}));
     let two = lens["result"][0]["command"]["title"].as_str().unwrap().to_string();
     assert!(two.starts_with("nv30 · 2 lights (simple_light, simple_light): vertex "), "{two}");
@@ -652,7 +652,8 @@ fn a_limit_overrun_of_the_configured_profile_is_a_diagnostic() {
     let text = example("flame.rtsl");
     let u = "file:///tmp/rtsl-lsp-limit/flame.rtsl";
     c.open(u, &text);
-    let d = c.diagnostics(u);
+    assert_eq!(c.diagnostics(u)["params"]["diagnostics"], json!([]), "the analysis at once, limits when idle");
+    let d = c.diagnostics_with(u, "limit-profile");
     let over: Vec<&Value> =
         d["params"]["diagnostics"].as_array().unwrap().iter().filter(|d| d["code"] == "limit-profile").collect();
     assert!(!over.is_empty(), "{d}");
@@ -661,6 +662,26 @@ fn a_limit_overrun_of_the_configured_profile_is_a_diagnostic() {
     // The same file on nv30 (the default) fits.
     c.notify("workspace/didChangeConfiguration", json!({"settings": {"rtsl": {"profile": "nv30"}}}));
     assert_eq!(c.diagnostics(u)["params"]["diagnostics"], json!([]));
+    // Typing keeps the limit problems in place (moved with the shader's
+    // name) until they are recomputed: no flicker.
+    c.notify("workspace/didChangeConfiguration", json!({"settings": {"rtsl": {"profile": "arb"}}}));
+    let before = c.diagnostics_with(u, "limit-profile")["params"]["diagnostics"].clone();
+    c.notify("textDocument/didChange", json!({"textDocument": {"uri": u, "version": 5}, "contentChanges": [{"range": {"start": {"line": 0, "character": 0}, "end": {"line": 0, "character": 0}}, "text": "\n"}]}));
+    let d = c.diagnostics(u);
+    let moved: Vec<Value> = before
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| {
+            let mut x = x.clone();
+            for end in ["start", "end"] {
+                x["range"][end]["line"] = json!(x["range"][end]["line"].as_u64().unwrap() + 1);
+            }
+            x
+        })
+        .collect();
+    assert_eq!(d["params"]["version"], 5);
+    assert_eq!(d["params"]["diagnostics"], json!(moved));
     c.shutdown();
 }
 

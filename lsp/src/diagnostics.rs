@@ -39,7 +39,9 @@ fn convert(cx: &Ctx, d: &rtsl_compiler::Diagnostic, range: Range, prefix: &str) 
     }
 }
 
-pub fn diagnostics(cx: &Ctx) -> Vec<Diagnostic> {
+/// Everything but the profile's limits: the analysis, binding and
+/// configuration problems (cheap: no lowering).
+pub fn analysis(cx: &Ctx) -> Vec<Diagnostic> {
     let conv = cx.conv();
     let top = Range::default();
     let mut out: Vec<Diagnostic> =
@@ -59,6 +61,37 @@ pub fn diagnostics(cx: &Ctx) -> Vec<Diagnostic> {
             ..Diagnostic::default()
         });
     }
-    out.extend(cx.s.limits().iter().map(|d| convert(cx, d, conv.range(d.primary.span), "")));
+    out
+}
+
+/// Limit and budget problems of the configured profile (lowers and costs
+/// every surface shader), each with the name of its shader.
+pub fn limits(cx: &Ctx) -> Vec<(String, Diagnostic)> {
+    let conv = cx.conv();
+    cx.s.limits()
+        .iter()
+        .map(|d| (cx.a.sources.slice(d.primary.span).to_string(), convert(cx, d, conv.range(d.primary.span), "")))
+        .collect()
+}
+
+/// Earlier limit problems moved onto the current position of their
+/// shader's name (dropped while the file has errors or the shader is gone).
+pub fn reanchor(cx: &Ctx, old: &[(String, Diagnostic)]) -> Vec<Diagnostic> {
+    if cx.a.errors() > 0 {
+        return Vec::new();
+    }
+    let conv = cx.conv();
+    old.iter()
+        .filter_map(|(shader, d)| {
+            let f = cx.a.ast.functions.iter().find(|f| f.span.file == cx.a.root && f.name.name == *shader)?;
+            Some(Diagnostic { range: conv.range(f.name.span), ..d.clone() })
+        })
+        .collect()
+}
+
+/// All of them, for a pull request.
+pub fn all(cx: &Ctx) -> Vec<Diagnostic> {
+    let mut out = analysis(cx);
+    out.extend(limits(cx).into_iter().map(|(_, d)| d));
     out
 }

@@ -210,7 +210,7 @@ pub fn request(state: &State, req: &Request) -> Reply {
                     },
                 ))));
             }
-            let items = state.with(&uri, crate::diagnostics::diagnostics).unwrap_or_default();
+            let items = state.with(&uri, crate::diagnostics::all).unwrap_or_default();
             json(Some(DocumentDiagnosticReportResult::Report(DocumentDiagnosticReport::Full(
                 RelatedFullDocumentDiagnosticReport {
                     related_documents: None,

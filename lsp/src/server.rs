@@ -44,6 +44,10 @@ pub struct State {
     /// The files each open document's last analysis read (itself included):
     /// a change to one of them changes that document's diagnostics.
     deps: RefCell<HashMap<PathBuf, Vec<PathBuf>>>,
+    /// The limit problems last published per document (shader, diagnostic).
+    limits: RefCell<HashMap<PathBuf, Vec<(String, lsp_types::Diagnostic)>>>,
+    /// Documents whose limits are to be recomputed once the queue is empty.
+    stale_limits: RefCell<Vec<PathBuf>>,
     /// The last semantic tokens sent per document, for deltas.
     pub tokens: RefCell<HashMap<PathBuf, (String, Vec<SemanticToken>)>>,
     pub next_result: std::cell::Cell<u64>,
@@ -58,6 +62,8 @@ impl State {
             pull,
             cache: RefCell::new(VecDeque::new()),
             deps: RefCell::new(HashMap::new()),
+            limits: RefCell::new(HashMap::new()),
+            stale_limits: RefCell::new(Vec::new()),
             tokens: RefCell::new(HashMap::new()),
             next_result: std::cell::Cell::new(1),
         }
@@ -150,18 +156,58 @@ fn send_notification<P: serde::Serialize>(conn: &Connection, method: &str, param
     let _ = conn.sender.send(Message::Notification(Notification::new(method.to_string(), params)));
 }
 
+fn send_diagnostics(conn: &Connection, uri: Uri, version: i32, diagnostics: Vec<lsp_types::Diagnostic>) {
+    let params = PublishDiagnosticsParams { uri, diagnostics, version: Some(version) };
+    send_notification(conn, PublishDiagnostics::METHOD, params);
+}
+
+/// Publishes a document's diagnostics at once, with its earlier limit
+/// problems carried over; the limits themselves (which lower and cost every
+/// shader) are recomputed when the server is idle, see [`refresh_limits`].
 fn publish(conn: &Connection, state: &State, path: &Path) {
     if state.pull {
         return;
     }
     let Some(doc) = state.docs.get(path) else { return };
     let (uri, version) = (doc.uri.clone(), doc.version);
-    let diagnostics = state.with(&uri, crate::diagnostics::diagnostics).unwrap_or_default();
-    send_notification(
-        conn,
-        PublishDiagnostics::METHOD,
-        PublishDiagnosticsParams { uri, diagnostics, version: Some(version) },
-    );
+    let old = state.limits.borrow().get(path).cloned().unwrap_or_default();
+    let diagnostics = state
+        .with(&uri, |cx| {
+            let mut d = crate::diagnostics::analysis(cx);
+            d.extend(crate::diagnostics::reanchor(cx, &old));
+            d
+        })
+        .unwrap_or_default();
+    send_diagnostics(conn, uri, version, diagnostics);
+    let mut stale = state.stale_limits.borrow_mut();
+    if !stale.iter().any(|p| p == path) {
+        stale.push(path.to_path_buf());
+    }
+}
+
+/// Recomputes the limit problems of documents changed since, publishing
+/// again where they differ from what was published.
+fn refresh_limits(conn: &Connection, state: &State) {
+    let stale: Vec<PathBuf> = std::mem::take(&mut *state.stale_limits.borrow_mut());
+    for path in stale {
+        let Some(doc) = state.docs.get(&path) else { continue };
+        let (uri, version) = (doc.uri.clone(), doc.version);
+        let old = state.limits.borrow().get(&path).cloned().unwrap_or_default();
+        let Some((published, new, all)) = state.with(&uri, |cx| {
+            let new = crate::diagnostics::limits(cx);
+            let mut all = crate::diagnostics::analysis(cx);
+            let published = crate::diagnostics::reanchor(cx, &old);
+            all.extend(new.iter().map(|(_, d)| d.clone()));
+            (published, new, all)
+        }) else {
+            continue;
+        };
+        let now: Vec<lsp_types::Diagnostic> = new.iter().map(|(_, d)| d.clone()).collect();
+        state.limits.borrow_mut().insert(path.clone(), new);
+        if now != published {
+            send_diagnostics(conn, uri, version, all);
+        }
+    }
 }
 
 /// Publishes for the open documents (other than `changed`) whose last
@@ -238,6 +284,7 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
                 state.docs.close(&path);
                 state.tokens.borrow_mut().remove(&path);
                 state.deps.borrow_mut().remove(&path);
+                state.limits.borrow_mut().remove(&path);
                 // Includers now read the file from disk.
                 publish_dependents(conn, state, &path);
                 if !state.pull {
@@ -261,6 +308,7 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
                 state.ws.folders.retain(|f| !removed.contains(f));
                 state.ws.folders.extend(p.event.added.iter().map(|f| convert::path(&f.uri)));
                 state.docs.generation += 1;
+                state.limits.borrow_mut().clear();
                 publish_all(conn, state);
             }
         }
@@ -275,6 +323,8 @@ fn apply_settings(conn: &Connection, state: &mut State, s: Settings) {
     if s != state.ws.settings {
         state.ws.settings = s;
         state.docs.generation += 1;
+        // Limits of another profile or binding are not carried over.
+        state.limits.borrow_mut().clear();
         publish_all(conn, state);
     }
 }
@@ -327,20 +377,44 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
     if wants_config {
         request_configuration(conn);
     }
+    // lsp-server hands messages over one at a time (a rendezvous channel):
+    // a thread drains it into an unbounded one, so that what the client has
+    // sent is seen at once (changes superseded, requests cancelled).
+    let (tx, rx) = std::sync::mpsc::channel();
+    let incoming = conn.receiver.clone();
+    std::thread::spawn(move || {
+        for m in incoming {
+            if tx.send(m).is_err() {
+                break;
+            }
+        }
+    });
     let mut queue: VecDeque<Message> = VecDeque::new();
+    let mut shut_down = false;
     loop {
+        queue.extend(rx.try_iter());
+        if queue.is_empty() && !state.pull {
+            let _ = catch_unwind(AssertUnwindSafe(|| refresh_limits(conn, &state)));
+        }
         if queue.is_empty() {
-            match conn.receiver.recv() {
+            match rx.recv() {
                 Ok(m) => queue.push_back(m),
                 Err(_) => return Ok(()),
             }
         }
-        queue.extend(conn.receiver.try_iter());
+        queue.extend(rx.try_iter());
         let Some(msg) = queue.pop_front() else { continue };
         match msg {
             Message::Request(req) => {
-                if conn.handle_shutdown(&req).map_err(|e| e.to_string())? {
-                    return Ok(());
+                if shut_down {
+                    let resp = Response::new_err(req.id, ErrorCode::InvalidRequest as i32, "shut down".to_string());
+                    let _ = conn.sender.send(Message::Response(resp));
+                    continue;
+                }
+                if req.method == "shutdown" {
+                    shut_down = true;
+                    let _ = conn.sender.send(Message::Response(Response::new_ok(req.id, ())));
+                    continue;
                 }
                 if let Some(i) = queue.iter().position(|m| cancels(m, &req.id)) {
                     queue.remove(i);
@@ -356,6 +430,9 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
                     Err((code, msg)) => Response::new_err(req.id.clone(), code as i32, msg),
                 };
                 let _ = conn.sender.send(Message::Response(resp));
+            }
+            Message::Notification(n) if n.method == "exit" => {
+                return if shut_down { Ok(()) } else { Err("exit before shutdown".to_string()) };
             }
             Message::Notification(n) => {
                 let _ = catch_unwind(AssertUnwindSafe(|| notification(conn, &mut state, n, &mut queue)));

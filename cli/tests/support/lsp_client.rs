@@ -105,6 +105,18 @@ impl Client {
         self.wait(|m| m["method"] == "textDocument/publishDiagnostics" && m["params"]["uri"] == uri)
     }
 
+    /// The next diagnostics published for `uri` that hold one with `code`
+    /// (limit and budget problems follow the others once the server is idle).
+    /// Earlier publications for `uri` are dropped.
+    pub fn diagnostics_with(&mut self, uri: &str, code: &str) -> Value {
+        loop {
+            let m = self.diagnostics(uri);
+            if m["params"]["diagnostics"].as_array().is_some_and(|d| d.iter().any(|d| d["code"] == code)) {
+                return m;
+            }
+        }
+    }
+
     pub fn initialize(&mut self, capabilities: Value, options: Value) -> Value {
         let init = self.request(
             "initialize",

@@ -268,6 +268,18 @@ fn infer_probing(ast: &Ast, sema: &Sema, diags: &mut Vec<Diagnostic>, probe: Opt
     // Light shaders first: a bound light's result is `Cl`.
     let mut order: Vec<FnId> = ast.fn_ids().filter(|&f| ast.function(f).kind.is_shader()).collect();
     order.sort_by_key(|&f| ast.function(f).kind != FnKind::LightShader);
+    // A probe inside a shader needs only that shader (each is analysed with
+    // the default binding, independently of the others).
+    if let Some(e) = probe {
+        let at = ast.expr(e).span;
+        let inside = |f: &FnId| {
+            let s = ast.function(*f).span;
+            s.file == at.file && s.start <= at.start && at.end <= s.end
+        };
+        if let Some(&f) = order.iter().find(|f| inside(f)) {
+            order = vec![f];
+        }
+    }
     // Each shader reports the depth limit; uncalled functions (those past
     // where a shader's analysis stopped, too) report it once in all.
     let mut depth_reported = false;
@@ -280,6 +292,9 @@ fn infer_probing(ast: &Ast, sema: &Sema, diags: &mut Vec<Diagnostic>, probe: Opt
         called = ev.called;
         depth_reported |= ev.depth_reported;
         fix = (ev.fix_work, ev.fix_budget, ev.fix_reported);
+    }
+    if probe.is_some() && table.chain_freq.is_some() {
+        return table;
     }
     for f in ast.fn_ids() {
         if !called[f.0 as usize] && !ast.function(f).kind.is_shader() {
