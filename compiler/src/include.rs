@@ -97,8 +97,29 @@ pub fn load_with(
     include_dirs: &[PathBuf],
     diags: &mut Vec<Diagnostic>,
 ) -> Loaded {
-    let mut l =
-        Loading { loader, include_dirs, sources: SourceMap::new(), ast: Ast::default(), ids: Vec::new(), diags };
+    load_reusing(root_path, root_text, extra, loader, include_dirs, diags, None).0
+}
+
+/// As [`load_with`], reparsing the root incrementally from `old_tree` (see
+/// [`syntax::parse_file_reusing`]); returns the root's new tree.
+pub fn load_reusing(
+    root_path: &Path,
+    root_text: String,
+    extra: &[PathBuf],
+    loader: &dyn Loader,
+    include_dirs: &[PathBuf],
+    diags: &mut Vec<Diagnostic>,
+    old_tree: Option<&tree_sitter::Tree>,
+) -> (Loaded, Option<tree_sitter::Tree>) {
+    let mut l = Loading {
+        loader,
+        include_dirs,
+        sources: SourceMap::new(),
+        ast: Ast::default(),
+        ids: Vec::new(),
+        diags,
+        root_tree: (old_tree, None),
+    };
     let identity = loader.resolve(root_path).unwrap_or_else(|| root_path.to_path_buf());
     let root = l.sources.add(root_path, root_text);
     l.ids.push(identity.clone());
@@ -108,7 +129,8 @@ pub fn load_with(
     for e in extra {
         l.include(Path::new(""), &e.display().to_string(), span, &mut chain);
     }
-    Loaded { sources: l.sources, ast: l.ast, root }
+    let tree = l.root_tree.1.take();
+    (Loaded { sources: l.sources, ast: l.ast, root }, tree)
 }
 
 struct Loading<'a> {
@@ -119,12 +141,20 @@ struct Loading<'a> {
     /// Canonical identity of each loaded file, by FileId.
     ids: Vec<PathBuf>,
     diags: &'a mut Vec<Diagnostic>,
+    /// The root's earlier tree in, its new one out.
+    root_tree: (Option<&'a tree_sitter::Tree>, Option<tree_sitter::Tree>),
 }
 
 impl Loading<'_> {
     fn file(&mut self, id: FileId, chain: &mut Vec<PathBuf>) {
         let text = std::mem::take(self.sources.get_mut_text(id));
-        let parsed = syntax::parse_file(id, &text, &mut self.ast, self.diags);
+        let parsed = if id == FileId(0) {
+            let (parsed, tree) = syntax::parse_file_reusing(id, &text, &mut self.ast, self.diags, self.root_tree.0);
+            self.root_tree.1 = tree;
+            parsed
+        } else {
+            syntax::parse_file(id, &text, &mut self.ast, self.diags)
+        };
         self.sources.set_text(id, text);
         let dir = self.sources.get(id).path.parent().map(Path::to_path_buf).unwrap_or_default();
         for inc in parsed.includes {

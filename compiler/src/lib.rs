@@ -55,8 +55,22 @@ pub struct Analysis {
 }
 
 pub fn analyze(path: &Path, text: String, loader: &dyn Loader, options: &Options) -> Analysis {
+    analyze_reusing(path, text, loader, options, None).0
+}
+
+/// As [`analyze`], reparsing the root incrementally from `old_tree` (the
+/// tree this returned for an earlier text, `edit`ed since to this one);
+/// returns the root's new tree for the next edit. Editors use it.
+pub fn analyze_reusing(
+    path: &Path,
+    text: String,
+    loader: &dyn Loader,
+    options: &Options,
+    old_tree: Option<&tree_sitter::Tree>,
+) -> (Analysis, Option<tree_sitter::Tree>) {
     let mut diags = Vec::new();
-    let loaded = include::load_with(path, text, &options.light_files, loader, &options.include_dirs, &mut diags);
+    let (loaded, tree) =
+        include::load_reusing(path, text, &options.light_files, loader, &options.include_dirs, &mut diags, old_tree);
     // A file that could not be loaded or parsed may declare any name: names
     // are then not reported as undefined, which would only be a cascade.
     let mut incomplete = false;
@@ -82,7 +96,7 @@ pub fn analyze(path: &Path, text: String, loader: &dyn Loader, options: &Options
     }
     let freq = check::freq::infer(&loaded.ast, &sema, &mut diags);
     diagnostic::sort_and_dedup(&mut diags);
-    Analysis { sources: loaded.sources, root: loaded.root, ast: loaded.ast, sema, freq, diagnostics: diags }
+    (Analysis { sources: loaded.sources, root: loaded.root, ast: loaded.ast, sema, freq, diagnostics: diags }, tree)
 }
 
 /// Analyses a single in-memory file (no includes resolve).
@@ -157,5 +171,75 @@ impl Analysis {
             return Err(diags);
         }
         Ok(ir::build::build(self, shader, lights, deformation, &table))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The byte/point edit tree-sitter needs for replacing `start..end`.
+    fn edit(text: &str, start: usize, end: usize, new: &str) -> tree_sitter::InputEdit {
+        let point = |t: &str, o: usize| tree_sitter::Point {
+            row: t[..o].matches('\n').count(),
+            column: o - t[..o].rfind('\n').map_or(0, |i| i + 1),
+        };
+        let mut after = text.to_string();
+        after.replace_range(start..end, new);
+        tree_sitter::InputEdit {
+            start_byte: start,
+            old_end_byte: end,
+            new_end_byte: start + new.len(),
+            start_position: point(text, start),
+            old_end_position: point(text, end),
+            new_end_position: point(&after, start + new.len()),
+        }
+    }
+
+    #[test]
+    fn incremental_reparse_gives_the_fresh_analysis() {
+        let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/flame.rtsl"));
+        let mut text = std::fs::read_to_string(path).unwrap();
+        let (_, mut tree) = analyze_reusing(path, text.clone(), &FsLoader, &Options::default(), None);
+        // Valid edits (reused subtrees), then broken ones (parsed afresh),
+        // then back: each analysis equals a fresh one.
+        let edits: &[(&str, &str)] = &[
+            ("float u = uv[0];", "float u = uv[1];"),
+            ("time*0.2", "time * 0.25"),
+            ("// Animate", "// Animate faster"),
+            ("float v = uv[1];", "float v = uv[1]"),
+            ("float v = uv[1]", "float v = uv[1];"),
+            ("return", "retrun"),
+        ];
+        for (from, to) in edits {
+            let start = text.find(from).unwrap();
+            let e = edit(&text, start, start + from.len(), to);
+            if let Some(t) = tree.as_mut() {
+                t.edit(&e);
+            }
+            text.replace_range(start..start + from.len(), to);
+            let (a, t) = analyze_reusing(path, text.clone(), &FsLoader, &Options::default(), tree.as_ref());
+            let fresh = analyze(path, text.clone(), &FsLoader, &Options::default());
+            let key = |a: &Analysis| -> Vec<String> {
+                a.diagnostics
+                    .iter()
+                    .map(|d| format!("{} {:?} {}", d.code.as_str(), d.primary.span, d.message))
+                    .collect()
+            };
+            assert_eq!(key(&a), key(&fresh), "after {from:?} -> {to:?}");
+            assert_eq!(format!("{:?}", a.ast), format!("{:?}", fresh.ast), "same AST after {from:?} -> {to:?}");
+            tree = t;
+        }
+    }
+
+    #[test]
+    fn provenance_explains_a_value_in_a_called_function() {
+        let text = "float h(float x) { return x * 2; }\nfloat unused(float x) { return x; }\nsurface shader float4 s(float4 uv) {\n    float y = h(uv[0]);\n    return {y, y, y, 1};\n}\n";
+        let a = analyze_str(text);
+        let at = text.find("x * 2").unwrap() as u32;
+        let e = a.ast.exprs.iter().position(|e| e.span.start == at && e.span.end == at + 5).unwrap();
+        let chain = check::freq::provenance(&a.ast, &a.sema, syntax::ast::ExprId(e as u32));
+        let texts: Vec<&str> = chain.iter().map(|(_, t)| t.as_str()).collect();
+        assert!(texts.iter().any(|t| t.contains("`uv`") && t.contains("vertex")), "{texts:?}");
     }
 }

@@ -65,13 +65,17 @@ pub fn analysis(cx: &Ctx) -> Vec<Diagnostic> {
 }
 
 /// Limit and budget problems of the configured profile (lowers and costs
-/// every surface shader), each with the name of its shader.
-pub fn limits(cx: &Ctx) -> Vec<(String, Diagnostic)> {
+/// every surface shader), each with the name of its shader; `None` when
+/// `interrupted` stopped it.
+pub fn limits(cx: &Ctx, interrupted: &mut dyn FnMut() -> bool) -> Option<Vec<(String, Diagnostic)>> {
     let conv = cx.conv();
-    cx.s.limits()
-        .iter()
-        .map(|d| (cx.a.sources.slice(d.primary.span).to_string(), convert(cx, d, conv.range(d.primary.span), "")))
-        .collect()
+    let found = cx.s.limits(interrupted)?;
+    Some(
+        found
+            .iter()
+            .map(|d| (cx.a.sources.slice(d.primary.span).to_string(), convert(cx, d, conv.range(d.primary.span), "")))
+            .collect(),
+    )
 }
 
 /// Earlier limit problems moved onto the current position of their
@@ -92,6 +96,6 @@ pub fn reanchor(cx: &Ctx, old: &[(String, Diagnostic)]) -> Vec<Diagnostic> {
 /// All of them, for a pull request.
 pub fn all(cx: &Ctx) -> Vec<Diagnostic> {
     let mut out = analysis(cx);
-    out.extend(limits(cx).into_iter().map(|(_, d)| d));
+    out.extend(limits(cx, &mut || false).into_iter().flatten().map(|(_, d)| d));
     out
 }

@@ -1,10 +1,12 @@
 //! Open documents: text and version, changed in order by full or ranged
 //! (incremental) edits in the negotiated position encoding.
 
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use lsp_types::{TextDocumentContentChangeEvent, Uri};
+use tree_sitter::{InputEdit, Point, Tree};
 
 use crate::convert::{Encoding, Lines};
 
@@ -12,6 +14,23 @@ pub struct Document {
     pub uri: Uri,
     pub text: String,
     pub version: i32,
+    /// The syntax tree of the last analysis, edited along with the text
+    /// since, so that the next analysis reparses incrementally.
+    pub tree: RefCell<Option<Tree>>,
+}
+
+impl Document {
+    pub fn new(uri: Uri, text: String, version: i32) -> Document {
+        Document { uri, text, version, tree: RefCell::new(None) }
+    }
+}
+
+/// Row and byte column of a byte offset, as tree-sitter counts them.
+fn point(text: &str, offset: usize) -> Point {
+    let before = &text[..offset];
+    let row = before.matches('\n').count();
+    let column = offset - before.rfind('\n').map_or(0, |i| i + 1);
+    Point { row, column }
 }
 
 #[derive(Default)]
@@ -46,11 +65,32 @@ impl Documents {
         let Some(doc) = self.docs.get_mut(path) else { return };
         for c in changes {
             match c.range {
-                None => doc.text = c.text,
+                None => {
+                    doc.text = c.text;
+                    *doc.tree.get_mut() = None;
+                }
                 Some(r) => {
                     let lines = Lines::new(&doc.text);
                     let start = lines.offset(enc, r.start);
                     let end = lines.offset(enc, r.end).max(start);
+                    if let Some(tree) = doc.tree.get_mut() {
+                        let (start_position, old_end_position) = (point(&doc.text, start), point(&doc.text, end));
+                        let new_end_position = match c.text.rfind('\n') {
+                            Some(i) => Point {
+                                row: start_position.row + c.text.matches('\n').count(),
+                                column: c.text.len() - i - 1,
+                            },
+                            None => Point { row: start_position.row, column: start_position.column + c.text.len() },
+                        };
+                        tree.edit(&InputEdit {
+                            start_byte: start,
+                            old_end_byte: end,
+                            new_end_byte: start + c.text.len(),
+                            start_position,
+                            old_end_position,
+                            new_end_position,
+                        });
+                    }
                     doc.text.replace_range(start..end, &c.text);
                 }
             }
@@ -77,7 +117,7 @@ mod tests {
     fn ranged_edits_apply_in_order_in_either_encoding() {
         let mut d = Documents::default();
         let uri: Uri = "file:///t.rtsl".parse().unwrap();
-        d.open(PathBuf::from("/t.rtsl"), Document { uri, text: "a𝔵b\ncd\n".into(), version: 1 });
+        d.open(PathBuf::from("/t.rtsl"), Document::new(uri, "a𝔵b\ncd\n".into(), 1));
         let p = Path::new("/t.rtsl");
         // UTF-16: 𝔵 is two units, so column 3 is after it.
         d.change(p, 2, vec![edit(0, 3, 0, 4, "B"), edit(1, 0, 1, 1, "")], Encoding::Utf16);

@@ -41,6 +41,8 @@ pub struct State {
     /// The client pulls diagnostics (`textDocument/diagnostic`): don't push.
     pub pull: bool,
     cache: RefCell<VecDeque<(PathBuf, u64, Rc<Snapshot>)>>,
+    /// Documents holding a syntax tree for incremental reparsing, latest first.
+    treed: RefCell<VecDeque<PathBuf>>,
     /// The files each open document's last analysis read (itself included):
     /// a change to one of them changes that document's diagnostics.
     deps: RefCell<HashMap<PathBuf, Vec<PathBuf>>>,
@@ -61,6 +63,7 @@ impl State {
             enc,
             pull,
             cache: RefCell::new(VecDeque::new()),
+            treed: RefCell::new(VecDeque::new()),
             deps: RefCell::new(HashMap::new()),
             limits: RefCell::new(HashMap::new()),
             stale_limits: RefCell::new(Vec::new()),
@@ -77,9 +80,18 @@ impl State {
 
     /// Analyses `text` as if it were the document at `path`.
     pub fn analyse_text(&self, path: &Path, text: String) -> Snapshot {
+        self.analyse_reusing(path, text, None).0
+    }
+
+    fn analyse_reusing(
+        &self,
+        path: &Path,
+        text: String,
+        old: Option<&tree_sitter::Tree>,
+    ) -> (Snapshot, Option<tree_sitter::Tree>) {
         let config: Resolved = self.ws.resolve(path);
         let loader = GuardedLoader { docs: &self.docs, ws: &self.ws, config: &config, root: path };
-        Snapshot::new(path, text, &loader, config.clone())
+        Snapshot::new(path, text, &loader, config.clone(), old)
     }
 
     /// The current analysis of an open document (cached per generation).
@@ -92,9 +104,23 @@ impl State {
             cache.push_front(hit);
             return Some(s);
         }
-        let text = self.docs.get(path)?.text.clone();
+        let doc = self.docs.get(path)?;
         drop(cache);
-        let s = Rc::new(self.analyse_text(path, text));
+        let old = doc.tree.borrow_mut().take();
+        let (s, tree) = self.analyse_reusing(path, doc.text.clone(), old.as_ref());
+        *doc.tree.borrow_mut() = tree;
+        // Only the documents analysed last keep their trees (memory).
+        let mut treed = self.treed.borrow_mut();
+        treed.retain(|p| p != path);
+        treed.push_front(path.to_path_buf());
+        let keep = CACHE.min(treed.len());
+        for p in treed.split_off(keep) {
+            if let Some(d) = self.docs.get(&p) {
+                *d.tree.borrow_mut() = None;
+            }
+        }
+        drop(treed);
+        let s = Rc::new(s);
         let files = s.a.sources.files().map(|(_, f)| f.path.clone()).collect();
         self.deps.borrow_mut().insert(path.to_path_buf(), files);
         let mut cache = self.cache.borrow_mut();
@@ -186,22 +212,30 @@ fn publish(conn: &Connection, state: &State, path: &Path) {
 }
 
 /// Recomputes the limit problems of documents changed since, publishing
-/// again where they differ from what was published.
-fn refresh_limits(conn: &Connection, state: &State) {
-    let stale: Vec<PathBuf> = std::mem::take(&mut *state.stale_limits.borrow_mut());
-    for path in stale {
-        let Some(doc) = state.docs.get(&path) else { continue };
-        let (uri, version) = (doc.uri.clone(), doc.version);
-        let old = state.limits.borrow().get(&path).cloned().unwrap_or_default();
-        let Some((published, new, all)) = state.with(&uri, |cx| {
-            let new = crate::diagnostics::limits(cx);
-            let mut all = crate::diagnostics::analysis(cx);
-            let published = crate::diagnostics::reanchor(cx, &old);
-            all.extend(new.iter().map(|(_, d)| d.clone()));
-            (published, new, all)
-        }) else {
+/// again where they differ from what was published. Stops as soon as a
+/// message arrives (the rest is done at the next idle moment).
+fn refresh_limits(conn: &Connection, state: &State, interrupted: &mut dyn FnMut() -> bool) {
+    loop {
+        let Some(path) = state.stale_limits.borrow().first().cloned() else { return };
+        let Some(doc) = state.docs.get(&path) else {
+            state.stale_limits.borrow_mut().retain(|p| *p != path);
             continue;
         };
+        let (uri, version) = (doc.uri.clone(), doc.version);
+        let old = state.limits.borrow().get(&path).cloned().unwrap_or_default();
+        let found = state.with(&uri, |cx| {
+            let new = crate::diagnostics::limits(cx, interrupted)?;
+            let published = crate::diagnostics::reanchor(cx, &old);
+            let mut all = crate::diagnostics::analysis(cx);
+            all.extend(new.iter().map(|(_, d)| d.clone()));
+            Some((published, new, all))
+        });
+        let Some(found) = found else {
+            state.stale_limits.borrow_mut().retain(|p| *p != path);
+            continue;
+        };
+        let Some((published, new, all)) = found else { return };
+        state.stale_limits.borrow_mut().retain(|p| *p != path);
         let now: Vec<lsp_types::Diagnostic> = new.iter().map(|(_, d)| d.clone()).collect();
         state.limits.borrow_mut().insert(path.clone(), new);
         if now != published {
@@ -263,7 +297,7 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
             if let Ok(p) = serde_json::from_value::<lsp_types::DidOpenTextDocumentParams>(n.params) {
                 let path = convert::path(&p.text_document.uri);
                 let d = p.text_document;
-                state.docs.open(path.clone(), Document { uri: d.uri, text: d.text, version: d.version });
+                state.docs.open(path.clone(), Document::new(d.uri, d.text, d.version));
                 publish(conn, state, &path);
                 publish_dependents(conn, state, &path);
             }
@@ -394,7 +428,11 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
     loop {
         queue.extend(rx.try_iter());
         if queue.is_empty() && !state.pull {
-            let _ = catch_unwind(AssertUnwindSafe(|| refresh_limits(conn, &state)));
+            let mut interrupted = || {
+                queue.extend(rx.try_iter());
+                !queue.is_empty()
+            };
+            let _ = catch_unwind(AssertUnwindSafe(|| refresh_limits(conn, &state, &mut interrupted)));
         }
         if queue.is_empty() {
             match rx.recv() {

@@ -2,15 +2,17 @@
 //! bindings it was configured with, and (computed on first use) each
 //! surface shader's lowered program and cost on the configured profile.
 
-use std::cell::OnceCell;
+use std::cell::RefCell;
+use std::collections::HashMap;
 use std::path::Path;
+use std::rc::Rc;
 
 use rtsl_compiler::binding::{bind_deformation, bind_lights};
 use rtsl_compiler::cost::{Cost, Profile};
 use rtsl_compiler::ir::build::LightBinding;
 use rtsl_compiler::ir::Program;
 use rtsl_compiler::syntax::ast::{FnId, FnKind};
-use rtsl_compiler::{analyze, Analysis, Diagnostic, Loader};
+use rtsl_compiler::{analyze_reusing, Analysis, Diagnostic, Loader};
 
 use crate::config::Resolved;
 
@@ -30,54 +32,86 @@ pub struct Snapshot {
     pub profile: Option<Profile>,
     /// Binding and configuration problems (not in the root file).
     pub setup: Vec<Diagnostic>,
-    costs: OnceCell<Vec<ShaderCost>>,
+    costs: RefCell<HashMap<FnId, Option<Rc<ShaderCost>>>>,
 }
 
 impl Snapshot {
-    pub fn new(path: &Path, text: String, loader: &dyn Loader, config: Resolved) -> Snapshot {
-        let mut a = analyze(path, text, loader, &config.options);
+    /// Analyses `text`, reparsing from `old` (the document's edited tree)
+    /// when given; returns the new tree too.
+    pub fn new(
+        path: &Path,
+        text: String,
+        loader: &dyn Loader,
+        config: Resolved,
+        old: Option<&tree_sitter::Tree>,
+    ) -> (Snapshot, Option<tree_sitter::Tree>) {
+        let (mut a, tree) = analyze_reusing(path, text, loader, &config.options, old);
         let before = a.diagnostics.len();
         let lights = if config.lights.is_empty() { None } else { bind_lights(&mut a, &config.lights) };
         let deformation = config.deformation.as_deref().and_then(|d| bind_deformation(&mut a, "deformation", d));
         let setup = a.diagnostics.split_off(before);
         let profile = rtsl_compiler::cost::profile(&config.profile);
-        Snapshot {
+        let s = Snapshot {
             a,
             lights: lights.unwrap_or_else(|| vec![LightBinding::default_light()]),
             deformation,
             profile,
             setup,
             config,
-            costs: OnceCell::new(),
+            costs: RefCell::new(HashMap::new()),
+        };
+        (s, tree)
+    }
+
+    /// The surface shaders of the root file (none while it has errors or
+    /// the profile is unknown: nothing is lowered then).
+    fn surfaces(&self) -> Vec<FnId> {
+        if self.profile.is_none() || self.a.errors() > 0 {
+            return Vec::new();
         }
+        let root = self.a.root;
+        self.a
+            .shaders(FnKind::SurfaceShader)
+            .into_iter()
+            .filter(|&s| self.a.ast.function(s).span.file == root)
+            .collect()
     }
 
-    /// Each surface shader of the root file, lowered with the configured
-    /// bindings and measured (empty while the file has errors).
-    pub fn costs(&self) -> &[ShaderCost] {
-        self.costs.get_or_init(|| {
-            let (Some(prof), 0) = (&self.profile, self.a.errors()) else { return Vec::new() };
-            let mut out = Vec::new();
-            for s in self.a.shaders(FnKind::SurfaceShader) {
-                if self.a.ast.function(s).span.file != self.a.root {
-                    continue;
-                }
-                let Ok(program) = self.a.lower_with(s, &self.lights, self.deformation) else { continue };
-                let (cost, _) = rtsl_compiler::cost::measure(&program, prof, &self.a.sources);
-                out.push(ShaderCost { shader: s, program, cost });
-            }
-            out
-        })
+    /// One shader lowered with the configured bindings and measured
+    /// (computed once; `None` when it does not lower).
+    fn cost(&self, s: FnId) -> Option<Rc<ShaderCost>> {
+        if let Some(c) = self.costs.borrow().get(&s) {
+            return c.clone();
+        }
+        let prof = self.profile.as_ref()?;
+        let c = self.a.lower_with(s, &self.lights, self.deformation).ok().map(|program| {
+            let (cost, _) = rtsl_compiler::cost::measure(&program, prof, &self.a.sources);
+            Rc::new(ShaderCost { shader: s, program, cost })
+        });
+        self.costs.borrow_mut().insert(s, c.clone());
+        c
     }
 
-    /// Limit and budget problems of the configured profile.
-    pub fn limits(&self) -> Vec<Diagnostic> {
-        let Some(prof) = &self.profile else { return Vec::new() };
+    /// Every surface shader of the root file, lowered and measured.
+    pub fn costs(&self) -> Vec<Rc<ShaderCost>> {
+        self.surfaces().into_iter().filter_map(|s| self.cost(s)).collect()
+    }
+
+    /// Limit and budget problems of the configured profile; `None` when
+    /// `interrupted` says to stop (checked between shaders: lowering a large
+    /// file's shaders must not hold up the editor's next request).
+    pub fn limits(&self, interrupted: &mut dyn FnMut() -> bool) -> Option<Vec<Diagnostic>> {
+        let Some(prof) = self.profile.as_ref() else { return Some(Vec::new()) };
         let mut out = Vec::new();
-        for c in self.costs() {
-            let f = self.a.ast.function(c.shader);
-            out.extend(rtsl_compiler::cost::problems(&c.cost, prof, &self.config.budgets, f));
+        for s in self.surfaces() {
+            if !self.costs.borrow().contains_key(&s) && interrupted() {
+                return None;
+            }
+            if let Some(c) = self.cost(s) {
+                let f = self.a.ast.function(c.shader);
+                out.extend(rtsl_compiler::cost::problems(&c.cost, prof, &self.config.budgets, f));
+            }
         }
-        out
+        Some(out)
     }
 }

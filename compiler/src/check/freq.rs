@@ -268,17 +268,17 @@ fn infer_probing(ast: &Ast, sema: &Sema, diags: &mut Vec<Diagnostic>, probe: Opt
     // Light shaders first: a bound light's result is `Cl`.
     let mut order: Vec<FnId> = ast.fn_ids().filter(|&f| ast.function(f).kind.is_shader()).collect();
     order.sort_by_key(|&f| ast.function(f).kind != FnKind::LightShader);
-    // A probe inside a shader needs only that shader (each is analysed with
-    // the default binding, independently of the others).
-    if let Some(e) = probe {
+    // A probe needs only the shaders that reach its function (each is
+    // analysed with the default binding, independently of the others).
+    let probed = probe.and_then(|e| {
         let at = ast.expr(e).span;
-        let inside = |f: &FnId| {
-            let s = ast.function(*f).span;
+        ast.fn_ids().find(|&f| {
+            let s = ast.function(f).span;
             s.file == at.file && s.start <= at.start && at.end <= s.end
-        };
-        if let Some(&f) = order.iter().find(|f| inside(f)) {
-            order = vec![f];
-        }
+        })
+    });
+    if let Some(target) = probed {
+        order.retain(|&s| reaches(sema, s, target));
     }
     // Each shader reports the depth limit; uncalled functions (those past
     // where a shader's analysis stopped, too) report it once in all.
@@ -297,6 +297,9 @@ fn infer_probing(ast: &Ast, sema: &Sema, diags: &mut Vec<Diagnostic>, probe: Opt
         return table;
     }
     for f in ast.fn_ids() {
+        if probed.is_some_and(|p| p != f) {
+            continue;
+        }
         if !called[f.0 as usize] && !ast.function(f).kind.is_shader() {
             let mut ev = Eval::new(ast, sema, diags, &mut table, None, std::mem::take(&mut called));
             ev.depth_reported = depth_reported;
@@ -1037,6 +1040,22 @@ fn add_chain(mut d: Diagnostic, o: &OriginRef) -> Diagnostic {
         cur = x.via.clone();
     }
     d
+}
+
+/// Whether `from`'s body calls `to`, directly or not (or is it).
+fn reaches(sema: &Sema, from: FnId, to: FnId) -> bool {
+    let mut seen = vec![false; sema.fns.len()];
+    let mut stack = vec![from];
+    while let Some(f) = stack.pop() {
+        if f == to {
+            return true;
+        }
+        if std::mem::replace(&mut seen[f.0 as usize], true) {
+            continue;
+        }
+        stack.extend(sema.fns[f.0 as usize].calls.iter().map(|&(g, _)| g));
+    }
+    false
 }
 
 /// The reasons behind a value: its level's chain, then its per-light one.

@@ -1,7 +1,7 @@
 //! Lowering of the tree-sitter tree into the AST. Tolerates ERROR and
 //! MISSING nodes: whatever is missing becomes `None` or `ExprKind::Error`.
 
-use tree_sitter::{Node, Parser};
+use tree_sitter::{Node, Parser, Tree};
 
 use super::ast::*;
 use super::{errors, MAX_FILE_SIZE, MAX_NESTING};
@@ -18,6 +18,19 @@ pub struct ParsedFile {
 }
 
 pub fn parse_file(file: FileId, text: &str, ast: &mut Ast, diags: &mut Vec<Diagnostic>) -> ParsedFile {
+    parse_file_reusing(file, text, ast, diags, None).0
+}
+
+/// As [`parse_file`], reparsing incrementally from `old` (the tree of an
+/// earlier text, already `edit`ed to this one), and returning the new tree
+/// for the next edit (`None` when it is not reusable).
+pub fn parse_file_reusing(
+    file: FileId,
+    text: &str,
+    ast: &mut Ast,
+    diags: &mut Vec<Diagnostic>,
+    old: Option<&Tree>,
+) -> (ParsedFile, Option<Tree>) {
     if text.len() > MAX_FILE_SIZE {
         diags.push(
             Diagnostic::new(
@@ -27,12 +40,12 @@ pub fn parse_file(file: FileId, text: &str, ast: &mut Ast, diags: &mut Vec<Diagn
             )
             .label("file not parsed"),
         );
-        return ParsedFile::default();
+        return (ParsedFile::default(), None);
     }
     let mut parser = Parser::new();
     let language = tree_sitter::Language::from(tree_sitter_rtsl::LANGUAGE);
     if parser.set_language(&language).is_err() {
-        return ParsedFile::default();
+        return (ParsedFile::default(), None);
     }
     // An unclosed `/*` comments out the rest of the file: parse without it,
     // and drop the syntax errors that only say the file ends too soon.
@@ -45,9 +58,20 @@ pub fn parse_file(file: FileId, text: &str, ast: &mut Ast, diags: &mut Vec<Diagn
         }
         None => text,
     };
-    let Some(tree) = parser.parse(text, None) else {
-        return ParsedFile::default();
+    // A masked text is not the buffer's: its tree cannot follow the buffer's edits.
+    let old = if unclosed.is_some() { None } else { old };
+    let Some(mut tree) = parser.parse(text, old) else {
+        return (ParsedFile::default(), None);
     };
+    // Error recovery may differ when old subtrees are reused: a text with
+    // errors is parsed afresh, so that its diagnostics are always those of
+    // `rtsl check`.
+    if old.is_some() && tree.root_node().has_error() {
+        let Some(fresh) = parser.parse(text, None) else {
+            return (ParsedFile::default(), None);
+        };
+        tree = fresh;
+    }
     let cut = unclosed.map_or(usize::MAX, |at| text[..at].trim_end().len());
     errors::collect(file, text, &language, tree.root_node(), cut, diags);
     if let Some(at) = unclosed {
@@ -62,7 +86,8 @@ pub fn parse_file(file: FileId, text: &str, ast: &mut Ast, diags: &mut Vec<Diagn
         );
     }
     let mut lowerer = Lowerer { f: Fields::new(&language), file, text, ast, diags, nesting_reported: false };
-    lowerer.source_file(tree.root_node())
+    let parsed = lowerer.source_file(tree.root_node());
+    (parsed, unclosed.is_none().then_some(tree))
 }
 
 /// Field ids, looked up once per parse (by-name lookup scans a table).

@@ -5,7 +5,7 @@ mod errors;
 mod lower;
 
 pub(crate) use lower::missing_initializer;
-pub use lower::{parse_file, ParsedFile, KEYWORDS};
+pub use lower::{parse_file, parse_file_reusing, ParsedFile, KEYWORDS};
 
 /// Expressions nested deeper than this are not analysed (`limit-nesting`).
 pub const MAX_NESTING: usize = 256;

@@ -67,7 +67,7 @@ fn cost_change(before: &Snapshot, after: &Snapshot) -> Option<String> {
     let (b, a) = (before.costs(), after.costs());
     let prof = before.profile.as_ref()?;
     let mut parts = Vec::new();
-    for cb in b {
+    for cb in &b {
         let Some(ca) = a.iter().find(|c| c.program.shader == cb.program.shader) else { continue };
         let d = |x: u32, y: u32| y as i64 - x as i64;
         let (v, f, i) = (

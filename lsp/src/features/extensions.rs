@@ -41,11 +41,11 @@ fn source_map(cx: &Ctx, text: &str) -> Vec<MapEntry> {
     out
 }
 
-fn shader_costs<'a>(cx: &'a Ctx, shader: Option<&str>) -> Result<Vec<&'a crate::snapshot::ShaderCost>, String> {
+fn shader_costs(cx: &Ctx, shader: Option<&str>) -> Result<Vec<std::rc::Rc<crate::snapshot::ShaderCost>>, String> {
     if cx.a.errors() > 0 {
         return Err(format!("the file has {} error(s)", cx.a.errors()));
     }
-    let all: Vec<_> = cx.s.costs().iter().filter(|c| shader.is_none_or(|n| c.program.shader == n)).collect();
+    let all: Vec<_> = cx.s.costs().into_iter().filter(|c| shader.is_none_or(|n| c.program.shader == n)).collect();
     if all.is_empty() {
         return Err(match shader {
             Some(n) => format!("no surface shader `{n}` that compiles in this file"),
