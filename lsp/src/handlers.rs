@@ -15,7 +15,7 @@ use crate::features::navigation::{self, Role, Symbol};
 use crate::features::{actions, completion, extensions, hints, hover, lens, signature, structure, symbols, tokens};
 use crate::server::State;
 
-type Reply = Result<Value, (ErrorCode, String)>;
+pub type Reply = Result<Value, (ErrorCode, String)>;
 
 fn params<P: DeserializeOwned>(req: &Request) -> Result<P, (ErrorCode, String)> {
     serde_json::from_value(req.params.clone()).map_err(|e| (ErrorCode::InvalidParams, e.to_string()))

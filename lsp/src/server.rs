@@ -34,6 +34,9 @@ use crate::{capabilities, handlers};
 /// which bounds memory with many open files.
 const CACHE: usize = 8;
 
+/// How long the client must be quiet before the limits are recomputed.
+const QUIET: std::time::Duration = std::time::Duration::from_millis(40);
+
 pub struct State {
     pub docs: Documents,
     pub ws: Workspace,
@@ -373,6 +376,17 @@ fn request_configuration(conn: &Connection) {
     let _ = conn.sender.send(Message::Request(req));
 }
 
+/// The response to `req` from `handler`; a panic in it is an
+/// `InternalError` answer naming the method, and the server goes on.
+fn answer(req: &Request, handler: impl FnOnce() -> handlers::Reply) -> Response {
+    let result = catch_unwind(AssertUnwindSafe(handler))
+        .unwrap_or_else(|_| Err((ErrorCode::InternalError, format!("the server failed on `{}`", req.method))));
+    match result {
+        Ok(v) => Response::new_ok(req.id.clone(), v),
+        Err((code, msg)) => Response::new_err(req.id.clone(), code as i32, msg),
+    }
+}
+
 /// Serves on standard input and output until the client shuts down.
 pub fn run_stdio() -> Result<(), String> {
     let (conn, io) = Connection::stdio();
@@ -427,12 +441,20 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
     let mut shut_down = false;
     loop {
         queue.extend(rx.try_iter());
-        if queue.is_empty() && !state.pull {
-            let mut interrupted = || {
-                queue.extend(rx.try_iter());
-                !queue.is_empty()
-            };
-            let _ = catch_unwind(AssertUnwindSafe(|| refresh_limits(conn, &state, &mut interrupted)));
+        // Limits are recomputed once the client has been quiet for a moment
+        // (not between two keystrokes), and give way to any message.
+        if queue.is_empty() && !state.stale_limits.borrow().is_empty() {
+            match rx.recv_timeout(QUIET) {
+                Ok(m) => queue.push_back(m),
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                    let mut interrupted = || {
+                        queue.extend(rx.try_iter());
+                        !queue.is_empty()
+                    };
+                    let _ = catch_unwind(AssertUnwindSafe(|| refresh_limits(conn, &state, &mut interrupted)));
+                }
+                Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => return Ok(()),
+            }
         }
         if queue.is_empty() {
             match rx.recv() {
@@ -460,13 +482,7 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
                     let _ = conn.sender.send(Message::Response(resp));
                     continue;
                 }
-                let result = catch_unwind(AssertUnwindSafe(|| handlers::request(&state, &req))).unwrap_or_else(|_| {
-                    Err((ErrorCode::InternalError, "the server failed on this request".to_string()))
-                });
-                let resp = match result {
-                    Ok(v) => Response::new_ok(req.id.clone(), v),
-                    Err((code, msg)) => Response::new_err(req.id.clone(), code as i32, msg),
-                };
+                let resp = answer(&req, || handlers::request(&state, &req));
                 let _ = conn.sender.send(Message::Response(resp));
             }
             Message::Notification(n) if n.method == "exit" => {
@@ -484,5 +500,21 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panicking_handler_is_an_error_answer() {
+        let req = Request::new(RequestId::from(7), "textDocument/hover".to_string(), serde_json::Value::Null);
+        let r = answer(&req, || panic!("a bug"));
+        let e = r.response_result.unwrap_err();
+        assert_eq!(e.code, ErrorCode::InternalError as i32);
+        assert!(e.message.contains("textDocument/hover"));
+        let ok = answer(&req, || Ok(serde_json::json!(1)));
+        assert_eq!(ok.response_result.unwrap(), serde_json::json!(1));
     }
 }

@@ -65,7 +65,7 @@ impl Snapshot {
 
     /// The surface shaders of the root file (none while it has errors or
     /// the profile is unknown: nothing is lowered then).
-    fn surfaces(&self) -> Vec<FnId> {
+    pub fn surfaces(&self) -> Vec<FnId> {
         if self.profile.is_none() || self.a.errors() > 0 {
             return Vec::new();
         }
@@ -79,7 +79,7 @@ impl Snapshot {
 
     /// One shader lowered with the configured bindings and measured
     /// (computed once; `None` when it does not lower).
-    fn cost(&self, s: FnId) -> Option<Rc<ShaderCost>> {
+    pub fn cost(&self, s: FnId) -> Option<Rc<ShaderCost>> {
         if let Some(c) = self.costs.borrow().get(&s) {
             return c.clone();
         }

@@ -278,7 +278,7 @@ fn infer_probing(ast: &Ast, sema: &Sema, diags: &mut Vec<Diagnostic>, probe: Opt
         })
     });
     if let Some(target) = probed {
-        order.retain(|&s| reaches(sema, s, target));
+        order.retain(|&s| sema.reaches(s, target));
     }
     // Each shader reports the depth limit; uncalled functions (those past
     // where a shader's analysis stopped, too) report it once in all.
@@ -1040,22 +1040,6 @@ fn add_chain(mut d: Diagnostic, o: &OriginRef) -> Diagnostic {
         cur = x.via.clone();
     }
     d
-}
-
-/// Whether `from`'s body calls `to`, directly or not (or is it).
-fn reaches(sema: &Sema, from: FnId, to: FnId) -> bool {
-    let mut seen = vec![false; sema.fns.len()];
-    let mut stack = vec![from];
-    while let Some(f) = stack.pop() {
-        if f == to {
-            return true;
-        }
-        if std::mem::replace(&mut seen[f.0 as usize], true) {
-            continue;
-        }
-        stack.extend(sema.fns[f.0 as usize].calls.iter().map(|&(g, _)| g));
-    }
-    false
 }
 
 /// The reasons behind a value: its level's chain, then its per-light one.

@@ -71,6 +71,22 @@ impl Sema {
     pub fn res(&self, e: ExprId) -> Option<Res> {
         self.names.get(e.0 as usize).copied().flatten()
     }
+    /// Whether `from`'s body calls `to`, directly or not (or is it).
+    pub fn reaches(&self, from: FnId, to: FnId) -> bool {
+        let mut seen = vec![false; self.fns.len()];
+        let mut stack = vec![from];
+        while let Some(f) = stack.pop() {
+            if f == to {
+                return true;
+            }
+            if std::mem::replace(&mut seen[f.0 as usize], true) {
+                continue;
+            }
+            stack.extend(self.fns[f.0 as usize].calls.iter().map(|&(g, _)| g));
+        }
+        false
+    }
+
     pub fn callee(&self, e: ExprId) -> Option<Callee> {
         self.calls.get(e.0 as usize).copied().flatten()
     }

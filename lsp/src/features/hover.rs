@@ -41,8 +41,11 @@ fn line_cost(cx: &Ctx, offset: usize) -> Option<String> {
     let line = file.line_index(offset as u32) + 1;
     let path = file.path.display().to_string();
     let prof = cx.s.profile.as_ref()?;
+    // Only the shaders whose programs can hold this line are lowered.
+    let f = cx.function_at(offset)?;
+    let shaders = cx.s.surfaces().into_iter().filter(|&s| cx.a.sema.reaches(s, f));
     let mut parts = Vec::new();
-    for c in cx.s.costs() {
+    for c in shaders.filter_map(|s| cx.s.cost(s)) {
         let Some(l) = c.cost.lines.iter().find(|l| l.line == line && l.file == path) else { continue };
         parts.push(format!(
             "`{}`: vertex {} of {}, fragment {} of {} instructions",
