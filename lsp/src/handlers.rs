@@ -195,13 +195,12 @@ pub fn request(state: &State, req: &Request) -> Reply {
             let p: DocumentDiagnosticParams = params(req)?;
             let uri = p.text_document.uri;
             let path = convert::path(&uri);
-            let Some(doc) = state.docs.get(&path) else {
+            if state.docs.get(&path).is_none() {
                 return Err(failed("the document is not open".to_string()));
-            };
+            }
             // One result per generation of the open documents (an included
             // buffer's change changes this file's diagnostics too).
             let id = format!("{}", state.docs.generation);
-            let _ = doc;
             if p.previous_result_id.as_deref() == Some(id.as_str()) {
                 return json(Some(DocumentDiagnosticReportResult::Report(DocumentDiagnosticReport::Unchanged(
                     RelatedUnchangedDocumentDiagnosticReport {
