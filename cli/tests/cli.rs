@@ -21,26 +21,9 @@ fn repo_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("cli/ has a parent").to_path_buf()
 }
 
-struct Run {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-impl std::fmt::Debug for Run {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "exit {}\n--- stdout\n{}\n--- stderr\n{}", self.code, self.stdout, self.stderr)
-    }
-}
-
 /// Runs `rtsl ARGS` in `dir`.
 fn rtsl_in(dir: &Path, args: &[&str]) -> Run {
-    let out = Command::new(env!("CARGO_BIN_EXE_rtsl")).args(args).current_dir(dir).output().expect("run rtsl");
-    Run {
-        code: out.status.code().expect("rtsl exited by a signal"),
-        stdout: String::from_utf8(out.stdout).expect("stdout is UTF-8"),
-        stderr: String::from_utf8(out.stderr).expect("stderr is UTF-8"),
-    }
+    support::run(dir, args, "")
 }
 
 /// Runs `rtsl ARGS` in the repository root.
@@ -52,9 +35,9 @@ fn json(run: &Run) -> Value {
     serde_json::from_str(&run.stdout).unwrap_or_else(|e| panic!("stdout is not JSON ({e}):\n{run:?}"))
 }
 
-#[path = "support/scratch.rs"]
+#[path = "support/cli.rs"]
 mod support;
-use support::write;
+use support::{write, Run};
 
 fn scratch(name: &str) -> PathBuf {
     support::scratch("cli", name)

@@ -19,7 +19,7 @@ fn example(name: &str) -> String {
     std::fs::read_to_string(examples().join(name)).unwrap()
 }
 
-#[path = "support/scratch.rs"]
+#[path = "support/cli.rs"]
 mod support;
 
 fn scratch(name: &str) -> PathBuf {
