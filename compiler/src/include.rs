@@ -76,33 +76,12 @@ pub struct Loaded {
     pub root: FileId,
 }
 
+/// Loads the root and its includes, then `extra` files (light files of a
+/// binding) as if the root included them, after its own includes (paths
+/// tried as given, then relative to the include directories). The root is
+/// reparsed incrementally from `old_tree` when given (see
+/// [`syntax::parse_file_reusing`]); its new tree is returned.
 pub fn load(
-    root_path: &Path,
-    root_text: String,
-    loader: &dyn Loader,
-    include_dirs: &[PathBuf],
-    diags: &mut Vec<Diagnostic>,
-) -> Loaded {
-    load_with(root_path, root_text, &[], loader, include_dirs, diags)
-}
-
-/// Loads `extra` files (light files of a binding) as if the root included
-/// them, after its own includes. Paths are tried as given, then relative to
-/// the include directories.
-pub fn load_with(
-    root_path: &Path,
-    root_text: String,
-    extra: &[PathBuf],
-    loader: &dyn Loader,
-    include_dirs: &[PathBuf],
-    diags: &mut Vec<Diagnostic>,
-) -> Loaded {
-    load_reusing(root_path, root_text, extra, loader, include_dirs, diags, None).0
-}
-
-/// As [`load_with`], reparsing the root incrementally from `old_tree` (see
-/// [`syntax::parse_file_reusing`]); returns the root's new tree.
-pub fn load_reusing(
     root_path: &Path,
     root_text: String,
     extra: &[PathBuf],

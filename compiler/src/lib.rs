@@ -70,7 +70,7 @@ pub fn analyze_reusing(
 ) -> (Analysis, Option<tree_sitter::Tree>) {
     let mut diags = Vec::new();
     let (loaded, tree) =
-        include::load_reusing(path, text, &options.light_files, loader, &options.include_dirs, &mut diags, old_tree);
+        include::load(path, text, &options.light_files, loader, &options.include_dirs, &mut diags, old_tree);
     // A file that could not be loaded or parsed may declare any name: names
     // are then not reported as undefined, which would only be a cascade.
     let mut incomplete = false;
