@@ -589,12 +589,24 @@ fn code_actions_fix_and_move_computation_between_stages() {
             f1 - f0
         )
     );
+    // A declaration after another on its line: the copy goes before it,
+    // the next line indented like this one.
+    let text =
+        "surface shader float4 s(float4 uv) {\n    float k = 2; float4 n = normalize(uv) * k;\n    return n;\n}\n";
+    c.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": u, "version": 3}, "contentChanges": [{"text": text}]}),
+    );
+    c.diagnostics(u);
+    let r = c.request("textDocument/codeAction", json!({"textDocument": doc(u), "range": {"start": pos(text, "n =", 0), "end": pos(text, "n =", 0)}, "context": {"diagnostics": []}}));
+    let edited = apply(text, &r["result"][0]["edit"]["changes"][u]);
+    assert_eq!(edited, "surface shader float4 s(float4 uv) {\n    float k = 2; fragment float4 uv_frag = uv;\n    float4 n = normalize(uv_frag) * k;\n    return n;\n}\n");
     // A `fragment` declaration of a per-vertex value: "compute per vertex"
     // moves what depends on it to the vertex program (flame's `u`).
     let flame = example("flame.rtsl");
     c.notify(
         "textDocument/didChange",
-        json!({"textDocument": {"uri": u, "version": 2}, "contentChanges": [{"text": flame}]}),
+        json!({"textDocument": {"uri": u, "version": 4}, "contentChanges": [{"text": flame}]}),
     );
     c.diagnostics(u);
     let r = c.request("textDocument/codeAction", json!({"textDocument": doc(u), "range": {"start": pos(&flame, "fragment float u", 0), "end": pos(&flame, "fragment float u", 0)}, "context": {"diagnostics": []}}));

@@ -165,7 +165,9 @@ fn frequency_actions(
             }
             let line = a.sources.get(a.root).line_index(stmt.span.start);
             let line_start = a.sources.get(a.root).line_start(line).unwrap_or(0);
-            let indent = &text[line_start..stmt.span.start as usize];
+            // The statement's line's indentation (it may not start the line).
+            let line_text = &text[line_start..stmt.span.start as usize];
+            let indent = &line_text[..line_text.len() - line_text.trim_start().len()];
             let taken = |n: &str| {
                 func.params.iter().any(|p| p.name.name == n)
                     || a.sema.fns[f.0 as usize].locals.iter().any(|l| l.name.name == n)
