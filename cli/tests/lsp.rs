@@ -247,6 +247,10 @@ fn hover_explains_frequency_stage_and_cost() {
     // A per-light value, computed once per light.
     let h = hover(&mut c, &au, &aniso, "aniso_uv", 1);
     assert!(h.contains("perlight vertex") && h.contains("once for each bound light"), "{h}");
+    // A computation: its own share of the program, and its line's.
+    let h = hover(&mut c, &fu, &flame, "+framediff", 0);
+    assert!(h.contains("`float` · computed per **fragment**"), "{h}");
+    assert!(h.contains("**Cost** (nv30): `flame`: this expression ≈ vertex 0, fragment 1; line 71:"), "{h}");
     // A built-in call: documentation and signatures.
     let h = hover(&mut c, &fu, &flame, "texture(noisetex", 0);
     assert!(h.contains("built-in `texture`") && h.contains("`(texref, float2) -> float4`"), "{h}");

@@ -142,7 +142,8 @@ fn node_cost(p: &Program, prof: &Profile, h: Handle, fused: &[bool]) -> (u32, u3
     }
 }
 
-pub fn estimate(p: &Program, plan: &Plan, prof: &Profile, sources: &SourceMap) -> Cost {
+/// Which multiplies fuse into the add they feed (one MAD on vec4 profiles).
+fn fusion(p: &Program, prof: &Profile) -> Vec<bool> {
     let live = p.live();
     // Uses per node within its own stage, for MAD fusion.
     let mut uses = vec![0u32; p.nodes.len()];
@@ -169,6 +170,33 @@ pub fn estimate(p: &Program, plan: &Plan, prof: &Profile, sources: &SourceMap) -
             }
         }
     }
+    fused
+}
+
+/// The instructions (vertex, fragment) of the nodes computed for source
+/// within `span`: an expression's share of the estimate (a subexpression
+/// shared by several is counted where it is first written).
+pub fn within(p: &Program, plan: &Plan, prof: &Profile, span: crate::Span) -> (u32, u32) {
+    let fused = fusion(p, prof);
+    let inside = |h: &&Handle| {
+        let s = p.node(**h).span;
+        s.file == span.file && span.start <= s.start && s.end <= span.end
+    };
+    let sum = |nodes: &[Handle]| -> u32 {
+        nodes
+            .iter()
+            .filter(inside)
+            .map(|&h| {
+                let (alu, tex) = node_cost(p, prof, h, &fused);
+                alu + tex
+            })
+            .sum()
+    };
+    (sum(&plan.vertex), sum(&plan.fragment))
+}
+
+pub fn estimate(p: &Program, plan: &Plan, prof: &Profile, sources: &SourceMap) -> Cost {
+    let fused = fusion(p, prof);
     let mut lines: BTreeMap<(FileId, usize), (u32, u32)> = BTreeMap::new();
     let mut stage = |nodes: &[Handle], level: Level| -> StageCost {
         let mut c = StageCost::default();

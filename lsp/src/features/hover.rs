@@ -34,9 +34,10 @@ fn place(cx: &Ctx, span: Span) -> String {
     }
 }
 
-/// The instructions the line at `offset` contributes to each shader's
-/// programs on the configured profile.
-fn line_cost(cx: &Ctx, offset: usize) -> Option<String> {
+/// What the hovered expression and its line cost in each shader's programs
+/// on the configured profile: the expression's share of the estimate, the
+/// line's instructions out of the program's.
+fn cost_text(cx: &Ctx, offset: usize, expr: Option<Span>) -> Option<String> {
     let file = cx.a.sources.get(cx.a.root);
     let line = file.line_index(offset as u32) + 1;
     let path = file.path.display().to_string();
@@ -46,13 +47,21 @@ fn line_cost(cx: &Ctx, offset: usize) -> Option<String> {
     let shaders = cx.s.surfaces().into_iter().filter(|&s| cx.a.sema.reaches(s, f));
     let mut parts = Vec::new();
     for c in shaders.filter_map(|s| cx.s.cost(s)) {
-        let Some(l) = c.cost.lines.iter().find(|l| l.line == line && l.file == path) else { continue };
-        parts.push(format!(
-            "`{}`: vertex {} of {}, fragment {} of {} instructions",
-            c.program.shader, l.vertex, c.cost.vertex.instructions, l.fragment, c.cost.fragment.instructions
-        ));
+        let mut part = format!("`{}`: ", c.program.shader);
+        if let Some(span) = expr {
+            let plan = rtsl_compiler::backend::plan::plan(&c.program);
+            let (v, fr) = rtsl_compiler::cost::within(&c.program, &plan, prof, span);
+            part.push_str(&format!("this expression ≈ vertex {v}, fragment {fr}; "));
+        }
+        if let Some(l) = c.cost.lines.iter().find(|l| l.line == line && l.file == path) {
+            part.push_str(&format!(
+                "line {line}: vertex {} of {}, fragment {} of {} instructions",
+                l.vertex, c.cost.vertex.instructions, l.fragment, c.cost.fragment.instructions
+            ));
+        }
+        parts.push(part);
     }
-    (!parts.is_empty()).then(|| format!("**Cost of this line** ({}): {}", prof.name, parts.join("; ")))
+    (!parts.is_empty()).then(|| format!("**Cost** ({}): {}", prof.name, parts.join("; ")))
 }
 
 pub fn hover(cx: &Ctx, offset: usize) -> Option<Hover> {
@@ -94,7 +103,9 @@ pub fn hover(cx: &Ctx, offset: usize) -> Option<Hover> {
         },
         _ => {}
     }
-    lines.extend(line_cost(cx, offset));
+    // A name or literal computes nothing itself: its line is what costs.
+    let computes = !matches!(node.kind, ExprKind::Name(_) | ExprKind::Number(_) | ExprKind::Bool(_));
+    lines.extend(cost_text(cx, offset, computes.then_some(node.span)));
     Some(Hover {
         contents: HoverContents::Markup(MarkupContent { kind: MarkupKind::Markdown, value: lines.join("\n\n") }),
         range: Some(cx.conv().range(node.span)),
