@@ -5,9 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use rtsl_compiler::backend::{artifacts, Artifact};
-use rtsl_compiler::binding::{bind_deformation, bind_lights};
-use rtsl_compiler::ir::build::LightBinding;
-use rtsl_compiler::{analyze, ir, Analysis, FsLoader, Options};
+use rtsl_compiler::{ir, Analysis, FsLoader};
 
 use crate::render;
 use rtsl_compiler::project;
@@ -76,12 +74,18 @@ pub fn prepare(args: &BindArgs) -> Result<(Analysis, ir::Program), ExitCode> {
         },
         None => project::Project::default(),
     };
-    let mut include = args.include.clone();
-    include.extend(project.include.iter().cloned());
-    let mut light_files = args.light_files.clone();
-    light_files.extend(project.light_files.iter().cloned());
-    let options = Options { include_dirs: include, light_files };
-    let mut a = analyze(&args.file, text, &FsLoader, &options);
+    let over = project::Overrides {
+        include: args.include.clone(),
+        light_files: args.light_files.clone(),
+        lights: args.lights.clone(),
+        lights_label: "--light".to_string(),
+        deformation: args.deformation.clone(),
+        deformation_label: "--deformation".to_string(),
+        ..project::Overrides::default()
+    };
+    let config = project::Config::new(&project, &over);
+    let (bound, _) = project::analyze_bound(&args.file, text, &FsLoader, &config, None);
+    let (mut a, lights, deformation, setup) = (bound.analysis, bound.lights, bound.deformation, bound.setup);
     let color = std::io::stderr().is_terminal();
     let show = |a: &rtsl_compiler::Analysis| {
         if !a.diagnostics.is_empty() {
@@ -96,26 +100,12 @@ pub fn prepare(args: &BindArgs) -> Result<(Analysis, ir::Program), ExitCode> {
         Ok(s) => s,
         Err(e) => return Err(fail(2, format!("{}: {e}", args.file.display()))),
     };
-    let bindings: Vec<(String, String)> = if args.lights.is_empty() {
-        project.lights.iter().map(|l| ("rtsl.toml light".to_string(), l.clone())).collect()
-    } else {
-        args.lights.iter().map(|l| ("--light".to_string(), l.clone())).collect()
-    };
-    let lights =
-        if bindings.is_empty() { Some(vec![LightBinding::default_light()]) } else { bind_lights(&mut a, &bindings) };
-    let deformation = match args.deformation.clone().or_else(|| project.deformation.clone()) {
-        None => None,
-        Some(name) => {
-            let label = if args.deformation.is_some() { "--deformation" } else { "rtsl.toml deformation" };
-            bind_deformation(&mut a, label, &name)
-        }
-    };
-    if a.errors() > 0 {
+    if !setup.is_empty() {
         // Binding problems are problems with the command: exit status 2.
+        a.diagnostics.extend(setup);
         show(&a);
         return Err(ExitCode::from(2));
     }
-    let Some(lights) = lights else { return Err(ExitCode::from(2)) };
     let program = match a.lower_with(shader, &lights, deformation) {
         Ok(p) => p,
         Err(diags) => {

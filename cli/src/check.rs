@@ -46,9 +46,7 @@ pub fn run(args: &CheckArgs) -> ExitCode {
         .par_iter()
         .map(|path| {
             let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-            let mut a = analyze(path, text, &FsLoader, &options);
-            limits_and_budgets(&mut a, path, &args.budget, args.profile.as_deref())?;
-            Ok(a)
+            check_file(path, text, args)
         })
         .collect();
     let mut analyses = Vec::new();
@@ -166,19 +164,30 @@ fn emit_frequencies(args: &CheckArgs, files: &[PathBuf], options: &Options) -> E
     ExitCode::from(if a.diagnostics.iter().any(|d| d.severity == Severity::Error) { EXIT_FAILED } else { EXIT_CLEAN })
 }
 
-/// Checks the surface shaders of a clean file against the limits of the
-/// profile and the budgets of the command line and of the file's `rtsl.toml`.
-fn limits_and_budgets(a: &mut Analysis, path: &Path, flags: &[String], profile: Option<&str>) -> Result<(), String> {
-    let mut specs: Vec<String> = flags.to_vec();
-    if let Some(project) = rtsl_compiler::project::discover(path) {
-        specs.extend(rtsl_compiler::project::load(&project)?.budget);
+/// One file as its `rtsl.toml` and the flags configure it (the language
+/// server does the same with its settings): the analysis, problems with the
+/// project's lights, and the profile's limits and budgets.
+fn check_file(path: &Path, text: String, args: &CheckArgs) -> Result<Analysis, String> {
+    let proj = match rtsl_compiler::project::discover(path) {
+        Some(file) => rtsl_compiler::project::load(&file)?,
+        None => rtsl_compiler::project::Project::default(),
+    };
+    let over = rtsl_compiler::project::Overrides {
+        include: args.include.clone(),
+        profile: args.profile.clone(),
+        budgets: args.budget.clone(),
+        ..Default::default()
+    };
+    let config = rtsl_compiler::project::Config::new(&proj, &over);
+    if let Some(p) = &config.problem {
+        return Err(format!("{}: {p}", path.display()));
     }
-    let name = rtsl_compiler::project::profile_name(profile, path)?;
-    let prof = rtsl_compiler::cost::profile(&name).ok_or_else(|| format!("unknown profile `{name}`"))?;
-    let budgets = specs.iter().map(|s| rtsl_compiler::cost::parse_budget(s)).collect::<Result<Vec<_>, _>>()?;
-    let light = [rtsl_compiler::ir::build::LightBinding::default_light()];
-    let found = rtsl_compiler::cost::review(a, &prof, &budgets, &light, None);
+    let (mut b, _) = rtsl_compiler::project::analyze_bound(path, text, &FsLoader, &config, None);
+    let found = rtsl_compiler::project::review(&b, &config);
+    let setup = std::mem::take(&mut b.setup);
+    let mut a = b.analysis;
+    a.diagnostics.extend(setup);
     a.diagnostics.extend(found);
     rtsl_compiler::diagnostic::sort_and_dedup(&mut a.diagnostics);
-    Ok(())
+    Ok(a)
 }

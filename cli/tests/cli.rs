@@ -874,3 +874,30 @@ fn a_closed_stdout_is_not_a_panic() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
+
+/// `rtsl check` reads the file's `rtsl.toml` as the language server does:
+/// its include directories, its lights (a bad one is an error) and its
+/// profile's limits.
+#[test]
+fn check_uses_the_project_configuration() {
+    let dir = scratch("project");
+    write(&dir.join("inc/lib.rtsl"), "float twice(float x) {\n    return x * 2;\n}\n");
+    write(
+        &dir.join("s.rtsl"),
+        "#include \"lib.rtsl\"\nsurface shader float4 s(float4 uv) {\n    return {twice(uv[0]), 0, 0, 1};\n}\n",
+    );
+    write(&dir.join("rtsl.toml"), "include = [\"inc\"]\n");
+    let r = rtsl_in(&dir, &["check", "s.rtsl"]);
+    assert_eq!(r.code, 0, "{r:?}");
+    write(&dir.join("rtsl.toml"), "include = [\"inc\"]\n[[light]]\nshader = \"no_such_light\"\n");
+    let r = rtsl_in(&dir, &["check", "--format", "json", "s.rtsl"]);
+    assert_eq!(r.code, 1, "{r:?}");
+    assert!(r.stdout.contains("bind-unknown-light"), "{r:?}");
+    // The flame is over the ARB minimum limits, not nv30's.
+    write(&dir.join("rtsl.toml"), "profile = \"arb\"\n");
+    std::fs::copy(repo_root().join("examples/flame.rtsl"), dir.join("flame.rtsl")).unwrap();
+    let r = rtsl_in(&dir, &["check", "--format", "json", "flame.rtsl"]);
+    assert!(r.stdout.contains("limit-profile"), "{r:?}");
+    let r = rtsl_in(&dir, &["check", "--profile", "nv30", "flame.rtsl"]);
+    assert_eq!(r.code, 0, "{r:?}");
+}

@@ -144,6 +144,106 @@ pub fn profile_name(flag: Option<&str>, file: &Path) -> Result<String, String> {
     Ok(from_project.unwrap_or_else(|| "nv30".to_string()))
 }
 
+/// What the caller adds to a project: command-line flags or editor
+/// settings. Lists are added to the project's; a non-empty `lights` and a
+/// given `deformation` or `profile` replace the project's.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Overrides {
+    pub include: Vec<PathBuf>,
+    pub light_files: Vec<PathBuf>,
+    /// `--light` specs, and what to call them in diagnostics (`--light`).
+    pub lights: Vec<String>,
+    pub lights_label: String,
+    /// A deformation shader, and what to call it (`--deformation`).
+    pub deformation: Option<String>,
+    pub deformation_label: String,
+    pub profile: Option<String>,
+    /// `stage.counter=max`.
+    pub budgets: Vec<String>,
+}
+
+/// Everything a file is analysed, bound and measured with.
+#[derive(Clone, Debug, Default)]
+pub struct Config {
+    pub options: crate::Options,
+    /// (where it comes from, `--light` spec).
+    pub lights: Vec<(String, String)>,
+    /// (where it comes from, shader name).
+    pub deformation: Option<(String, String)>,
+    pub profile: String,
+    pub budgets: Vec<crate::cost::Budget>,
+    /// An unknown profile or a malformed budget.
+    pub problem: Option<String>,
+}
+
+impl Config {
+    pub fn new(project: &Project, over: &Overrides) -> Config {
+        let mut c = Config::default();
+        c.options.include_dirs = over.include.iter().chain(&project.include).cloned().collect();
+        c.options.light_files = over.light_files.iter().chain(&project.light_files).cloned().collect();
+        c.lights = if over.lights.is_empty() {
+            project.lights.iter().map(|l| ("rtsl.toml light".to_string(), l.clone())).collect()
+        } else {
+            over.lights.iter().map(|l| (over.lights_label.clone(), l.clone())).collect()
+        };
+        c.deformation = match (&over.deformation, &project.deformation) {
+            (Some(d), _) => Some((over.deformation_label.clone(), d.clone())),
+            (None, Some(d)) => Some(("rtsl.toml deformation".to_string(), d.clone())),
+            (None, None) => None,
+        };
+        c.profile = over.profile.clone().or_else(|| project.profile.clone()).unwrap_or_else(|| "nv30".to_string());
+        if crate::cost::profile(&c.profile).is_none() {
+            let names = crate::cost::profile_names().join(", ");
+            c.problem = Some(format!("unknown profile `{}`; profiles: {names}", c.profile));
+        }
+        for b in over.budgets.iter().chain(&project.budget) {
+            match crate::cost::parse_budget(b) {
+                Ok(b) => c.budgets.push(b),
+                Err(e) => c.problem = Some(format!("budget `{b}`: {e}")),
+            }
+        }
+        c
+    }
+}
+
+/// A file analysed with its configuration, its lights and deformation bound.
+pub struct Bound {
+    pub analysis: crate::Analysis,
+    /// The configured lights, or the default headlight (also when binding
+    /// them failed: that is in `setup`, and the file is still analysed).
+    pub lights: Vec<crate::ir::build::LightBinding>,
+    pub deformation: Option<crate::syntax::ast::FnId>,
+    /// Binding problems (spans in the `<bindings>` pseudo-file).
+    pub setup: Vec<crate::Diagnostic>,
+}
+
+/// Analyses `text` under `config` and binds its lights and deformation,
+/// reparsing from `old_tree` when given (see [`crate::analyze_reusing`]).
+pub fn analyze_bound(
+    path: &Path,
+    text: String,
+    loader: &dyn crate::Loader,
+    config: &Config,
+    old_tree: Option<&tree_sitter::Tree>,
+) -> (Bound, Option<tree_sitter::Tree>) {
+    let (mut a, tree) = crate::analyze_reusing(path, text, loader, &config.options, old_tree);
+    let before = a.diagnostics.len();
+    let lights = if config.lights.is_empty() { None } else { crate::binding::bind_lights(&mut a, &config.lights) };
+    let deformation =
+        config.deformation.as_ref().and_then(|(label, d)| crate::binding::bind_deformation(&mut a, label, d));
+    let setup = a.diagnostics.split_off(before);
+    let lights = lights.unwrap_or_else(|| vec![crate::ir::build::LightBinding::default_light()]);
+    (Bound { analysis: a, lights, deformation, setup }, tree)
+}
+
+/// The limit and budget diagnostics of a bound file on its profile.
+pub fn review(b: &Bound, config: &Config) -> Vec<crate::Diagnostic> {
+    match crate::cost::profile(&config.profile) {
+        Some(prof) => crate::cost::review(&b.analysis, &prof, &config.budgets, &b.lights, b.deformation),
+        None => Vec::new(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

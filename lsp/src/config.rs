@@ -5,7 +5,8 @@
 
 use std::path::{Path, PathBuf};
 
-use rtsl_compiler::{project, FsLoader, Loader, Options};
+use rtsl_compiler::project::{self, Config};
+use rtsl_compiler::{FsLoader, Loader};
 use serde::Deserialize;
 
 use crate::documents::Documents;
@@ -37,19 +38,6 @@ impl Settings {
     }
 }
 
-/// The configuration of one document.
-#[derive(Clone, Debug, Default)]
-pub struct Resolved {
-    pub options: Options,
-    /// (where it came from, `--light` spec).
-    pub lights: Vec<(String, String)>,
-    pub deformation: Option<String>,
-    pub profile: String,
-    pub budgets: Vec<rtsl_compiler::cost::Budget>,
-    /// A broken `rtsl.toml` or setting, reported to the user.
-    pub problem: Option<String>,
-}
-
 pub struct Workspace {
     pub folders: Vec<PathBuf>,
     pub settings: Settings,
@@ -63,46 +51,41 @@ impl Workspace {
         }
     }
 
-    pub fn resolve(&self, doc: &Path) -> Resolved {
-        let mut r = Resolved::default();
+    /// The configuration of `doc`: its `rtsl.toml` (when readable) with
+    /// the client's settings over it.
+    pub fn resolve(&self, doc: &Path) -> Config {
         let mut proj = project::Project::default();
+        let mut problem = None;
         if let Some(file) = project::discover(doc) {
             // Without workspace folders, a project file above the document is
             // still the user's own configuration.
             if self.folders.is_empty() || self.readable(&file, None) {
                 match project::load(&file) {
                     Ok(p) => proj = p,
-                    Err(e) => r.problem = Some(e),
+                    Err(e) => problem = Some(e),
                 }
             }
         }
         let s = &self.settings;
-        r.options.include_dirs = s.include.iter().map(|p| self.absolute(p)).chain(proj.include).collect();
-        r.options.light_files = s.light_files.iter().map(|p| self.absolute(p)).chain(proj.light_files).collect();
-        r.lights = if s.lights.is_empty() {
-            proj.lights.into_iter().map(|l| ("rtsl.toml light".to_string(), l)).collect()
-        } else {
-            s.lights.iter().map(|l| ("rtsl.lights setting".to_string(), l.clone())).collect()
+        let over = project::Overrides {
+            include: s.include.iter().map(|p| self.absolute(p)).collect(),
+            light_files: s.light_files.iter().map(|p| self.absolute(p)).collect(),
+            lights: s.lights.clone(),
+            lights_label: "rtsl.lights setting".to_string(),
+            deformation: s.deformation.clone(),
+            deformation_label: "rtsl.deformation setting".to_string(),
+            profile: s.profile.clone(),
+            budgets: Vec::new(),
         };
-        r.deformation = s.deformation.clone().or(proj.deformation);
-        r.profile = s.profile.clone().or(proj.profile).unwrap_or_else(|| "nv30".to_string());
-        if rtsl_compiler::cost::profile(&r.profile).is_none() {
-            let names = rtsl_compiler::cost::profile_names().join(", ");
-            r.problem = Some(format!("unknown profile `{}`; profiles: {names}", r.profile));
-        }
-        for b in &proj.budget {
-            match rtsl_compiler::cost::parse_budget(b) {
-                Ok(b) => r.budgets.push(b),
-                Err(e) => r.problem = Some(format!("rtsl.toml budget `{b}`: {e}")),
-            }
-        }
-        r
+        let mut c = Config::new(&proj, &over);
+        c.problem = problem.or(c.problem);
+        c
     }
 
     /// Whether the server may read `path`: inside a workspace folder or a
     /// configured include or light-file directory. Without workspace folders,
     /// the directory of the document being analysed stands in for one.
-    pub fn readable(&self, path: &Path, extra: Option<&Resolved>) -> bool {
+    pub fn readable(&self, path: &Path, extra: Option<&Config>) -> bool {
         let Ok(canon) = std::fs::canonicalize(path) else { return false };
         let mut roots: Vec<PathBuf> = self.folders.clone();
         if let Some(r) = extra {
@@ -117,7 +100,7 @@ impl Workspace {
 pub struct GuardedLoader<'a> {
     pub docs: &'a Documents,
     pub ws: &'a Workspace,
-    pub config: &'a Resolved,
+    pub config: &'a Config,
     /// The document being analysed: its directory is readable when the
     /// client named no workspace folder.
     pub root: &'a Path,

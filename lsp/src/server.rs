@@ -23,7 +23,7 @@ use lsp_types::{
 };
 use serde_json::Value;
 
-use crate::config::{GuardedLoader, Resolved, Settings, Workspace};
+use crate::config::{GuardedLoader, Settings, Workspace};
 use crate::convert::{self, Encoding};
 use crate::documents::{Document, Documents};
 use crate::features::Ctx;
@@ -92,7 +92,7 @@ impl State {
         text: String,
         old: Option<&tree_sitter::Tree>,
     ) -> (Snapshot, Option<tree_sitter::Tree>) {
-        let config: Resolved = self.ws.resolve(path);
+        let config = self.ws.resolve(path);
         let loader = GuardedLoader { docs: &self.docs, ws: &self.ws, config: &config, root: path };
         Snapshot::new(path, text, &loader, config.clone(), old)
     }

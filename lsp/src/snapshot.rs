@@ -7,14 +7,12 @@ use std::collections::HashMap;
 use std::path::Path;
 use std::rc::Rc;
 
-use rtsl_compiler::binding::{bind_deformation, bind_lights};
 use rtsl_compiler::cost::{Cost, Profile};
 use rtsl_compiler::ir::build::LightBinding;
 use rtsl_compiler::ir::Program;
+use rtsl_compiler::project::{self, Config};
 use rtsl_compiler::syntax::ast::{FnId, FnKind};
-use rtsl_compiler::{analyze_reusing, Analysis, Diagnostic, Loader};
-
-use crate::config::Resolved;
+use rtsl_compiler::{Analysis, Diagnostic, Loader};
 
 pub struct ShaderCost {
     pub shader: FnId,
@@ -24,7 +22,7 @@ pub struct ShaderCost {
 
 pub struct Snapshot {
     pub a: Analysis,
-    pub config: Resolved,
+    pub config: Config,
     /// The configured lights, or the default headlight (also when binding
     /// them failed: that is reported, and the file is still analysed).
     pub lights: Vec<LightBinding>,
@@ -42,21 +40,17 @@ impl Snapshot {
         path: &Path,
         text: String,
         loader: &dyn Loader,
-        config: Resolved,
+        config: Config,
         old: Option<&tree_sitter::Tree>,
     ) -> (Snapshot, Option<tree_sitter::Tree>) {
-        let (mut a, tree) = analyze_reusing(path, text, loader, &config.options, old);
-        let before = a.diagnostics.len();
-        let lights = if config.lights.is_empty() { None } else { bind_lights(&mut a, &config.lights) };
-        let deformation = config.deformation.as_deref().and_then(|d| bind_deformation(&mut a, "deformation", d));
-        let setup = a.diagnostics.split_off(before);
+        let (b, tree) = project::analyze_bound(path, text, loader, &config, old);
         let profile = rtsl_compiler::cost::profile(&config.profile);
         let s = Snapshot {
-            a,
-            lights: lights.unwrap_or_else(|| vec![LightBinding::default_light()]),
-            deformation,
+            a: b.analysis,
+            lights: b.lights,
+            deformation: b.deformation,
             profile,
-            setup,
+            setup: b.setup,
             config,
             costs: RefCell::new(HashMap::new()),
         };
