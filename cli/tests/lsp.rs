@@ -723,6 +723,46 @@ fn pull_diagnostics_with_result_ids() {
     c.shutdown();
 }
 
+/// Pulled diagnostics get the profile's limits too: computed when the
+/// client is quiet, then the client is asked to pull again.
+#[test]
+fn pulled_diagnostics_are_refreshed_when_limits_arrive() {
+    let caps = json!({"textDocument": {"diagnostic": {}}, "workspace": {"diagnostic": {"refreshSupport": true}}});
+    let (mut c, _) = started(caps, json!({"rtsl": {"profile": "arb"}}));
+    let u = "file:///tmp/rtsl-lsp-pull-refresh/flame.rtsl";
+    c.open(u, &example("flame.rtsl"));
+    let r = c.request("textDocument/diagnostic", json!({"textDocument": doc(u)}));
+    assert_eq!(r["result"]["items"], json!([]), "the analysis at once");
+    let id = r["result"]["resultId"].clone();
+    let refresh = c.wait(|m| m["method"] == "workspace/diagnostic/refresh");
+    c.send(json!({"jsonrpc": "2.0", "id": refresh["id"], "result": null}));
+    let r = c.request("textDocument/diagnostic", json!({"textDocument": doc(u), "previousResultId": id}));
+    assert_eq!(r["result"]["kind"], "full", "{r}");
+    assert!(r["result"]["items"].as_array().unwrap().iter().any(|d| d["code"] == "limit-profile"), "{r}");
+    c.shutdown();
+}
+
+/// Files changed outside the editor: the server registers a watcher and
+/// re-analyses when told.
+#[test]
+fn watched_files_changing_on_disk_update_diagnostics() {
+    let (dir, u, a) = library_workspace("watch");
+    let caps = json!({"workspace": {"didChangeWatchedFiles": {"dynamicRegistration": true}}});
+    let (mut c, _) = started(caps, Value::Null);
+    let reg = c.wait(|m| m["method"] == "client/registerCapability");
+    assert_eq!(reg["params"]["registrations"][0]["method"], "workspace/didChangeWatchedFiles");
+    c.send(json!({"jsonrpc": "2.0", "id": reg["id"], "result": null}));
+    c.open(&u, &a);
+    assert_eq!(c.diagnostics(&u)["params"]["diagnostics"], json!([]));
+    std::fs::write(dir.join("lib.rtsl"), "constant float GAIN = 2;\n").unwrap();
+    c.notify("workspace/didChangeWatchedFiles", json!({"changes": [{"uri": uri(&dir.join("lib.rtsl")), "type": 2}]}));
+    let d = c.diagnostics(&u);
+    let codes: Vec<&str> =
+        d["params"]["diagnostics"].as_array().unwrap().iter().map(|d| d["code"].as_str().unwrap()).collect();
+    assert_eq!(codes, ["name-undefined-function", "name-undefined-function"], "{d}");
+    c.shutdown();
+}
+
 #[test]
 fn a_cancelled_request_still_queued_is_not_run() {
     let (mut c, _) = started(json!({}), Value::Null);

@@ -92,10 +92,3 @@ pub fn reanchor(cx: &Ctx, old: &[(String, Diagnostic)]) -> Vec<Diagnostic> {
         })
         .collect()
 }
-
-/// All of them, for a pull request.
-pub fn all(cx: &Ctx) -> Vec<Diagnostic> {
-    let mut out = analysis(cx);
-    out.extend(limits(cx, &mut || false).into_iter().flatten().map(|(_, d)| d));
-    out
-}

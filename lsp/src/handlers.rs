@@ -200,7 +200,7 @@ pub fn request(state: &State, req: &Request) -> Reply {
             }
             // One result per generation of the open documents (an included
             // buffer's change changes this file's diagnostics too).
-            let id = format!("{}", state.docs.generation);
+            let id = format!("{}.{}", state.docs.generation, state.limits_rev.get());
             if p.previous_result_id.as_deref() == Some(id.as_str()) {
                 return json(Some(DocumentDiagnosticReportResult::Report(DocumentDiagnosticReport::Unchanged(
                     RelatedUnchangedDocumentDiagnosticReport {
@@ -209,7 +209,17 @@ pub fn request(state: &State, req: &Request) -> Reply {
                     },
                 ))));
             }
-            let items = state.with(&uri, crate::diagnostics::all).unwrap_or_default();
+            // As when pushing: the limits last computed, recomputed when quiet
+            // (and the client asked to pull again if they change).
+            let old = state.last_limits(&path);
+            let items = state
+                .with(&uri, |cx| {
+                    let mut d = crate::diagnostics::analysis(cx);
+                    d.extend(crate::diagnostics::reanchor(cx, &old));
+                    d
+                })
+                .unwrap_or_default();
+            state.mark_stale(&path);
             json(Some(DocumentDiagnosticReportResult::Report(DocumentDiagnosticReport::Full(
                 RelatedFullDocumentDiagnosticReport {
                     related_documents: None,

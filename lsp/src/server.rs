@@ -37,8 +37,21 @@ const CACHE: usize = 8;
 /// How long the client must be quiet before the limits are recomputed.
 const QUIET: std::time::Duration = std::time::Duration::from_millis(40);
 
+/// What the client said it supports, of what the server may ask of it.
+#[derive(Default)]
+pub struct Client {
+    /// `workspace/configuration`.
+    pub configuration: bool,
+    /// `workspace/{diagnostic,semanticTokens,inlayHint,codeLens}/refresh`.
+    pub refresh: Vec<&'static str>,
+}
+
 pub struct State {
     pub docs: Documents,
+    pub client: Client,
+    /// Ids of server-to-client requests; the configuration request in flight.
+    next_request: std::cell::Cell<u64>,
+    config_request: Option<RequestId>,
     pub ws: Workspace,
     pub enc: Encoding,
     /// The client pulls diagnostics (`textDocument/diagnostic`): don't push.
@@ -56,12 +69,18 @@ pub struct State {
     /// The last semantic tokens sent per document, for deltas.
     pub tokens: RefCell<HashMap<PathBuf, (String, Vec<SemanticToken>)>>,
     pub next_result: std::cell::Cell<u64>,
+    /// Bumped whenever recomputed limits differ from those shown: part of
+    /// pulled diagnostics' result ids.
+    pub limits_rev: std::cell::Cell<u64>,
 }
 
 impl State {
-    fn new(ws: Workspace, enc: Encoding, pull: bool) -> State {
+    fn new(ws: Workspace, enc: Encoding, pull: bool, client: Client) -> State {
         State {
             docs: Documents::default(),
+            client,
+            next_request: std::cell::Cell::new(1),
+            config_request: None,
             ws,
             enc,
             pull,
@@ -72,6 +91,37 @@ impl State {
             stale_limits: RefCell::new(Vec::new()),
             tokens: RefCell::new(HashMap::new()),
             next_result: std::cell::Cell::new(1),
+            limits_rev: std::cell::Cell::new(0),
+        }
+    }
+
+    /// Marks `path`'s limits for recomputing at the next quiet moment.
+    pub fn mark_stale(&self, path: &Path) {
+        let mut stale = self.stale_limits.borrow_mut();
+        if !stale.iter().any(|p| p == path) {
+            stale.push(path.to_path_buf());
+        }
+    }
+
+    /// The limit problems last computed for `path`.
+    pub fn last_limits(&self, path: &Path) -> Vec<(String, lsp_types::Diagnostic)> {
+        self.limits.borrow().get(path).cloned().unwrap_or_default()
+    }
+
+    /// Sends a request to the client (its answer is not needed).
+    fn ask(&self, conn: &Connection, method: &str, params: serde_json::Value) -> RequestId {
+        let n = self.next_request.get();
+        self.next_request.set(n + 1);
+        let id = RequestId::from(format!("rtsl/{n}"));
+        let _ = conn.sender.send(Message::Request(Request::new(id.clone(), method.to_string(), params)));
+        id
+    }
+
+    /// Asks the client to pull again what it shows (diagnostics when
+    /// pulled, tokens, hints, lenses), where it said it can.
+    fn refresh_views(&self, conn: &Connection) {
+        for m in &self.client.refresh {
+            self.ask(conn, m, serde_json::Value::Null);
         }
     }
 
@@ -199,7 +249,7 @@ fn publish(conn: &Connection, state: &State, path: &Path) {
     }
     let Some(doc) = state.docs.get(path) else { return };
     let (uri, version) = (doc.uri.clone(), doc.version);
-    let old = state.limits.borrow().get(path).cloned().unwrap_or_default();
+    let old = state.last_limits(path);
     let diagnostics = state
         .with(&uri, |cx| {
             let mut d = crate::diagnostics::analysis(cx);
@@ -208,10 +258,7 @@ fn publish(conn: &Connection, state: &State, path: &Path) {
         })
         .unwrap_or_default();
     send_diagnostics(conn, uri, version, diagnostics);
-    let mut stale = state.stale_limits.borrow_mut();
-    if !stale.iter().any(|p| p == path) {
-        stale.push(path.to_path_buf());
-    }
+    state.mark_stale(path);
 }
 
 /// Recomputes the limit problems of documents changed since, publishing
@@ -220,12 +267,11 @@ fn publish(conn: &Connection, state: &State, path: &Path) {
 fn refresh_limits(conn: &Connection, state: &State, interrupted: &mut dyn FnMut() -> bool) {
     loop {
         let Some(path) = state.stale_limits.borrow().first().cloned() else { return };
-        let Some(doc) = state.docs.get(&path) else {
-            state.stale_limits.borrow_mut().retain(|p| *p != path);
-            continue;
-        };
+        // Off the list first: a failure below must not repeat at every quiet moment.
+        state.stale_limits.borrow_mut().retain(|p| *p != path);
+        let Some(doc) = state.docs.get(&path) else { continue };
         let (uri, version) = (doc.uri.clone(), doc.version);
-        let old = state.limits.borrow().get(&path).cloned().unwrap_or_default();
+        let old = state.last_limits(&path);
         let found = state.with(&uri, |cx| {
             let new = crate::diagnostics::limits(cx, interrupted)?;
             let published = crate::diagnostics::reanchor(cx, &old);
@@ -233,16 +279,23 @@ fn refresh_limits(conn: &Connection, state: &State, interrupted: &mut dyn FnMut(
             all.extend(new.iter().map(|(_, d)| d.clone()));
             Some((published, new, all))
         });
-        let Some(found) = found else {
-            state.stale_limits.borrow_mut().retain(|p| *p != path);
-            continue;
+        let Some(found) = found else { continue };
+        let Some((published, new, all)) = found else {
+            // Interrupted: the rest at the next quiet moment.
+            state.stale_limits.borrow_mut().insert(0, path);
+            return;
         };
-        let Some((published, new, all)) = found else { return };
-        state.stale_limits.borrow_mut().retain(|p| *p != path);
         let now: Vec<lsp_types::Diagnostic> = new.iter().map(|(_, d)| d.clone()).collect();
         state.limits.borrow_mut().insert(path.clone(), new);
         if now != published {
-            send_diagnostics(conn, uri, version, all);
+            state.limits_rev.set(state.limits_rev.get() + 1);
+            if state.pull {
+                if state.client.refresh.contains(&"workspace/diagnostic/refresh") {
+                    state.ask(conn, "workspace/diagnostic/refresh", serde_json::Value::Null);
+                }
+            } else {
+                send_diagnostics(conn, uri, version, all);
+            }
         }
     }
 }
@@ -257,6 +310,9 @@ fn publish_dependents(conn: &Connection, state: &State, changed: &Path) {
         .filter(|(d, files)| d.as_path() != changed && files.iter().any(|f| f == changed))
         .map(|(d, _)| d.clone())
         .collect();
+    if !dependents.is_empty() {
+        state.refresh_views(conn);
+    }
     for d in dependents {
         publish(conn, state, &d);
     }
@@ -336,7 +392,7 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
             match p.and_then(|p| Settings::from_json(&p.settings)) {
                 Some(s) => apply_settings(conn, state, s),
                 // Settings not in the notification: ask for them.
-                None => request_configuration(conn),
+                None => request_configuration(conn, state),
             }
         }
         DidChangeWorkspaceFolders::METHOD => {
@@ -347,7 +403,15 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
                 state.docs.generation += 1;
                 state.limits.borrow_mut().clear();
                 publish_all(conn, state);
+                state.refresh_views(conn);
             }
+        }
+        // Files changed on disk (headers, `rtsl.toml`): everything may differ.
+        "workspace/didChangeWatchedFiles" => {
+            state.docs.generation += 1;
+            state.limits.borrow_mut().clear();
+            publish_all(conn, state);
+            state.refresh_views(conn);
         }
         // A cancellation after its request: that request was answered
         // already (one still queued is answered as cancelled when reached).
@@ -363,17 +427,20 @@ fn apply_settings(conn: &Connection, state: &mut State, s: Settings) {
         // Limits of another profile or binding are not carried over.
         state.limits.borrow_mut().clear();
         publish_all(conn, state);
+        state.refresh_views(conn);
     }
 }
 
-const CONFIG_REQUEST: &str = "rtsl/configuration";
-
-fn request_configuration(conn: &Connection) {
+/// Asks the client for the `rtsl` settings (if it can answer); only the
+/// answer to the latest such request is applied.
+fn request_configuration(conn: &Connection, state: &mut State) {
+    if !state.client.configuration {
+        return;
+    }
     let params =
         ConfigurationParams { items: vec![ConfigurationItem { scope_uri: None, section: Some("rtsl".to_string()) }] };
-    let req =
-        Request::new(RequestId::from(CONFIG_REQUEST.to_string()), WorkspaceConfiguration::METHOD.to_string(), params);
-    let _ = conn.sender.send(Message::Request(req));
+    let id = state.ask(conn, WorkspaceConfiguration::METHOD, serde_json::to_value(params).unwrap_or_default());
+    state.config_request = Some(id);
 }
 
 /// The response to `req` from `handler`; a panic in it is an
@@ -408,7 +475,21 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
         .is_some_and(|e| e.contains(&PositionEncodingKind::UTF8));
     let enc = if utf8 { Encoding::Utf8 } else { Encoding::Utf16 };
     let pull = caps.text_document.as_ref().is_some_and(|t| t.diagnostic.is_some());
-    let wants_config = caps.workspace.as_ref().and_then(|w| w.configuration).unwrap_or(false);
+    let ws_caps = caps.workspace.as_ref();
+    let mut client =
+        Client { configuration: ws_caps.and_then(|w| w.configuration).unwrap_or(false), refresh: Vec::new() };
+    let supported = [
+        ("workspace/diagnostic/refresh", ws_caps.and_then(|w| w.diagnostic.as_ref()).and_then(|d| d.refresh_support)),
+        (
+            "workspace/semanticTokens/refresh",
+            ws_caps.and_then(|w| w.semantic_tokens.as_ref()).and_then(|d| d.refresh_support),
+        ),
+        ("workspace/inlayHint/refresh", ws_caps.and_then(|w| w.inlay_hint.as_ref()).and_then(|d| d.refresh_support)),
+        ("workspace/codeLens/refresh", ws_caps.and_then(|w| w.code_lens.as_ref()).and_then(|d| d.refresh_support)),
+    ];
+    client.refresh = supported.into_iter().filter(|(_, s)| *s == Some(true)).map(|(m, _)| m).collect();
+    let watch =
+        ws_caps.and_then(|w| w.did_change_watched_files.as_ref()).and_then(|d| d.dynamic_registration).unwrap_or(false);
     #[allow(deprecated)] // `root_uri`: clients without workspace folders still send it.
     let mut folders: Vec<PathBuf> = init.workspace_folders.iter().flatten().map(|f| convert::path(&f.uri)).collect();
     #[allow(deprecated)]
@@ -421,9 +502,16 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
         "serverInfo": {"name": "rtsl", "version": env!("CARGO_PKG_VERSION")},
     });
     conn.initialize_finish(id, result).map_err(|e| e.to_string())?;
-    let mut state = State::new(Workspace { folders, settings }, enc, pull);
-    if wants_config {
-        request_configuration(conn);
+    let mut state = State::new(Workspace { folders, settings }, enc, pull, client);
+    request_configuration(conn, &mut state);
+    if watch {
+        // Headers and project files changed outside the editor.
+        let registration = serde_json::json!({"registrations": [{
+            "id": "rtsl-files",
+            "method": "workspace/didChangeWatchedFiles",
+            "registerOptions": {"watchers": [{"globPattern": "**/*.rtsl"}, {"globPattern": "**/rtsl.toml"}]},
+        }]});
+        state.ask(conn, "client/registerCapability", registration);
     }
     // lsp-server hands messages over one at a time (a rendezvous channel):
     // a thread drains it into an unbounded one, so that what the client has
@@ -492,7 +580,8 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
                 let _ = catch_unwind(AssertUnwindSafe(|| notification(conn, &mut state, n, &mut queue)));
             }
             Message::Response(r) => {
-                if r.id == RequestId::from(CONFIG_REQUEST.to_string()) {
+                if state.config_request.as_ref() == Some(&r.id) {
+                    state.config_request = None;
                     let first = r.response_result.as_ref().ok().and_then(|v| v.get(0)).cloned();
                     if let Some(s) = first.as_ref().and_then(Settings::from_json) {
                         let _ = catch_unwind(AssertUnwindSafe(|| apply_settings(conn, &mut state, s)));
