@@ -396,6 +396,12 @@ fn navigation_references_and_rename_across_the_workspace() {
     let changes = &r["result"]["changes"];
     let count = |f: &str| changes[uri(&dir.join(f))].as_array().map_or(0, |v| v.len());
     assert_eq!((count("a.rtsl"), count("b.rtsl"), count("lib.rtsl"), count("other.rtsl")), (2, 1, 1, 0));
+    // `x` would be hidden by scale2's parameter where GAIN is read.
+    let r = c.request(
+        "textDocument/rename",
+        json!({"textDocument": doc(&u), "position": pos(&a, "GAIN", 0), "newName": "x"}),
+    );
+    assert!(r["error"]["message"].as_str().unwrap().contains("already declared"), "{r}");
     let r = c.request(
         "textDocument/rename",
         json!({"textDocument": doc(&u), "position": pos(&a, "GAIN", 0), "newName": "K"}),

@@ -54,15 +54,22 @@ impl Loader for MemoryLoader {
     }
 }
 
-/// Removes `.` and `..` components lexically.
-fn normalize(path: &Path) -> PathBuf {
+/// Removes `.` and `..` components lexically (`a/./b/../c` is `a/c`; a
+/// leading `..` of a relative path stays), so that one file has one path
+/// however it was reached.
+pub fn normalize(path: &Path) -> PathBuf {
+    use std::path::Component;
     let mut out = PathBuf::new();
     for c in path.components() {
         match c {
-            std::path::Component::CurDir => {}
-            std::path::Component::ParentDir => {
-                out.pop();
-            }
+            Component::CurDir => {}
+            Component::ParentDir => match out.components().next_back() {
+                Some(Component::Normal(_)) => {
+                    out.pop();
+                }
+                Some(Component::RootDir | Component::Prefix(_)) => {}
+                _ => out.push(".."),
+            },
             c => out.push(c),
         }
     }
@@ -142,7 +149,8 @@ impl Loading<'_> {
     }
 
     fn include(&mut self, dir: &Path, rel: &str, span: Span, chain: &mut Vec<PathBuf>) {
-        let candidates = std::iter::once(dir.join(rel)).chain(self.include_dirs.iter().map(|d| d.join(rel)));
+        let candidates =
+            std::iter::once(normalize(&dir.join(rel))).chain(self.include_dirs.iter().map(|d| normalize(&d.join(rel))));
         let Some((path, identity)) = candidates.into_iter().find_map(|p| self.loader.resolve(&p).map(|id| (p, id)))
         else {
             // A root file named without a directory is in the current one.
@@ -201,4 +209,24 @@ impl Loading<'_> {
 
 fn file_name(p: &Path) -> String {
     p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::normalize;
+    use std::path::{Path, PathBuf};
+
+    #[test]
+    fn paths_normalize_lexically() {
+        for (from, to) in [
+            ("/ws/sub/../a.rtsl", "/ws/a.rtsl"),
+            ("/ws/./x/./y.rtsl", "/ws/x/y.rtsl"),
+            ("/../a", "/a"),
+            ("../a/../b", "../b"),
+            ("a/../../b", "../b"),
+            ("./a", "a"),
+        ] {
+            assert_eq!(normalize(Path::new(from)), PathBuf::from(to), "{from}");
+        }
+    }
 }

@@ -123,7 +123,8 @@ pub fn path(uri: &Uri) -> PathBuf {
         out.push(bytes[i]);
         i += 1;
     }
-    PathBuf::from(String::from_utf8_lossy(&out).into_owned())
+    // One path per file, as includes name them (`a/../b` is `b`).
+    rtsl_compiler::include::normalize(Path::new(&*String::from_utf8_lossy(&out)))
 }
 
 pub fn uri(path: &Path) -> Option<Uri> {

@@ -65,7 +65,7 @@ pub fn request(state: &State, req: &Request) -> Reply {
             let p: ReferenceParams = params(req)?;
             let tp = p.text_document_position;
             let decl = p.context.include_declaration;
-            let occ = occurrences(state, &tp.text_document.uri, tp.position)?;
+            let occ = occurrences(state, &tp.text_document.uri, tp.position, None)?;
             let locs: Vec<Location> =
                 occ.into_iter().filter(|(_, r)| decl || *r != Role::Declaration).map(|(l, _)| l).collect();
             json(Some(locs))
@@ -252,7 +252,14 @@ pub fn request(state: &State, req: &Request) -> Reply {
 /// Every occurrence of the symbol at `pos`, in this document and, for
 /// functions and constants, in every workspace file that sees the same
 /// declaration.
-fn occurrences(state: &State, uri: &Uri, pos: Position) -> Result<Vec<(Location, Role)>, (ErrorCode, String)> {
+/// With `rename_to`, fails where that name would clash in any of the
+/// analyses visited, or an occurrence lies outside the workspace.
+fn occurrences(
+    state: &State,
+    uri: &Uri,
+    pos: Position,
+    rename_to: Option<&str>,
+) -> Result<Vec<(Location, Role)>, (ErrorCode, String)> {
     let found = state.with(uri, |cx| {
         let (sym, _) = navigation::symbol_at(cx.a, cx.offset(pos))?;
         let here: Vec<(Location, Role)> =
@@ -277,7 +284,11 @@ fn occurrences(state: &State, uri: &Uri, pos: Position) -> Result<Vec<(Location,
             if !decl_files.iter().any(|d| a.sources.find(d).is_some()) {
                 continue;
             }
-            let Some(file_uri) = convert::uri(&path) else { continue };
+            if let Some(why) = rename_to.and_then(|n| navigation::conflict(a, &sym, n)) {
+                return Err(failed(format!("{why} (in {})", path.display())));
+            }
+            let file_uri = state.docs.get(&path).map(|d| d.uri.clone()).or_else(|| convert::uri(&path));
+            let Some(file_uri) = file_uri else { continue };
             let cx = crate::features::Ctx::new(&s, state.enc, &file_uri);
             for (span, role) in navigation::occurrences(a, &sym) {
                 if let Some(loc) = cx.location(span) {
@@ -286,6 +297,15 @@ fn occurrences(state: &State, uri: &Uri, pos: Position) -> Result<Vec<(Location,
                     }
                 }
             }
+        }
+    }
+    if rename_to.is_some() {
+        let outside = out
+            .iter()
+            .map(|(l, _)| convert::path(&l.uri))
+            .find(|p| state.docs.get(p).is_none() && !(state.ws.folders.is_empty() || state.ws.readable(p, None)));
+        if let Some(p) = outside {
+            return Err(failed(format!("{} is outside the workspace folders: not renamed there", p.display())));
         }
     }
     Ok(out)
@@ -308,7 +328,7 @@ fn rename(state: &State, tp: &TextDocumentPositionParams, new_name: &str) -> Rep
         Some(None) => {}
     }
     let mut changes: HashMap<Uri, Vec<TextEdit>> = HashMap::new();
-    for (loc, _) in occurrences(state, &tp.text_document.uri, tp.position)? {
+    for (loc, _) in occurrences(state, &tp.text_document.uri, tp.position, Some(new_name))? {
         changes.entry(loc.uri).or_default().push(TextEdit { range: loc.range, new_text: new_name.to_string() });
     }
     json(Some(WorkspaceEdit { changes: Some(changes), ..WorkspaceEdit::default() }))

@@ -243,7 +243,12 @@ pub fn conflict(a: &Analysis, sym: &Symbol, name: &str) -> Option<String> {
                 || a.sema.fns[f.0 as usize].locals.iter().any(|l| l.name.name == name)
                 || a.ast.constants.iter().any(|c| c.name.name == name)
         }
-        Symbol::Constant(..) => a.ast.constants.iter().any(|c| c.name.name == name),
+        // A local or parameter of that name would hide the constant where it is read.
+        Symbol::Constant(..) => {
+            a.ast.constants.iter().any(|c| c.name.name == name)
+                || a.ast.functions.iter().any(|f| f.params.iter().any(|p| p.name.name == name))
+                || a.sema.fns.iter().any(|f| f.locals.iter().any(|l| l.name.name == name))
+        }
         Symbol::Function(_) => a.ast.functions.iter().any(|f| f.name.name == name),
         Symbol::Builtin(_) | Symbol::Predefined(_) => false,
     };
