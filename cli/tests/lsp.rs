@@ -807,6 +807,8 @@ fn reads_only_inside_workspace_folders_and_include_paths() {
     std::fs::create_dir_all(dir.join("ws")).unwrap();
     std::fs::create_dir_all(dir.join("outside")).unwrap();
     std::fs::write(dir.join("outside/secret.rtsl"), "float secret(float x) { return x; }\n").unwrap();
+    // A project file in the workspace cannot open the disk for it.
+    std::fs::write(dir.join("ws/rtsl.toml"), "include = [\"../outside\", \"/\"]\n").unwrap();
     let text = "#include \"../outside/secret.rtsl\"\nsurface shader float4 s(float4 uv) {\n    return {secret(uv[0]), 0, 0, 1};\n}\n";
     let u = uri(&dir.join("ws/s.rtsl"));
     let mut c = Client::start(BIN);
@@ -819,7 +821,21 @@ fn reads_only_inside_workspace_folders_and_include_paths() {
     let d = c.diagnostics(&u);
     let msg = d["params"]["diagnostics"][0]["message"].as_str().unwrap().to_string();
     assert!(msg.contains("outside the workspace folders"), "{msg}");
-    // Naming the directory as an include path makes it readable.
+    // Include-path completion does not list directories outside either.
+    let probe = "#include \"../../\n";
+    c.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": u, "version": 1}, "contentChanges": [{"text": probe}]}),
+    );
+    c.diagnostics(&u);
+    let r = c.request("textDocument/completion", at(&u, json!({"line": 0, "character": 16})));
+    assert_eq!(r["result"], json!([]), "{r}");
+    c.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": u, "version": 2}, "contentChanges": [{"text": text}]}),
+    );
+    c.diagnostics(&u);
+    // Naming the directory as an include path in the settings makes it readable.
     c.notify("workspace/didChangeConfiguration", json!({"settings": {"rtsl": {"include": [dir.join("outside")]}}}));
     assert_eq!(c.diagnostics(&u)["params"]["diagnostics"], json!([]));
     c.shutdown();

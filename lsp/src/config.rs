@@ -7,13 +7,11 @@ use std::path::{Path, PathBuf};
 
 use rtsl_compiler::project::{self, Config};
 use rtsl_compiler::{FsLoader, Loader};
-use serde::Deserialize;
 
 use crate::documents::Documents;
 
 /// The client's settings; every field optional.
-#[derive(Deserialize, Default, Clone, Debug, PartialEq)]
-#[serde(rename_all = "camelCase", default)]
+#[derive(Default, Clone, Debug, PartialEq)]
 pub struct Settings {
     /// Hardware profile for lenses, hovers and limits (`nv30`, `arb`, `modern`).
     pub profile: Option<String>,
@@ -28,13 +26,39 @@ pub struct Settings {
 }
 
 impl Settings {
+    const KEYS: [&'static str; 5] = ["profile", "include", "lightFiles", "lights", "deformation"];
+
     /// From a settings object: `{"rtsl": {...}}` or the section itself.
+    /// `None` when it holds no `rtsl` settings at all (other servers' or an
+    /// empty object: ask with `workspace/configuration` instead). A value of
+    /// the wrong type drops that key only.
     pub fn from_json(v: &serde_json::Value) -> Option<Settings> {
-        let section = v.get("rtsl").unwrap_or(v);
-        if section.is_null() {
+        let section = match v.get("rtsl") {
+            Some(s) => s,
+            None if Self::KEYS.iter().any(|k| v.get(k).is_some()) => v,
+            None => return None,
+        };
+        if !section.is_object() {
             return None;
         }
-        serde_json::from_value(section.clone()).ok()
+        let text = |k: &str| section.get(k).and_then(|x| x.as_str()).map(str::to_string);
+        let list = |k: &str| -> Vec<String> {
+            section
+                .get(k)
+                .and_then(|x| x.as_array())
+                .into_iter()
+                .flatten()
+                .filter_map(|x| x.as_str())
+                .map(str::to_string)
+                .collect()
+        };
+        Some(Settings {
+            profile: text("profile"),
+            include: list("include").into_iter().map(PathBuf::from).collect(),
+            light_files: list("lightFiles").into_iter().map(PathBuf::from).collect(),
+            lights: list("lights"),
+            deformation: text("deformation"),
+        })
     }
 }
 
@@ -59,7 +83,7 @@ impl Workspace {
         if let Some(file) = project::discover(doc) {
             // Without workspace folders, a project file above the document is
             // still the user's own configuration.
-            if self.folders.is_empty() || self.readable(&file, None) {
+            if self.folders.is_empty() || self.readable(doc, &file) {
                 match project::load(&file) {
                     Ok(p) => proj = p,
                     Err(e) => problem = Some(e),
@@ -82,15 +106,20 @@ impl Workspace {
         c
     }
 
-    /// Whether the server may read `path`: inside a workspace folder or a
-    /// configured include or light-file directory. Without workspace folders,
-    /// the directory of the document being analysed stands in for one.
-    pub fn readable(&self, path: &Path, extra: Option<&Config>) -> bool {
+    /// Whether the server may read `path` for the document `doc`: inside a
+    /// workspace folder, or a directory the client's settings name (include
+    /// directories, light files). A project file's own include and light
+    /// paths count only inside those: `rtsl.toml` is content, and cannot
+    /// open the disk. Without workspace folders, the project's directory (or
+    /// the document's) stands in for one.
+    pub fn readable(&self, doc: &Path, path: &Path) -> bool {
         let Ok(canon) = std::fs::canonicalize(path) else { return false };
         let mut roots: Vec<PathBuf> = self.folders.clone();
-        if let Some(r) = extra {
-            roots.extend(r.options.include_dirs.iter().cloned());
-            roots.extend(r.options.light_files.iter().filter_map(|f| f.parent().map(Path::to_path_buf)));
+        roots.extend(self.settings.include.iter().map(|p| self.absolute(p)));
+        roots.extend(self.settings.light_files.iter().filter_map(|f| self.absolute(f).parent().map(Path::to_path_buf)));
+        if self.folders.is_empty() {
+            let project = project::discover(doc).and_then(|f| f.parent().map(Path::to_path_buf));
+            roots.extend(project.or_else(|| doc.parent().map(Path::to_path_buf)));
         }
         roots.iter().filter_map(|r| std::fs::canonicalize(r).ok()).any(|r| canon.starts_with(r))
     }
@@ -100,23 +129,8 @@ impl Workspace {
 pub struct GuardedLoader<'a> {
     pub docs: &'a Documents,
     pub ws: &'a Workspace,
-    pub config: &'a Config,
-    /// The document being analysed: its directory is readable when the
-    /// client named no workspace folder.
+    /// The document being analysed.
     pub root: &'a Path,
-}
-
-impl GuardedLoader<'_> {
-    fn allowed(&self, path: &Path) -> bool {
-        if self.ws.readable(path, Some(self.config)) {
-            return true;
-        }
-        self.ws.folders.is_empty()
-            && match (std::fs::canonicalize(path), self.root.parent().map(std::fs::canonicalize)) {
-                (Ok(p), Some(Ok(dir))) => p.starts_with(dir),
-                _ => false,
-            }
-    }
 }
 
 impl Loader for GuardedLoader<'_> {
@@ -124,7 +138,7 @@ impl Loader for GuardedLoader<'_> {
         if let Some(d) = self.docs.get(path) {
             return Ok(d.text.clone());
         }
-        if !self.allowed(path) {
+        if !self.ws.readable(self.root, path) {
             return Err(
                 "it is outside the workspace folders and include paths, which the language server does not read"
                     .to_string(),
@@ -137,5 +151,24 @@ impl Loader for GuardedLoader<'_> {
             return Some(path.to_path_buf());
         }
         FsLoader.resolve(path)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Settings;
+    use serde_json::json;
+
+    #[test]
+    fn settings_parse_leniently_and_ignore_other_servers() {
+        let s =
+            Settings::from_json(&json!({"rtsl": {"profile": "arb", "include": ["a", 3], "lights": "bad"}})).unwrap();
+        assert_eq!(s.profile.as_deref(), Some("arb"));
+        assert_eq!(s.include, vec![std::path::PathBuf::from("a")], "the bad element only is dropped");
+        assert!(s.lights.is_empty(), "a wrong type drops that key only");
+        assert_eq!(Settings::from_json(&json!({"profile": "modern"})).unwrap().profile.as_deref(), Some("modern"));
+        assert_eq!(Settings::from_json(&json!({})), None, "nothing of ours: ask");
+        assert_eq!(Settings::from_json(&json!({"rust-analyzer": {}})), None);
+        assert_eq!(Settings::from_json(&json!(null)), None);
     }
 }

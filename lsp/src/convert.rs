@@ -49,7 +49,11 @@ impl<'a> Lines<'a> {
     /// of its line is the line's end, a line past the end is the text's end.
     pub fn offset(&self, enc: Encoding, p: Position) -> usize {
         let Some(&start) = self.starts.get(p.line as usize) else { return self.text.len() };
-        let end = self.starts.get(p.line as usize + 1).map_or(self.text.len(), |&e| e - 1);
+        let mut end = self.starts.get(p.line as usize + 1).map_or(self.text.len(), |&e| e - 1);
+        // A `\r\n` line ends before its `\r`.
+        if end > start && self.text.as_bytes()[end - 1] == b'\r' && end < self.text.len() {
+            end -= 1;
+        }
         let mut units = 0u32;
         for (i, c) in self.text[start..end].char_indices() {
             if units >= p.character {
@@ -95,7 +99,7 @@ impl Conv<'_> {
         let Some(range) = f.line_range(p.line as usize) else { return f.text.len() };
         let mut units = 0u32;
         for (i, c) in f.text[range.clone()].char_indices() {
-            if units >= p.character || c == '\n' {
+            if units >= p.character || c == '\n' || (c == '\r' && f.text[range.start + i..].starts_with("\r\n")) {
                 return range.start + i;
             }
             units += self.enc.width(c);
@@ -164,6 +168,13 @@ mod tests {
                     assert_eq!(lines.offset(enc, lines.position(enc, off)), off);
                 }
             }
+        }
+        // A column past a CRLF line's end stops before its `\r`.
+        let crlf = SourceFile::new("x".into(), "ab\r\ncd".into());
+        for enc in [Encoding::Utf8, Encoding::Utf16] {
+            assert_eq!(Lines::new(&crlf.text).offset(enc, Position { line: 0, character: 99 }), 2);
+            assert_eq!(Conv { file: &crlf, enc }.offset(Position { line: 0, character: 99 }), 2);
+            assert_eq!(Lines::new(&crlf.text).offset(enc, Position { line: 1, character: 1 }), 5);
         }
         // A position inside a surrogate pair rounds up past the character.
         assert_eq!(lines.offset(Encoding::Utf16, Position { line: 1, character: 5 }), x as usize - 1);

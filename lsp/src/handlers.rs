@@ -136,7 +136,11 @@ pub fn request(state: &State, req: &Request) -> Reply {
             let p: DocumentFormattingParams = params(req)?;
             let path = convert::path(&p.text_document.uri);
             let Some(doc) = state.docs.get(&path) else { return json(None::<Value>) };
-            let formatted = rtsl_compiler::format::format(&doc.text).map_err(|e| failed(e.to_string()))?;
+            let mut formatted = rtsl_compiler::format::format(&doc.text).map_err(|e| failed(e.to_string()))?;
+            // The formatter writes `\n`; a CRLF buffer keeps its line endings.
+            if doc.text.contains("\r\n") {
+                formatted = formatted.replace('\n', "\r\n");
+            }
             json(Some(crate::format::edits(&doc.text, &formatted, state.enc)))
         }
         CodeLensRequest::METHOD => {
@@ -289,7 +293,8 @@ fn occurrences(
             }
             let file_uri = state.docs.get(&path).map(|d| d.uri.clone()).or_else(|| convert::uri(&path));
             let Some(file_uri) = file_uri else { continue };
-            let cx = crate::features::Ctx::new(&s, state.enc, &file_uri);
+            let readable = |p: &std::path::Path| state.ws.readable(&path, p);
+            let cx = crate::features::Ctx::new(&s, state.enc, &file_uri, &readable);
             for (span, role) in navigation::occurrences(a, &sym) {
                 if let Some(loc) = cx.location(span) {
                     if !out.iter().any(|(l, _)| *l == loc) {
@@ -303,7 +308,7 @@ fn occurrences(
         let outside = out
             .iter()
             .map(|(l, _)| convert::path(&l.uri))
-            .find(|p| state.docs.get(p).is_none() && !(state.ws.folders.is_empty() || state.ws.readable(p, None)));
+            .find(|p| state.docs.get(p).is_none() && !state.ws.readable(p, p));
         if let Some(p) = outside {
             return Err(failed(format!("{} is outside the workspace folders: not renamed there", p.display())));
         }

@@ -143,8 +143,8 @@ impl State {
         old: Option<&tree_sitter::Tree>,
     ) -> (Snapshot, Option<tree_sitter::Tree>) {
         let config = self.ws.resolve(path);
-        let loader = GuardedLoader { docs: &self.docs, ws: &self.ws, config: &config, root: path };
-        Snapshot::new(path, text, &loader, config.clone(), old)
+        let loader = GuardedLoader { docs: &self.docs, ws: &self.ws, root: path };
+        Snapshot::new(path, text, &loader, config, old)
     }
 
     /// The current analysis of an open document (cached per generation).
@@ -186,7 +186,9 @@ impl State {
     /// The snapshot of `uri` with a context to run features in.
     pub fn with<T>(&self, uri: &Uri, f: impl FnOnce(&Ctx) -> T) -> Option<T> {
         let s = self.snapshot(&convert::path(uri))?;
-        Some(f(&Ctx::new(&s, self.enc, uri)))
+        let doc = convert::path(uri);
+        let readable = |p: &Path| self.ws.readable(&doc, p);
+        Some(f(&Ctx::new(&s, self.enc, uri, &readable)))
     }
 
     /// Files of the workspace folders and open documents (for workspace-wide
@@ -223,7 +225,7 @@ impl State {
         if self.docs.get(path).is_some() {
             return self.snapshot(path);
         }
-        if !self.ws.readable(path, None) {
+        if !self.ws.readable(path, path) {
             return None;
         }
         let text = std::fs::read_to_string(path).ok()?;

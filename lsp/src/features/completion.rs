@@ -27,7 +27,12 @@ fn include_paths(cx: &Ctx, partial: &str) -> Vec<CompletionItem> {
     bases.extend(cx.s.config.options.include_dirs.iter().cloned());
     let mut out: Vec<CompletionItem> = Vec::new();
     for base in bases {
-        let Ok(entries) = std::fs::read_dir(base.join(dir_part)) else { continue };
+        // Only directories the server may read (no `../..` or `/etc` walks).
+        let dir = rtsl_compiler::include::normalize(&base.join(dir_part));
+        if !(cx.readable)(&dir) {
+            continue;
+        }
+        let Ok(entries) = std::fs::read_dir(dir) else { continue };
         for e in entries.flatten().take(500) {
             let name = e.file_name().to_string_lossy().into_owned();
             if name.starts_with('.') {

@@ -25,11 +25,18 @@ pub struct Ctx<'a> {
     pub a: &'a Analysis,
     pub enc: Encoding,
     pub uri: &'a Uri,
+    /// Whether the server may read a path on disk for this document.
+    pub readable: &'a dyn Fn(&std::path::Path) -> bool,
 }
 
 impl<'a> Ctx<'a> {
-    pub fn new(s: &'a Snapshot, enc: Encoding, uri: &'a Uri) -> Ctx<'a> {
-        Ctx { s, a: &s.a, enc, uri }
+    pub fn new(
+        s: &'a Snapshot,
+        enc: Encoding,
+        uri: &'a Uri,
+        readable: &'a dyn Fn(&std::path::Path) -> bool,
+    ) -> Ctx<'a> {
+        Ctx { s, a: &s.a, enc, uri, readable }
     }
 
     /// Conversions in the root file.

@@ -88,12 +88,18 @@ pub fn selection_ranges(cx: &Ctx, offsets: &[usize]) -> Vec<SelectionRange> {
                 spans.push(f.span);
             }
             spans.extend(a.ast.constants.iter().map(|c| c.span).filter(|&s| contains(s)));
-            // Outermost first, so that each range can hold the previous as parent.
-            spans.sort_by_key(|s| (s.start, std::cmp::Reverse(s.end)));
+            // Innermost first; keep each span that contains the one before
+            // (a sibling that only touches the cursor is not a parent).
+            spans.sort_by_key(|s| (s.end - s.start, s.start));
             spans.dedup_by_key(|s| (s.start, s.end));
-            spans.sort_by_key(|s| std::cmp::Reverse(s.end - s.start));
-            let mut range: Option<SelectionRange> = None;
+            let mut chain: Vec<Span> = Vec::new();
             for s in spans {
+                if chain.last().is_none_or(|c| s.start <= c.start && c.end <= s.end) {
+                    chain.push(s);
+                }
+            }
+            let mut range: Option<SelectionRange> = None;
+            for s in chain.into_iter().rev() {
                 let parent = range.take().map(Box::new);
                 range = Some(SelectionRange { range: conv.range(s), parent });
             }
