@@ -449,6 +449,18 @@ fn editing_an_included_buffer_updates_its_includers() {
 }
 
 #[test]
+fn opening_a_missing_include_resolves_it() {
+    let (mut c, _) = started(json!({}), Value::Null);
+    let (a, b) = ("file:///tmp/rtsl-lsp-missing/a.rtsl", "file:///tmp/rtsl-lsp-missing/b.rtsl");
+    c.open(a, "#include \"b.rtsl\"\nsurface shader float4 s() {\n    return {h(), 0, 0, 1};\n}\n");
+    assert_eq!(c.diagnostics(a)["params"]["diagnostics"][0]["code"], "include-not-found");
+    // An unsaved buffer with that name: the includer finds it.
+    c.open(b, "float h() {\n    return 1;\n}\n");
+    assert_eq!(c.diagnostics(a)["params"]["diagnostics"], json!([]));
+    c.shutdown();
+}
+
+#[test]
 fn structure_folding_and_selection() {
     let (mut c, _) = started(json!({}), Value::Null);
     let text = example("flame.rtsl");

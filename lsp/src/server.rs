@@ -174,7 +174,11 @@ impl State {
         }
         drop(treed);
         let s = Rc::new(s);
-        let files = s.a.sources.files().map(|(_, f)| f.path.clone()).collect();
+        let mut files: Vec<PathBuf> = s.a.sources.files().map(|(_, f)| f.path.clone()).collect();
+        // An include not found may be a buffer opened later: depend on "any file".
+        if s.a.diagnostics.iter().any(|d| d.code == rtsl_compiler::Code::IncludeNotFound) {
+            files.push(PathBuf::new());
+        }
         self.deps.borrow_mut().insert(path.to_path_buf(), files);
         let mut cache = self.cache.borrow_mut();
         cache.retain(|(p, g, _)| p != path && *g == gen);
@@ -304,12 +308,16 @@ fn refresh_limits(conn: &Connection, state: &State, interrupted: &mut dyn FnMut(
 
 /// Publishes for the open documents (other than `changed`) whose last
 /// analysis read `changed`.
-fn publish_dependents(conn: &Connection, state: &State, changed: &Path) {
+/// `opened`: the file was just opened, so documents that could not find an
+/// include may find it now.
+fn publish_dependents(conn: &Connection, state: &State, changed: &Path, opened: bool) {
     let dependents: Vec<PathBuf> = state
         .deps
         .borrow()
         .iter()
-        .filter(|(d, files)| d.as_path() != changed && files.iter().any(|f| f == changed))
+        .filter(|(d, files)| {
+            d.as_path() != changed && files.iter().any(|f| f == changed || (opened && f.as_os_str().is_empty()))
+        })
         .map(|(d, _)| d.clone())
         .collect();
     if !dependents.is_empty() {
@@ -360,7 +368,7 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
                 let d = p.text_document;
                 state.docs.open(path.clone(), Document::new(d.uri, d.text, d.version));
                 publish(conn, state, &path);
-                publish_dependents(conn, state, &path);
+                publish_dependents(conn, state, &path, true);
             }
         }
         DidChangeTextDocument::METHOD => {
@@ -369,7 +377,7 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
                 state.docs.change(&path, p.text_document.version, p.content_changes, state.enc);
                 if !superseded(queue, &p.text_document.uri) {
                     publish(conn, state, &path);
-                    publish_dependents(conn, state, &path);
+                    publish_dependents(conn, state, &path, false);
                 }
             }
         }
@@ -381,7 +389,7 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
                 state.deps.borrow_mut().remove(&path);
                 state.limits.borrow_mut().remove(&path);
                 // Includers now read the file from disk.
-                publish_dependents(conn, state, &path);
+                publish_dependents(conn, state, &path, false);
                 if !state.pull {
                     let params =
                         PublishDiagnosticsParams { uri: p.text_document.uri, diagnostics: Vec::new(), version: None };
