@@ -57,30 +57,42 @@ pub fn artifacts(p: &Program, sources: &SourceMap, target: Artifact) -> Vec<(Str
         }
         Artifact::Ir => vec![(format!("{name}.ir"), ir::text::print(p))],
         Artifact::Arb => {
-            let plan = crate::backend::plan::plan(p);
-            match arb::emit_arb(p, &plan) {
-                Ok(arb) => vec![
-                    (format!("{name}.arbvp"), annotate(&arb.vertex, &arb.vertex_lines, sources)),
-                    (format!("{name}.arbfp"), annotate(&arb.fragment, &arb.fragment_lines, sources)),
-                ],
-                Err(why) => vec![(format!("{name}.arb.txt"), format!("# not expressible as ARB programs: {why}\n"))],
-            }
+            let progs = arb::emit_arb(p, &crate::backend::plan::plan(p))
+                .map(|a| [(a.vertex, a.vertex_lines), (a.fragment, a.fragment_lines)]);
+            assembly(name, ["arbvp", "arbfp", "arb"], "ARB programs", progs, sources)
         }
         Artifact::Nv30 => {
-            let plan = crate::backend::plan::plan(p);
-            match nv::emit_nv(p, &plan) {
-                Ok(nv) => vec![
-                    (format!("{name}.vp2"), annotate(&nv.vertex, &nv.vertex_lines, sources)),
-                    (format!("{name}.fp1"), annotate(&nv.fragment, &nv.fragment_lines, sources)),
-                ],
-                Err(why) => vec![(format!("{name}.nv30.txt"), format!("# not expressible as NV30 programs: {why}\n"))],
-            }
+            let progs = nv::emit_nv(p, &crate::backend::plan::plan(p))
+                .map(|n| [(n.vertex, n.vertex_lines), (n.fragment, n.fragment_lines)]);
+            assembly(name, ["vp2", "fp1", "nv30"], "NV30 programs", progs, sources)
         }
         Artifact::Interface => {
             let plan = crate::backend::plan::plan(p);
             let json = serde_json::to_string_pretty(&interface::interface(p, &plan)).unwrap_or_default();
             vec![(format!("{name}.interface.json"), format!("{json}\n"))]
         }
+    }
+}
+
+type Lines = Vec<Option<crate::Span>>;
+
+/// The vertex and fragment assembly files (`NAME.ext`), or one file saying
+/// why the shader has none.
+fn assembly(
+    name: &str,
+    [vp, fp, what]: [&str; 3],
+    kind: &str,
+    progs: Result<[(String, Lines); 2], String>,
+    sources: &SourceMap,
+) -> Vec<(String, String)> {
+    match progs {
+        Ok([(v, vl), (f, fl)]) => {
+            vec![
+                (format!("{name}.{vp}"), annotate(&v, &vl, sources)),
+                (format!("{name}.{fp}"), annotate(&f, &fl, sources)),
+            ]
+        }
+        Err(why) => vec![(format!("{name}.{what}.txt"), format!("# not expressible as {kind}: {why}\n"))],
     }
 }
 
