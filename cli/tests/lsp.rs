@@ -247,6 +247,15 @@ fn hover_explains_frequency_stage_and_cost() {
     // A per-light value, computed once per light.
     let h = hover(&mut c, &au, &aniso, "aniso_uv", 1);
     assert!(h.contains("perlight vertex") && h.contains("once for each bound light"), "{h}");
+    // Declarations: a variable with its reasons, a shader parameter.
+    let h = hover(&mut c, &fu, &flame, "framediff", 0);
+    assert!(h.starts_with("variable `framediff`: `float` · computed per **primitive group**"), "{h}");
+    assert!(h.contains("parameter `time` is declared `primitive group`"), "{h}");
+    let h = hover(&mut c, &fu, &flame, "uv,", 0);
+    assert!(h.starts_with("parameter `uv` of `flame`: `float4` · computed per **vertex**"), "{h}");
+    assert!(h.contains("the default for a `float4` parameter of a surface shader"), "{h}");
+    let h = hover(&mut c, &fu, &flame, "fastspline(float", 0);
+    assert!(h.starts_with("function `fastspline(float) -> float`"), "{h}");
     // A computation: its own share of the program, and its line's.
     let h = hover(&mut c, &fu, &flame, "+framediff", 0);
     assert!(h.contains("`float` · computed per **fragment**"), "{h}");

@@ -5,7 +5,7 @@
 use lsp_types::{Hover, HoverContents, MarkupContent, MarkupKind};
 use rtsl_compiler::check::sema::{signature_text, Callee, Res};
 use rtsl_compiler::predefined::PREDEFINED;
-use rtsl_compiler::syntax::ast::{ExprKind, Level};
+use rtsl_compiler::syntax::ast::{ExprId, ExprKind, Level};
 use rtsl_compiler::{Freq, Span};
 
 use super::{freq_text, Ctx};
@@ -64,9 +64,84 @@ fn cost_text(cx: &Ctx, offset: usize, expr: Option<Span>) -> Option<String> {
     (!parts.is_empty()).then(|| format!("**Cost** ({}): {}", prof.name, parts.join("; ")))
 }
 
+/// The "why" lines of an expression's frequency.
+fn why(cx: &Ctx, e: ExprId) -> Option<String> {
+    let chain = rtsl_compiler::check::freq::provenance(&cx.a.ast, &cx.a.sema, e);
+    let lines: Vec<String> =
+        chain.iter().take(6).map(|(span, text)| format!("- {}: {text}", place(cx, *span))).collect();
+    (!lines.is_empty()).then(|| format!("**Why:**\n{}", lines.join("\n")))
+}
+
+fn markdown(cx: &Ctx, lines: Vec<String>, span: Span) -> Hover {
+    Hover {
+        contents: HoverContents::Markup(MarkupContent { kind: MarkupKind::Markdown, value: lines.join("\n\n") }),
+        range: Some(cx.conv().range(span)),
+    }
+}
+
+/// Hover on a declared name: its type, the frequency of each instantiation
+/// (joined) and, for a variable, why (its initialiser's reasons).
+fn declaration(cx: &Ctx, offset: usize) -> Option<Hover> {
+    use crate::features::navigation::{symbol_at, Symbol};
+    let a = cx.a;
+    let (sym, span) = symbol_at(a, offset)?;
+    let freq = a.freq.entries.iter().filter(|en| en.span == span).filter_map(|en| en.freq).reduce(|x, y| x.join(y));
+    let per = |what: String, ty: Option<rtsl_compiler::types::Type>| match freq {
+        Some(f) => {
+            format!("{what}: `{}` · computed per **{}**, in {}", ty.map_or("?", |t| t.name()), freq_text(f), stage(f))
+        }
+        None => format!("{what}: `{}`", ty.map_or("?", |t| t.name())),
+    };
+    let mut lines = Vec::new();
+    match sym {
+        Symbol::Local(f, l) => {
+            let info = a.sema.fns.get(f.0 as usize)?.locals.get(l as usize)?;
+            if info.name.span != span {
+                return None;
+            }
+            lines.push(per(format!("variable `{}`", info.name.name), info.ty));
+            if let Some(init) = info.init.filter(|_| freq.is_some_and(|f| f.level > Level::Constant || f.perlight)) {
+                lines.extend(why(cx, init));
+            }
+        }
+        Symbol::Param(f, p) => {
+            let func = a.ast.function(f);
+            let param = func.params.get(p as usize)?;
+            if param.name.span != span {
+                return None;
+            }
+            lines.push(per(format!("parameter `{}` of `{}`", param.name.name, func.name.name), param.ty));
+            if param.mods.freq.is_none() && func.kind.is_shader() {
+                let ty = param.ty.map_or("?", |t| t.name());
+                lines.push(format!("unqualified: the default for a `{ty}` parameter of a {}", func.kind.describe()));
+            }
+        }
+        Symbol::Constant(name, _) => {
+            let c = a.ast.constants.iter().find(|c| c.name.span == span)?;
+            lines.push(format!("file-scope constant `{name}`: `{}`", c.ty.map_or("?", |t| t.name())));
+        }
+        Symbol::Function(_) => {
+            let f = a.ast.functions.iter().find(|f| f.name.span == span)?;
+            let calls = a
+                .sema
+                .fns
+                .iter()
+                .flat_map(|fs| &fs.calls)
+                .filter(|(g, _)| a.ast.function(*g).name.span == span)
+                .count();
+            lines.push(format!("{} `{}`", f.kind.describe(), rtsl_compiler::check::sema::signature_text(f)));
+            if !f.kind.is_shader() {
+                lines.push(format!("called at {calls} site(s); inlined, its frequencies follow each call's arguments"));
+            }
+        }
+        Symbol::Builtin(_) | Symbol::Predefined(_) => return None,
+    }
+    Some(markdown(cx, lines, span))
+}
+
 pub fn hover(cx: &Ctx, offset: usize) -> Option<Hover> {
     let a = cx.a;
-    let e = cx.expr_at(offset)?;
+    let Some(e) = cx.expr_at(offset) else { return declaration(cx, offset) };
     let node = a.ast.expr(e);
     let ty = a.sema.ty(e);
     let freq = cx.expr_freq(e);
@@ -75,12 +150,7 @@ pub fn hover(cx: &Ctx, offset: usize) -> Option<Hover> {
         None => format!("`{}` · not computed by any shader", ty.name()),
     }];
     if freq.is_some_and(|f| f.level > Level::Constant || f.perlight) {
-        let chain = rtsl_compiler::check::freq::provenance(&a.ast, &a.sema, e);
-        if !chain.is_empty() {
-            let why: Vec<String> =
-                chain.iter().take(6).map(|(span, text)| format!("- {}: {text}", place(cx, *span))).collect();
-            lines.push(format!("**Why:**\n{}", why.join("\n")));
-        }
+        lines.extend(why(cx, e));
     }
     match &node.kind {
         ExprKind::Name(id) => match a.sema.res(e) {
@@ -106,8 +176,5 @@ pub fn hover(cx: &Ctx, offset: usize) -> Option<Hover> {
     // A name or literal computes nothing itself: its line is what costs.
     let computes = !matches!(node.kind, ExprKind::Name(_) | ExprKind::Number(_) | ExprKind::Bool(_));
     lines.extend(cost_text(cx, offset, computes.then_some(node.span)));
-    Some(Hover {
-        contents: HoverContents::Markup(MarkupContent { kind: MarkupKind::Markdown, value: lines.join("\n\n") }),
-        range: Some(cx.conv().range(node.span)),
-    })
+    Some(markdown(cx, lines, node.span))
 }
