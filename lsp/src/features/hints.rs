@@ -40,9 +40,20 @@ pub fn inlay_hints(cx: &Ctx, start: usize, end: usize) -> Vec<InlayHint> {
     let a = cx.a;
     let inside = |at: u32| (start..=end).contains(&(at as usize));
     let mut out = Vec::new();
-    // Declarations: the frequency of every instantiation, joined.
+    // Unqualified declarations: the frequency of every instantiation, joined
+    // (a written `vertex` or `fragment` says it already).
+    let qualified: std::collections::HashSet<(u32, u32)> = a
+        .ast
+        .functions
+        .iter()
+        .flat_map(|f| f.params.iter().filter(|p| p.mods.freq.is_some()).map(|p| p.name.span))
+        .chain(a.sema.fns.iter().flat_map(|f| f.locals.iter().filter(|l| l.mods.freq.is_some()).map(|l| l.name.span)))
+        .map(|s| (s.start, s.end))
+        .collect();
     let mut by_decl: BTreeMap<(u32, u32), Vec<String>> = BTreeMap::new();
-    for en in a.freq.entries.iter().filter(|e| e.span.file == a.root) {
+    for en in
+        a.freq.entries.iter().filter(|e| e.span.file == a.root && !qualified.contains(&(e.span.start, e.span.end)))
+    {
         let text = en.freq.map_or("not called".to_string(), freq_text);
         let v = by_decl.entry((en.span.start, en.span.end)).or_default();
         if !v.contains(&text) {
