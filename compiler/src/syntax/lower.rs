@@ -58,10 +58,8 @@ pub fn parse_file_reusing(
         }
         None => text,
     };
-    // A masked text is not the buffer's: its tree cannot follow the buffer's
-    // edits. A tree with errors is not reused either: the next text most
-    // likely has errors too, and would be parsed twice (see below).
-    let old = if unclosed.is_some() { None } else { old.filter(|t| !t.root_node().has_error()) };
+    // A masked text is not the buffer's: its tree cannot follow the buffer's edits.
+    let old = if unclosed.is_some() { None } else { old };
     let Some(mut tree) = parser.parse(text, old) else {
         return (ParsedFile::default(), None);
     };
