@@ -917,6 +917,69 @@ fn custom_requests_compiled_cost_frequencies() {
     c.shutdown();
 }
 
+/// Malformed parameters for every method, and notifications about
+/// documents never opened: answered with errors or nothing, never a crash.
+#[test]
+fn malformed_messages_are_answered_not_fatal() {
+    let (mut c, init) = started(json!({}), Value::Null);
+    let caps = init["result"]["capabilities"].to_string();
+    assert!(caps.contains("hoverProvider"));
+    let methods = [
+        "textDocument/hover",
+        "textDocument/completion",
+        "textDocument/signatureHelp",
+        "textDocument/definition",
+        "textDocument/references",
+        "textDocument/documentHighlight",
+        "textDocument/prepareRename",
+        "textDocument/rename",
+        "textDocument/documentSymbol",
+        "workspace/symbol",
+        "textDocument/foldingRange",
+        "textDocument/selectionRange",
+        "textDocument/formatting",
+        "textDocument/codeLens",
+        "textDocument/codeAction",
+        "textDocument/inlayHint",
+        "textDocument/semanticTokens/full",
+        "textDocument/semanticTokens/full/delta",
+        "textDocument/semanticTokens/range",
+        "textDocument/diagnostic",
+        "rtsl/compiled",
+        "rtsl/cost",
+        "rtsl/frequencies",
+    ];
+    let unopened = "file:///tmp/rtsl-lsp-never-opened/x.rtsl";
+    for m in methods {
+        for params in [
+            json!(42),
+            json!({}),
+            json!(null),
+            json!({"textDocument": {"uri": unopened}, "position": {"line": 0, "character": 0}, "range": {"start": {"line": 0, "character": 0}, "end": {"line": 9, "character": 9}}, "positions": [], "query": "", "newName": "y", "previousResultId": "1", "context": {"diagnostics": [], "includeDeclaration": true}, "options": {"tabSize": 4, "insertSpaces": true}}),
+        ] {
+            let r = c.request(m, params.clone());
+            let code = r["error"]["code"].as_i64();
+            assert!(code != Some(-32603), "{m} {params}: internal error {r}");
+        }
+    }
+    // Notifications with nonsense are ignored.
+    for m in [
+        "textDocument/didChange",
+        "textDocument/didClose",
+        "textDocument/didOpen",
+        "workspace/didChangeConfiguration",
+        "$/cancelRequest",
+        "workspace/didChangeWorkspaceFolders",
+    ] {
+        c.notify(m, json!({"textDocument": {"uri": unopened, "version": 3}, "contentChanges": [{"text": "x"}]}));
+        c.notify(m, json!(17));
+    }
+    // Still serving.
+    c.open(unopened, "surface shader float4 s() {\n    return {1, 1, 1, 1};\n}\n");
+    assert_eq!(c.diagnostics(unopened)["params"]["diagnostics"], json!([]));
+    c.shutdown();
+}
+
 /// Thousands of random edits (inserts, deletes, undo; ASCII, é and astral
 /// 𝔵), sent as incremental changes in UTF-16, with requests of every kind
 /// at random positions: the server answers everything without an internal
