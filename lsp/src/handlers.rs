@@ -343,10 +343,22 @@ fn rename(state: &State, tp: &TextDocumentPositionParams, new_name: &str) -> Rep
 fn workspace_symbols(state: &State, query: &str) -> Vec<SymbolInformation> {
     let mut out = Vec::new();
     for path in state.workspace_files() {
-        let Some(s) = state.analyse_file(&path) else { continue };
-        let Some(uri) = convert::uri(&path) else { continue };
-        let conv = Conv { file: s.a.sources.get(s.a.root), enc: state.enc };
-        for (name, kind, span) in symbols::top_level(&s.a, query) {
+        // Names only: a parse of the file (its buffer if open), no analysis.
+        let text = match state.docs.get(&path) {
+            Some(d) => d.text.clone(),
+            None if state.ws.readable(&path, &path) => match std::fs::read_to_string(&path) {
+                Ok(t) => t,
+                Err(_) => continue,
+            },
+            None => continue,
+        };
+        let Some(uri) = state.docs.get(&path).map(|d| d.uri.clone()).or_else(|| convert::uri(&path)) else { continue };
+        let file = rtsl_compiler::source::SourceFile::new(path.clone(), text);
+        let mut ast = rtsl_compiler::syntax::ast::Ast::default();
+        let root = rtsl_compiler::FileId(0);
+        rtsl_compiler::syntax::parse_file(root, &file.text, &mut ast, &mut Vec::new());
+        let conv = Conv { file: &file, enc: state.enc };
+        for (name, kind, span) in symbols::top_level(&ast, root, query) {
             out.push(SymbolInformation {
                 name,
                 kind,

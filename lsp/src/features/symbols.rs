@@ -3,8 +3,9 @@
 //! documents and the workspace's `.rtsl` files).
 
 use lsp_types::{DocumentSymbol, SymbolKind};
+use rtsl_compiler::syntax::ast::Ast;
 use rtsl_compiler::syntax::ast::FnKind;
-use rtsl_compiler::{Analysis, Span};
+use rtsl_compiler::{FileId, Span};
 
 use super::Ctx;
 
@@ -49,9 +50,9 @@ pub fn document_symbols(cx: &Ctx) -> Vec<DocumentSymbol> {
     out
 }
 
-/// Top-level names of an analysis' root file matching `query` (a
+/// Top-level names of `file` in `ast` matching `query` (a
 /// case-insensitive subsequence, as editors filter): (name, kind, span).
-pub fn top_level(a: &Analysis, query: &str) -> Vec<(String, SymbolKind, Span)> {
+pub fn top_level(ast: &Ast, file: FileId, query: &str) -> Vec<(String, SymbolKind, Span)> {
     let q: Vec<char> = query.to_lowercase().chars().collect();
     let matches = |name: &str| {
         let mut it = q.iter().peekable();
@@ -63,14 +64,14 @@ pub fn top_level(a: &Analysis, query: &str) -> Vec<(String, SymbolKind, Span)> {
         it.peek().is_none()
     };
     let mut out = Vec::new();
-    for f in a.ast.functions.iter().filter(|f| f.span.file == a.root && matches(&f.name.name)) {
+    for f in ast.functions.iter().filter(|f| f.span.file == file && matches(&f.name.name)) {
         let kind = match f.kind {
             FnKind::SurfaceShader | FnKind::LightShader | FnKind::DeformationShader => SymbolKind::CLASS,
             _ => SymbolKind::FUNCTION,
         };
         out.push((f.name.name.clone(), kind, f.name.span));
     }
-    for c in a.ast.constants.iter().filter(|c| c.span.file == a.root && matches(&c.name.name)) {
+    for c in ast.constants.iter().filter(|c| c.span.file == file && matches(&c.name.name)) {
         out.push((c.name.name.clone(), SymbolKind::CONSTANT, c.name.span));
     }
     out
