@@ -355,6 +355,10 @@ fn navigation_references_and_rename_across_the_workspace() {
     let r = c.request("textDocument/definition", at(&u, pos(&a, "scale2", 0)));
     assert_eq!(r["result"]["uri"], lib);
     assert_eq!(r["result"]["range"]["start"], json!({"line": 1, "character": 6}));
+    // Definition on the `#include` line: the included file.
+    let r = c.request("textDocument/definition", at(&u, json!({"line": 0, "character": 12})));
+    assert_eq!(r["result"]["uri"], lib);
+    assert_eq!(r["result"]["range"]["start"], json!({"line": 0, "character": 0}));
     // References: the declaration, both calls here, the call in b.rtsl;
     // not other.rtsl's unrelated function of the same name.
     let r = c.request(

@@ -202,7 +202,24 @@ fn scan_function(a: &Analysis, f: FnId, out: &mut Vec<(Span, Role)>, pred: impl 
 }
 
 /// Where the name at `offset` is declared (this file or an include).
+/// The file an `#include "…"` on the line at `offset` loaded (its start).
+fn included_file(cx: &Ctx, offset: usize) -> Option<Span> {
+    let a = cx.a;
+    let file = a.sources.get(a.root);
+    let line = file.line_range(file.line_index(offset as u32))?;
+    let text = file.text.get(line)?.trim();
+    let rel = text.strip_prefix("#include")?.trim().strip_prefix('"')?.split('"').next()?;
+    let dir = file.path.parent().unwrap_or(std::path::Path::new(""));
+    let candidates = std::iter::once(dir.to_path_buf()).chain(cx.s.config.options.include_dirs.iter().cloned());
+    let wanted: Vec<std::path::PathBuf> = candidates.map(|d| rtsl_compiler::include::normalize(&d.join(rel))).collect();
+    let (id, _) = a.sources.files().find(|(id, f)| *id != a.root && wanted.contains(&f.path))?;
+    Some(Span::new(id, 0, 0))
+}
+
 pub fn definition(cx: &Ctx, offset: usize) -> Vec<Span> {
+    if let Some(s) = included_file(cx, offset) {
+        return vec![s];
+    }
     let Some((sym, _)) = symbol_at(cx.a, offset) else { return Vec::new() };
     occurrences(cx.a, &sym).into_iter().filter(|(_, r)| *r == Role::Declaration).map(|(s, _)| s).collect()
 }
