@@ -359,6 +359,13 @@ fn navigation_references_and_rename_across_the_workspace() {
     let r = c.request("textDocument/definition", at(&u, json!({"line": 0, "character": 12})));
     assert_eq!(r["result"]["uri"], lib);
     assert_eq!(r["result"]["range"]["start"], json!({"line": 0, "character": 0}));
+    // The include path is a link to the file.
+    let r = c.request("textDocument/documentLink", json!({"textDocument": doc(&u)}));
+    assert_eq!(r["result"][0]["target"], lib);
+    assert_eq!(
+        r["result"][0]["range"],
+        json!({"start": {"line": 0, "character": 10}, "end": {"line": 0, "character": 18}})
+    );
     // References: the declaration, both calls here, the call in b.rtsl;
     // not other.rtsl's unrelated function of the same name.
     let r = c.request(

@@ -61,6 +61,23 @@ pub fn request(state: &State, req: &Request) -> Reply {
                 }
             }))
         }
+        DocumentLinkRequest::METHOD => {
+            let p: DocumentLinkParams = params(req)?;
+            json(state.with(&p.text_document.uri, |cx| {
+                let links: Vec<DocumentLink> = navigation::include_links(cx)
+                    .into_iter()
+                    .filter_map(|(path, target)| {
+                        Some(DocumentLink {
+                            range: cx.conv().range(path),
+                            target: Some(cx.uri_of(target.file)?),
+                            tooltip: Some(cx.a.sources.get(target.file).path.display().to_string()),
+                            data: None,
+                        })
+                    })
+                    .collect();
+                links
+            }))
+        }
         References::METHOD => {
             let p: ReferenceParams = params(req)?;
             let tp = p.text_document_position;

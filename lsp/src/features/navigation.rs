@@ -202,18 +202,38 @@ fn scan_function(a: &Analysis, f: FnId, out: &mut Vec<(Span, Role)>, pred: impl 
 }
 
 /// Where the name at `offset` is declared (this file or an include).
-/// The file an `#include "…"` on the line at `offset` loaded (its start).
-fn included_file(cx: &Ctx, offset: usize) -> Option<Span> {
+/// On the line at `offset`, an `#include "…"`: the span of its path
+/// (between the quotes) and the start of the file it loaded.
+fn include_on_line(cx: &Ctx, offset: usize) -> Option<(Span, Span)> {
     let a = cx.a;
     let file = a.sources.get(a.root);
-    let line = file.line_range(file.line_index(offset as u32))?;
-    let text = file.text.get(line)?.trim();
-    let rel = text.strip_prefix("#include")?.trim().strip_prefix('"')?.split('"').next()?;
+    let range = file.line_range(file.line_index(offset as u32))?;
+    let line = file.text.get(range.clone())?;
+    let open = line.find('"')?;
+    if !line[..open].trim().starts_with("#include") {
+        return None;
+    }
+    let rel = line[open + 1..].split('"').next()?;
     let dir = file.path.parent().unwrap_or(std::path::Path::new(""));
     let candidates = std::iter::once(dir.to_path_buf()).chain(cx.s.config.options.include_dirs.iter().cloned());
     let wanted: Vec<std::path::PathBuf> = candidates.map(|d| rtsl_compiler::include::normalize(&d.join(rel))).collect();
     let (id, _) = a.sources.files().find(|(id, f)| *id != a.root && wanted.contains(&f.path))?;
-    Some(Span::new(id, 0, 0))
+    let start = range.start + open + 1;
+    Some((Span::new(a.root, start, start + rel.len()), Span::new(id, 0, 0)))
+}
+
+fn included_file(cx: &Ctx, offset: usize) -> Option<Span> {
+    include_on_line(cx, offset).map(|(_, target)| target)
+}
+
+/// Each `#include` path of the root file that resolved, and its file.
+pub fn include_links(cx: &Ctx) -> Vec<(Span, Span)> {
+    let file = cx.a.sources.get(cx.a.root);
+    (0..file.line_count())
+        .filter_map(|l| file.line_start(l))
+        .filter(|&s| file.text[s..].trim_start().starts_with("#include"))
+        .filter_map(|s| include_on_line(cx, s))
+        .collect()
 }
 
 pub fn definition(cx: &Ctx, offset: usize) -> Vec<Span> {
