@@ -13,7 +13,7 @@ use serde_json::Value;
 use crate::convert::{self, Conv};
 use crate::features::navigation::{self, Role, Symbol};
 use crate::features::{actions, completion, extensions, hints, hover, lens, signature, structure, symbols, tokens};
-use crate::server::State;
+use crate::state::State;
 
 pub type Reply = Result<Value, (ErrorCode, String)>;
 

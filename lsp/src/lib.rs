@@ -11,7 +11,9 @@ mod documents;
 mod features;
 mod format;
 mod handlers;
+mod publish;
 mod server;
 mod snapshot;
+mod state;
 
 pub use server::{run_stdio, serve};

@@ -1,0 +1,221 @@
+//! The server's state: open documents, workspace and client capabilities,
+//! and the analyses (a small cache, the trees kept for incremental
+//! reparsing, what each document read, the limits last shown).
+
+use std::cell::RefCell;
+use std::collections::{HashMap, VecDeque};
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
+
+use lsp_server::{Connection, Message, Request, RequestId};
+use lsp_types::{SemanticToken, Uri};
+
+use crate::config::{GuardedLoader, Workspace};
+use crate::convert::{self, Encoding};
+use crate::documents::Documents;
+use crate::features::Ctx;
+use crate::snapshot::Snapshot;
+
+/// Analyses kept for reuse; others are dropped (and recomputed on demand),
+/// which bounds memory with many open files.
+const CACHE: usize = 8;
+
+/// What the client said it supports, of what the server may ask of it.
+#[derive(Default)]
+pub struct Client {
+    /// `workspace/configuration`.
+    pub configuration: bool,
+    /// `workspace/{diagnostic,semanticTokens,inlayHint,codeLens}/refresh`.
+    pub refresh: Vec<&'static str>,
+}
+
+pub struct State {
+    pub docs: Documents,
+    pub client: Client,
+    /// Ids of server-to-client requests; the configuration request in flight.
+    pub(crate) next_request: std::cell::Cell<u64>,
+    pub(crate) config_request: Option<RequestId>,
+    pub ws: Workspace,
+    pub enc: Encoding,
+    /// The client pulls diagnostics (`textDocument/diagnostic`): don't push.
+    pub pull: bool,
+    pub(crate) cache: RefCell<VecDeque<(PathBuf, u64, Rc<Snapshot>)>>,
+    /// Documents holding a syntax tree for incremental reparsing, latest first.
+    pub(crate) treed: RefCell<VecDeque<PathBuf>>,
+    /// The files each open document's last analysis read (itself included):
+    /// a change to one of them changes that document's diagnostics.
+    pub(crate) deps: RefCell<HashMap<PathBuf, Vec<PathBuf>>>,
+    /// The limit problems last published per document (shader, diagnostic).
+    pub(crate) limits: RefCell<HashMap<PathBuf, Vec<(String, lsp_types::Diagnostic)>>>,
+    /// Documents whose limits are to be recomputed once the queue is empty.
+    pub(crate) stale_limits: RefCell<Vec<PathBuf>>,
+    /// The last semantic tokens sent per document, for deltas.
+    pub tokens: RefCell<HashMap<PathBuf, (String, Vec<SemanticToken>)>>,
+    pub next_result: std::cell::Cell<u64>,
+    /// Bumped whenever recomputed limits differ from those shown: part of
+    /// pulled diagnostics' result ids.
+    pub limits_rev: std::cell::Cell<u64>,
+}
+
+impl State {
+    pub fn new(ws: Workspace, enc: Encoding, pull: bool, client: Client) -> State {
+        State {
+            docs: Documents::default(),
+            client,
+            next_request: std::cell::Cell::new(1),
+            config_request: None,
+            ws,
+            enc,
+            pull,
+            cache: RefCell::new(VecDeque::new()),
+            treed: RefCell::new(VecDeque::new()),
+            deps: RefCell::new(HashMap::new()),
+            limits: RefCell::new(HashMap::new()),
+            stale_limits: RefCell::new(Vec::new()),
+            tokens: RefCell::new(HashMap::new()),
+            next_result: std::cell::Cell::new(1),
+            limits_rev: std::cell::Cell::new(0),
+        }
+    }
+
+    /// Marks `path`'s limits for recomputing at the next quiet moment.
+    pub fn mark_stale(&self, path: &Path) {
+        let mut stale = self.stale_limits.borrow_mut();
+        if !stale.iter().any(|p| p == path) {
+            stale.push(path.to_path_buf());
+        }
+    }
+
+    /// The limit problems last computed for `path`.
+    pub fn last_limits(&self, path: &Path) -> Vec<(String, lsp_types::Diagnostic)> {
+        self.limits.borrow().get(path).cloned().unwrap_or_default()
+    }
+
+    /// Sends a request to the client (its answer is not needed).
+    pub fn ask(&self, conn: &Connection, method: &str, params: serde_json::Value) -> RequestId {
+        let n = self.next_request.get();
+        self.next_request.set(n + 1);
+        let id = RequestId::from(format!("rtsl/{n}"));
+        let _ = conn.sender.send(Message::Request(Request::new(id.clone(), method.to_string(), params)));
+        id
+    }
+
+    /// Asks the client to pull again what it shows (diagnostics when
+    /// pulled, tokens, hints, lenses), where it said it can.
+    pub fn refresh_views(&self, conn: &Connection) {
+        for m in &self.client.refresh {
+            self.ask(conn, m, serde_json::Value::Null);
+        }
+    }
+
+    pub fn result_id(&self) -> String {
+        let n = self.next_result.get();
+        self.next_result.set(n + 1);
+        n.to_string()
+    }
+
+    /// Analyses `text` as if it were the document at `path`.
+    pub fn analyse_text(&self, path: &Path, text: String) -> Snapshot {
+        self.analyse_reusing(path, text, None).0
+    }
+
+    fn analyse_reusing(
+        &self,
+        path: &Path,
+        text: String,
+        old: Option<&tree_sitter::Tree>,
+    ) -> (Snapshot, Option<tree_sitter::Tree>) {
+        let config = self.ws.resolve(path);
+        let loader = GuardedLoader { docs: &self.docs, ws: &self.ws, root: path };
+        Snapshot::new(path, text, &loader, config, old)
+    }
+
+    /// The current analysis of an open document (cached per generation).
+    pub fn snapshot(&self, path: &Path) -> Option<Rc<Snapshot>> {
+        let gen = self.docs.generation;
+        let mut cache = self.cache.borrow_mut();
+        if let Some(i) = cache.iter().position(|(p, g, _)| p == path && *g == gen) {
+            let hit = cache.remove(i)?;
+            let s = hit.2.clone();
+            cache.push_front(hit);
+            return Some(s);
+        }
+        let doc = self.docs.get(path)?;
+        drop(cache);
+        let old = doc.tree.borrow_mut().take();
+        let (s, tree) = self.analyse_reusing(path, doc.text.clone(), old.as_ref());
+        *doc.tree.borrow_mut() = tree;
+        // Only the documents analysed last keep their trees (memory).
+        let mut treed = self.treed.borrow_mut();
+        treed.retain(|p| p != path);
+        treed.push_front(path.to_path_buf());
+        let keep = CACHE.min(treed.len());
+        for p in treed.split_off(keep) {
+            if let Some(d) = self.docs.get(&p) {
+                *d.tree.borrow_mut() = None;
+            }
+        }
+        drop(treed);
+        let s = Rc::new(s);
+        let mut files: Vec<PathBuf> = s.a.sources.files().map(|(_, f)| f.path.clone()).collect();
+        // An include not found may be a buffer opened later: depend on "any file".
+        if s.a.diagnostics.iter().any(|d| d.code == rtsl_compiler::Code::IncludeNotFound) {
+            files.push(PathBuf::new());
+        }
+        self.deps.borrow_mut().insert(path.to_path_buf(), files);
+        let mut cache = self.cache.borrow_mut();
+        cache.retain(|(p, g, _)| p != path && *g == gen);
+        cache.push_front((path.to_path_buf(), gen, s.clone()));
+        cache.truncate(CACHE);
+        Some(s)
+    }
+
+    /// The snapshot of `uri` with a context to run features in.
+    pub fn with<T>(&self, uri: &Uri, f: impl FnOnce(&Ctx) -> T) -> Option<T> {
+        let s = self.snapshot(&convert::path(uri))?;
+        let doc = convert::path(uri);
+        let readable = |p: &Path| self.ws.readable(&doc, p);
+        Some(f(&Ctx::new(&s, self.enc, uri, &readable)))
+    }
+
+    /// Files of the workspace folders and open documents (for workspace-wide
+    /// symbols, references and rename), bounded in number and depth.
+    pub fn workspace_files(&self) -> Vec<PathBuf> {
+        const MAX_FILES: usize = 2000;
+        let mut out: Vec<PathBuf> = self.docs.iter().map(|(p, _)| p.clone()).collect();
+        let mut stack: Vec<(PathBuf, usize)> = self.ws.folders.iter().map(|f| (f.clone(), 0)).collect();
+        while let Some((dir, depth)) = stack.pop() {
+            let Ok(entries) = std::fs::read_dir(&dir) else { continue };
+            for e in entries.flatten() {
+                let path = e.path();
+                let name = e.file_name().to_string_lossy().into_owned();
+                if name.starts_with('.') || name == "target" || name == "node_modules" {
+                    continue;
+                }
+                match e.file_type() {
+                    Ok(t) if t.is_dir() && depth < 16 => stack.push((path, depth + 1)),
+                    Ok(t) if t.is_file() && path.extension().is_some_and(|x| x == "rtsl") && !out.contains(&path) => {
+                        out.push(path)
+                    }
+                    _ => {}
+                }
+                if out.len() >= MAX_FILES {
+                    return out;
+                }
+            }
+        }
+        out
+    }
+
+    /// An analysis of a workspace file: the open document's, else the disk's.
+    pub fn analyse_file(&self, path: &Path) -> Option<Rc<Snapshot>> {
+        if self.docs.get(path).is_some() {
+            return self.snapshot(path);
+        }
+        if !self.ws.readable(path, path) {
+            return None;
+        }
+        let text = std::fs::read_to_string(path).ok()?;
+        Some(Rc::new(self.analyse_text(path, text)))
+    }
+}
