@@ -20,6 +20,11 @@ use crate::snapshot::Snapshot;
 /// which bounds memory with many open files.
 const CACHE: usize = 8;
 
+/// Analyses of workspace files not open (for references and rename).
+const DISK_CACHE: usize = 256;
+
+type DiskEntry = (Option<std::time::SystemTime>, u64, Rc<Snapshot>);
+
 /// What the client said it supports, of what the server may ask of it.
 #[derive(Default)]
 pub struct Client {
@@ -40,6 +45,8 @@ pub struct State {
     /// The client pulls diagnostics (`textDocument/diagnostic`): don't push.
     pub pull: bool,
     pub(crate) cache: RefCell<VecDeque<(PathBuf, u64, Rc<Snapshot>)>>,
+    /// Analyses of files on disk: (modified time, generation, analysis).
+    disk: RefCell<HashMap<PathBuf, DiskEntry>>,
     /// Documents holding a syntax tree for incremental reparsing, latest first.
     pub(crate) treed: RefCell<VecDeque<PathBuf>>,
     /// The files each open document's last analysis read (itself included):
@@ -68,6 +75,7 @@ impl State {
             enc,
             pull,
             cache: RefCell::new(VecDeque::new()),
+            disk: RefCell::new(HashMap::new()),
             treed: RefCell::new(VecDeque::new()),
             deps: RefCell::new(HashMap::new()),
             limits: RefCell::new(HashMap::new()),
@@ -215,7 +223,22 @@ impl State {
         if !self.ws.readable(path, path) {
             return None;
         }
+        // Reused while the file, and every open buffer, are unchanged.
+        let modified = std::fs::metadata(path).and_then(|m| m.modified()).ok();
+        let gen = self.docs.generation;
+        if let Some((m, g, s)) = self.disk.borrow().get(path) {
+            if *m == modified && *g == gen {
+                return Some(s.clone());
+            }
+        }
         let text = std::fs::read_to_string(path).ok()?;
-        Some(Rc::new(self.analyse_text(path, text)))
+        let s = Rc::new(self.analyse_text(path, text));
+        let mut disk = self.disk.borrow_mut();
+        disk.retain(|_, (_, g, _)| *g == gen);
+        if disk.len() >= DISK_CACHE {
+            disk.clear();
+        }
+        disk.insert(path.to_path_buf(), (modified, gen, s.clone()));
+        Some(s)
     }
 }
