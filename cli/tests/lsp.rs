@@ -541,7 +541,7 @@ fn signature_help_and_include_completion() {
 }
 
 #[test]
-fn formatting_is_one_minimal_edit_and_refuses_broken_text() {
+fn formatting_edits_changed_lines_only_and_refuses_broken_text() {
     let (mut c, _) = started(json!({}), Value::Null);
     let u = "file:///tmp/rtsl-lsp-fmt/s.rtsl";
     let messy =
@@ -550,11 +550,18 @@ fn formatting_is_one_minimal_edit_and_refuses_broken_text() {
     let opts = json!({"tabSize": 4, "insertSpaces": true});
     let r = c.request("textDocument/formatting", json!({"textDocument": doc(u), "options": opts}));
     let edits = &r["result"];
-    assert_eq!(edits.as_array().unwrap().len(), 1, "{r}");
     let formatted = apply(messy, edits);
     assert_eq!(formatted, rtsl_compiler::format::format(messy).unwrap(), "the same as `rtsl fmt`");
     assert!(formatted.contains("// keep me") && formatted.contains("// and me"), "{formatted}");
-    assert!(edits[0]["range"]["start"]["line"].as_u64().unwrap() >= 1, "the unchanged first line is not rewritten");
+    let first = edits.as_array().unwrap().iter().map(|e| e["range"]["start"]["line"].as_u64().unwrap()).min();
+    assert_eq!(first, Some(1), "the unchanged first line is not rewritten");
+    // A range: only its lines change.
+    let r = c.request("textDocument/rangeFormatting", json!({"textDocument": doc(u), "range": {"start": {"line": 2, "character": 0}, "end": {"line": 2, "character": 5}}, "options": opts}));
+    let partial = apply(messy, &r["result"]);
+    let (m, p): (Vec<&str>, Vec<&str>) = (messy.lines().collect(), partial.lines().collect());
+    assert_eq!((p[0], p[1]), (m[0], m[1]), "lines before the range untouched: {partial:?}");
+    assert_eq!(p[2], "    float4 n = normalize(uv); // and me", "{partial:?}");
+    assert_eq!(p.last(), m.last(), "lines after the range untouched: {partial:?}");
     // Formatting formatted text changes nothing.
     c.notify(
         "textDocument/didChange",
@@ -949,6 +956,7 @@ fn malformed_messages_are_answered_not_fatal() {
         "textDocument/foldingRange",
         "textDocument/selectionRange",
         "textDocument/formatting",
+        "textDocument/rangeFormatting",
         "textDocument/codeLens",
         "textDocument/codeAction",
         "textDocument/inlayHint",
@@ -1045,6 +1053,7 @@ fn random_edits_keep_diagnostics_equal_to_a_fresh_check() {
         "textDocument/foldingRange",
         "textDocument/selectionRange",
         "textDocument/formatting",
+        "textDocument/rangeFormatting",
         "textDocument/semanticTokens/range",
     ];
     let steps_per_file = 700;

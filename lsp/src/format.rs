@@ -1,58 +1,97 @@
-//! Formatting as the smallest edit: the formatter's output differs from
-//! the buffer only between their common prefix and suffix, so one edit
-//! replaces just that (the cursor and folds elsewhere stay put).
+//! Formatting as edits: one per changed run of lines (a line diff of the
+//! buffer against the formatter's output), so that the cursor, folds and
+//! marks elsewhere stay put, and a range can be formatted alone.
 
 use lsp_types::{Range, TextEdit};
+use similar::{DiffTag, TextDiff};
 
 use crate::convert::{Encoding, Lines};
 
-pub fn edits(old: &str, new: &str, enc: Encoding) -> Vec<TextEdit> {
-    if old == new {
-        return Vec::new();
+/// Byte offset of the start of each line, and the text's end.
+fn starts(text: &str) -> Vec<usize> {
+    let mut v = vec![0];
+    v.extend(text.match_indices('\n').map(|(i, _)| i + 1));
+    if *v.last().unwrap_or(&0) != text.len() {
+        v.push(text.len());
     }
-    let mut prefix = old.bytes().zip(new.bytes()).take_while(|(a, b)| a == b).count();
-    while !old.is_char_boundary(prefix) || !new.is_char_boundary(prefix) {
-        prefix -= 1;
-    }
-    let max_suffix = old.len().min(new.len()) - prefix;
-    let mut suffix = old.bytes().rev().zip(new.bytes().rev()).take(max_suffix).take_while(|(a, b)| a == b).count();
-    while !old.is_char_boundary(old.len() - suffix) || !new.is_char_boundary(new.len() - suffix) {
-        suffix -= 1;
-    }
+    v
+}
+
+/// The edits turning `old` into `new`; with `only`, those whose lines meet
+/// that line range of `old` (range formatting).
+pub fn edits(old: &str, new: &str, enc: Encoding, only: Option<(u32, u32)>) -> Vec<TextEdit> {
+    let (so, sn) = (starts(old), starts(new));
     let lines = Lines::new(old);
-    let range = Range { start: lines.position(enc, prefix), end: lines.position(enc, old.len() - suffix) };
-    vec![TextEdit { range, new_text: new[prefix..new.len() - suffix].to_string() }]
+    let at = |v: &[usize], line: usize| v.get(line).copied().unwrap_or_else(|| *v.last().unwrap_or(&0));
+    let diff = TextDiff::from_lines(old, new);
+    let mut out = Vec::new();
+    // A run replacing as many lines as it removes is one edit per line.
+    let mut runs = Vec::new();
+    for op in diff.ops() {
+        let (o, n) = (op.old_range(), op.new_range());
+        match op.tag() {
+            DiffTag::Equal => {}
+            DiffTag::Replace if o.len() == n.len() => runs.extend(o.zip(n).map(|(a, b)| (a..a + 1, b..b + 1))),
+            _ => runs.push((o, n)),
+        }
+    }
+    for (o, n) in runs {
+        if let Some((first, last)) = only {
+            // A pure insertion sits between two lines: it meets a range touching either.
+            let (lo, hi) = (o.start as u32, (o.end.max(o.start + 1) - 1) as u32);
+            if hi < first || lo > last {
+                continue;
+            }
+        }
+        let (start, end) = (at(&so, o.start), at(&so, o.end));
+        let text = &new[at(&sn, n.start)..at(&sn, n.end)];
+        let range = Range { start: lines.position(enc, start), end: lines.position(enc, end) };
+        out.push(TextEdit { range, new_text: text.to_string() });
+    }
+    out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    /// Applies edits as a client does: all against the original text.
     fn apply(old: &str, e: &[TextEdit], enc: Encoding) -> String {
+        let l = Lines::new(old);
+        let mut spans: Vec<(usize, usize, &str)> =
+            e.iter().map(|e| (l.offset(enc, e.range.start), l.offset(enc, e.range.end), e.new_text.as_str())).collect();
+        spans.sort_by_key(|x| std::cmp::Reverse(x.0));
         let mut s = old.to_string();
-        for e in e {
-            let l = Lines::new(old);
-            let (a, b) = (l.offset(enc, e.range.start), l.offset(enc, e.range.end));
-            s.replace_range(a..b, &e.new_text);
+        for (a, b, t) in spans {
+            s.replace_range(a..b, t);
         }
         s
     }
 
     #[test]
-    fn one_minimal_edit_reproduces_the_output() {
-        for (old, new) in [
+    fn line_edits_reproduce_the_output() {
+        let cases = [
             ("a  =1;\n", "a = 1;\n"),
             ("x\né𝔵 y\n", "x\né𝔵  y\n"),
             ("same", "same"),
             ("ab", ""),
             ("", "ab"),
             ("éé", "é"),
-        ] {
+            ("a\nb\nc\nd\n", "A\nb\nc\nD\nE\n"),
+            ("keep\n\n\nx\n", "keep\n\nx\n"),
+            ("no newline", "no newline\n"),
+        ];
+        for (old, new) in cases {
             for enc in [Encoding::Utf8, Encoding::Utf16] {
-                let e = edits(old, new, enc);
+                let e = edits(old, new, enc, None);
                 assert_eq!(apply(old, &e, enc), new, "{old:?} -> {new:?}");
-                assert!(e.len() <= 1);
+                assert_eq!(e.is_empty(), old == new);
             }
         }
+        // Two separate changes are two edits; a range keeps only its own.
+        let e = edits("a\nb\nc\nd\n", "A\nb\nc\nD\n", Encoding::Utf16, None);
+        assert_eq!(e.len(), 2);
+        let e = edits("a\nb\nc\nd\n", "A\nb\nc\nD\n", Encoding::Utf16, Some((2, 3)));
+        assert_eq!(apply("a\nb\nc\nd\n", &e, Encoding::Utf16), "a\nb\nc\nD\n");
     }
 }

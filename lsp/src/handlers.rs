@@ -151,14 +151,11 @@ pub fn request(state: &State, req: &Request) -> Reply {
         }
         Formatting::METHOD => {
             let p: DocumentFormattingParams = params(req)?;
-            let path = convert::path(&p.text_document.uri);
-            let Some(doc) = state.docs.get(&path) else { return json(None::<Value>) };
-            let mut formatted = rtsl_compiler::format::format(&doc.text).map_err(|e| failed(e.to_string()))?;
-            // The formatter writes `\n`; a CRLF buffer keeps its line endings.
-            if doc.text.contains("\r\n") {
-                formatted = formatted.replace('\n', "\r\n");
-            }
-            json(Some(crate::format::edits(&doc.text, &formatted, state.enc)))
+            format(state, &p.text_document.uri, None)
+        }
+        RangeFormatting::METHOD => {
+            let p: DocumentRangeFormattingParams = params(req)?;
+            format(state, &p.text_document.uri, Some((p.range.start.line, p.range.end.line)))
         }
         CodeLensRequest::METHOD => {
             let p: CodeLensParams = params(req)?;
@@ -268,6 +265,17 @@ pub fn request(state: &State, req: &Request) -> Reply {
         }
         m => Err((ErrorCode::MethodNotFound, format!("unhandled method {m}"))),
     }
+}
+
+/// `rtsl fmt` of the buffer as edits (those meeting `lines` only, when given).
+fn format(state: &State, uri: &Uri, lines: Option<(u32, u32)>) -> Reply {
+    let Some(doc) = state.docs.get(&convert::path(uri)) else { return json(None::<Value>) };
+    let mut formatted = rtsl_compiler::format::format(&doc.text).map_err(|e| failed(e.to_string()))?;
+    // The formatter writes `\n`; a CRLF buffer keeps its line endings.
+    if doc.text.contains("\r\n") {
+        formatted = formatted.replace('\n', "\r\n");
+    }
+    json(Some(crate::format::edits(&doc.text, &formatted, state.enc, lines)))
 }
 
 /// Every occurrence of the symbol at `pos`, in this document and, for
