@@ -59,6 +59,7 @@ pub fn run(args: &CheckArgs) -> ExitCode {
             }
         }
     }
+    once_per_included_file(&mut analyses);
     let color = args.format == Format::Human && std::io::stdout().is_terminal();
     let out = match args.format {
         Format::Human => render::human::render(&analyses, color),
@@ -162,6 +163,30 @@ fn emit_frequencies(args: &CheckArgs, files: &[PathBuf], options: &Options) -> E
         eprintln!("note: {} has {} error(s); frequencies may be incomplete", path.display(), a.errors());
     }
     ExitCode::from(if a.diagnostics.iter().any(|d| d.severity == Severity::Error) { EXIT_FAILED } else { EXIT_CLEAN })
+}
+
+/// A problem in a file that several checked files include is reported with
+/// the first of them only (a library's shared header, checked with each
+/// shader, would otherwise repeat it once per shader).
+fn once_per_included_file(analyses: &mut [Analysis]) {
+    use rtsl_compiler::include::normalize;
+    // A checked file's own problems are reported with it, not with its includers.
+    let mut seen = std::collections::HashSet::new();
+    for a in analyses.iter() {
+        let path = normalize(&a.sources.get(a.root).path);
+        for d in a.diagnostics.iter().filter(|d| d.primary.span.file == a.root) {
+            seen.insert((path.clone(), d.primary.span.start, d.code, d.message.clone()));
+        }
+    }
+    for a in analyses {
+        let (root, sources) = (a.root, &a.sources);
+        a.diagnostics.retain(|d| {
+            let f = d.primary.span.file;
+            f == root
+                || sources.get(f).path.to_string_lossy().starts_with('<')
+                || seen.insert((normalize(&sources.get(f).path), d.primary.span.start, d.code, d.message.clone()))
+        });
+    }
 }
 
 /// One file as its `rtsl.toml` and the flags configure it (the language

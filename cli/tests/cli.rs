@@ -901,3 +901,22 @@ fn check_uses_the_project_configuration() {
     let r = rtsl_in(&dir, &["check", "--profile", "nv30", "flame.rtsl"]);
     assert_eq!(r.code, 0, "{r:?}");
 }
+
+/// A problem in a shared header is reported once, not once per shader
+/// that includes it (nor again with the header itself).
+#[test]
+fn problems_of_an_included_file_are_reported_once() {
+    let dir = scratch("shared-header");
+    write(&dir.join("common.rtsl"), "float f(float x) {\n    return y;\n}\n");
+    for s in ["a", "b"] {
+        write(
+            &dir.join(format!("{s}.rtsl")),
+            &format!("#include \"common.rtsl\"\nsurface shader float4 {s}() {{\n    return {{f(1), 0, 0, 1}};\n}}\n"),
+        );
+    }
+    let r = rtsl_in(&dir, &["check", "--format", "json", "a.rtsl", "b.rtsl"]);
+    assert_eq!(r.stdout.matches("cannot find `y`").count(), 1, "{r:?}");
+    assert_eq!(r.code, 1);
+    let r = rtsl_in(&dir, &["check", "--format", "json", "."]);
+    assert_eq!(r.stdout.matches("cannot find `y`").count(), 1, "{r:?}");
+}
