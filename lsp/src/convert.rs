@@ -24,6 +24,35 @@ impl Encoding {
     }
 }
 
+/// The column of `offset` on the line starting at byte `start`.
+fn column(text: &str, start: usize, offset: usize, enc: Encoding) -> u32 {
+    let end = floor_char(text, offset.min(text.len()));
+    text.get(start..end).map_or(0, |s| s.chars().map(|c| enc.width(c)).sum())
+}
+
+/// The byte offset of column `character` on the line `start..next` (`next`:
+/// the next line's start, or the text's end). A column past the line's end
+/// is its end, before the `\n` or `\r\n`.
+fn offset_at(text: &str, start: usize, next: usize, character: u32, enc: Encoding) -> usize {
+    let line = &text[start..next];
+    let content = line.strip_suffix('\n').map_or(line, |l| l.strip_suffix('\r').unwrap_or(l));
+    let mut units = 0u32;
+    for (i, c) in content.char_indices() {
+        if units >= character {
+            return start + i;
+        }
+        units += enc.width(c);
+    }
+    start + content.len()
+}
+
+fn floor_char(s: &str, mut i: usize) -> usize {
+    while !s.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
+}
+
 /// Line starts of a text, for converting without a [`SourceFile`].
 pub struct Lines<'a> {
     text: &'a str,
@@ -37,39 +66,23 @@ impl<'a> Lines<'a> {
         Lines { text, starts }
     }
 
+    /// The byte offset where line `line` starts (the text's end past the last).
+    pub fn start(&self, line: usize) -> usize {
+        self.starts.get(line).copied().unwrap_or(self.text.len())
+    }
+
     pub fn position(&self, enc: Encoding, offset: usize) -> Position {
         let offset = floor_char(self.text, offset.min(self.text.len()));
         let line = self.starts.partition_point(|&s| s <= offset) - 1;
-        let start = self.starts[line];
-        let col: u32 = self.text[start..offset].chars().map(|c| enc.width(c)).sum();
-        Position { line: line as u32, character: col }
+        Position { line: line as u32, character: column(self.text, self.starts[line], offset, enc) }
     }
 
     /// The byte offset of `p`, clamped into the text: a column past the end
     /// of its line is the line's end, a line past the end is the text's end.
     pub fn offset(&self, enc: Encoding, p: Position) -> usize {
         let Some(&start) = self.starts.get(p.line as usize) else { return self.text.len() };
-        let mut end = self.starts.get(p.line as usize + 1).map_or(self.text.len(), |&e| e - 1);
-        // A `\r\n` line ends before its `\r`.
-        if end > start && self.text.as_bytes()[end - 1] == b'\r' && end < self.text.len() {
-            end -= 1;
-        }
-        let mut units = 0u32;
-        for (i, c) in self.text[start..end].char_indices() {
-            if units >= p.character {
-                return start + i;
-            }
-            units += enc.width(c);
-        }
-        end
+        offset_at(self.text, start, self.start(p.line as usize + 1), p.character, enc)
     }
-}
-
-fn floor_char(s: &str, mut i: usize) -> usize {
-    while !s.is_char_boundary(i) {
-        i -= 1;
-    }
-    i
 }
 
 /// Conversions for one file of an analysis.
@@ -84,9 +97,7 @@ impl Conv<'_> {
         let f = self.file;
         let line = f.line_index(offset);
         let start = f.line_start(line).unwrap_or(0);
-        let end = floor_char(&f.text, (offset as usize).min(f.text.len()));
-        let col: u32 = f.text.get(start..end).map_or(0, |s| s.chars().map(|c| self.enc.width(c)).sum());
-        Position { line: line as u32, character: col }
+        Position { line: line as u32, character: column(&f.text, start, offset as usize, self.enc) }
     }
 
     pub fn range(&self, span: Span) -> Range {
@@ -97,14 +108,7 @@ impl Conv<'_> {
     pub fn offset(&self, p: Position) -> usize {
         let f = self.file;
         let Some(range) = f.line_range(p.line as usize) else { return f.text.len() };
-        let mut units = 0u32;
-        for (i, c) in f.text[range.clone()].char_indices() {
-            if units >= p.character || c == '\n' || (c == '\r' && f.text[range.start + i..].starts_with("\r\n")) {
-                return range.start + i;
-            }
-            units += self.enc.width(c);
-        }
-        range.end
+        offset_at(&f.text, range.start, range.end, p.character, self.enc)
     }
 }
 

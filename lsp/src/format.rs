@@ -7,22 +7,10 @@ use similar::{DiffTag, TextDiff};
 
 use crate::convert::{Encoding, Lines};
 
-/// Byte offset of the start of each line, and the text's end.
-fn starts(text: &str) -> Vec<usize> {
-    let mut v = vec![0];
-    v.extend(text.match_indices('\n').map(|(i, _)| i + 1));
-    if *v.last().unwrap_or(&0) != text.len() {
-        v.push(text.len());
-    }
-    v
-}
-
 /// The edits turning `old` into `new`; with `only`, those whose lines meet
 /// that line range of `old` (range formatting).
 pub fn edits(old: &str, new: &str, enc: Encoding, only: Option<(u32, u32)>) -> Vec<TextEdit> {
-    let (so, sn) = (starts(old), starts(new));
-    let lines = Lines::new(old);
-    let at = |v: &[usize], line: usize| v.get(line).copied().unwrap_or_else(|| *v.last().unwrap_or(&0));
+    let (lines, new_lines) = (Lines::new(old), Lines::new(new));
     let diff = TextDiff::from_lines(old, new);
     let mut out = Vec::new();
     // A run replacing as many lines as it removes is one edit per line.
@@ -43,8 +31,8 @@ pub fn edits(old: &str, new: &str, enc: Encoding, only: Option<(u32, u32)>) -> V
                 continue;
             }
         }
-        let (start, end) = (at(&so, o.start), at(&so, o.end));
-        let text = &new[at(&sn, n.start)..at(&sn, n.end)];
+        let (start, end) = (lines.start(o.start), lines.start(o.end));
+        let text = &new[new_lines.start(n.start)..new_lines.start(n.end)];
         let range = Range { start: lines.position(enc, start), end: lines.position(enc, end) };
         out.push(TextEdit { range, new_text: text.to_string() });
     }
