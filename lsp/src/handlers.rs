@@ -175,23 +175,12 @@ pub fn request(state: &State, req: &Request) -> Reply {
         }
         SemanticTokensFullRequest::METHOD => {
             let p: SemanticTokensParams = params(req)?;
-            let uri = p.text_document.uri;
-            let Some(data) = state.with(&uri, |cx| tokens::semantic_tokens(cx, 0, usize::MAX)) else {
-                return json(None::<Value>);
-            };
-            let id = state.result_id();
-            state.tokens.borrow_mut().insert(convert::path(&uri), (id.clone(), data.clone()));
+            let Some((id, data, _)) = whole_tokens(state, &p.text_document.uri) else { return json(None::<Value>) };
             json(Some(SemanticTokens { result_id: Some(id), data }))
         }
         SemanticTokensFullDeltaRequest::METHOD => {
             let p: SemanticTokensDeltaParams = params(req)?;
-            let uri = p.text_document.uri;
-            let Some(data) = state.with(&uri, |cx| tokens::semantic_tokens(cx, 0, usize::MAX)) else {
-                return json(None::<Value>);
-            };
-            let id = state.result_id();
-            let path = convert::path(&uri);
-            let prev = state.tokens.borrow_mut().insert(path, (id.clone(), data.clone()));
+            let Some((id, data, prev)) = whole_tokens(state, &p.text_document.uri) else { return json(None::<Value>) };
             match prev {
                 Some((prev_id, old)) if prev_id == p.previous_result_id => {
                     json(Some(SemanticTokensFullDeltaResult::TokensDelta(SemanticTokensDelta {
@@ -265,6 +254,16 @@ pub fn request(state: &State, req: &Request) -> Reply {
         }
         m => Err((ErrorCode::MethodNotFound, format!("unhandled method {m}"))),
     }
+}
+
+/// The document's tokens under a new result id, kept for the next delta,
+/// with the previous (id, tokens).
+type Previous = Option<(String, Vec<SemanticToken>)>;
+fn whole_tokens(state: &State, uri: &Uri) -> Option<(String, Vec<SemanticToken>, Previous)> {
+    let data = state.with(uri, |cx| tokens::semantic_tokens(cx, 0, usize::MAX))?;
+    let id = state.result_id();
+    let prev = state.tokens.borrow_mut().insert(convert::path(uri), (id.clone(), data.clone()));
+    Some((id, data, prev))
 }
 
 /// `rtsl fmt` of the buffer as edits (those meeting `lines` only, when given).
