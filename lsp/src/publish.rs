@@ -88,9 +88,7 @@ pub fn publish_dependents(conn: &Connection, state: &State, changed: &Path, open
         .deps
         .borrow()
         .iter()
-        .filter(|(d, files)| {
-            d.as_path() != changed && files.iter().any(|f| f == changed || (opened && f.as_os_str().is_empty()))
-        })
+        .filter(|(d, r)| d.as_path() != changed && ((opened && r.missing) || r.files.iter().any(|f| f == changed)))
         .map(|(d, _)| d.clone())
         .collect();
     if !dependents.is_empty() {

@@ -23,6 +23,13 @@ const CACHE: usize = 8;
 /// Analyses of workspace files not open (for references and rename).
 const DISK_CACHE: usize = 256;
 
+/// The files an analysis read (its own included), and whether an include
+/// was not found (a buffer opened later may be it).
+pub struct Reads {
+    pub files: Vec<PathBuf>,
+    pub missing: bool,
+}
+
 type DiskEntry = (Option<std::time::SystemTime>, u64, Rc<Snapshot>);
 
 /// What the client said it supports, of what the server may ask of it.
@@ -49,9 +56,9 @@ pub struct State {
     disk: RefCell<HashMap<PathBuf, DiskEntry>>,
     /// Documents holding a syntax tree for incremental reparsing, latest first.
     pub(crate) treed: RefCell<VecDeque<PathBuf>>,
-    /// The files each open document's last analysis read (itself included):
-    /// a change to one of them changes that document's diagnostics.
-    pub(crate) deps: RefCell<HashMap<PathBuf, Vec<PathBuf>>>,
+    /// What each open document's last analysis read: a change to one of
+    /// those files changes that document's diagnostics.
+    pub(crate) deps: RefCell<HashMap<PathBuf, Reads>>,
     /// The limit problems last published per document (shader, diagnostic).
     pub(crate) limits: RefCell<HashMap<PathBuf, Vec<(String, lsp_types::Diagnostic)>>>,
     /// Documents whose limits are to be recomputed once the queue is empty.
@@ -165,12 +172,11 @@ impl State {
         }
         drop(treed);
         let s = Rc::new(s);
-        let mut files: Vec<PathBuf> = s.a.sources.files().map(|(_, f)| f.path.clone()).collect();
-        // An include not found may be a buffer opened later: depend on "any file".
-        if s.a.diagnostics.iter().any(|d| d.code == rtsl_compiler::Code::IncludeNotFound) {
-            files.push(PathBuf::new());
-        }
-        self.deps.borrow_mut().insert(path.to_path_buf(), files);
+        let reads = Reads {
+            files: s.a.sources.files().map(|(_, f)| f.path.clone()).collect(),
+            missing: s.a.diagnostics.iter().any(|d| d.code == rtsl_compiler::Code::IncludeNotFound),
+        };
+        self.deps.borrow_mut().insert(path.to_path_buf(), reads);
         let mut cache = self.cache.borrow_mut();
         cache.retain(|(p, g, _)| p != path && *g == gen);
         cache.push_front((path.to_path_buf(), gen, s.clone()));
