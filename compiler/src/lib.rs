@@ -109,6 +109,15 @@ impl Analysis {
         self.ast.fn_ids().filter(|&f| self.ast.function(f).kind == kind).collect()
     }
 
+    /// The surface shaders declared in the root file (not its includes).
+    pub fn root_surfaces(&self) -> Vec<FnId> {
+        let root = self.root;
+        self.ast
+            .fn_ids()
+            .filter(|&f| self.ast.function(f).kind == FnKind::SurfaceShader && self.ast.function(f).span.file == root)
+            .collect()
+    }
+
     /// The surface shader named `name`, or the only one in the root file.
     pub fn select_shader(&self, name: Option<&str>) -> Result<FnId, String> {
         let all: Vec<FnId> = self.ast.fn_ids().filter(|&f| self.ast.function(f).kind.is_shader()).collect();
@@ -120,12 +129,7 @@ impl Analysis {
                 )
             });
         }
-        let surfaces: Vec<FnId> = self
-            .shaders(FnKind::SurfaceShader)
-            .into_iter()
-            .filter(|&f| self.ast.function(f).span.file == self.root)
-            .collect();
-        match surfaces.as_slice() {
+        match self.root_surfaces().as_slice() {
             [one] => Ok(*one),
             [] => Err("no surface shader in this file".to_string()),
             many => Err(format!("several surface shaders: {}; choose one with --shader NAME", self.shader_list(many))),

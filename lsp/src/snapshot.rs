@@ -11,7 +11,7 @@ use rtsl_compiler::cost::{Cost, Profile};
 use rtsl_compiler::ir::build::LightBinding;
 use rtsl_compiler::ir::Program;
 use rtsl_compiler::project::{self, Config};
-use rtsl_compiler::syntax::ast::{FnId, FnKind};
+use rtsl_compiler::syntax::ast::FnId;
 use rtsl_compiler::{Analysis, Diagnostic, Loader};
 
 pub struct ShaderCost {
@@ -63,12 +63,7 @@ impl Snapshot {
         if self.profile.is_none() || self.a.errors() > 0 {
             return Vec::new();
         }
-        let root = self.a.root;
-        self.a
-            .shaders(FnKind::SurfaceShader)
-            .into_iter()
-            .filter(|&s| self.a.ast.function(s).span.file == root)
-            .collect()
+        self.a.root_surfaces()
     }
 
     /// One shader lowered with the configured bindings and measured

@@ -308,11 +308,8 @@ pub fn review(
     if a.errors() > 0 {
         return out;
     }
-    for s in a.shaders(crate::syntax::ast::FnKind::SurfaceShader) {
+    for s in a.root_surfaces() {
         let f = a.ast.function(s);
-        if f.span.file != a.root {
-            continue;
-        }
         let Ok(p) = a.lower_with(s, lights, deformation) else { continue };
         let (cost, _) = measure(&p, prof, &a.sources);
         out.extend(problems(&cost, prof, budgets, f));
