@@ -4,7 +4,6 @@
 
 use lsp_types::{DocumentSymbol, SymbolKind};
 use rtsl_compiler::syntax::ast::Ast;
-use rtsl_compiler::syntax::ast::FnKind;
 use rtsl_compiler::{FileId, Span};
 
 use super::Ctx;
@@ -65,10 +64,7 @@ pub fn top_level(ast: &Ast, file: FileId, query: &str) -> Vec<(String, SymbolKin
     };
     let mut out = Vec::new();
     for f in ast.functions.iter().filter(|f| f.span.file == file && matches(&f.name.name)) {
-        let kind = match f.kind {
-            FnKind::SurfaceShader | FnKind::LightShader | FnKind::DeformationShader => SymbolKind::CLASS,
-            _ => SymbolKind::FUNCTION,
-        };
+        let kind = if f.kind.is_shader() { SymbolKind::CLASS } else { SymbolKind::FUNCTION };
         out.push((f.name.name.clone(), kind, f.name.span));
     }
     for c in ast.constants.iter().filter(|c| c.span.file == file && matches(&c.name.name)) {
