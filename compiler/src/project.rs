@@ -58,7 +58,7 @@ enum Value {
 }
 
 /// A loaded project file, paths resolved against its directory.
-#[derive(Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct Project {
     pub light_files: Vec<PathBuf>,
     pub include: Vec<PathBuf>,

@@ -3,7 +3,10 @@
 //! `workspace/configuration`, section `rtsl`), and the loader that only
 //! reads open buffers and files inside the workspace and include paths.
 
+use std::cell::RefCell;
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::time::SystemTime;
 
 use rtsl_compiler::project::{self, Config};
 use rtsl_compiler::{FsLoader, Loader};
@@ -62,9 +65,16 @@ impl Settings {
     }
 }
 
+/// A file's modified time and length, when it has them.
+type Stamp = Option<(SystemTime, u64)>;
+
 pub struct Workspace {
     pub folders: Vec<PathBuf>,
     pub settings: Settings,
+    /// Project files read, by path, with their modified time: every
+    /// analysis resolves its configuration, and most keystrokes must not
+    /// re-read and re-parse `rtsl.toml`.
+    projects: RefCell<HashMap<PathBuf, (Stamp, Result<project::Project, String>)>>,
 }
 
 impl Workspace {
@@ -84,7 +94,7 @@ impl Workspace {
             // Without workspace folders, a project file above the document is
             // still the user's own configuration.
             if self.folders.is_empty() || self.readable(doc, &file) {
-                match project::load(&file) {
+                match self.project(&file) {
                     Ok(p) => proj = p,
                     Err(e) => problem = Some(e),
                 }
@@ -104,6 +114,23 @@ impl Workspace {
         let mut c = Config::new(&proj, &over);
         c.problem = problem.or(c.problem);
         c
+    }
+
+    pub fn new(folders: Vec<PathBuf>, settings: Settings) -> Workspace {
+        Workspace { folders, settings, projects: RefCell::new(HashMap::new()) }
+    }
+
+    /// `file` loaded, or as loaded before if it has not changed since.
+    fn project(&self, file: &Path) -> Result<project::Project, String> {
+        let modified: Stamp = std::fs::metadata(file).ok().and_then(|m| Some((m.modified().ok()?, m.len())));
+        if let Some((m, p)) = self.projects.borrow().get(file) {
+            if *m == modified && modified.is_some() {
+                return p.clone();
+            }
+        }
+        let p = project::load(file);
+        self.projects.borrow_mut().insert(file.to_path_buf(), (modified, p.clone()));
+        p
     }
 
     /// Whether the server may read `path` for the document `doc`: inside a

@@ -207,7 +207,7 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
         "serverInfo": {"name": "rtsl", "version": env!("CARGO_PKG_VERSION")},
     });
     conn.initialize_finish(id, result).map_err(|e| e.to_string())?;
-    let mut state = State::new(Workspace { folders, settings }, enc, pull, client);
+    let mut state = State::new(Workspace::new(folders, settings), enc, pull, client);
     request_configuration(conn, &mut state);
     if watch {
         // Headers and project files changed outside the editor.
