@@ -67,6 +67,7 @@ impl Settings {
 
 /// A file's modified time and length, when it has them.
 type Stamp = Option<(SystemTime, u64)>;
+type ProjectFile = Result<project::Project, String>;
 
 pub struct Workspace {
     pub folders: Vec<PathBuf>,
@@ -74,7 +75,7 @@ pub struct Workspace {
     /// Project files read, by path, with their modified time: every
     /// analysis resolves its configuration, and most keystrokes must not
     /// re-read and re-parse `rtsl.toml`.
-    projects: RefCell<HashMap<PathBuf, (Stamp, Result<project::Project, String>)>>,
+    projects: RefCell<HashMap<PathBuf, (Stamp, ProjectFile)>>,
 }
 
 impl Workspace {
