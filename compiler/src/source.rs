@@ -2,30 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-/// Index of a file in a [`SourceMap`].
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
-pub struct FileId(pub u32);
-
-/// A byte range in one file.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
-pub struct Span {
-    pub file: FileId,
-    pub start: u32,
-    pub end: u32,
-}
-
-impl Span {
-    pub fn new(file: FileId, start: usize, end: usize) -> Span {
-        Span { file, start: start as u32, end: end as u32 }
-    }
-    /// The smallest span covering both (same file assumed).
-    pub fn to(self, other: Span) -> Span {
-        Span { file: self.file, start: self.start.min(other.start), end: self.end.max(other.end) }
-    }
-    pub fn range(self) -> std::ops::Range<usize> {
-        self.start as usize..self.end as usize
-    }
-}
+pub use rtsl_ir::span::{FileId, SourceLines, Span};
 
 /// One loaded file.
 #[derive(Debug)]
@@ -110,5 +87,14 @@ impl SourceMap {
     }
     pub fn line_col(&self, span: Span) -> (usize, usize) {
         self.get(span.file).line_col(span.start)
+    }
+}
+
+impl SourceLines for SourceMap {
+    fn path(&self, file: FileId) -> String {
+        self.get(file).path.display().to_string()
+    }
+    fn line(&self, span: Span) -> usize {
+        self.line_col(span).0
     }
 }

@@ -2,8 +2,10 @@
 //! tables elsewhere. Missing pieces (from syntax errors) are `None` or
 //! [`ExprKind::Error`], never a panic.
 
-use crate::source::Span;
-use crate::types::Type;
+pub use rtsl_ir::ops::{BinaryOp, Level, UnaryOp};
+pub use rtsl_ir::predefined::Context;
+use rtsl_ir::types::Type;
+use rtsl_ir::Span;
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ExprId(pub u32);
@@ -14,27 +16,6 @@ pub struct FnId(pub u32);
 pub struct Ident {
     pub name: String,
     pub span: Span,
-}
-
-/// Computation frequencies, in promotion order.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
-pub enum Level {
-    #[default]
-    Constant,
-    PrimitiveGroup,
-    Vertex,
-    Fragment,
-}
-
-impl Level {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Level::Constant => "constant",
-            Level::PrimitiveGroup => "primitive group",
-            Level::Vertex => "vertex",
-            Level::Fragment => "fragment",
-        }
-    }
 }
 
 /// Modifiers after validation: at most one frequency, perlight or not.
@@ -55,15 +36,6 @@ pub enum FnKind {
     Surface,
     /// A `light` function.
     Light,
-}
-
-/// Which predefined variables a body sees.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
-pub enum Context {
-    Surface,
-    Light,
-    Deformation,
-    Plain,
 }
 
 impl FnKind {
@@ -140,47 +112,6 @@ pub struct Function {
     pub has_syntax_errors: bool,
     pub span: Span,
     pub body_span: Span,
-}
-
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
-pub enum UnaryOp {
-    Neg,
-    Not,
-}
-
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
-pub enum BinaryOp {
-    Add,
-    Sub,
-    Mul,
-    Div,
-    Lt,
-    Le,
-    Gt,
-    Ge,
-    Eq,
-    Ne,
-    And,
-    Or,
-}
-
-impl BinaryOp {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            BinaryOp::Add => "+",
-            BinaryOp::Sub => "-",
-            BinaryOp::Mul => "*",
-            BinaryOp::Div => "/",
-            BinaryOp::Lt => "<",
-            BinaryOp::Le => "<=",
-            BinaryOp::Gt => ">",
-            BinaryOp::Ge => ">=",
-            BinaryOp::Eq => "==",
-            BinaryOp::Ne => "!=",
-            BinaryOp::And => "&&",
-            BinaryOp::Or => "||",
-        }
-    }
 }
 
 #[derive(Clone, Debug)]

@@ -41,7 +41,7 @@
 //! directions (a cube corner) is the average of the three texels that meet
 //! at that corner. Nearest sampling clamps to the face.
 
-use crate::builtins::TexDim;
+use crate::builtin::TexDim;
 
 use super::EvalError;
 

@@ -1,6 +1,6 @@
 //! `rtsl build --emit ir`: one line per live node.
 
-use super::{Input, Op, Program};
+use crate::program::{Input, Op, Program};
 
 pub fn print(p: &Program) -> String {
     let live = p.live();
@@ -13,7 +13,7 @@ pub fn print(p: &Program) -> String {
             Op::Const(v) => format!("const {:?}", v.iter().map(|b| b.get()).collect::<Vec<_>>()),
             Op::Bool(b) => format!("bool {b}"),
             Op::Input(Input::Param { name, .. }) => format!("param {name}"),
-            Op::Input(Input::Predefined(n)) => format!("input {n}"),
+            Op::Input(Input::Predefined(n)) => format!("input {}", n.name()),
             Op::Input(Input::LightPosition(l)) => format!("light{l}.position"),
             Op::Input(Input::LightParam { light, name, .. }) => format!("light{light}.{name}"),
             Op::Input(Input::Viewport) => "viewport".to_string(),

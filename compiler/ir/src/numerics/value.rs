@@ -383,7 +383,7 @@ pub fn coerce(v: &Value, to: Type, p: Precision) -> Result<Value, EvalError> {
     }
     let v = v.rounded(p);
     Ok(match (to, v) {
-        (Type::Clampf(_), Value::Float(x)) => Value::Float(x.map(super::eval::clamp01)),
+        (Type::Clampf(_), Value::Float(x)) => Value::Float(x.map(super::functions::clamp01)),
         (_, v) => v,
     })
 }

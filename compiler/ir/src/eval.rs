@@ -1,23 +1,24 @@
 //! The CPU reference interpreter over the stage IR: the host program, the
 //! vertex program and the fragment program evaluated with the reference
-//! numerics of [`crate::interp`] in a chosen precision.
+//! numerics of [`crate::numerics`] in a chosen precision.
 
 use std::collections::HashMap;
 
-use super::{Handle, Input, Op, Program};
-use crate::interp::eval::{binary, call, unary, FragmentInputs};
-use crate::interp::texture::TextureSource;
-use crate::interp::value::{construct, index, Value};
-use crate::interp::{EvalError, Precision};
-use crate::syntax::ast::Level;
+use crate::numerics::functions::{binary, call, unary, FragmentInputs};
+use crate::numerics::texture::TextureSource;
+use crate::numerics::value::{construct, index, Value};
+use crate::numerics::{EvalError, Precision};
+use crate::ops::Level;
+use crate::predefined::Predefined;
+use crate::program::{Handle, Input, Op, Program};
 
 /// Everything a program reads from outside.
 #[derive(Clone, Debug, Default)]
 pub struct Inputs {
     /// Surface-shader parameters by index (a texref is `Value::Texref(unit)`).
     pub params: Vec<Value>,
-    /// Predefined variables of the geometry API, by name (`__position`...).
-    pub predefined: HashMap<&'static str, Value>,
+    /// Predefined variables of the geometry API (`__position`...).
+    pub predefined: HashMap<Predefined, Value>,
     /// Eye-space position of each bound light.
     pub light_positions: Vec<[f64; 4]>,
     /// Each bound light's parameter values, by parameter index.
@@ -109,7 +110,7 @@ fn run_partial(
             Op::Construct(v) => construct(&v.iter().map(get).collect::<Result<Vec<_>, _>>()?, false, precision)?,
             Op::Rows(v) => construct(&v.iter().map(get).collect::<Result<Vec<_>, _>>()?, true, precision)?,
             Op::Call(name, args) => {
-                call(name, &args.iter().map(get).collect::<Result<Vec<_>, _>>()?, precision, textures, frag)?
+                call(*name, &args.iter().map(get).collect::<Result<Vec<_>, _>>()?, precision, textures, frag)?
             }
             Op::Promote(a) => get(a)?,
         };
@@ -135,7 +136,7 @@ pub fn color(
 pub fn host_values(p: &Program, inputs: &Inputs, precision: Precision) -> Result<Vec<(Handle, Value)>, EvalError> {
     let live = p.live();
     let which: Vec<bool> = p.nodes.iter().zip(&live).map(|(n, &l)| l && n.stage <= Level::PrimitiveGroup).collect();
-    let vals = run(p, &which, inputs, precision, &crate::interp::texture::NoTextures, &FragmentInputs::default())?;
+    let vals = run(p, &which, inputs, precision, &crate::numerics::texture::NoTextures, &FragmentInputs::default())?;
     Ok(vals.into_iter().enumerate().filter_map(|(i, v)| v.map(|v| (Handle(i as u32), v))).collect())
 }
 

@@ -11,10 +11,10 @@
 //! poison valid shaders are `normalize` of a zero vector (the zero vector)
 //! and `min`/`max`/`clamp` with one NaN operand (the other operand).
 //!
-//! [`BUILTINS`]: crate::builtins::BUILTINS
+//! [`BUILTINS`]: crate::builtin::BUILTINS
 
-use crate::builtins::{self, TexDim};
-use crate::syntax::ast::{BinaryOp, UnaryOp};
+use crate::builtin::{Builtin, TexDim};
+use crate::ops::{BinaryOp, UnaryOp};
 use crate::types::Type;
 
 use super::precision::Precision;
@@ -469,12 +469,11 @@ fn lookup_unit<'a>(
     Ok((tex, sampler))
 }
 
-/// Calls built-in `name` of [`crate::builtins::BUILTINS`] on `args`.
+/// Calls built-in `b` on `args`.
 ///
 /// The arguments must match one of the built-in's signatures exactly as the
 /// checker matches them (`floatN` sizes, scalar broadcast, `T`); otherwise
-/// the result is [`EvalError::Signature`], an unknown name is
-/// [`EvalError::UnknownBuiltin`]; nothing panics. Arguments are rounded to
+/// the result is [`EvalError::Signature`]; nothing panics. Arguments are rounded to
 /// `p`, the result is computed in `f64` by the functions of this module and
 /// each component rounded to `p` once. Per built-in (see also
 /// `docs/numerics.md`):
@@ -494,25 +493,25 @@ fn lookup_unit<'a>(
 ///   where the table says so; `select(c, a, b)` is `a` if c else `b`;
 ///   `rgb` the first three components, `alpha` the fourth.
 pub fn call(
-    name: &str,
+    b: Builtin,
     args: &[Value],
     p: Precision,
     textures: &dyn TextureSource,
     frag: &FragmentInputs,
 ) -> Result<Value, EvalError> {
-    let b = builtins::lookup(name).ok_or_else(|| EvalError::UnknownBuiltin(name.to_string()))?;
-    let name = b.name;
-    if name == "integrate" {
+    let name = b.name();
+    if b == Builtin::Integrate {
         let first = args.first().ok_or(EvalError::NoLights)?;
         return integrate(args, first.ty(), p);
     }
     let tys: Vec<Type> = args.iter().map(Value::ty).collect();
     let bad = || EvalError::Signature { name, args: tys.clone() };
-    let ret = builtins::signatures(b).iter().find_map(|s| builtins::match_signature(s, &tys)).ok_or_else(bad)?;
+    let ret = b.result(&tys).ok_or_else(bad)?;
     let a: Vec<Value> = args.iter().map(|v| v.rounded(p)).collect();
     let n = ret.float_size().unwrap_or(1) as usize;
-    let v = match name {
-        "texture" => {
+    use Builtin as B;
+    let v = match b {
+        B::Texture => {
             let (tex, sampler) = lookup_unit(textures, &a[0], TexDim::D2)?;
             let c = vec_arg(&a[1]);
             let (s, t) = match *c {
@@ -525,7 +524,7 @@ pub fn call(
             };
             Value::from(texture::sample2d(tex, sampler, s, t)?)
         }
-        "texture3d" => {
+        B::Texture3d => {
             let (tex, sampler) = lookup_unit(textures, &a[0], TexDim::D3)?;
             let (s, t, r) = match *vec_arg(&a[1]) {
                 [s, t, r, q] => texture::projective(s, t, r, q),
@@ -534,59 +533,55 @@ pub fn call(
             };
             Value::from(texture::sample3d(tex, sampler, s, t, r)?)
         }
-        "texturecube" => {
+        B::TextureCube => {
             let (tex, sampler) = lookup_unit(textures, &a[0], TexDim::Cube)?;
             let [x, y, z] = *vec_arg(&a[1]) else { return Err(bad()) };
             Value::from(texture::sample_cube(tex, sampler, x, y, z)?)
         }
-        "xyz_screen" => Value::from(frag.xyz_screen),
-        "ddx" | "ddy" => Value::Float(vec_of(&a[0]).map(|_| 0.0)),
-        "normalize" => Value::Float(normalize(vec_arg(&a[0]))),
-        "dot" => Value::scalar(dot(vec_arg(&a[0]), vec_arg(&a[1]))),
-        "cross" => {
+        B::XyzScreen => Value::from(frag.xyz_screen),
+        B::Ddx | B::Ddy => Value::Float(vec_of(&a[0]).map(|_| 0.0)),
+        // Handled above (one value per light).
+        B::Integrate => return Err(EvalError::NoLights),
+        B::Normalize => Value::Float(normalize(vec_arg(&a[0]))),
+        B::Dot => Value::scalar(dot(vec_arg(&a[0]), vec_arg(&a[1]))),
+        B::Cross => {
             let (Some(x), Some(y)) = (vec3(&a[0]), vec3(&a[1])) else { return Err(bad()) };
             Value::from(cross(x, y))
         }
-        "length" => Value::scalar(length(vec_arg(&a[0]))),
-        "distance" => {
+        B::Length => Value::scalar(length(vec_arg(&a[0]))),
+        B::Distance => {
             let d: Vec<f64> = vec_arg(&a[0]).iter().zip(vec_arg(&a[1])).map(|(x, y)| x - y).collect();
             Value::scalar(length(&d))
         }
-        "min" => zip(n, &a, |x| min(x[0], x[1])),
-        "max" => zip(n, &a, |x| max(x[0], x[1])),
-        "clamp" => zip(n, &a, |x| clamp(x[0], x[1], x[2])),
-        "clamp01" => map1(&a, clamp01),
-        "lerp" => zip(n, &a, |x| lerp(x[0], x[1], x[2])),
-        "abs" => map1(&a, abs),
-        "floor" => map1(&a, floor),
-        "frac" => map1(&a, frac),
-        "sqrt" => map1(&a, sqrt),
-        "rsqrt" => map1(&a, rsqrt),
-        "rcp" => map1(&a, rcp),
-        "pow" => zip(n, &a, |x| pow(x[0], x[1])),
-        "exp2" => map1(&a, exp2),
-        "log2" => map1(&a, log2),
-        "sin" => map1(&a, f64::sin),
-        "cos" => map1(&a, f64::cos),
-        "select" => match a[0] {
+        B::Min => zip(n, &a, |x| min(x[0], x[1])),
+        B::Max => zip(n, &a, |x| max(x[0], x[1])),
+        B::Clamp => zip(n, &a, |x| clamp(x[0], x[1], x[2])),
+        B::Clamp01 => map1(&a, clamp01),
+        B::Lerp => zip(n, &a, |x| lerp(x[0], x[1], x[2])),
+        B::Abs => map1(&a, abs),
+        B::Floor => map1(&a, floor),
+        B::Frac => map1(&a, frac),
+        B::Sqrt => map1(&a, sqrt),
+        B::Rsqrt => map1(&a, rsqrt),
+        B::Rcp => map1(&a, rcp),
+        B::Pow => zip(n, &a, |x| pow(x[0], x[1])),
+        B::Exp2 => map1(&a, exp2),
+        B::Log2 => map1(&a, log2),
+        B::Sin => map1(&a, f64::sin),
+        B::Cos => map1(&a, f64::cos),
+        B::Select => match a[0] {
             Value::Bool(true) => a[1],
             Value::Bool(false) => a[2],
             _ => return Err(bad()),
         },
-        "rgb" => {
+        B::Rgb => {
             let c = vec_arg(&a[0]);
             Value::vector(c.get(..3).ok_or_else(bad)?).ok_or_else(bad)?
         }
-        "alpha" => Value::scalar(vec_arg(&a[0]).get(3).copied().ok_or_else(bad)?),
-        "invert" | "transpose" | "affine" => {
-            let m = a[0].as_matrix().ok_or_else(bad)?;
-            Value::Matrix(match name {
-                "invert" => invert(m),
-                "transpose" => transpose(m),
-                _ => affine(m),
-            })
-        }
-        _ => return Err(EvalError::UnknownBuiltin(name.to_string())),
+        B::Alpha => Value::scalar(vec_arg(&a[0]).get(3).copied().ok_or_else(bad)?),
+        B::Invert => Value::Matrix(invert(a[0].as_matrix().ok_or_else(bad)?)),
+        B::Transpose => Value::Matrix(transpose(a[0].as_matrix().ok_or_else(bad)?)),
+        B::Affine => Value::Matrix(affine(a[0].as_matrix().ok_or_else(bad)?)),
     };
     Ok(v.rounded(p))
 }
@@ -603,9 +598,20 @@ fn vec3(v: &Value) -> Option<[f64; 3]> {
 mod tests {
     use super::super::texture::{Filter, NoTextures, Sampler, Texture, Wrap};
     use super::*;
-    use crate::builtins::{match_signature, signatures, Pat, BUILTINS};
+    use crate::builtin::{lookup, match_signature, Pat, BUILTINS};
     use crate::types::binary_result;
     use Precision::*;
+
+    /// [`super::call`] by the built-in's source name.
+    fn call(
+        name: &str,
+        args: &[Value],
+        p: Precision,
+        textures: &dyn TextureSource,
+        frag: &FragmentInputs,
+    ) -> Result<Value, EvalError> {
+        super::call(lookup(name).unwrap_or_else(|| panic!("no built-in `{name}`")), args, p, textures, frag)
+    }
 
     const F16_THIRD: f64 = 0.333251953125;
     const F32_THIRD: f64 = 0.3333333432674407958984375;
@@ -714,7 +720,7 @@ mod tests {
     fn every_builtin_is_handled() {
         let tex = textures();
         for b in BUILTINS {
-            for sig in signatures(b) {
+            for sig in b.id.signatures() {
                 for size in [1u8, 2, 3, 4] {
                     let args: Vec<Value> = sig
                         .params
@@ -740,7 +746,7 @@ mod tests {
     /// Every built-in has a row in docs/numerics.md.
     #[test]
     fn numerics_doc_covers_every_builtin() {
-        let doc = include_str!("../../../docs/numerics.md");
+        let doc = include_str!("../../../../docs/numerics.md");
         for b in BUILTINS {
             assert!(doc.contains(&format!("| `{}", b.name)), "docs/numerics.md has no row for `{}`", b.name);
         }
@@ -784,7 +790,7 @@ mod tests {
                             continue;
                         }
                         let tys: Vec<Type> = args.iter().map(Value::ty).collect();
-                        let want = signatures(b).iter().find_map(|s| match_signature(s, &tys));
+                        let want = b.id.signatures().iter().find_map(|s| match_signature(s, &tys));
                         assert_eq!(Some(r.ty()), want.map(Type::arith), "{} {args:?}", b.name);
                     }
                 }
@@ -796,7 +802,6 @@ mod tests {
     fn unknown_and_mismatched_calls_are_errors() {
         let tex = textures();
         let f = FragmentInputs::default();
-        assert!(matches!(call("nosuch", &[], F64, &tex, &f), Err(EvalError::UnknownBuiltin(_))));
         assert!(matches!(
             call("dot", &[v(&[1.0, 2.0, 3.0]), v(&[1.0, 2.0])], F64, &tex, &f),
             Err(EvalError::Signature { .. })

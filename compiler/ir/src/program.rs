@@ -1,17 +1,16 @@
 //! The stage IR: one arena of nodes for a bound shader, each tagged with
-//! the frequency (stage) it runs at. Built by [`build`] from the AST and the
-//! frequency table; read by the back ends and the interface.
+//! the frequency (stage) it runs at. Built by the compiler's lowering from
+//! the AST and the frequency table; read by the back ends, the cost model
+//! and the interpreter. [`crate::validate`] states and checks its invariants.
 //!
 //! Nodes are hash-consed while building (common-subexpression elimination
 //! for free), constants are folded as they are made, and the back ends only
 //! walk what the outputs reach (dead-code elimination).
 
-pub mod build;
-pub mod eval;
-pub mod text;
-
-use crate::source::Span;
-use crate::syntax::ast::{BinaryOp, Level, UnaryOp};
+use crate::builtin::Builtin;
+use crate::ops::{BinaryOp, Level, UnaryOp};
+use crate::predefined::Predefined;
+use crate::span::Span;
 use crate::types::Type;
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -23,8 +22,9 @@ pub enum Input {
     /// A surface-shader parameter: a uniform (primitive group), a vertex
     /// attribute (vertex) or a texture (texref).
     Param { index: usize, name: String },
-    /// A predefined variable of the geometry API (`__position`, `__modelview`...).
-    Predefined(&'static str),
+    /// A predefined variable of the geometry API (`__position`,
+    /// `__modelview`...; [`Predefined::is_api_input`]).
+    Predefined(Predefined),
     /// Eye-space position of bound light `light` (a uniform).
     LightPosition(usize),
     /// A parameter of bound light `light` (a uniform with an initial value).
@@ -60,7 +60,7 @@ pub enum Op {
     /// A matrix from its rows.
     Rows(Vec<Handle>),
     /// A built-in function (never `integrate`: lights are expanded).
-    Call(&'static str, Vec<Handle>),
+    Call(Builtin, Vec<Handle>),
     /// The same value at a higher frequency: from vertex to fragment it is
     /// an interpolant, from host to the GPU a uniform.
     Promote(Handle),
@@ -102,8 +102,6 @@ pub struct Program {
     pub params: Vec<ParamInfo>,
     /// The bound deformation shader's name and parameters, if any.
     pub deformation: Option<(String, Vec<ParamInfo>)>,
-    /// Warnings found while lowering (`dead-parameter`).
-    pub warnings: Vec<crate::Diagnostic>,
 }
 
 impl Program {

@@ -1,6 +1,6 @@
 //! Value types and the typing rules of operators and constructors.
 
-use crate::syntax::ast::BinaryOp;
+use crate::ops::BinaryOp;
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
 pub enum Type {

@@ -10,8 +10,8 @@
 //! * [`precision`]: [`Precision`] (`F64` reference, `F32`, `F16`) and the
 //!   rounding rule: inputs rounded when they enter, each operation's result
 //!   rounded once per component.
-//! * [`eval`]: [`binary`] and [`unary`] operators and [`call`] for every
-//!   name in [`crate::builtins::BUILTINS`], with the exact `f64` semantics
+//! * [`functions`]: [`binary`] and [`unary`] operators and [`call`] for every
+//!   [`crate::Builtin`], with the exact `f64` semantics
 //!   of each, including the inputs GPUs leave undefined.
 //! * [`texture`]: 2D, 3D and cube sampling matching wgpu/Vulkan.
 //!
@@ -19,17 +19,17 @@
 //! mismatches are [`EvalError`]s. `docs/numerics.md` tabulates the
 //! semantics and the reasons for each choice.
 
-pub mod eval;
+pub mod functions;
 pub mod precision;
 pub mod texture;
 pub mod value;
 
-pub use eval::{binary, call, integrate, unary, FragmentInputs};
+pub use functions::{binary, call, integrate, unary, FragmentInputs};
 pub use precision::{round, Precision};
 pub use texture::{Filter, NoTextures, Sampler, Texture, TextureSource, Wrap};
 pub use value::{coerce, construct, index, Matrix, Value, Vector};
 
-use crate::builtins::TexDim;
+use crate::builtin::TexDim;
 use crate::types::Type;
 
 /// Why an operation could not be evaluated. With a well-typed program only
@@ -39,8 +39,6 @@ use crate::types::Type;
 pub enum EvalError {
     /// A program input (or node) without a value.
     Unbound(String),
-    /// Not a name in the built-in table.
-    UnknownBuiltin(String),
     /// No signature of the built-in accepts arguments of these types.
     Signature { name: &'static str, args: Vec<Type> },
     /// The operator does not apply to these operand types.
@@ -72,7 +70,6 @@ impl std::fmt::Display for EvalError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             EvalError::Unbound(what) => write!(f, "no value for {what}"),
-            EvalError::UnknownBuiltin(n) => write!(f, "`{n}` is not a built-in function"),
             EvalError::Signature { name, args } => {
                 write!(f, "no signature of `{name}` takes ({})", type_list(args))
             }
