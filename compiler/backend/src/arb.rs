@@ -27,11 +27,11 @@
 use std::collections::HashMap;
 use std::fmt::Write;
 
-use super::plan::Plan;
-use crate::ir::{Handle, Input, Op, Program};
-use crate::source::Span;
-use crate::syntax::ast::{BinaryOp, Level, UnaryOp};
-use crate::types::Type;
+use rtsl_ir::builtin::TexDim;
+use rtsl_ir::{BinaryOp, Builtin, Handle, Input, Level, Op, Program, Span, Type, UnaryOp};
+
+use crate::error::Error;
+use crate::plan::Plan;
 
 /// The numbers Mesa reports for a loaded program.
 #[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
@@ -242,7 +242,7 @@ impl Stage<'_> {
     }
 
     /// The operand that reads node `h` from this stage.
-    fn src(&mut self, h: Handle) -> Result<Src, String> {
+    fn src(&mut self, h: Handle) -> Result<Src, Error> {
         if let Some(s) = self.vals.get(&h) {
             return Ok(s.clone());
         }
@@ -263,20 +263,20 @@ impl Stage<'_> {
             Op::Bool(b) => self.scalar(if *b { 1.0 } else { 0.0 }),
             Op::Promote(a) => self.src(*a)?,
             _ if n.ty.matrix_size().is_some() => {
-                return Err(format!("matrix value `{}` used as a whole in a GPU stage", self.name(h)))
+                return Err(Error::unsupported(format!("matrix value `{}` used as a whole in a GPU stage", self.name(h))))
             }
             _ if n.stage <= Level::PrimitiveGroup => match self.slots.get(&h) {
                 Some(k) => rep(Src::named(format!("program.local[{k}]"))),
-                None => return Err(format!("host value `{}` has no parameter slot", self.name(h))),
+                None => return Err(Error::internal(format!("host value `{}` has no parameter slot", self.name(h)))),
             },
             Op::Input(_) if self.stage == Level::Vertex => match self.plan.attributes.iter().find(|a| a.node == h) {
                 Some(a) => rep(Src::named(format!("vertex.attrib[{}]", a.location))),
-                None => return Err(format!("vertex input `{}` has no attribute", self.name(h))),
+                None => return Err(Error::internal(format!("vertex input `{}` has no attribute", self.name(h)))),
             },
             _ if n.stage == Level::Vertex && self.stage == Level::Fragment => {
                 match self.plan.interpolants.iter().find(|i| i.node == h) {
                     Some(i) => rep(Src::named(format!("fragment.texcoord[{}]", i.location))),
-                    None => return Err(format!("vertex value `{}` has no interpolant", self.name(h))),
+                    None => return Err(Error::internal(format!("vertex value `{}` has no interpolant", self.name(h)))),
                 }
             }
             Op::Index(a, i) => {
@@ -288,16 +288,16 @@ impl Stage<'_> {
                 }
             }
             Op::Unary(UnaryOp::Neg, a) => self.src(*a)?.negate(),
-            Op::Call("rgb", a) => self.src(a[0])?,
-            Op::Call("alpha", a) => self.src(a[0])?.comp(3),
+            Op::Call(Builtin::Rgb, a) => self.src(a[0])?,
+            Op::Call(Builtin::Alpha, a) => self.src(a[0])?.comp(3),
             Op::Construct(v) if v.len() == 1 && size_of(self.p.node(v[0]).ty) == size => self.src(v[0])?,
-            _ => return Err(format!("internal: `{}` read before it is computed", self.name(h))),
+            _ => return Err(Error::internal(format!("`{}` read before it is computed", self.name(h)))),
         };
         Ok(s)
     }
 
     /// Row `i` of a matrix: a parameter, a constant or a `Rows` node.
-    fn row(&mut self, m: Handle, i: usize) -> Result<Src, String> {
+    fn row(&mut self, m: Handle, i: usize) -> Result<Src, Error> {
         let n = self.p.node(m);
         let k = n.ty.matrix_size().unwrap_or(4) as usize;
         match &n.op {
@@ -312,13 +312,13 @@ impl Stage<'_> {
             Op::Rows(v) => self.src(v[i]),
             _ if n.stage <= Level::PrimitiveGroup => match self.slots.get(&m) {
                 Some(s) => Ok(Src::named(format!("program.local[{}]", s + i as u32))),
-                None => Err(format!("host matrix `{}` has no parameter slots", self.name(m))),
+                None => Err(Error::internal(format!("host matrix `{}` has no parameter slots", self.name(m)))),
             },
-            _ => Err(format!(
+            _ => Err(Error::unsupported(format!(
                 "matrix `{}` computed in the {} stage: ARB profiles keep no matrices in temporaries",
                 self.name(m),
                 self.stage.as_str()
-            )),
+            ))),
         }
     }
 
@@ -328,7 +328,7 @@ impl Stage<'_> {
         match &n.op {
             Op::Input(_) | Op::Promote(_) | Op::Const(_) | Op::Bool(_) | Op::Rows(_) => true,
             Op::Index(..) | Op::Unary(UnaryOp::Neg, _) => true,
-            Op::Call("rgb" | "alpha", _) => true,
+            Op::Call(Builtin::Rgb | Builtin::Alpha, _) => true,
             Op::Construct(v) => v.len() == 1 && size_of(self.p.node(v[0]).ty) == size_of(n.ty),
             _ => false,
         }
@@ -356,7 +356,7 @@ impl Stage<'_> {
         }
     }
 
-    fn mul_operands(&mut self, h: Handle) -> Result<Option<(Src, Src)>, String> {
+    fn mul_operands(&mut self, h: Handle) -> Result<Option<(Src, Src)>, Error> {
         if !self.fused[h.0 as usize] {
             return Ok(None);
         }
@@ -364,7 +364,7 @@ impl Stage<'_> {
         Ok(Some((self.src(a)?, self.src(b)?)))
     }
 
-    fn node(&mut self, h: Handle) -> Result<(), String> {
+    fn node(&mut self, h: Handle) -> Result<(), Error> {
         if self.is_alias(h) || self.fused[h.0 as usize] {
             return Ok(());
         }
@@ -377,11 +377,11 @@ impl Stage<'_> {
             Op::Binary(op, a, b) if ty_of(self, *a).matrix_size().is_some() => {
                 let k = ty_of(self, *a).matrix_size().unwrap_or(4);
                 if *op != BinaryOp::Mul || ty_of(self, *b).float_size() != Some(k) {
-                    return Err(format!(
+                    return Err(Error::unsupported(format!(
                         "matrix `{}` in the {} stage: only matrix * vector is supported",
                         self.name(h),
                         self.stage.as_str()
-                    ));
+                    )));
                 }
                 let v = self.src(*b)?;
                 for i in 0..k as usize {
@@ -498,8 +498,8 @@ impl Stage<'_> {
                     self.emit("MOV", d, cmask, vec![c]);
                 }
             }
-            Op::Call(f, args) => self.call(f, args, d, size, h)?,
-            _ => return Err(format!("unsupported node `{}` in the {} stage", self.name(h), self.stage.as_str())),
+            Op::Call(f, args) => self.call(*f, args, d, size, h)?,
+            _ => return Err(Error::internal(format!("unsupported node `{}` in the {} stage", self.name(h), self.stage.as_str()))),
         }
         let s = Src::temp(d);
         self.vals.insert(h, if size == 1 { s.comp(0) } else { s });
@@ -519,7 +519,7 @@ impl Stage<'_> {
         }
     }
 
-    fn call(&mut self, f: &str, args: &[Handle], d: u32, size: u8, h: Handle) -> Result<(), String> {
+    fn call(&mut self, f: Builtin, args: &[Handle], d: u32, size: u8, h: Handle) -> Result<(), Error> {
         let fp = is_fp(self);
         let m = mask_n(size);
         let mut a = Vec::new();
@@ -536,27 +536,35 @@ impl Stage<'_> {
             _ => false,
         };
         let stage = self.stage.as_str();
+        let unsupported = |s: &Self| {
+            Error::unsupported(format!(
+                "`{f}` in the {stage} stage (`{}`) is not supported by the ARB {} profile",
+                s.name(h),
+                if fp { "fragment" } else { "vertex" }
+            ))
+        };
+        use Builtin as B;
         match f {
-            "normalize" if size > 1 => {
+            B::Normalize if size > 1 => {
                 let t = self.new_virtual();
                 self.dot(t, a[0].clone(), a[0].clone(), size);
                 self.emit("RSQ", t, 1, vec![Src::temp(t).comp(0)]);
                 self.emit("MUL", d, m, vec![a[0].clone(), Src::temp(t).comp(0)]);
             }
-            "normalize" => {
+            B::Normalize => {
                 let (t, u, z) = (self.new_virtual(), self.new_virtual(), self.scalar(0.0));
                 self.emit("SLT", t, 1, vec![z.clone(), a[0].clone()]);
                 self.emit("SLT", u, 1, vec![a[0].clone(), z]);
                 self.emit("SUB", d, 1, vec![Src::temp(t).comp(0), Src::temp(u).comp(0)]);
             }
-            "dot" => {
+            B::Dot => {
                 let n = asz(self, 0).max(asz(self, 1));
                 self.dot(d, a[0].clone(), a[1].clone(), n);
             }
-            "length" | "distance" => {
-                let n = asz(self, 0).max(if f == "distance" { asz(self, 1) } else { 0 });
+            B::Length | B::Distance => {
+                let n = asz(self, 0).max(if f == B::Distance { asz(self, 1) } else { 0 });
                 let t = self.new_virtual();
-                let v = if f == "distance" {
+                let v = if f == B::Distance {
                     self.emit("SUB", t, mask_n(n), vec![a[0].clone(), a[1].clone()]);
                     Src::temp(t)
                 } else {
@@ -571,20 +579,20 @@ impl Stage<'_> {
                     self.emit("RCP", d, 1, vec![Src::temp(u).comp(0)]);
                 }
             }
-            "cross" => self.emit("XPD", d, 7, vec![a[0].clone(), a[1].clone()]),
-            "min" | "max" => {
-                let op = if f == "min" { "MIN" } else { "MAX" };
+            B::Cross => self.emit("XPD", d, 7, vec![a[0].clone(), a[1].clone()]),
+            B::Min | B::Max => {
+                let op = if f == B::Min { "MIN" } else { "MAX" };
                 self.emit(op, d, m, vec![a[0].clone(), a[1].clone()]);
             }
-            "clamp" | "clamp01" => {
-                let sat = f == "clamp01" || (is_const(self, 1, 0.0) && is_const(self, 2, 1.0));
+            B::Clamp | B::Clamp01 => {
+                let sat = f == B::Clamp01 || (is_const(self, 1, 0.0) && is_const(self, 2, 1.0));
                 if sat && fp {
                     self.emit("MOV", d, m, vec![a[0].clone()]);
                     if let Some(i) = self.insts.last_mut() {
                         i.sat = true;
                     }
                 } else {
-                    let (lo, hi) = if f == "clamp01" {
+                    let (lo, hi) = if f == B::Clamp01 {
                         (self.scalar(0.0), self.scalar(1.0))
                     } else {
                         (a[1].clone(), a[2].clone())
@@ -594,7 +602,7 @@ impl Stage<'_> {
                     self.emit("MIN", d, m, vec![Src::temp(t), hi]);
                 }
             }
-            "lerp" => {
+            B::Lerp => {
                 if fp {
                     self.emit("LRP", d, m, vec![a[2].clone(), a[1].clone(), a[0].clone()]);
                 } else {
@@ -603,7 +611,7 @@ impl Stage<'_> {
                     self.emit("MAD", d, m, vec![a[2].clone(), Src::temp(t), a[0].clone()]);
                 }
             }
-            "select" => {
+            B::Select => {
                 if fp {
                     self.emit("CMP", d, m, vec![a[0].negate(), a[1].clone(), a[2].clone()]);
                 } else {
@@ -612,54 +620,50 @@ impl Stage<'_> {
                     self.emit("MAD", d, m, vec![a[0].clone(), Src::temp(t), a[2].clone()]);
                 }
             }
-            "abs" => self.emit("ABS", d, m, vec![a[0].clone()]),
-            "floor" => self.emit("FLR", d, m, vec![a[0].clone()]),
-            "frac" => self.emit("FRC", d, m, vec![a[0].clone()]),
-            "sqrt" => {
+            B::Abs => self.emit("ABS", d, m, vec![a[0].clone()]),
+            B::Floor => self.emit("FLR", d, m, vec![a[0].clone()]),
+            B::Frac => self.emit("FRC", d, m, vec![a[0].clone()]),
+            B::Sqrt => {
                 let t = self.new_virtual();
                 for i in 0..size as usize {
                     self.emit("RSQ", t, 1 << i, vec![a[0].comp(i)]);
                     self.emit("RCP", d, 1 << i, vec![Src::temp(t).comp(i)]);
                 }
             }
-            "rsqrt" | "rcp" | "exp2" | "log2" | "sin" | "cos" => {
-                let op = match f {
-                    "rsqrt" => "RSQ",
-                    "rcp" => "RCP",
-                    "exp2" => "EX2",
-                    "log2" => "LG2",
-                    "sin" => "SIN",
-                    _ => "COS",
-                };
-                if !fp && (op == "SIN" || op == "COS") {
-                    return Err(format!("`{f}` in the vertex stage: ARB_vertex_program has no {op} instruction"));
-                }
-                for i in 0..size as usize {
-                    self.emit(op, d, 1 << i, vec![a[0].comp(i)]);
-                }
+            B::Rsqrt => self.per_component("RSQ", d, size, &a[0]),
+            B::Rcp => self.per_component("RCP", d, size, &a[0]),
+            B::Exp2 => self.per_component("EX2", d, size, &a[0]),
+            B::Log2 => self.per_component("LG2", d, size, &a[0]),
+            B::Sin | B::Cos if !fp => {
+                let op = if f == B::Sin { "SIN" } else { "COS" };
+                return Err(Error::unsupported(format!(
+                    "`{f}` in the vertex stage: ARB_vertex_program has no {op} instruction"
+                )));
             }
-            "pow" => {
+            B::Sin => self.per_component("SIN", d, size, &a[0]),
+            B::Cos => self.per_component("COS", d, size, &a[0]),
+            B::Pow => {
                 for i in 0..size as usize {
                     self.emit("POW", d, 1 << i, vec![a[0].comp(i), a[1].comp(i)]);
                 }
             }
-            "xyz_screen" if fp => {
+            B::XyzScreen if fp => {
                 let (s, o) = (self.constant([1.0, 1.0, 1.0, 0.0]), self.constant([0.0, 0.0, 0.0, 1.0]));
                 self.emit("MAD", d, 15, vec![Src::named("fragment.position".into()), s, o]);
             }
-            "texture" | "texture3d" | "texturecube" if fp => {
+            B::Texture | B::Texture3d | B::TextureCube if fp => {
                 let Op::Input(Input::Param { index, .. }) = &self.p.node(args[0]).op else {
-                    return Err(format!("`{}`: texture is not a parameter", self.name(h)));
+                    return Err(Error::internal(format!("`{}`: texture is not a parameter", self.name(h))));
                 };
                 let Some(unit) = self.plan.textures.iter().position(|t| t.param == *index) else {
-                    return Err(format!("`{}`: texture has no unit", self.name(h)));
+                    return Err(Error::internal(format!("`{}`: texture has no unit", self.name(h))));
                 };
-                let target = match f {
-                    "texture3d" => "3D",
-                    "texturecube" => "CUBE",
-                    _ => "2D",
+                let target = match f.tex() {
+                    Some(TexDim::D3) => "3D",
+                    Some(TexDim::Cube) => "CUBE",
+                    Some(TexDim::D2) | None => "2D",
                 };
-                let op = if asz(self, 1) == 4 && f != "texturecube" { "TXP" } else { "TEX" };
+                let op = if asz(self, 1) == 4 && f != B::TextureCube { "TXP" } else { "TEX" };
                 self.insts.push(Inst {
                     op,
                     sat: false,
@@ -670,19 +674,29 @@ impl Stage<'_> {
                     span: self.cur,
                 });
             }
-            _ => {
-                return Err(format!(
-                    "`{f}` in the {stage} stage (`{}`) is not supported by the ARB {} profile",
-                    self.name(h),
-                    if fp { "fragment" } else { "vertex" }
-                ))
+            // Fragment-only built-ins in a vertex program, derivatives and
+            // matrix functions (matrices live in parameters, not temporaries).
+            B::XyzScreen | B::Texture | B::Texture3d | B::TextureCube | B::Ddx | B::Ddy => {
+                return Err(unsupported(self))
+            }
+            B::Invert | B::Transpose | B::Affine => return Err(unsupported(self)),
+            // Swizzles of their operand (`is_alias`), and expanded by lowering.
+            B::Rgb | B::Alpha | B::Integrate => {
+                return Err(Error::internal(format!("`{f}` reached instruction selection")))
             }
         }
         Ok(())
     }
 
+    /// One scalar instruction per component (the ARB scalar opcodes).
+    fn per_component(&mut self, op: &'static str, d: u32, size: u8, a: &Src) {
+        for i in 0..size as usize {
+            self.emit(op, d, 1 << i, vec![a.comp(i)]);
+        }
+    }
+
     /// `MOV out, value` for an output.
-    fn output(&mut self, out: String, h: Handle) -> Result<(), String> {
+    fn output(&mut self, out: String, h: Handle) -> Result<(), Error> {
         let size = size_of(self.p.node(h).ty);
         let s = self.src(h)?;
         self.insts.push(Inst {
@@ -890,7 +904,7 @@ pub(super) struct Selected {
 
 /// Instruction selection for both stages of `p` (vertex, then fragment),
 /// with the outputs written by `MOV`s to `result.*`.
-pub(super) fn select(p: &Program, plan: &Plan) -> Result<[Selected; 2], String> {
+pub(super) fn select(p: &Program, plan: &Plan) -> Result<[Selected; 2], Error> {
     let (slots, _viewport) = local_slots(plan);
     let n = p.nodes.len();
     let live = p.live();
@@ -931,9 +945,9 @@ pub(super) fn select(p: &Program, plan: &Plan) -> Result<[Selected; 2], String> 
         }
         for &h in nodes {
             s.cur = Some(p.node(h).span);
-            s.node(h).map_err(|e| format!("{} ({} program): {e}", p.shader, stage.as_str()))?;
+            s.node(h).map_err(|e| e.in_stage(&p.shader, stage, None))?;
         }
-        let ctx = |e: String| format!("{} ({} program): {e}", p.shader, stage.as_str());
+        let ctx = |e: Error| e.in_stage(&p.shader, stage, None);
         if stage == Level::Vertex {
             for i in &plan.interpolants {
                 s.output(format!("result.texcoord[{}]", i.location), i.node).map_err(ctx)?;
@@ -944,13 +958,13 @@ pub(super) fn select(p: &Program, plan: &Plan) -> Result<[Selected; 2], String> 
         }
         out.push(Selected { stage, insts: s.insts, pool: s.pool, next_virtual: s.next_virtual });
     }
-    let fragment = out.pop().ok_or("internal: no fragment stage")?;
-    let vertex = out.pop().ok_or("internal: no vertex stage")?;
+    let fragment = out.pop().ok_or_else(|| Error::internal("no fragment stage"))?;
+    let vertex = out.pop().ok_or_else(|| Error::internal("no vertex stage"))?;
     Ok([vertex, fragment])
 }
 
 /// Emits the `!!ARBvp1.0` and `!!ARBfp1.0` programs of `p`.
-pub fn emit_arb(p: &Program, plan: &Plan) -> Result<ArbPrograms, String> {
+pub fn emit_arb(p: &Program, plan: &Plan) -> Result<ArbPrograms, Error> {
     let mut out = Vec::new();
     for mut s in select(p, plan)? {
         let stage = s.stage;

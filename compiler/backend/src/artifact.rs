@@ -1,9 +1,9 @@
 //! What `rtsl build` writes and the language server shows: each target's
 //! files (name, text) for one lowered program.
 
-use crate::backend::{arb, emit, interface, nv, Target};
-use crate::ir::{self, Program};
-use crate::source::SourceMap;
+use rtsl_ir::{Program, SourceLines, Span};
+
+use crate::{arb, emit, interface, nv, Error, Target};
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub enum Artifact {
@@ -47,7 +47,7 @@ impl Artifact {
 }
 
 /// File names and contents of `target` for `p`.
-pub fn artifacts(p: &Program, sources: &SourceMap, target: Artifact) -> Vec<(String, String)> {
+pub fn artifacts(p: &Program, sources: &dyn SourceLines, target: Artifact) -> Vec<(String, String)> {
     let name = &p.shader;
     match target {
         Artifact::Wgsl => vec![(format!("{name}.wgsl"), emit(p, sources, Target::Wgsl).0)],
@@ -55,26 +55,26 @@ pub fn artifacts(p: &Program, sources: &SourceMap, target: Artifact) -> Vec<(Str
             let (v, f, _) = emit(p, sources, Target::Glsl);
             vec![(format!("{name}.vert"), v), (format!("{name}.frag"), f)]
         }
-        Artifact::Ir => vec![(format!("{name}.ir"), ir::text::print(p))],
+        Artifact::Ir => vec![(format!("{name}.ir"), rtsl_ir::text::print(p))],
         Artifact::Arb => {
-            let progs = arb::emit_arb(p, &crate::backend::plan::plan(p))
+            let progs = arb::emit_arb(p, &crate::plan::plan(p))
                 .map(|a| [(a.vertex, a.vertex_lines), (a.fragment, a.fragment_lines)]);
             assembly(name, ["arbvp", "arbfp", "arb"], "ARB programs", progs, sources)
         }
         Artifact::Nv30 => {
-            let progs = nv::emit_nv(p, &crate::backend::plan::plan(p))
+            let progs = nv::emit_nv(p, &crate::plan::plan(p))
                 .map(|n| [(n.vertex, n.vertex_lines), (n.fragment, n.fragment_lines)]);
             assembly(name, ["vp2", "fp1", "nv30"], "NV30 programs", progs, sources)
         }
         Artifact::Interface => {
-            let plan = crate::backend::plan::plan(p);
+            let plan = crate::plan::plan(p);
             let json = serde_json::to_string_pretty(&interface::interface(p, &plan)).unwrap_or_default();
             vec![(format!("{name}.interface.json"), format!("{json}\n"))]
         }
     }
 }
 
-type Lines = Vec<Option<crate::Span>>;
+type Lines = Vec<Option<Span>>;
 
 /// The vertex and fragment assembly files (`NAME.ext`), or one file saying
 /// why the shader has none.
@@ -82,8 +82,8 @@ fn assembly(
     name: &str,
     [vp, fp, what]: [&str; 3],
     kind: &str,
-    progs: Result<[(String, Lines); 2], String>,
-    sources: &SourceMap,
+    progs: Result<[(String, Lines); 2], Error>,
+    sources: &dyn SourceLines,
 ) -> Vec<(String, String)> {
     match progs {
         Ok([(v, vl), (f, fl)]) => {
@@ -98,13 +98,13 @@ fn assembly(
 
 /// An assembly program with `# file:line` after each instruction that
 /// computes something of the source (as the WGSL and GLSL carry `//` ones).
-fn annotate(text: &str, lines: &[Option<crate::Span>], sources: &SourceMap) -> String {
+fn annotate(text: &str, lines: &[Option<Span>], sources: &dyn SourceLines) -> String {
     let mut out = String::with_capacity(text.len() * 3 / 2);
     for (i, line) in text.lines().enumerate() {
         out.push_str(line);
         if let Some(Some(span)) = lines.get(i) {
             out.push_str(" # ");
-            out.push_str(&crate::backend::source_place(sources, *span));
+            out.push_str(&crate::source_place(sources, *span));
         }
         out.push('\n');
     }

@@ -1,23 +1,27 @@
-//! Per-stage cost estimates over the stage IR, against a hardware profile
-//! kept as data (`compiler/profiles/*.toml`, with the specification each
-//! limit comes from). Counts are of the IR as the back ends emit it:
-//! swizzles, packing and source negation are free; `texture` lookups count
-//! as texture instructions; on vec4 profiles a multiply feeding a single add
-//! fuses into one MAD.
+//! Per-stage costs against a hardware profile kept as data
+//! (`profiles/*.toml`, with the specification each limit comes from).
+//!
+//! One truth: where a back end exists for the profile (`nv30`, `arb`) the
+//! counts are those of the emitted programs, and so is the attribution of
+//! instructions to source (each emitted instruction carries the span of the
+//! IR node it computes), so the per-line and per-expression figures of a
+//! stage sum to its instruction count. For `modern` (and when emission
+//! fails) an estimate over the IR stands, attributed the same way: swizzles,
+//! packing and source negation are free; texture lookups count as texture
+//! instructions; on vec4 profiles a multiply feeding a single add fuses into
+//! one MAD.
 
 use std::collections::{BTreeMap, HashMap};
 
+use rtsl_ir::builtin::CostClass;
+use rtsl_ir::{BinaryOp, Builtin, FileId, Handle, Level, Op, Program, SourceLines, Span, Type, UnaryOp};
 use serde::{Deserialize, Serialize};
 
-use crate::backend::plan::Plan;
-use crate::codes::Code;
-use crate::diagnostic::Diagnostic;
-use crate::ir::{Handle, Op, Program};
-use crate::source::{FileId, SourceMap};
-use crate::syntax::ast::{BinaryOp, Level, UnaryOp};
-use crate::types::Type;
+use crate::error::Error;
+use crate::plan::Plan;
 
 #[derive(Clone, Debug, Deserialize, Serialize, Default)]
+#[serde(deny_unknown_fields)]
 pub struct Limits {
     pub instructions: Option<u32>,
     pub alu_instructions: Option<u32>,
@@ -25,11 +29,14 @@ pub struct Limits {
     pub tex_indirections: Option<u32>,
     pub temporaries: Option<u32>,
     pub parameters: Option<u32>,
+    /// Vertex attribute registers.
+    pub attributes: Option<u32>,
     pub interpolants: Option<u32>,
     pub textures: Option<u32>,
 }
 
 #[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Profile {
     pub name: String,
     pub description: String,
@@ -38,13 +45,16 @@ pub struct Profile {
     pub register: String,
     pub vertex: Limits,
     pub fragment: Limits,
+    /// Instructions per operation: a built-in's name, an operator (`+`,
+    /// `<`...; `mul` for `*`, `not` for `!`), `matrix_vector`, or `default`
+    /// for the rest. Checked against the built-in table when loaded.
     pub cost: HashMap<String, u32>,
 }
 
 const PROFILES: &[(&str, &str)] = &[
-    ("nv30", include_str!("../../profiles/nv30.toml")),
-    ("arb", include_str!("../../profiles/arb.toml")),
-    ("modern", include_str!("../../profiles/modern.toml")),
+    ("nv30", include_str!("../profiles/nv30.toml")),
+    ("arb", include_str!("../profiles/arb.toml")),
+    ("modern", include_str!("../profiles/modern.toml")),
 ];
 
 /// The profile names, default first.
@@ -57,12 +67,32 @@ pub fn profile(name: &str) -> Option<Profile> {
     toml::from_str(text).ok()
 }
 
+/// Keys a profile's `[cost]` table may have besides built-in names.
+const OPERATION_KEYS: &[&str] = &["default", "matrix_vector", "mul", "not", "+", "-", "/", "<", "<=", ">", ">=", "==", "!=", "&&", "||"];
+
 impl Profile {
+    /// `[cost]` keys that name no built-in and no operation (a typo would
+    /// otherwise silently fall back to the default).
+    pub fn unknown_cost_keys(&self) -> Vec<&str> {
+        let mut out: Vec<&str> = self
+            .cost
+            .keys()
+            .map(String::as_str)
+            .filter(|k| !OPERATION_KEYS.contains(k) && rtsl_ir::builtin::lookup(k).is_none())
+            .collect();
+        out.sort_unstable();
+        out
+    }
     fn op_cost(&self, name: &str) -> u32 {
         self.cost.get(name).or_else(|| self.cost.get("default")).copied().unwrap_or(1)
     }
     fn vec4(&self) -> bool {
         self.register == "vec4"
+    }
+    /// Whether the counts come from an emitted program rather than the
+    /// estimate.
+    pub fn has_back_end(&self) -> bool {
+        matches!(self.name.as_str(), "nv30" | "arb")
     }
 }
 
@@ -87,6 +117,14 @@ pub struct LineCost {
     pub fragment: u32,
 }
 
+/// Instructions attributed to the source of one IR node.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub struct SpanCost {
+    pub span: Span,
+    pub vertex: u32,
+    pub fragment: u32,
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct Cost {
     pub profile: String,
@@ -94,8 +132,25 @@ pub struct Cost {
     pub host_operations: u32,
     pub vertex: StageCost,
     pub fragment: StageCost,
-    /// Instructions by source line, largest first.
+    /// Instructions by source line, largest first; per stage they sum to
+    /// the stage's instruction count.
     pub lines: Vec<LineCost>,
+    /// Instructions by source span, the figures `lines` and [`Cost::within`]
+    /// are made of.
+    #[serde(skip)]
+    pub spans: Vec<SpanCost>,
+}
+
+impl Cost {
+    /// The instructions (vertex, fragment) computed for source within
+    /// `span`: an expression's share (a subexpression shared by several is
+    /// counted where it is first written).
+    pub fn within(&self, span: Span) -> (u32, u32) {
+        self.spans
+            .iter()
+            .filter(|s| span.contains(s.span))
+            .fold((0, 0), |(v, f), s| (v + s.vertex, f + s.fragment))
+    }
 }
 
 fn components(ty: Type) -> u32 {
@@ -106,7 +161,7 @@ fn components(ty: Type) -> u32 {
     }
 }
 
-/// Instructions for one node, or None when it is free.
+/// ALU and texture instructions of one node (0, 0 when it is free).
 fn node_cost(p: &Program, prof: &Profile, h: Handle, fused: &[bool]) -> (u32, u32) {
     let n = p.node(h);
     match &n.op {
@@ -129,15 +184,15 @@ fn node_cost(p: &Program, prof: &Profile, h: Handle, fused: &[bool]) -> (u32, u3
             (prof.op_cost("mul"), 0)
         }
         Op::Binary(op, ..) => (prof.op_cost(op.as_str()), 0),
-        Op::Call(f, args) => match *f {
+        Op::Call(b, args) => match b.cost() {
+            CostClass::Free | CostClass::Expanded => (0, 0),
             // A projective (float4) coordinate is divided by q: free in the
             // vec4 profiles' TXP, one division on a scalar machine.
-            "texture" | "texture3d" if !prof.vec4() && args.get(1).map(|c| p.node(*c).ty) == Some(Type::Float(4)) => {
-                (1, 1)
+            CostClass::Texture => {
+                let projective = *b != Builtin::TextureCube && args.get(1).map(|c| p.node(*c).ty) == Some(Type::Float(4));
+                (u32::from(projective && !prof.vec4()), 1)
             }
-            "texture" | "texture3d" | "texturecube" => (0, 1),
-            "rgb" | "alpha" | "xyz_screen" => (0, 0),
-            name => (prof.op_cost(name), 0),
+            CostClass::Alu => (prof.op_cost(b.name()), 0),
         },
     }
 }
@@ -173,47 +228,49 @@ fn fusion(p: &Program, prof: &Profile) -> Vec<bool> {
     fused
 }
 
-/// The instructions (vertex, fragment) of the nodes computed for source
-/// within `span`: an expression's share of the estimate (a subexpression
-/// shared by several is counted where it is first written).
-pub fn within(p: &Program, plan: &Plan, prof: &Profile, span: crate::Span) -> (u32, u32) {
-    let fused = fusion(p, prof);
-    let inside = |h: &&Handle| {
-        let s = p.node(**h).span;
-        s.file == span.file && span.start <= s.start && s.end <= span.end
-    };
-    let sum = |nodes: &[Handle]| -> u32 {
-        nodes
-            .iter()
-            .filter(inside)
-            .map(|&h| {
-                let (alu, tex) = node_cost(p, prof, h, &fused);
-                alu + tex
-            })
-            .sum()
-    };
-    (sum(&plan.vertex), sum(&plan.fragment))
+/// Adds `count` instructions of `stage` at `span`.
+fn attribute(spans: &mut Vec<SpanCost>, span: Span, stage: Level, count: u32) {
+    if count == 0 {
+        return;
+    }
+    let (vertex, fragment) = if stage == Level::Vertex { (count, 0) } else { (0, count) };
+    match spans.last_mut() {
+        Some(s) if s.span == span => {
+            s.vertex += vertex;
+            s.fragment += fragment;
+        }
+        _ => spans.push(SpanCost { span, vertex, fragment }),
+    }
 }
 
-pub fn estimate(p: &Program, plan: &Plan, prof: &Profile, sources: &SourceMap) -> Cost {
-    let fused = fusion(p, prof);
+/// The per-line view of the span attribution, largest first.
+fn lines_of(spans: &[SpanCost], sources: &dyn SourceLines) -> Vec<LineCost> {
     let mut lines: BTreeMap<(FileId, usize), (u32, u32)> = BTreeMap::new();
+    for s in spans {
+        let e = lines.entry((s.span.file, sources.line(s.span))).or_default();
+        e.0 += s.vertex;
+        e.1 += s.fragment;
+    }
+    let mut lines: Vec<LineCost> = lines
+        .into_iter()
+        .map(|((file, line), (v, f))| LineCost { file: sources.path(file), line, vertex: v, fragment: f })
+        .collect();
+    lines.sort_by_key(|l| std::cmp::Reverse(l.vertex + l.fragment));
+    lines
+}
+
+/// The estimate over the IR (what `modern` reports, and the fallback when a
+/// back end cannot emit the program).
+pub fn estimate(p: &Program, plan: &Plan, prof: &Profile, sources: &dyn SourceLines) -> Cost {
+    let fused = fusion(p, prof);
+    let mut spans = Vec::new();
     let mut stage = |nodes: &[Handle], level: Level| -> StageCost {
         let mut c = StageCost::default();
         for &h in nodes {
             let (alu, tex) = node_cost(p, prof, h, &fused);
             c.alu += alu;
             c.tex += tex;
-            if alu + tex > 0 {
-                let span = p.node(h).span;
-                let (line, _) = sources.line_col(span);
-                let e = lines.entry((span.file, line)).or_default();
-                if level == Level::Vertex {
-                    e.0 += alu + tex;
-                } else {
-                    e.1 += alu + tex;
-                }
-            }
+            attribute(&mut spans, p.node(h).span, level, alu + tex);
         }
         c.instructions = c.alu + c.tex;
         c.temporaries = peak_live(p, nodes, prof);
@@ -230,25 +287,27 @@ pub fn estimate(p: &Program, plan: &Plan, prof: &Profile, sources: &SourceMap) -
     vertex.parameters = params;
     fragment.parameters = params;
     let host_operations = plan.host.iter().map(|&h| node_cost(p, prof, h, &fused).0).sum();
-    let mut lines: Vec<LineCost> = lines
-        .into_iter()
-        .map(|((file, line), (v, f))| LineCost {
-            file: sources.get(file).path.display().to_string(),
-            line,
-            vertex: v,
-            fragment: f,
-        })
-        .collect();
-    lines.sort_by_key(|l| std::cmp::Reverse(l.vertex + l.fragment));
-    Cost { profile: prof.name.clone(), host_operations, vertex, fragment, lines }
+    let lines = lines_of(&spans, sources);
+    Cost { profile: prof.name.clone(), host_operations, vertex, fragment, lines, spans }
+}
+
+/// The attribution of emitted programs: one instruction per line that has
+/// a source span (`lines` as the back ends return them).
+fn emitted_spans(vertex: &[Option<Span>], fragment: &[Option<Span>]) -> Vec<SpanCost> {
+    let mut spans = Vec::new();
+    for (lines, stage) in [(vertex, Level::Vertex), (fragment, Level::Fragment)] {
+        for span in lines.iter().flatten() {
+            attribute(&mut spans, *span, stage, 1);
+        }
+    }
+    spans
 }
 
 /// For the `arb` profile, the counts of the programs the ARB back end
 /// actually emits replace the estimate (instructions without `END`, ALU,
-/// texture, temporaries, parameters). Returns why not when the program
-/// cannot be emitted (the estimate then stands).
-pub fn use_emitted_arb(cost: &mut Cost, p: &Program, plan: &Plan) -> Result<(), String> {
-    let arb = crate::backend::arb::emit_arb(p, plan)?;
+/// texture, temporaries, parameters), and so does the attribution.
+fn use_emitted_arb(cost: &mut Cost, p: &Program, plan: &Plan, sources: &dyn SourceLines) -> Result<(), Error> {
+    let arb = crate::arb::emit_arb(p, plan)?;
     for (stage, c, vertex) in
         [(&mut cost.vertex, &arb.vertex_counts, true), (&mut cost.fragment, &arb.fragment_counts, false)]
     {
@@ -259,74 +318,39 @@ pub fn use_emitted_arb(cost: &mut Cost, p: &Program, plan: &Plan) -> Result<(), 
         stage.temporaries = c.temporaries;
         stage.parameters = c.parameters;
     }
+    cost.spans = emitted_spans(&arb.vertex_lines, &arb.fragment_lines);
+    cost.lines = lines_of(&cost.spans, sources);
     Ok(())
 }
 
 /// For the `nv30` profile, the counts of the `!!VP2.0` / `!!FP1.0`
-/// programs the NV back end emits replace the estimate.
-pub fn use_emitted_nv(cost: &mut Cost, p: &Program, plan: &Plan) -> Result<(), String> {
-    let nv = crate::backend::nv::emit_nv(p, plan)?;
+/// programs the NV back end emits replace the estimate, and so does the
+/// attribution.
+fn use_emitted_nv(cost: &mut Cost, p: &Program, plan: &Plan, sources: &dyn SourceLines) -> Result<(), Error> {
+    let nv = crate::nv::emit_nv(p, plan)?;
     for (stage, c) in [(&mut cost.vertex, &nv.vertex_counts), (&mut cost.fragment, &nv.fragment_counts)] {
         stage.instructions = c.instructions;
         stage.tex = c.tex_instructions;
         stage.alu = c.instructions - c.tex_instructions.min(c.instructions);
         stage.temporaries = c.temporaries;
     }
+    cost.spans = emitted_spans(&nv.vertex_lines, &nv.fragment_lines);
+    cost.lines = lines_of(&cost.spans, sources);
     Ok(())
 }
 
-/// The emitted programs' counts where the profile has a back end (`nv30`,
-/// `arb`); the estimate stands for `modern` or when emission fails (the
-/// reason is returned).
-pub fn use_emitted(cost: &mut Cost, p: &Program, plan: &Plan) -> Result<(), String> {
-    match cost.profile.as_str() {
-        "arb" => use_emitted_arb(cost, p, plan),
-        "nv30" => use_emitted_nv(cost, p, plan),
-        _ => Ok(()),
-    }
-}
-
 /// The cost of a lowered program on `prof`: the emitted programs' counts
-/// where the profile has a back end, else the estimate (with the reason).
-pub fn measure(p: &Program, prof: &Profile, sources: &SourceMap) -> (Cost, Option<String>) {
-    let plan = crate::backend::plan::plan(p);
+/// where the profile has a back end, else the estimate. The error says why
+/// a back end could not emit the program (the estimate then stands).
+pub fn measure(p: &Program, prof: &Profile, sources: &dyn SourceLines) -> (Cost, Option<Error>) {
+    let plan = crate::plan::plan(p);
     let mut cost = estimate(p, &plan, prof, sources);
-    let note = use_emitted(&mut cost, p, &plan).err();
-    (cost, note)
-}
-
-/// Limit and budget diagnostics for every surface shader of the root file
-/// (none while the file has errors), under these lights and deformation.
-pub fn review(
-    a: &crate::Analysis,
-    prof: &Profile,
-    budgets: &[Budget],
-    lights: &[crate::ir::build::LightBinding],
-    deformation: Option<crate::syntax::ast::FnId>,
-) -> Vec<Diagnostic> {
-    let mut out = Vec::new();
-    if a.errors() > 0 {
-        return out;
-    }
-    for s in a.root_surfaces() {
-        let f = a.ast.function(s);
-        let Ok(p) = a.lower_with(s, lights, deformation) else { continue };
-        let (cost, _) = measure(&p, prof, &a.sources);
-        out.extend(problems(&cost, prof, budgets, f));
-    }
-    out
-}
-
-/// The limit and budget diagnostics of one shader's cost.
-pub fn problems(
-    cost: &Cost,
-    prof: &Profile,
-    budgets: &[Budget],
-    shader: &crate::syntax::ast::Function,
-) -> Vec<Diagnostic> {
-    let mut out = limits(cost, prof, shader.name.span);
-    out.extend(check_budgets(cost, budgets, &shader.name.name, shader.name.span));
-    out
+    let emitted = match prof.name.as_str() {
+        "arb" => use_emitted_arb(&mut cost, p, &plan, sources),
+        "nv30" => use_emitted_nv(&mut cost, p, &plan, sources),
+        _ => Ok(()),
+    };
+    (cost, emitted.err())
 }
 
 /// Peak number of values live at once in a stage's straight-line code.
@@ -362,120 +386,6 @@ fn peak_live(p: &Program, nodes: &[Handle], prof: &Profile) -> u32 {
     peak
 }
 
-/// Diagnostics for counts over the profile's limits, naming the stage, the
-/// count, the limit and the largest contributors by line.
-pub fn limits(cost: &Cost, prof: &Profile, shader_span: crate::Span) -> Vec<Diagnostic> {
-    let mut out = Vec::new();
-    let top = |vertex: bool| -> String {
-        let mut ls: Vec<&LineCost> =
-            cost.lines.iter().filter(|l| if vertex { l.vertex > 0 } else { l.fragment > 0 }).collect();
-        ls.sort_by_key(|l| std::cmp::Reverse(if vertex { l.vertex } else { l.fragment }));
-        ls.iter()
-            .take(3)
-            .map(|l| format!("line {} ({})", l.line, if vertex { l.vertex } else { l.fragment }))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    for (name, c, l, vertex) in
-        [("vertex", &cost.vertex, &prof.vertex, true), ("fragment", &cost.fragment, &prof.fragment, false)]
-    {
-        let checks = [
-            ("instructions", c.instructions, l.instructions),
-            ("ALU instructions", c.alu, l.alu_instructions),
-            ("texture instructions", c.tex, l.tex_instructions),
-            ("temporaries", c.temporaries, l.temporaries),
-            ("interpolants", c.interpolants, l.interpolants),
-            ("parameters", c.parameters, l.parameters),
-            ("textures", c.textures, l.textures),
-        ];
-        for (what, count, limit) in checks {
-            if let Some(limit) = limit.filter(|&m| count > m) {
-                out.push(
-                    Diagnostic::new(
-                        Code::LimitProfile,
-                        shader_span,
-                        format!("the {name} program needs {count} {what}; `{}` allows {limit}", prof.name),
-                    )
-                    .label(format!("{name} program over the {} limit", prof.name))
-                    .note(format!("largest contributors: {}", top(vertex))),
-                );
-            }
-        }
-    }
-    out
-}
-
-/// One budget: a stage, a counter and its maximum, e.g.
-/// `fragment.instructions=120`.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Budget {
-    pub stage: String,
-    pub field: String,
-    pub max: u32,
-}
-
-const FIELDS: &[&str] = &["instructions", "alu", "tex", "temporaries", "interpolants", "textures", "parameters"];
-
-fn field(c: &StageCost, name: &str) -> Option<u32> {
-    Some(match name {
-        "instructions" => c.instructions,
-        "alu" => c.alu,
-        "tex" => c.tex,
-        "temporaries" => c.temporaries,
-        "interpolants" => c.interpolants,
-        "textures" => c.textures,
-        "parameters" => c.parameters,
-        _ => return None,
-    })
-}
-
-/// Parses `stage.field=max`.
-pub fn parse_budget(s: &str) -> Result<Budget, String> {
-    let (key, max) = s.split_once('=').ok_or_else(|| format!("expected `stage.field=max`, found `{s}`"))?;
-    let (stage, f) = key.trim().split_once('.').ok_or_else(|| format!("expected `stage.field`, found `{key}`"))?;
-    if !matches!(stage, "vertex" | "fragment") {
-        return Err(format!("unknown stage `{stage}`: vertex or fragment"));
-    }
-    if !FIELDS.contains(&f) {
-        return Err(format!("unknown counter `{f}`: {}", FIELDS.join(", ")));
-    }
-    let max = max.trim().parse::<u32>().map_err(|_| format!("`{}` is not a count", max.trim()))?;
-    Ok(Budget { stage: stage.to_string(), field: f.to_string(), max })
-}
-
-/// `budget-exceeded` errors for every budget the cost is over.
-pub fn check_budgets(cost: &Cost, budgets: &[Budget], shader: &str, span: crate::Span) -> Vec<Diagnostic> {
-    let mut out = Vec::new();
-    for b in budgets {
-        let stage = if b.stage == "vertex" { &cost.vertex } else { &cost.fragment };
-        let Some(count) = field(stage, &b.field) else { continue };
-        if count > b.max {
-            let vertex = b.stage == "vertex";
-            let mut top: Vec<&LineCost> =
-                cost.lines.iter().filter(|l| if vertex { l.vertex > 0 } else { l.fragment > 0 }).collect();
-            top.sort_by_key(|l| std::cmp::Reverse(if vertex { l.vertex } else { l.fragment }));
-            let list: Vec<String> = top
-                .iter()
-                .take(3)
-                .map(|l| format!("line {} ({})", l.line, if vertex { l.vertex } else { l.fragment }))
-                .collect();
-            out.push(
-                Diagnostic::new(
-                    Code::BudgetExceeded,
-                    span,
-                    format!(
-                        "`{shader}`: {} {} is {count}, over the budget of {} ({})",
-                        b.stage, b.field, b.max, cost.profile
-                    ),
-                )
-                .label("over budget")
-                .note(format!("largest contributors: {}", list.join(", "))),
-            );
-        }
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -491,14 +401,10 @@ mod tests {
     }
 
     #[test]
-    fn budgets_parse() {
-        assert_eq!(
-            parse_budget("fragment.instructions=120"),
-            Ok(Budget { stage: "fragment".into(), field: "instructions".into(), max: 120 })
-        );
-        assert!(parse_budget("pixel.instructions=1").is_err());
-        assert!(parse_budget("fragment.cycles=1").is_err());
-        assert!(parse_budget("fragment.instructions=-1").is_err());
-        assert!(parse_budget("fragment.instructions").is_err());
+    fn cost_tables_name_only_built_ins_and_operations() {
+        for name in profile_names() {
+            let p = profile(name).unwrap_or_else(|| panic!("{name}.toml does not parse"));
+            assert_eq!(p.unknown_cost_keys(), Vec::<&str>::new(), "{name}.toml");
+        }
     }
 }

@@ -3,11 +3,10 @@
 
 use std::fmt::Write;
 
-use super::plan::{plan, Plan};
-use crate::ir::{Handle, Input, Op, Program};
-use crate::source::SourceMap;
-use crate::syntax::ast::{BinaryOp, Level, UnaryOp};
-use crate::types::Type;
+use rtsl_ir::builtin::TexDim;
+use rtsl_ir::{BinaryOp, Builtin, Handle, Input, Level, Op, Program, SourceLines, Type, UnaryOp};
+
+use crate::plan::{plan, Plan};
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub enum Target {
@@ -17,7 +16,7 @@ pub enum Target {
 
 /// Emits the vertex and fragment programs. GLSL returns them as two
 /// sources; WGSL puts both entry points in one module (second is empty).
-pub fn emit(p: &Program, sources: &SourceMap, target: Target) -> (String, String, Plan) {
+pub fn emit(p: &Program, sources: &dyn SourceLines, target: Target) -> (String, String, Plan) {
     let plan = plan(p);
     let e = Emitter { p, plan: &plan, sources, t: target };
     let out = match target {
@@ -30,7 +29,7 @@ pub fn emit(p: &Program, sources: &SourceMap, target: Target) -> (String, String
 struct Emitter<'a> {
     p: &'a Program,
     plan: &'a Plan,
-    sources: &'a SourceMap,
+    sources: &'a dyn SourceLines,
     t: Target,
 }
 
@@ -156,65 +155,66 @@ impl Emitter<'_> {
             Op::Construct(v) if v.len() == 1 && ty_of(&v[0]) == n.ty => r(&v[0]),
             Op::Construct(v) => format!("{}({})", self.ty(n.ty), v.iter().map(r).collect::<Vec<_>>().join(", ")),
             Op::Rows(v) => format!("transpose({}({}))", self.ty(n.ty), v.iter().map(r).collect::<Vec<_>>().join(", ")),
-            Op::Call(f, args) => self.call(f, args, n.ty, stage),
+            Op::Call(f, args) => self.call(*f, args, n.ty, stage),
             Op::Promote(a) => r(a),
             Op::Const(_) | Op::Bool(_) | Op::Input(_) => self.r(h, stage),
         }
     }
 
-    fn call(&self, f: &str, args: &[Handle], ty: Type, stage: Level) -> String {
+    fn call(&self, f: Builtin, args: &[Handle], ty: Type, stage: Level) -> String {
         let a: Vec<String> = args.iter().map(|x| self.r(*x, stage)).collect();
         let at = |i: usize| self.p.node(args[i]).ty;
         let s = |i: usize| self.splat(a[i].clone(), at(i), ty);
         let wgsl = self.t == Target::Wgsl;
+        use Builtin as B;
         match f {
-            "frac" => format!("fract({})", a[0]),
-            "dot" if at(0).float_size() == Some(1) => format!("({} * {})", a[0], a[1]),
-            "normalize" if ty.float_size().unwrap_or(1) > 1 => {
+            B::Frac => format!("fract({})", a[0]),
+            B::Dot if at(0).float_size() == Some(1) => format!("({} * {})", a[0], a[1]),
+            B::Normalize if ty.float_size().unwrap_or(1) > 1 => {
                 format!("rtsl_normalize{}({})", ty.float_size().unwrap_or(3), a[0])
             }
-            "normalize" => format!("sign({})", a[0]),
-            "rsqrt" => format!("{}({})", if wgsl { "inverseSqrt" } else { "inversesqrt" }, a[0]),
-            "rcp" => format!("(1.0 / {})", a[0]),
-            "clamp01" => format!(
+            B::Normalize => format!("sign({})", a[0]),
+            B::Rsqrt => format!("{}({})", if wgsl { "inverseSqrt" } else { "inversesqrt" }, a[0]),
+            B::Rcp => format!("(1.0 / {})", a[0]),
+            B::Clamp01 => format!(
                 "clamp({}, {}, {})",
                 a[0],
                 self.splat("0.0".into(), Type::Float(1), ty),
                 self.splat("1.0".into(), Type::Float(1), ty)
             ),
-            "lerp" => format!("mix({}, {}, {})", s(0), s(1), s(2)),
-            "min" | "max" | "pow" => format!("{f}({}, {})", s(0), s(1)),
-            "clamp" => format!("clamp({}, {}, {})", s(0), s(1), s(2)),
+            B::Lerp => format!("mix({}, {}, {})", s(0), s(1), s(2)),
+            B::Min | B::Max | B::Pow => format!("{f}({}, {})", s(0), s(1)),
+            B::Clamp => format!("clamp({}, {}, {})", s(0), s(1), s(2)),
             // WGSL's select takes scalars and vectors: a matrix column by column.
-            "select" if wgsl && ty.matrix_size().is_some() => {
+            B::Select if wgsl && ty.matrix_size().is_some() => {
                 let k = ty.matrix_size().unwrap_or(4);
                 let cols: Vec<String> =
                     (0..k).map(|i| format!("select({}[{i}], {}[{i}], {})", a[2], a[1], a[0])).collect();
                 format!("{}({})", self.ty(ty), cols.join(", "))
             }
-            "select" if wgsl => format!("select({}, {}, {})", a[2], a[1], a[0]),
-            "select" => format!("({} ? {} : {})", a[0], a[1], a[2]),
-            "rgb" if at(0) == Type::Float(3) => a[0].clone(),
-            "rgb" => format!("{}.xyz", a[0]),
-            "alpha" => format!("{}.w", a[0]),
-            "affine" => format!("{}({}[0].xyz, {}[1].xyz, {}[2].xyz)", self.ty(Type::Matrix3), a[0], a[0], a[0]),
-            "invert" if wgsl => format!("rtsl_inverse{}({})", if ty == Type::Matrix3 { 3 } else { 4 }, a[0]),
-            "invert" => format!("inverse({})", a[0]),
-            "ddx" => format!("{}({})", if wgsl { "dpdx" } else { "dFdx" }, a[0]),
-            "ddy" => format!("{}({})", if wgsl { "dpdy" } else { "dFdy" }, a[0]),
-            "xyz_screen" => {
+            B::Select if wgsl => format!("select({}, {}, {})", a[2], a[1], a[0]),
+            B::Select => format!("({} ? {} : {})", a[0], a[1], a[2]),
+            B::Rgb if at(0) == Type::Float(3) => a[0].clone(),
+            B::Rgb => format!("{}.xyz", a[0]),
+            B::Alpha => format!("{}.w", a[0]),
+            B::Affine => format!("{}({}[0].xyz, {}[1].xyz, {}[2].xyz)", self.ty(Type::Matrix3), a[0], a[0], a[0]),
+            B::Invert if wgsl => format!("rtsl_inverse{}({})", if ty == Type::Matrix3 { 3 } else { 4 }, a[0]),
+            B::Invert => format!("inverse({})", a[0]),
+            B::Ddx => format!("{}({})", if wgsl { "dpdx" } else { "dFdx" }, a[0]),
+            B::Ddy => format!("{}({})", if wgsl { "dpdy" } else { "dFdy" }, a[0]),
+            B::XyzScreen => {
                 let (c, vp) =
                     if wgsl { ("fin.frag_coord", "u.rtsl_viewport") } else { ("gl_FragCoord", "u.rtsl_viewport") };
                 let v4 = self.ty(Type::Float(4));
                 format!("{v4}({c}.x, {vp}.y - {c}.y, {c}.z, 1.0)")
             }
-            "texture" | "texture3d" | "texturecube" => {
+            B::Texture | B::Texture3d | B::TextureCube => {
                 let c = &a[1];
-                let coord = match (f, at(1).float_size()) {
-                    ("texture", Some(2)) | ("texture3d", Some(3)) | ("texturecube", _) => c.clone(),
-                    ("texture", Some(3)) => format!("{c}.xy"),
-                    ("texture", _) => format!("({c}.xy / {c}.w)"),
-                    _ => format!("({c}.xyz / {c}.w)"),
+                let coord = match (f.tex(), at(1).float_size()) {
+                    (Some(TexDim::D2), Some(2)) | (Some(TexDim::D3), Some(3)) | (Some(TexDim::Cube), _) => c.clone(),
+                    (Some(TexDim::D2), Some(3)) => format!("{c}.xy"),
+                    (Some(TexDim::D2), _) => format!("({c}.xy / {c}.w)"),
+                    (Some(TexDim::D3) | None, _) => format!("({c}.xyz / {c}.w)"),
                 };
                 if wgsl {
                     format!("textureSample({0}_tex, {0}_smp, {coord})", a[0])
@@ -222,12 +222,27 @@ impl Emitter<'_> {
                     format!("texture({}, {coord})", a[0])
                 }
             }
-            _ => format!("{f}({})", a.join(", ")),
+            // The same name and meaning in both dialects.
+            B::Dot
+            | B::Cross
+            | B::Length
+            | B::Distance
+            | B::Abs
+            | B::Floor
+            | B::Sqrt
+            | B::Exp2
+            | B::Log2
+            | B::Sin
+            | B::Cos
+            | B::Transpose => format!("{f}({})", a.join(", ")),
+            // Lowering expands it over the lights; the validator rejects it,
+            // and so would naga or glslang if it ever got this far.
+            B::Integrate => format!("rtsl_unexpanded_integrate({})", a.join(", ")),
         }
     }
 
     fn source_comment(&self, h: Handle) -> String {
-        format!("// {}", super::source_place(self.sources, self.p.node(h).span))
+        format!("// {}", crate::source_place(self.sources, self.p.node(h).span))
     }
 
     fn body(&self, out: &mut String, nodes: &[Handle], stage: Level) {
@@ -247,7 +262,7 @@ impl Emitter<'_> {
     }
 
     /// Does a GPU stage call built-in `f` with a result of type `ty`?
-    fn uses(&self, f: &str, ty: Type) -> bool {
+    fn uses(&self, f: Builtin, ty: Type) -> bool {
         self.plan.vertex.iter().chain(&self.plan.fragment).any(|&h| {
             let n = self.p.node(h);
             matches!(n.op, Op::Call(g, _) if g == f) && n.ty == ty
@@ -255,7 +270,7 @@ impl Emitter<'_> {
     }
 
     fn uses_inverse(&self, k: u8) -> bool {
-        self.uses("invert", if k == 3 { Type::Matrix3 } else { Type::Matrix4 })
+        self.uses(Builtin::Invert, if k == 3 { Type::Matrix3 } else { Type::Matrix4 })
     }
 
     /// `normalize` of a zero vector is the zero vector in the reference
@@ -265,7 +280,7 @@ impl Emitter<'_> {
         let mut o = String::new();
         for n in 2..=4u8 {
             let ty = Type::Float(n);
-            if !self.uses("normalize", ty) {
+            if !self.uses(Builtin::Normalize, ty) {
                 continue;
             }
             let t = self.ty(ty);

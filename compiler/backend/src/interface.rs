@@ -3,8 +3,9 @@
 
 use serde::Serialize;
 
-use super::plan::{Attribute, Interpolant, Plan, Texture, Uniform};
-use crate::ir::Program;
+use rtsl_ir::Program;
+
+use crate::plan::{Attribute, Interpolant, Plan, Texture, Uniform};
 
 pub const SCHEMA: &str = "rtsl.interface/1";
 

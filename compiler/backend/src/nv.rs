@@ -44,13 +44,14 @@
 //! ALU opcode except pack/unpack).
 
 use std::collections::{BTreeSet, HashSet};
+use std::sync::OnceLock;
 use std::fmt::Write;
 
-use super::arb::{allocate, fmt_float, forward_outputs, select, Inst, Reg, Src, XYZW};
-use super::plan::Plan;
-use crate::ir::Program;
-use crate::source::Span;
-use crate::syntax::ast::Level;
+use rtsl_ir::{Level, Program, Span};
+
+use crate::arb::{allocate, fmt_float, forward_outputs, select, Inst, Reg, Src, XYZW};
+use crate::error::Error;
+use crate::plan::Plan;
 
 /// Counts of one NV program; equal to what [`check_nv`] counts in its text.
 #[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
@@ -78,14 +79,39 @@ pub struct NvPrograms {
     pub fragment_lines: Vec<Option<Span>>,
 }
 
-const VP_MAX_INSTRUCTIONS: u32 = 256;
-const VP_TEMPS: u32 = 16;
-const VP_PARAMS: u32 = 256;
-const VP_ATTRIBS: u32 = 16;
-const FP_MAX_INSTRUCTIONS: u32 = 1024;
-const FP_HALF_SLOTS: u32 = 64;
-const FP_TEX_UNITS: usize = 16;
-const TEX_COORDS: u32 = 8;
+/// The NV30 limits the emitter and the checker enforce, from
+/// `profiles/nv30.toml` (the one place they are written down).
+struct NvLimits {
+    vp_instructions: u32,
+    vp_temps: u32,
+    vp_params: u32,
+    vp_attribs: u32,
+    fp_instructions: u32,
+    /// fp16 temporary slots: each fp32 `R` register takes two.
+    fp_half_slots: u32,
+    fp_tex_units: u32,
+    tex_coords: u32,
+}
+
+fn lim() -> &'static NvLimits {
+    static L: OnceLock<NvLimits> = OnceLock::new();
+    L.get_or_init(|| {
+        // A limit missing from the bundled profile (a test forbids it) is no limit.
+        let p = crate::cost::profile("nv30");
+        let (v, f) = p.map_or_else(Default::default, |p| (p.vertex, p.fragment));
+        let get = |x: Option<u32>| x.unwrap_or(u32::MAX);
+        NvLimits {
+            vp_instructions: get(v.instructions),
+            vp_temps: get(v.temporaries),
+            vp_params: get(v.parameters),
+            vp_attribs: get(v.attributes),
+            fp_instructions: get(f.instructions),
+            fp_half_slots: f.temporaries.map_or(u32::MAX, |t| t.saturating_mul(2)),
+            fp_tex_units: get(f.textures),
+            tex_coords: get(f.interpolants),
+        }
+    })
+}
 
 /// `s` with its swizzle permuted: component `i` reads `s`'s component `p[i]`.
 fn sw(s: &Src, p: [usize; 4]) -> Src {
@@ -186,17 +212,17 @@ fn index_of(n: &str, prefix: &str) -> Option<u32> {
 }
 
 /// The NV name of an ARB register.
-fn nv_reg(r: &Reg, fp: bool, locals: u32) -> Result<String, String> {
+fn nv_reg(r: &Reg, fp: bool, locals: u32) -> Result<String, Error> {
     let n = match r {
         Reg::Temp(t) => return Ok(format!("R{t}")),
         Reg::Named(n) => n.as_str(),
     };
-    let bad = || format!("internal: no NV name for `{n}`");
+    let bad = || Error::internal(format!("no NV name for `{n}`"));
     let texn = |k: u32, file: char| {
-        if k < TEX_COORDS {
+        if k < lim().tex_coords {
             Ok(format!("{file}[TEX{k}]"))
         } else {
-            Err(format!("interpolant {k}: NV30 has {TEX_COORDS} texture coordinate sets"))
+            Err(Error::over_limit(format!("interpolant {k}: NV30 has {} texture coordinate sets", lim().tex_coords)))
         }
     };
     match n {
@@ -209,10 +235,10 @@ fn nv_reg(r: &Reg, fp: bool, locals: u32) -> Result<String, String> {
         }
         _ if n.starts_with("vertex.attrib[") => {
             let k = index_of(n, "vertex.attrib[").ok_or_else(bad)?;
-            if k < VP_ATTRIBS {
+            if k < lim().vp_attribs {
                 Ok(format!("v[{k}]"))
             } else {
-                Err(format!("attribute {k}: VP2 has {VP_ATTRIBS} attribute registers"))
+                Err(Error::over_limit(format!("attribute {k}: VP2 has {} attribute registers", lim().vp_attribs)))
             }
         }
         _ if n.starts_with("result.texcoord[") => texn(index_of(n, "result.texcoord[").ok_or_else(bad)?, 'o'),
@@ -221,22 +247,22 @@ fn nv_reg(r: &Reg, fp: bool, locals: u32) -> Result<String, String> {
             let i: u32 = n.strip_prefix('c').and_then(|d| d.parse().ok()).ok_or_else(bad)?;
             if fp {
                 Ok(format!("K{i}"))
-            } else if locals + i < VP_PARAMS {
+            } else if locals + i < lim().vp_params {
                 Ok(format!("c[{}]", locals + i))
             } else {
-                Err(format!("constant c[{}]: VP2 has {VP_PARAMS} parameter registers", locals + i))
+                Err(Error::over_limit(format!("constant c[{}]: VP2 has {} parameter registers", locals + i, lim().vp_params)))
             }
         }
     }
 }
 
-fn fmt_src(s: &Src, fp: bool, locals: u32) -> Result<String, String> {
+fn fmt_src(s: &Src, fp: bool, locals: u32) -> Result<String, Error> {
     let mut o = String::new();
     if s.neg {
         o.push('-');
     }
     o.push_str(&nv_reg(&s.reg, fp, locals)?);
-    o.push_str(&super::arb::fmt_swizzle(s));
+    o.push_str(&crate::arb::fmt_swizzle(s));
     Ok(o)
 }
 
@@ -244,14 +270,14 @@ fn is_tex_op(op: &str) -> bool {
     matches!(op, "TEX" | "TXP" | "TXD")
 }
 
-fn line(i: &Inst, fp: bool, locals: u32) -> Result<String, String> {
+fn line(i: &Inst, fp: bool, locals: u32) -> Result<String, Error> {
     let mut l = i.op.to_string();
     if fp && !is_tex_op(i.op) {
         l.push('R');
     }
     if i.sat {
         if !fp {
-            return Err("internal: saturation in a vertex program".into());
+            return Err(Error::internal("saturation in a vertex program"));
         }
         l.push_str("_SAT");
     }
@@ -264,8 +290,8 @@ fn line(i: &Inst, fp: bool, locals: u32) -> Result<String, String> {
         write!(l, ", {}", fmt_src(s, fp, locals)?).ok();
     }
     if let Some((unit, target)) = i.tex {
-        if unit >= FP_TEX_UNITS {
-            return Err(format!("texture unit {unit}: NV_fragment_program has {FP_TEX_UNITS}"));
+        if unit >= lim().fp_tex_units as usize {
+            return Err(Error::over_limit(format!("texture unit {unit}: NV_fragment_program has {}", lim().fp_tex_units)));
         }
         write!(l, ", TEX{unit}, {target}").ok();
     }
@@ -285,7 +311,7 @@ fn local_count(plan: &Plan) -> u32 {
 }
 
 /// Emits the `!!VP2.0` and `!!FP1.0` programs of `p`.
-pub fn emit_nv(p: &Program, plan: &Plan) -> Result<NvPrograms, String> {
+pub fn emit_nv(p: &Program, plan: &Plan) -> Result<NvPrograms, Error> {
     let locals = local_count(plan);
     let mut progs = NvPrograms {
         vertex: String::new(),
@@ -298,7 +324,7 @@ pub fn emit_nv(p: &Program, plan: &Plan) -> Result<NvPrograms, String> {
     };
     for s in select(p, plan)? {
         let fp = s.stage == Level::Fragment;
-        let ctx = |e: String| format!("{} ({} program, NV): {e}", p.shader, s.stage.as_str());
+        let ctx = |e: Error| e.in_stage(&p.shader, s.stage, Some("NV"));
         let mut next = s.next_virtual;
         let mut insts = lower(s.insts, &mut next, fp);
         forward_outputs(&mut insts);
@@ -310,13 +336,15 @@ pub fn emit_nv(p: &Program, plan: &Plan) -> Result<NvPrograms, String> {
             temporaries: temps,
             half_slots: 2 * temps,
         };
+        let l = lim();
         let (max_inst, max_temps) =
-            if fp { (FP_MAX_INSTRUCTIONS, FP_HALF_SLOTS / 2) } else { (VP_MAX_INSTRUCTIONS, VP_TEMPS) };
+            if fp { (l.fp_instructions, l.fp_half_slots / 2) } else { (l.vp_instructions, l.vp_temps) };
         if counts.instructions > max_inst {
-            return Err(ctx(format!("{} instructions, over the limit of {max_inst}", counts.instructions)));
+            let e = format!("{} instructions, over the limit of {max_inst}", counts.instructions);
+            return Err(ctx(Error::over_limit(e)));
         }
         if temps > max_temps {
-            return Err(ctx(format!("{temps} temporaries, over the limit of {max_temps}")));
+            return Err(ctx(Error::over_limit(format!("{temps} temporaries, over the limit of {max_temps}"))));
         }
         let mut o = format!(
             "{}\n# Generated by rtsl from surface shader `{}`: {} program.\n",
@@ -542,7 +570,7 @@ enum SrcKind {
 
 impl Checker {
     fn temp(&mut self, s: &str) -> Option<SrcKind> {
-        let max_r = if self.fp { 32 } else { VP_TEMPS };
+        let max_r = if self.fp { lim().fp_half_slots / 2 } else { lim().vp_temps };
         if let Some(n) = numbered(s, "R", max_r) {
             self.r.insert(n);
             return Some(SrcKind::Temp);
@@ -586,7 +614,7 @@ impl Checker {
             &["HPOS", "COL0", "COL1", "BFC0", "BFC1", "FOGC", "PSIZ", "CLP0", "CLP1", "CLP2", "CLP3", "CLP4", "CLP5"]
         };
         if let Some(o) = reg.strip_prefix("o[").and_then(|r| r.strip_suffix(']')) {
-            if outputs.contains(&o) || (!self.fp && numbered(o, "TEX", TEX_COORDS).is_some()) {
+            if outputs.contains(&o) || (!self.fp && numbered(o, "TEX", lim().tex_coords).is_some()) {
                 self.writes_out |= if self.fp { o != "DEPR" } else { o == "HPOS" };
                 return Ok(());
             }
@@ -642,7 +670,7 @@ impl Checker {
         let inside = |p: &str| reg.strip_prefix(p).and_then(|r| r.strip_suffix(']'));
         if self.fp {
             if let Some(a) = inside("f[") {
-                let ok = ["WPOS", "COL0", "COL1", "FOGC"].contains(&a) || numbered(a, "TEX", TEX_COORDS).is_some();
+                let ok = ["WPOS", "COL0", "COL1", "FOGC"].contains(&a) || numbered(a, "TEX", lim().tex_coords).is_some();
                 return if ok { Ok(SrcKind::Attrib(reg.into())) } else { Err(format!("bad attribute `{reg}`")) };
             }
             if let Some(a) = inside("p[") {
@@ -659,8 +687,8 @@ impl Checker {
             if let Some(a) = inside("v[") {
                 let names = ["OPOS", "WGHT", "NRML", "COL0", "COL1", "FOGC"];
                 let ok = names.contains(&a)
-                    || numbered(a, "TEX", TEX_COORDS).is_some()
-                    || numbered(a, "", VP_ATTRIBS).is_some();
+                    || numbered(a, "TEX", lim().tex_coords).is_some()
+                    || numbered(a, "", lim().vp_attribs).is_some();
                 return if ok { Ok(SrcKind::Attrib(reg.into())) } else { Err(format!("bad attribute `{reg}`")) };
             }
             if let Some(a) = inside("c[") {
@@ -670,7 +698,7 @@ impl Checker {
                         let off = off.strip_prefix('+').unwrap_or(&off);
                         off.is_empty() || off.parse::<i32>().is_ok_and(|o| (-64..64).contains(&o))
                     }
-                    None => numbered(a, "", VP_PARAMS).is_some(),
+                    None => numbered(a, "", lim().vp_params).is_some(),
                 };
                 return if ok { Ok(SrcKind::Param(reg.into())) } else { Err(format!("bad parameter `{reg}`")) };
             }
@@ -755,7 +783,7 @@ impl Checker {
             }
         }
         if tex {
-            if numbered(ops[want - 2], "TEX", FP_TEX_UNITS as u32).is_none() {
+            if numbered(ops[want - 2], "TEX", lim().fp_tex_units).is_none() {
                 return Err(format!("bad texture image unit `{}`", ops[want - 2]));
             }
             if !["1D", "2D", "3D", "CUBE", "RECT"].contains(&ops[want - 1]) {
@@ -804,13 +832,13 @@ pub fn check_nv(text: &str) -> Result<NvCheck, String> {
             }
         }
     }
-    let max = if fp { FP_MAX_INSTRUCTIONS } else { VP_MAX_INSTRUCTIONS };
+    let max = if fp { lim().fp_instructions } else { lim().vp_instructions };
     if insts > max {
         return Err(format!("{insts} instructions, over the limit of {max}"));
     }
     let half_slots = 2 * c.r.len() as u32 + c.h.len() as u32;
-    if fp && half_slots > FP_HALF_SLOTS {
-        return Err(format!("{half_slots} fp16 temporary slots, over the limit of {FP_HALF_SLOTS}"));
+    if fp && half_slots > lim().fp_half_slots {
+        return Err(format!("{half_slots} fp16 temporary slots, over the limit of {}", lim().fp_half_slots));
     }
     if !c.writes_out {
         return Err(if fp { "no write to o[COLR] or o[COLH]" } else { "no write to o[HPOS]" }.into());

@@ -5,10 +5,8 @@
 
 use serde::Serialize;
 
-use crate::builtins::TexDim;
-use crate::ir::{Handle, Input, Op, Program};
-use crate::syntax::ast::Level;
-use crate::types::Type;
+use rtsl_ir::builtin::TexDim;
+use rtsl_ir::{Builtin, Handle, Input, Level, Op, Program, Type};
 
 #[derive(Clone, Debug, Serialize)]
 pub struct Attribute {
@@ -132,7 +130,7 @@ pub fn plan(p: &Program) -> Plan {
     for (i, node) in p.nodes.iter().enumerate() {
         let base = match (&node.op, &node.name) {
             (Op::Input(Input::Param { name, .. }), _) => format!("p_{}", ident(name)),
-            (Op::Input(Input::Predefined(name)), _) => format!("api_{}", ident(name)),
+            (Op::Input(Input::Predefined(pre)), _) => format!("api_{}", ident(pre.name())),
             (Op::Input(Input::LightPosition(l)), _) => format!("light{l}_position"),
             (Op::Input(Input::LightParam { light, name, .. }), _) => format!("light{light}_p_{}", ident(name)),
             (Op::Input(Input::Viewport), _) => "rtsl_viewport".to_string(),
@@ -225,7 +223,7 @@ pub fn plan(p: &Program) -> Plan {
                 }
             }
             (_, Level::Fragment) => {
-                if matches!(node.op, Op::Call("xyz_screen", _)) {
+                if matches!(node.op, Op::Call(Builtin::XyzScreen, _)) {
                     plan.uses_viewport = true;
                 }
                 plan.fragment.push(h);
@@ -243,13 +241,11 @@ pub fn plan(p: &Program) -> Plan {
 /// The lookup that uses a texref decides its dimension (2D if unused).
 fn texture_dim(p: &Program, tex: Handle) -> TexDim {
     for n in &p.nodes {
-        if let Op::Call(name, args) = &n.op {
-            if args.first() == Some(&tex) {
-                return match *name {
-                    "texture3d" => TexDim::D3,
-                    "texturecube" => TexDim::Cube,
-                    _ => TexDim::D2,
-                };
+        if let Op::Call(b, args) = &n.op {
+            if let (Some(dim), Some(&t)) = (b.tex(), args.first()) {
+                if t == tex {
+                    return dim;
+                }
             }
         }
     }
