@@ -7,8 +7,8 @@ use std::process::Command;
 use rtsl_compiler::backend::plan::plan;
 use rtsl_compiler::backend::{emit, Target};
 use rtsl_compiler::binding::{parse_light, resolve};
-use rtsl_compiler::cost::{estimate, limits, profile, profile_names, Cost};
-use rtsl_compiler::ir::build::LightBinding;
+use rtsl_compiler::backend::cost::{estimate, limits, profile, profile_names, Cost};
+use rtsl_compiler::lower::LightBinding;
 use rtsl_compiler::Analysis;
 use rtsl_tests::{analyze_repo_file, CORPUS};
 
@@ -30,7 +30,7 @@ fn flame_on_nv30_against_the_chapters_122() {
     // The program the NV back end actually emits (what `rtsl cost` reports).
     let p = a.lower(a.select_shader(None).unwrap(), &[LightBinding::default_light()]).unwrap();
     let mut emitted = c.clone();
-    rtsl_compiler::cost::use_emitted(&mut emitted, &p, &plan(&p)).unwrap();
+    rtsl_compiler::backend::cost::use_emitted(&mut emitted, &p, &plan(&p)).unwrap();
     let e = emitted.fragment.instructions;
     println!("flame !!FP1.0 emitted: {e} instructions (NVIDIA 2002: 122; ratio {:.2})", e as f64 / 122.0);
     assert_eq!(emitted.fragment.tex, 11);
@@ -77,7 +77,7 @@ fn anisotropic_shaders_cost_the_same_on_every_profile() {
         let emitted = |a: &Analysis, lights: &[LightBinding]| {
             let p = a.lower(a.select_shader(None).unwrap(), lights).unwrap();
             let mut c = estimate(&p, &plan(&p), &profile(prof).unwrap(), &a.sources);
-            rtsl_compiler::cost::use_emitted(&mut c, &p, &plan(&p)).unwrap();
+            rtsl_compiler::backend::cost::use_emitted(&mut c, &p, &plan(&p)).unwrap();
             c
         };
         let (c1, c2) = (emitted(&a1, &[LightBinding::default_light()]), emitted(&a2, &l2));

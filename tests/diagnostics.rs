@@ -1253,23 +1253,23 @@ fn run(src: &Src) -> Analysis {
         Src::Cost(t, prof) => {
             let mut a = analyze_str(t);
             let shader = a.select_shader(None).expect("a surface shader");
-            let p = a.lower(shader, &[rtsl_compiler::ir::build::LightBinding::default_light()]).expect("lowers");
-            let prof = rtsl_compiler::cost::profile(prof).expect("profile");
+            let p = a.lower(shader, &[rtsl_compiler::lower::LightBinding::default_light()]).expect("lowers");
+            let prof = rtsl_compiler::backend::cost::profile(prof).expect("profile");
             let plan = rtsl_compiler::backend::plan::plan(&p);
-            let cost = rtsl_compiler::cost::estimate(&p, &plan, &prof, &a.sources);
+            let cost = rtsl_compiler::backend::cost::estimate(&p, &plan, &prof, &a.sources);
             let span = a.ast.function(shader).name.span;
-            a.diagnostics.extend(rtsl_compiler::cost::limits(&cost, &prof, span));
+            a.diagnostics.extend(rtsl_compiler::review::limits(&cost, &prof, span));
             return a;
         }
         Src::Budget(t, spec) => {
             let mut a = analyze_str(t);
             let shader = a.select_shader(None).expect("a surface shader");
-            let p = a.lower(shader, &[rtsl_compiler::ir::build::LightBinding::default_light()]).expect("lowers");
-            let prof = rtsl_compiler::cost::profile("nv30").expect("profile");
-            let cost = rtsl_compiler::cost::estimate(&p, &rtsl_compiler::backend::plan::plan(&p), &prof, &a.sources);
-            let budget = rtsl_compiler::cost::parse_budget(spec).expect("budget");
+            let p = a.lower(shader, &[rtsl_compiler::lower::LightBinding::default_light()]).expect("lowers");
+            let prof = rtsl_compiler::backend::cost::profile("nv30").expect("profile");
+            let cost = rtsl_compiler::backend::cost::estimate(&p, &rtsl_compiler::backend::plan::plan(&p), &prof, &a.sources);
+            let budget = rtsl_compiler::review::parse_budget(spec).expect("budget");
             let f = a.ast.function(shader);
-            let found = rtsl_compiler::cost::check_budgets(&cost, &[budget], &f.name.name, f.name.span);
+            let found = rtsl_compiler::review::check_budgets(&cost, &[budget], &f.name.name, f.name.span);
             a.diagnostics.extend(found);
             return a;
         }
@@ -1281,7 +1281,7 @@ fn run(src: &Src) -> Analysis {
         Src::Build(t) => {
             let mut a = analyze_str(t);
             let shader = a.select_shader(None).expect("a surface shader");
-            let light = rtsl_compiler::ir::build::LightBinding::default_light();
+            let light = rtsl_compiler::lower::LightBinding::default_light();
             let warnings = a.lower(shader, &[light]).expect("lowers").warnings;
             a.diagnostics.extend(warnings);
             return a;

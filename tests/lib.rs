@@ -46,7 +46,7 @@ pub fn summarize(a: &Analysis) -> Vec<String> {
 /// with `simple_light` bound: the programs the back-end tests emit.
 pub fn corpus_programs() -> Vec<(String, rtsl_compiler::ir::Program, rtsl_compiler::SourceMap)> {
     use rtsl_compiler::binding::{parse_light, resolve};
-    use rtsl_compiler::ir::build::LightBinding;
+    use rtsl_compiler::lower::LightBinding;
     let mut v = Vec::new();
     for stem in CORPUS {
         let a = analyze_repo_file(&format!("examples/{stem}.rtsl"));

@@ -4,15 +4,15 @@
 //! with itself across precisions only where it should (f16 differs).
 
 use proptest::prelude::*;
-use rtsl_compiler::builtins::TexDim;
-use rtsl_compiler::interp::eval::FragmentInputs;
-use rtsl_compiler::interp::texture::{Filter, Sampler, Texture, Wrap};
-use rtsl_compiler::interp::value::{construct, Value};
-use rtsl_compiler::interp::Precision;
-use rtsl_compiler::ir::build::{build_with, LightBinding, Passes};
+use rtsl_compiler::ir::builtin::TexDim;
+use rtsl_compiler::ir::numerics::FragmentInputs;
+use rtsl_compiler::ir::numerics::texture::{Filter, Sampler, Texture, Wrap};
+use rtsl_compiler::ir::numerics::value::{construct, Value};
+use rtsl_compiler::ir::numerics::Precision;
+use rtsl_compiler::lower::{build_with, LightBinding, Passes};
 use rtsl_compiler::ir::eval::{color, Inputs};
 use rtsl_compiler::ir::{Input, Op, Program};
-use rtsl_compiler::types::Type;
+use rtsl_compiler::ir::types::Type;
 use rtsl_compiler::Analysis;
 use rtsl_tests::{analyze_repo_file, CORPUS};
 
@@ -172,7 +172,7 @@ fn precisions_differ_where_they_should() {
 
 mod pipeline {
     use super::*;
-    use rtsl_compiler::interp::texture::NoTextures;
+    use rtsl_compiler::ir::numerics::texture::NoTextures;
     use rtsl_compiler::ir::eval::shade_triangle;
 
     fn program(src: &str) -> Program {

@@ -405,7 +405,7 @@ proptest! {
         let (a, _) = analyze_timed(&text);
         if a.errors() == 0 {
             if let Ok(shader) = a.select_shader(None) {
-                let light = rtsl_compiler::ir::build::LightBinding::default_light();
+                let light = rtsl_compiler::lower::LightBinding::default_light();
                 if let Ok(p) = a.lower(shader, &[light]) {
                     for target in [rtsl_compiler::backend::Target::Wgsl, rtsl_compiler::backend::Target::Glsl] {
                         let (_, _, plan) = rtsl_compiler::backend::emit(&p, &a.sources, target);

@@ -354,8 +354,8 @@ struct Edit10k {
 /// every surface shader (what publishing a clean file's limits adds).
 fn in_process(lib: &str, runs: usize) -> (f64, f64, usize) {
     let (mut fe, mut lc, mut shaders) = (Vec::new(), Vec::new(), 0);
-    let prof = rtsl_compiler::cost::profile("nv30").expect("nv30 profile");
-    let light = [rtsl_compiler::ir::build::LightBinding::default_light()];
+    let prof = rtsl_compiler::backend::cost::profile("nv30").expect("nv30 profile");
+    let light = [rtsl_compiler::lower::LightBinding::default_light()];
     for _ in 0..runs {
         let t = Instant::now();
         let a = rtsl_compiler::analyze_str(lib);
@@ -365,7 +365,7 @@ fn in_process(lib: &str, runs: usize) -> (f64, f64, usize) {
         shaders = a.shaders(FnKind::SurfaceShader).len();
         for s in a.shaders(FnKind::SurfaceShader) {
             let p = a.lower_with(s, &light, None).expect("lowers");
-            std::hint::black_box(rtsl_compiler::cost::measure(&p, &prof, &a.sources));
+            std::hint::black_box(rtsl_compiler::backend::cost::measure(&p, &prof, &a.sources));
         }
         lc.push(t.elapsed());
     }

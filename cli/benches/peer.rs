@@ -9,7 +9,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use rtsl_compiler::backend::{emit, Target};
-use rtsl_compiler::ir::build::LightBinding;
+use rtsl_compiler::lower::LightBinding;
 
 const RUNS: usize = 30;
 

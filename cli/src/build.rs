@@ -114,7 +114,8 @@ pub fn prepare(args: &BindArgs) -> Result<(Analysis, ir::Program), ExitCode> {
             return Err(fail(1, "the shader does not check with these lights"));
         }
     };
-    a.diagnostics.extend(program.warnings.iter().cloned());
+    let warnings = rtsl_compiler::lower::dead_parameters(&a, shader, &program);
+    a.diagnostics.extend(warnings);
     show(&a);
     Ok((a, program))
 }

@@ -27,14 +27,14 @@ pub fn run(args: &CheckArgs) -> ExitCode {
     }
     let options = Options { include_dirs: args.include.clone(), ..Options::default() };
     if let Some(name) = &args.profile {
-        if rtsl_compiler::cost::profile(name).is_none() {
-            let names = rtsl_compiler::cost::profile_names().join(", ");
+        if rtsl_compiler::backend::cost::profile(name).is_none() {
+            let names = rtsl_compiler::backend::cost::profile_names().join(", ");
             eprintln!("error: unknown profile `{name}`; profiles: {names}");
             return ExitCode::from(EXIT_USAGE);
         }
     }
     for b in &args.budget {
-        if let Err(e) = rtsl_compiler::cost::parse_budget(b) {
+        if let Err(e) = rtsl_compiler::review::parse_budget(b) {
             eprintln!("error: --budget {b}: {e}");
             return ExitCode::from(EXIT_USAGE);
         }

@@ -4,10 +4,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::ValueEnum;
-use rtsl_compiler::backend::plan::plan;
-use rtsl_compiler::cost::{estimate, limits, profile, profile_names, Cost};
+use rtsl_compiler::backend::cost::{measure, profile, profile_names, Cost, Profile};
 use rtsl_compiler::ir;
-use rtsl_compiler::ir::build::LightBinding;
+use rtsl_compiler::lower::LightBinding;
+use rtsl_compiler::review::limits;
 
 use crate::build::{prepare, BindArgs};
 use crate::render;
@@ -36,13 +36,12 @@ pub struct CostArgs {
 /// Cost of a file under the command's bindings.
 fn cost_file(
     bind: &BindArgs,
-    prof: &rtsl_compiler::cost::Profile,
+    prof: &Profile,
 ) -> Result<(rtsl_compiler::Analysis, ir::Program, Cost), ExitCode> {
     let (a, program) = prepare(bind)?;
-    let plan = plan(&program);
-    let mut cost = estimate(&program, &plan, prof, &a.sources);
     // The counts of the emitted programs where the profile has a back end.
-    if let Err(why) = rtsl_compiler::cost::use_emitted(&mut cost, &program, &plan) {
+    let (cost, not_emitted) = measure(&program, prof, &a.sources);
+    if let Some(why) = not_emitted {
         eprintln!("note: {} programs not emitted ({why}); showing the estimate", prof.name);
     }
     Ok((a, program, cost))
@@ -54,7 +53,7 @@ fn marginal(
     a: &rtsl_compiler::Analysis,
     program: &ir::Program,
     lights: &[LightBinding],
-    prof: &rtsl_compiler::cost::Profile,
+    prof: &Profile,
     shader: rtsl_compiler::syntax::ast::FnId,
     base: &Cost,
 ) -> Vec<serde_json::Value> {
@@ -71,7 +70,7 @@ fn marginal(
                 .find(|&f| a.ast.function(f).name.name == *name)
         });
         let c = |ls: &[LightBinding]| {
-            a.lower_with(shader, ls, deformation).ok().map(|p| estimate(&p, &plan(&p), prof, &a.sources))
+            a.lower_with(shader, ls, deformation).ok().map(|p| measure(&p, prof, &a.sources).0)
         };
         let (Some(cw), Some(co)) = (if lights.len() > 1 { Some(base.clone()) } else { c(&with) }, c(&without)) else {
             continue;

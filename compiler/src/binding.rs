@@ -8,11 +8,11 @@ use std::ops::Range;
 
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
-use crate::ir::build::LightBinding;
+use crate::lower::LightBinding;
 use crate::source::{FileId, Span};
 use crate::suggest::{self, Candidate};
 use crate::syntax::ast::{FnId, FnKind};
-use crate::types::Type;
+use rtsl_ir::types::Type;
 use crate::Analysis;
 
 #[derive(Clone, Debug, PartialEq)]

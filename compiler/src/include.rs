@@ -95,8 +95,8 @@ pub fn load(
     loader: &dyn Loader,
     include_dirs: &[PathBuf],
     diags: &mut Vec<Diagnostic>,
-    old_tree: Option<&tree_sitter::Tree>,
-) -> (Loaded, Option<tree_sitter::Tree>) {
+    old_tree: Option<&crate::syntax::ReuseTree>,
+) -> (Loaded, Option<crate::syntax::ReuseTree>) {
     let mut l = Loading {
         loader,
         include_dirs,
@@ -128,7 +128,7 @@ struct Loading<'a> {
     ids: Vec<PathBuf>,
     diags: &'a mut Vec<Diagnostic>,
     /// The root's earlier tree in, its new one out.
-    root_tree: (Option<&'a tree_sitter::Tree>, Option<tree_sitter::Tree>),
+    root_tree: (Option<&'a crate::syntax::ReuseTree>, Option<crate::syntax::ReuseTree>),
 }
 
 impl Loading<'_> {

@@ -5,24 +5,25 @@
 //! the AST, the side tables and the diagnostics. It does no IO of its own
 //! (a [`Loader`] supplies text) and never panics on user input.
 
-pub mod backend;
 pub mod binding;
-pub mod builtins;
 pub mod check;
 pub mod codes;
-pub mod cost;
 pub mod diagnostic;
 pub mod format;
 pub mod freqmap;
 pub mod include;
-pub mod interp;
-pub mod ir;
-pub mod predefined;
+pub mod lower;
 pub mod project;
+pub mod review;
 pub mod source;
 pub mod suggest;
 pub mod syntax;
-pub mod types;
+
+/// The layers below the front end, for the compiler's users: the stage IR
+/// with the built-in table and the reference numerics, and the back ends
+/// with the cost model.
+pub use rtsl_backend as backend;
+pub use rtsl_ir as ir;
 
 use std::path::{Path, PathBuf};
 
@@ -66,8 +67,8 @@ pub fn analyze_reusing(
     text: String,
     loader: &dyn Loader,
     options: &Options,
-    old_tree: Option<&tree_sitter::Tree>,
-) -> (Analysis, Option<tree_sitter::Tree>) {
+    old_tree: Option<&crate::syntax::ReuseTree>,
+) -> (Analysis, Option<crate::syntax::ReuseTree>) {
     let mut diags = Vec::new();
     let (loaded, tree) =
         include::load(path, text, &options.light_files, loader, &options.include_dirs, &mut diags, old_tree);
@@ -149,7 +150,7 @@ impl Analysis {
     /// Lowers `shader` with these lights to the stage IR. Frequencies are
     /// inferred again for this binding (a light shader's result is `Cl`);
     /// any error there is returned instead.
-    pub fn lower(&self, shader: FnId, lights: &[ir::build::LightBinding]) -> Result<ir::Program, Vec<Diagnostic>> {
+    pub fn lower(&self, shader: FnId, lights: &[lower::LightBinding]) -> Result<ir::Program, Vec<Diagnostic>> {
         self.lower_with(shader, lights, None)
     }
 
@@ -158,14 +159,14 @@ impl Analysis {
     pub fn lower_with(
         &self,
         shader: FnId,
-        lights: &[ir::build::LightBinding],
+        lights: &[lower::LightBinding],
         deformation: Option<FnId>,
     ) -> Result<ir::Program, Vec<Diagnostic>> {
         let bound: Vec<FnId> = lights.iter().filter_map(|l| l.shader).collect();
         if bound.is_empty() {
             // The default binding: the table `analyze` computed is the one
             // (it analysed every deformation shader too).
-            return Ok(ir::build::build(self, shader, lights, deformation, &self.freq));
+            return Ok(lower::build(self, shader, lights, deformation, &self.freq));
         }
         let mut diags = Vec::new();
         let table = check::freq::infer_bound(&self.ast, &self.sema, shader, &bound, deformation, &mut diags);
@@ -174,31 +175,13 @@ impl Analysis {
         if !diags.is_empty() {
             return Err(diags);
         }
-        Ok(ir::build::build(self, shader, lights, deformation, &table))
+        Ok(lower::build(self, shader, lights, deformation, &table))
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The byte/point edit tree-sitter needs for replacing `start..end`.
-    fn edit(text: &str, start: usize, end: usize, new: &str) -> tree_sitter::InputEdit {
-        let point = |t: &str, o: usize| tree_sitter::Point {
-            row: t[..o].matches('\n').count(),
-            column: o - t[..o].rfind('\n').map_or(0, |i| i + 1),
-        };
-        let mut after = text.to_string();
-        after.replace_range(start..end, new);
-        tree_sitter::InputEdit {
-            start_byte: start,
-            old_end_byte: end,
-            new_end_byte: start + new.len(),
-            start_position: point(text, start),
-            old_end_position: point(text, end),
-            new_end_position: point(&after, start + new.len()),
-        }
-    }
 
     #[test]
     fn incremental_reparse_gives_the_fresh_analysis() {
@@ -217,9 +200,8 @@ mod tests {
         ];
         for (from, to) in edits {
             let start = text.find(from).unwrap();
-            let e = edit(&text, start, start + from.len(), to);
             if let Some(t) = tree.as_mut() {
-                t.edit(&e);
+                t.edit(&text, start, start + from.len(), to);
             }
             text.replace_range(start..start + from.len(), to);
             let (a, t) = analyze_reusing(path, text.clone(), &FsLoader, &Options::default(), tree.as_ref());

@@ -5,13 +5,14 @@
 
 use std::collections::HashMap;
 
-use super::{Bits, Handle, Input, Light, Node, Op, Program};
+use rtsl_ir::builtin::FreqRule;
+use rtsl_ir::predefined::PREDEFINED;
+use rtsl_ir::{Bits, Builtin, Handle, Input, Light, Node, Op, Predefined, Program, Type};
+
 use crate::check::freq::{DeclKind, Freq, FreqTable};
 use crate::check::sema::{Callee, Res};
-use crate::predefined::PREDEFINED;
 use crate::source::Span;
 use crate::syntax::ast::*;
-use crate::types::Type;
 use crate::Analysis;
 
 /// A light instance to build with: `None` is the built-in `default_light`.
@@ -145,10 +146,10 @@ pub fn build_with(
     let color = b.function(shader, args);
     let color = b.one(color);
     let span = f.name.span;
-    let mvp = b.predefined_input("__mvp", span);
-    let pos = b.predefined_input("__position", span);
+    let mvp = b.predefined_input(Predefined::ApiMvp, span);
+    let pos = b.predefined_input(Predefined::ApiPosition, span);
     let position = b.mk(Op::Binary(BinaryOp::Mul, mvp, pos), Type::Float(4), span);
-    let mut program = Program {
+    let program = Program {
         shader: f.name.name.clone(),
         nodes: b.nodes,
         color,
@@ -156,14 +157,14 @@ pub fn build_with(
         lights: program_lights,
         params,
         deformation: deformation_info,
-        warnings: Vec::new(),
     };
-    program.warnings = dead_parameters(a, shader, &program);
+    debug_assert_eq!(rtsl_ir::validate::validate(&program), Ok(()), "lowering broke an IR invariant");
     program
 }
 
-/// Parameters that are read but reach no output.
-fn dead_parameters(a: &Analysis, shader: FnId, p: &Program) -> Vec<crate::Diagnostic> {
+/// `dead-parameter` warnings: parameters of `shader` that are read but
+/// reach no output of its lowered program `p`.
+pub fn dead_parameters(a: &Analysis, shader: FnId, p: &Program) -> Vec<crate::Diagnostic> {
     let live = p.live();
     let f = a.ast.function(shader);
     let read = &a.sema.fns[shader.0 as usize].params_read;
@@ -195,7 +196,7 @@ struct Builder<'a> {
     levels: HashMap<(Span, Vec<Span>, DeclKind), Freq>,
     nodes: Vec<Node>,
     intern: HashMap<(Op, Level), Handle>,
-    predefined: HashMap<(&'static str, Option<usize>), V>,
+    predefined: HashMap<(Predefined, Option<usize>), V>,
     constants: HashMap<u32, Handle>,
     path: Vec<Span>,
     /// The light whose shader is being lowered.
@@ -238,9 +239,9 @@ impl Builder<'_> {
             Op::Unary(_, a) | Op::Index(a, _) => max(&[*a]),
             Op::Binary(_, a, b) => max(&[*a, *b]),
             Op::Construct(v) | Op::Rows(v) => max(v),
-            Op::Call(name, v) => match *name {
-                "texture" | "texture3d" | "texturecube" | "xyz_screen" | "ddx" | "ddy" => Level::Fragment,
-                _ => max(v),
+            Op::Call(b, v) => match b.freq() {
+                FreqRule::Fragment => Level::Fragment,
+                FreqRule::Join | FreqRule::Integrate => max(v),
             },
         }
     }
@@ -322,18 +323,17 @@ impl Builder<'_> {
         self.push(Op::Input(input), ty, stage, span)
     }
 
-    fn predefined_input(&mut self, name: &'static str, span: Span) -> Handle {
-        if let (Some(h), "__position") = (self.deformed, name) {
+    fn predefined_input(&mut self, pre: Predefined, span: Span) -> Handle {
+        if let (Some(h), Predefined::ApiPosition) = (self.deformed, pre) {
             return h;
         }
-        let name = match name {
-            "__objnormal" => "__normal",
-            "__objbinormal" => "__binormal",
-            n => n,
+        let pre = match pre {
+            Predefined::ApiObjnormal => Predefined::ApiNormal,
+            Predefined::ApiObjbinormal => Predefined::ApiBinormal,
+            p => p,
         };
-        let (ty, level) =
-            PREDEFINED.iter().find(|p| p.name == name).map_or((Type::Float(4), Level::Vertex), |p| (p.ty, p.level));
-        self.input(Input::Predefined(name), ty, level, span)
+        let def = pre.def();
+        self.input(Input::Predefined(pre), def.ty, def.level, span)
     }
 
     fn promote(&mut self, h: Handle, to: Level) -> Handle {
@@ -443,7 +443,7 @@ impl Builder<'_> {
             };
             let h = if clamp {
                 let t = b.nodes[h.0 as usize].ty;
-                b.mk(Op::Call("clamp01", vec![h]), t, decl)
+                b.mk(Op::Call(Builtin::Clamp01, vec![h]), t, decl)
             } else {
                 h
             };
@@ -472,7 +472,7 @@ impl Builder<'_> {
                 }
                 Some(Res::Param(p)) => params[p as usize].clone(),
                 Some(Res::Constant(c)) => V::One(self.file_constant(c)),
-                Some(Res::Predefined(p)) => self.predefined_value(PREDEFINED[p as usize].name, span),
+                Some(Res::Predefined(p)) => self.predefined_value(PREDEFINED[p as usize].id, span),
                 _ => {
                     let _ = id;
                     V::One(self.constant(vec![0.0], span))
@@ -525,7 +525,7 @@ impl Builder<'_> {
                         self.path.pop();
                         r
                     }
-                    Some(Callee::Builtin(bi)) if bi.name == "integrate" => match vs.into_iter().next() {
+                    Some(Callee::Builtin(Builtin::Integrate)) => match vs.into_iter().next() {
                         Some(V::Lights(hs)) => {
                             let mut acc = hs[0];
                             for &h in &hs[1..] {
@@ -544,8 +544,7 @@ impl Builder<'_> {
                         None => V::One(self.constant(vec![0.0], span)),
                     },
                     Some(Callee::Builtin(bi)) => {
-                        let name = bi.name;
-                        self.map(&vs, &mut |b, h| b.mk(Op::Call(name, h.to_vec()), ty, span))
+                        self.map(&vs, &mut |b, h| b.mk(Op::Call(bi, h.to_vec()), ty, span))
                     }
                     None => V::One(self.constant(vec![0.0], span)),
                 }
@@ -575,52 +574,53 @@ impl Builder<'_> {
 
     /// The lighting context: predefined names computed from the API inputs
     /// and the bound lights (LANGUAGE.md, "The lighting context").
-    fn predefined_value(&mut self, name: &'static str, span: Span) -> V {
-        let per_light = matches!(name, "L" | "H" | "Sdist" | "Cl");
-        let key = (name, if per_light { self.light } else { None });
+    fn predefined_value(&mut self, pre: Predefined, span: Span) -> V {
+        use Predefined as D;
+        let per_light = pre.def().perlight;
+        let key = (pre, if per_light { self.light } else { None });
         if let Some(v) = self.predefined.get(&key) {
             return v.clone();
         }
         let f3 = Type::Float(3);
-        let v = match name {
-            "P" => {
-                let mv = self.predefined_input("__modelview", span);
-                let pos = self.predefined_input("__position", span);
+        let v = match pre {
+            D::P => {
+                let mv = self.predefined_input(D::ApiModelview, span);
+                let pos = self.predefined_input(D::ApiPosition, span);
                 V::One(self.mk(Op::Binary(BinaryOp::Mul, mv, pos), Type::Float(4), span))
             }
-            "Pobj" => V::One(self.predefined_input("__position", span)),
-            "Ca" => V::One(self.predefined_input("__ambient", span)),
-            "E" => {
+            D::Pobj => V::One(self.predefined_input(D::ApiPosition, span)),
+            D::Ca => V::One(self.predefined_input(D::ApiAmbient, span)),
+            D::E => {
                 let pe = self.eye_position(span);
                 let neg = self.mk(Op::Unary(UnaryOp::Neg, pe), f3, span);
-                V::One(self.mk(Op::Call("normalize", vec![neg]), f3, span))
+                V::One(self.mk(Op::Call(Builtin::Normalize, vec![neg]), f3, span))
             }
-            "N" | "B" | "T" => {
-                let (m, src) = match name {
-                    "N" => ("__invmodelview3", "__normal"),
-                    "B" => ("__modelview3", "__binormal"),
-                    _ => ("__modelview3", "__tangent"),
+            D::N | D::B | D::T => {
+                let (m, src) = match pre {
+                    D::N => (D::ApiInvmodelview3, D::ApiNormal),
+                    D::B => (D::ApiModelview3, D::ApiBinormal),
+                    _ => (D::ApiModelview3, D::ApiTangent),
                 };
                 let m = self.predefined_input(m, span);
                 let v = self.predefined_input(src, span);
                 let t = self.mk(Op::Binary(BinaryOp::Mul, m, v), f3, span);
-                V::One(self.mk(Op::Call("normalize", vec![t]), f3, span))
+                V::One(self.mk(Op::Call(Builtin::Normalize, vec![t]), f3, span))
             }
-            "L" | "H" | "Sdist" | "Cl" => match self.light {
-                Some(i) => V::One(self.light_value(name, i, span)),
+            D::L | D::H | D::Sdist | D::Cl => match self.light {
+                Some(i) => V::One(self.light_value(pre, i, span)),
                 None => {
-                    let hs = (0..self.n_lights).map(|i| self.light_value(name, i, span)).collect();
+                    let hs = (0..self.n_lights).map(|i| self.light_value(pre, i, span)).collect();
                     V::Lights(hs)
                 }
             },
-            other => V::One(self.predefined_input(other, span)),
+            api => V::One(self.predefined_input(api, span)),
         };
         self.predefined.insert(key, v.clone());
         v
     }
 
     fn eye_position(&mut self, span: Span) -> Handle {
-        let p = match self.predefined_value("P", span) {
+        let p = match self.predefined_value(Predefined::P, span) {
             V::One(h) => h,
             V::Lights(hs) => hs[0],
         };
@@ -630,9 +630,9 @@ impl Builder<'_> {
         self.mk(Op::Binary(BinaryOp::Div, v3, w), Type::Float(3), span)
     }
 
-    fn light_value(&mut self, name: &str, i: usize, span: Span) -> Handle {
+    fn light_value(&mut self, pre: Predefined, i: usize, span: Span) -> Handle {
         let f3 = Type::Float(3);
-        if name == "Cl" {
+        if pre == Predefined::Cl {
             return self.cl.get(i).copied().unwrap_or_else(|| self.constant(vec![1.0; 4], span));
         }
         let lp = self.input(Input::LightPosition(i), Type::Float(4), Level::PrimitiveGroup, span);
@@ -642,17 +642,17 @@ impl Builder<'_> {
         let w = self.mk(Op::Index(lp, 3), Type::Float(1), span);
         let pw = self.mk(Op::Binary(BinaryOp::Mul, pe, w), f3, span);
         let lvec = self.mk(Op::Binary(BinaryOp::Sub, l3, pw), f3, span);
-        match name {
-            "Sdist" => self.mk(Op::Call("length", vec![lvec]), Type::Float(1), span),
-            "L" => self.mk(Op::Call("normalize", vec![lvec]), f3, span),
+        match pre {
+            Predefined::Sdist => self.mk(Op::Call(Builtin::Length, vec![lvec]), Type::Float(1), span),
+            Predefined::L => self.mk(Op::Call(Builtin::Normalize, vec![lvec]), f3, span),
             _ => {
-                let l = self.mk(Op::Call("normalize", vec![lvec]), f3, span);
-                let e = match self.predefined_value("E", span) {
+                let l = self.mk(Op::Call(Builtin::Normalize, vec![lvec]), f3, span);
+                let e = match self.predefined_value(Predefined::E, span) {
                     V::One(h) => h,
                     V::Lights(hs) => hs[0],
                 };
                 let sum = self.mk(Op::Binary(BinaryOp::Add, l, e), f3, span);
-                self.mk(Op::Call("normalize", vec![sum]), f3, span)
+                self.mk(Op::Call(Builtin::Normalize, vec![sum]), f3, span)
             }
         }
     }

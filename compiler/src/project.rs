@@ -171,7 +171,7 @@ pub struct Config {
     /// (where it comes from, shader name).
     pub deformation: Option<(String, String)>,
     pub profile: String,
-    pub budgets: Vec<crate::cost::Budget>,
+    pub budgets: Vec<crate::review::Budget>,
     /// An unknown profile or a malformed budget.
     pub problem: Option<String>,
 }
@@ -192,12 +192,12 @@ impl Config {
             (None, None) => None,
         };
         c.profile = over.profile.clone().or_else(|| project.profile.clone()).unwrap_or_else(|| "nv30".to_string());
-        if crate::cost::profile(&c.profile).is_none() {
-            let names = crate::cost::profile_names().join(", ");
+        if rtsl_backend::cost::profile(&c.profile).is_none() {
+            let names = rtsl_backend::cost::profile_names().join(", ");
             c.problem = Some(format!("unknown profile `{}`; profiles: {names}", c.profile));
         }
         for b in over.budgets.iter().chain(&project.budget) {
-            match crate::cost::parse_budget(b) {
+            match crate::review::parse_budget(b) {
                 Ok(b) => c.budgets.push(b),
                 Err(e) => c.problem = Some(format!("budget `{b}`: {e}")),
             }
@@ -211,7 +211,7 @@ pub struct Bound {
     pub analysis: crate::Analysis,
     /// The configured lights, or the default headlight (also when binding
     /// them failed: that is in `setup`, and the file is still analysed).
-    pub lights: Vec<crate::ir::build::LightBinding>,
+    pub lights: Vec<crate::lower::LightBinding>,
     pub deformation: Option<crate::syntax::ast::FnId>,
     /// Binding problems (spans in the `<bindings>` pseudo-file).
     pub setup: Vec<crate::Diagnostic>,
@@ -224,22 +224,22 @@ pub fn analyze_bound(
     text: String,
     loader: &dyn crate::Loader,
     config: &Config,
-    old_tree: Option<&tree_sitter::Tree>,
-) -> (Bound, Option<tree_sitter::Tree>) {
+    old_tree: Option<&crate::syntax::ReuseTree>,
+) -> (Bound, Option<crate::syntax::ReuseTree>) {
     let (mut a, tree) = crate::analyze_reusing(path, text, loader, &config.options, old_tree);
     let before = a.diagnostics.len();
     let lights = if config.lights.is_empty() { None } else { crate::binding::bind_lights(&mut a, &config.lights) };
     let deformation =
         config.deformation.as_ref().and_then(|(label, d)| crate::binding::bind_deformation(&mut a, label, d));
     let setup = a.diagnostics.split_off(before);
-    let lights = lights.unwrap_or_else(|| vec![crate::ir::build::LightBinding::default_light()]);
+    let lights = lights.unwrap_or_else(|| vec![crate::lower::LightBinding::default_light()]);
     (Bound { analysis: a, lights, deformation, setup }, tree)
 }
 
 /// The limit and budget diagnostics of a bound file on its profile.
 pub fn review(b: &Bound, config: &Config) -> Vec<crate::Diagnostic> {
-    match crate::cost::profile(&config.profile) {
-        Some(prof) => crate::cost::review(&b.analysis, &prof, &config.budgets, &b.lights, b.deformation),
+    match rtsl_backend::cost::profile(&config.profile) {
+        Some(prof) => crate::review::review(&b.analysis, &prof, &config.budgets, &b.lights, b.deformation),
         None => Vec::new(),
     }
 }

@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use lsp_types::{TextDocumentContentChangeEvent, Uri};
-use tree_sitter::{InputEdit, Point, Tree};
+use rtsl_compiler::syntax::ReuseTree;
 
 use crate::convert::{Encoding, Lines};
 
@@ -16,21 +16,13 @@ pub struct Document {
     pub version: i32,
     /// The syntax tree of the last analysis, edited along with the text
     /// since, so that the next analysis reparses incrementally.
-    pub tree: RefCell<Option<Tree>>,
+    pub tree: RefCell<Option<ReuseTree>>,
 }
 
 impl Document {
     pub fn new(uri: Uri, text: String, version: i32) -> Document {
         Document { uri, text, version, tree: RefCell::new(None) }
     }
-}
-
-/// Row and byte column of a byte offset, as tree-sitter counts them.
-fn point(text: &str, offset: usize) -> Point {
-    let before = &text[..offset];
-    let row = before.matches('\n').count();
-    let column = offset - before.rfind('\n').map_or(0, |i| i + 1);
-    Point { row, column }
 }
 
 #[derive(Default)]
@@ -74,22 +66,7 @@ impl Documents {
                     let start = lines.offset(enc, r.start);
                     let end = lines.offset(enc, r.end).max(start);
                     if let Some(tree) = doc.tree.get_mut() {
-                        let (start_position, old_end_position) = (point(&doc.text, start), point(&doc.text, end));
-                        let new_end_position = match c.text.rfind('\n') {
-                            Some(i) => Point {
-                                row: start_position.row + c.text.matches('\n').count(),
-                                column: c.text.len() - i - 1,
-                            },
-                            None => Point { row: start_position.row, column: start_position.column + c.text.len() },
-                        };
-                        tree.edit(&InputEdit {
-                            start_byte: start,
-                            old_end_byte: end,
-                            new_end_byte: start + c.text.len(),
-                            start_position,
-                            old_end_position,
-                            new_end_position,
-                        });
+                        tree.edit(&doc.text, start, end, &c.text);
                     }
                     doc.text.replace_range(start..end, &c.text);
                 }

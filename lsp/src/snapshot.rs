@@ -7,8 +7,8 @@ use std::collections::HashMap;
 use std::path::Path;
 use std::rc::Rc;
 
-use rtsl_compiler::cost::{Cost, Profile};
-use rtsl_compiler::ir::build::LightBinding;
+use rtsl_compiler::backend::cost::{Cost, Profile};
+use rtsl_compiler::lower::LightBinding;
 use rtsl_compiler::ir::Program;
 use rtsl_compiler::project::{self, Config};
 use rtsl_compiler::syntax::ast::FnId;
@@ -41,10 +41,10 @@ impl Snapshot {
         text: String,
         loader: &dyn Loader,
         config: Config,
-        old: Option<&tree_sitter::Tree>,
-    ) -> (Snapshot, Option<tree_sitter::Tree>) {
+        old: Option<&rtsl_compiler::syntax::ReuseTree>,
+    ) -> (Snapshot, Option<rtsl_compiler::syntax::ReuseTree>) {
         let (b, tree) = project::analyze_bound(path, text, loader, &config, old);
-        let profile = rtsl_compiler::cost::profile(&config.profile);
+        let profile = rtsl_compiler::backend::cost::profile(&config.profile);
         let s = Snapshot {
             a: b.analysis,
             lights: b.lights,
@@ -74,7 +74,7 @@ impl Snapshot {
         }
         let prof = self.profile.as_ref()?;
         let c = self.a.lower_with(s, &self.lights, self.deformation).ok().map(|program| {
-            let (cost, _) = rtsl_compiler::cost::measure(&program, prof, &self.a.sources);
+            let (cost, _) = rtsl_compiler::backend::cost::measure(&program, prof, &self.a.sources);
             Rc::new(ShaderCost { shader: s, program, cost })
         });
         self.costs.borrow_mut().insert(s, c.clone());
@@ -98,7 +98,7 @@ impl Snapshot {
             }
             if let Some(c) = self.cost(s) {
                 let f = self.a.ast.function(c.shader);
-                out.extend(rtsl_compiler::cost::problems(&c.cost, prof, &self.config.budgets, f));
+                out.extend(rtsl_compiler::review::problems(&c.cost, prof, &self.config.budgets, f));
             }
         }
         Some(out)

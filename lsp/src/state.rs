@@ -138,8 +138,8 @@ impl State {
         &self,
         path: &Path,
         text: String,
-        old: Option<&tree_sitter::Tree>,
-    ) -> (Snapshot, Option<tree_sitter::Tree>) {
+        old: Option<&rtsl_compiler::syntax::ReuseTree>,
+    ) -> (Snapshot, Option<rtsl_compiler::syntax::ReuseTree>) {
         let config = self.ws.resolve(path);
         let loader = GuardedLoader { docs: &self.docs, ws: &self.ws, root: path };
         Snapshot::new(path, text, &loader, config, old)

@@ -6,13 +6,13 @@ use std::collections::HashMap;
 use std::rc::Rc;
 
 use super::sema::{Callee, Res, Sema};
-use crate::builtins::{FreqRule, TexDim};
+use rtsl_ir::builtin::{FreqRule, TexDim};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
-use crate::predefined::PREDEFINED;
+use rtsl_ir::predefined::PREDEFINED;
 use crate::source::Span;
 use crate::syntax::ast::*;
-use crate::types::Type;
+use rtsl_ir::types::Type;
 
 /// Inlined expression evaluations allowed per shader (`limit-inline-size`).
 pub const MAX_INLINE: usize = 200_000;
@@ -868,17 +868,17 @@ impl<'a> Eval<'a> {
         let span = self.ast.expr(e).span;
         match self.sema.callee(e) {
             None => vals.iter().fold(Val::constant(), |a, b| a.join(b)),
-            Some(Callee::Builtin(b)) => match b.freq {
+            Some(Callee::Builtin(b)) => match b.freq() {
                 FreqRule::Join => vals.iter().fold(Val::constant(), |a, b| a.join(b)),
                 FreqRule::Fragment => {
-                    if let (Some(dim), Some(t)) = (b.tex, vals.first()) {
+                    if let (Some(dim), Some(t)) = (b.tex(), vals.first()) {
                         if let (Some(root), true) = (t.tex, inst.record) {
                             self.texture_dim(root, dim, span);
                         }
                     }
-                    let why = match b.tex {
-                        Some(_) => Why::Lookup(b.name),
-                        None => Why::FragmentOnly(b.name),
+                    let why = match b.tex() {
+                        Some(_) => Why::Lookup(b.name()),
+                        None => Why::FragmentOnly(b.name()),
                     };
                     let joined = vals.iter().fold(Val::constant(), |a, b| a.join(b));
                     Val {

@@ -4,14 +4,14 @@
 
 use std::collections::HashMap;
 
-use crate::builtins::{self, Builtin};
+use rtsl_ir::builtin::{self as builtins, Builtin};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
-use crate::predefined::{self, PREDEFINED};
+use rtsl_ir::predefined::{self, PREDEFINED};
 use crate::source::{SourceMap, Span};
 use crate::suggest::{self, Candidate};
 use crate::syntax::ast::*;
-use crate::types::{binary_result, Type};
+use rtsl_ir::types::{binary_result, Type};
 
 /// What a name expression refers to.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -27,7 +27,7 @@ pub enum Res {
 #[derive(Copy, Clone, Debug)]
 pub enum Callee {
     User(FnId),
-    Builtin(&'static Builtin),
+    Builtin(Builtin),
 }
 
 #[derive(Clone, Debug)]
@@ -919,10 +919,10 @@ impl Checker<'_> {
         }
         let builtin = builtins::lookup(&callee.name);
         if let Some(b) = builtin {
-            for sig in builtins::signatures(b) {
+            for sig in b.signatures() {
                 if let Some(t) = builtins::match_signature(sig, ts) {
                     self.sema.calls[e.0 as usize] = Some(Callee::Builtin(b));
-                    if b.freq == builtins::FreqRule::Integrate && cx.ctx != Context::Surface {
+                    if b.freq() == builtins::FreqRule::Integrate && cx.ctx != Context::Surface {
                         let what = cx.fn_id.map_or("file scope", |f| ast.function(f).kind.describe());
                         self.diags.push(
                             Diagnostic::new(
@@ -952,8 +952,8 @@ impl Checker<'_> {
             })
             .collect();
         if let Some(b) = builtin {
-            for s in builtins::signatures(b) {
-                cands.push((s.params.len(), format!("{}{} (built-in)", b.name, s.text)));
+            for s in b.signatures() {
+                cands.push((s.params.len(), format!("{}{} (built-in)", b.name(), s.text)));
             }
         }
         let span = ast.expr(e).span;
@@ -1024,8 +1024,8 @@ impl Checker<'_> {
         let kids: Vec<ExprId> = match &node.kind {
             ExprKind::Call { args, .. } => {
                 if let Some(Callee::Builtin(b)) = self.sema.callee(e) {
-                    if b.freq == builtins::FreqRule::Fragment {
-                        return Some((node.span, b.name));
+                    if b.freq() == builtins::FreqRule::Fragment {
+                        return Some((node.span, b.name()));
                     }
                 }
                 args.clone()
@@ -1076,21 +1076,21 @@ impl Checker<'_> {
             // reference semantics.
             ExprKind::Call { args, .. } => {
                 let Some(Callee::Builtin(b)) = self.sema.callee(e) else { return None };
-                if b.freq != builtins::FreqRule::Join {
+                if b.freq() != builtins::FreqRule::Join {
                     return None;
                 }
-                let vals: Vec<crate::interp::value::Value> = args
+                let vals: Vec<rtsl_ir::numerics::value::Value> = args
                     .iter()
-                    .map(|&x| self.const_value(x, depth + 1).map(crate::interp::value::Value::scalar))
+                    .map(|&x| self.const_value(x, depth + 1).map(rtsl_ir::numerics::value::Value::scalar))
                     .collect::<Option<_>>()?;
-                let v = b
-                    .evaluate(
-                        &vals,
-                        crate::interp::Precision::F64,
-                        &crate::interp::texture::NoTextures,
-                        &crate::interp::eval::FragmentInputs::default(),
-                    )
-                    .ok()?;
+                let v = rtsl_ir::numerics::call(
+                    b,
+                    &vals,
+                    rtsl_ir::numerics::Precision::F64,
+                    &rtsl_ir::numerics::texture::NoTextures,
+                    &rtsl_ir::numerics::FragmentInputs::default(),
+                )
+                .ok()?;
                 v.as_scalar().filter(|x| x.is_finite())
             }
             _ => None,

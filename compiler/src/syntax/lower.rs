@@ -1,14 +1,14 @@
 //! Lowering of the tree-sitter tree into the AST. Tolerates ERROR and
 //! MISSING nodes: whatever is missing becomes `None` or `ExprKind::Error`.
 
-use tree_sitter::{Node, Parser, Tree};
+use tree_sitter::{Node, Parser};
 
 use super::ast::*;
 use super::{errors, MAX_FILE_SIZE, MAX_NESTING};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
 use crate::source::{FileId, Span};
-use crate::types::Type;
+use rtsl_ir::types::Type;
 
 /// What one file contributed to the [`Ast`].
 #[derive(Debug, Default)]
@@ -29,8 +29,8 @@ pub fn parse_file_reusing(
     text: &str,
     ast: &mut Ast,
     diags: &mut Vec<Diagnostic>,
-    old: Option<&Tree>,
-) -> (ParsedFile, Option<Tree>) {
+    old: Option<&super::ReuseTree>,
+) -> (ParsedFile, Option<super::ReuseTree>) {
     if text.len() > MAX_FILE_SIZE {
         diags.push(
             Diagnostic::new(
@@ -59,7 +59,7 @@ pub fn parse_file_reusing(
         None => text,
     };
     // A masked text is not the buffer's: its tree cannot follow the buffer's edits.
-    let old = if unclosed.is_some() { None } else { old };
+    let old = if unclosed.is_some() { None } else { old.map(|t| &t.0) };
     let Some(mut tree) = parser.parse(text, old) else {
         return (ParsedFile::default(), None);
     };
@@ -87,7 +87,7 @@ pub fn parse_file_reusing(
     }
     let mut lowerer = Lowerer { f: Fields::new(&language), file, text, ast, diags, nesting_reported: false };
     let parsed = lowerer.source_file(tree.root_node());
-    (parsed, unclosed.is_none().then_some(tree))
+    (parsed, unclosed.is_none().then_some(super::ReuseTree(tree)))
 }
 
 /// Field ids, looked up once per parse (by-name lookup scans a table).

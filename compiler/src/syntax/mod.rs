@@ -3,9 +3,11 @@
 pub mod ast;
 mod errors;
 mod lower;
+mod reuse;
 
 pub(crate) use lower::missing_initializer;
 pub use lower::{parse_file, parse_file_reusing, ParsedFile, KEYWORDS};
+pub use reuse::ReuseTree;
 
 /// Expressions nested deeper than this are not analysed (`limit-nesting`).
 pub const MAX_NESTING: usize = 256;

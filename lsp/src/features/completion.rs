@@ -4,7 +4,7 @@
 //! file constants and keywords.
 
 use lsp_types::{CompletionItem, CompletionItemKind, Documentation};
-use rtsl_compiler::predefined::PREDEFINED;
+use rtsl_compiler::ir::predefined::PREDEFINED;
 
 use super::Ctx;
 
@@ -90,7 +90,7 @@ pub fn completion(cx: &Ctx, offset: usize) -> Vec<CompletionItem> {
         let sig = rtsl_compiler::check::sema::signature_text(f);
         out.push(item(&f.name.name, CompletionItemKind::FUNCTION, Some(sig), None));
     }
-    for b in rtsl_compiler::builtins::BUILTINS {
+    for b in rtsl_compiler::ir::builtin::BUILTINS {
         out.push(item(b.name, CompletionItemKind::FUNCTION, Some(b.sigs.join("; ")), Some(b.doc)));
     }
     for k in rtsl_compiler::syntax::KEYWORDS {

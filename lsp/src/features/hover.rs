@@ -4,7 +4,7 @@
 
 use lsp_types::{Hover, HoverContents, MarkupContent, MarkupKind};
 use rtsl_compiler::check::sema::{signature_text, Callee, Res};
-use rtsl_compiler::predefined::PREDEFINED;
+use rtsl_compiler::ir::predefined::PREDEFINED;
 use rtsl_compiler::syntax::ast::{ExprId, ExprKind, Level};
 use rtsl_compiler::{Freq, Span};
 
@@ -49,9 +49,9 @@ fn cost_text(cx: &Ctx, offset: usize, expr: Option<Span>) -> Option<String> {
     for c in shaders.filter_map(|s| cx.s.cost(s)) {
         let mut part = format!("`{}`: ", c.program.shader);
         if let Some(span) = expr {
-            let plan = rtsl_compiler::backend::plan::plan(&c.program);
-            let (v, fr) = rtsl_compiler::cost::within(&c.program, &plan, prof, span);
-            part.push_str(&format!("this expression ≈ vertex {v}, fragment {fr}; "));
+            let (v, fr) = c.cost.within(span);
+            let approx = if prof.has_back_end() { "" } else { "≈ " };
+            part.push_str(&format!("this expression {approx}vertex {v}, fragment {fr}; "));
         }
         if let Some(l) = c.cost.lines.iter().find(|l| l.line == line && l.file == path) {
             part.push_str(&format!(
@@ -86,7 +86,7 @@ fn declaration(cx: &Ctx, offset: usize) -> Option<Hover> {
     let a = cx.a;
     let (sym, span) = symbol_at(a, offset)?;
     let freq = a.freq.entries.iter().filter(|en| en.span == span).filter_map(|en| en.freq).reduce(|x, y| x.join(y));
-    let per = |what: String, ty: Option<rtsl_compiler::types::Type>| match freq {
+    let per = |what: String, ty: Option<rtsl_compiler::ir::types::Type>| match freq {
         Some(f) => {
             format!("{what}: `{}` · computed per **{}**, in {}", ty.map_or("?", |t| t.name()), freq_text(f), stage(f))
         }
@@ -162,10 +162,10 @@ pub fn hover(cx: &Ctx, offset: usize) -> Option<Hover> {
         },
         ExprKind::Call { .. } => match a.sema.callee(e) {
             Some(Callee::Builtin(b)) => {
-                lines.push(format!("built-in `{}`: {}", b.name, b.doc));
+                lines.push(format!("built-in `{}`: {}", b.name(), b.doc()));
                 lines.push(format!(
                     "signatures: {}",
-                    b.sigs.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", ")
+                    b.def().sigs.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", ")
                 ));
             }
             Some(Callee::User(f)) => lines.push(format!("function `{}`", signature_text(a.ast.function(f)))),

@@ -85,7 +85,7 @@ pub fn symbol_at(a: &Analysis, offset: usize) -> Option<(Symbol, Span)> {
                 ExprKind::Call { callee, .. } if within(callee.span, offset) => {
                     let sym = match a.sema.callee(eid)? {
                         Callee::User(g) => Symbol::Function(a.ast.function(g).name.name.clone()),
-                        Callee::Builtin(b) => Symbol::Builtin(b.name),
+                        Callee::Builtin(b) => Symbol::Builtin(b.name()),
                     };
                     return Some((sym, callee.span));
                 }
@@ -155,7 +155,7 @@ pub fn occurrences(a: &Analysis, sym: &Symbol) -> Vec<(Span, Role)> {
             for (i, e) in a.ast.exprs.iter().enumerate() {
                 if let ExprKind::Call { callee, .. } = &e.kind {
                     let eid = rtsl_compiler::syntax::ast::ExprId(i as u32);
-                    if matches!(a.sema.callee(eid), Some(Callee::Builtin(b)) if b.name == *name) {
+                    if matches!(a.sema.callee(eid), Some(Callee::Builtin(b)) if b.name() == *name) {
                         out.push((callee.span, Role::Read));
                     }
                 }
@@ -264,8 +264,8 @@ pub fn invalid_name(name: &str) -> Option<String> {
     if rtsl_compiler::syntax::KEYWORDS.contains(&name) {
         return Some(format!("`{name}` is a keyword"));
     }
-    if rtsl_compiler::builtins::BUILTINS.iter().any(|b| b.name == name)
-        || rtsl_compiler::predefined::PREDEFINED.iter().any(|p| p.name == name)
+    if rtsl_compiler::ir::builtin::BUILTINS.iter().any(|b| b.name == name)
+        || rtsl_compiler::ir::predefined::PREDEFINED.iter().any(|p| p.name == name)
     {
         return Some(format!("`{name}` is the name of a built-in"));
     }

@@ -66,7 +66,7 @@ pub fn signature_help(cx: &Ctx, offset: usize) -> Option<SignatureHelp> {
     let text = &cx.a.sources.get(cx.a.root).text;
     let (name, arg) = call_at(text, offset)?;
     let mut sigs = Vec::new();
-    if let Some(b) = rtsl_compiler::builtins::BUILTINS.iter().find(|b| b.name == name) {
+    if let Some(b) = rtsl_compiler::ir::builtin::BUILTINS.iter().find(|b| b.name == name) {
         for s in b.sigs {
             let (params, ret) = s.split_once(" -> ").unwrap_or((s, "?"));
             let params = params.trim_start_matches('(').trim_end_matches(')');
