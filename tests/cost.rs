@@ -7,7 +7,8 @@ use std::process::Command;
 use rtsl_compiler::backend::plan::plan;
 use rtsl_compiler::backend::{emit, Target};
 use rtsl_compiler::binding::{parse_light, resolve};
-use rtsl_compiler::backend::cost::{estimate, limits, profile, profile_names, Cost};
+use rtsl_compiler::backend::cost::{estimate, measure, profile, profile_names, Cost};
+use rtsl_compiler::review::limits;
 use rtsl_compiler::lower::LightBinding;
 use rtsl_compiler::Analysis;
 use rtsl_tests::{analyze_repo_file, CORPUS};
@@ -29,8 +30,8 @@ fn flame_on_nv30_against_the_chapters_122() {
     assert_eq!(c.vertex.interpolants, 2, "u and v");
     // The program the NV back end actually emits (what `rtsl cost` reports).
     let p = a.lower(a.select_shader(None).unwrap(), &[LightBinding::default_light()]).unwrap();
-    let mut emitted = c.clone();
-    rtsl_compiler::backend::cost::use_emitted(&mut emitted, &p, &plan(&p)).unwrap();
+    let (emitted, not_emitted) = measure(&p, &profile("nv30").unwrap(), &a.sources);
+    assert_eq!(not_emitted, None);
     let e = emitted.fragment.instructions;
     println!("flame !!FP1.0 emitted: {e} instructions (NVIDIA 2002: 122; ratio {:.2})", e as f64 / 122.0);
     assert_eq!(emitted.fragment.tex, 11);
@@ -76,8 +77,8 @@ fn anisotropic_shaders_cost_the_same_on_every_profile() {
     for prof in ["nv30", "arb"] {
         let emitted = |a: &Analysis, lights: &[LightBinding]| {
             let p = a.lower(a.select_shader(None).unwrap(), lights).unwrap();
-            let mut c = estimate(&p, &plan(&p), &profile(prof).unwrap(), &a.sources);
-            rtsl_compiler::backend::cost::use_emitted(&mut c, &p, &plan(&p)).unwrap();
+            let (c, not_emitted) = measure(&p, &profile(prof).unwrap(), &a.sources);
+            assert_eq!(not_emitted, None, "{prof}");
             c
         };
         let (c1, c2) = (emitted(&a1, &[LightBinding::default_light()]), emitted(&a2, &l2));

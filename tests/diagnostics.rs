@@ -884,8 +884,9 @@ surface shader float4 shade(float4 c) {
             "arb",
         ),
         expect: &[Expect {
-            notes: &["largest contributors: line 3 (49)"],
-            ..d(Code::LimitProfile, "1:23-1:27", "the fragment program needs 49 ALU instructions; `arb` allows 48")
+            // The emitted program: 49 MULs, and 4 MOVs that pack the result.
+            notes: &["largest contributors: line 3 (49), line 4 (4)"],
+            ..d(Code::LimitProfile, "1:23-1:27", "the fragment program needs 53 ALU instructions; `arb` allows 48")
         }],
     },
     Case {
@@ -1255,8 +1256,7 @@ fn run(src: &Src) -> Analysis {
             let shader = a.select_shader(None).expect("a surface shader");
             let p = a.lower(shader, &[rtsl_compiler::lower::LightBinding::default_light()]).expect("lowers");
             let prof = rtsl_compiler::backend::cost::profile(prof).expect("profile");
-            let plan = rtsl_compiler::backend::plan::plan(&p);
-            let cost = rtsl_compiler::backend::cost::estimate(&p, &plan, &prof, &a.sources);
+            let (cost, _) = rtsl_compiler::backend::cost::measure(&p, &prof, &a.sources);
             let span = a.ast.function(shader).name.span;
             a.diagnostics.extend(rtsl_compiler::review::limits(&cost, &prof, span));
             return a;
@@ -1266,7 +1266,7 @@ fn run(src: &Src) -> Analysis {
             let shader = a.select_shader(None).expect("a surface shader");
             let p = a.lower(shader, &[rtsl_compiler::lower::LightBinding::default_light()]).expect("lowers");
             let prof = rtsl_compiler::backend::cost::profile("nv30").expect("profile");
-            let cost = rtsl_compiler::backend::cost::estimate(&p, &rtsl_compiler::backend::plan::plan(&p), &prof, &a.sources);
+            let (cost, _) = rtsl_compiler::backend::cost::measure(&p, &prof, &a.sources);
             let budget = rtsl_compiler::review::parse_budget(spec).expect("budget");
             let f = a.ast.function(shader);
             let found = rtsl_compiler::review::check_budgets(&cost, &[budget], &f.name.name, f.name.span);
@@ -1282,7 +1282,8 @@ fn run(src: &Src) -> Analysis {
             let mut a = analyze_str(t);
             let shader = a.select_shader(None).expect("a surface shader");
             let light = rtsl_compiler::lower::LightBinding::default_light();
-            let warnings = a.lower(shader, &[light]).expect("lowers").warnings;
+            let p = a.lower(shader, &[light]).expect("lowers");
+            let warnings = rtsl_compiler::lower::dead_parameters(&a, shader, &p);
             a.diagnostics.extend(warnings);
             return a;
         }

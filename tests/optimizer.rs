@@ -11,7 +11,7 @@ use rtsl_compiler::ir::numerics::value::{construct, Value};
 use rtsl_compiler::ir::numerics::Precision;
 use rtsl_compiler::lower::{build_with, LightBinding, Passes};
 use rtsl_compiler::ir::eval::{color, Inputs};
-use rtsl_compiler::ir::{Input, Op, Program};
+use rtsl_compiler::ir::{Input, Op, Predefined, Program};
 use rtsl_compiler::ir::types::Type;
 use rtsl_compiler::Analysis;
 use rtsl_tests::{analyze_repo_file, CORPUS};
@@ -55,11 +55,7 @@ fn texture_dim(p: &Program, param: usize) -> TexDim {
         if let Op::Call(f, args) = &n.op {
             if let Some(Op::Input(Input::Param { index, .. })) = args.first().map(|h| &p.node(*h).op) {
                 if *index == param {
-                    return match *f {
-                        "texture3d" => TexDim::D3,
-                        "texturecube" => TexDim::Cube,
-                        _ => TexDim::D2,
-                    };
+                    return f.tex().unwrap_or(TexDim::D2);
                 }
             }
         }
@@ -87,7 +83,7 @@ fn inputs(p: &Program, seed: u64) -> (Inputs, Vec<(Texture, Sampler)>) {
     }
     for n in &p.nodes {
         if let Op::Input(Input::Predefined(name)) = &n.op {
-            inp.predefined.insert(name, rng.value(n.ty));
+            inp.predefined.insert(*name, rng.value(n.ty));
         }
     }
     for (l, light) in p.lights.iter().enumerate() {
@@ -192,8 +188,8 @@ mod pipeline {
             Precision::F64,
         )
         .unwrap();
-        inp.predefined.insert("__mvp", identity);
-        inp.predefined.insert("__position", Value::vector(&[0.0, 0.0, 0.0, w]).unwrap());
+        inp.predefined.insert(Predefined::ApiMvp, identity);
+        inp.predefined.insert(Predefined::ApiPosition, Value::vector(&[0.0, 0.0, 0.0, w]).unwrap());
         inp
     }
 

@@ -256,10 +256,11 @@ fn hover_explains_frequency_stage_and_cost() {
     assert!(h.contains("the default for a `float4` parameter of a surface shader"), "{h}");
     let h = hover(&mut c, &fu, &flame, "fastspline(float", 0);
     assert!(h.starts_with("function `fastspline(float) -> float`"), "{h}");
-    // A computation: its own share of the program, and its line's.
+    // A computation: its own share of the emitted program (one ADD), and its
+    // line's (the ADD and the three MOVs that pack `T`).
     let h = hover(&mut c, &fu, &flame, "+framediff", 0);
     assert!(h.contains("`float` · computed per **fragment**"), "{h}");
-    assert!(h.contains("**Cost** (nv30): `flame`: this expression ≈ vertex 0, fragment 1; line 71:"), "{h}");
+    assert!(h.contains("**Cost** (nv30): `flame`: this expression vertex 0, fragment 1; line 71: vertex 0 of 6, fragment 4 of 140"), "{h}");
     // A built-in call: documentation and signatures.
     let h = hover(&mut c, &fu, &flame, "texture(noisetex", 0);
     assert!(h.contains("built-in `texture`") && h.contains("`(texref, float2) -> float4`"), "{h}");
