@@ -1,8 +1,6 @@
 //! Every corpus shader through every back end, validated by the peer
 //! tools: naga for WGSL, glslangValidator for GLSL.
 
-use std::process::Command;
-
 use std::path::{Path, PathBuf};
 
 use rtsl_compiler::backend::{emit, Target};
@@ -11,35 +9,8 @@ use rtsl_compiler::lower::LightBinding;
 use rtsl_compiler::ir::{Op, Program};
 use rtsl_compiler::syntax::ast::Level;
 use rtsl_compiler::{analyze, Analysis, Options};
+use rtsl_tests::peers::{validate_glsl, validate_wgsl};
 use rtsl_tests::{analyze_repo_file, root, RepoLoader, CORPUS};
-
-fn validate_wgsl(name: &str, src: &str) {
-    let module = naga::front::wgsl::parse_str(src)
-        .unwrap_or_else(|e| panic!("{name}: WGSL does not parse:\n{}\n{src}", e.emit_to_string(src)));
-    let mut v = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all());
-    if let Err(e) = v.validate(&module) {
-        panic!("{name}: WGSL does not validate:\n{}\n{src}", e.emit_to_string(src));
-    }
-}
-
-fn validate_glsl(name: &str, stage: &str, src: &str) {
-    let dir = std::env::temp_dir().join(format!("rtsl-glsl-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(format!("{name}.{stage}"));
-    std::fs::write(&path, src).unwrap();
-    let out = Command::new("glslangValidator")
-        .arg("-V")
-        .arg(&path)
-        .arg("-o")
-        .arg(dir.join(format!("{name}.{stage}.spv")))
-        .output()
-        .expect("glslangValidator must be installed (scripts/test.sh installs glslang-tools)");
-    assert!(
-        out.status.success(),
-        "{name}.{stage}: glslangValidator failed:\n{}\n{src}",
-        String::from_utf8_lossy(&out.stdout)
-    );
-}
 
 #[test]
 fn corpus_compiles_to_valid_wgsl_and_glsl() {

@@ -1,5 +1,7 @@
 //! Shared helpers for the cross-crate tests.
 
+pub mod peers;
+
 use std::path::{Path, PathBuf};
 
 use rtsl_compiler::{analyze, Analysis, FsLoader, Loader, Options};

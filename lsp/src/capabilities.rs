@@ -78,7 +78,7 @@ pub fn server(enc: Encoding, pull: bool) -> ServerCapabilities {
             file_operations: None,
         }),
         experimental: Some(serde_json::json!({
-            "rtsl": {"requests": ["rtsl/compiled", "rtsl/cost", "rtsl/frequencies"]}
+            "rtsl": {"requests": crate::features::extensions::Request::ALL.map(|r| r.method())}
         })),
         ..ServerCapabilities::default()
     }

@@ -234,7 +234,7 @@ pub fn request(state: &State, req: &Request) -> Reply {
                 },
             ))))
         }
-        "rtsl/compiled" | "rtsl/cost" | "rtsl/frequencies" => {
+        m if extensions::Request::from_method(m).is_some() => {
             let p: Value = req.params.clone();
             let uri: Uri = p
                 .pointer("/textDocument/uri")
@@ -243,12 +243,9 @@ pub fn request(state: &State, req: &Request) -> Reply {
                 .ok_or((ErrorCode::InvalidParams, "missing textDocument.uri".to_string()))?;
             let shader = p.get("shader").and_then(Value::as_str);
             let target = p.get("target").and_then(Value::as_str).unwrap_or("wgsl");
+            let request = extensions::Request::from_method(m).ok_or_else(|| failed(format!("no request {m}")))?;
             let r = state
-                .with(&uri, |cx| match req.method.as_str() {
-                    "rtsl/compiled" => extensions::compiled(cx, target, shader),
-                    "rtsl/cost" => extensions::cost(cx, shader),
-                    _ => extensions::frequencies(cx, shader),
-                })
+                .with(&uri, |cx| request.answer(cx, target, shader))
                 .ok_or_else(|| failed("the document is not open".to_string()))?;
             r.map_err(failed)
         }

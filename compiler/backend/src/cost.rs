@@ -49,6 +49,10 @@ pub struct Profile {
     /// `<`...; `mul` for `*`, `not` for `!`), `matrix_vector`, or `default`
     /// for the rest. Checked against the built-in table when loaded.
     pub cost: HashMap<String, u32>,
+    /// Instructions per built-in, indexed by [`Builtin`]: `cost` resolved
+    /// against the table once, when the profile is loaded.
+    #[serde(skip)]
+    builtin_costs: Vec<u32>,
 }
 
 const PROFILES: &[(&str, &str)] = &[
@@ -64,7 +68,9 @@ pub fn profile_names() -> Vec<&'static str> {
 
 pub fn profile(name: &str) -> Option<Profile> {
     let (_, text) = PROFILES.iter().find(|(n, _)| *n == name)?;
-    toml::from_str(text).ok()
+    let mut p: Profile = toml::from_str(text).ok()?;
+    p.builtin_costs = Builtin::all().map(|b| p.op_cost(b.name())).collect();
+    Some(p)
 }
 
 /// Keys a profile's `[cost]` table may have besides built-in names.
@@ -192,7 +198,7 @@ fn node_cost(p: &Program, prof: &Profile, h: Handle, fused: &[bool]) -> (u32, u3
                 let projective = *b != Builtin::TextureCube && args.get(1).map(|c| p.node(*c).ty) == Some(Type::Float(4));
                 (u32::from(projective && !prof.vec4()), 1)
             }
-            CostClass::Alu => (prof.op_cost(b.name()), 0),
+            CostClass::Alu => (prof.builtin_costs.get(*b as usize).copied().unwrap_or(1), 0),
         },
     }
 }

@@ -8,6 +8,40 @@ use serde_json::{json, Value};
 
 use super::Ctx;
 
+/// The server's own requests, advertised under the `rtsl` experimental
+/// capability and documented one section each in docs/lsp-extensions.md.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Request {
+    Compiled,
+    Cost,
+    Frequencies,
+}
+
+impl Request {
+    pub const ALL: [Request; 3] = [Request::Compiled, Request::Cost, Request::Frequencies];
+
+    pub fn method(self) -> &'static str {
+        match self {
+            Request::Compiled => "rtsl/compiled",
+            Request::Cost => "rtsl/cost",
+            Request::Frequencies => "rtsl/frequencies",
+        }
+    }
+
+    pub fn from_method(m: &str) -> Option<Request> {
+        Request::ALL.into_iter().find(|r| r.method() == m)
+    }
+
+    /// Answers the request for the document of `cx`.
+    pub fn answer(self, cx: &Ctx, target: &str, shader: Option<&str>) -> Result<Value, String> {
+        match self {
+            Request::Compiled => compiled(cx, target, shader),
+            Request::Cost => cost(cx, shader),
+            Request::Frequencies => frequencies(cx, shader),
+        }
+    }
+}
+
 #[derive(Serialize)]
 #[serde(rename_all = "camelCase")]
 struct MapEntry {
@@ -55,7 +89,7 @@ fn shader_costs(cx: &Ctx, shader: Option<&str>) -> Result<Vec<std::rc::Rc<crate:
     Ok(all)
 }
 
-pub fn compiled(cx: &Ctx, target: &str, shader: Option<&str>) -> Result<Value, String> {
+fn compiled(cx: &Ctx, target: &str, shader: Option<&str>) -> Result<Value, String> {
     let t = Artifact::from_name(target).ok_or_else(|| {
         let names: Vec<&str> = Artifact::ALL.iter().map(|a| a.name()).collect();
         format!("unknown target `{target}`; targets: {}", names.join(", "))
@@ -71,13 +105,29 @@ pub fn compiled(cx: &Ctx, target: &str, shader: Option<&str>) -> Result<Value, S
     Ok(json!({ "shaders": shaders }))
 }
 
-pub fn cost(cx: &Ctx, shader: Option<&str>) -> Result<Value, String> {
+fn cost(cx: &Ctx, shader: Option<&str>) -> Result<Value, String> {
     let list: Vec<Value> =
         shader_costs(cx, shader)?.iter().map(|c| json!({"shader": c.program.shader, "cost": c.cost})).collect();
     Ok(json!({ "profile": cx.s.config.profile, "shaders": list }))
 }
 
-pub fn frequencies(cx: &Ctx, shader: Option<&str>) -> Result<Value, String> {
+fn frequencies(cx: &Ctx, shader: Option<&str>) -> Result<Value, String> {
     let s = cx.a.select_shader(shader)?;
     serde_json::to_value(rtsl_compiler::freqmap::build(cx.a, s)).map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Request;
+
+    #[test]
+    fn every_request_is_documented_and_every_documented_one_exists() {
+        let doc = include_str!("../../../docs/lsp-extensions.md");
+        let documented: Vec<&str> = doc
+            .lines()
+            .filter_map(|l| l.strip_prefix("## `rtsl/")?.strip_suffix('`'))
+            .collect();
+        let served: Vec<&str> = Request::ALL.iter().map(|r| &r.method()["rtsl/".len()..]).collect();
+        assert_eq!(documented, served, "docs/lsp-extensions.md sections vs the server's requests");
+    }
 }

@@ -419,7 +419,7 @@ pub fn unary(op: UnaryOp, a: &Value, p: Precision) -> Result<Value, EvalError> {
 /// With no lights the result is the zero of `ty`. A value of another type,
 /// or a `ty` that cannot be added, is [`EvalError::Signature`].
 pub fn integrate(per_light: &[Value], ty: Type, p: Precision) -> Result<Value, EvalError> {
-    let bad = || EvalError::Signature { name: "integrate", args: per_light.iter().map(Value::ty).collect() };
+    let bad = || EvalError::Signature { builtin: Builtin::Integrate, args: per_light.iter().map(Value::ty).collect() };
     let zero = Value::zero(ty).ok_or_else(bad)?;
     let Some((first, rest)) = per_light.split_first() else { return Ok(zero) };
     if per_light.iter().any(|v| v.ty() != ty.arith()) {
@@ -499,13 +499,12 @@ pub fn call(
     textures: &dyn TextureSource,
     frag: &FragmentInputs,
 ) -> Result<Value, EvalError> {
-    let name = b.name();
     if b == Builtin::Integrate {
         let first = args.first().ok_or(EvalError::NoLights)?;
         return integrate(args, first.ty(), p);
     }
     let tys: Vec<Type> = args.iter().map(Value::ty).collect();
-    let bad = || EvalError::Signature { name, args: tys.clone() };
+    let bad = || EvalError::Signature { builtin: b, args: tys.clone() };
     let ret = b.result(&tys).ok_or_else(bad)?;
     let a: Vec<Value> = args.iter().map(|v| v.rounded(p)).collect();
     let n = ret.float_size().unwrap_or(1) as usize;

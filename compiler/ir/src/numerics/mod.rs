@@ -29,7 +29,7 @@ pub use precision::{round, Precision};
 pub use texture::{Filter, NoTextures, Sampler, Texture, TextureSource, Wrap};
 pub use value::{coerce, construct, index, Matrix, Value, Vector};
 
-use crate::builtin::TexDim;
+use crate::builtin::{Builtin, TexDim};
 use crate::types::Type;
 
 /// Why an operation could not be evaluated. With a well-typed program only
@@ -40,7 +40,7 @@ pub enum EvalError {
     /// A program input (or node) without a value.
     Unbound(String),
     /// No signature of the built-in accepts arguments of these types.
-    Signature { name: &'static str, args: Vec<Type> },
+    Signature { builtin: Builtin, args: Vec<Type> },
     /// The operator does not apply to these operand types.
     Operator { op: &'static str, operands: Vec<Type> },
     /// A component index that is not a whole number in range (or a base
@@ -70,8 +70,8 @@ impl std::fmt::Display for EvalError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             EvalError::Unbound(what) => write!(f, "no value for {what}"),
-            EvalError::Signature { name, args } => {
-                write!(f, "no signature of `{name}` takes ({})", type_list(args))
+            EvalError::Signature { builtin, args } => {
+                write!(f, "no signature of `{builtin}` takes ({})", type_list(args))
             }
             EvalError::Operator { op, operands } => {
                 write!(f, "cannot apply `{op}` to ({})", type_list(operands))
