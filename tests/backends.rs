@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 
 use rtsl_compiler::backend::{emit, Target};
 use rtsl_compiler::binding::{parse_light, resolve};
-use rtsl_compiler::lower::LightBinding;
 use rtsl_compiler::ir::{Op, Program};
+use rtsl_compiler::lower::LightBinding;
 use rtsl_compiler::syntax::ast::Level;
 use rtsl_compiler::{analyze, Analysis, Options};
 use rtsl_tests::peers::{validate_glsl, validate_wgsl};

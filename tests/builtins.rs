@@ -15,7 +15,9 @@ use rtsl_compiler::backend::{emit, Error, ErrorKind, Target};
 use rtsl_compiler::ir::builtin::{FreqRule, Pat, BUILTINS};
 use rtsl_compiler::ir::{Builtin, Level, Op, Type};
 use rtsl_compiler::lower::LightBinding;
-use rtsl_tests::peers::{gl, glsl_check_all, validate_wgsl, GL_FRAGMENT_PROGRAM_ARB, GL_VERTEX_PROGRAM_ARB, MESA_PACKAGES};
+use rtsl_tests::peers::{
+    gl, glsl_check_all, validate_wgsl, GL_FRAGMENT_PROGRAM_ARB, GL_VERTEX_PROGRAM_ARB, MESA_PACKAGES,
+};
 
 /// The concrete argument lists a signature stands for: every `floatN`
 /// size with all sizes equal, plus each `floatN|float` parameter alone as a
@@ -64,9 +66,12 @@ fn value(ty: Type, base: &str, k: usize) -> String {
         Type::Float(1) => c(0),
         Type::Float(n) => format!("{{{}}}", vector(n as usize)),
         Type::Bool => format!("{} < {}", c(0), c(1)),
-        Type::Matrix3 => format!("{{{{{}}}, {{{}, {}, {}}}, {{{}, {}, {}}}}}", vector(3), c(1), c(2), c(3), c(2), c(3), c(0)),
+        Type::Matrix3 => {
+            format!("{{{{{}}}, {{{}, {}, {}}}, {{{}, {}, {}}}}}", vector(3), c(1), c(2), c(3), c(2), c(3), c(0))
+        }
         Type::Matrix4 => {
-            let rows: Vec<String> = (0..4).map(|r| format!("{{{}}}", (0..4).map(|j| c(j + r)).collect::<Vec<_>>().join(", "))).collect();
+            let rows: Vec<String> =
+                (0..4).map(|r| format!("{{{}}}", (0..4).map(|j| c(j + r)).collect::<Vec<_>>().join(", "))).collect();
             format!("{{{}}}", rows.join(", "))
         }
         Type::Texref => "tex".into(),
@@ -197,8 +202,11 @@ fn every_builtin_signature_compiles_at_every_rate_on_every_back_end() {
                         failures.push(format!("{name}: invalid IR: {e}"));
                     }
                     let live = p.live();
-                    let at_rate =
-                        p.nodes.iter().zip(&live).any(|(n, &l)| l && n.stage == rate && matches!(&n.op, Op::Call(c, _) if *c == b));
+                    let at_rate = p
+                        .nodes
+                        .iter()
+                        .zip(&live)
+                        .any(|(n, &l)| l && n.stage == rate && matches!(&n.op, Op::Call(c, _) if *c == b));
                     if !at_rate {
                         failures.push(format!("{name}: no live `{b}` call at {} rate\n{src}", rate.as_str()));
                     }
@@ -223,7 +231,11 @@ fn every_builtin_signature_compiles_at_every_rate_on_every_back_end() {
                                     Ok(mesa) => {
                                         // Mesa 22.3 answers 0 texture indirections (see tests/arb.rs).
                                         let ours = ArbCounts {
-                                            tex_indirections: if mesa.tex_indirections == 0 { 0 } else { ours.tex_indirections },
+                                            tex_indirections: if mesa.tex_indirections == 0 {
+                                                0
+                                            } else {
+                                                ours.tex_indirections
+                                            },
                                             ..ours
                                         };
                                         if mesa != ours {

@@ -4,12 +4,12 @@
 
 use std::process::Command;
 
+use rtsl_compiler::backend::cost::{estimate, measure, profile, profile_names, Cost};
 use rtsl_compiler::backend::plan::plan;
 use rtsl_compiler::backend::{emit, Target};
 use rtsl_compiler::binding::{parse_light, resolve};
-use rtsl_compiler::backend::cost::{estimate, measure, profile, profile_names, Cost};
-use rtsl_compiler::review::limits;
 use rtsl_compiler::lower::LightBinding;
+use rtsl_compiler::review::limits;
 use rtsl_compiler::Analysis;
 use rtsl_tests::{analyze_repo_file, CORPUS};
 

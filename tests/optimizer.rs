@@ -5,14 +5,14 @@
 
 use proptest::prelude::*;
 use rtsl_compiler::ir::builtin::TexDim;
-use rtsl_compiler::ir::numerics::FragmentInputs;
+use rtsl_compiler::ir::eval::{color, Inputs};
 use rtsl_compiler::ir::numerics::texture::{Filter, Sampler, Texture, Wrap};
 use rtsl_compiler::ir::numerics::value::{construct, Value};
+use rtsl_compiler::ir::numerics::FragmentInputs;
 use rtsl_compiler::ir::numerics::Precision;
-use rtsl_compiler::lower::{build_with, LightBinding, Passes};
-use rtsl_compiler::ir::eval::{color, Inputs};
-use rtsl_compiler::ir::{Input, Op, Predefined, Program};
 use rtsl_compiler::ir::types::Type;
+use rtsl_compiler::ir::{Input, Op, Predefined, Program};
+use rtsl_compiler::lower::{build_with, LightBinding, Passes};
 use rtsl_compiler::Analysis;
 use rtsl_tests::{analyze_repo_file, CORPUS};
 
@@ -168,8 +168,8 @@ fn precisions_differ_where_they_should() {
 
 mod pipeline {
     use super::*;
-    use rtsl_compiler::ir::numerics::texture::NoTextures;
     use rtsl_compiler::ir::eval::shade_triangle;
+    use rtsl_compiler::ir::numerics::texture::NoTextures;
 
     fn program(src: &str) -> Program {
         let a = rtsl_compiler::analyze_str(src);

@@ -109,7 +109,8 @@ pub struct Gl {
     get_string: GetString,
 }
 
-pub const MESA_PACKAGES: &str = "the ARB check needs Mesa through EGL: install the Debian packages libegl1 and libgl1-mesa-dri";
+pub const MESA_PACKAGES: &str =
+    "the ARB check needs Mesa through EGL: install the Debian packages libegl1 and libgl1-mesa-dri";
 
 /// Opens libEGL, makes a surfaceless compatibility-profile context current
 /// and loads the ARB program entry points.
@@ -220,4 +221,3 @@ impl Gl {
         }
     }
 }
-

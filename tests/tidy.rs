@@ -125,3 +125,31 @@ fn language_reference_lists_every_predefined_variable_with_its_type_and_level() 
     let missing: Vec<_> = all.difference(&seen).collect();
     assert!(missing.is_empty(), "docs/language.md does not list {missing:?}");
 }
+
+/// The names in the `[dependencies]` table of a crate's manifest.
+fn dependencies(manifest: &str) -> Vec<String> {
+    let text = read(manifest);
+    let Some(start) = text.find("\n[dependencies]\n") else { return Vec::new() };
+    text[start + "\n[dependencies]\n".len()..]
+        .lines()
+        .take_while(|l| !l.starts_with('['))
+        .filter(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        .map(|l| l.split(['=', '.']).next().unwrap_or("").trim().to_string())
+        .collect()
+}
+
+/// The layering ARCHITECTURE.md describes, held by the manifests: the IR
+/// depends on nothing; the back ends on the IR and serialisation only;
+/// only the language server speaks the protocol.
+#[test]
+fn crates_keep_their_layers() {
+    assert_eq!(dependencies("compiler/ir/Cargo.toml"), Vec::<String>::new(), "rtsl-ir depends on nothing");
+    let backend = dependencies("compiler/backend/Cargo.toml");
+    assert_eq!(backend, ["rtsl-ir", "serde", "serde_json", "toml"], "rtsl-backend's dependencies");
+    for manifest in ["compiler/Cargo.toml", "cli/Cargo.toml", "grammar/Cargo.toml"] {
+        let deps = dependencies(manifest);
+        assert!(!deps.iter().any(|d| d.starts_with("lsp-")), "{manifest}: only lsp/ speaks the protocol ({deps:?})");
+    }
+    let lsp = dependencies("lsp/Cargo.toml");
+    assert!(!lsp.iter().any(|d| d.starts_with("tree-sitter")), "lsp/ reparses through the compiler's handle");
+}

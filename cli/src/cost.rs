@@ -34,10 +34,7 @@ pub struct CostArgs {
 }
 
 /// Cost of a file under the command's bindings.
-fn cost_file(
-    bind: &BindArgs,
-    prof: &Profile,
-) -> Result<(rtsl_compiler::Analysis, ir::Program, Cost), ExitCode> {
+fn cost_file(bind: &BindArgs, prof: &Profile) -> Result<(rtsl_compiler::Analysis, ir::Program, Cost), ExitCode> {
     let (a, program) = prepare(bind)?;
     // The counts of the emitted programs where the profile has a back end.
     let (cost, not_emitted) = measure(&program, prof, &a.sources);
@@ -69,9 +66,8 @@ fn marginal(
                 .into_iter()
                 .find(|&f| a.ast.function(f).name.name == *name)
         });
-        let c = |ls: &[LightBinding]| {
-            a.lower_with(shader, ls, deformation).ok().map(|p| measure(&p, prof, &a.sources).0)
-        };
+        let c =
+            |ls: &[LightBinding]| a.lower_with(shader, ls, deformation).ok().map(|p| measure(&p, prof, &a.sources).0);
         let (Some(cw), Some(co)) = (if lights.len() > 1 { Some(base.clone()) } else { c(&with) }, c(&without)) else {
             continue;
         };

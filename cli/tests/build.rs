@@ -158,6 +158,27 @@ fn cost_reports_per_stage_and_limits() {
     assert_eq!(o.status.code(), Some(2));
 }
 
+/// One cost truth: on every profile, each stage's per-line figures sum to
+/// its instruction count (for nv30 and arb, those of the emitted programs).
+#[test]
+fn cost_lines_sum_to_each_stages_instructions() {
+    for stem in ["anisotropic1", "anisotropic2", "applytexture", "flame", "volume"] {
+        for prof in ["nv30", "arb", "modern"] {
+            let file = format!("examples/{stem}.rtsl");
+            let o = rtsl(&["cost", &file, "--profile", prof, "--format", "json"]);
+            let v: serde_json::Value = serde_json::from_slice(&o.stdout)
+                .unwrap_or_else(|e| panic!("{stem} {prof}: {e}: {}", String::from_utf8_lossy(&o.stderr)));
+            assert!(!String::from_utf8_lossy(&o.stderr).contains("not emitted"), "{stem} {prof}: estimate only");
+            let lines = v["cost"]["lines"].as_array().unwrap();
+            for stage in ["vertex", "fragment"] {
+                let sum: u64 = lines.iter().map(|l| l[stage].as_u64().unwrap()).sum();
+                let total = v["cost"][stage]["instructions"].as_u64().unwrap();
+                assert_eq!(sum, total, "{stem} on {prof}: {stage} lines sum to {sum}, the stage has {total}");
+            }
+        }
+    }
+}
+
 #[test]
 fn budgets_from_flags_and_the_project_file() {
     let o = rtsl(&["check", "examples/flame.rtsl", "--budget", "fragment.instructions=50"]);

@@ -260,7 +260,12 @@ fn hover_explains_frequency_stage_and_cost() {
     // line's (the ADD and the three MOVs that pack `T`).
     let h = hover(&mut c, &fu, &flame, "+framediff", 0);
     assert!(h.contains("`float` · computed per **fragment**"), "{h}");
-    assert!(h.contains("**Cost** (nv30): `flame`: this expression vertex 0, fragment 1; line 71: vertex 0 of 6, fragment 4 of 140"), "{h}");
+    assert!(
+        h.contains(
+            "**Cost** (nv30): `flame`: this expression vertex 0, fragment 1; line 71: vertex 0 of 6, fragment 4 of 140"
+        ),
+        "{h}"
+    );
     // A built-in call: documentation and signatures.
     let h = hover(&mut c, &fu, &flame, "texture(noisetex", 0);
     assert!(h.contains("built-in `texture`") && h.contains("`(texref, float2) -> float4`"), "{h}");

@@ -12,8 +12,8 @@ use crate::lower::LightBinding;
 use crate::source::{FileId, Span};
 use crate::suggest::{self, Candidate};
 use crate::syntax::ast::{FnId, FnKind};
-use rtsl_ir::types::Type;
 use crate::Analysis;
+use rtsl_ir::types::Type;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct LightSpec {

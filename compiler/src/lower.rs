@@ -543,9 +543,7 @@ impl Builder<'_> {
                         }
                         None => V::One(self.constant(vec![0.0], span)),
                     },
-                    Some(Callee::Builtin(bi)) => {
-                        self.map(&vs, &mut |b, h| b.mk(Op::Call(bi, h.to_vec()), ty, span))
-                    }
+                    Some(Callee::Builtin(bi)) => self.map(&vs, &mut |b, h| b.mk(Op::Call(bi, h.to_vec()), ty, span)),
                     None => V::One(self.constant(vec![0.0], span)),
                 }
             }

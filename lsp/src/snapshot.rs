@@ -8,8 +8,8 @@ use std::path::Path;
 use std::rc::Rc;
 
 use rtsl_compiler::backend::cost::{Cost, Profile};
-use rtsl_compiler::lower::LightBinding;
 use rtsl_compiler::ir::Program;
+use rtsl_compiler::lower::LightBinding;
 use rtsl_compiler::project::{self, Config};
 use rtsl_compiler::syntax::ast::FnId;
 use rtsl_compiler::{Analysis, Diagnostic, Loader};

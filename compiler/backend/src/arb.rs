@@ -263,7 +263,10 @@ impl Stage<'_> {
             Op::Bool(b) => self.scalar(if *b { 1.0 } else { 0.0 }),
             Op::Promote(a) => self.src(*a)?,
             _ if n.ty.matrix_size().is_some() => {
-                return Err(Error::unsupported(format!("matrix value `{}` used as a whole in a GPU stage", self.name(h))))
+                return Err(Error::unsupported(format!(
+                    "matrix value `{}` used as a whole in a GPU stage",
+                    self.name(h)
+                )))
             }
             _ if n.stage <= Level::PrimitiveGroup => match self.slots.get(&h) {
                 Some(k) => rep(Src::named(format!("program.local[{k}]"))),
@@ -499,7 +502,13 @@ impl Stage<'_> {
                 }
             }
             Op::Call(f, args) => self.call(*f, args, d, size, h)?,
-            _ => return Err(Error::internal(format!("unsupported node `{}` in the {} stage", self.name(h), self.stage.as_str()))),
+            _ => {
+                return Err(Error::internal(format!(
+                    "unsupported node `{}` in the {} stage",
+                    self.name(h),
+                    self.stage.as_str()
+                )))
+            }
         }
         let s = Src::temp(d);
         self.vals.insert(h, if size == 1 { s.comp(0) } else { s });

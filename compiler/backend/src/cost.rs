@@ -74,7 +74,8 @@ pub fn profile(name: &str) -> Option<Profile> {
 }
 
 /// Keys a profile's `[cost]` table may have besides built-in names.
-const OPERATION_KEYS: &[&str] = &["default", "matrix_vector", "mul", "not", "+", "-", "/", "<", "<=", ">", ">=", "==", "!=", "&&", "||"];
+const OPERATION_KEYS: &[&str] =
+    &["default", "matrix_vector", "mul", "not", "+", "-", "/", "<", "<=", ">", ">=", "==", "!=", "&&", "||"];
 
 impl Profile {
     /// `[cost]` keys that name no built-in and no operation (a typo would
@@ -152,10 +153,7 @@ impl Cost {
     /// `span`: an expression's share (a subexpression shared by several is
     /// counted where it is first written).
     pub fn within(&self, span: Span) -> (u32, u32) {
-        self.spans
-            .iter()
-            .filter(|s| span.contains(s.span))
-            .fold((0, 0), |(v, f), s| (v + s.vertex, f + s.fragment))
+        self.spans.iter().filter(|s| span.contains(s.span)).fold((0, 0), |(v, f), s| (v + s.vertex, f + s.fragment))
     }
 }
 
@@ -195,7 +193,8 @@ fn node_cost(p: &Program, prof: &Profile, h: Handle, fused: &[bool]) -> (u32, u3
             // A projective (float4) coordinate is divided by q: free in the
             // vec4 profiles' TXP, one division on a scalar machine.
             CostClass::Texture => {
-                let projective = *b != Builtin::TextureCube && args.get(1).map(|c| p.node(*c).ty) == Some(Type::Float(4));
+                let projective =
+                    *b != Builtin::TextureCube && args.get(1).map(|c| p.node(*c).ty) == Some(Type::Float(4));
                 (u32::from(projective && !prof.vec4()), 1)
             }
             CostClass::Alu => (prof.builtin_costs.get(*b as usize).copied().unwrap_or(1), 0),

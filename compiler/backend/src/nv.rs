@@ -44,8 +44,8 @@
 //! ALU opcode except pack/unpack).
 
 use std::collections::{BTreeSet, HashSet};
-use std::sync::OnceLock;
 use std::fmt::Write;
+use std::sync::OnceLock;
 
 use rtsl_ir::{Level, Program, Span};
 
@@ -250,7 +250,11 @@ fn nv_reg(r: &Reg, fp: bool, locals: u32) -> Result<String, Error> {
             } else if locals + i < lim().vp_params {
                 Ok(format!("c[{}]", locals + i))
             } else {
-                Err(Error::over_limit(format!("constant c[{}]: VP2 has {} parameter registers", locals + i, lim().vp_params)))
+                Err(Error::over_limit(format!(
+                    "constant c[{}]: VP2 has {} parameter registers",
+                    locals + i,
+                    lim().vp_params
+                )))
             }
         }
     }
@@ -291,7 +295,10 @@ fn line(i: &Inst, fp: bool, locals: u32) -> Result<String, Error> {
     }
     if let Some((unit, target)) = i.tex {
         if unit >= lim().fp_tex_units as usize {
-            return Err(Error::over_limit(format!("texture unit {unit}: NV_fragment_program has {}", lim().fp_tex_units)));
+            return Err(Error::over_limit(format!(
+                "texture unit {unit}: NV_fragment_program has {}",
+                lim().fp_tex_units
+            )));
         }
         write!(l, ", TEX{unit}, {target}").ok();
     }
@@ -670,7 +677,8 @@ impl Checker {
         let inside = |p: &str| reg.strip_prefix(p).and_then(|r| r.strip_suffix(']'));
         if self.fp {
             if let Some(a) = inside("f[") {
-                let ok = ["WPOS", "COL0", "COL1", "FOGC"].contains(&a) || numbered(a, "TEX", lim().tex_coords).is_some();
+                let ok =
+                    ["WPOS", "COL0", "COL1", "FOGC"].contains(&a) || numbered(a, "TEX", lim().tex_coords).is_some();
                 return if ok { Ok(SrcKind::Attrib(reg.into())) } else { Err(format!("bad attribute `{reg}`")) };
             }
             if let Some(a) = inside("p[") {

@@ -12,7 +12,6 @@ pub enum Context {
     Plain,
 }
 
-
 #[derive(Debug)]
 pub struct PredefinedDef {
     pub id: Predefined,

@@ -6,12 +6,12 @@ use std::collections::HashMap;
 use std::rc::Rc;
 
 use super::sema::{Callee, Res, Sema};
-use rtsl_ir::builtin::{FreqRule, TexDim};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
-use rtsl_ir::predefined::PREDEFINED;
 use crate::source::Span;
 use crate::syntax::ast::*;
+use rtsl_ir::builtin::{FreqRule, TexDim};
+use rtsl_ir::predefined::PREDEFINED;
 use rtsl_ir::types::Type;
 
 /// Inlined expression evaluations allowed per shader (`limit-inline-size`).

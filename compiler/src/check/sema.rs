@@ -4,13 +4,13 @@
 
 use std::collections::HashMap;
 
-use rtsl_ir::builtin::{self as builtins, Builtin};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
-use rtsl_ir::predefined::{self, PREDEFINED};
 use crate::source::{SourceMap, Span};
 use crate::suggest::{self, Candidate};
 use crate::syntax::ast::*;
+use rtsl_ir::builtin::{self as builtins, Builtin};
+use rtsl_ir::predefined::{self, PREDEFINED};
 use rtsl_ir::types::{binary_result, Type};
 
 /// What a name expression refers to.

@@ -123,10 +123,8 @@ mod tests {
     #[test]
     fn every_request_is_documented_and_every_documented_one_exists() {
         let doc = include_str!("../../../docs/lsp-extensions.md");
-        let documented: Vec<&str> = doc
-            .lines()
-            .filter_map(|l| l.strip_prefix("## `rtsl/")?.strip_suffix('`'))
-            .collect();
+        let documented: Vec<&str> =
+            doc.lines().filter_map(|l| l.strip_prefix("## `rtsl/")?.strip_suffix('`')).collect();
         let served: Vec<&str> = Request::ALL.iter().map(|r| &r.method()["rtsl/".len()..]).collect();
         assert_eq!(documented, served, "docs/lsp-extensions.md sections vs the server's requests");
     }
