@@ -77,10 +77,11 @@ its budget (long chains of assignments that feed earlier variables). No further
 frequency errors are reported after it.";
 
     LimitProfile = "limit-profile", Error, "A stage needs more than the hardware profile allows.",
-"The estimate for one stage (instructions, ALU or texture instructions,
-temporaries, interpolants, textures) is over the limit of the chosen profile
+"The cost of one stage (instructions, ALU or texture instructions,
+temporaries, interpolants, textures; counted on the emitted program where
+the profile has a back end) is over the limit of the chosen profile
 (`--profile nv30|arb|modern`; the limits and the specifications they come
-from are in `compiler/profiles/`). The note lists the source lines that
+from are in `compiler/backend/profiles/`). The note lists the source lines that
 contribute most. Move work to a lower frequency, or use a larger profile.";
     BudgetExceeded = "budget-exceeded", Error, "A shader is over a cost budget set for the library.",
 "Budgets (`rtsl check --budget fragment.instructions=120`, or a `[budget]`

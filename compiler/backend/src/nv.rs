@@ -857,3 +857,32 @@ pub fn check_nv(text: &str) -> Result<NvCheck, String> {
         counts: NvCounts { instructions: insts, tex_instructions: tex, temporaries, half_slots },
     })
 }
+
+#[cfg(test)]
+mod tests {
+    /// Every limit the emitter and the checker enforce is written in
+    /// `profiles/nv30.toml` (a missing one would silently be no limit).
+    #[test]
+    fn nv30_profile_has_every_limit_the_nv_back_end_enforces() {
+        let p = crate::cost::profile("nv30").expect("nv30.toml parses");
+        let (v, f) = (&p.vertex, &p.fragment);
+        for (what, limit) in [
+            ("vertex.instructions", v.instructions),
+            ("vertex.temporaries", v.temporaries),
+            ("vertex.parameters", v.parameters),
+            ("vertex.attributes", v.attributes),
+            ("fragment.instructions", f.instructions),
+            ("fragment.temporaries", f.temporaries),
+            ("fragment.textures", f.textures),
+            ("fragment.interpolants", f.interpolants),
+        ] {
+            assert!(limit.is_some(), "nv30.toml has no {what}");
+        }
+        let l = super::lim();
+        assert_eq!(
+            (l.vp_instructions, l.fp_instructions, l.fp_half_slots),
+            (256, 1024, 64),
+            "the specifications' figures"
+        );
+    }
+}
