@@ -28,6 +28,9 @@ enum Src {
     Cost(&'static str, &'static str),
     /// One file checked against a budget on the default profile.
     Budget(&'static str, &'static str),
+    /// One file through everything `rtsl check` runs: analysis, then each
+    /// surface shader compiled under the default configuration.
+    Check(&'static str),
 }
 
 /// One expected diagnostic. Spans are `line:col-line:col`, 1-based, with
@@ -669,6 +672,49 @@ surface shader float4 shade(float4 c) {
         expect: &[d(Code::TypeIndexNotIntegral, "2:17-2:20", "component index `1.5` is not a whole number")],
     },
     Case {
+        code: Code::TypeIndexUnknown,
+        src: Src::Check(
+            "surface shader float4 shade(float4 c, constant float k) {
+    float y = c[k];
+    return c * y;
+}
+",
+        ),
+        expect: &[Expect {
+            notes: &["a `constant` shader parameter is set per draw"],
+            ..d(Code::TypeIndexUnknown, "2:17-2:18", "component index is not known when the shader is compiled")
+        }],
+    },
+    // Found only once calls are inlined: `two(2)` is 4.
+    Case {
+        code: Code::TypeIndexRange,
+        src: Src::Check(
+            "float two(float x) { return x * 2; }
+surface shader float4 shade(float4 c) {
+    float y = c[two(2)];
+    return c * y;
+}
+",
+        ),
+        expect: &[d(Code::TypeIndexRange, "3:17-3:23", "component index 4 is out of range for `float4`")],
+    },
+    // An index computed inside a function, from the call's argument.
+    Case {
+        code: Code::TypeIndexNotIntegral,
+        src: Src::Check(
+            "float pick(float4 v, float i) { return v[i / 2]; }
+surface shader float4 shade(float4 c) {
+    float y = pick(c, 3);
+    return c * y;
+}
+",
+        ),
+        expect: &[Expect {
+            notes: &["with the arguments of the call on line 3"],
+            ..d(Code::TypeIndexNotIntegral, "1:42-1:47", "component index `1.5` is not a whole number")
+        }],
+    },
+    Case {
         code: Code::TypeConstructor,
         src: Src::Text(
             "surface shader float4 shade(float4 c) {
@@ -1277,6 +1323,15 @@ fn run(src: &Src) -> Analysis {
             let mut a = analyze_str(t);
             let _ = rtsl_compiler::binding::bind_deformation(&mut a, "--deformation", name);
             return a;
+        }
+        Src::Check(t) => {
+            let config = rtsl_compiler::project::Config { profile: "nv30".into(), ..Default::default() };
+            let loader = rtsl_compiler::MemoryLoader::default();
+            let (mut b, _) =
+                rtsl_compiler::project::analyze_bound(Path::new("input.rtsl"), t.to_string(), &loader, &config, None);
+            let found = rtsl_compiler::project::review(&b, &config);
+            b.analysis.diagnostics.extend(found);
+            return b.analysis;
         }
         Src::Build(t) => {
             let mut a = analyze_str(t);

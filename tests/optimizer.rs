@@ -111,7 +111,7 @@ fn programs(a: &Analysis) -> Vec<(&'static str, Program)> {
         ("all", Passes::default()),
     ]
     .into_iter()
-    .map(|(n, passes)| (n, build_with(a, s, &l, None, &a.freq, passes)))
+    .map(|(n, passes)| (n, build_with(a, s, &l, None, &a.freq, passes).expect("lowers")))
     .collect()
 }
 

@@ -259,3 +259,24 @@ fn the_project_file_chooses_the_profile() {
     assert!(stdout(&o).starts_with("profile modern"), "the flag wins");
     assert!(stdout(&rtsl(&["cost", "examples/flame.rtsl"])).starts_with("profile nv30"), "nv30 by default");
 }
+
+/// `rtsl check` analyses frequencies under the lights `rtsl.toml` binds, as
+/// `build` does: a per-fragment light makes `Cl` fragment, so storing it in
+/// a `vertex` variable is a demotion, and the reason names the bound light.
+#[test]
+fn check_uses_the_bound_lights_like_build() {
+    for cmd in [
+        &["check", "tests/fixtures/bound-light/lit.rtsl"][..],
+        &["build", "tests/fixtures/bound-light/lit.rtsl", "--target", "wgsl"],
+    ] {
+        let o = rtsl(cmd);
+        let out = format!("{}{}", stdout(&o), String::from_utf8_lossy(&o.stderr));
+        assert_eq!(o.status.code(), Some(1), "{cmd:?}: {out}");
+        assert!(
+            out.contains("error[freq-demotion]: `vertex` variable `c` cannot hold a fragment value"),
+            "{cmd:?}: {out}"
+        );
+        assert!(out.contains("its light shader's result, here fragment"), "{cmd:?}: {out}");
+        assert!(!out.contains("default headlight"), "{cmd:?}: {out}");
+    }
+}

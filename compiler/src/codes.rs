@@ -149,6 +149,12 @@ wise built-ins accept a scalar in place of any vector argument.";
 "Components count from 0: a `float4` has components 0 to 3.";
     TypeIndexNotIntegral = "type-index-not-integral", Error, "A component index that is not a whole number.",
 "All literals are floats, so `v[1]` is fine but `v[1.5]` is not.";
+    TypeIndexUnknown = "type-index-unknown", Error, "A component index whose value the compiler cannot know.",
+"A component index selects a register component, so the compiler must know
+it: it must fold to a number once calls are inlined, from literals,
+`constant` variables, file-scope constants and built-ins or functions called
+on them (`uv[floor(K)]`, `uv[two(1)]`). A `constant` shader parameter is set
+per draw by the application, so it cannot be an index.";
     TypeConstructor = "type-constructor", Error, "A brace constructor with unusable elements.",
 "`{...}` concatenates float scalars and vectors into a float of at most 4
 components (`{v3, 1}` is a `float4`); a list of 3 `{float3}` or 4 `{float4}`

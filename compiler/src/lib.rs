@@ -166,7 +166,7 @@ impl Analysis {
         if bound.is_empty() {
             // The default binding: the table `analyze` computed is the one
             // (it analysed every deformation shader too).
-            return Ok(lower::build(self, shader, lights, deformation, &self.freq));
+            return lower::build(self, shader, lights, deformation, &self.freq);
         }
         let mut diags = Vec::new();
         let table = check::freq::infer_bound(&self.ast, &self.sema, shader, &bound, deformation, &mut diags);
@@ -175,7 +175,7 @@ impl Analysis {
         if !diags.is_empty() {
             return Err(diags);
         }
-        Ok(lower::build(self, shader, lights, deformation, &table))
+        lower::build(self, shader, lights, deformation, &table)
     }
 }
 

@@ -6,6 +6,7 @@
 use std::collections::HashMap;
 
 use rtsl_ir::builtin::FreqRule;
+use rtsl_ir::numerics::{self, Precision, Value};
 use rtsl_ir::predefined::PREDEFINED;
 use rtsl_ir::{Bits, Builtin, Handle, Input, Light, Node, Op, Predefined, Program, Type};
 
@@ -60,13 +61,15 @@ pub fn build(
     lights: &[LightBinding],
     deformation: Option<FnId>,
     table: &FreqTable,
-) -> Program {
+) -> Result<Program, Vec<crate::Diagnostic>> {
     build_with(a, shader, lights, deformation, table, Passes::default())
 }
 
 /// Lowers `shader` with `lights` and an optional deformation shader, whose
 /// result replaces `__position` everywhere downstream (P, Pobj, the clip
-/// position).
+/// position). The errors are those only lowering can see, with every call
+/// inlined and every constant folded: component indices that are not a
+/// known whole number in range.
 pub fn build_with(
     a: &Analysis,
     shader: FnId,
@@ -74,7 +77,7 @@ pub fn build_with(
     deformation: Option<FnId>,
     table: &FreqTable,
     passes: Passes,
-) -> Program {
+) -> Result<Program, Vec<crate::Diagnostic>> {
     let mut levels = HashMap::new();
     for e in &table.entries {
         if let (Some(f), Some(s)) = (e.freq, e.shader) {
@@ -96,6 +99,7 @@ pub fn build_with(
         n_lights: lights.len().max(1),
         cl: Vec::new(),
         deformed: None,
+        errors: Vec::new(),
     };
     let mut deformation_info = None;
     if let Some(d) = deformation {
@@ -158,8 +162,12 @@ pub fn build_with(
         params,
         deformation: deformation_info,
     };
+    if !b.errors.is_empty() {
+        crate::diagnostic::sort_and_dedup(&mut b.errors);
+        return Err(b.errors);
+    }
     debug_assert_eq!(rtsl_ir::validate::validate(&program), Ok(()), "lowering broke an IR invariant");
-    program
+    Ok(program)
 }
 
 /// `dead-parameter` warnings: parameters of `shader` that are read but
@@ -205,6 +213,7 @@ struct Builder<'a> {
     cl: Vec<Handle>,
     /// The deformation shader's result, which stands for `__position`.
     deformed: Option<Handle>,
+    errors: Vec<crate::Diagnostic>,
 }
 
 impl Builder<'_> {
@@ -246,11 +255,11 @@ impl Builder<'_> {
         }
     }
 
-    /// Adds (or finds) a node; folds constant arithmetic.
+    /// Adds (or finds) a node; folds constant operations.
     fn mk(&mut self, op: Op, ty: Type, span: Span) -> Handle {
         let stage = self.stage_of(&op);
         if let Some(folded) = self.passes.fold.then(|| self.fold(&op)).flatten() {
-            return self.constant(folded, span);
+            return self.value(folded, span);
         }
         self.push(op, ty, stage, span)
     }
@@ -277,46 +286,125 @@ impl Builder<'_> {
         self.push(Op::Const(v.into_iter().map(|x| Bits(x.to_bits())).collect()), ty, Level::Constant, span)
     }
 
-    fn const_value(&self, h: Handle) -> Option<Vec<f64>> {
+    /// The value of a constant node.
+    fn const_of(&self, h: Handle) -> Option<Value> {
         match &self.nodes[h.0 as usize].op {
-            Op::Const(v) => Some(v.iter().map(|b| b.get()).collect()),
+            Op::Const(bits) => {
+                let c: Vec<f64> = bits.iter().map(|b| b.get()).collect();
+                match c.len() {
+                    9 | 16 => {
+                        let k = if c.len() == 9 { 3 } else { 4 };
+                        let rows: Option<Vec<Value>> = c.chunks(k).map(Value::vector).collect();
+                        numerics::construct(&rows?, true, Precision::F64).ok()
+                    }
+                    _ => Value::vector(&c),
+                }
+            }
+            Op::Bool(b) => Some(Value::Bool(*b)),
             _ => None,
         }
     }
 
-    /// Constant folding of float arithmetic on vectors (f64, as the
-    /// reference semantics); matrices and calls are left to run time.
-    fn fold(&self, op: &Op) -> Option<Vec<f64>> {
-        let c = |h: &Handle| self.const_value(*h).filter(|v| v.len() <= 4);
-        match op {
-            Op::Unary(UnaryOp::Neg, a) => Some(c(a)?.into_iter().map(|x| -x).collect()),
+    /// `op` evaluated with the reference numerics (f64) when `known` gives
+    /// every operand's value: what constant folding and index resolution
+    /// share. Texture lookups and the other fragment-only built-ins, and
+    /// results that are not finite, are left to run time.
+    fn evaluate(&self, op: &Op, known: &mut dyn FnMut(&Self, Handle) -> Option<Value>) -> Option<Value> {
+        let p = Precision::F64;
+        let mut all = |hs: &[Handle]| hs.iter().map(|&h| known(self, h)).collect::<Option<Vec<Value>>>();
+        let v = match op {
+            Op::Unary(op, a) => numerics::unary(*op, &all(&[*a])?[0], p).ok()?,
             Op::Binary(op, a, b) => {
-                let (x, y) = (c(a)?, c(b)?);
-                let n = x.len().max(y.len());
-                if x.len() != y.len() && x.len() != 1 && y.len() != 1 {
-                    return None;
-                }
-                let at = |v: &Vec<f64>, i: usize| if v.len() == 1 { v[0] } else { v[i] };
-                let f = match op {
-                    BinaryOp::Add => |p: f64, q: f64| p + q,
-                    BinaryOp::Sub => |p: f64, q: f64| p - q,
-                    BinaryOp::Mul => |p: f64, q: f64| p * q,
-                    BinaryOp::Div => |p: f64, q: f64| p / q,
-                    _ => return None,
-                };
-                let out: Vec<f64> = (0..n).map(|i| f(at(&x, i), at(&y, i))).collect();
-                out.iter().all(|v| v.is_finite()).then_some(out)
+                let v = all(&[*a, *b])?;
+                numerics::binary(*op, &v[0], &v[1], p).ok()?
             }
-            Op::Index(a, i) => Some(vec![*c(a)?.get(*i as usize)?]),
-            Op::Construct(v) => {
-                let mut out = Vec::new();
-                for h in v {
-                    out.extend(c(h)?);
-                }
-                (out.len() <= 4).then_some(out)
+            Op::Index(a, i) => numerics::index(&all(&[*a])?[0], &Value::scalar(*i as f64), p).ok()?,
+            Op::Construct(hs) => numerics::construct(&all(hs)?, false, p).ok()?,
+            Op::Rows(hs) => numerics::construct(&all(hs)?, true, p).ok()?,
+            Op::Call(b, hs) if b.freq() == FreqRule::Join => {
+                numerics::call(*b, &all(hs)?, p, &numerics::NoTextures, &numerics::FragmentInputs::default()).ok()?
             }
-            _ => None,
+            _ => return None,
+        };
+        let finite = match &v {
+            Value::Float(x) => x.as_slice().iter().all(|c| c.is_finite()),
+            Value::Matrix(m) => {
+                (0..m.size()).all(|i| m.row(i).is_some_and(|r| r.as_slice().iter().all(|c| c.is_finite())))
+            }
+            Value::Bool(_) => true,
+            Value::Texref(_) => false,
+        };
+        finite.then_some(v)
+    }
+
+    /// Constant folding: the value of `op` when all its operands are constants.
+    fn fold(&self, op: &Op) -> Option<Value> {
+        self.evaluate(op, &mut |b, h| b.const_of(h))
+    }
+
+    /// The value of node `h` if it depends on constants only, folded or
+    /// not (component indices are resolved whatever the passes).
+    fn known(&self, h: Handle, depth: usize) -> Option<Value> {
+        if let Some(v) = self.const_of(h) {
+            return Some(v);
         }
+        if depth > 64 {
+            return None;
+        }
+        let op = self.nodes[h.0 as usize].op.clone();
+        self.evaluate(&op, &mut |b, o| b.known(o, depth + 1))
+    }
+
+    /// A node holding a folded value.
+    fn value(&mut self, v: Value, span: Span) -> Handle {
+        match v {
+            Value::Bool(b) => self.push(Op::Bool(b), Type::Bool, Level::Constant, span),
+            Value::Matrix(m) => {
+                let c: Vec<f64> =
+                    (0..m.size()).flat_map(|i| m.row(i).map(|r| r.as_slice().to_vec()).unwrap_or_default()).collect();
+                self.constant(c, span)
+            }
+            Value::Float(x) => self.constant(x.as_slice().to_vec(), span),
+            // Not a value `evaluate` returns.
+            Value::Texref(_) => self.constant(vec![0.0], span),
+        }
+    }
+
+    /// The component a constant index selects, or the diagnostic: the index
+    /// must be known when the shader is compiled, whole and in range.
+    fn component(&mut self, index: Handle, count: u8, base_ty: Type, span: Span) -> u8 {
+        let known = self.known(index, 0).and_then(|v| v.as_scalar());
+        let problem = match known {
+            Some(x) if x.fract() == 0.0 && x >= 0.0 && x < count as f64 => return x as u8,
+            Some(x) if x.fract() != 0.0 => crate::Diagnostic::new(
+                crate::Code::TypeIndexNotIntegral,
+                span,
+                format!("component index `{x}` is not a whole number"),
+            )
+            .label(format!("`{base_ty}` components are numbered 0 to {}", count - 1)),
+            Some(x) => crate::Diagnostic::new(
+                crate::Code::TypeIndexRange,
+                span,
+                format!("component index {x} is out of range for `{base_ty}`"),
+            )
+            .label(format!("valid indices are 0 to {}", count - 1)),
+            None => crate::Diagnostic::new(
+                crate::Code::TypeIndexUnknown,
+                span,
+                "component index is not known when the shader is compiled",
+            )
+            .label("not a constant of the program text")
+            .note("indices must fold to a number: literals, `constant` variables and calls on them; a `constant` shader parameter is set per draw"),
+        };
+        let problem = match self.path.last() {
+            Some(&call) => {
+                let (line, _) = self.a.sources.line_col(call);
+                problem.note(format!("with the arguments of the call on line {line}"))
+            }
+            None => problem,
+        };
+        self.errors.push(problem);
+        0
     }
 
     fn input(&mut self, input: Input, ty: Type, stage: Level, span: Span) -> Handle {
@@ -492,22 +580,11 @@ impl Builder<'_> {
             ExprKind::Index { base, index } => {
                 let v = self.expr(*base, params, locals);
                 let i = self.expr(*index, params, locals);
-                let i = match i {
-                    V::One(h) => self.const_value(h).and_then(|v| v.first().copied()).unwrap_or(0.0),
-                    V::Lights(_) => 0.0,
-                };
-                // The checker proved the index constant, whole and in range
-                // where it can fold it; anything else is clamped so the
-                // emitted code stays valid.
-                let i = i.round().clamp(0.0, 3.0) as u8;
-                self.map(&[v], &mut |b, h| {
-                    let n = b.nodes[h[0].0 as usize]
-                        .ty
-                        .float_size()
-                        .or(b.nodes[h[0].0 as usize].ty.matrix_size())
-                        .unwrap_or(1);
-                    b.mk(Op::Index(h[0], i.min(n.saturating_sub(1))), ty, span)
-                })
+                let i = self.one(i);
+                let base_ty = a.sema.ty(*base);
+                let count = base_ty.float_size().or(base_ty.matrix_size()).unwrap_or(1);
+                let k = self.component(i, count, base_ty, a.ast.expr(*index).span);
+                self.map(&[v], &mut |b, h| b.mk(Op::Index(h[0], k), ty, span))
             }
             ExprKind::Brace { elems, rows } => {
                 let vs: Vec<V> = elems.iter().map(|&x| self.expr(x, params, locals)).collect();

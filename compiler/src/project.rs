@@ -236,12 +236,11 @@ pub fn analyze_bound(
     (Bound { analysis: a, lights, deformation, setup }, tree)
 }
 
-/// The limit and budget diagnostics of a bound file on its profile.
+/// What compiling a bound file finds ([`crate::review::review`]), on its
+/// profile.
 pub fn review(b: &Bound, config: &Config) -> Vec<crate::Diagnostic> {
-    match rtsl_backend::cost::profile(&config.profile) {
-        Some(prof) => crate::review::review(&b.analysis, &prof, &config.budgets, &b.lights, b.deformation),
-        None => Vec::new(),
-    }
+    let prof = rtsl_backend::cost::profile(&config.profile);
+    crate::review::review(&b.analysis, prof.as_ref(), &config.budgets, &b.lights, b.deformation)
 }
 
 #[cfg(test)]

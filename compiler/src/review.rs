@@ -7,11 +7,14 @@ use rtsl_backend::cost::{measure, Cost, LineCost, Profile, StageCost};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
 
-/// Limit and budget diagnostics for every surface shader of the root file
-/// (none while the file has errors), under these lights and deformation.
+/// What `rtsl check` finds by compiling each surface shader of the root
+/// file under these lights and deformation (nothing while the file has
+/// errors): the errors only lowering sees (frequencies under the bound
+/// lights, component indices once calls are inlined), then, with a
+/// profile, the limit and budget diagnostics.
 pub fn review(
     a: &crate::Analysis,
-    prof: &Profile,
+    prof: Option<&Profile>,
     budgets: &[Budget],
     lights: &[crate::lower::LightBinding],
     deformation: Option<crate::syntax::ast::FnId>,
@@ -22,10 +25,19 @@ pub fn review(
     }
     for s in a.root_surfaces() {
         let f = a.ast.function(s);
-        let Ok(p) = a.lower_with(s, lights, deformation) else { continue };
-        let (cost, _) = measure(&p, prof, &a.sources);
-        out.extend(problems(&cost, prof, budgets, f));
+        let p = match a.lower_with(s, lights, deformation) {
+            Ok(p) => p,
+            Err(errors) => {
+                out.extend(errors);
+                continue;
+            }
+        };
+        if let Some(prof) = prof {
+            let (cost, _) = measure(&p, prof, &a.sources);
+            out.extend(problems(&cost, prof, budgets, f));
+        }
     }
+    crate::diagnostic::sort_and_dedup(&mut out);
     out
 }
 

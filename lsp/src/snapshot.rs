@@ -30,7 +30,8 @@ pub struct Snapshot {
     pub profile: Option<Profile>,
     /// Binding and configuration problems (not in the root file).
     pub setup: Vec<Diagnostic>,
-    costs: RefCell<HashMap<FnId, Option<Rc<ShaderCost>>>>,
+    /// Each lowered shader's program and cost, or the errors lowering found.
+    costs: RefCell<HashMap<FnId, Result<Rc<ShaderCost>, Vec<Diagnostic>>>>,
 }
 
 impl Snapshot {
@@ -69,16 +70,21 @@ impl Snapshot {
     /// One shader lowered with the configured bindings and measured
     /// (computed once; `None` when it does not lower).
     pub fn cost(&self, s: FnId) -> Option<Rc<ShaderCost>> {
+        self.lowered(s)?.ok()
+    }
+
+    /// [`Snapshot::cost`], or the errors that kept the shader from lowering.
+    fn lowered(&self, s: FnId) -> Option<Result<Rc<ShaderCost>, Vec<Diagnostic>>> {
         if let Some(c) = self.costs.borrow().get(&s) {
-            return c.clone();
+            return Some(c.clone());
         }
         let prof = self.profile.as_ref()?;
-        let c = self.a.lower_with(s, &self.lights, self.deformation).ok().map(|program| {
+        let c = self.a.lower_with(s, &self.lights, self.deformation).map(|program| {
             let (cost, _) = rtsl_compiler::backend::cost::measure(&program, prof, &self.a.sources);
             Rc::new(ShaderCost { shader: s, program, cost })
         });
         self.costs.borrow_mut().insert(s, c.clone());
-        c
+        Some(c)
     }
 
     /// Every surface shader of the root file, lowered and measured.
@@ -86,7 +92,8 @@ impl Snapshot {
         self.surfaces().into_iter().filter_map(|s| self.cost(s)).collect()
     }
 
-    /// Limit and budget problems of the configured profile; `None` when
+    /// What compiling the shaders finds (as `rtsl check`): lowering errors,
+    /// limit and budget problems of the configured profile; `None` when
     /// `interrupted` says to stop (checked between shaders: lowering a large
     /// file's shaders must not hold up the editor's next request).
     pub fn limits(&self, interrupted: &mut dyn FnMut() -> bool) -> Option<Vec<Diagnostic>> {
@@ -96,11 +103,16 @@ impl Snapshot {
             if !self.costs.borrow().contains_key(&s) && interrupted() {
                 return None;
             }
-            if let Some(c) = self.cost(s) {
-                let f = self.a.ast.function(c.shader);
-                out.extend(rtsl_compiler::review::problems(&c.cost, prof, &self.config.budgets, f));
+            match self.lowered(s) {
+                Some(Ok(c)) => {
+                    let f = self.a.ast.function(c.shader);
+                    out.extend(rtsl_compiler::review::problems(&c.cost, prof, &self.config.budgets, f));
+                }
+                Some(Err(errors)) => out.extend(errors),
+                None => {}
             }
         }
+        rtsl_compiler::diagnostic::sort_and_dedup(&mut out);
         Some(out)
     }
 }

@@ -75,16 +75,29 @@ impl Drop for Origin<'_> {
 pub enum Why<'a> {
     Declared(&'a str, Level),
     DeclaredPerlight(&'a str),
-    ShaderParam { name: &'a str, level: Level, default_for: Option<(&'static str, &'static str)> },
+    ShaderParam {
+        name: &'a str,
+        level: Level,
+        default_for: Option<(&'static str, &'static str)>,
+    },
     Assigned(&'a str, Level),
     AssignedPerlight(&'a str),
     Lookup(&'static str),
     FragmentOnly(&'static str),
-    LightColor,
+    /// `Cl`: the default headlight's constant colour, or (`Some`) the
+    /// level of the bound light shaders' results.
+    LightColor(Option<Level>),
     Predefined(&'static str, Level),
     PredefinedPerlight(&'static str),
-    Use { what: &'static str, name: &'a str, level: Level },
-    UsePerlight { what: &'static str, name: &'a str },
+    Use {
+        what: &'static str,
+        name: &'a str,
+        level: Level,
+    },
+    UsePerlight {
+        what: &'static str,
+        name: &'a str,
+    },
     Returns(&'a str, Level),
     ReturnsPerlight(&'a str),
 }
@@ -107,8 +120,11 @@ impl Why<'_> {
             Why::AssignedPerlight(n) => format!("`{n}` is assigned a per-light value"),
             Why::Lookup(b) => format!("`{b}` lookups are always per fragment"),
             Why::FragmentOnly(b) => format!("`{b}` is only known per fragment"),
-            Why::LightColor => {
+            Why::LightColor(None) => {
                 "`Cl` is the colour of each bound light (here the default headlight, a constant)".to_string()
+            }
+            Why::LightColor(Some(l)) => {
+                format!("`Cl` is the colour of each bound light: its light shader's result, here {}", l.as_str())
             }
             Why::Predefined(n, l) => format!("`{n}` is a {} value", l.as_str()),
             Why::PredefinedPerlight(n) => format!("`{n}` differs for each light"),
@@ -227,6 +243,8 @@ struct Eval<'a> {
     table: &'a mut FreqTable,
     shader: Option<FnId>,
     cl: Val<'a>,
+    /// Whether light shaders are bound (`Cl` is their result) or the default headlight.
+    lights_bound: bool,
     memo: HashMap<(FnId, Vec<Freq>), Val<'a>>,
     /// Recorded instantiations by arguments: a repeat at another call site
     /// copies the entries (paths re-rooted) instead of re-inlining.
@@ -355,6 +373,7 @@ impl<'a> Eval<'a> {
             table,
             shader,
             cl: Val::default(),
+            lights_bound: false,
             memo: HashMap::new(),
             rec_memo: HashMap::new(),
             inlined: 0,
@@ -378,11 +397,8 @@ impl<'a> Eval<'a> {
                 ls.iter().filter_map(|l| self.table.results.get(l)).map(|f| f.level).max().unwrap_or(Level::Constant)
             }
         };
-        match binding {
-            Binding::Default | Binding::Lights(_) => {
-                self.cl = Val { f: Freq { level: cl_level, perlight: true }, origin: None, pl_origin: None, tex: None };
-            }
-        }
+        self.lights_bound = matches!(binding, Binding::Lights(_));
+        self.cl = Val { f: Freq { level: cl_level, perlight: true }, origin: None, pl_origin: None, tex: None };
         let params: Vec<Val> = func.params.iter().map(|p| self.shader_param(func.kind, p)).collect();
         let ret = self.instantiate(f, params, true, false, Vec::new());
         self.table.results.insert(f, ret.f);
@@ -840,7 +856,8 @@ impl<'a> Eval<'a> {
             Res::Predefined(p) => {
                 let pd = &PREDEFINED[p as usize];
                 if pd.is_light_color() {
-                    let o = origin(id.span, Why::LightColor, None);
+                    let why = Why::LightColor(self.lights_bound.then_some(self.cl.f.level));
+                    let o = origin(id.span, why, None);
                     return Val { f: self.cl.f, origin: o.clone(), pl_origin: o, tex: None };
                 }
                 let perlight = pd.perlight && inst.ctx == Context::Surface;
