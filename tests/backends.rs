@@ -177,10 +177,14 @@ fn deformation_shader_output_validates() {
 fn names_never_collide_and_stay_out_of_keywords() {
     // A parameter named like a predefined input, one like a generated
     // temporary, a texref named like the uniform block, underscores.
+    // Locals named with GLSL's reserved `gl_` prefix and WGSL keywords.
     let a = rtsl_compiler::analyze_str(
-        "surface shader float4 s(primitive group float4 mvp, primitive group float4 t5, texref u, float4 position, float4 _x, float4 x) {
+        "surface shader float4 s(primitive group float4 mvp, primitive group float4 t5, texref u, float4 position, float4 _x, float4 x, float4 gl_) {
     float4 sample = texture(u, position) * mvp + t5 * _x * x;
-    return sample;
+    float4 gl_Position = sample * 3;
+    float4 gl = gl_Position * gl_;
+    float4 let = gl * 2;
+    return let;
 }",
     );
     assert!(a.diagnostics.is_empty(), "{:?}", a.diagnostics);
@@ -196,6 +200,7 @@ fn names_never_collide_and_stay_out_of_keywords() {
     names.sort();
     names.dedup();
     assert_eq!(names.len(), n, "unique names: {names:?}");
+    assert!(!plan.names.iter().any(|n| n.starts_with("gl_")), "{:?}", plan.names);
 }
 
 #[test]

@@ -33,7 +33,7 @@ fn instances(params: &[Pat]) -> Vec<Vec<Type>> {
                 Pat::FloatN => Type::Float(n),
                 Pat::FloatNOrScalar if scalar == Some(i) => Type::Float(1),
                 Pat::FloatNOrScalar => Type::Float(n),
-                Pat::Any => t,
+                Pat::Any | Pat::Numeric => t,
                 Pat::MatrixN => m,
             })
             .collect()

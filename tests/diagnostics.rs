@@ -685,6 +685,44 @@ surface shader float4 shade(float4 c) {
             ..d(Code::TypeIndexUnknown, "2:17-2:18", "component index is not known when the shader is compiled")
         }],
     },
+    // A texture cannot be chosen at run time, directly or through a function.
+    Case {
+        code: Code::TypeNoOverload,
+        src: Src::Text(
+            "texref pick(bool c, texref a, texref b) { return select(c, a, b); }
+surface shader float4 shade(float4 uv, texref t1, texref t2, primitive group float k) {
+    texref w = select(k > 0.5, t1, t2);
+    return texture(w, {uv[0], uv[1]});
+}
+",
+        ),
+        expect: &[
+            Expect {
+                notes: &["a texture cannot be chosen at run time"],
+                ..d(Code::TypeNoOverload, "1:50-1:65", "no overload of `select` accepts (bool, texref, texref)")
+            },
+            Expect {
+                notes: &["select between the lookups, `select(c, texture(a, uv), texture(b, uv))`"],
+                ..d(Code::TypeNoOverload, "3:16-3:39", "no overload of `select` accepts (bool, texref, texref)")
+            },
+        ],
+    },
+    // `integrate` sums numbers: a perlight bool is a type error.
+    Case {
+        code: Code::TypeNoOverload,
+        src: Src::Text(
+            "surface shader float4 shade(float4 uv) {
+    perlight bool lit = dot(N, L) > 0;
+    bool any = integrate(lit);
+    return select(any, uv, {0, 0, 0, 1});
+}
+",
+        ),
+        expect: &[Expect {
+            notes: &["integrate(N) -> N (built-in)", "booleans cannot be summed"],
+            ..d(Code::TypeNoOverload, "3:16-3:30", "no overload of `integrate` accepts (bool)")
+        }],
+    },
     // Found only once calls are inlined: `two(2)` is 4.
     Case {
         code: Code::TypeIndexRange,

@@ -201,7 +201,8 @@ impl Emitter<'_> {
             B::Invert if wgsl => format!("rtsl_inverse{}({})", if ty == Type::Matrix3 { 3 } else { 4 }, a[0]),
             B::Invert => format!("inverse({})", a[0]),
             B::Ddx => format!("{}({})", if wgsl { "dpdx" } else { "dFdx" }, a[0]),
-            B::Ddy => format!("{}({})", if wgsl { "dpdy" } else { "dFdy" }, a[0]),
+            // Both targets' window y grows downwards; RTSL's (`xyz_screen`) upwards.
+            B::Ddy => format!("(-{}({}))", if wgsl { "dpdy" } else { "dFdy" }, a[0]),
             B::XyzScreen => {
                 let (c, vp) =
                     if wgsl { ("fin.frag_coord", "u.rtsl_viewport") } else { ("gl_FragCoord", "u.rtsl_viewport") };

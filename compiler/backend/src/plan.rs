@@ -90,7 +90,9 @@ fn layout(ty: Type) -> (u32, u32) {
 }
 
 /// A source name made safe for both dialects: no leading underscores and no
-/// `__` (reserved in GLSL and WGSL).
+/// `__` (reserved in GLSL and WGSL). Inputs get a prefix of their kind and
+/// temporaries a `_N` suffix, so none is a keyword of either dialect; names
+/// that would start with `gl_` (reserved in GLSL) get a prefix too.
 fn ident(s: &str) -> String {
     let mut out = String::new();
     for c in s.chars() {
@@ -135,6 +137,11 @@ pub fn plan(p: &Program) -> Plan {
             (Op::Input(Input::LightParam { light, name, .. }), _) => format!("light{light}_p_{}", ident(name)),
             (Op::Input(Input::Viewport), _) => "rtsl_viewport".to_string(),
             (Op::Input(Input::DeformParam { name, .. }), _) => format!("deform_{}", ident(name)),
+            // GLSL reserves every `gl_` name; a source name keeps its
+            // reading behind a prefix.
+            (_, Some(name)) if ident(name).starts_with("gl_") || ident(name) == "gl" => {
+                format!("v_{}_{i}", ident(name))
+            }
             (_, Some(name)) if !ident(name).is_empty() => format!("{}_{i}", ident(name)),
             _ => format!("t{i}"),
         };

@@ -57,7 +57,9 @@ pub struct BuiltinDef {
     pub name: &'static str,
     /// Signatures in the notation `(floatN, floatN|float) -> floatN`:
     /// `floatN` binds one size for the call, `floatN|float` also accepts a
-    /// scalar (broadcast), `T` is any type, `matrixN` is matrix3 or matrix4.
+    /// scalar (broadcast), `T` is any type but `texref` (a texture cannot be
+    /// chosen at run time), `N` any float or matrix type (no `bool`, no
+    /// `texref`: they cannot be summed), `matrixN` is matrix3 or matrix4.
     pub sigs: &'static [&'static str],
     pub freq: FreqRule,
     pub tex: Option<TexDim>,
@@ -101,10 +103,10 @@ builtins! {
     XyzScreen = "xyz_screen", ["() -> float4"], Fragment, None, Free,
         "Window position {x, y, depth, 1} of the fragment: pixels, origin lower-left, depth in [0, 1].";
     Ddx = "ddx", ["(floatN) -> floatN"], Fragment, None, Alu,
-        "Screen-space derivative along x.";
+        "Screen-space derivative along x, rightwards.";
     Ddy = "ddy", ["(floatN) -> floatN"], Fragment, None, Alu,
-        "Screen-space derivative along y.";
-    Integrate = "integrate", ["(T) -> T"], Integrate, None, Expanded,
+        "Screen-space derivative along y, upwards (the lower-left origin of `xyz_screen`).";
+    Integrate = "integrate", ["(N) -> N"], Integrate, None, Expanded,
         "Sum of a perlight value over all bound lights; the result is not perlight.";
     Normalize = "normalize", ["(floatN) -> floatN"], Join, None, Alu,
         "The vector scaled to unit length.";
@@ -214,7 +216,10 @@ pub enum Pat {
     Exact(Type),
     FloatN,
     FloatNOrScalar,
+    /// `T`: any type but `texref`.
     Any,
+    /// `N`: a float or matrix type.
+    Numeric,
     MatrixN,
 }
 
@@ -230,6 +235,7 @@ fn parse_pat(s: &str) -> Pat {
         "floatN" => Pat::FloatN,
         "floatN|float" => Pat::FloatNOrScalar,
         "T" => Pat::Any,
+        "N" => Pat::Numeric,
         "matrixN" => Pat::MatrixN,
         t => Pat::Exact(Type::from_keyword(t).expect("built-in table uses known type names")),
     }
@@ -270,11 +276,16 @@ pub fn match_signature(sig: &Signature, args: &[Type]) -> Option<Type> {
                     _ => n = Some(size),
                 }
             }
-            Pat::Any => match t {
-                Some(k) if !a.assignable_to(k) => return None,
-                Some(_) => {}
-                None => t = Some(a.arith()),
-            },
+            Pat::Any | Pat::Numeric => {
+                if a == Type::Texref || (*p == Pat::Numeric && a == Type::Bool) {
+                    return None;
+                }
+                match t {
+                    Some(k) if !a.assignable_to(k) => return None,
+                    Some(_) => {}
+                    None => t = Some(a.arith()),
+                }
+            }
             Pat::MatrixN => {
                 a.matrix_size()?;
                 match m {
@@ -287,7 +298,7 @@ pub fn match_signature(sig: &Signature, args: &[Type]) -> Option<Type> {
     Some(match sig.ret {
         Pat::Exact(ty) => ty,
         Pat::FloatN | Pat::FloatNOrScalar => Type::Float(n.unwrap_or(1)),
-        Pat::Any => t.unwrap_or(Type::Error),
+        Pat::Any | Pat::Numeric => t.unwrap_or(Type::Error),
         Pat::MatrixN => m.unwrap_or(Type::Error),
     })
 }

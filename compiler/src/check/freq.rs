@@ -884,7 +884,9 @@ impl<'a> Eval<'a> {
         let vals: Vec<Val> = args.iter().map(|&a| self.expr(inst, a)).collect();
         let span = self.ast.expr(e).span;
         match self.sema.callee(e) {
-            None => vals.iter().fold(Val::constant(), |a, b| a.join(b)),
+            // An unresolved call (already an error): a neutral value, so that
+            // its arguments do not cascade into frequency errors.
+            None => Val::constant(),
             Some(Callee::Builtin(b)) => match b.freq() {
                 FreqRule::Join => vals.iter().fold(Val::constant(), |a, b| a.join(b)),
                 FreqRule::Fragment => {

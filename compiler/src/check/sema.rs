@@ -1011,7 +1011,14 @@ impl Checker<'_> {
             )
             .label(format!("called with ({})", got.join(", ")))
         };
-        self.diags.push(d.note(format!("candidates:\n{}", list.join("\n"))));
+        let mut d = d.note(format!("candidates:\n{}", list.join("\n")));
+        if users.is_empty() && ts.contains(&Type::Texref) && callee.name == "select" {
+            d = d.note("a texture cannot be chosen at run time: select between the lookups, `select(c, texture(a, uv), texture(b, uv))`");
+        }
+        if users.is_empty() && ts == [Type::Bool] && callee.name == "integrate" {
+            d = d.note("booleans cannot be summed over the lights: integrate a number, e.g. `select(b, 1, 0)`");
+        }
+        self.diags.push(d);
         Type::Error
     }
 

@@ -726,7 +726,9 @@ mod tests {
                         .iter()
                         .map(|p| match *p {
                             Pat::Exact(t) => sample_of(t, b.tex),
-                            Pat::FloatN | Pat::FloatNOrScalar | Pat::Any => sample_of(Type::Float(size), b.tex),
+                            Pat::FloatN | Pat::FloatNOrScalar | Pat::Any | Pat::Numeric => {
+                                sample_of(Type::Float(size), b.tex)
+                            }
                             Pat::MatrixN => sample_of(if size == 4 { Type::Matrix4 } else { Type::Matrix3 }, b.tex),
                         })
                         .collect();

@@ -1,0 +1,94 @@
+//! Programs that once checked clean and compiled to the wrong thing, each
+//! pinned to the exact value or text it must compile to. (Programs that
+//! must be refused are cases of `diagnostics.rs`.)
+
+use rtsl_compiler::backend::{emit, Target};
+use rtsl_compiler::ir::eval::{color, Inputs};
+use rtsl_compiler::ir::numerics::{FragmentInputs, NoTextures, Precision, Value};
+use rtsl_compiler::ir::Predefined;
+use rtsl_compiler::lower::LightBinding;
+use rtsl_tests::peers::{validate_glsl, validate_wgsl};
+
+fn lowered(src: &str) -> (rtsl_compiler::Analysis, rtsl_compiler::ir::Program) {
+    let a = rtsl_compiler::analyze_str(src);
+    assert_eq!(a.errors(), 0, "{:?}", rtsl_tests::summarize(&a));
+    let p = a
+        .lower(a.select_shader(None).unwrap(), &[LightBinding::default_light()])
+        .unwrap_or_else(|d| panic!("does not lower: {d:?}"));
+    (a, p)
+}
+
+/// The colour with the shader's parameters set to `params` (and the
+/// vertex at the origin, transformed by the identity).
+fn shade(p: &rtsl_compiler::ir::Program, params: Vec<Value>) -> Vec<f64> {
+    let mut inputs = Inputs { params, ..Inputs::default() };
+    let rows: Vec<Value> =
+        (0..4).map(|i| Value::vector(&[0, 1, 2, 3].map(|j| f64::from(u8::from(i == j)))).unwrap()).collect();
+    let identity = rtsl_compiler::ir::numerics::construct(&rows, true, Precision::F64).unwrap();
+    inputs.predefined.insert(Predefined::ApiMvp, identity);
+    inputs.predefined.insert(Predefined::ApiPosition, Value::vector(&[0.0, 0.0, 0.0, 1.0]).unwrap());
+    match color(p, &inputs, Precision::F64, &NoTextures, &FragmentInputs::default()) {
+        Ok(Value::Float(v)) => v.as_slice().to_vec(),
+        other => panic!("colour: {other:?}"),
+    }
+}
+
+/// Indices folded from built-ins, constants and functions select the right
+/// component everywhere (they were all compiled as component 0).
+#[test]
+fn folded_indices_select_their_component() {
+    let (a, p) = lowered(
+        "constant float IDX = floor(2.7);
+constant float J = max(1, 3);
+float one(float x) { return x - 1; }
+surface shader float4 s(float4 uv) {
+    return {uv[IDX], uv[J], uv[IDX + 1], uv[abs(-1)] + uv[one(1)]};
+}
+",
+    );
+    let uv = Value::vector(&[10.0, 11.0, 12.0, 13.0]).unwrap();
+    assert_eq!(shade(&p, vec![uv]), vec![12.0, 13.0, 13.0, 21.0]);
+    let (wgsl, _, _) = emit(&p, &a.sources, Target::Wgsl);
+    for want in ["[2]", "[3]", "[1]", "[0]"] {
+        assert!(wgsl.contains(want), "WGSL reads {want}:\n{wgsl}");
+    }
+    validate_wgsl("indices", &wgsl);
+}
+
+/// A constant built-in result is folded into the program, not uploaded.
+#[test]
+fn constant_calls_are_folded_not_uploaded() {
+    let (a, p) = lowered(
+        "surface shader float4 s(float4 uv) {
+    float3 k = rgb(normalize({3, 0, 4, 0}));
+    return {k, 1} * uv;
+}
+",
+    );
+    let plan = rtsl_compiler::backend::plan::plan(&p);
+    assert!(plan.uniforms.iter().all(|u| u.source != "host"), "{:?}", plan.uniforms);
+    let uv = Value::vector(&[1.0, 1.0, 1.0, 1.0]).unwrap();
+    assert_eq!(shade(&p, vec![uv]), vec![0.6, 0.0, 0.8, 1.0]);
+    let (wgsl, _, _) = emit(&p, &a.sources, Target::Wgsl);
+    assert!(wgsl.contains("0.6, 0.0, 0.8"), "{wgsl}");
+}
+
+/// `ddy` is taken upwards, the direction of `xyz_screen`'s y, on targets
+/// whose window y grows downwards.
+#[test]
+fn ddy_follows_the_lower_left_convention() {
+    let (a, p) = lowered(
+        "surface shader float4 s(float4 uv) {
+    fragment float4 f = uv;
+    return {ddx(f[0]), ddy(f[1]), 0, 1};
+}
+",
+    );
+    let (wgsl, _, _) = emit(&p, &a.sources, Target::Wgsl);
+    assert!(wgsl.contains("(-dpdy(") && wgsl.contains("dpdx(") && !wgsl.contains("-dpdx("), "{wgsl}");
+    validate_wgsl("ddy", &wgsl);
+    let (v, f, _) = emit(&p, &a.sources, Target::Glsl);
+    assert!(f.contains("(-dFdy(") && !f.contains("-dFdx("), "{f}");
+    validate_glsl("ddy", "vert", &v);
+    validate_glsl("ddy", "frag", &f);
+}
