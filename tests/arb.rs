@@ -31,9 +31,9 @@ fn arb_programs_load_into_mesa_with_our_counts() {
         let plan = plan(&p);
         // The text users get from `rtsl build`, with `# file:line` comments.
         let files = rtsl_compiler::backend::artifacts(&p, &sources, rtsl_compiler::backend::Artifact::Arb);
-        let progs = match emit_arb(&p, &plan) {
-            Ok(x) => x,
-            Err(e) => {
+        let (progs, files) = match (emit_arb(&p, &plan), files) {
+            (Ok(x), Ok(files)) => (x, files),
+            (Err(e), _) | (_, Err(e)) => {
                 failures.push(format!("{name}: not expressible in ARB: {e}"));
                 continue;
             }

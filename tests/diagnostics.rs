@@ -31,6 +31,9 @@ enum Src {
     /// One file through everything `rtsl check` runs: analysis, then each
     /// surface shader compiled under the default configuration.
     Check(&'static str),
+    /// One file lowered with the default light and built for an assembly
+    /// target (`arb`, `nv30`): the diagnostic of `rtsl build` when it fails.
+    Target(&'static str, &'static str),
 }
 
 /// One expected diagnostic. Spans are `line:col-line:col`, 1-based, with
@@ -723,6 +726,22 @@ surface shader float4 shade(float4 uv, texref t1, texref t2, primitive group flo
             ..d(Code::TypeNoOverload, "3:16-3:30", "no overload of `integrate` accepts (bool)")
         }],
     },
+    Case {
+        code: Code::TargetUnsupported,
+        src: Src::Target(
+            "surface shader float4 shade(float4 uv) {
+    vertex float w = sin(uv[0]);
+    return {w, w, w, 1};
+}
+",
+            "nv30",
+        ),
+        expect: &[Expect {
+            secondary: &[],
+            notes: &["build for `wgsl` or `glsl`"],
+            ..d(Code::TargetUnsupported, "2:22-2:32", "the `nv30` target cannot express shade (vertex program, NV30)")
+        }],
+    },
     // Found only once calls are inlined: `two(2)` is 4.
     Case {
         code: Code::TypeIndexRange,
@@ -1370,6 +1389,18 @@ fn run(src: &Src) -> Analysis {
             let found = rtsl_compiler::project::review(&b, &config);
             b.analysis.diagnostics.extend(found);
             return b.analysis;
+        }
+        Src::Target(t, target) => {
+            let mut a = analyze_str(t);
+            let p = a
+                .lower(a.select_shader(None).unwrap(), &[rtsl_compiler::lower::LightBinding::default_light()])
+                .unwrap();
+            let artifact = rtsl_compiler::backend::Artifact::from_name(target).expect("a target");
+            if let Err(e) = rtsl_compiler::backend::artifacts(&p, &a.sources, artifact) {
+                let d = rtsl_compiler::review::target_unsupported(&a, &p, target, &e);
+                a.diagnostics.push(d);
+            }
+            return a;
         }
         Src::Build(t) => {
             let mut a = analyze_str(t);

@@ -27,9 +27,9 @@ fn nv_programs_pass_the_checker_with_our_counts() {
         let plan = plan(&p);
         // The text users get from `rtsl build`, with `# file:line` comments.
         let files = rtsl_compiler::backend::artifacts(&p, &sources, rtsl_compiler::backend::Artifact::Nv30);
-        let progs = match emit_nv(&p, &plan) {
-            Ok(x) => x,
-            Err(e) => {
+        let (progs, files) = match (emit_nv(&p, &plan), files) {
+            (Ok(x), Ok(files)) => (x, files),
+            (Err(e), _) | (_, Err(e)) => {
                 failures.push(format!("{name}: not expressible for NV30: {e}"));
                 continue;
             }

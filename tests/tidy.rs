@@ -153,3 +153,22 @@ fn crates_keep_their_layers() {
     let lsp = dependencies("lsp/Cargo.toml");
     assert!(!lsp.iter().any(|d| d.starts_with("tree-sitter")), "lsp/ reparses through the compiler's handle");
 }
+
+#[test]
+fn language_reference_lists_every_diagnostic_code() {
+    let doc = read("docs/language.md");
+    let rows = table(&doc, "| code | sev. | rule (section) |");
+    let listed: BTreeSet<String> = rows.iter().flat_map(|r| names(&r[0])).collect();
+    for &code in rtsl_compiler::Code::ALL {
+        assert!(listed.contains(code.as_str()), "docs/language.md's code table has no row for `{code}`");
+        let row = rows.iter().find(|r| names(&r[0]) == [code.as_str()]).unwrap();
+        let severity = match code.severity() {
+            rtsl_compiler::Severity::Error => "error",
+            rtsl_compiler::Severity::Warning => "warning",
+        };
+        assert_eq!(row[1], severity, "docs/language.md: severity of `{code}`");
+    }
+    let known: BTreeSet<&str> = rtsl_compiler::Code::ALL.iter().map(|c| c.as_str()).collect();
+    let unknown: Vec<_> = listed.iter().filter(|c| !known.contains(c.as_str())).collect();
+    assert!(unknown.is_empty(), "docs/language.md lists unknown codes {unknown:?}");
+}

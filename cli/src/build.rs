@@ -4,7 +4,7 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use rtsl_compiler::backend::{artifacts, Artifact};
+use rtsl_compiler::backend::{artifacts, Artifact, Error};
 use rtsl_compiler::{ir, Analysis, FsLoader};
 
 use crate::render;
@@ -120,12 +120,22 @@ pub fn prepare(args: &BindArgs) -> Result<(Analysis, ir::Program), ExitCode> {
     Ok((a, program))
 }
 
+/// `target-unsupported`: nothing is written and the exit status is 1.
+fn not_expressible(mut a: Analysis, program: &ir::Program, target: Artifact, e: &Error) -> ExitCode {
+    a.diagnostics = vec![rtsl_compiler::review::target_unsupported(&a, program, target.name(), e)];
+    eprint!("{}", render::human::render(std::slice::from_ref(&a), std::io::stderr().is_terminal()));
+    ExitCode::from(1)
+}
+
 pub fn run(args: &BuildArgs) -> ExitCode {
     let (a, program) = match prepare(&args.bind) {
         Ok(x) => x,
         Err(code) => return code,
     };
-    let outputs = artifacts(&program, &a.sources, args.target);
+    let outputs = match artifacts(&program, &a.sources, args.target) {
+        Ok(o) => o,
+        Err(e) => return not_expressible(a, &program, args.target, &e),
+    };
     match &args.out_dir {
         None => {
             for (i, (name, text)) in outputs.iter().enumerate() {

@@ -280,3 +280,24 @@ fn check_uses_the_bound_lights_like_build() {
         assert!(!out.contains("default headlight"), "{cmd:?}: {out}");
     }
 }
+
+/// An assembly target that cannot express the shader writes nothing and
+/// exits 1 with `target-unsupported`, naming its own profile.
+#[test]
+fn an_inexpressible_assembly_target_fails_and_names_its_profile() {
+    for (target, profile) in [("arb", "ARB"), ("nv30", "NV30")] {
+        let o = rtsl(&["build", "tests/fixtures/cli/vertex-sine.rtsl", "--target", target]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{target}: {err}");
+        assert!(o.stdout.is_empty(), "{target}: nothing is written");
+        assert!(
+            err.contains(&format!(
+                "error[target-unsupported]: the `{target}` target cannot express s (vertex program, {profile})"
+            )),
+            "{err}"
+        );
+        assert!(err.contains("vertex-sine.rtsl:3:22"), "at the call: {err}");
+    }
+    let o = rtsl(&["build", "tests/fixtures/cli/vertex-sine.rtsl", "--target", "wgsl"]);
+    assert!(o.status.success());
+}

@@ -83,6 +83,13 @@ the profile has a back end) is over the limit of the chosen profile
 (`--profile nv30|arb|modern`; the limits and the specifications they come
 from are in `compiler/backend/profiles/`). The note lists the source lines that
 contribute most. Move work to a lower frequency, or use a larger profile.";
+    TargetUnsupported = "target-unsupported", Error, "The chosen assembly target cannot express the shader.",
+"The ARB and NV30 profiles have no instruction for some operations in some
+stages (`sin` in an ARB vertex program, derivatives, matrices computed in a
+GPU stage), and fixed register files. `rtsl build --target arb|nv30` then
+writes nothing and exits 1, naming the profile, the stage and the
+expression. Compute the value at another frequency (a matrix per primitive
+group, on the host), or build for WGSL or GLSL.";
     BudgetExceeded = "budget-exceeded", Error, "A shader is over a cost budget set for the library.",
 "Budgets (`rtsl check --budget fragment.instructions=120`, or a `[budget]`
 table in `rtsl.toml`) cap a stage's counters on the chosen profile, so a CI

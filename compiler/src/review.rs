@@ -3,9 +3,11 @@
 //! profile's limits and the project's budgets, reported on the shader's name.
 
 use rtsl_backend::cost::{measure, Cost, LineCost, Profile, StageCost};
+use rtsl_backend::ErrorKind;
 
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
+use crate::syntax::ast::FnKind;
 
 /// What `rtsl check` finds by compiling each surface shader of the root
 /// file under these lights and deformation (nothing while the file has
@@ -39,6 +41,27 @@ pub fn review(
     }
     crate::diagnostic::sort_and_dedup(&mut out);
     out
+}
+
+/// `target-unsupported`: why the back end for `target` (an assembly profile)
+/// could not emit `program`, at the expression it was compiling.
+pub fn target_unsupported(
+    a: &crate::Analysis,
+    program: &rtsl_ir::Program,
+    target: &str,
+    e: &rtsl_backend::Error,
+) -> Diagnostic {
+    let shader = a.shaders(FnKind::SurfaceShader).into_iter().find(|&f| a.ast.function(f).name.name == program.shader);
+    let at = e.span.or(shader.map(|f| a.ast.function(f).name.span)).unwrap_or_default();
+    let context = e.context.as_deref().unwrap_or(&program.shader);
+    let d = Diagnostic::new(Code::TargetUnsupported, at, format!("the `{target}` target cannot express {context}"))
+        .label(e.message.clone());
+    match e.kind {
+        ErrorKind::Internal => d.note("this is a compiler bug: please report it with the shader"),
+        ErrorKind::Unsupported | ErrorKind::OverLimit => {
+            d.note("build for `wgsl` or `glsl`, or compute this value at another frequency")
+        }
+    }
 }
 
 /// The limit and budget diagnostics of one shader's cost.

@@ -20,6 +20,9 @@ pub struct ShaderCost {
     pub cost: Cost,
 }
 
+/// A shader's program and cost, or the errors lowering found.
+type Lowered = Result<Rc<ShaderCost>, Vec<Diagnostic>>;
+
 pub struct Snapshot {
     pub a: Analysis,
     pub config: Config,
@@ -31,7 +34,7 @@ pub struct Snapshot {
     /// Binding and configuration problems (not in the root file).
     pub setup: Vec<Diagnostic>,
     /// Each lowered shader's program and cost, or the errors lowering found.
-    costs: RefCell<HashMap<FnId, Result<Rc<ShaderCost>, Vec<Diagnostic>>>>,
+    costs: RefCell<HashMap<FnId, Lowered>>,
 }
 
 impl Snapshot {
@@ -74,7 +77,7 @@ impl Snapshot {
     }
 
     /// [`Snapshot::cost`], or the errors that kept the shader from lowering.
-    fn lowered(&self, s: FnId) -> Option<Result<Rc<ShaderCost>, Vec<Diagnostic>>> {
+    fn lowered(&self, s: FnId) -> Option<Lowered> {
         if let Some(c) = self.costs.borrow().get(&s) {
             return Some(c.clone());
         }

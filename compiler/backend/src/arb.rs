@@ -545,13 +545,8 @@ impl Stage<'_> {
             _ => false,
         };
         let stage = self.stage.as_str();
-        let unsupported = |s: &Self| {
-            Error::unsupported(format!(
-                "`{f}` in the {stage} stage (`{}`) is not supported by the ARB {} profile",
-                s.name(h),
-                if fp { "fragment" } else { "vertex" }
-            ))
-        };
+        let unsupported =
+            |s: &Self| Error::unsupported(format!("`{f}` (`{}`) has no instructions in the {stage} stage", s.name(h)));
         use Builtin as B;
         match f {
             B::Normalize if size > 1 => {
@@ -646,7 +641,7 @@ impl Stage<'_> {
             B::Sin | B::Cos if !fp => {
                 let op = if f == B::Sin { "SIN" } else { "COS" };
                 return Err(Error::unsupported(format!(
-                    "`{f}` in the vertex stage: ARB_vertex_program has no {op} instruction"
+                    "`{f}` in the vertex stage: ARB_vertex_program has no {op} instruction (NV30 programs are selected as ARB ones)"
                 )));
             }
             B::Sin => self.per_component("SIN", d, size, &a[0]),
@@ -913,7 +908,8 @@ pub(super) struct Selected {
 
 /// Instruction selection for both stages of `p` (vertex, then fragment),
 /// with the outputs written by `MOV`s to `result.*`.
-pub(super) fn select(p: &Program, plan: &Plan) -> Result<[Selected; 2], Error> {
+/// `target` names the profile in errors (NV30 programs are selected here too).
+pub(super) fn select(p: &Program, plan: &Plan, target: &str) -> Result<[Selected; 2], Error> {
     let (slots, _viewport) = local_slots(plan);
     let n = p.nodes.len();
     let live = p.live();
@@ -954,16 +950,18 @@ pub(super) fn select(p: &Program, plan: &Plan) -> Result<[Selected; 2], Error> {
         }
         for &h in nodes {
             s.cur = Some(p.node(h).span);
-            s.node(h).map_err(|e| e.in_stage(&p.shader, stage, None))?;
+            s.node(h).map_err(|e| e.at(p.node(h).span).in_stage(&p.shader, stage, target))?;
         }
-        let ctx = |e: Error| e.in_stage(&p.shader, stage, None);
         if stage == Level::Vertex {
             for i in &plan.interpolants {
-                s.output(format!("result.texcoord[{}]", i.location), i.node).map_err(ctx)?;
+                s.output(format!("result.texcoord[{}]", i.location), i.node)
+                    .map_err(|e| e.at(p.node(i.node).span).in_stage(&p.shader, stage, target))?;
             }
-            s.output("result.position".into(), p.position).map_err(ctx)?;
+            s.output("result.position".into(), p.position)
+                .map_err(|e| e.at(p.node(p.position).span).in_stage(&p.shader, stage, target))?;
         } else {
-            s.output("result.color".into(), p.color).map_err(ctx)?;
+            s.output("result.color".into(), p.color)
+                .map_err(|e| e.at(p.node(p.color).span).in_stage(&p.shader, stage, target))?;
         }
         out.push(Selected { stage, insts: s.insts, pool: s.pool, next_virtual: s.next_virtual });
     }
@@ -975,7 +973,7 @@ pub(super) fn select(p: &Program, plan: &Plan) -> Result<[Selected; 2], Error> {
 /// Emits the `!!ARBvp1.0` and `!!ARBfp1.0` programs of `p`.
 pub fn emit_arb(p: &Program, plan: &Plan) -> Result<ArbPrograms, Error> {
     let mut out = Vec::new();
-    for mut s in select(p, plan)? {
+    for mut s in select(p, plan, "ARB")? {
         let stage = s.stage;
         forward_outputs(&mut s.insts);
         let temps = allocate(&mut s.insts);

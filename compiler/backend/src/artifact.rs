@@ -46,10 +46,11 @@ impl Artifact {
     }
 }
 
-/// File names and contents of `target` for `p`.
-pub fn artifacts(p: &Program, sources: &dyn SourceLines, target: Artifact) -> Vec<(String, String)> {
+/// File names and contents of `target` for `p`, or why the target cannot
+/// express the program (the assembly profiles).
+pub fn artifacts(p: &Program, sources: &dyn SourceLines, target: Artifact) -> Result<Vec<(String, String)>, Error> {
     let name = &p.shader;
-    match target {
+    Ok(match target {
         Artifact::Wgsl => vec![(format!("{name}.wgsl"), emit(p, sources, Target::Wgsl).0)],
         Artifact::Glsl => {
             let (v, f, _) = emit(p, sources, Target::Glsl);
@@ -57,43 +58,31 @@ pub fn artifacts(p: &Program, sources: &dyn SourceLines, target: Artifact) -> Ve
         }
         Artifact::Ir => vec![(format!("{name}.ir"), rtsl_ir::text::print(p))],
         Artifact::Arb => {
-            let progs = arb::emit_arb(p, &crate::plan::plan(p))
-                .map(|a| [(a.vertex, a.vertex_lines), (a.fragment, a.fragment_lines)]);
-            assembly(name, ["arbvp", "arbfp", "arb"], "ARB programs", progs, sources)
+            let a = arb::emit_arb(p, &crate::plan::plan(p))?;
+            assembly(name, ["arbvp", "arbfp"], [(a.vertex, a.vertex_lines), (a.fragment, a.fragment_lines)], sources)
         }
         Artifact::Nv30 => {
-            let progs = nv::emit_nv(p, &crate::plan::plan(p))
-                .map(|n| [(n.vertex, n.vertex_lines), (n.fragment, n.fragment_lines)]);
-            assembly(name, ["vp2", "fp1", "nv30"], "NV30 programs", progs, sources)
+            let n = nv::emit_nv(p, &crate::plan::plan(p))?;
+            assembly(name, ["vp2", "fp1"], [(n.vertex, n.vertex_lines), (n.fragment, n.fragment_lines)], sources)
         }
         Artifact::Interface => {
             let plan = crate::plan::plan(p);
             let json = serde_json::to_string_pretty(&interface::interface(p, &plan)).unwrap_or_default();
             vec![(format!("{name}.interface.json"), format!("{json}\n"))]
         }
-    }
+    })
 }
 
 type Lines = Vec<Option<Span>>;
 
-/// The vertex and fragment assembly files (`NAME.ext`), or one file saying
-/// why the shader has none.
+/// The vertex and fragment assembly files (`NAME.ext`).
 fn assembly(
     name: &str,
-    [vp, fp, what]: [&str; 3],
-    kind: &str,
-    progs: Result<[(String, Lines); 2], Error>,
+    [vp, fp]: [&str; 2],
+    [(v, vl), (f, fl)]: [(String, Lines); 2],
     sources: &dyn SourceLines,
 ) -> Vec<(String, String)> {
-    match progs {
-        Ok([(v, vl), (f, fl)]) => {
-            vec![
-                (format!("{name}.{vp}"), annotate(&v, &vl, sources)),
-                (format!("{name}.{fp}"), annotate(&f, &fl, sources)),
-            ]
-        }
-        Err(why) => vec![(format!("{name}.{what}.txt"), format!("# not expressible as {kind}: {why}\n"))],
-    }
+    vec![(format!("{name}.{vp}"), annotate(&v, &vl, sources)), (format!("{name}.{fp}"), annotate(&f, &fl, sources))]
 }
 
 /// An assembly program with `# file:line` after each instruction that

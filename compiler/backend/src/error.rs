@@ -3,7 +3,7 @@
 //! value moved to another stage), or an invariant of the IR or the plan was
 //! broken (a compiler bug).
 
-use rtsl_ir::Level;
+use rtsl_ir::{Level, Span};
 
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum ErrorKind {
@@ -20,27 +20,32 @@ pub struct Error {
     pub kind: ErrorKind,
     pub message: String,
     /// The shader and stage (and target, where it is not the default) the
-    /// error arose in, once known: `flame (fragment program)`.
+    /// error arose in, once known: `flame (fragment program, ARB)`.
     pub context: Option<String>,
+    /// The source of the IR node being compiled, once known.
+    pub span: Option<Span>,
 }
 
 impl Error {
     pub fn unsupported(message: impl Into<String>) -> Error {
-        Error { kind: ErrorKind::Unsupported, message: message.into(), context: None }
+        Error { kind: ErrorKind::Unsupported, message: message.into(), context: None, span: None }
     }
     pub fn over_limit(message: impl Into<String>) -> Error {
-        Error { kind: ErrorKind::OverLimit, message: message.into(), context: None }
+        Error { kind: ErrorKind::OverLimit, message: message.into(), context: None, span: None }
     }
     pub fn internal(message: impl Into<String>) -> Error {
-        Error { kind: ErrorKind::Internal, message: message.into(), context: None }
+        Error { kind: ErrorKind::Internal, message: message.into(), context: None, span: None }
     }
-    /// The error as raised in `shader`'s `stage` program (`target` names a
-    /// second dialect over the same selection, e.g. `NV`).
-    pub fn in_stage(mut self, shader: &str, stage: Level, target: Option<&str>) -> Error {
+    /// The error as raised in `shader`'s `stage` program for `target`.
+    pub fn in_stage(mut self, shader: &str, stage: Level, target: &str) -> Error {
         if self.context.is_none() {
-            let target = target.map_or(String::new(), |t| format!(", {t}"));
-            self.context = Some(format!("{shader} ({} program{target})", stage.as_str()));
+            self.context = Some(format!("{shader} ({} program, {target})", stage.as_str()));
         }
+        self
+    }
+    /// The error as raised computing the node at `span` (kept if known).
+    pub fn at(mut self, span: Span) -> Error {
+        self.span = self.span.or(Some(span));
         self
     }
 }

@@ -329,9 +329,9 @@ pub fn emit_nv(p: &Program, plan: &Plan) -> Result<NvPrograms, Error> {
         vertex_lines: Vec::new(),
         fragment_lines: Vec::new(),
     };
-    for s in select(p, plan)? {
+    for s in select(p, plan, "NV30")? {
         let fp = s.stage == Level::Fragment;
-        let ctx = |e: Error| e.in_stage(&p.shader, s.stage, Some("NV"));
+        let ctx = |e: Error| e.in_stage(&p.shader, s.stage, "NV30");
         let mut next = s.next_virtual;
         let mut insts = lower(s.insts, &mut next, fp);
         forward_outputs(&mut insts);

@@ -96,11 +96,18 @@ fn compiled(cx: &Ctx, target: &str, shader: Option<&str>) -> Result<Value, Strin
     })?;
     let mut shaders = Vec::new();
     for c in shader_costs(cx, shader)? {
-        let files: Vec<File> = artifacts(&c.program, &cx.a.sources, t)
-            .into_iter()
-            .map(|(name, text)| File { source_map: source_map(cx, &text), name, text })
-            .collect();
-        shaders.push(json!({"shader": c.program.shader, "target": t.name(), "files": files}));
+        match artifacts(&c.program, &cx.a.sources, t) {
+            Ok(files) => {
+                let files: Vec<File> = files
+                    .into_iter()
+                    .map(|(name, text)| File { source_map: source_map(cx, &text), name, text })
+                    .collect();
+                shaders.push(json!({"shader": c.program.shader, "target": t.name(), "files": files}));
+            }
+            // The assembly profiles cannot express every shader.
+            Err(e) => shaders
+                .push(json!({"shader": c.program.shader, "target": t.name(), "files": [], "error": e.to_string()})),
+        }
     }
     Ok(json!({ "shaders": shaders }))
 }

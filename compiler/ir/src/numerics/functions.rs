@@ -1289,7 +1289,9 @@ mod tests {
             assert_eq!(c("select", &[t, a, b], p), a);
             assert_eq!(c("select", &[f, a, b], p), b);
             assert_eq!(c("select", &[f, t, f], p), f);
-            assert_eq!(c("select", &[t, Value::Texref(3), Value::Texref(4)], p), Value::Texref(3));
+            // A texture cannot be chosen at run time.
+            let texrefs = [t, Value::Texref(3), Value::Texref(4)];
+            assert!(call("select", &texrefs, p, &NoTextures, &FragmentInputs::default()).is_err());
             let m = Value::Matrix(Matrix::identity(4).unwrap());
             let z = Value::zero(Type::Matrix4).unwrap();
             assert_eq!(c("select", &[f, m, z], p), z);
