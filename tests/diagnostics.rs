@@ -742,6 +742,22 @@ surface shader float4 shade(float4 uv, texref t1, texref t2, primitive group flo
             ..d(Code::TargetUnsupported, "2:22-2:32", "the `nv30` target cannot express shade (vertex program, NV30)")
         }],
     },
+    Case {
+        code: Code::LiteralOverflow,
+        src: Src::Text(
+            "surface shader float4 shade(float4 c) {
+    return c * 1e39 - c * -1e400 + c * 3e38;
+}
+",
+        ),
+        expect: &[
+            Expect {
+                secondary: &[],
+                ..d(Code::LiteralOverflow, "2:16-2:20", "`1e39` is beyond the range of a 32-bit float")
+            },
+            d(Code::LiteralOverflow, "2:28-2:33", "`1e400` is beyond the range of a 32-bit float"),
+        ],
+    },
     // Found only once calls are inlined: `two(2)` is 4.
     Case {
         code: Code::TypeIndexRange,

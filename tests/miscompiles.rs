@@ -92,3 +92,23 @@ fn ddy_follows_the_lower_left_convention() {
     validate_glsl("ddy", "vert", &v);
     validate_glsl("ddy", "frag", &f);
 }
+
+/// A literal beyond the f32 range is the largest float on every target and
+/// in the reference (it was the largest float in WGSL/GLSL but 0 in ARB/NV).
+#[test]
+fn overflowing_literals_are_the_largest_float_everywhere() {
+    let a = rtsl_compiler::analyze_str("surface shader float4 s(float4 uv) {\n    return uv * 1e39;\n}\n");
+    assert_eq!(a.errors(), 0);
+    let p = a.lower(a.select_shader(None).unwrap(), &[LightBinding::default_light()]).unwrap();
+    let uv = Value::vector(&[1.0, -1.0, 0.5, 0.0]).unwrap();
+    let max = f32::MAX as f64;
+    assert_eq!(shade(&p, vec![uv]), vec![max, -max, max * 0.5, 0.0]);
+    let (wgsl, _, _) = emit(&p, &a.sources, Target::Wgsl);
+    assert!(wgsl.contains("(vin.p_uv * 3.4028235e38)"), "{wgsl}");
+    let files = rtsl_compiler::backend::artifacts(&p, &a.sources, rtsl_compiler::backend::Artifact::Arb).unwrap();
+    assert!(
+        files[0].1.contains("PARAM c0 = {3.4028235e38, 3.4028235e38, 3.4028235e38, 3.4028235e38};"),
+        "{}",
+        files[0].1
+    );
+}

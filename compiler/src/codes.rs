@@ -162,6 +162,11 @@ it: it must fold to a number once calls are inlined, from literals,
 `constant` variables, file-scope constants and built-ins or functions called
 on them (`uv[floor(K)]`, `uv[two(1)]`). A `constant` shader parameter is set
 per draw by the application, so it cannot be an index.";
+    LiteralOverflow = "literal-overflow", Warning, "A number beyond the range of a 32-bit float.",
+"GPUs compute in 32-bit floats, whose largest value is about 3.4e38. A
+literal beyond it (`1e39`) is compiled as the largest float of its sign, on
+every target and in the reference interpreter, rather than as infinity,
+which no target can write as a literal.";
     TypeConstructor = "type-constructor", Error, "A brace constructor with unusable elements.",
 "`{...}` concatenates float scalars and vectors into a float of at most 4
 components (`{v3, 1}` is a `float4`); a list of 3 `{float3}` or 4 `{float4}`

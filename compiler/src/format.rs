@@ -40,8 +40,13 @@ impl fmt::Display for FormatError {
 impl std::error::Error for FormatError {}
 
 /// Formats a whole file. Text with syntax errors, or over the file-size
-/// limit, is refused rather than guessed at.
+/// limit, is refused rather than guessed at. A UTF-8 byte-order mark is
+/// kept (the parser, like `rtsl check`, reads past it).
 pub fn format(text: &str) -> Result<String, FormatError> {
+    const BOM: &str = "\u{feff}";
+    if let Some(rest) = text.strip_prefix(BOM) {
+        return format(rest).map(|out| format!("{BOM}{out}"));
+    }
     if text.len() > MAX_FILE_SIZE {
         return Err(FormatError::new(format!("file is {} bytes; the limit is {MAX_FILE_SIZE} bytes", text.len())));
     }
@@ -449,6 +454,13 @@ mod tests {
             fmt("float f() { return(select(x < 0, -x, x)); }"),
             "float f() {\n    return (select(x < 0, -x, x));\n}\n"
         );
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_kept() {
+        let src = "\u{feff}float  f(){return 1;}\n";
+        assert_eq!(fmt(src), "\u{feff}float f() {\n    return 1;\n}\n");
+        assert_eq!(fmt(&fmt(src)), fmt(src), "idempotent");
     }
 
     #[test]

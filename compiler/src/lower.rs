@@ -16,6 +16,17 @@ use crate::source::Span;
 use crate::syntax::ast::*;
 use crate::Analysis;
 
+/// A literal's value: beyond the 32-bit range it is the largest float of
+/// its sign (`literal-overflow` says so), on every target and in the
+/// reference alike.
+pub fn literal(x: f64) -> f64 {
+    if (x as f32).is_finite() {
+        x
+    } else {
+        (f32::MAX as f64).copysign(x)
+    }
+}
+
 /// A light instance to build with: `None` is the built-in `default_light`.
 #[derive(Clone, Debug)]
 pub struct LightBinding {
@@ -550,7 +561,7 @@ impl Builder<'_> {
         let ty = a.sema.ty(e);
         let span = node.span;
         match &node.kind {
-            ExprKind::Number(x) => V::One(self.constant(vec![*x], span)),
+            ExprKind::Number(x) => V::One(self.constant(vec![literal(*x)], span)),
             ExprKind::Bool(b) => V::One(self.push(Op::Bool(*b), Type::Bool, Level::Constant, span)),
             ExprKind::Error => V::One(self.constant(vec![0.0], span)),
             ExprKind::Paren(x) => self.expr(*x, params, locals),

@@ -689,7 +689,21 @@ impl Checker<'_> {
         let ast = self.ast;
         let node = ast.expr(e);
         let t = match &node.kind {
-            ExprKind::Number(_) => Type::Float(1),
+            ExprKind::Number(x) => {
+                if !(*x as f32).is_finite() {
+                    let max = f32::MAX;
+                    self.diags.push(
+                        Diagnostic::new(
+                            Code::LiteralOverflow,
+                            node.span,
+                            format!("`{}` is beyond the range of a 32-bit float", self.sources.slice(node.span)),
+                        )
+                        .label(format!("compiled as {}{max:e}, the largest float", if *x < 0.0 { "-" } else { "" }))
+                        .note("GPUs compute in 32-bit floats; write the largest value you mean"),
+                    );
+                }
+                Type::Float(1)
+            }
             ExprKind::Bool(_) => Type::Bool,
             ExprKind::Error => Type::Error,
             ExprKind::Paren(inner) => self.expr(cx, *inner),
@@ -1053,7 +1067,7 @@ impl Checker<'_> {
             return None;
         }
         match &self.ast.expr(e).kind {
-            ExprKind::Number(v) => Some(*v),
+            ExprKind::Number(v) => Some(crate::lower::literal(*v)),
             ExprKind::Paren(x) => self.const_value(*x, depth + 1),
             ExprKind::Unary { op: UnaryOp::Neg, operand } => self.const_value(*operand, depth + 1).map(|v| -v),
             ExprKind::Binary { op, lhs, rhs } => {
