@@ -12,50 +12,13 @@ use rtsl_compiler::backend::arb::{emit_arb, ArbCounts};
 use rtsl_compiler::backend::nv::{check_nv, emit_nv};
 use rtsl_compiler::backend::plan::plan;
 use rtsl_compiler::backend::{emit, Error, ErrorKind, Target};
-use rtsl_compiler::ir::builtin::{FreqRule, Pat, BUILTINS};
+use rtsl_compiler::ir::builtin::{FreqRule, BUILTINS};
 use rtsl_compiler::ir::{Builtin, Level, Op, Type};
 use rtsl_compiler::lower::LightBinding;
 use rtsl_tests::peers::{
     gl, glsl_check_all, validate_wgsl, GL_FRAGMENT_PROGRAM_ARB, GL_VERTEX_PROGRAM_ARB, MESA_PACKAGES,
 };
-
-/// The concrete argument lists a signature stands for: every `floatN`
-/// size with all sizes equal, plus each `floatN|float` parameter alone as a
-/// scalar (sizes 3 for the rest); `T` as float, float3 and float4; `matrixN`
-/// as both matrices.
-fn instances(params: &[Pat]) -> Vec<Vec<Type>> {
-    let with = |n: u8, scalar: Option<usize>, m: Type, t: Type| -> Vec<Type> {
-        params
-            .iter()
-            .enumerate()
-            .map(|(i, p)| match *p {
-                Pat::Exact(ty) => ty,
-                Pat::FloatN => Type::Float(n),
-                Pat::FloatNOrScalar if scalar == Some(i) => Type::Float(1),
-                Pat::FloatNOrScalar => Type::Float(n),
-                Pat::Any | Pat::Numeric => t,
-                Pat::MatrixN => m,
-            })
-            .collect()
-    };
-    let sized = params.iter().any(|p| matches!(p, Pat::FloatN | Pat::FloatNOrScalar));
-    let mut out = Vec::new();
-    for m in [Type::Matrix3, Type::Matrix4] {
-        for t in [Type::Float(1), Type::Float(3), Type::Float(4)] {
-            for n in if sized { 1..=4 } else { 4..=4 } {
-                out.push(with(n, None, m, t));
-            }
-            for (i, p) in params.iter().enumerate() {
-                if *p == Pat::FloatNOrScalar {
-                    out.push(with(3, Some(i), m, t));
-                }
-            }
-        }
-    }
-    out.sort_by_key(|v| format!("{v:?}"));
-    out.dedup();
-    out
-}
+use rtsl_tests::signature_instances;
 
 /// An expression of type `ty` made from the components of `base` (a
 /// float4 at the rate under test), rotated by `k` so that arguments differ.
@@ -178,7 +141,7 @@ fn every_builtin_signature_compiles_at_every_rate_on_every_back_end() {
             continue;
         }
         for sig in b.signatures() {
-            for args in instances(&sig.params) {
+            for args in signature_instances(&sig.params) {
                 let Some(ret) = b.result(&args) else { continue };
                 for rate in [Level::Vertex, Level::Fragment] {
                     if rate == Level::Vertex && def.freq == FreqRule::Fragment {

@@ -2,6 +2,9 @@
 
 pub mod peers;
 
+use rtsl_compiler::ir::builtin::Pat;
+use rtsl_compiler::ir::Type;
+
 use std::path::{Path, PathBuf};
 
 use rtsl_compiler::{analyze, Analysis, FsLoader, Loader, Options};
@@ -61,4 +64,42 @@ pub fn corpus_programs() -> Vec<(String, rtsl_compiler::ir::Program, rtsl_compil
     let p = a.lower(a.select_shader(None).expect("one surface shader"), &lights).expect("lowers");
     v.push(("anisotropic2+simple".into(), p, a.sources));
     v
+}
+
+/// The concrete argument lists a signature stands for: every `floatN`
+/// size with all sizes equal, plus each `floatN|float` parameter alone as a
+/// scalar (sizes 3 for the rest); `T` as float, float3 and float4; `matrixN`
+/// as both matrices.
+pub fn signature_instances(params: &[Pat]) -> Vec<Vec<Type>> {
+    let with = |n: u8, scalar: Option<usize>, m: Type, t: Type| -> Vec<Type> {
+        params
+            .iter()
+            .enumerate()
+            .map(|(i, p)| match *p {
+                Pat::Exact(ty) => ty,
+                Pat::FloatN => Type::Float(n),
+                Pat::FloatNOrScalar if scalar == Some(i) => Type::Float(1),
+                Pat::FloatNOrScalar => Type::Float(n),
+                Pat::Any | Pat::Numeric => t,
+                Pat::MatrixN => m,
+            })
+            .collect()
+    };
+    let sized = params.iter().any(|p| matches!(p, Pat::FloatN | Pat::FloatNOrScalar));
+    let mut out = Vec::new();
+    for m in [Type::Matrix3, Type::Matrix4] {
+        for t in [Type::Float(1), Type::Float(3), Type::Float(4)] {
+            for n in if sized { 1..=4 } else { 4..=4 } {
+                out.push(with(n, None, m, t));
+            }
+            for (i, p) in params.iter().enumerate() {
+                if *p == Pat::FloatNOrScalar {
+                    out.push(with(3, Some(i), m, t));
+                }
+            }
+        }
+    }
+    out.sort_by_key(|v| format!("{v:?}"));
+    out.dedup();
+    out
 }

@@ -112,3 +112,43 @@ fn overflowing_literals_are_the_largest_float_everywhere() {
         files[0].1
     );
 }
+
+/// Matrices crossing from the vertex to the fragment stage, and a matrix
+/// vertex attribute: one location per column (WGSL cannot pass a matrix at
+/// all, GLSL's take several locations that must not overlap).
+#[test]
+fn matrices_cross_stages_one_location_per_column() {
+    let (a, p) = lowered(
+        "surface shader float4 s(float4 uv, vertex matrix4 m) {
+    matrix3 vm = {{N[0], 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    fragment matrix3 fmx = vm;
+    fragment matrix4 fm = m;
+    return {fmx * rgb(uv), 1} + fm * ddx(uv);
+}
+",
+    );
+    let plan = rtsl_compiler::backend::plan::plan(&p);
+    let slots = |v: &[(u32, &str)]| {
+        let mut used = Vec::new();
+        for &(location, ty) in v {
+            used.extend((0..rtsl_compiler::backend::plan::locations(ty)).map(|i| location + i));
+        }
+        let n = used.len();
+        used.sort_unstable();
+        used.dedup();
+        (n, used.len())
+    };
+    let interps: Vec<(u32, &str)> = plan.interpolants.iter().map(|i| (i.location, i.ty)).collect();
+    let attrs: Vec<(u32, &str)> = plan.attributes.iter().map(|i| (i.location, i.ty)).collect();
+    let (n, distinct) = slots(&interps);
+    assert_eq!(n, distinct, "interpolant locations overlap: {interps:?}");
+    assert!(n >= 8, "two matrices cross: {interps:?}");
+    let (n, distinct) = slots(&attrs);
+    assert_eq!(n, distinct, "attribute locations overlap: {attrs:?}");
+    let (wgsl, _, _) = emit(&p, &a.sources, Target::Wgsl);
+    validate_wgsl("matrix-io", &wgsl);
+    assert!(wgsl.contains("p_m_c3: vec4<f32>"), "{wgsl}");
+    let (v, f, _) = emit(&p, &a.sources, Target::Glsl);
+    validate_glsl("matrix-io", "vert", &v);
+    validate_glsl("matrix-io", "frag", &f);
+}

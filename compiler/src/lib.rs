@@ -14,6 +14,7 @@ pub mod freqmap;
 pub mod include;
 pub mod lower;
 pub mod project;
+pub mod reference;
 pub mod review;
 pub mod source;
 pub mod suggest;

@@ -83,14 +83,42 @@ impl Emitter<'_> {
                 self.unstore(format!("u.{name}"), n.ty)
             }
             Op::Input(_) if stage == Level::Vertex => match self.t {
-                Target::Wgsl => self.unstore(format!("vin.{name}"), n.ty),
+                Target::Wgsl => self.unstore(self.columns(&format!("vin.{name}"), n.ty), n.ty),
                 Target::Glsl => self.unstore(format!("a_{name}"), n.ty),
             },
             _ if n.stage == Level::Vertex && stage == Level::Fragment => match self.t {
-                Target::Wgsl => self.unstore(format!("fin.v_{name}"), n.ty),
+                Target::Wgsl => self.unstore(self.columns(&format!("fin.v_{name}"), n.ty), n.ty),
                 Target::Glsl => self.unstore(format!("v_{name}"), n.ty),
             },
             _ => name.clone(),
+        }
+    }
+
+    /// A WGSL matrix passed between stages (or from the vertex buffer) as
+    /// one vector per column, `{field}_c0`...: put back together.
+    fn columns(&self, field: &str, ty: Type) -> String {
+        match ty.matrix_size() {
+            Some(k) => {
+                let cols: Vec<String> = (0..k).map(|i| format!("{field}_c{i}")).collect();
+                format!("{}({})", self.ty(ty), cols.join(", "))
+            }
+            None => field.to_string(),
+        }
+    }
+
+    /// The WGSL struct fields of a stage input or output (a matrix: one
+    /// per column, at consecutive locations).
+    fn io_fields(&self, o: &mut String, location: u32, name: &str, ty_name: &str) {
+        let ty = Type::from_keyword(ty_name).unwrap_or(Type::Float(4));
+        match ty.matrix_size() {
+            Some(k) => {
+                for i in 0..k as u32 {
+                    writeln!(o, "    @location({}) {name}_c{i}: {},", location + i, self.ty(Type::Float(k))).ok();
+                }
+            }
+            None => {
+                writeln!(o, "    @location({location}) {}{name}: {},", self.flat(ty_name), self.storage_ty(ty)).ok();
+            }
         }
     }
 
@@ -323,16 +351,14 @@ impl Emitter<'_> {
         }
         o.push_str("\nstruct VertexInput {\n");
         for a in &p.attributes {
-            let ty = Type::from_keyword(a.ty).unwrap_or(Type::Float(4));
-            writeln!(o, "    @location({}) {}: {},", a.location, a.name, self.storage_ty(ty)).ok();
+            self.io_fields(&mut o, a.location, &a.name, a.ty);
         }
         if p.attributes.is_empty() {
             o.push_str("    @builtin(vertex_index) rtsl_index: u32,\n");
         }
         o.push_str("}\n\nstruct VertexOutput {\n    @builtin(position) frag_coord: vec4<f32>,\n");
         for v in &p.interpolants {
-            let ty = Type::from_keyword(v.ty).unwrap_or(Type::Float(4));
-            writeln!(o, "    @location({}) {}{}: {},", v.location, self.flat(v.ty), v.name, self.storage_ty(ty)).ok();
+            self.io_fields(&mut o, v.location, &v.name, v.ty);
         }
         o.push_str("}\n\n");
         o.push_str(&self.normalize_helpers());
@@ -346,7 +372,15 @@ impl Emitter<'_> {
         self.body(&mut o, &p.vertex, Level::Vertex);
         for v in &p.interpolants {
             let ty = self.p.node(v.node).ty;
-            writeln!(o, "    out.{} = {};", v.name, self.store(self.r(v.node, Level::Vertex), ty)).ok();
+            let value = self.store(self.r(v.node, Level::Vertex), ty);
+            match ty.matrix_size() {
+                Some(k) => (0..k).for_each(|i| {
+                    writeln!(o, "    out.{}_c{i} = {value}[{i}];", v.name).ok();
+                }),
+                None => {
+                    writeln!(o, "    out.{} = {value};", v.name).ok();
+                }
+            }
         }
         writeln!(o, "    out.frag_coord = {};\n    return out;\n}}\n", self.r(self.p.position, Level::Vertex)).ok();
         o.push_str("@fragment\nfn fs_main(fin: VertexOutput) -> @location(0) vec4<f32> {\n");

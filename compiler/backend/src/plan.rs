@@ -194,13 +194,11 @@ pub fn plan(p: &Program) -> Plan {
                     Input::DeformParam { .. } => "deformation",
                     _ => "predefined",
                 };
-                let location = plan.attributes.len() as u32;
+                let location = plan.attributes.last().map_or(0, |a| a.location + locations(a.ty));
                 let name = plan.names[i].clone();
                 plan.attributes.push(Attribute { location, name, ty: node.ty.name(), source, node: h });
                 if used_at[i] == Some(Level::Fragment) {
-                    let location = plan.interpolants.len() as u32;
-                    let name = format!("v_{}", plan.names[i]);
-                    plan.interpolants.push(Interpolant { location, name, ty: node.ty.name(), node: h });
+                    add_interpolant(&mut plan, h, node.ty);
                 }
             }
             (Op::Input(input), _) if gpu_use => {
@@ -224,9 +222,7 @@ pub fn plan(p: &Program) -> Plan {
             (_, Level::Vertex) => {
                 plan.vertex.push(h);
                 if used_at[i] == Some(Level::Fragment) {
-                    let location = plan.interpolants.len() as u32;
-                    let name = format!("v_{}", plan.names[i]);
-                    plan.interpolants.push(Interpolant { location, name, ty: node.ty.name(), node: h });
+                    add_interpolant(&mut plan, h, node.ty);
                 }
             }
             (_, Level::Fragment) => {
@@ -243,6 +239,22 @@ pub fn plan(p: &Program) -> Plan {
 
     plan.uniform_size = offset.div_ceil(16).max(1) * 16;
     plan
+}
+
+/// Locations a vertex attribute or interpolant of this type takes: one per
+/// column for a matrix (no target passes a matrix through one location).
+pub fn locations(ty: &str) -> u32 {
+    match ty {
+        "matrix3" => 3,
+        "matrix4" => 4,
+        _ => 1,
+    }
+}
+
+fn add_interpolant(plan: &mut Plan, h: Handle, ty: Type) {
+    let location = plan.interpolants.last().map_or(0, |v| v.location + locations(v.ty));
+    let name = format!("v_{}", plan.names[h.0 as usize]);
+    plan.interpolants.push(Interpolant { location, name, ty: ty.name(), node: h });
 }
 
 /// The lookup that uses a texref decides its dimension (2D if unused).

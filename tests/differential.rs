@@ -1,0 +1,649 @@
+//! Differential testing: random well-typed RTSL programs (a surface shader,
+//! helper functions, 0–3 bound light shaders, every built-in, constructors,
+//! indices, `select`, textures, matrices, perlight values and `integrate`),
+//! each of which must check clean, lower to a valid IR, validate in every
+//! peer tool (naga, glslangValidator, Mesa for ARB, the NV checker; an
+//! assembly target may only refuse with `Unsupported`), and agree across
+//! executions: the source-level reference evaluator
+//! (`rtsl_compiler::reference`) and the IR interpreter give the same colour,
+//! bit for bit in f64, at several input points.
+//!
+//! `RTSL_DIFF_PROGRAMS` (default 500) and `RTSL_DIFF_SEED` (default 1) set
+//! the batch. A failing program is shrunk (statements dropped while it
+//! still fails) and printed; keep it as a regression file in
+//! `tests/fixtures/differential/`, which this test also runs.
+
+use std::collections::HashMap;
+use std::fmt::Write;
+
+use rtsl_compiler::backend::arb::{emit_arb, ArbCounts};
+use rtsl_compiler::backend::nv::{check_nv, emit_nv};
+use rtsl_compiler::backend::plan::plan;
+use rtsl_compiler::backend::{emit, ErrorKind, Target};
+use rtsl_compiler::ir::builtin::{FreqRule, TexDim, BUILTINS};
+use rtsl_compiler::ir::eval::{color, Inputs};
+use rtsl_compiler::ir::numerics::{construct, FragmentInputs, Precision, Sampler, Texture, Value};
+use rtsl_compiler::ir::{Builtin, Predefined, Type};
+use rtsl_compiler::lower::LightBinding;
+use rtsl_compiler::syntax::ast::FnKind;
+use rtsl_tests::peers::{gl, glsl_check_all, GL_FRAGMENT_PROGRAM_ARB, GL_VERTEX_PROGRAM_ARB, MESA_PACKAGES};
+use rtsl_tests::signature_instances;
+
+/// xorshift64*: small, seedable, the same on every machine.
+struct Rng(u64);
+
+impl Rng {
+    fn new(seed: u64) -> Rng {
+        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
+    }
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+    fn chance(&mut self, percent: usize) -> bool {
+        self.below(100) < percent
+    }
+    fn pick<'a, T>(&mut self, xs: &'a [T]) -> &'a T {
+        &xs[self.below(xs.len())]
+    }
+    /// A value in [-2, 2] on a 1/8 grid (exact in every precision).
+    fn unit(&mut self) -> f64 {
+        (self.below(33) as f64 - 16.0) / 8.0
+    }
+}
+
+/// What a generated expression needs: per fragment (a lookup, a
+/// derivative, `xyz_screen`) or per light.
+#[derive(Copy, Clone, Default)]
+struct Flags {
+    frag: bool,
+    perlight: bool,
+}
+
+impl Flags {
+    fn or(self, o: Flags) -> Flags {
+        Flags { frag: self.frag || o.frag, perlight: self.perlight || o.perlight }
+    }
+}
+
+struct Var {
+    name: String,
+    ty: Type,
+    flags: Flags,
+}
+
+/// Where an expression is written: the names it may read.
+struct Scope {
+    vars: Vec<Var>,
+    /// Inside `integrate(...)`: per-light values are allowed.
+    perlight_ok: bool,
+    /// A surface body with lights bound: `integrate` may appear.
+    surface: bool,
+    texture: bool,
+}
+
+const LITERALS: &[&str] = &["0", "1", "2", "0.5", "-1.5", "3", "0.25", "-2", "1.25", "4"];
+
+/// Built-in instances: (built-in, argument types, result type).
+fn instances() -> Vec<(Builtin, Vec<Type>, Type)> {
+    let mut out = Vec::new();
+    for def in BUILTINS {
+        if def.freq == FreqRule::Integrate {
+            continue;
+        }
+        for sig in def.id.signatures() {
+            for args in signature_instances(&sig.params) {
+                if let Some(ret) = def.id.result(&args) {
+                    out.push((def.id, args, ret));
+                }
+            }
+        }
+    }
+    out
+}
+
+struct Gen<'a> {
+    rng: Rng,
+    calls: &'a [(Builtin, Vec<Type>, Type)],
+    /// Helper functions: name, parameter types, result type.
+    helpers: Vec<(String, Vec<Type>, Type)>,
+}
+
+impl Gen<'_> {
+    fn literal(&mut self, ty: Type) -> String {
+        match ty {
+            Type::Float(1) => self.rng.pick(LITERALS).to_string(),
+            Type::Float(n) => {
+                format!("{{{}}}", (0..n).map(|_| *self.rng.pick(LITERALS)).collect::<Vec<_>>().join(", "))
+            }
+            Type::Bool => if self.rng.chance(50) { "true" } else { "false" }.into(),
+            Type::Matrix3 | Type::Matrix4 => {
+                let k = ty.matrix_size().unwrap_or(3);
+                let rows: Vec<String> = (0..k)
+                    .map(|_| format!("{{{}}}", (0..k).map(|_| *self.rng.pick(LITERALS)).collect::<Vec<_>>().join(", ")))
+                    .collect();
+                format!("{{{}}}", rows.join(", "))
+            }
+            other => panic!("no literal of {other}"),
+        }
+    }
+
+    fn var(&mut self, ty: Type, s: &Scope) -> Option<(String, Flags)> {
+        let fits: Vec<&Var> = s.vars.iter().filter(|v| v.ty == ty && (s.perlight_ok || !v.flags.perlight)).collect();
+        if fits.is_empty() {
+            return None;
+        }
+        let v = fits[self.rng.below(fits.len())];
+        Some((v.name.clone(), v.flags))
+    }
+
+    /// An expression of type `ty`, at most `depth` levels deep.
+    fn expr(&mut self, ty: Type, depth: usize, s: &mut Scope) -> (String, Flags) {
+        // Leaves: mostly the shader's inputs, so that most of the program
+        // runs on the GPU rather than folding away; matrices stay shallow.
+        let matrix = ty.matrix_size().is_some();
+        if depth == 0 || self.rng.chance(if matrix { 60 } else { 25 }) {
+            if !self.rng.chance(15) {
+                if let Some(v) = self.var(ty, s) {
+                    return v;
+                }
+            }
+            if !matrix || self.rng.chance(50) {
+                return (self.literal(ty), Flags::default());
+            }
+        }
+        let d = depth.saturating_sub(1);
+        for _ in 0..8 {
+            let choice = self.rng.below(10);
+            let out = match (choice, ty) {
+                (0, Type::Float(_) | Type::Matrix3 | Type::Matrix4) => {
+                    let op = *self.rng.pick(&["+", "-", "*", "/"]);
+                    let scalar = ty.float_size().is_some() && self.rng.chance(30);
+                    let (a, fa) = self.expr(ty, d, s);
+                    let (b, fb) = self.expr(if scalar { Type::Float(1) } else { ty }, d, s);
+                    if op == "/" && ty.matrix_size().is_some() {
+                        continue;
+                    }
+                    Some((format!("({a} {op} {b})"), fa.or(fb)))
+                }
+                (1, Type::Float(n)) if n > 1 || self.rng.chance(50) => {
+                    // A matrix times a vector.
+                    if n == 3 || n == 4 {
+                        let m = if n == 3 { Type::Matrix3 } else { Type::Matrix4 };
+                        let (a, fa) = self.expr(m, d, s);
+                        let (b, fb) = self.expr(ty, d, s);
+                        Some((format!("({a} * {b})"), fa.or(fb)))
+                    } else {
+                        let (a, f) = self.expr(ty, d, s);
+                        Some((format!("-{a}"), f))
+                    }
+                }
+                (2 | 3 | 4, _) => self.call(ty, d, s),
+                (5, Type::Float(1)) => {
+                    let n = 2 + self.rng.below(3) as u8;
+                    let (v, f) = self.expr(Type::Float(n), d, s);
+                    Some((format!("{v}[{}]", self.rng.below(n as usize)), f))
+                }
+                (5, Type::Float(n)) if n >= 3 && self.rng.chance(30) => {
+                    let m = if n == 3 { Type::Matrix3 } else { Type::Matrix4 };
+                    let (v, f) = self.expr(m, d, s);
+                    Some((format!("{v}[{}]", self.rng.below(n as usize)), f))
+                }
+                (6, Type::Float(n)) if n >= 2 => {
+                    let split = 1 + self.rng.below(n as usize - 1) as u8;
+                    let (a, fa) = self.expr(Type::Float(split), d, s);
+                    let (b, fb) = self.expr(Type::Float(n - split), d, s);
+                    // `{{1, 2}, {3, 4}}` would read as matrix rows: parenthesise.
+                    let part = |x: String| if x.starts_with('{') { format!("({x})") } else { x };
+                    Some((format!("{{{}, {}}}", part(a), part(b)), fa.or(fb)))
+                }
+                (6, Type::Matrix3 | Type::Matrix4) => {
+                    let k = ty.matrix_size().unwrap_or(3);
+                    let mut f = Flags::default();
+                    let rows: Vec<String> = (0..k)
+                        .map(|_| {
+                            let (r, fr) = self.expr(Type::Float(k), d, s);
+                            f = f.or(fr);
+                            if r.starts_with('{') {
+                                r
+                            } else {
+                                format!("{{{r}}}")
+                            }
+                        })
+                        .collect();
+                    // A row is a brace list of a float vector: `{{v}}` reads as one.
+                    Some((format!("{{{}}}", rows.join(", ")), f))
+                }
+                (7, _) if ty != Type::Texref => {
+                    let (c, fc) = self.expr(Type::Bool, d, s);
+                    let (a, fa) = self.expr(ty, d, s);
+                    let (b, fb) = self.expr(ty, d, s);
+                    Some((format!("select({c}, {a}, {b})"), fc.or(fa).or(fb)))
+                }
+                (8, Type::Float(_) | Type::Matrix3 | Type::Matrix4) if s.surface && !s.perlight_ok => {
+                    s.perlight_ok = true;
+                    let (a, f) = self.expr(ty, d, s);
+                    s.perlight_ok = false;
+                    // `integrate` needs a per-light value, which the flags
+                    // cannot promise (a helper may drop an argument): weight by one.
+                    let a = format!("({a} * Sdist)");
+                    Some((format!("integrate({a})"), Flags { frag: f.frag, perlight: false }))
+                }
+                (8, Type::Bool) => {
+                    let op = *self.rng.pick(&["<", "<=", ">", ">=", "==", "!="]);
+                    let (a, fa) = self.expr(Type::Float(1), d, s);
+                    let (b, fb) = self.expr(Type::Float(1), d, s);
+                    Some((format!("({a} {op} {b})"), fa.or(fb)))
+                }
+                (9, Type::Bool) => {
+                    let op = *self.rng.pick(&["&&", "||"]);
+                    let (a, fa) = self.expr(Type::Bool, d, s);
+                    let (b, fb) = self.expr(Type::Bool, d, s);
+                    Some((
+                        if self.rng.chance(20) { format!("!({a} {op} {b})") } else { format!("({a} {op} {b})") },
+                        fa.or(fb),
+                    ))
+                }
+                (9, _) => self.helper_call(ty, d, s),
+                _ => None,
+            };
+            if let Some(o) = out {
+                return o;
+            }
+        }
+        (self.literal(ty), Flags::default())
+    }
+
+    fn call(&mut self, ty: Type, d: usize, s: &mut Scope) -> Option<(String, Flags)> {
+        let fits: Vec<&(Builtin, Vec<Type>, Type)> = self
+            .calls
+            .iter()
+            .filter(|(b, args, ret)| {
+                *ret == ty
+                    && (s.texture || !args.contains(&Type::Texref))
+                    && (s.surface || b.freq() != FreqRule::Fragment)
+            })
+            .collect();
+        if fits.is_empty() {
+            return None;
+        }
+        let (b, args, _) = fits[self.rng.below(fits.len())].clone();
+        let mut flags = Flags { frag: b.freq() == FreqRule::Fragment, perlight: false };
+        let mut parts = Vec::new();
+        for t in args {
+            if t == Type::Texref {
+                parts.push(
+                    match b.tex() {
+                        Some(TexDim::D3) => "vol",
+                        Some(TexDim::Cube) => "env",
+                        _ => "tex",
+                    }
+                    .to_string(),
+                );
+                continue;
+            }
+            let (a, f) = self.expr(t, d, s);
+            flags = flags.or(f);
+            parts.push(a);
+        }
+        Some((format!("{}({})", b.name(), parts.join(", ")), flags))
+    }
+
+    fn helper_call(&mut self, ty: Type, d: usize, s: &mut Scope) -> Option<(String, Flags)> {
+        let fits: Vec<(String, Vec<Type>)> =
+            self.helpers.iter().filter(|(_, _, r)| *r == ty).map(|(n, p, _)| (n.clone(), p.clone())).collect();
+        if fits.is_empty() {
+            return None;
+        }
+        let (name, params) = fits[self.rng.below(fits.len())].clone();
+        let mut flags = Flags::default();
+        let args: Vec<String> = params
+            .iter()
+            .map(|&t| {
+                let (a, f) = self.expr(t, d, s);
+                flags = flags.or(f);
+                a
+            })
+            .collect();
+        Some((format!("{name}({})", args.join(", ")), flags))
+    }
+
+    fn ty(&mut self) -> Type {
+        *self.rng.pick(&[
+            Type::Float(1),
+            Type::Float(1),
+            Type::Float(2),
+            Type::Float(3),
+            Type::Float(3),
+            Type::Float(4),
+            Type::Float(4),
+            Type::Bool,
+        ])
+    }
+
+    /// A whole file: helpers, light shaders, one surface shader `s`.
+    fn program(&mut self, lights: usize) -> String {
+        let mut src = String::new();
+        for h in 0..self.rng.below(3) {
+            let params: Vec<Type> = (0..1 + self.rng.below(2)).map(|_| self.ty()).collect();
+            let ret = *self.rng.pick(&[Type::Float(1), Type::Float(3), Type::Float(4)]);
+            let mut scope = Scope { vars: Vec::new(), perlight_ok: false, surface: false, texture: false };
+            let decl: Vec<String> = params
+                .iter()
+                .enumerate()
+                .map(|(i, t)| {
+                    scope.vars.push(Var { name: format!("a{i}"), ty: *t, flags: Flags::default() });
+                    format!("{} a{i}", t.name())
+                })
+                .collect();
+            let (body, _) = self.expr(ret, 3, &mut scope);
+            writeln!(src, "{} h{h}({}) {{\n    return {body};\n}}", ret.name(), decl.join(", ")).ok();
+            self.helpers.push((format!("h{h}"), params, ret));
+        }
+        for l in 0..lights {
+            let mut scope = Scope {
+                vars: vec![
+                    Var { name: "lc".into(), ty: Type::Float(4), flags: Flags::default() },
+                    Var { name: "lk".into(), ty: Type::Float(1), flags: Flags::default() },
+                    Var { name: "L".into(), ty: Type::Float(3), flags: Flags::default() },
+                    Var { name: "Sdist".into(), ty: Type::Float(1), flags: Flags::default() },
+                    Var { name: "N".into(), ty: Type::Float(3), flags: Flags::default() },
+                ],
+                perlight_ok: false,
+                surface: false,
+                texture: false,
+            };
+            let (body, _) = self.expr(Type::Float(4), 3, &mut scope);
+            writeln!(src, "light shader float4 lamp{l}(float4 lc, float lk) {{\n    return {body};\n}}").ok();
+        }
+        let texture = self.rng.chance(40);
+        let mut scope = Scope {
+            vars: vec![
+                Var { name: "uv".into(), ty: Type::Float(4), flags: Flags::default() },
+                Var { name: "col".into(), ty: Type::Float(3), flags: Flags::default() },
+                Var { name: "k".into(), ty: Type::Float(1), flags: Flags::default() },
+                Var { name: "N".into(), ty: Type::Float(3), flags: Flags::default() },
+                Var { name: "E".into(), ty: Type::Float(3), flags: Flags::default() },
+                Var { name: "P".into(), ty: Type::Float(4), flags: Flags::default() },
+                Var { name: "Ca".into(), ty: Type::Float(4), flags: Flags::default() },
+                Var { name: "__modelview3".into(), ty: Type::Matrix3, flags: Flags::default() },
+                Var { name: "__modelview".into(), ty: Type::Matrix4, flags: Flags::default() },
+                Var { name: "L".into(), ty: Type::Float(3), flags: Flags { perlight: true, frag: false } },
+                Var { name: "H".into(), ty: Type::Float(3), flags: Flags { perlight: true, frag: false } },
+                Var { name: "Sdist".into(), ty: Type::Float(1), flags: Flags { perlight: true, frag: false } },
+                Var { name: "Cl".into(), ty: Type::Float(4), flags: Flags { perlight: true, frag: false } },
+            ],
+            perlight_ok: false,
+            surface: true,
+            texture,
+        };
+        let mut body = String::new();
+        for i in 0..1 + self.rng.below(5) {
+            let ty = self.ty();
+            let perlight = self.rng.chance(25);
+            scope.perlight_ok = perlight;
+            let (e, f) = self.expr(ty, 3, &mut scope);
+            scope.perlight_ok = false;
+            let f = Flags { perlight: f.perlight && perlight, ..f };
+            let modifier = if f.perlight {
+                "perlight "
+            } else if self.rng.chance(25) {
+                "fragment "
+            } else if !f.frag && self.rng.chance(25) {
+                "vertex "
+            } else {
+                ""
+            };
+            writeln!(body, "    {modifier}{} v{i} = {e};", ty.name()).ok();
+            let f = Flags { frag: f.frag || modifier == "fragment ", ..f };
+            scope.vars.push(Var { name: format!("v{i}"), ty, flags: f });
+        }
+        let (ret, _) = self.expr(Type::Float(4), 4, &mut scope);
+        let texrefs = if texture { ", texref tex, texref vol, texref env" } else { "" };
+        writeln!(
+            src,
+            "surface shader float4 s(float4 uv, float3 col, primitive group float k{texrefs}) {{\n{body}    return {ret};\n}}"
+        )
+        .ok();
+        src
+    }
+}
+
+/// Everything the evaluators read at one point.
+struct Point {
+    inputs: Inputs,
+    frag: FragmentInputs,
+}
+
+fn matrix(rng: &mut Rng, k: usize) -> Value {
+    let rows: Vec<Value> =
+        (0..k).map(|_| Value::vector(&(0..k).map(|_| rng.unit()).collect::<Vec<_>>()).unwrap()).collect();
+    construct(&rows, true, Precision::F64).unwrap()
+}
+
+fn point(rng: &mut Rng, lights: &[(String, Vec<f64>, f64)]) -> Point {
+    let mut v = |n: usize| Value::vector(&(0..n).map(|_| rng.unit()).collect::<Vec<_>>()).unwrap();
+    let params = vec![v(4), v(3), v(1), Value::Texref(0), Value::Texref(1), Value::Texref(2)];
+    let mut predefined = HashMap::new();
+    for (p, n) in [
+        (Predefined::ApiPosition, 4),
+        (Predefined::ApiNormal, 3),
+        (Predefined::ApiBinormal, 3),
+        (Predefined::ApiTangent, 3),
+        (Predefined::ApiColor, 4),
+        (Predefined::ApiAmbient, 4),
+        (Predefined::ApiTexcoord0, 4),
+    ] {
+        predefined.insert(p, v(n));
+    }
+    for (p, k) in [
+        (Predefined::ApiModelview, 4),
+        (Predefined::ApiProjection, 4),
+        (Predefined::ApiMvp, 4),
+        (Predefined::ApiModelview3, 3),
+        (Predefined::ApiInvmodelview3, 3),
+    ] {
+        predefined.insert(p, matrix(rng, k));
+    }
+    // The default headlight reads a position too.
+    let light_positions = (0..lights.len().max(1)).map(|_| [rng.unit(), rng.unit(), rng.unit(), 1.0]).collect();
+    let light_params = lights.iter().map(|(_, c, k)| vec![Value::vector(c).unwrap(), Value::scalar(*k)]).collect();
+    let frag =
+        FragmentInputs { xyz_screen: [rng.unit() + 3.0, rng.unit() + 3.0, 0.5, 1.0], ..FragmentInputs::default() };
+    Point { inputs: Inputs { params, predefined, light_positions, light_params, ..Inputs::default() }, frag }
+}
+
+fn textures() -> Vec<(Texture, Sampler)> {
+    let texels =
+        |n: usize| (0..n).map(|i| [(i % 5) as f32 / 4.0, (i % 3) as f32 / 2.0, (i % 7) as f32 / 6.0, 1.0]).collect();
+    let s = Sampler::default();
+    vec![
+        (Texture::new_2d(4, 4, texels(16)).unwrap(), s),
+        (Texture::new_3d(2, 2, 2, texels(8)).unwrap(), s),
+        (Texture::new_cube(2, texels(24)).unwrap(), s),
+    ]
+}
+
+fn same(a: &Value, b: &Value) -> bool {
+    match (a, b) {
+        (Value::Float(x), Value::Float(y)) => {
+            x.as_slice().len() == y.as_slice().len()
+                && x.as_slice()
+                    .iter()
+                    .zip(y.as_slice())
+                    .all(|(p, q)| p.to_bits() == q.to_bits() || (p.is_nan() && q.is_nan()))
+        }
+        _ => a == b,
+    }
+}
+
+/// What one program did wrong, if anything; GLSL is collected for a batch.
+fn run_program(
+    src: &str,
+    seed: u64,
+    glsl: &mut Vec<(String, &'static str, String)>,
+    gl: &rtsl_tests::peers::Gl,
+) -> Option<String> {
+    let a = rtsl_compiler::analyze_str(src);
+    if a.errors() > 0 {
+        return Some(format!("does not check: {:?}", rtsl_tests::summarize(&a)));
+    }
+    let mut rng = Rng::new(seed ^ 0xABCD);
+    let lights: Vec<(String, Vec<f64>, f64)> = a
+        .shaders(FnKind::LightShader)
+        .iter()
+        .map(|&f| (a.ast.function(f).name.name.clone(), (0..4).map(|_| rng.unit()).collect(), rng.unit()))
+        .collect();
+    let bindings: Vec<LightBinding> = a
+        .shaders(FnKind::LightShader)
+        .iter()
+        .zip(&lights)
+        .map(|(&f, (_, c, k))| LightBinding {
+            shader: Some(f),
+            position: [0.0, 0.0, 0.0, 1.0],
+            values: vec![("lc".into(), c.clone()), ("lk".into(), vec![*k])],
+        })
+        .collect();
+    let shader = a.select_shader(Some("s")).ok()?;
+    let p = match a.lower(shader, &bindings) {
+        Ok(p) => p,
+        Err(d) => return Some(format!("does not lower: {d:?}")),
+    };
+    if let Err(e) = rtsl_compiler::ir::validate::validate(&p) {
+        return Some(format!("invalid IR: {e}"));
+    }
+    let tex = textures();
+    for _ in 0..3 {
+        let pt = point(&mut rng, &lights);
+        let inputs = pt.inputs;
+        let ir = color(&p, &inputs, Precision::F64, &tex, &pt.frag);
+        let reference =
+            rtsl_compiler::reference::surface_color(&a, shader, &bindings, &inputs, Precision::F64, &tex, &pt.frag);
+        match (ir, reference) {
+            (Ok(x), Ok(y)) if same(&x, &y) => {}
+            (x, y) => return Some(format!("IR interpreter {x:?} != source evaluator {y:?}")),
+        }
+    }
+    let (wgsl, _, _) = emit(&p, &a.sources, Target::Wgsl);
+    if let Err(e) = naga::front::wgsl::parse_str(&wgsl).map_err(|e| e.emit_to_string(&wgsl)).and_then(|m| {
+        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all())
+            .validate(&m)
+            .map(|_| ())
+            .map_err(|e| e.emit_to_string(&wgsl))
+    }) {
+        return Some(format!("naga rejects the WGSL: {e}\n{wgsl}"));
+    }
+    let (v, f, _) = emit(&p, &a.sources, Target::Glsl);
+    glsl.push((format!("diff{seed}"), "vert", v));
+    glsl.push((format!("diff{seed}"), "frag", f));
+    let plan = plan(&p);
+    match emit_arb(&p, &plan) {
+        Err(e) if e.kind == ErrorKind::Unsupported => {}
+        Err(e) => return Some(format!("ARB: {:?}: {e}", e.kind)),
+        Ok(arb) => {
+            for (target, text, ours) in [
+                (GL_VERTEX_PROGRAM_ARB, &arb.vertex, arb.vertex_counts),
+                (GL_FRAGMENT_PROGRAM_ARB, &arb.fragment, arb.fragment_counts),
+            ] {
+                match gl.load(target, text) {
+                    Err(e) => return Some(format!("Mesa rejects the ARB program: {e}\n{text}")),
+                    Ok(mesa) => {
+                        let ours = ArbCounts {
+                            tex_indirections: if mesa.tex_indirections == 0 { 0 } else { ours.tex_indirections },
+                            ..ours
+                        };
+                        if mesa != ours {
+                            return Some(format!("ARB counts: ours {ours:?}, Mesa {mesa:?}\n{text}"));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    match emit_nv(&p, &plan) {
+        Err(e) if matches!(e.kind, ErrorKind::Unsupported | ErrorKind::OverLimit) => {}
+        Err(e) => return Some(format!("NV: {:?}: {e}", e.kind)),
+        Ok(nv) => {
+            for (text, ours) in [(&nv.vertex, nv.vertex_counts), (&nv.fragment, nv.fragment_counts)] {
+                match check_nv(text) {
+                    Err(e) => return Some(format!("the NV checker rejects: {e}\n{text}")),
+                    Ok(c) if c.counts != ours => {
+                        return Some(format!("NV counts: ours {ours:?}, checker {:?}", c.counts))
+                    }
+                    Ok(_) => {}
+                }
+            }
+        }
+    }
+    None
+}
+
+/// Drops statement lines while the program still checks and still fails.
+fn shrink(src: &str, seed: u64, gl: &rtsl_tests::peers::Gl) -> String {
+    let mut lines: Vec<String> = src.lines().map(str::to_string).collect();
+    loop {
+        let mut changed = false;
+        let mut i = 0;
+        while i < lines.len() {
+            let l = lines[i].trim_start();
+            if l.starts_with("return") || l.ends_with('{') || l == "}" {
+                i += 1;
+                continue;
+            }
+            let mut cand = lines.clone();
+            cand.remove(i);
+            let text = cand.join("\n") + "\n";
+            let mut sink = Vec::new();
+            let checks = rtsl_compiler::analyze_str(&text).errors() == 0;
+            if checks && run_program(&text, seed, &mut sink, gl).is_some() {
+                lines = cand;
+                changed = true;
+            } else {
+                i += 1;
+            }
+        }
+        if !changed {
+            return lines.join("\n") + "\n";
+        }
+    }
+}
+
+#[test]
+fn random_programs_agree_across_every_oracle() {
+    let gl = gl().unwrap_or_else(|e| panic!("{MESA_PACKAGES} ({e})"));
+    let count: u64 = std::env::var("RTSL_DIFF_PROGRAMS").ok().and_then(|s| s.parse().ok()).unwrap_or(500);
+    let first: u64 = std::env::var("RTSL_DIFF_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(1);
+    let calls = instances();
+    let mut failures = Vec::new();
+    let mut glsl = Vec::new();
+    let mut programs = Vec::new();
+    // The kept regressions first, then the batch.
+    let dir = rtsl_tests::root().join("tests/fixtures/differential");
+    let mut kept: Vec<_> = std::fs::read_dir(&dir).map(|d| d.flatten().map(|e| e.path()).collect()).unwrap_or_default();
+    kept.sort();
+    for path in kept.iter().filter(|p| p.extension().is_some_and(|e| e == "rtsl")) {
+        programs.push((0, std::fs::read_to_string(path).unwrap(), path.display().to_string()));
+    }
+    for seed in first..first + count {
+        let mut g = Gen { rng: Rng::new(seed), calls: &calls, helpers: Vec::new() };
+        let lights = g.rng.below(4);
+        programs.push((seed, g.program(lights), format!("seed {seed}")));
+    }
+    let total = programs.len();
+    for (seed, src, name) in &programs {
+        if let Some(why) = run_program(src, *seed, &mut glsl, &gl) {
+            let small = shrink(src, *seed, &gl);
+            failures.push(format!("{name}: {why}\n--- program (shrunk)\n{small}--- program\n{src}"));
+        }
+    }
+    for e in glsl_check_all(&glsl) {
+        failures.push(format!("glslang rejects a program's GLSL: {e}"));
+    }
+    println!("{total} programs ({} kept, {count} generated from seed {first}), {} failed", kept.len(), failures.len());
+    assert!(failures.is_empty(), "{} of {total} programs failed:\n\n{}", failures.len(), failures.join("\n\n"));
+}
