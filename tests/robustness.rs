@@ -14,7 +14,7 @@ use proptest::test_runner::RngSeed;
 use rtsl_compiler::check::freq::MAX_INLINE;
 use rtsl_compiler::include::MAX_INCLUDE_DEPTH;
 use rtsl_compiler::syntax::{MAX_FILE_SIZE, MAX_NESTING};
-use rtsl_compiler::{analyze, analyze_str, Analysis, MemoryLoader, Options, Span};
+use rtsl_compiler::{analyze, analyze_str, Analysis, Code, MemoryLoader, Options, Span};
 use rtsl_tests::{root, summarize, CORPUS};
 
 // ---------------------------------------------------------------- helpers
@@ -856,4 +856,25 @@ fn many_overloads() {
         let listed: usize = d.notes.iter().map(|n| n.lines().count()).sum();
         assert!(listed < 40, "the candidate list is cut short, not {listed} lines");
     }
+}
+
+/// "Did you mean" ranks every visible name: it is given to the first
+/// undefined names of a file only, so thousands of them stay fast.
+#[test]
+fn suggestions_are_bounded_per_file() {
+    let mut src = String::from("surface shader float4 s(float4 uv) {\n    float e0 = 1;\n");
+    for i in 1..=20_000 {
+        src.push_str(&format!("    float e{i} = e{}x;\n", i - 1));
+    }
+    src.push_str("    return uv;\n}\n");
+    let start = std::time::Instant::now();
+    let a = analyze_str(&src);
+    let took = start.elapsed();
+    let undefined: Vec<_> = a.diagnostics.iter().filter(|d| d.code == Code::NameUndefined).collect();
+    assert_eq!(undefined.len(), 20_000);
+    let suggested = undefined.iter().filter(|d| !d.fixes.is_empty()).count();
+    assert_eq!(suggested, rtsl_compiler::check::sema::MAX_SUGGESTED, "`e1x` is one edit from `e1`");
+    let noted = undefined.iter().filter(|d| d.notes.iter().any(|n| n.contains("no suggestions past"))).count();
+    assert_eq!(noted, 1);
+    assert!(took.as_secs() < 20, "20 000 undefined names took {took:?}");
 }

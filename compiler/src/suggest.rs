@@ -48,6 +48,26 @@ pub struct Candidate<'a> {
 /// Names longer than this (in characters) get no suggestions.
 pub const MAX_SUGGEST_LEN: usize = 64;
 
+/// The largest distance (in half-edits) a suggestion for a name of `len`
+/// characters may have. One-letter names are all one edit apart: only case
+/// and look-alikes.
+fn limit(len: usize) -> usize {
+    if len <= 1 {
+        1
+    } else {
+        2 * (len / 3).clamp(1, 3)
+    }
+}
+
+/// The lengths (in characters) a suggestion for `wanted` can have: each
+/// character of difference is a whole edit. Callers skip other names before
+/// collecting candidates.
+pub fn length_window(wanted: &str) -> std::ops::RangeInclusive<usize> {
+    let len = wanted.chars().count();
+    let d = limit(len) / 2;
+    len.saturating_sub(d)..=len + d
+}
+
 /// The best suggestions, best first (at most three).
 pub fn rank<'a>(wanted: &str, candidates: impl IntoIterator<Item = Candidate<'a>>) -> Vec<&'a str> {
     let len = wanted.chars().count();
@@ -55,8 +75,7 @@ pub fn rank<'a>(wanted: &str, candidates: impl IntoIterator<Item = Candidate<'a>
     if len > MAX_SUGGEST_LEN {
         return Vec::new();
     }
-    // One-letter names are all one edit apart: only case and look-alikes.
-    let limit = if len <= 1 { 1 } else { 2 * (len / 3).clamp(1, 3) };
+    let limit = limit(len);
     let mut scored: Vec<(usize, bool, &str)> = candidates
         .into_iter()
         .filter(|c| c.name != wanted)

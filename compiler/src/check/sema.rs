@@ -104,6 +104,8 @@ pub fn analyze(ast: &Ast, sources: &SourceMap, diags: &mut Vec<Diagnostic>) -> S
         ast,
         sources,
         diags,
+        suggestions_left: MAX_SUGGESTED,
+        suggestions_noted: false,
         sema: Sema {
             expr_ty: vec![Type::Error; ast.exprs.len()],
             names: vec![None; ast.exprs.len()],
@@ -150,7 +152,17 @@ struct Checker<'a> {
     sources: &'a SourceMap,
     diags: &'a mut Vec<Diagnostic>,
     sema: Sema,
+    /// Undefined names still to get "did you mean" suggestions: ranking
+    /// looks at every visible name, so a file of thousands of undefined
+    /// names would take quadratic time.
+    suggestions_left: usize,
+    /// Whether the note that suggestions stopped was given.
+    suggestions_noted: bool,
 }
+
+/// Undefined names per file that get suggestions; the rest are reported
+/// without (and a note says so once).
+pub const MAX_SUGGESTED: usize = 200;
 
 /// Per-body state of the walk.
 struct FnCx {
@@ -599,22 +611,28 @@ impl Checker<'_> {
             self.diags.push(d);
             return Some(Res::Broken);
         }
-        // Undefined: rank everything visible here.
+        // Undefined: rank everything visible here (of a length that can be
+        // close), for the first undefined names of the file.
         let fits = |t: Option<Type>| match (want, t) {
             (Some(w), Some(t)) => t.assignable_to(w),
             _ => true,
         };
         let mut cands: Vec<Candidate> = Vec::new();
         let fn_id = cx.fn_id;
-        for (n, &r) in &cx.visible {
-            let t = fn_id.and_then(|f| self.res_type(f, r));
-            cands.push(Candidate { name: n, fits: fits(t) });
-        }
-        for (n, &c) in &self.sema.constants_by_name {
-            cands.push(Candidate { name: n, fits: fits(Some(self.sema.constant_ty[c as usize])) });
-        }
-        for p in PREDEFINED.iter().filter(|p| p.visible_in(cx.ctx)) {
-            cands.push(Candidate { name: p.name, fits: fits(Some(p.ty)) });
+        let near = suggest::length_window(&name.name);
+        let ranking = self.suggestions_left > 0;
+        self.suggestions_left = self.suggestions_left.saturating_sub(1);
+        if ranking {
+            for (n, &r) in cx.visible.iter().filter(|(n, _)| near.contains(&n.chars().count())) {
+                let t = fn_id.and_then(|f| self.res_type(f, r));
+                cands.push(Candidate { name: n, fits: fits(t) });
+            }
+            for (n, &c) in self.sema.constants_by_name.iter().filter(|(n, _)| near.contains(&n.chars().count())) {
+                cands.push(Candidate { name: n, fits: fits(Some(self.sema.constant_ty[c as usize])) });
+            }
+            for p in PREDEFINED.iter().filter(|p| p.visible_in(cx.ctx)) {
+                cands.push(Candidate { name: p.name, fits: fits(Some(p.ty)) });
+            }
         }
         let best = suggest::rank(&name.name, cands);
         let best: Vec<String> = best.into_iter().map(str::to_string).collect();
@@ -640,6 +658,10 @@ impl Checker<'_> {
             }
         } else {
             d = d.label("not declared");
+        }
+        if !ranking && !self.suggestions_noted {
+            d = d.note(format!("no suggestions past the first {MAX_SUGGESTED} undefined names of a file"));
+            self.suggestions_noted = true;
         }
         self.diags.push(d);
         Some(Res::Broken)
@@ -972,8 +994,15 @@ impl Checker<'_> {
         }
         let span = ast.expr(e).span;
         if cands.is_empty() {
-            let mut names: Vec<&str> = self.sema.fns_by_name.keys().map(String::as_str).collect();
-            names.extend(builtins::BUILTINS.iter().map(|b| b.name));
+            let mut names: Vec<&str> = Vec::new();
+            if self.suggestions_left > 0 {
+                self.suggestions_left -= 1;
+                let near = suggest::length_window(&callee.name);
+                names.extend(
+                    self.sema.fns_by_name.keys().map(String::as_str).filter(|n| near.contains(&n.chars().count())),
+                );
+                names.extend(builtins::BUILTINS.iter().map(|b| b.name));
+            }
             let best = suggest::rank(&callee.name, names.into_iter().map(|n| Candidate { name: n, fits: true }));
             let mut d = Diagnostic::new(
                 Code::NameUndefinedFunction,
