@@ -31,6 +31,9 @@ enum Src {
     /// One file through everything `rtsl check` runs: analysis, then each
     /// surface shader compiled under the default configuration.
     Check(&'static str),
+    /// A file of the repository read as `rtsl check` reads it: includes only
+    /// inside its directory.
+    Project(&'static str),
     /// One file lowered with the default light and built for an assembly
     /// target (`arb`, `nv30`): the diagnostic of `rtsl build` when it fails.
     Target(&'static str, &'static str),
@@ -758,6 +761,25 @@ surface shader float4 shade(float4 uv, texref t1, texref t2, primitive group flo
             d(Code::LiteralOverflow, "2:28-2:33", "`1e400` is beyond the range of a 32-bit float"),
         ],
     },
+    Case {
+        code: Code::IncludeOutsideProject,
+        src: Src::Project("tests/fixtures/outside/project/shader.rtsl"),
+        expect: &[
+            Expect {
+                notes: &["`--allow-include-anywhere`"],
+                ..d(
+                    Code::IncludeOutsideProject,
+                    "1:1-1:26",
+                    "`../secret.rtsl` is not read: it is outside the project (<root>/tests/fixtures/outside/project)",
+                )
+            },
+            d(
+                Code::IncludeOutsideProject,
+                "2:1-2:23",
+                "`/etc/passwd` is not read: it is outside the project (<root>/tests/fixtures/outside/project)",
+            ),
+        ],
+    },
     // Found only once calls are inlined: `two(2)` is 4.
     Case {
         code: Code::TypeIndexRange,
@@ -1405,6 +1427,18 @@ fn run(src: &Src) -> Analysis {
             let found = rtsl_compiler::project::review(&b, &config);
             b.analysis.diagnostics.extend(found);
             return b.analysis;
+        }
+        Src::Project(rel) => {
+            let path = rtsl_tests::root().join(rel);
+            let text = std::fs::read_to_string(&path).expect("fixture");
+            let config = rtsl_compiler::project::Config::default();
+            let loader = rtsl_compiler::project::loader(&path, None, &config, false);
+            let mut a = analyze(&path, text, &loader, &Options::default());
+            // Spans are checked against the root; paths in messages are the machine's.
+            for d in &mut a.diagnostics {
+                d.message = d.message.replace(&rtsl_tests::root().display().to_string(), "<root>");
+            }
+            return a;
         }
         Src::Target(t, target) => {
             let mut a = analyze_str(t);

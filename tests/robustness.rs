@@ -595,6 +595,7 @@ fn a_one_megabyte_line() {
     let digits = "9".repeat(1 << 20);
     let cases = [
         ("1 MB comment", format!("// {long}\n{}", shader_returning("{1, 1, 1, 1}")), true),
+        // Only `literal-overflow`, which must not quote the megabyte.
         ("1 MB number", shader_returning(&format!("{{{digits}.5, 1, 1, 1}}")), true),
         (
             "1 MB name",
@@ -617,7 +618,9 @@ fn a_one_megabyte_line() {
     for (what, text, clean) in cases {
         let a = check_generated(what, &text, 10.0);
         if clean {
-            assert_eq!(summarize(&a), Vec::<String>::new(), "{what}");
+            let found: Vec<String> = summarize(&a).into_iter().filter(|d| !d.starts_with("literal-overflow")).collect();
+            assert_eq!(found, Vec::<String>::new(), "{what}");
+            assert!(a.diagnostics.iter().all(|d| d.message.len() < 200), "{what}: messages quote at most a little");
         } else {
             assert!(a.errors() > 0, "{what}");
         }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use rtsl_compiler::backend::{artifacts, Artifact, Error};
-use rtsl_compiler::{ir, Analysis, FsLoader};
+use rtsl_compiler::{ir, Analysis};
 
 use crate::render;
 use rtsl_compiler::project;
@@ -39,6 +39,10 @@ pub struct BindArgs {
     /// Extra include directory (repeatable).
     #[arg(short = 'I', long = "include", value_name = "DIR")]
     pub include: Vec<PathBuf>,
+    /// Read includes anywhere on disk, not only inside the project (the
+    /// directory of `rtsl.toml`, else of the file) and the `-I` directories.
+    #[arg(long)]
+    pub allow_include_anywhere: bool,
 }
 
 #[derive(clap::Args)]
@@ -67,8 +71,9 @@ pub fn prepare(args: &BindArgs) -> Result<(Analysis, ir::Program), ExitCode> {
     };
     // The project file adds light files, include directories and, when no
     // --light is given, the lights to bind.
-    let project = match project::discover(&args.file) {
-        Some(path) => match project::load(&path) {
+    let project_file = project::discover(&args.file);
+    let project = match &project_file {
+        Some(path) => match project::load(path) {
             Ok(p) => p,
             Err(e) => return Err(fail(2, e)),
         },
@@ -84,7 +89,8 @@ pub fn prepare(args: &BindArgs) -> Result<(Analysis, ir::Program), ExitCode> {
         ..project::Overrides::default()
     };
     let config = project::Config::new(&project, &over);
-    let (bound, _) = project::analyze_bound(&args.file, text, &FsLoader, &config, None);
+    let loader = project::loader(&args.file, project_file.as_deref(), &config, args.allow_include_anywhere);
+    let (bound, _) = project::analyze_bound(&args.file, text, &loader, &config, None);
     let (mut a, lights, deformation, setup) = (bound.analysis, bound.lights, bound.deformation, bound.setup);
     let color = std::io::stderr().is_terminal();
     let show = |a: &rtsl_compiler::Analysis| {

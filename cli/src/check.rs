@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use rayon::prelude::*;
-use rtsl_compiler::{analyze, codes::Code, freqmap, Analysis, FsLoader, Options, Severity};
+use rtsl_compiler::{analyze, codes::Code, freqmap, Analysis, Options, Severity};
 
 use crate::render;
 use crate::{CheckArgs, Emit, Format};
@@ -146,7 +146,10 @@ fn emit_frequencies(args: &CheckArgs, files: &[PathBuf], options: &Options) -> E
             return ExitCode::from(EXIT_USAGE);
         }
     };
-    let a = analyze(path, text, &FsLoader, options);
+    let project = rtsl_compiler::project::discover(path);
+    let config = rtsl_compiler::project::Config { options: options.clone(), ..Default::default() };
+    let loader = rtsl_compiler::project::loader(path, project.as_deref(), &config, args.allow_include_anywhere);
+    let a = analyze(path, text, &loader, options);
     let shader = match a.select_shader(args.shader.as_deref()) {
         Ok(s) => s,
         Err(e) => {
@@ -193,8 +196,9 @@ fn once_per_included_file(analyses: &mut [Analysis]) {
 /// server does the same with its settings): the analysis, problems with the
 /// project's lights, and the profile's limits and budgets.
 fn check_file(path: &Path, text: String, args: &CheckArgs) -> Result<Analysis, String> {
-    let proj = match rtsl_compiler::project::discover(path) {
-        Some(file) => rtsl_compiler::project::load(&file)?,
+    let project_file = rtsl_compiler::project::discover(path);
+    let proj = match &project_file {
+        Some(file) => rtsl_compiler::project::load(file)?,
         None => rtsl_compiler::project::Project::default(),
     };
     let over = rtsl_compiler::project::Overrides {
@@ -207,7 +211,8 @@ fn check_file(path: &Path, text: String, args: &CheckArgs) -> Result<Analysis, S
     if let Some(p) = &config.problem {
         return Err(format!("{}: {p}", path.display()));
     }
-    let (mut b, _) = rtsl_compiler::project::analyze_bound(path, text, &FsLoader, &config, None);
+    let loader = rtsl_compiler::project::loader(path, project_file.as_deref(), &config, args.allow_include_anywhere);
+    let (mut b, _) = rtsl_compiler::project::analyze_bound(path, text, &loader, &config, None);
     let found = rtsl_compiler::project::review(&b, &config);
     let setup = std::mem::take(&mut b.setup);
     let mut a = b.analysis;

@@ -82,6 +82,10 @@ pub struct CheckArgs {
     /// of the file's `rtsl.toml`, else nv30).
     #[arg(long)]
     profile: Option<String>,
+    /// Read includes anywhere on disk, not only inside the project (the
+    /// directory of `rtsl.toml`, else of the file) and the `-I` directories.
+    #[arg(long)]
+    allow_include_anywhere: bool,
 }
 
 fn main() -> ExitCode {

@@ -301,3 +301,29 @@ fn an_inexpressible_assembly_target_fails_and_names_its_profile() {
     let o = rtsl(&["build", "tests/fixtures/cli/vertex-sine.rtsl", "--target", "wgsl"]);
     assert!(o.status.success());
 }
+
+/// A shader linted in CI cannot make the tool read and quote a file outside
+/// its project, nor a `/proc` file, even with includes anywhere allowed.
+#[test]
+fn includes_outside_the_project_are_not_read() {
+    let o = rtsl(&["check", "tests/fixtures/outside/project/shader.rtsl"]);
+    let out = stdout(&o);
+    assert_eq!(o.status.code(), Some(1), "{out}");
+    assert!(out.contains("error[include-outside-project]: `../secret.rtsl` is not read"), "{out}");
+    assert!(!out.contains("SECRET-TOKEN") && !out.contains("root:"), "nothing quoted: {out}");
+    let o = rtsl(&["check", "--allow-include-anywhere", "tests/fixtures/outside/project/shader.rtsl"]);
+    assert!(!stdout(&o).contains("`../secret.rtsl` is not read"), "{}", stdout(&o));
+    let dir = std::env::temp_dir().join(format!("rtsl-proc-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("p.rtsl"),
+        "#include \"/proc/self/environ\"\nsurface shader float4 s(float4 uv) { return uv; }\n",
+    )
+    .unwrap();
+    let file = dir.join("p.rtsl");
+    let o = rtsl(&["check", "--allow-include-anywhere", file.to_str().unwrap()]);
+    let out = stdout(&o);
+    assert!(out.contains("is not a regular file"), "{out}");
+    assert!(!out.contains("PATH="), "{out}");
+    std::fs::remove_dir_all(&dir).ok();
+}

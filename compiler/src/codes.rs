@@ -54,6 +54,13 @@ file is still checked.";
 "The path is resolved relative to the including file, then in each include
 directory (`-I DIR`), in order. Until it is found, undefined names are not
 reported: the missing file may declare them.";
+    IncludeOutsideProject = "include-outside-project", Error, "An include that resolves outside the project.",
+"`rtsl check`, `build` and `cost` read included files only inside the
+project: the directory of the nearest `rtsl.toml` (else of the checked
+file), and the `-I` / `include` directories. A path elsewhere (`/etc/passwd`,
+`../../secrets`) is not read, so a shader cannot make a CI log quote another
+file; device and `/proc` files are never read. `--allow-include-anywhere`
+lifts the project bound for a trusted shader.";
     IncludeCycle = "include-cycle", Error, "Files include each other in a cycle.",
 "Includes are include-once, so a cycle does not loop, but it is almost
 always a mistake: a file that includes itself, or `a.rtsl` including

@@ -48,13 +48,27 @@ pub struct Diagnostic {
     pub fixes: Vec<Fix>,
 }
 
+/// `text` with control and bidirectional-override characters written as
+/// `\u{…}` escapes (line breaks and tabs kept): a name or path quoted from
+/// the input cannot hide text or reorder a terminal line or a CI log.
+pub fn escape_controls(text: String) -> String {
+    let hostile = |c: char| {
+        (c.is_control() && c != '\n' && c != '\t')
+            || matches!(c, '\u{200e}' | '\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}')
+    };
+    if !text.chars().any(hostile) {
+        return text;
+    }
+    text.chars().map(|c| if hostile(c) { format!("\\u{{{:x}}}", c as u32) } else { c.to_string() }).collect()
+}
+
 impl Diagnostic {
     /// A diagnostic with the code's default severity.
     pub fn new(code: Code, span: Span, message: impl Into<String>) -> Diagnostic {
         Diagnostic {
             code,
             severity: code.severity(),
-            message: message.into(),
+            message: escape_controls(message.into()),
             primary: Label { span, message: String::new() },
             secondary: Vec::new(),
             notes: Vec::new(),
@@ -62,15 +76,15 @@ impl Diagnostic {
         }
     }
     pub fn label(mut self, message: impl Into<String>) -> Self {
-        self.primary.message = message.into();
+        self.primary.message = escape_controls(message.into());
         self
     }
     pub fn secondary(mut self, span: Span, message: impl Into<String>) -> Self {
-        self.secondary.push(Label { span, message: message.into() });
+        self.secondary.push(Label { span, message: escape_controls(message.into()) });
         self
     }
     pub fn note(mut self, note: impl Into<String>) -> Self {
-        self.notes.push(note.into());
+        self.notes.push(escape_controls(note.into()));
         self
     }
     pub fn fix(mut self, message: impl Into<String>, span: Span, replacement: impl Into<String>) -> Self {
@@ -94,4 +108,16 @@ pub fn sort_and_dedup(diags: &mut Vec<Diagnostic>) {
         ))
     });
     diags.dedup_by(|a, b| a.code == b.code && a.primary.span == b.primary.span && a.message == b.message);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::escape_controls;
+
+    #[test]
+    fn control_and_bidi_characters_are_escaped() {
+        assert_eq!(escape_controls("a\u{0}b\u{202e}c\n\td".into()), "a\\u{0}b\\u{202e}c\n\td");
+        assert_eq!(escape_controls("plain `name`".into()), "plain `name`");
+        assert_eq!(escape_controls("\u{1b}[31m".into()), "\\u{1b}[31m");
+    }
 }

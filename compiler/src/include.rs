@@ -17,6 +17,11 @@ pub trait Loader {
     fn load(&self, path: &Path) -> Result<String, String>;
     /// A stable identity for include-once (the canonical path), if it exists.
     fn resolve(&self, path: &Path) -> Option<PathBuf>;
+    /// Whether an included file (by its identity) may be read at all, or
+    /// why not; read only after this says yes.
+    fn permits(&self, _identity: &Path) -> Result<(), String> {
+        Ok(())
+    }
 }
 
 /// Reads from disk.
@@ -28,6 +33,47 @@ impl Loader for FsLoader {
     }
     fn resolve(&self, path: &Path) -> Option<PathBuf> {
         std::fs::canonicalize(path).ok().filter(|p| p.is_file())
+    }
+}
+
+/// Reads from disk, but only regular files inside the project's
+/// directories: a shader linted in CI cannot make the tool read (and quote
+/// in a diagnostic) `/etc/passwd`, a device or `/proc`.
+pub struct ProjectLoader {
+    /// Canonical directories whose files may be included.
+    pub roots: Vec<PathBuf>,
+    /// Anywhere on disk (regular files only), when the user asks.
+    pub anywhere: bool,
+}
+
+impl ProjectLoader {
+    /// A loader for `roots` (made canonical; missing ones are dropped).
+    pub fn new(roots: impl IntoIterator<Item = PathBuf>, anywhere: bool) -> ProjectLoader {
+        let roots = roots.into_iter().filter_map(|r| std::fs::canonicalize(r).ok()).collect();
+        ProjectLoader { roots, anywhere }
+    }
+}
+
+/// System directories whose files are not files (`/proc/self/environ`).
+const PSEUDO_FS: &[&str] = &["/proc", "/sys", "/dev"];
+
+impl Loader for ProjectLoader {
+    fn load(&self, path: &Path) -> Result<String, String> {
+        self.permits(path)?;
+        FsLoader.load(path)
+    }
+    fn resolve(&self, path: &Path) -> Option<PathBuf> {
+        FsLoader.resolve(path)
+    }
+    fn permits(&self, identity: &Path) -> Result<(), String> {
+        if PSEUDO_FS.iter().any(|d| identity.starts_with(d)) || !identity.is_file() {
+            return Err(format!("`{}` is not a regular file", identity.display()));
+        }
+        if self.anywhere || self.roots.iter().any(|r| identity.starts_with(r)) {
+            return Ok(());
+        }
+        let roots: Vec<String> = self.roots.iter().map(|r| r.display().to_string()).collect();
+        Err(format!("it is outside the project ({})", roots.join(", ")))
     }
 }
 
@@ -177,6 +223,15 @@ impl Loading<'_> {
         }
         if self.ids.contains(&identity) {
             return; // include-once
+        }
+        if let Err(why) = self.loader.permits(&identity) {
+            self.diags.push(
+                Diagnostic::new(Code::IncludeOutsideProject, span, format!("`{rel}` is not read: {why}"))
+                    .label("not included")
+                    .note("includes resolve inside the project (the directory of `rtsl.toml`, else of the checked file) and the `-I` directories")
+                    .note("to read it anyway, pass `--allow-include-anywhere`"),
+            );
+            return;
         }
         if chain.len() >= MAX_INCLUDE_DEPTH {
             self.diags.push(

@@ -32,7 +32,7 @@ pub use check::freq::{Freq, FreqTable};
 pub use check::sema::Sema;
 pub use codes::Code;
 pub use diagnostic::{Diagnostic, Severity};
-pub use include::{FsLoader, Loader, MemoryLoader};
+pub use include::{FsLoader, Loader, MemoryLoader, ProjectLoader};
 pub use source::{FileId, SourceMap, Span};
 use syntax::ast::{Ast, FnId, FnKind};
 
@@ -78,7 +78,7 @@ pub fn analyze_reusing(
     let mut incomplete = false;
     for d in &mut diags {
         let lost = match d.code {
-            Code::IncludeNotFound | Code::LimitIncludeDepth => true,
+            Code::IncludeNotFound | Code::IncludeOutsideProject | Code::LimitIncludeDepth => true,
             Code::LimitFileSize => d.primary.span.file != loaded.root,
             _ => false,
         };

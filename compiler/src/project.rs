@@ -206,6 +206,20 @@ impl Config {
     }
 }
 
+/// The loader the command-line tools read a file's includes with: the
+/// project's directory (of `project_file`, else of `path`), the include
+/// directories and the light files' directories; anywhere when allowed.
+pub fn loader(path: &Path, project_file: Option<&Path>, config: &Config, anywhere: bool) -> crate::ProjectLoader {
+    let home = project_file.or(Some(path)).and_then(Path::parent).map(Path::to_path_buf);
+    let home = home.map(|h| if h.as_os_str().is_empty() { PathBuf::from(".") } else { h });
+    let roots = home
+        .into_iter()
+        .chain(config.options.include_dirs.iter().cloned())
+        .chain(config.options.light_files.iter().filter_map(|f| f.parent().map(Path::to_path_buf)))
+        .map(|d| if d.as_os_str().is_empty() { PathBuf::from(".") } else { d });
+    crate::ProjectLoader::new(roots, anywhere)
+}
+
 /// A file analysed with its configuration, its lights and deformation bound.
 pub struct Bound {
     pub analysis: crate::Analysis,

@@ -45,6 +45,15 @@ pub struct Candidate<'a> {
     pub fits: bool,
 }
 
+/// At most the first 24 characters of `text`, for quoting input in a
+/// message (a megabyte literal is quoted as its start and `…`).
+pub fn excerpt(text: &str) -> String {
+    match text.char_indices().nth(24) {
+        Some((cut, _)) => format!("{}…", &text[..cut]),
+        None => text.to_string(),
+    }
+}
+
 /// Names longer than this (in characters) get no suggestions.
 pub const MAX_SUGGEST_LEN: usize = 64;
 

@@ -718,7 +718,10 @@ impl Checker<'_> {
                         Diagnostic::new(
                             Code::LiteralOverflow,
                             node.span,
-                            format!("`{}` is beyond the range of a 32-bit float", self.sources.slice(node.span)),
+                            format!(
+                                "`{}` is beyond the range of a 32-bit float",
+                                crate::suggest::excerpt(self.sources.slice(node.span))
+                            ),
                         )
                         .label(format!("compiled as {}{max:e}, the largest float", if *x < 0.0 { "-" } else { "" }))
                         .note("GPUs compute in 32-bit floats; write the largest value you mean"),
