@@ -183,7 +183,7 @@ impl Gen<'_> {
                         Some((format!("-{a}"), f))
                     }
                 }
-                (2 | 3 | 4, _) => self.call(ty, d, s),
+                (2..=4, _) => self.call(ty, d, s),
                 (5, Type::Float(1)) => {
                     let n = 2 + self.rng.below(3) as u8;
                     let (v, f) = self.expr(Type::Float(n), d, s);
@@ -209,11 +209,8 @@ impl Gen<'_> {
                         .map(|_| {
                             let (r, fr) = self.expr(Type::Float(k), d, s);
                             f = f.or(fr);
-                            if r.starts_with('{') {
-                                r
-                            } else {
-                                format!("{{{r}}}")
-                            }
+                            // `{(row)}`: a brace of one vector, whatever the row's syntax.
+                            format!("{{({r})}}")
                         })
                         .collect();
                     // A row is a brace list of a float vector: `{{v}}` reads as one.

@@ -152,3 +152,23 @@ fn matrices_cross_stages_one_location_per_column() {
     validate_glsl("matrix-io", "vert", &v);
     validate_glsl("matrix-io", "frag", &f);
 }
+
+/// Constant operations whose value is infinite or NaN are not folded; WGSL
+/// must still not evaluate them when the shader is created (naga rejected
+/// `1.0 / 0.0` and a lookup at a constant projective coordinate with q = 0).
+#[test]
+fn non_finite_constants_stay_run_time_values_in_wgsl() {
+    let (a, p) = lowered(
+        "surface shader float4 s(float4 uv, texref t) {
+    float4 c = texture(t, {0.5, -2, 1, 0});
+    return {1 / 0, log2(0), sqrt(-1), 0} * uv + c;
+}
+",
+    );
+    let (wgsl, _, _) = emit(&p, &a.sources, Target::Wgsl);
+    assert!(wgsl.contains("rtsl_keep_"), "{wgsl}");
+    validate_wgsl("non-finite", &wgsl);
+    let (v, f, _) = emit(&p, &a.sources, Target::Glsl);
+    validate_glsl("non-finite", "vert", &v);
+    validate_glsl("non-finite", "frag", &f);
+}

@@ -104,8 +104,8 @@ impl Eval<'_> {
     fn map(&self, vs: &[V], f: &mut dyn FnMut(&[Value]) -> Result<Value, EvalError>) -> Result<V, EvalError> {
         let n = vs.iter().find_map(|v| if let V::Lights(l) = v { Some(l.len()) } else { None });
         let pick = |v: &V, i: usize| match v {
-            V::One(x) => x.clone(),
-            V::Lights(l) => l[i].clone(),
+            V::One(x) => *x,
+            V::Lights(l) => l[i],
         };
         match n {
             None => Ok(V::One(f(&vs.iter().map(|v| pick(v, 0)).collect::<Vec<_>>())?)),

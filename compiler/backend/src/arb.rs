@@ -312,11 +312,14 @@ impl Stage<'_> {
                 }
                 Ok(self.constant(c))
             }
+            // A host matrix is uploaded whole (its rows may not be).
+            _ if n.stage <= Level::PrimitiveGroup && self.slots.contains_key(&m) => {
+                Ok(Src::named(format!("program.local[{}]", self.slots[&m] + i as u32)))
+            }
             Op::Rows(v) => self.src(v[i]),
-            _ if n.stage <= Level::PrimitiveGroup => match self.slots.get(&m) {
-                Some(s) => Ok(Src::named(format!("program.local[{}]", s + i as u32))),
-                None => Err(Error::internal(format!("host matrix `{}` has no parameter slots", self.name(m)))),
-            },
+            _ if n.stage <= Level::PrimitiveGroup => {
+                Err(Error::internal(format!("host matrix `{}` has no parameter slots", self.name(m))))
+            }
             _ => Err(Error::unsupported(format!(
                 "matrix `{}` computed in the {} stage: ARB profiles keep no matrices in temporaries",
                 self.name(m),
@@ -424,7 +427,9 @@ impl Stage<'_> {
                     }
                 }
             }
-            Op::Binary(BinaryOp::Div, a, b) if matches!(self.p.node(*b).op, Op::Const(_)) => {
+            // (Not by zero: no assembly literal is infinite; RCP makes it.)
+            Op::Binary(BinaryOp::Div, a, b) if matches!(&self.p.node(*b).op, Op::Const(c) if c.iter().all(|x| (1.0 / x.get() as f32).is_finite())) =>
+            {
                 // Division by a constant: a product with its reciprocal.
                 let x = self.src(*a)?;
                 let Op::Const(v) = &self.p.node(*b).op else { unreachable!() };

@@ -167,9 +167,56 @@ impl Emitter<'_> {
         }
     }
 
+    /// The constant operand of `h` that WGSL must see as a run-time value:
+    /// a node made only of constants is one folding refused (its value is
+    /// infinite or NaN, or a fragment-only call), and WGSL evaluates such
+    /// expressions when the shader is created, where a non-finite result
+    /// is an error. The first constant goes through `rtsl_keep_*`.
+    fn kept(&self, h: Handle) -> Option<Handle> {
+        if self.t != Target::Wgsl {
+            return None;
+        }
+        // A texture is a handle, not a value: a lookup at a constant
+        // coordinate (`.xy / .w` of a constant) is folded by WGSL too.
+        let ops: Vec<Handle> = self.p.operands(h).into_iter().filter(|o| self.p.node(*o).ty != Type::Texref).collect();
+        let constant = |o: &Handle| matches!(self.p.node(*o).op, Op::Const(_) | Op::Bool(_));
+        if matches!(self.p.node(h).op, Op::Const(_) | Op::Bool(_) | Op::Input(_) | Op::Promote(_))
+            || ops.is_empty()
+            || !ops.iter().all(constant)
+        {
+            return None;
+        }
+        ops.first().copied()
+    }
+
+    fn keep_name(&self, ty: Type) -> String {
+        let t = self.ty(ty);
+        format!("rtsl_keep_{}", t.split('<').next().unwrap_or("f32"))
+    }
+
+    /// `rtsl_keep_*` identities for the types [`Emitter::kept`] passes.
+    fn keep_helpers(&self) -> String {
+        let mut tys: Vec<Type> = Vec::new();
+        for &h in self.plan.vertex.iter().chain(&self.plan.fragment) {
+            if let Some(o) = self.kept(h) {
+                let t = self.p.node(o).ty;
+                if !tys.contains(&t) {
+                    tys.push(t);
+                }
+            }
+        }
+        tys.iter()
+            .map(|&t| format!("fn {}(x: {1}) -> {1} {{\n    return x;\n}}\n\n", self.keep_name(t), self.ty(t)))
+            .collect()
+    }
+
     fn expr(&self, h: Handle, stage: Level) -> String {
         let n = self.p.node(h);
-        let r = |x: &Handle| self.r(*x, stage);
+        let kept = self.kept(h);
+        let r = |x: &Handle| match kept {
+            Some(k) if k == *x => format!("{}({})", self.keep_name(self.p.node(k).ty), self.r(*x, stage)),
+            _ => self.r(*x, stage),
+        };
         let ty_of = |x: &Handle| self.p.node(*x).ty;
         match &n.op {
             Op::Unary(UnaryOp::Neg, a) => format!("-({})", r(a)),
@@ -183,14 +230,20 @@ impl Emitter<'_> {
             Op::Construct(v) if v.len() == 1 && ty_of(&v[0]) == n.ty => r(&v[0]),
             Op::Construct(v) => format!("{}({})", self.ty(n.ty), v.iter().map(r).collect::<Vec<_>>().join(", ")),
             Op::Rows(v) => format!("transpose({}({}))", self.ty(n.ty), v.iter().map(r).collect::<Vec<_>>().join(", ")),
-            Op::Call(f, args) => self.call(*f, args, n.ty, stage),
+            Op::Call(f, args) => self.call(*f, args, n.ty, stage, kept),
             Op::Promote(a) => r(a),
             Op::Const(_) | Op::Bool(_) | Op::Input(_) => self.r(h, stage),
         }
     }
 
-    fn call(&self, f: Builtin, args: &[Handle], ty: Type, stage: Level) -> String {
-        let a: Vec<String> = args.iter().map(|x| self.r(*x, stage)).collect();
+    fn call(&self, f: Builtin, args: &[Handle], ty: Type, stage: Level, kept: Option<Handle>) -> String {
+        let a: Vec<String> = args
+            .iter()
+            .map(|x| match kept {
+                Some(k) if k == *x => format!("{}({})", self.keep_name(self.p.node(k).ty), self.r(*x, stage)),
+                _ => self.r(*x, stage),
+            })
+            .collect();
         let at = |i: usize| self.p.node(args[i]).ty;
         let s = |i: usize| self.splat(a[i].clone(), at(i), ty);
         let wgsl = self.t == Target::Wgsl;
@@ -362,6 +415,7 @@ impl Emitter<'_> {
         }
         o.push_str("}\n\n");
         o.push_str(&self.normalize_helpers());
+        o.push_str(&self.keep_helpers());
         if self.uses_inverse(3) {
             o.push_str(WGSL_INVERSE3);
         }
