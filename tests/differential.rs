@@ -450,8 +450,7 @@ fn point(rng: &mut Rng, lights: &[(String, Vec<f64>, f64)]) -> Point {
     // The default headlight reads a position too.
     let light_positions = (0..lights.len().max(1)).map(|_| [rng.unit(), rng.unit(), rng.unit(), 1.0]).collect();
     let light_params = lights.iter().map(|(_, c, k)| vec![Value::vector(c).unwrap(), Value::scalar(*k)]).collect();
-    let frag =
-        FragmentInputs { xyz_screen: [rng.unit() + 3.0, rng.unit() + 3.0, 0.5, 1.0], ..FragmentInputs::default() };
+    let frag = FragmentInputs { xyz_screen: [rng.unit() + 3.0, rng.unit() + 3.0, 0.5, 1.0] };
     Point { inputs: Inputs { params, predefined, light_positions, light_params, ..Inputs::default() }, frag }
 }
 
