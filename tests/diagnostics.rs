@@ -780,6 +780,35 @@ surface shader float4 shade(float4 uv, texref t1, texref t2, primitive group flo
             ),
         ],
     },
+    // One mistake, one report: an undefined argument leaves the built-in's
+    // result unknown, not `float` (which was then a type mismatch too).
+    Case {
+        code: Code::NameUndefined,
+        src: Src::Text(
+            "surface shader float4 shade(float4 uv) {
+    float3 e = normalize(-nope);
+    float4 m = max(nope4, 0);
+    return {e, 1} + m + uv;
+}
+",
+        ),
+        expect: &[
+            Expect { notes: &[], ..d(Code::NameUndefined, "2:27-2:31", "cannot find `nope` in this scope") },
+            Expect { notes: &[], ..d(Code::NameUndefined, "3:20-3:25", "cannot find `nope4` in this scope") },
+        ],
+    },
+    // An unreachable declaration is unreachable, not also unused.
+    Case {
+        code: Code::StmtUnreachable,
+        src: Src::Text(
+            "surface shader float4 shade(float4 uv) {
+    return uv;
+    float z = 1;
+}
+",
+        ),
+        expect: &[d(Code::StmtUnreachable, "3:5-3:17", "unreachable code after `return`")],
+    },
     // Found only once calls are inlined: `two(2)` is 4.
     Case {
         code: Code::TypeIndexRange,

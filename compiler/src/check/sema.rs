@@ -325,10 +325,13 @@ impl Checker<'_> {
         }
         let mut returned: Option<Span> = None;
         let mut unreachable_reported = false;
+        // Where unreachable code starts: its declarations are not also unused.
+        let mut dead_from = u32::MAX;
         for (si, stmt) in f.body.iter().enumerate() {
             let broken = f.broken_stmts.contains(&si);
             if let (Some(ret), false) = (returned, unreachable_reported) {
                 unreachable_reported = true;
+                dead_from = stmt.span.start;
                 let last = f.body.last().map_or(stmt.span, |l| l.span);
                 self.diags.push(
                     Diagnostic::new(Code::StmtUnreachable, stmt.span.to(last), "unreachable code after `return`")
@@ -446,16 +449,18 @@ impl Checker<'_> {
             );
         }
         if !f.has_syntax_errors {
-            self.unused(id);
+            self.unused(id, dead_from);
         }
     }
 
-    fn unused(&mut self, id: FnId) {
+    /// `unused-*` warnings; locals declared at or after `dead_from` are in
+    /// code already reported unreachable.
+    fn unused(&mut self, id: FnId, dead_from: u32) {
         let f = self.ast.function(id);
         let sf = &self.sema.fns[id.0 as usize];
         let mut out = Vec::new();
         for l in &sf.locals {
-            if !l.read && !l.name.name.starts_with('_') {
+            if !l.read && !l.name.name.starts_with('_') && l.name.span.start < dead_from {
                 out.push(
                     Diagnostic::new(Code::UnusedVariable, l.name.span, format!("unused variable `{}`", l.name.name))
                         .label("never read")
@@ -972,7 +977,9 @@ impl Checker<'_> {
                             .label("lights are only visible in surface shaders and surface functions"),
                         );
                     }
-                    return t;
+                    // An erroneous argument leaves the sizes unknown: an
+                    // error result, so that no second report follows.
+                    return if ts.iter().any(|t| t.is_error()) { Type::Error } else { t };
                 }
             }
         }
