@@ -61,14 +61,13 @@ pub fn run(args: &CheckArgs) -> ExitCode {
     }
     once_per_included_file(&mut analyses);
     let color = args.format == Format::Human && std::io::stdout().is_terminal();
-    let out = match args.format {
-        Format::Human => render::human::render(&analyses, color),
-        Format::Json => render::json::render(&analyses),
-        Format::Sarif => render::sarif::render(&analyses),
-        Format::Github => render::github::render(&analyses),
+    let mut stdout = std::io::BufWriter::new(std::io::stdout().lock());
+    let _ = match args.format {
+        Format::Human => stdout.write_all(render::human::render(&analyses, color).as_bytes()),
+        Format::Json => stdout.write_all(render::json::render(&analyses).as_bytes()),
+        Format::Sarif => render::sarif::write(&analyses, &mut stdout),
+        Format::Github => stdout.write_all(render::github::render(&analyses).as_bytes()),
     };
-    let mut stdout = std::io::stdout().lock();
-    let _ = stdout.write_all(out.as_bytes());
     let errors: usize = analyses.iter().map(|a| a.errors()).sum();
     let warnings: usize = analyses.iter().map(|a| a.diagnostics.len()).sum::<usize>() - errors;
     if matches!(args.format, Format::Human | Format::Github) {

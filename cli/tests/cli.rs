@@ -920,3 +920,21 @@ fn problems_of_an_included_file_are_reported_once() {
     let r = rtsl_in(&dir, &["check", "--format", "json", "."]);
     assert_eq!(r.stdout.matches("cannot find `y`").count(), 1, "{r:?}");
 }
+
+/// SARIF is written one result at a time (it once held every result as a
+/// JSON tree: 16 000 warnings took 372 MB); the log stays one valid document.
+#[test]
+fn sarif_streams_many_results() {
+    let dir = support::scratch("cli", "sarif-many");
+    let mut src = String::from("surface shader float4 s(float4 uv) {\n");
+    for i in 0..5000 {
+        src.push_str(&format!("    float unused{i} = 1;\n"));
+    }
+    src.push_str("    return uv;\n}\n");
+    write(&dir.join("many.rtsl"), &src);
+    let run = rtsl_in(&dir, &["check", "--format", "sarif", "many.rtsl"]);
+    let v: Value = serde_json::from_str(&run.stdout).expect("one JSON document");
+    let results = v["runs"][0]["results"].as_array().expect("results");
+    assert_eq!(results.len(), 5000);
+    assert_eq!(results[4999]["ruleId"], "unused-variable");
+}

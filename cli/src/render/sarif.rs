@@ -3,6 +3,7 @@
 use rtsl_compiler::codes::Code;
 use rtsl_compiler::{Analysis, Severity, SourceMap, Span};
 use serde_json::{json, Value};
+use std::io::Write;
 use std::path::Path;
 
 fn region(sources: &SourceMap, s: Span) -> Value {
@@ -56,7 +57,58 @@ fn uri(path: &Path) -> String {
     }
 }
 
-pub fn render(analyses: &[Analysis]) -> String {
+/// One SARIF result for a diagnostic.
+fn result(a: &Analysis, d: &rtsl_compiler::Diagnostic) -> Value {
+    let mut text = d.message.clone();
+    for n in &d.notes {
+        text.push_str("\nnote: ");
+        text.push_str(n);
+    }
+    let mut r = json!({
+        "ruleId": d.code.as_str(),
+        "ruleIndex": Code::ALL.iter().position(|c| *c == d.code).unwrap_or(0),
+        "level": level(d.severity),
+        "message": { "text": text },
+        "locations": [location(&a.sources, d.primary.span, None)],
+    });
+    if !d.secondary.is_empty() {
+        r["relatedLocations"] = Value::Array(
+            d.secondary
+                .iter()
+                .enumerate()
+                .map(|(i, l)| {
+                    let mut v = location(&a.sources, l.span, Some(&l.message));
+                    v["id"] = json!(i);
+                    v
+                })
+                .collect(),
+        );
+    }
+    if !d.fixes.is_empty() {
+        r["fixes"] = Value::Array(
+            d.fixes
+                .iter()
+                .map(|f| {
+                    json!({
+                        "description": { "text": f.message },
+                        "artifactChanges": f.edits.iter().map(|e| json!({
+                            "artifactLocation": { "uri": uri(&a.sources.get(e.span.file).path) },
+                            "replacements": [{
+                                "deletedRegion": region(&a.sources, e.span),
+                                "insertedContent": { "text": e.replacement },
+                            }],
+                        })).collect::<Vec<_>>(),
+                    })
+                })
+                .collect(),
+        );
+    }
+    r
+}
+
+/// Writes the log to `out`, one result at a time: memory stays that of
+/// one result however many there are.
+pub fn write(analyses: &[Analysis], out: &mut dyn Write) -> std::io::Result<()> {
     let rules: Vec<Value> = Code::ALL
         .iter()
         .map(|c| {
@@ -68,56 +120,6 @@ pub fn render(analyses: &[Analysis]) -> String {
             })
         })
         .collect();
-    let mut results = Vec::new();
-    for a in analyses {
-        for d in &a.diagnostics {
-            let mut text = d.message.clone();
-            for n in &d.notes {
-                text.push_str("\nnote: ");
-                text.push_str(n);
-            }
-            let mut r = json!({
-                "ruleId": d.code.as_str(),
-                "ruleIndex": Code::ALL.iter().position(|c| *c == d.code).unwrap_or(0),
-                "level": level(d.severity),
-                "message": { "text": text },
-                "locations": [location(&a.sources, d.primary.span, None)],
-            });
-            if !d.secondary.is_empty() {
-                r["relatedLocations"] = Value::Array(
-                    d.secondary
-                        .iter()
-                        .enumerate()
-                        .map(|(i, l)| {
-                            let mut v = location(&a.sources, l.span, Some(&l.message));
-                            v["id"] = json!(i);
-                            v
-                        })
-                        .collect(),
-                );
-            }
-            if !d.fixes.is_empty() {
-                r["fixes"] = Value::Array(
-                    d.fixes
-                        .iter()
-                        .map(|f| {
-                            json!({
-                                "description": { "text": f.message },
-                                "artifactChanges": f.edits.iter().map(|e| json!({
-                                    "artifactLocation": { "uri": uri(&a.sources.get(e.span.file).path) },
-                                    "replacements": [{
-                                        "deletedRegion": region(&a.sources, e.span),
-                                        "insertedContent": { "text": e.replacement },
-                                    }],
-                                })).collect::<Vec<_>>(),
-                            })
-                        })
-                        .collect(),
-                );
-            }
-            results.push(r);
-        }
-    }
     let log = json!({
         "$schema": "https://json.schemastore.org/sarif-2.1.0.json",
         "version": "2.1.0",
@@ -129,10 +131,32 @@ pub fn render(analyses: &[Analysis]) -> String {
                 "rules": rules,
             }},
             "columnKind": "unicodeCodePoints",
-            "results": results,
+            "results": [],
         }],
     });
-    format!("{}\n", serde_json::to_string_pretty(&log).unwrap_or_default())
+    // The envelope, with the results written in place of its empty list.
+    let envelope = serde_json::to_string_pretty(&log).unwrap_or_default();
+    let (head, tail) = envelope.split_once("\"results\": []").unwrap_or((&envelope, ""));
+    let indent = " ".repeat(head.len() - head.trim_end_matches(' ').len() + 2);
+    write!(out, "{head}\"results\": [")?;
+    let mut first = true;
+    for a in analyses {
+        for d in &a.diagnostics {
+            let text = serde_json::to_string_pretty(&result(a, d)).unwrap_or_default();
+            write!(out, "{}\n{indent}", if first { "" } else { "," })?;
+            first = false;
+            for (i, line) in text.lines().enumerate() {
+                if i > 0 {
+                    write!(out, "\n{indent}")?;
+                }
+                out.write_all(line.as_bytes())?;
+            }
+        }
+    }
+    if !first {
+        write!(out, "\n{}", &indent[2..])?;
+    }
+    writeln!(out, "]{tail}")
 }
 
 fn level(s: Severity) -> &'static str {
@@ -145,6 +169,7 @@ fn level(s: Severity) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::uri;
+    use std::io::Write;
     use std::path::Path;
 
     #[test]
