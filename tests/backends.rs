@@ -248,3 +248,39 @@ fn select_of_matrices_validates() {
     validate_glsl("select-matrix", "vert", &v);
     validate_glsl("select-matrix", "frag", &f);
 }
+
+/// Parameter modifiers decide where the application supplies a value
+/// (docs/language.md, "Where the application supplies them"): only `vertex`
+/// surface parameters are attributes; `constant`, `primitive group` and
+/// `fragment` ones are per-draw uniforms, and so is every light parameter.
+#[test]
+fn parameter_modifiers_choose_attribute_or_uniform() {
+    let a = rtsl_compiler::analyze_str(
+        "light shader float4 lamp(vertex float4 tint, fragment float gain) {
+    return tint * gain;
+}
+surface shader float4 s(float4 uv, constant float4 c, primitive group float4 g, fragment float4 f) {
+    fragment float4 x = f * uv;
+    return integrate(Cl * Sdist) * x * c + uv * g;
+}",
+    );
+    assert!(a.diagnostics.is_empty(), "{:?}", rtsl_tests::summarize(&a));
+    let spec = parse_light("lamp:tint=[1,1,1,1],gain=2").unwrap();
+    let lights = resolve(&a, &[spec]).unwrap();
+    let p = a.lower(a.select_shader(None).unwrap(), &lights).unwrap();
+    let (wgsl, _, plan) = emit(&p, &a.sources, Target::Wgsl);
+    validate_wgsl("param-modifiers", &wgsl);
+    let attrs: Vec<&str> =
+        plan.attributes.iter().filter(|a| a.source == "parameter").map(|a| a.name.as_str()).collect();
+    assert_eq!(attrs, ["p_uv"], "only the vertex parameter is an attribute");
+    let uniforms: Vec<(&str, &str)> = plan.uniforms.iter().map(|u| (u.name.as_str(), u.source)).collect();
+    for (name, source) in [
+        ("p_c", "parameter"),
+        ("p_g", "parameter"),
+        ("p_f", "parameter"),
+        ("light0_p_tint", "light"),
+        ("light0_p_gain", "light"),
+    ] {
+        assert!(uniforms.contains(&(name, source)), "{name} is a {source} uniform: {uniforms:?}");
+    }
+}
