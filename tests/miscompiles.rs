@@ -172,3 +172,30 @@ fn non_finite_constants_stay_run_time_values_in_wgsl() {
     validate_glsl("non-finite", "vert", &v);
     validate_glsl("non-finite", "frag", &f);
 }
+
+/// Inputs the reference defines but GPUs leave undefined are guarded where
+/// the arguments are not known safe: `clamp` with lo > hi is `min(max())`,
+/// `rsqrt(±0)` is ±∞, `pow(0, 0)` is 1 (docs/numerics.md).
+#[test]
+fn undefined_gpu_inputs_are_guarded() {
+    let (a, p) = lowered(
+        "surface shader float4 s(float4 uv, float4 lo) {
+    float3 v = rgb(uv);
+    float4 c = clamp(uv, lo, uv[2]);
+    float4 safe = clamp(uv, 0, 1) + pow(uv, 2) + rsqrt(4);
+    return c + {rsqrt(v), uv[3]} + pow(uv, lo) + {rsqrt(uv[0]), 0, 0, pow(uv[1], uv[2])} + safe;
+}
+",
+    );
+    let (wgsl, _, _) = emit(&p, &a.sources, Target::Wgsl);
+    validate_wgsl("guards", &wgsl);
+    assert!(wgsl.contains("min(max("), "clamp with run-time bounds: {wgsl}");
+    assert!(wgsl.contains("clamp(vin.p_uv, vec4<f32>(0.0), vec4<f32>(1.0))") || wgsl.contains("clamp("), "{wgsl}");
+    assert!(wgsl.contains("select(inverseSqrt("), "rsqrt guarded: {wgsl}");
+    assert!(wgsl.contains("select(pow("), "pow guarded: {wgsl}");
+    assert!(wgsl.contains("pow(vin.p_uv, vec4<f32>(2.0))"), "a non-zero constant exponent is not guarded: {wgsl}");
+    let (v, f, _) = emit(&p, &a.sources, Target::Glsl);
+    validate_glsl("guards", "vert", &v);
+    validate_glsl("guards", "frag", &f);
+    assert!(v.contains("min(max(") && v.contains("mix(inversesqrt("), "{v}");
+}

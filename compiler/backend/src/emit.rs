@@ -189,6 +189,36 @@ impl Emitter<'_> {
         ops.first().copied()
     }
 
+    /// Whether node `h` is a constant whose every component satisfies `ok`.
+    fn known(&self, h: Handle, ok: impl Fn(f64) -> bool) -> bool {
+        match &self.p.node(h).op {
+            Op::Const(v) => v.iter().all(|b| ok(b.get())),
+            _ => false,
+        }
+    }
+
+    /// Whether constants `lo` and `hi` satisfy lo <= hi component-wise
+    /// (a scalar bound against each component of the other).
+    fn ordered(&self, lo: Handle, hi: Handle) -> bool {
+        let get = |h: Handle| match &self.p.node(h).op {
+            Op::Const(v) => v.iter().map(|b| b.get()).collect::<Vec<f64>>(),
+            _ => Vec::new(),
+        };
+        let (l, h) = (get(lo), get(hi));
+        let n = l.len().max(h.len());
+        let at = |v: &[f64], i: usize| if v.len() == 1 { v[0] } else { v[i] };
+        !l.is_empty() && !h.is_empty() && (0..n).all(|i| at(&l, i) <= at(&h, i))
+    }
+
+    /// `cond ? yes : no` in the dialect (component-wise for vectors).
+    fn choose(&self, cond: &str, yes: &str, no: &str, ty: Type) -> String {
+        match self.t {
+            Target::Wgsl => format!("select({no}, {yes}, {cond})"),
+            Target::Glsl if ty.float_size().unwrap_or(1) > 1 => format!("mix({no}, {yes}, {cond})"),
+            Target::Glsl => format!("({cond} ? {yes} : {no})"),
+        }
+    }
+
     fn keep_name(&self, ty: Type) -> String {
         let t = self.ty(ty);
         format!("rtsl_keep_{}", t.split('<').next().unwrap_or("f32"))
@@ -255,7 +285,20 @@ impl Emitter<'_> {
                 format!("rtsl_normalize{}({})", ty.float_size().unwrap_or(3), a[0])
             }
             B::Normalize => format!("sign({})", a[0]),
-            B::Rsqrt => format!("{}({})", if wgsl { "inverseSqrt" } else { "inversesqrt" }, a[0]),
+            // The reference's `rsqrt(±0) = ±∞` (both targets leave x <= 0 undefined).
+            B::Rsqrt if self.known(args[0], |x| x > 0.0) => {
+                format!("{}({})", if wgsl { "inverseSqrt" } else { "inversesqrt" }, a[0])
+            }
+            B::Rsqrt => {
+                let r = format!("{}({})", if wgsl { "inverseSqrt" } else { "inversesqrt" }, a[0]);
+                let zero = self.splat("0.0".into(), Type::Float(1), ty);
+                let one = self.splat("1.0".into(), Type::Float(1), ty);
+                let cond = match self.t {
+                    Target::Glsl if ty.float_size().unwrap_or(1) > 1 => format!("equal({}, {zero})", a[0]),
+                    _ => format!("({} == {zero})", a[0]),
+                };
+                self.choose(&cond, &format!("({one} / {})", a[0]), &r, ty)
+            }
             B::Rcp => format!("(1.0 / {})", a[0]),
             B::Clamp01 => format!(
                 "clamp({}, {}, {})",
@@ -264,8 +307,31 @@ impl Emitter<'_> {
                 self.splat("1.0".into(), Type::Float(1), ty)
             ),
             B::Lerp => format!("mix({}, {}, {})", s(0), s(1), s(2)),
-            B::Min | B::Max | B::Pow => format!("{f}({}, {})", s(0), s(1)),
-            B::Clamp => format!("clamp({}, {}, {})", s(0), s(1), s(2)),
+            B::Min | B::Max => format!("{f}({}, {})", s(0), s(1)),
+            // `pow(±0, 0) = 1` in the reference; GPUs often give NaN (exp2(0 · -∞)).
+            B::Pow if self.known(args[1], |y| y != 0.0) => format!("pow({}, {})", s(0), s(1)),
+            B::Pow => {
+                let zero = self.splat("0.0".into(), Type::Float(1), ty);
+                let one = self.splat("1.0".into(), Type::Float(1), ty);
+                let both = if ty.float_size().unwrap_or(1) > 1 {
+                    let and = if wgsl { "&" } else { "&&" };
+                    // Component-wise: GLSL compares vectors as a whole.
+                    if wgsl {
+                        format!("(({} == {zero}) {and} ({} == {zero}))", s(0), s(1))
+                    } else {
+                        format!("bvec{}(ivec{0}(equal({}, {zero})) * ivec{0}(equal({}, {zero})))", ty.float_size().unwrap_or(1), s(0), s(1))
+                    }
+                } else {
+                    format!("(({} == 0.0) && ({} == 0.0))", s(0), s(1))
+                };
+                self.choose(&both, &one, &format!("pow({}, {})", s(0), s(1)), ty)
+            }
+            // `min(max(x, lo), hi)`, the reference's definition, also when
+            // lo > hi (both targets leave that undefined for `clamp`).
+            B::Clamp if self.known(args[1], |_| true) && self.known(args[2], |_| true) && self.ordered(args[1], args[2]) => {
+                format!("clamp({}, {}, {})", s(0), s(1), s(2))
+            }
+            B::Clamp => format!("min(max({}, {}), {})", s(0), s(1), s(2)),
             // WGSL's select takes scalars and vectors: a matrix column by column.
             B::Select if wgsl && ty.matrix_size().is_some() => {
                 let k = ty.matrix_size().unwrap_or(4);
