@@ -118,6 +118,35 @@ module.exports = grammar({
       $.assignment_statement,
       $.expression_statement,
       $.return_statement,
+      $.unsupported_statement,
+    ),
+
+    // Control flow RTSL does not have, parsed whole so that it is one
+    // diagnostic (`syntax-unsupported-statement`) and the statements after
+    // it are checked as usual.
+    unsupported_statement: $ => choice(
+      prec.right(seq(
+        field('keyword', 'if'),
+        $.parenthesized_expression,
+        $._unsupported_body,
+        optional(seq('else', $._unsupported_body)),
+      )),
+      seq(field('keyword', 'while'), $.parenthesized_expression, $._unsupported_body),
+      seq(
+        field('keyword', 'for'),
+        '(',
+        repeat(choice($._expression, $.type, '=', ';')),
+        ')',
+        $._unsupported_body,
+      ),
+    ),
+    // Not an expression statement: `{` would be a block or a constructor.
+    _unsupported_body: $ => choice(
+      $.block,
+      $.declaration,
+      $.assignment_statement,
+      $.return_statement,
+      $.unsupported_statement,
     ),
 
     declaration: $ => seq(

@@ -127,9 +127,9 @@ static CASES: &[Case] = &[
         }],
     },
     Case {
-        // `if` does not exist; the parser closes the body at the `}` of the
-        // `if`, but the rest of the body is not reported a second time.
-        code: Code::SyntaxError,
+        // `if` does not exist: one statement, skipped; `c` read only inside
+        // it is not also unused, and the rest of the body is checked.
+        code: Code::SyntaxUnsupportedStatement,
         src: Src::Text(
             "surface shader float4 shade(float4 c) {
     if (c[0] > 0.5) { return c; }
@@ -139,7 +139,7 @@ static CASES: &[Case] = &[
         ),
         expect: &[Expect {
             notes: &["select(condition, a, b)"],
-            ..d(Code::SyntaxError, "2:5-2:22", "unexpected `if (c[0] > 0.5) {` in block")
+            ..d(Code::SyntaxUnsupportedStatement, "2:5-2:7", "RTSL has no `if` statement")
         }],
     },
     Case {
@@ -392,8 +392,8 @@ constant float gain = 2;
         }],
     },
     Case {
-        // C's `if` parses as a call; the note says what to write instead.
-        code: Code::NameUndefinedFunction,
+        // An `if` without braces is one statement too.
+        code: Code::SyntaxUnsupportedStatement,
         src: Src::Text(
             "surface shader float4 shade(float4 c) {
     float4 k = c;
@@ -402,13 +402,10 @@ constant float gain = 2;
 }
 ",
         ),
-        expect: &[
-            Expect {
-                notes: &["select(condition, a, b)"],
-                ..d(Code::NameUndefinedFunction, "3:5-3:7", "cannot find function `if`")
-            },
-            d(Code::SyntaxMissing, "3:20-3:20", "expected `;` after expression"),
-        ],
+        expect: &[Expect {
+            notes: &["select(condition, a, b)"],
+            ..d(Code::SyntaxUnsupportedStatement, "3:5-3:7", "RTSL has no `if` statement")
+        }],
     },
     Case {
         code: Code::NameUsedBeforeDeclaration,
@@ -808,6 +805,28 @@ surface shader float4 shade(float4 uv, texref t1, texref t2, primitive group flo
 ",
         ),
         expect: &[d(Code::StmtUnreachable, "3:5-3:17", "unreachable code after `return`")],
+    },
+    // Control flow is one statement, skipped: what follows is still checked.
+    Case {
+        code: Code::SyntaxUnsupportedStatement,
+        src: Src::Text(
+            "surface shader float4 shade(float4 uv) {
+    float a = uv[0];
+    if (a > 0) { a = 2; } else { a = 3; }
+    float b = nope;
+    while (a < 1) a = a + 1;
+    return {a, b, 0, 1};
+}
+",
+        ),
+        expect: &[
+            Expect {
+                notes: &["`select(condition, a, b)`"],
+                ..d(Code::SyntaxUnsupportedStatement, "3:5-3:7", "RTSL has no `if` statement")
+            },
+            d(Code::NameUndefined, "4:15-4:19", "cannot find `nope` in this scope"),
+            d(Code::SyntaxUnsupportedStatement, "5:5-5:10", "RTSL has no `while` statement"),
+        ],
     },
     // Found only once calls are inlined: `two(2)` is 4.
     Case {
@@ -1745,8 +1764,11 @@ fn syntax_messages_never_show_parser_internals() {
     let mut bad = Vec::new();
     for src in BROKEN {
         let a = analyze_str(src);
-        let syntax: Vec<&Diagnostic> =
-            a.diagnostics.iter().filter(|d| matches!(d.code, Code::SyntaxError | Code::SyntaxMissing)).collect();
+        let syntax: Vec<&Diagnostic> = a
+            .diagnostics
+            .iter()
+            .filter(|d| matches!(d.code, Code::SyntaxError | Code::SyntaxMissing | Code::SyntaxUnsupportedStatement))
+            .collect();
         if syntax.is_empty() {
             bad.push(format!("{src:?}: no syntax diagnostic\n{}", describe_all(&a)));
         }

@@ -50,6 +50,12 @@ statement or a closing bracket. The parser inserts it and goes on.
 `#ifdef`, `#pragma`, ...) are reported once each and ignored; the rest of the
 file is still checked.";
 
+    SyntaxUnsupportedStatement = "syntax-unsupported-statement", Error, "An `if`, `while` or `for` statement.",
+"RTSL programs are straight-line code: the hardware it targets runs every
+instruction for every vertex and fragment. An `if`, `while` or `for`
+statement is parsed whole, reported once and skipped, and the statements
+after it are checked as usual. Choose between values with
+`select(condition, a, b)` (both are evaluated); unroll a loop by hand.";
     IncludeNotFound = "include-not-found", Error, "An #include names a file that cannot be read.",
 "The path is resolved relative to the including file, then in each include
 directory (`-I DIR`), in order. Until it is found, undefined names are not

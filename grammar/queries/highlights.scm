@@ -87,6 +87,10 @@
 
 "return" @keyword.return
 
+; Control flow RTSL does not have (reported, but coloured as what it is).
+["if" "else"] @keyword.conditional
+["while" "for"] @keyword.repeat
+
 (type) @type.builtin
 
 ; Preprocessor ---------------------------------------------------------------

@@ -15,16 +15,16 @@
 #endif
 
 #define LANGUAGE_VERSION 15
-#define STATE_COUNT 133
-#define LARGE_STATE_COUNT 5
-#define SYMBOL_COUNT 89
+#define STATE_COUNT 171
+#define LARGE_STATE_COUNT 7
+#define SYMBOL_COUNT 96
 #define ALIAS_COUNT 0
-#define TOKEN_COUNT 55
+#define TOKEN_COUNT 59
 #define EXTERNAL_TOKEN_COUNT 0
-#define FIELD_COUNT 21
+#define FIELD_COUNT 22
 #define MAX_ALIAS_SEQUENCE_LENGTH 6
 #define MAX_RESERVED_WORD_SET_SIZE 0
-#define PRODUCTION_ID_COUNT 24
+#define PRODUCTION_ID_COUNT 25
 #define SUPERTYPE_COUNT 3
 
 enum ts_symbol_identifiers {
@@ -60,62 +60,69 @@ enum ts_symbol_identifiers {
   anon_sym_clampf4 = 30,
   anon_sym_LBRACE = 31,
   anon_sym_RBRACE = 32,
-  anon_sym_EQ = 33,
-  anon_sym_SEMI = 34,
-  anon_sym_return = 35,
-  anon_sym_LBRACK = 36,
-  anon_sym_RBRACK = 37,
-  anon_sym_DASH = 38,
-  anon_sym_BANG = 39,
-  anon_sym_PIPE_PIPE = 40,
-  anon_sym_AMP_AMP = 41,
-  anon_sym_EQ_EQ = 42,
-  anon_sym_BANG_EQ = 43,
-  anon_sym_LT = 44,
-  anon_sym_LT_EQ = 45,
-  anon_sym_GT = 46,
-  anon_sym_GT_EQ = 47,
-  anon_sym_PLUS = 48,
-  anon_sym_STAR = 49,
-  anon_sym_SLASH = 50,
-  sym_number_literal = 51,
-  anon_sym_true = 52,
-  anon_sym_false = 53,
-  sym_comment = 54,
-  sym_source_file = 55,
-  sym__item = 56,
-  sym_include_directive = 57,
-  sym_preproc_directive = 58,
-  sym_shader_definition = 59,
-  sym_shader_kind = 60,
-  sym_function_definition = 61,
-  sym_function_context = 62,
-  sym_parameter_list = 63,
-  sym_parameter = 64,
-  sym__modifier = 65,
-  sym_frequency_modifier = 66,
-  sym_type = 67,
-  sym_block = 68,
-  sym__statement = 69,
-  sym_declaration = 70,
-  sym_assignment_statement = 71,
-  sym_expression_statement = 72,
-  sym_return_statement = 73,
-  sym__expression = 74,
-  sym_call_expression = 75,
-  sym_argument_list = 76,
-  sym_index_expression = 77,
-  sym_parenthesized_expression = 78,
-  sym_constructor_expression = 79,
-  sym_unary_expression = 80,
-  sym_binary_expression = 81,
-  sym_boolean_literal = 82,
-  aux_sym_source_file_repeat1 = 83,
-  aux_sym_parameter_list_repeat1 = 84,
-  aux_sym_parameter_repeat1 = 85,
-  aux_sym_block_repeat1 = 86,
-  aux_sym_argument_list_repeat1 = 87,
-  aux_sym_constructor_expression_repeat1 = 88,
+  anon_sym_if = 33,
+  anon_sym_else = 34,
+  anon_sym_while = 35,
+  anon_sym_for = 36,
+  anon_sym_EQ = 37,
+  anon_sym_SEMI = 38,
+  anon_sym_return = 39,
+  anon_sym_LBRACK = 40,
+  anon_sym_RBRACK = 41,
+  anon_sym_DASH = 42,
+  anon_sym_BANG = 43,
+  anon_sym_PIPE_PIPE = 44,
+  anon_sym_AMP_AMP = 45,
+  anon_sym_EQ_EQ = 46,
+  anon_sym_BANG_EQ = 47,
+  anon_sym_LT = 48,
+  anon_sym_LT_EQ = 49,
+  anon_sym_GT = 50,
+  anon_sym_GT_EQ = 51,
+  anon_sym_PLUS = 52,
+  anon_sym_STAR = 53,
+  anon_sym_SLASH = 54,
+  sym_number_literal = 55,
+  anon_sym_true = 56,
+  anon_sym_false = 57,
+  sym_comment = 58,
+  sym_source_file = 59,
+  sym__item = 60,
+  sym_include_directive = 61,
+  sym_preproc_directive = 62,
+  sym_shader_definition = 63,
+  sym_shader_kind = 64,
+  sym_function_definition = 65,
+  sym_function_context = 66,
+  sym_parameter_list = 67,
+  sym_parameter = 68,
+  sym__modifier = 69,
+  sym_frequency_modifier = 70,
+  sym_type = 71,
+  sym_block = 72,
+  sym__statement = 73,
+  sym_unsupported_statement = 74,
+  sym__unsupported_body = 75,
+  sym_declaration = 76,
+  sym_assignment_statement = 77,
+  sym_expression_statement = 78,
+  sym_return_statement = 79,
+  sym__expression = 80,
+  sym_call_expression = 81,
+  sym_argument_list = 82,
+  sym_index_expression = 83,
+  sym_parenthesized_expression = 84,
+  sym_constructor_expression = 85,
+  sym_unary_expression = 86,
+  sym_binary_expression = 87,
+  sym_boolean_literal = 88,
+  aux_sym_source_file_repeat1 = 89,
+  aux_sym_parameter_list_repeat1 = 90,
+  aux_sym_parameter_repeat1 = 91,
+  aux_sym_block_repeat1 = 92,
+  aux_sym_unsupported_statement_repeat1 = 93,
+  aux_sym_argument_list_repeat1 = 94,
+  aux_sym_constructor_expression_repeat1 = 95,
 };
 
 static const char * const ts_symbol_names[] = {
@@ -152,6 +159,10 @@ static const char * const ts_symbol_names[] = {
   [anon_sym_clampf4] = "clampf4",
   [anon_sym_LBRACE] = "{",
   [anon_sym_RBRACE] = "}",
+  [anon_sym_if] = "if",
+  [anon_sym_else] = "else",
+  [anon_sym_while] = "while",
+  [anon_sym_for] = "for",
   [anon_sym_EQ] = "=",
   [anon_sym_SEMI] = ";",
   [anon_sym_return] = "return",
@@ -189,6 +200,8 @@ static const char * const ts_symbol_names[] = {
   [sym_type] = "type",
   [sym_block] = "block",
   [sym__statement] = "_statement",
+  [sym_unsupported_statement] = "unsupported_statement",
+  [sym__unsupported_body] = "_unsupported_body",
   [sym_declaration] = "declaration",
   [sym_assignment_statement] = "assignment_statement",
   [sym_expression_statement] = "expression_statement",
@@ -206,6 +219,7 @@ static const char * const ts_symbol_names[] = {
   [aux_sym_parameter_list_repeat1] = "parameter_list_repeat1",
   [aux_sym_parameter_repeat1] = "parameter_repeat1",
   [aux_sym_block_repeat1] = "block_repeat1",
+  [aux_sym_unsupported_statement_repeat1] = "unsupported_statement_repeat1",
   [aux_sym_argument_list_repeat1] = "argument_list_repeat1",
   [aux_sym_constructor_expression_repeat1] = "constructor_expression_repeat1",
 };
@@ -244,6 +258,10 @@ static const TSSymbol ts_symbol_map[] = {
   [anon_sym_clampf4] = anon_sym_clampf4,
   [anon_sym_LBRACE] = anon_sym_LBRACE,
   [anon_sym_RBRACE] = anon_sym_RBRACE,
+  [anon_sym_if] = anon_sym_if,
+  [anon_sym_else] = anon_sym_else,
+  [anon_sym_while] = anon_sym_while,
+  [anon_sym_for] = anon_sym_for,
   [anon_sym_EQ] = anon_sym_EQ,
   [anon_sym_SEMI] = anon_sym_SEMI,
   [anon_sym_return] = anon_sym_return,
@@ -281,6 +299,8 @@ static const TSSymbol ts_symbol_map[] = {
   [sym_type] = sym_type,
   [sym_block] = sym_block,
   [sym__statement] = sym__statement,
+  [sym_unsupported_statement] = sym_unsupported_statement,
+  [sym__unsupported_body] = sym__unsupported_body,
   [sym_declaration] = sym_declaration,
   [sym_assignment_statement] = sym_assignment_statement,
   [sym_expression_statement] = sym_expression_statement,
@@ -298,6 +318,7 @@ static const TSSymbol ts_symbol_map[] = {
   [aux_sym_parameter_list_repeat1] = aux_sym_parameter_list_repeat1,
   [aux_sym_parameter_repeat1] = aux_sym_parameter_repeat1,
   [aux_sym_block_repeat1] = aux_sym_block_repeat1,
+  [aux_sym_unsupported_statement_repeat1] = aux_sym_unsupported_statement_repeat1,
   [aux_sym_argument_list_repeat1] = aux_sym_argument_list_repeat1,
   [aux_sym_constructor_expression_repeat1] = aux_sym_constructor_expression_repeat1,
 };
@@ -432,6 +453,22 @@ static const TSSymbolMetadata ts_symbol_metadata[] = {
     .named = false,
   },
   [anon_sym_RBRACE] = {
+    .visible = true,
+    .named = false,
+  },
+  [anon_sym_if] = {
+    .visible = true,
+    .named = false,
+  },
+  [anon_sym_else] = {
+    .visible = true,
+    .named = false,
+  },
+  [anon_sym_while] = {
+    .visible = true,
+    .named = false,
+  },
+  [anon_sym_for] = {
     .visible = true,
     .named = false,
   },
@@ -585,6 +622,14 @@ static const TSSymbolMetadata ts_symbol_metadata[] = {
     .named = true,
     .supertype = true,
   },
+  [sym_unsupported_statement] = {
+    .visible = true,
+    .named = true,
+  },
+  [sym__unsupported_body] = {
+    .visible = false,
+    .named = true,
+  },
   [sym_declaration] = {
     .visible = true,
     .named = true,
@@ -654,6 +699,10 @@ static const TSSymbolMetadata ts_symbol_metadata[] = {
     .visible = false,
     .named = false,
   },
+  [aux_sym_unsupported_statement_repeat1] = {
+    .visible = false,
+    .named = false,
+  },
   [aux_sym_argument_list_repeat1] = {
     .visible = false,
     .named = false,
@@ -674,18 +723,19 @@ enum ts_field_identifiers {
   field_expression = 7,
   field_function = 8,
   field_index = 9,
-  field_kind = 10,
-  field_left = 11,
-  field_modifier = 12,
-  field_name = 13,
-  field_operand = 14,
-  field_operator = 15,
-  field_parameters = 16,
-  field_path = 17,
-  field_return_type = 18,
-  field_right = 19,
-  field_type = 20,
-  field_value = 21,
+  field_keyword = 10,
+  field_kind = 11,
+  field_left = 12,
+  field_modifier = 13,
+  field_name = 14,
+  field_operand = 15,
+  field_operator = 16,
+  field_parameters = 17,
+  field_path = 18,
+  field_return_type = 19,
+  field_right = 20,
+  field_type = 21,
+  field_value = 22,
 };
 
 static const char * const ts_field_names[] = {
@@ -699,6 +749,7 @@ static const char * const ts_field_names[] = {
   [field_expression] = "expression",
   [field_function] = "function",
   [field_index] = "index",
+  [field_keyword] = "keyword",
   [field_kind] = "kind",
   [field_left] = "left",
   [field_modifier] = "modifier",
@@ -736,7 +787,8 @@ static const TSMapSlice ts_field_map_slices[PRODUCTION_ID_COUNT] = {
   [20] = {.index = 46, .length = 2},
   [21] = {.index = 48, .length = 2},
   [22] = {.index = 50, .length = 1},
-  [23] = {.index = 51, .length = 2},
+  [23] = {.index = 51, .length = 1},
+  [24] = {.index = 52, .length = 2},
 };
 
 static const TSFieldMapEntry ts_field_map_entries[] = {
@@ -812,8 +864,10 @@ static const TSFieldMapEntry ts_field_map_entries[] = {
     {field_index, 2},
     {field_value, 0},
   [50] =
-    {field_value, 1},
+    {field_keyword, 0},
   [51] =
+    {field_value, 1},
+  [52] =
     {field_left, 0},
     {field_right, 2},
 };
@@ -830,10 +884,10 @@ static const TSStateId ts_primary_state_ids[STATE_COUNT] = {
   [0] = 0,
   [1] = 1,
   [2] = 2,
-  [3] = 3,
+  [3] = 2,
   [4] = 4,
   [5] = 5,
-  [6] = 6,
+  [6] = 4,
   [7] = 7,
   [8] = 8,
   [9] = 9,
@@ -847,20 +901,20 @@ static const TSStateId ts_primary_state_ids[STATE_COUNT] = {
   [17] = 17,
   [18] = 18,
   [19] = 19,
-  [20] = 14,
-  [21] = 9,
+  [20] = 20,
+  [21] = 21,
   [22] = 22,
   [23] = 23,
-  [24] = 15,
+  [24] = 24,
   [25] = 25,
   [26] = 26,
-  [27] = 27,
+  [27] = 7,
   [28] = 28,
-  [29] = 13,
+  [29] = 29,
   [30] = 30,
   [31] = 31,
   [32] = 32,
-  [33] = 32,
+  [33] = 33,
   [34] = 34,
   [35] = 35,
   [36] = 36,
@@ -884,31 +938,31 @@ static const TSStateId ts_primary_state_ids[STATE_COUNT] = {
   [54] = 54,
   [55] = 55,
   [56] = 56,
-  [57] = 57,
-  [58] = 58,
-  [59] = 59,
-  [60] = 60,
+  [57] = 48,
+  [58] = 45,
+  [59] = 46,
+  [60] = 43,
   [61] = 61,
   [62] = 62,
   [63] = 63,
-  [64] = 64,
+  [64] = 49,
   [65] = 65,
   [66] = 66,
   [67] = 67,
   [68] = 68,
-  [69] = 69,
+  [69] = 44,
   [70] = 70,
   [71] = 71,
   [72] = 72,
   [73] = 73,
-  [74] = 74,
+  [74] = 73,
   [75] = 75,
-  [76] = 76,
-  [77] = 77,
-  [78] = 78,
-  [79] = 79,
-  [80] = 79,
-  [81] = 76,
+  [76] = 26,
+  [77] = 28,
+  [78] = 29,
+  [79] = 30,
+  [80] = 31,
+  [81] = 81,
   [82] = 82,
   [83] = 83,
   [84] = 84,
@@ -919,8 +973,8 @@ static const TSStateId ts_primary_state_ids[STATE_COUNT] = {
   [89] = 89,
   [90] = 90,
   [91] = 91,
-  [92] = 90,
-  [93] = 87,
+  [92] = 92,
+  [93] = 93,
   [94] = 94,
   [95] = 95,
   [96] = 96,
@@ -932,34 +986,72 @@ static const TSStateId ts_primary_state_ids[STATE_COUNT] = {
   [102] = 102,
   [103] = 103,
   [104] = 104,
-  [105] = 105,
+  [105] = 103,
   [106] = 106,
-  [107] = 107,
-  [108] = 108,
-  [109] = 109,
-  [110] = 110,
-  [111] = 111,
-  [112] = 112,
-  [113] = 113,
-  [114] = 105,
-  [115] = 115,
+  [107] = 91,
+  [108] = 99,
+  [109] = 93,
+  [110] = 92,
+  [111] = 94,
+  [112] = 101,
+  [113] = 96,
+  [114] = 104,
+  [115] = 106,
   [116] = 116,
   [117] = 117,
   [118] = 118,
   [119] = 119,
-  [120] = 120,
+  [120] = 118,
   [121] = 121,
   [122] = 122,
   [123] = 123,
   [124] = 124,
-  [125] = 125,
-  [126] = 126,
+  [125] = 122,
+  [126] = 123,
   [127] = 127,
   [128] = 128,
-  [129] = 127,
+  [129] = 129,
   [130] = 130,
   [131] = 131,
   [132] = 132,
+  [133] = 133,
+  [134] = 134,
+  [135] = 135,
+  [136] = 136,
+  [137] = 137,
+  [138] = 138,
+  [139] = 139,
+  [140] = 140,
+  [141] = 141,
+  [142] = 142,
+  [143] = 141,
+  [144] = 144,
+  [145] = 145,
+  [146] = 146,
+  [147] = 147,
+  [148] = 148,
+  [149] = 149,
+  [150] = 150,
+  [151] = 151,
+  [152] = 152,
+  [153] = 153,
+  [154] = 154,
+  [155] = 155,
+  [156] = 156,
+  [157] = 63,
+  [158] = 158,
+  [159] = 159,
+  [160] = 160,
+  [161] = 161,
+  [162] = 160,
+  [163] = 163,
+  [164] = 164,
+  [165] = 165,
+  [166] = 166,
+  [167] = 167,
+  [168] = 168,
+  [169] = 169,
+  [170] = 170,
 };
 
 static const TSSymbol ts_supertype_symbols[SUPERTYPE_COUNT] = {
@@ -971,7 +1063,7 @@ static const TSSymbol ts_supertype_symbols[SUPERTYPE_COUNT] = {
 static const TSMapSlice ts_supertype_map_slices[] = {
   [sym__expression] = {.index = 0, .length = 9},
   [sym__item] = {.index = 9, .length = 5},
-  [sym__statement] = {.index = 14, .length = 4},
+  [sym__statement] = {.index = 14, .length = 5},
 };
 
 static const TSSymbol ts_supertype_map_entries[] = {
@@ -996,6 +1088,7 @@ static const TSSymbol ts_supertype_map_entries[] = {
     sym_declaration,
     sym_expression_statement,
     sym_return_statement,
+    sym_unsupported_statement,
 };
 
 static bool ts_lex(TSLexer *lexer, TSStateId state) {
@@ -1003,1689 +1096,1727 @@ static bool ts_lex(TSLexer *lexer, TSStateId state) {
   eof = lexer->eof(lexer);
   switch (state) {
     case 0:
-      if (eof) ADVANCE(97);
+      if (eof) ADVANCE(98);
       ADVANCE_MAP(
-        '!', 266,
-        '"', 3,
-        '#', 40,
-        '&', 6,
-        '(', 204,
-        ')', 206,
-        '*', 276,
-        '+', 275,
-        ',', 205,
-        '-', 264,
-        '.', 92,
-        '/', 277,
-        ';', 261,
-        '<', 271,
-        '=', 260,
-        '>', 273,
-        '[', 262,
-        ']', 263,
-        'b', 327,
-        'c', 313,
-        'd', 287,
-        'f', 315,
-        'l', 305,
-        'm', 279,
-        'p', 288,
-        's', 349,
-        't', 289,
-        'v', 292,
-        '{', 258,
-        '|', 89,
-        '}', 259,
+        '!', 268,
+        '"', 5,
+        '#', 41,
+        '&', 8,
+        '(', 205,
+        ')', 207,
+        '*', 278,
+        '+', 277,
+        ',', 206,
+        '-', 266,
+        '.', 93,
+        '/', 279,
+        ';', 263,
+        '<', 273,
+        '=', 262,
+        '>', 275,
+        '[', 264,
+        ']', 265,
+        'b', 329,
+        'c', 315,
+        'd', 289,
+        'f', 317,
+        'l', 307,
+        'm', 281,
+        'p', 290,
+        's', 351,
+        't', 291,
+        'v', 294,
+        '{', 259,
+        '|', 90,
+        '}', 260,
       );
       if (('\t' <= lookahead && lookahead <= '\r') ||
           lookahead == ' ') SKIP(0);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(355);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(357);
       if (('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 1:
       ADVANCE_MAP(
-        '!', 265,
-        '(', 204,
-        ')', 206,
-        '-', 264,
-        '.', 92,
-        '/', 7,
-        ';', 261,
-        '{', 258,
-        '}', 259,
+        '!', 268,
+        '&', 8,
+        '(', 205,
+        ')', 207,
+        '*', 278,
+        '+', 277,
+        ',', 206,
+        '-', 266,
+        '.', 93,
+        '/', 279,
+        ';', 263,
+        '<', 273,
+        '=', 262,
+        '>', 275,
+        '[', 264,
+        ']', 265,
+        'b', 329,
+        'c', 316,
+        'f', 318,
+        'm', 281,
+        't', 291,
+        '{', 259,
+        '|', 90,
+        '}', 260,
       );
       if (('\t' <= lookahead && lookahead <= '\r') ||
           lookahead == ' ') SKIP(1);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(355);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(357);
       if (('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 2:
       ADVANCE_MAP(
-        '!', 265,
-        '(', 204,
-        '-', 264,
-        '.', 92,
-        '/', 7,
-        'b', 327,
-        'c', 313,
-        'f', 315,
-        'm', 279,
-        'p', 288,
-        't', 289,
-        'v', 292,
-        '{', 258,
-        '}', 259,
+        '!', 268,
+        '&', 8,
+        '(', 205,
+        ')', 207,
+        '*', 278,
+        '+', 277,
+        ',', 206,
+        '-', 266,
+        '.', 93,
+        '/', 279,
+        ';', 263,
+        '<', 273,
+        '=', 14,
+        '>', 275,
+        '[', 264,
+        ']', 265,
+        'b', 329,
+        'c', 315,
+        'f', 317,
+        'm', 281,
+        'p', 290,
+        't', 291,
+        'v', 294,
+        '{', 259,
+        '|', 90,
+        '}', 260,
       );
       if (('\t' <= lookahead && lookahead <= '\r') ||
           lookahead == ' ') SKIP(2);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(355);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(357);
       if (('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 3:
-      if (lookahead == '"') ADVANCE(194);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(3);
+      ADVANCE_MAP(
+        '!', 267,
+        '(', 205,
+        ')', 207,
+        '-', 266,
+        '.', 93,
+        '/', 9,
+        ';', 263,
+        '=', 261,
+        'b', 329,
+        'c', 316,
+        'f', 318,
+        'm', 281,
+        't', 291,
+        '{', 259,
+      );
+      if (('\t' <= lookahead && lookahead <= '\r') ||
+          lookahead == ' ') SKIP(3);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(357);
+      if (('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 4:
       ADVANCE_MAP(
-        '#', 40,
-        '/', 7,
-        'b', 62,
-        'c', 50,
-        'd', 22,
-        'f', 51,
-        'l', 41,
-        'm', 14,
-        'p', 23,
-        's', 84,
-        't', 24,
-        'v', 27,
+        '!', 267,
+        '(', 205,
+        ')', 207,
+        '-', 266,
+        '.', 93,
+        '/', 9,
+        ';', 263,
+        '{', 259,
+        '}', 260,
       );
       if (('\t' <= lookahead && lookahead <= '\r') ||
           lookahead == ' ') SKIP(4);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(357);
+      if (('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 5:
-      ADVANCE_MAP(
-        '#', 141,
-        '/', 108,
-        'b', 164,
-        'c', 151,
-        'd', 123,
-        'f', 152,
-        'l', 142,
-        'm', 112,
-        'p', 124,
-        's', 187,
-        't', 125,
-        'v', 128,
-        '\t', 5,
-        ' ', 5,
-      );
-      if (lookahead == '\n' ||
-          lookahead == '\r') SKIP(4);
-      if (lookahead == 0x0b ||
-          lookahead == '\f') ADVANCE(107);
-      if (lookahead != 0) ADVANCE(193);
+      if (lookahead == '"') ADVANCE(195);
+      if (lookahead != 0 &&
+          lookahead != '\n') ADVANCE(5);
       END_STATE();
     case 6:
-      if (lookahead == '&') ADVANCE(268);
+      ADVANCE_MAP(
+        '#', 41,
+        '/', 9,
+        'b', 63,
+        'c', 51,
+        'd', 23,
+        'f', 52,
+        'l', 42,
+        'm', 15,
+        'p', 24,
+        's', 85,
+        't', 25,
+        'v', 28,
+      );
+      if (('\t' <= lookahead && lookahead <= '\r') ||
+          lookahead == ' ') SKIP(6);
       END_STATE();
     case 7:
-      if (lookahead == '*') ADVANCE(9);
-      if (lookahead == '/') ADVANCE(360);
+      ADVANCE_MAP(
+        '#', 142,
+        '/', 109,
+        'b', 165,
+        'c', 152,
+        'd', 124,
+        'f', 153,
+        'l', 143,
+        'm', 113,
+        'p', 125,
+        's', 188,
+        't', 126,
+        'v', 129,
+        '\t', 7,
+        ' ', 7,
+      );
+      if (lookahead == '\n' ||
+          lookahead == '\r') SKIP(6);
+      if (lookahead == 0x0b ||
+          lookahead == '\f') ADVANCE(108);
+      if (lookahead != 0) ADVANCE(194);
       END_STATE();
     case 8:
-      if (lookahead == '*') ADVANCE(8);
-      if (lookahead == '/') ADVANCE(358);
-      if (lookahead != 0) ADVANCE(9);
+      if (lookahead == '&') ADVANCE(270);
       END_STATE();
     case 9:
-      if (lookahead == '*') ADVANCE(8);
-      if (lookahead != 0) ADVANCE(9);
+      if (lookahead == '*') ADVANCE(11);
+      if (lookahead == '/') ADVANCE(362);
       END_STATE();
     case 10:
-      if (lookahead == '*') ADVANCE(109);
-      if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(10);
-      if (lookahead == '\n' ||
-          lookahead == '\r') ADVANCE(9);
-      if (lookahead != 0) ADVANCE(110);
+      if (lookahead == '*') ADVANCE(10);
+      if (lookahead == '/') ADVANCE(360);
+      if (lookahead != 0) ADVANCE(11);
       END_STATE();
     case 11:
-      if (lookahead == '/') ADVANCE(7);
-      if (lookahead == 'b') ADVANCE(327);
-      if (lookahead == 'c') ADVANCE(314);
-      if (lookahead == 'f') ADVANCE(316);
-      if (lookahead == 'm') ADVANCE(279);
-      if (lookahead == 't') ADVANCE(289);
-      if (('\t' <= lookahead && lookahead <= '\r') ||
-          lookahead == ' ') SKIP(11);
-      if (('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      if (lookahead == '*') ADVANCE(10);
+      if (lookahead != 0) ADVANCE(11);
       END_STATE();
     case 12:
-      if (lookahead == '3') ADVANCE(240);
-      if (lookahead == '4') ADVANCE(243);
+      if (lookahead == '*') ADVANCE(110);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(12);
+      if (lookahead == '\n' ||
+          lookahead == '\r') ADVANCE(11);
+      if (lookahead != 0) ADVANCE(111);
       END_STATE();
     case 13:
-      if (lookahead == '=') ADVANCE(270);
+      if (lookahead == '3') ADVANCE(241);
+      if (lookahead == '4') ADVANCE(244);
       END_STATE();
     case 14:
-      if (lookahead == 'a') ADVANCE(80);
+      if (lookahead == '=') ADVANCE(271);
       END_STATE();
     case 15:
-      if (lookahead == 'a') ADVANCE(53);
+      if (lookahead == 'a') ADVANCE(81);
       END_STATE();
     case 16:
-      if (lookahead == 'a') ADVANCE(21);
+      if (lookahead == 'a') ADVANCE(54);
       END_STATE();
     case 17:
-      if (lookahead == 'a') ADVANCE(59);
+      if (lookahead == 'a') ADVANCE(22);
       END_STATE();
     case 18:
-      if (lookahead == 'a') ADVANCE(36);
+      if (lookahead == 'a') ADVANCE(60);
       END_STATE();
     case 19:
-      if (lookahead == 'a') ADVANCE(74);
+      if (lookahead == 'a') ADVANCE(37);
       END_STATE();
     case 20:
-      if (lookahead == 'a') ADVANCE(83);
+      if (lookahead == 'a') ADVANCE(75);
       END_STATE();
     case 21:
-      if (lookahead == 'c') ADVANCE(25);
+      if (lookahead == 'a') ADVANCE(84);
       END_STATE();
     case 22:
-      if (lookahead == 'e') ADVANCE(33);
+      if (lookahead == 'c') ADVANCE(26);
       END_STATE();
     case 23:
-      if (lookahead == 'e') ADVANCE(69);
-      if (lookahead == 'r') ADVANCE(45);
+      if (lookahead == 'e') ADVANCE(34);
       END_STATE();
     case 24:
-      if (lookahead == 'e') ADVANCE(88);
+      if (lookahead == 'e') ADVANCE(70);
+      if (lookahead == 'r') ADVANCE(46);
       END_STATE();
     case 25:
-      if (lookahead == 'e') ADVANCE(195);
+      if (lookahead == 'e') ADVANCE(89);
       END_STATE();
     case 26:
-      if (lookahead == 'e') ADVANCE(210);
+      if (lookahead == 'e') ADVANCE(196);
       END_STATE();
     case 27:
-      if (lookahead == 'e') ADVANCE(68);
+      if (lookahead == 'e') ADVANCE(211);
       END_STATE();
     case 28:
-      if (lookahead == 'e') ADVANCE(87);
+      if (lookahead == 'e') ADVANCE(69);
       END_STATE();
     case 29:
-      if (lookahead == 'e') ADVANCE(32);
+      if (lookahead == 'e') ADVANCE(88);
       END_STATE();
     case 30:
-      if (lookahead == 'e') ADVANCE(60);
+      if (lookahead == 'e') ADVANCE(33);
       END_STATE();
     case 31:
-      if (lookahead == 'f') ADVANCE(250);
+      if (lookahead == 'e') ADVANCE(61);
       END_STATE();
     case 32:
-      if (lookahead == 'f') ADVANCE(246);
+      if (lookahead == 'f') ADVANCE(251);
       END_STATE();
     case 33:
-      if (lookahead == 'f') ADVANCE(64);
+      if (lookahead == 'f') ADVANCE(247);
       END_STATE();
     case 34:
-      if (lookahead == 'f') ADVANCE(16);
+      if (lookahead == 'f') ADVANCE(65);
       END_STATE();
     case 35:
-      if (lookahead == 'g') ADVANCE(38);
+      if (lookahead == 'f') ADVANCE(17);
       END_STATE();
     case 36:
-      if (lookahead == 'g') ADVANCE(55);
-      END_STATE();
-    case 37:
       if (lookahead == 'g') ADVANCE(39);
       END_STATE();
+    case 37:
+      if (lookahead == 'g') ADVANCE(56);
+      END_STATE();
     case 38:
-      if (lookahead == 'h') ADVANCE(75);
+      if (lookahead == 'g') ADVANCE(40);
       END_STATE();
     case 39:
-      if (lookahead == 'h') ADVANCE(78);
+      if (lookahead == 'h') ADVANCE(76);
       END_STATE();
     case 40:
-      if (lookahead == 'i') ADVANCE(103);
-      if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(40);
-      if (('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(105);
+      if (lookahead == 'h') ADVANCE(79);
       END_STATE();
     case 41:
-      if (lookahead == 'i') ADVANCE(35);
-      END_STATE();
-    case 42:
-      if (lookahead == 'i') ADVANCE(85);
-      END_STATE();
-    case 43:
-      if (lookahead == 'i') ADVANCE(158);
+      if (lookahead == 'i') ADVANCE(104);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(43);
+          lookahead == ' ') ADVANCE(41);
       if (('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(192);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(106);
+      END_STATE();
+    case 42:
+      if (lookahead == 'i') ADVANCE(36);
+      END_STATE();
+    case 43:
+      if (lookahead == 'i') ADVANCE(86);
+      END_STATE();
+    case 44:
+      if (lookahead == 'i') ADVANCE(159);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(44);
+      if (('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(193);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
-      END_STATE();
-    case 44:
-      if (lookahead == 'i') ADVANCE(86);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 45:
-      if (lookahead == 'i') ADVANCE(54);
+      if (lookahead == 'i') ADVANCE(87);
       END_STATE();
     case 46:
-      if (lookahead == 'i') ADVANCE(63);
+      if (lookahead == 'i') ADVANCE(55);
       END_STATE();
     case 47:
-      if (lookahead == 'i') ADVANCE(81);
+      if (lookahead == 'i') ADVANCE(64);
       END_STATE();
     case 48:
-      if (lookahead == 'i') ADVANCE(37);
+      if (lookahead == 'i') ADVANCE(82);
       END_STATE();
     case 49:
-      if (lookahead == 'l') ADVANCE(237);
+      if (lookahead == 'i') ADVANCE(38);
       END_STATE();
     case 50:
-      if (lookahead == 'l') ADVANCE(15);
-      if (lookahead == 'o') ADVANCE(57);
+      if (lookahead == 'l') ADVANCE(238);
       END_STATE();
     case 51:
-      if (lookahead == 'l') ADVANCE(65);
-      if (lookahead == 'r') ADVANCE(18);
+      if (lookahead == 'l') ADVANCE(16);
+      if (lookahead == 'o') ADVANCE(58);
       END_STATE();
     case 52:
-      if (lookahead == 'l') ADVANCE(48);
+      if (lookahead == 'l') ADVANCE(66);
+      if (lookahead == 'r') ADVANCE(19);
       END_STATE();
     case 53:
-      if (lookahead == 'm') ADVANCE(66);
+      if (lookahead == 'l') ADVANCE(49);
       END_STATE();
     case 54:
-      if (lookahead == 'm') ADVANCE(47);
+      if (lookahead == 'm') ADVANCE(67);
       END_STATE();
     case 55:
-      if (lookahead == 'm') ADVANCE(30);
+      if (lookahead == 'm') ADVANCE(48);
       END_STATE();
     case 56:
-      if (lookahead == 'm') ADVANCE(20);
+      if (lookahead == 'm') ADVANCE(31);
       END_STATE();
     case 57:
-      if (lookahead == 'n') ADVANCE(73);
+      if (lookahead == 'm') ADVANCE(21);
       END_STATE();
     case 58:
-      if (lookahead == 'n') ADVANCE(201);
+      if (lookahead == 'n') ADVANCE(74);
       END_STATE();
     case 59:
-      if (lookahead == 'n') ADVANCE(76);
+      if (lookahead == 'n') ADVANCE(202);
       END_STATE();
     case 60:
       if (lookahead == 'n') ADVANCE(77);
       END_STATE();
     case 61:
-      if (lookahead == 'o') ADVANCE(49);
+      if (lookahead == 'n') ADVANCE(78);
       END_STATE();
     case 62:
-      if (lookahead == 'o') ADVANCE(61);
+      if (lookahead == 'o') ADVANCE(50);
       END_STATE();
     case 63:
-      if (lookahead == 'o') ADVANCE(58);
+      if (lookahead == 'o') ADVANCE(62);
       END_STATE();
     case 64:
-      if (lookahead == 'o') ADVANCE(71);
+      if (lookahead == 'o') ADVANCE(59);
       END_STATE();
     case 65:
-      if (lookahead == 'o') ADVANCE(19);
+      if (lookahead == 'o') ADVANCE(72);
       END_STATE();
     case 66:
-      if (lookahead == 'p') ADVANCE(31);
+      if (lookahead == 'o') ADVANCE(20);
       END_STATE();
     case 67:
-      if (lookahead == 'r') ADVANCE(34);
+      if (lookahead == 'p') ADVANCE(32);
       END_STATE();
     case 68:
-      if (lookahead == 'r') ADVANCE(79);
+      if (lookahead == 'r') ADVANCE(35);
       END_STATE();
     case 69:
-      if (lookahead == 'r') ADVANCE(52);
+      if (lookahead == 'r') ADVANCE(80);
       END_STATE();
     case 70:
-      if (lookahead == 'r') ADVANCE(44);
+      if (lookahead == 'r') ADVANCE(53);
       END_STATE();
     case 71:
-      if (lookahead == 'r') ADVANCE(56);
+      if (lookahead == 'r') ADVANCE(45);
       END_STATE();
     case 72:
-      if (lookahead == 'r') ADVANCE(29);
+      if (lookahead == 'r') ADVANCE(57);
       END_STATE();
     case 73:
-      if (lookahead == 's') ADVANCE(82);
+      if (lookahead == 'r') ADVANCE(30);
       END_STATE();
     case 74:
-      if (lookahead == 't') ADVANCE(223);
+      if (lookahead == 's') ADVANCE(83);
       END_STATE();
     case 75:
-      if (lookahead == 't') ADVANCE(198);
+      if (lookahead == 't') ADVANCE(224);
       END_STATE();
     case 76:
-      if (lookahead == 't') ADVANCE(207);
+      if (lookahead == 't') ADVANCE(199);
       END_STATE();
     case 77:
-      if (lookahead == 't') ADVANCE(216);
+      if (lookahead == 't') ADVANCE(208);
       END_STATE();
     case 78:
-      if (lookahead == 't') ADVANCE(219);
+      if (lookahead == 't') ADVANCE(217);
       END_STATE();
     case 79:
-      if (lookahead == 't') ADVANCE(28);
+      if (lookahead == 't') ADVANCE(220);
       END_STATE();
     case 80:
-      if (lookahead == 't') ADVANCE(70);
+      if (lookahead == 't') ADVANCE(29);
       END_STATE();
     case 81:
-      if (lookahead == 't') ADVANCE(42);
+      if (lookahead == 't') ADVANCE(71);
       END_STATE();
     case 82:
-      if (lookahead == 't') ADVANCE(17);
+      if (lookahead == 't') ADVANCE(43);
       END_STATE();
     case 83:
-      if (lookahead == 't') ADVANCE(46);
+      if (lookahead == 't') ADVANCE(18);
       END_STATE();
     case 84:
-      if (lookahead == 'u') ADVANCE(67);
+      if (lookahead == 't') ADVANCE(47);
       END_STATE();
     case 85:
-      if (lookahead == 'v') ADVANCE(26);
+      if (lookahead == 'u') ADVANCE(68);
       END_STATE();
     case 86:
-      if (lookahead == 'x') ADVANCE(12);
+      if (lookahead == 'v') ADVANCE(27);
       END_STATE();
     case 87:
-      if (lookahead == 'x') ADVANCE(213);
+      if (lookahead == 'x') ADVANCE(13);
       END_STATE();
     case 88:
-      if (lookahead == 'x') ADVANCE(72);
+      if (lookahead == 'x') ADVANCE(214);
       END_STATE();
     case 89:
-      if (lookahead == '|') ADVANCE(267);
+      if (lookahead == 'x') ADVANCE(73);
       END_STATE();
     case 90:
+      if (lookahead == '|') ADVANCE(269);
+      END_STATE();
+    case 91:
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
-      END_STATE();
-    case 91:
-      if (lookahead == '+' ||
-          lookahead == '-') ADVANCE(93);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(357);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 92:
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(356);
+      if (lookahead == '+' ||
+          lookahead == '-') ADVANCE(94);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(359);
       END_STATE();
     case 93:
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(357);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(358);
       END_STATE();
     case 94:
-      if (eof) ADVANCE(97);
-      ADVANCE_MAP(
-        '!', 13,
-        '#', 40,
-        '&', 6,
-        '(', 204,
-        ')', 206,
-        '*', 276,
-        '+', 275,
-        ',', 205,
-        '-', 264,
-        '/', 277,
-        ';', 261,
-        '<', 271,
-        '=', 260,
-        '>', 273,
-        '[', 262,
-        ']', 263,
-        'b', 62,
-        'c', 50,
-        'd', 22,
-        'f', 51,
-        'l', 41,
-        'm', 14,
-        'p', 23,
-        's', 84,
-        't', 24,
-        'v', 27,
-        '|', 89,
-        '}', 259,
-      );
-      if (('\t' <= lookahead && lookahead <= '\r') ||
-          lookahead == ' ') SKIP(94);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(359);
       END_STATE();
     case 95:
-      if (eof) ADVANCE(97);
+      if (eof) ADVANCE(98);
       ADVANCE_MAP(
-        '#', 40,
-        '/', 7,
-        'b', 62,
-        'c', 50,
-        'd', 22,
-        'f', 51,
-        'l', 41,
-        'm', 14,
-        'p', 23,
-        's', 84,
-        't', 24,
-        'v', 27,
-        '\t', 5,
-        ' ', 5,
-      );
-      if (('\n' <= lookahead && lookahead <= '\r')) SKIP(96);
-      END_STATE();
-    case 96:
-      if (eof) ADVANCE(97);
-      ADVANCE_MAP(
-        '#', 40,
-        '/', 7,
-        'b', 62,
-        'c', 50,
-        'd', 22,
-        'f', 51,
-        'l', 41,
-        'm', 14,
-        'p', 23,
-        's', 84,
-        't', 24,
-        'v', 27,
+        '#', 41,
+        '(', 205,
+        ')', 207,
+        '/', 9,
+        ';', 263,
+        '=', 261,
+        'b', 63,
+        'c', 51,
+        'd', 23,
+        'f', 52,
+        'l', 42,
+        'm', 15,
+        'p', 24,
+        's', 85,
+        't', 25,
+        'v', 28,
       );
       if (('\t' <= lookahead && lookahead <= '\r') ||
-          lookahead == ' ') SKIP(96);
+          lookahead == ' ') SKIP(95);
+      END_STATE();
+    case 96:
+      if (eof) ADVANCE(98);
+      ADVANCE_MAP(
+        '#', 41,
+        '/', 9,
+        'b', 63,
+        'c', 51,
+        'd', 23,
+        'f', 52,
+        'l', 42,
+        'm', 15,
+        'p', 24,
+        's', 85,
+        't', 25,
+        'v', 28,
+        '\t', 7,
+        ' ', 7,
+      );
+      if (('\n' <= lookahead && lookahead <= '\r')) SKIP(97);
       END_STATE();
     case 97:
-      ACCEPT_TOKEN(ts_builtin_sym_end);
+      if (eof) ADVANCE(98);
+      ADVANCE_MAP(
+        '#', 41,
+        '/', 9,
+        'b', 63,
+        'c', 51,
+        'd', 23,
+        'f', 52,
+        'l', 42,
+        'm', 15,
+        'p', 24,
+        's', 85,
+        't', 25,
+        'v', 28,
+      );
+      if (('\t' <= lookahead && lookahead <= '\r') ||
+          lookahead == ' ') SKIP(97);
       END_STATE();
     case 98:
+      ACCEPT_TOKEN(ts_builtin_sym_end);
+      END_STATE();
+    case 99:
       ACCEPT_TOKEN(aux_sym_include_directive_token1);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(105);
-      END_STATE();
-    case 99:
-      ACCEPT_TOKEN(sym_directive_name);
-      if (lookahead == 'c') ADVANCE(102);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(105);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(106);
       END_STATE();
     case 100:
       ACCEPT_TOKEN(sym_directive_name);
-      if (lookahead == 'd') ADVANCE(101);
+      if (lookahead == 'c') ADVANCE(103);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(105);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(106);
       END_STATE();
     case 101:
       ACCEPT_TOKEN(sym_directive_name);
-      if (lookahead == 'e') ADVANCE(98);
+      if (lookahead == 'd') ADVANCE(102);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(105);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(106);
       END_STATE();
     case 102:
       ACCEPT_TOKEN(sym_directive_name);
-      if (lookahead == 'l') ADVANCE(104);
+      if (lookahead == 'e') ADVANCE(99);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(105);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(106);
       END_STATE();
     case 103:
       ACCEPT_TOKEN(sym_directive_name);
-      if (lookahead == 'n') ADVANCE(99);
+      if (lookahead == 'l') ADVANCE(105);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(105);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(106);
       END_STATE();
     case 104:
       ACCEPT_TOKEN(sym_directive_name);
-      if (lookahead == 'u') ADVANCE(100);
+      if (lookahead == 'n') ADVANCE(100);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(105);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(106);
       END_STATE();
     case 105:
+      ACCEPT_TOKEN(sym_directive_name);
+      if (lookahead == 'u') ADVANCE(101);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(106);
+      END_STATE();
+    case 106:
       ACCEPT_TOKEN(sym_directive_name);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(105);
-      END_STATE();
-    case 106:
-      ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == '\r') ADVANCE(360);
-      if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(359);
-      if (lookahead != 0 &&
-          lookahead != '\t' &&
-          lookahead != '\n') ADVANCE(106);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(106);
       END_STATE();
     case 107:
       ACCEPT_TOKEN(sym_directive_argument);
-      ADVANCE_MAP(
-        '#', 141,
-        '/', 108,
-        'b', 164,
-        'c', 151,
-        'd', 123,
-        'f', 152,
-        'l', 142,
-        'm', 112,
-        'p', 124,
-        's', 187,
-        't', 125,
-        'v', 128,
-        '\t', 5,
-        ' ', 5,
-        0x0b, 107,
-        '\f', 107,
-      );
+      if (lookahead == '\r') ADVANCE(362);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(361);
       if (lookahead != 0 &&
-          (lookahead < '\t' || '\r' < lookahead)) ADVANCE(193);
+          lookahead != '\t' &&
+          lookahead != '\n') ADVANCE(107);
       END_STATE();
     case 108:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == '*') ADVANCE(110);
-      if (lookahead == '/') ADVANCE(106);
-      if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+      ADVANCE_MAP(
+        '#', 142,
+        '/', 109,
+        'b', 165,
+        'c', 152,
+        'd', 124,
+        'f', 153,
+        'l', 143,
+        'm', 113,
+        'p', 125,
+        's', 188,
+        't', 126,
+        'v', 129,
+        '\t', 7,
+        ' ', 7,
+        0x0b, 108,
+        '\f', 108,
+      );
       if (lookahead != 0 &&
-          lookahead != '\t' &&
-          lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          (lookahead < '\t' || '\r' < lookahead)) ADVANCE(194);
       END_STATE();
     case 109:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == '*') ADVANCE(109);
-      if (lookahead == '/') ADVANCE(193);
+      if (lookahead == '*') ADVANCE(111);
+      if (lookahead == '/') ADVANCE(107);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(10);
-      if (lookahead == '\n' ||
-          lookahead == '\r') ADVANCE(9);
-      if (lookahead != 0) ADVANCE(110);
+          lookahead == ' ') ADVANCE(91);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 110:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == '*') ADVANCE(109);
+      if (lookahead == '*') ADVANCE(110);
+      if (lookahead == '/') ADVANCE(194);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(10);
+          lookahead == ' ') ADVANCE(12);
       if (lookahead == '\n' ||
-          lookahead == '\r') ADVANCE(9);
-      if (lookahead != 0) ADVANCE(110);
+          lookahead == '\r') ADVANCE(11);
+      if (lookahead != 0) ADVANCE(111);
       END_STATE();
     case 111:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == '3') ADVANCE(241);
-      if (lookahead == '4') ADVANCE(244);
+      if (lookahead == '*') ADVANCE(110);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
-      if (lookahead != 0 &&
-          lookahead != '\t' &&
-          lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead == ' ') ADVANCE(12);
+      if (lookahead == '\n' ||
+          lookahead == '\r') ADVANCE(11);
+      if (lookahead != 0) ADVANCE(111);
       END_STATE();
     case 112:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'a') ADVANCE(182);
+      if (lookahead == '3') ADVANCE(242);
+      if (lookahead == '4') ADVANCE(245);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 113:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'a') ADVANCE(154);
+      if (lookahead == 'a') ADVANCE(183);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 114:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'a') ADVANCE(120);
+      if (lookahead == 'a') ADVANCE(155);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 115:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'a') ADVANCE(161);
+      if (lookahead == 'a') ADVANCE(121);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 116:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'a') ADVANCE(137);
+      if (lookahead == 'a') ADVANCE(162);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 117:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'a') ADVANCE(176);
+      if (lookahead == 'a') ADVANCE(138);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 118:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'a') ADVANCE(185);
+      if (lookahead == 'a') ADVANCE(177);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 119:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'c') ADVANCE(150);
+      if (lookahead == 'a') ADVANCE(186);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(192);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 120:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'c') ADVANCE(126);
+      if (lookahead == 'c') ADVANCE(151);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(193);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 121:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'd') ADVANCE(122);
+      if (lookahead == 'c') ADVANCE(127);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(192);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 122:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(192);
+      if (lookahead == 'd') ADVANCE(123);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(192);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(193);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 123:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(134);
+      if (lookahead == 'e') ADVANCE(193);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(193);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 124:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(171);
-      if (lookahead == 'r') ADVANCE(145);
+      if (lookahead == 'e') ADVANCE(135);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 125:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(191);
+      if (lookahead == 'e') ADVANCE(172);
+      if (lookahead == 'r') ADVANCE(146);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 126:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(196);
+      if (lookahead == 'e') ADVANCE(192);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 127:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(211);
+      if (lookahead == 'e') ADVANCE(197);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 128:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(170);
+      if (lookahead == 'e') ADVANCE(212);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 129:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(190);
+      if (lookahead == 'e') ADVANCE(171);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 130:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(133);
+      if (lookahead == 'e') ADVANCE(191);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 131:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'e') ADVANCE(162);
+      if (lookahead == 'e') ADVANCE(134);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 132:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'f') ADVANCE(251);
+      if (lookahead == 'e') ADVANCE(163);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 133:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'f') ADVANCE(247);
+      if (lookahead == 'f') ADVANCE(252);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 134:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'f') ADVANCE(166);
+      if (lookahead == 'f') ADVANCE(248);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 135:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'f') ADVANCE(114);
+      if (lookahead == 'f') ADVANCE(167);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 136:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'g') ADVANCE(139);
+      if (lookahead == 'f') ADVANCE(115);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 137:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'g') ADVANCE(156);
+      if (lookahead == 'g') ADVANCE(140);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 138:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'g') ADVANCE(140);
+      if (lookahead == 'g') ADVANCE(157);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 139:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'h') ADVANCE(177);
+      if (lookahead == 'g') ADVANCE(141);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 140:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'h') ADVANCE(180);
+      if (lookahead == 'h') ADVANCE(178);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 141:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'i') ADVANCE(158);
+      if (lookahead == 'h') ADVANCE(181);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(43);
-      if (('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(192);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 142:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'i') ADVANCE(136);
+      if (lookahead == 'i') ADVANCE(159);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(44);
+      if (('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(193);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 143:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'i') ADVANCE(188);
+      if (lookahead == 'i') ADVANCE(137);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 144:
       ACCEPT_TOKEN(sym_directive_argument);
       if (lookahead == 'i') ADVANCE(189);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 145:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'i') ADVANCE(155);
+      if (lookahead == 'i') ADVANCE(190);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 146:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'i') ADVANCE(165);
+      if (lookahead == 'i') ADVANCE(156);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 147:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'i') ADVANCE(183);
+      if (lookahead == 'i') ADVANCE(166);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 148:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'i') ADVANCE(138);
+      if (lookahead == 'i') ADVANCE(184);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 149:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'l') ADVANCE(238);
+      if (lookahead == 'i') ADVANCE(139);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 150:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'l') ADVANCE(186);
+      if (lookahead == 'l') ADVANCE(239);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(192);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 151:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'l') ADVANCE(113);
-      if (lookahead == 'o') ADVANCE(159);
+      if (lookahead == 'l') ADVANCE(187);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
-      if (lookahead != 0 &&
-          lookahead != '\t' &&
-          lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
-      END_STATE();
-    case 152:
-      ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'l') ADVANCE(167);
-      if (lookahead == 'r') ADVANCE(116);
-      if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
-      if (lookahead != 0 &&
-          lookahead != '\t' &&
-          lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
-      END_STATE();
-    case 153:
-      ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'l') ADVANCE(148);
-      if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
-      if (lookahead != 0 &&
-          lookahead != '\t' &&
-          lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
-      END_STATE();
-    case 154:
-      ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'm') ADVANCE(168);
-      if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
-      if (lookahead != 0 &&
-          lookahead != '\t' &&
-          lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
-      END_STATE();
-    case 155:
-      ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'm') ADVANCE(147);
-      if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
-      if (lookahead != 0 &&
-          lookahead != '\t' &&
-          lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
-      END_STATE();
-    case 156:
-      ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'm') ADVANCE(131);
-      if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
-      if (lookahead != 0 &&
-          lookahead != '\t' &&
-          lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
-      END_STATE();
-    case 157:
-      ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'm') ADVANCE(118);
-      if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
-      if (lookahead != 0 &&
-          lookahead != '\t' &&
-          lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
-      END_STATE();
-    case 158:
-      ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'n') ADVANCE(119);
-      if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(192);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(193);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
+      END_STATE();
+    case 152:
+      ACCEPT_TOKEN(sym_directive_argument);
+      if (lookahead == 'l') ADVANCE(114);
+      if (lookahead == 'o') ADVANCE(160);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(91);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(194);
+      END_STATE();
+    case 153:
+      ACCEPT_TOKEN(sym_directive_argument);
+      if (lookahead == 'l') ADVANCE(168);
+      if (lookahead == 'r') ADVANCE(117);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(91);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(194);
+      END_STATE();
+    case 154:
+      ACCEPT_TOKEN(sym_directive_argument);
+      if (lookahead == 'l') ADVANCE(149);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(91);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(194);
+      END_STATE();
+    case 155:
+      ACCEPT_TOKEN(sym_directive_argument);
+      if (lookahead == 'm') ADVANCE(169);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(91);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(194);
+      END_STATE();
+    case 156:
+      ACCEPT_TOKEN(sym_directive_argument);
+      if (lookahead == 'm') ADVANCE(148);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(91);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(194);
+      END_STATE();
+    case 157:
+      ACCEPT_TOKEN(sym_directive_argument);
+      if (lookahead == 'm') ADVANCE(132);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(91);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(194);
+      END_STATE();
+    case 158:
+      ACCEPT_TOKEN(sym_directive_argument);
+      if (lookahead == 'm') ADVANCE(119);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(91);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 159:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'n') ADVANCE(175);
+      if (lookahead == 'n') ADVANCE(120);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(193);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 160:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'n') ADVANCE(202);
+      if (lookahead == 'n') ADVANCE(176);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 161:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'n') ADVANCE(178);
+      if (lookahead == 'n') ADVANCE(203);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 162:
       ACCEPT_TOKEN(sym_directive_argument);
       if (lookahead == 'n') ADVANCE(179);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 163:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'o') ADVANCE(149);
+      if (lookahead == 'n') ADVANCE(180);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 164:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'o') ADVANCE(163);
+      if (lookahead == 'o') ADVANCE(150);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 165:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'o') ADVANCE(160);
+      if (lookahead == 'o') ADVANCE(164);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 166:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'o') ADVANCE(173);
+      if (lookahead == 'o') ADVANCE(161);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 167:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'o') ADVANCE(117);
+      if (lookahead == 'o') ADVANCE(174);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 168:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'p') ADVANCE(132);
+      if (lookahead == 'o') ADVANCE(118);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 169:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'r') ADVANCE(135);
+      if (lookahead == 'p') ADVANCE(133);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 170:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'r') ADVANCE(181);
+      if (lookahead == 'r') ADVANCE(136);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 171:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'r') ADVANCE(153);
+      if (lookahead == 'r') ADVANCE(182);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 172:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'r') ADVANCE(144);
+      if (lookahead == 'r') ADVANCE(154);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 173:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'r') ADVANCE(157);
+      if (lookahead == 'r') ADVANCE(145);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 174:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'r') ADVANCE(130);
+      if (lookahead == 'r') ADVANCE(158);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 175:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 's') ADVANCE(184);
+      if (lookahead == 'r') ADVANCE(131);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 176:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(224);
+      if (lookahead == 's') ADVANCE(185);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 177:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(199);
+      if (lookahead == 't') ADVANCE(225);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 178:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(208);
+      if (lookahead == 't') ADVANCE(200);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 179:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(217);
+      if (lookahead == 't') ADVANCE(209);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 180:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(220);
+      if (lookahead == 't') ADVANCE(218);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 181:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(129);
+      if (lookahead == 't') ADVANCE(221);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 182:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(172);
+      if (lookahead == 't') ADVANCE(130);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 183:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(143);
+      if (lookahead == 't') ADVANCE(173);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 184:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(115);
+      if (lookahead == 't') ADVANCE(144);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 185:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 't') ADVANCE(146);
+      if (lookahead == 't') ADVANCE(116);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 186:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'u') ADVANCE(121);
+      if (lookahead == 't') ADVANCE(147);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(192);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 187:
       ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'u') ADVANCE(169);
+      if (lookahead == 'u') ADVANCE(122);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
-      if (lookahead != 0 &&
-          lookahead != '\t' &&
-          lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
-      END_STATE();
-    case 188:
-      ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'v') ADVANCE(127);
-      if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
-      if (lookahead != 0 &&
-          lookahead != '\t' &&
-          lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
-      END_STATE();
-    case 189:
-      ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'x') ADVANCE(111);
-      if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
-      if (lookahead != 0 &&
-          lookahead != '\t' &&
-          lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
-      END_STATE();
-    case 190:
-      ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'x') ADVANCE(214);
-      if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
-      if (lookahead != 0 &&
-          lookahead != '\t' &&
-          lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
-      END_STATE();
-    case 191:
-      ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == 'x') ADVANCE(174);
-      if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
-      if (lookahead != 0 &&
-          lookahead != '\t' &&
-          lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
-      END_STATE();
-    case 192:
-      ACCEPT_TOKEN(sym_directive_argument);
-      if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(192);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(193);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
+      END_STATE();
+    case 188:
+      ACCEPT_TOKEN(sym_directive_argument);
+      if (lookahead == 'u') ADVANCE(170);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(91);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(194);
+      END_STATE();
+    case 189:
+      ACCEPT_TOKEN(sym_directive_argument);
+      if (lookahead == 'v') ADVANCE(128);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(91);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(194);
+      END_STATE();
+    case 190:
+      ACCEPT_TOKEN(sym_directive_argument);
+      if (lookahead == 'x') ADVANCE(112);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(91);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(194);
+      END_STATE();
+    case 191:
+      ACCEPT_TOKEN(sym_directive_argument);
+      if (lookahead == 'x') ADVANCE(215);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(91);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(194);
+      END_STATE();
+    case 192:
+      ACCEPT_TOKEN(sym_directive_argument);
+      if (lookahead == 'x') ADVANCE(175);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(91);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 193:
       ACCEPT_TOKEN(sym_directive_argument);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(193);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 194:
-      ACCEPT_TOKEN(sym_string_literal);
+      ACCEPT_TOKEN(sym_directive_argument);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(91);
+      if (lookahead != 0 &&
+          lookahead != '\t' &&
+          lookahead != '\n' &&
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 195:
-      ACCEPT_TOKEN(anon_sym_surface);
+      ACCEPT_TOKEN(sym_string_literal);
       END_STATE();
     case 196:
       ACCEPT_TOKEN(anon_sym_surface);
+      END_STATE();
+    case 197:
+      ACCEPT_TOKEN(anon_sym_surface);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
-    case 197:
+    case 198:
       ACCEPT_TOKEN(anon_sym_surface);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 198:
-      ACCEPT_TOKEN(anon_sym_light);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 199:
       ACCEPT_TOKEN(anon_sym_light);
+      END_STATE();
+    case 200:
+      ACCEPT_TOKEN(anon_sym_light);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
-    case 200:
+    case 201:
       ACCEPT_TOKEN(anon_sym_light);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 201:
-      ACCEPT_TOKEN(anon_sym_deformation);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 202:
       ACCEPT_TOKEN(anon_sym_deformation);
+      END_STATE();
+    case 203:
+      ACCEPT_TOKEN(anon_sym_deformation);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
-    case 203:
+    case 204:
       ACCEPT_TOKEN(anon_sym_deformation);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 204:
-      ACCEPT_TOKEN(anon_sym_LPAREN);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 205:
-      ACCEPT_TOKEN(anon_sym_COMMA);
+      ACCEPT_TOKEN(anon_sym_LPAREN);
       END_STATE();
     case 206:
-      ACCEPT_TOKEN(anon_sym_RPAREN);
+      ACCEPT_TOKEN(anon_sym_COMMA);
       END_STATE();
     case 207:
-      ACCEPT_TOKEN(anon_sym_constant);
+      ACCEPT_TOKEN(anon_sym_RPAREN);
       END_STATE();
     case 208:
       ACCEPT_TOKEN(anon_sym_constant);
+      END_STATE();
+    case 209:
+      ACCEPT_TOKEN(anon_sym_constant);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
-    case 209:
+    case 210:
       ACCEPT_TOKEN(anon_sym_constant);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 210:
-      ACCEPT_TOKEN(anon_sym_primitive);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 211:
       ACCEPT_TOKEN(anon_sym_primitive);
+      END_STATE();
+    case 212:
+      ACCEPT_TOKEN(anon_sym_primitive);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
-    case 212:
+    case 213:
       ACCEPT_TOKEN(anon_sym_primitive);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 213:
-      ACCEPT_TOKEN(anon_sym_vertex);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 214:
       ACCEPT_TOKEN(anon_sym_vertex);
+      END_STATE();
+    case 215:
+      ACCEPT_TOKEN(anon_sym_vertex);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
-    case 215:
+    case 216:
       ACCEPT_TOKEN(anon_sym_vertex);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 216:
-      ACCEPT_TOKEN(anon_sym_fragment);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 217:
       ACCEPT_TOKEN(anon_sym_fragment);
+      END_STATE();
+    case 218:
+      ACCEPT_TOKEN(anon_sym_fragment);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
-    case 218:
+    case 219:
       ACCEPT_TOKEN(anon_sym_fragment);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 219:
-      ACCEPT_TOKEN(sym_perlight_modifier);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 220:
       ACCEPT_TOKEN(sym_perlight_modifier);
+      END_STATE();
+    case 221:
+      ACCEPT_TOKEN(sym_perlight_modifier);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
-    case 221:
+    case 222:
       ACCEPT_TOKEN(sym_perlight_modifier);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 222:
-      ACCEPT_TOKEN(anon_sym_float);
-      if (lookahead == '1') ADVANCE(227);
-      if (lookahead == '2') ADVANCE(230);
-      if (lookahead == '3') ADVANCE(233);
-      if (lookahead == '4') ADVANCE(236);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 223:
       ACCEPT_TOKEN(anon_sym_float);
-      if (lookahead == '1') ADVANCE(225);
-      if (lookahead == '2') ADVANCE(228);
-      if (lookahead == '3') ADVANCE(231);
-      if (lookahead == '4') ADVANCE(234);
+      if (lookahead == '1') ADVANCE(228);
+      if (lookahead == '2') ADVANCE(231);
+      if (lookahead == '3') ADVANCE(234);
+      if (lookahead == '4') ADVANCE(237);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 224:
       ACCEPT_TOKEN(anon_sym_float);
@@ -2693,946 +2824,956 @@ static bool ts_lex(TSLexer *lexer, TSStateId state) {
       if (lookahead == '2') ADVANCE(229);
       if (lookahead == '3') ADVANCE(232);
       if (lookahead == '4') ADVANCE(235);
+      END_STATE();
+    case 225:
+      ACCEPT_TOKEN(anon_sym_float);
+      if (lookahead == '1') ADVANCE(227);
+      if (lookahead == '2') ADVANCE(230);
+      if (lookahead == '3') ADVANCE(233);
+      if (lookahead == '4') ADVANCE(236);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
-      END_STATE();
-    case 225:
-      ACCEPT_TOKEN(anon_sym_float1);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 226:
       ACCEPT_TOKEN(anon_sym_float1);
+      END_STATE();
+    case 227:
+      ACCEPT_TOKEN(anon_sym_float1);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
-    case 227:
+    case 228:
       ACCEPT_TOKEN(anon_sym_float1);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 228:
-      ACCEPT_TOKEN(anon_sym_float2);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 229:
       ACCEPT_TOKEN(anon_sym_float2);
+      END_STATE();
+    case 230:
+      ACCEPT_TOKEN(anon_sym_float2);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
-    case 230:
+    case 231:
       ACCEPT_TOKEN(anon_sym_float2);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 231:
-      ACCEPT_TOKEN(anon_sym_float3);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 232:
       ACCEPT_TOKEN(anon_sym_float3);
+      END_STATE();
+    case 233:
+      ACCEPT_TOKEN(anon_sym_float3);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
-    case 233:
+    case 234:
       ACCEPT_TOKEN(anon_sym_float3);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 234:
-      ACCEPT_TOKEN(anon_sym_float4);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 235:
       ACCEPT_TOKEN(anon_sym_float4);
+      END_STATE();
+    case 236:
+      ACCEPT_TOKEN(anon_sym_float4);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
-    case 236:
+    case 237:
       ACCEPT_TOKEN(anon_sym_float4);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 237:
-      ACCEPT_TOKEN(anon_sym_bool);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 238:
       ACCEPT_TOKEN(anon_sym_bool);
+      END_STATE();
+    case 239:
+      ACCEPT_TOKEN(anon_sym_bool);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
-    case 239:
+    case 240:
       ACCEPT_TOKEN(anon_sym_bool);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 240:
-      ACCEPT_TOKEN(anon_sym_matrix3);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 241:
       ACCEPT_TOKEN(anon_sym_matrix3);
+      END_STATE();
+    case 242:
+      ACCEPT_TOKEN(anon_sym_matrix3);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
-    case 242:
+    case 243:
       ACCEPT_TOKEN(anon_sym_matrix3);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 243:
-      ACCEPT_TOKEN(anon_sym_matrix4);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 244:
       ACCEPT_TOKEN(anon_sym_matrix4);
+      END_STATE();
+    case 245:
+      ACCEPT_TOKEN(anon_sym_matrix4);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
-    case 245:
+    case 246:
       ACCEPT_TOKEN(anon_sym_matrix4);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 246:
-      ACCEPT_TOKEN(anon_sym_texref);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 247:
       ACCEPT_TOKEN(anon_sym_texref);
+      END_STATE();
+    case 248:
+      ACCEPT_TOKEN(anon_sym_texref);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
-    case 248:
+    case 249:
       ACCEPT_TOKEN(anon_sym_texref);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 249:
-      ACCEPT_TOKEN(anon_sym_clampf);
-      if (lookahead == '3') ADVANCE(254);
-      if (lookahead == '4') ADVANCE(257);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 250:
       ACCEPT_TOKEN(anon_sym_clampf);
-      if (lookahead == '3') ADVANCE(252);
-      if (lookahead == '4') ADVANCE(255);
+      if (lookahead == '3') ADVANCE(255);
+      if (lookahead == '4') ADVANCE(258);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 251:
       ACCEPT_TOKEN(anon_sym_clampf);
       if (lookahead == '3') ADVANCE(253);
       if (lookahead == '4') ADVANCE(256);
+      END_STATE();
+    case 252:
+      ACCEPT_TOKEN(anon_sym_clampf);
+      if (lookahead == '3') ADVANCE(254);
+      if (lookahead == '4') ADVANCE(257);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
-      END_STATE();
-    case 252:
-      ACCEPT_TOKEN(anon_sym_clampf3);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
     case 253:
       ACCEPT_TOKEN(anon_sym_clampf3);
+      END_STATE();
+    case 254:
+      ACCEPT_TOKEN(anon_sym_clampf3);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
-    case 254:
+    case 255:
       ACCEPT_TOKEN(anon_sym_clampf3);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 255:
-      ACCEPT_TOKEN(anon_sym_clampf4);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 256:
       ACCEPT_TOKEN(anon_sym_clampf4);
+      END_STATE();
+    case 257:
+      ACCEPT_TOKEN(anon_sym_clampf4);
       if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(90);
+          lookahead == ' ') ADVANCE(91);
       if (lookahead != 0 &&
           lookahead != '\t' &&
           lookahead != '\n' &&
-          lookahead != '\r') ADVANCE(193);
+          lookahead != '\r') ADVANCE(194);
       END_STATE();
-    case 257:
+    case 258:
       ACCEPT_TOKEN(anon_sym_clampf4);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 258:
-      ACCEPT_TOKEN(anon_sym_LBRACE);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 259:
-      ACCEPT_TOKEN(anon_sym_RBRACE);
+      ACCEPT_TOKEN(anon_sym_LBRACE);
       END_STATE();
     case 260:
-      ACCEPT_TOKEN(anon_sym_EQ);
-      if (lookahead == '=') ADVANCE(269);
+      ACCEPT_TOKEN(anon_sym_RBRACE);
       END_STATE();
     case 261:
-      ACCEPT_TOKEN(anon_sym_SEMI);
+      ACCEPT_TOKEN(anon_sym_EQ);
       END_STATE();
     case 262:
-      ACCEPT_TOKEN(anon_sym_LBRACK);
+      ACCEPT_TOKEN(anon_sym_EQ);
+      if (lookahead == '=') ADVANCE(271);
       END_STATE();
     case 263:
-      ACCEPT_TOKEN(anon_sym_RBRACK);
+      ACCEPT_TOKEN(anon_sym_SEMI);
       END_STATE();
     case 264:
-      ACCEPT_TOKEN(anon_sym_DASH);
+      ACCEPT_TOKEN(anon_sym_LBRACK);
       END_STATE();
     case 265:
-      ACCEPT_TOKEN(anon_sym_BANG);
+      ACCEPT_TOKEN(anon_sym_RBRACK);
       END_STATE();
     case 266:
-      ACCEPT_TOKEN(anon_sym_BANG);
-      if (lookahead == '=') ADVANCE(270);
+      ACCEPT_TOKEN(anon_sym_DASH);
       END_STATE();
     case 267:
-      ACCEPT_TOKEN(anon_sym_PIPE_PIPE);
+      ACCEPT_TOKEN(anon_sym_BANG);
       END_STATE();
     case 268:
-      ACCEPT_TOKEN(anon_sym_AMP_AMP);
-      END_STATE();
-    case 269:
-      ACCEPT_TOKEN(anon_sym_EQ_EQ);
-      END_STATE();
-    case 270:
-      ACCEPT_TOKEN(anon_sym_BANG_EQ);
-      END_STATE();
-    case 271:
-      ACCEPT_TOKEN(anon_sym_LT);
+      ACCEPT_TOKEN(anon_sym_BANG);
       if (lookahead == '=') ADVANCE(272);
       END_STATE();
+    case 269:
+      ACCEPT_TOKEN(anon_sym_PIPE_PIPE);
+      END_STATE();
+    case 270:
+      ACCEPT_TOKEN(anon_sym_AMP_AMP);
+      END_STATE();
+    case 271:
+      ACCEPT_TOKEN(anon_sym_EQ_EQ);
+      END_STATE();
     case 272:
-      ACCEPT_TOKEN(anon_sym_LT_EQ);
+      ACCEPT_TOKEN(anon_sym_BANG_EQ);
       END_STATE();
     case 273:
-      ACCEPT_TOKEN(anon_sym_GT);
+      ACCEPT_TOKEN(anon_sym_LT);
       if (lookahead == '=') ADVANCE(274);
       END_STATE();
     case 274:
-      ACCEPT_TOKEN(anon_sym_GT_EQ);
+      ACCEPT_TOKEN(anon_sym_LT_EQ);
       END_STATE();
     case 275:
-      ACCEPT_TOKEN(anon_sym_PLUS);
+      ACCEPT_TOKEN(anon_sym_GT);
+      if (lookahead == '=') ADVANCE(276);
       END_STATE();
     case 276:
-      ACCEPT_TOKEN(anon_sym_STAR);
+      ACCEPT_TOKEN(anon_sym_GT_EQ);
       END_STATE();
     case 277:
-      ACCEPT_TOKEN(anon_sym_SLASH);
-      if (lookahead == '*') ADVANCE(9);
-      if (lookahead == '/') ADVANCE(360);
+      ACCEPT_TOKEN(anon_sym_PLUS);
       END_STATE();
     case 278:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == '3') ADVANCE(242);
-      if (lookahead == '4') ADVANCE(245);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      ACCEPT_TOKEN(anon_sym_STAR);
       END_STATE();
     case 279:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'a') ADVANCE(345);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+      ACCEPT_TOKEN(anon_sym_SLASH);
+      if (lookahead == '*') ADVANCE(11);
+      if (lookahead == '/') ADVANCE(362);
       END_STATE();
     case 280:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'a') ADVANCE(318);
+      if (lookahead == '3') ADVANCE(243);
+      if (lookahead == '4') ADVANCE(246);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 281:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'a') ADVANCE(286);
+      if (lookahead == 'a') ADVANCE(347);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 282:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'a') ADVANCE(324);
+      if (lookahead == 'a') ADVANCE(320);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 283:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'a') ADVANCE(301);
+      if (lookahead == 'a') ADVANCE(288);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 284:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'a') ADVANCE(339);
+      if (lookahead == 'a') ADVANCE(326);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 285:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'a') ADVANCE(348);
+      if (lookahead == 'a') ADVANCE(303);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 286:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'c') ADVANCE(290);
+      if (lookahead == 'a') ADVANCE(341);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 287:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'e') ADVANCE(298);
+      if (lookahead == 'a') ADVANCE(350);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('b' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 288:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'e') ADVANCE(334);
-      if (lookahead == 'r') ADVANCE(308);
+      if (lookahead == 'c') ADVANCE(292);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 289:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'e') ADVANCE(353);
+      if (lookahead == 'e') ADVANCE(300);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 290:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'e') ADVANCE(197);
+      if (lookahead == 'e') ADVANCE(336);
+      if (lookahead == 'r') ADVANCE(310);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 291:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'e') ADVANCE(212);
+      if (lookahead == 'e') ADVANCE(355);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 292:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'e') ADVANCE(333);
+      if (lookahead == 'e') ADVANCE(198);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 293:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'e') ADVANCE(352);
+      if (lookahead == 'e') ADVANCE(213);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 294:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'e') ADVANCE(297);
+      if (lookahead == 'e') ADVANCE(335);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 295:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'e') ADVANCE(325);
+      if (lookahead == 'e') ADVANCE(354);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 296:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'e') ADVANCE(299);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
+      END_STATE();
+    case 297:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'e') ADVANCE(327);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
+      END_STATE();
+    case 298:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'f') ADVANCE(250);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
+      END_STATE();
+    case 299:
       ACCEPT_TOKEN(sym_identifier);
       if (lookahead == 'f') ADVANCE(249);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 297:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'f') ADVANCE(248);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 298:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'f') ADVANCE(329);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 299:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'f') ADVANCE(281);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 300:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'g') ADVANCE(303);
+      if (lookahead == 'f') ADVANCE(331);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 301:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'g') ADVANCE(320);
+      if (lookahead == 'f') ADVANCE(283);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 302:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'g') ADVANCE(304);
+      if (lookahead == 'g') ADVANCE(305);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 303:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'h') ADVANCE(340);
+      if (lookahead == 'g') ADVANCE(322);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 304:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'h') ADVANCE(343);
+      if (lookahead == 'g') ADVANCE(306);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 305:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'i') ADVANCE(300);
+      if (lookahead == 'h') ADVANCE(342);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 306:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'i') ADVANCE(350);
+      if (lookahead == 'h') ADVANCE(345);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 307:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'i') ADVANCE(351);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 308:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'i') ADVANCE(319);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 309:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'i') ADVANCE(328);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 310:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'i') ADVANCE(346);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 311:
       ACCEPT_TOKEN(sym_identifier);
       if (lookahead == 'i') ADVANCE(302);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
+      END_STATE();
+    case 308:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'i') ADVANCE(352);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
+      END_STATE();
+    case 309:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'i') ADVANCE(353);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
+      END_STATE();
+    case 310:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'i') ADVANCE(321);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
+      END_STATE();
+    case 311:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'i') ADVANCE(330);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 312:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'l') ADVANCE(239);
+      if (lookahead == 'i') ADVANCE(348);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 313:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'l') ADVANCE(280);
-      if (lookahead == 'o') ADVANCE(322);
+      if (lookahead == 'i') ADVANCE(304);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 314:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'l') ADVANCE(280);
+      if (lookahead == 'l') ADVANCE(240);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 315:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'l') ADVANCE(330);
-      if (lookahead == 'r') ADVANCE(283);
+      if (lookahead == 'l') ADVANCE(282);
+      if (lookahead == 'o') ADVANCE(324);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 316:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'l') ADVANCE(330);
+      if (lookahead == 'l') ADVANCE(282);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 317:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'l') ADVANCE(311);
+      if (lookahead == 'l') ADVANCE(332);
+      if (lookahead == 'r') ADVANCE(285);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 318:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'm') ADVANCE(331);
+      if (lookahead == 'l') ADVANCE(332);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 319:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'm') ADVANCE(310);
+      if (lookahead == 'l') ADVANCE(313);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 320:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'm') ADVANCE(295);
+      if (lookahead == 'm') ADVANCE(333);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 321:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'm') ADVANCE(285);
+      if (lookahead == 'm') ADVANCE(312);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 322:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'n') ADVANCE(338);
+      if (lookahead == 'm') ADVANCE(297);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 323:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'n') ADVANCE(203);
+      if (lookahead == 'm') ADVANCE(287);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 324:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'n') ADVANCE(341);
+      if (lookahead == 'n') ADVANCE(340);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 325:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'n') ADVANCE(342);
+      if (lookahead == 'n') ADVANCE(204);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 326:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'o') ADVANCE(312);
+      if (lookahead == 'n') ADVANCE(343);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 327:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'o') ADVANCE(326);
+      if (lookahead == 'n') ADVANCE(344);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 328:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'o') ADVANCE(323);
+      if (lookahead == 'o') ADVANCE(314);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 329:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'o') ADVANCE(336);
+      if (lookahead == 'o') ADVANCE(328);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 330:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'o') ADVANCE(284);
+      if (lookahead == 'o') ADVANCE(325);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 331:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'p') ADVANCE(296);
+      if (lookahead == 'o') ADVANCE(338);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 332:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'r') ADVANCE(299);
+      if (lookahead == 'o') ADVANCE(286);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 333:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'r') ADVANCE(344);
+      if (lookahead == 'p') ADVANCE(298);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 334:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'r') ADVANCE(317);
+      if (lookahead == 'r') ADVANCE(301);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 335:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'r') ADVANCE(307);
+      if (lookahead == 'r') ADVANCE(346);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 336:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'r') ADVANCE(321);
+      if (lookahead == 'r') ADVANCE(319);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 337:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'r') ADVANCE(294);
+      if (lookahead == 'r') ADVANCE(309);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 338:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 's') ADVANCE(347);
+      if (lookahead == 'r') ADVANCE(323);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 339:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'r') ADVANCE(296);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
+      END_STATE();
+    case 340:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 's') ADVANCE(349);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
+      END_STATE();
+    case 341:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 't') ADVANCE(223);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
+      END_STATE();
+    case 342:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 't') ADVANCE(201);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
+      END_STATE();
+    case 343:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 't') ADVANCE(210);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
+      END_STATE();
+    case 344:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 't') ADVANCE(219);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
+      END_STATE();
+    case 345:
       ACCEPT_TOKEN(sym_identifier);
       if (lookahead == 't') ADVANCE(222);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 340:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 't') ADVANCE(200);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 341:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 't') ADVANCE(209);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 342:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 't') ADVANCE(218);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 343:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 't') ADVANCE(221);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 344:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 't') ADVANCE(293);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 345:
-      ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 't') ADVANCE(335);
-      if (('0' <= lookahead && lookahead <= '9') ||
-          ('A' <= lookahead && lookahead <= 'Z') ||
-          lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 346:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 't') ADVANCE(306);
+      if (lookahead == 't') ADVANCE(295);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 347:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 't') ADVANCE(282);
+      if (lookahead == 't') ADVANCE(337);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 348:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 't') ADVANCE(309);
+      if (lookahead == 't') ADVANCE(308);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 349:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'u') ADVANCE(332);
+      if (lookahead == 't') ADVANCE(284);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 350:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'v') ADVANCE(291);
+      if (lookahead == 't') ADVANCE(311);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 351:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'x') ADVANCE(278);
+      if (lookahead == 'u') ADVANCE(334);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 352:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'x') ADVANCE(215);
+      if (lookahead == 'v') ADVANCE(293);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 353:
       ACCEPT_TOKEN(sym_identifier);
-      if (lookahead == 'x') ADVANCE(337);
+      if (lookahead == 'x') ADVANCE(280);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 354:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'x') ADVANCE(216);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
+      END_STATE();
+    case 355:
+      ACCEPT_TOKEN(sym_identifier);
+      if (lookahead == 'x') ADVANCE(339);
+      if (('0' <= lookahead && lookahead <= '9') ||
+          ('A' <= lookahead && lookahead <= 'Z') ||
+          lookahead == '_' ||
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
+      END_STATE();
+    case 356:
       ACCEPT_TOKEN(sym_identifier);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(354);
-      END_STATE();
-    case 355:
-      ACCEPT_TOKEN(sym_number_literal);
-      if (lookahead == '.') ADVANCE(356);
-      if (lookahead == 'E' ||
-          lookahead == 'e') ADVANCE(91);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(355);
-      END_STATE();
-    case 356:
-      ACCEPT_TOKEN(sym_number_literal);
-      if (lookahead == 'E' ||
-          lookahead == 'e') ADVANCE(91);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(356);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(356);
       END_STATE();
     case 357:
       ACCEPT_TOKEN(sym_number_literal);
+      if (lookahead == '.') ADVANCE(358);
+      if (lookahead == 'E' ||
+          lookahead == 'e') ADVANCE(92);
       if (('0' <= lookahead && lookahead <= '9')) ADVANCE(357);
       END_STATE();
     case 358:
-      ACCEPT_TOKEN(sym_comment);
+      ACCEPT_TOKEN(sym_number_literal);
+      if (lookahead == 'E' ||
+          lookahead == 'e') ADVANCE(92);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(358);
       END_STATE();
     case 359:
-      ACCEPT_TOKEN(sym_comment);
-      if (lookahead == '\r') ADVANCE(360);
-      if (lookahead == '\t' ||
-          lookahead == ' ') ADVANCE(359);
-      if (lookahead != 0 &&
-          lookahead != '\t' &&
-          lookahead != '\n') ADVANCE(106);
+      ACCEPT_TOKEN(sym_number_literal);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(359);
       END_STATE();
     case 360:
       ACCEPT_TOKEN(sym_comment);
+      END_STATE();
+    case 361:
+      ACCEPT_TOKEN(sym_comment);
+      if (lookahead == '\r') ADVANCE(362);
+      if (lookahead == '\t' ||
+          lookahead == ' ') ADVANCE(361);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(360);
+          lookahead != '\t' &&
+          lookahead != '\n') ADVANCE(107);
+      END_STATE();
+    case 362:
+      ACCEPT_TOKEN(sym_comment);
+      if (lookahead != 0 &&
+          lookahead != '\n') ADVANCE(362);
       END_STATE();
     default:
       return false;
@@ -3644,90 +3785,135 @@ static bool ts_lex_keywords(TSLexer *lexer, TSStateId state) {
   eof = lexer->eof(lexer);
   switch (state) {
     case 0:
-      if (lookahead == 'f') ADVANCE(1);
-      if (lookahead == 'g') ADVANCE(2);
-      if (lookahead == 'r') ADVANCE(3);
-      if (lookahead == 's') ADVANCE(4);
-      if (lookahead == 't') ADVANCE(5);
+      ADVANCE_MAP(
+        'e', 1,
+        'f', 2,
+        'g', 3,
+        'i', 4,
+        'r', 5,
+        's', 6,
+        't', 7,
+        'w', 8,
+      );
       if (('\t' <= lookahead && lookahead <= '\r') ||
           lookahead == ' ') SKIP(0);
       END_STATE();
     case 1:
-      if (lookahead == 'a') ADVANCE(6);
+      if (lookahead == 'l') ADVANCE(9);
       END_STATE();
     case 2:
-      if (lookahead == 'r') ADVANCE(7);
+      if (lookahead == 'a') ADVANCE(10);
+      if (lookahead == 'o') ADVANCE(11);
       END_STATE();
     case 3:
-      if (lookahead == 'e') ADVANCE(8);
+      if (lookahead == 'r') ADVANCE(12);
       END_STATE();
     case 4:
-      if (lookahead == 'h') ADVANCE(9);
+      if (lookahead == 'f') ADVANCE(13);
       END_STATE();
     case 5:
-      if (lookahead == 'r') ADVANCE(10);
+      if (lookahead == 'e') ADVANCE(14);
       END_STATE();
     case 6:
-      if (lookahead == 'l') ADVANCE(11);
+      if (lookahead == 'h') ADVANCE(15);
       END_STATE();
     case 7:
-      if (lookahead == 'o') ADVANCE(12);
+      if (lookahead == 'r') ADVANCE(16);
       END_STATE();
     case 8:
-      if (lookahead == 't') ADVANCE(13);
+      if (lookahead == 'h') ADVANCE(17);
       END_STATE();
     case 9:
-      if (lookahead == 'a') ADVANCE(14);
+      if (lookahead == 's') ADVANCE(18);
       END_STATE();
     case 10:
-      if (lookahead == 'u') ADVANCE(15);
+      if (lookahead == 'l') ADVANCE(19);
       END_STATE();
     case 11:
-      if (lookahead == 's') ADVANCE(16);
+      if (lookahead == 'r') ADVANCE(20);
       END_STATE();
     case 12:
-      if (lookahead == 'u') ADVANCE(17);
+      if (lookahead == 'o') ADVANCE(21);
       END_STATE();
     case 13:
-      if (lookahead == 'u') ADVANCE(18);
+      ACCEPT_TOKEN(anon_sym_if);
       END_STATE();
     case 14:
-      if (lookahead == 'd') ADVANCE(19);
+      if (lookahead == 't') ADVANCE(22);
       END_STATE();
     case 15:
-      if (lookahead == 'e') ADVANCE(20);
+      if (lookahead == 'a') ADVANCE(23);
       END_STATE();
     case 16:
-      if (lookahead == 'e') ADVANCE(21);
+      if (lookahead == 'u') ADVANCE(24);
       END_STATE();
     case 17:
-      if (lookahead == 'p') ADVANCE(22);
+      if (lookahead == 'i') ADVANCE(25);
       END_STATE();
     case 18:
-      if (lookahead == 'r') ADVANCE(23);
+      if (lookahead == 'e') ADVANCE(26);
       END_STATE();
     case 19:
-      if (lookahead == 'e') ADVANCE(24);
+      if (lookahead == 's') ADVANCE(27);
       END_STATE();
     case 20:
-      ACCEPT_TOKEN(anon_sym_true);
+      ACCEPT_TOKEN(anon_sym_for);
       END_STATE();
     case 21:
-      ACCEPT_TOKEN(anon_sym_false);
+      if (lookahead == 'u') ADVANCE(28);
       END_STATE();
     case 22:
-      ACCEPT_TOKEN(anon_sym_group);
+      if (lookahead == 'u') ADVANCE(29);
       END_STATE();
     case 23:
-      if (lookahead == 'n') ADVANCE(25);
+      if (lookahead == 'd') ADVANCE(30);
       END_STATE();
     case 24:
-      if (lookahead == 'r') ADVANCE(26);
+      if (lookahead == 'e') ADVANCE(31);
       END_STATE();
     case 25:
-      ACCEPT_TOKEN(anon_sym_return);
+      if (lookahead == 'l') ADVANCE(32);
       END_STATE();
     case 26:
+      ACCEPT_TOKEN(anon_sym_else);
+      END_STATE();
+    case 27:
+      if (lookahead == 'e') ADVANCE(33);
+      END_STATE();
+    case 28:
+      if (lookahead == 'p') ADVANCE(34);
+      END_STATE();
+    case 29:
+      if (lookahead == 'r') ADVANCE(35);
+      END_STATE();
+    case 30:
+      if (lookahead == 'e') ADVANCE(36);
+      END_STATE();
+    case 31:
+      ACCEPT_TOKEN(anon_sym_true);
+      END_STATE();
+    case 32:
+      if (lookahead == 'e') ADVANCE(37);
+      END_STATE();
+    case 33:
+      ACCEPT_TOKEN(anon_sym_false);
+      END_STATE();
+    case 34:
+      ACCEPT_TOKEN(anon_sym_group);
+      END_STATE();
+    case 35:
+      if (lookahead == 'n') ADVANCE(38);
+      END_STATE();
+    case 36:
+      if (lookahead == 'r') ADVANCE(39);
+      END_STATE();
+    case 37:
+      ACCEPT_TOKEN(anon_sym_while);
+      END_STATE();
+    case 38:
+      ACCEPT_TOKEN(anon_sym_return);
+      END_STATE();
+    case 39:
       ACCEPT_TOKEN(anon_sym_shader);
       END_STATE();
     default:
@@ -3737,138 +3923,176 @@ static bool ts_lex_keywords(TSLexer *lexer, TSStateId state) {
 
 static const TSLexerMode ts_lex_modes[STATE_COUNT] = {
   [0] = {.lex_state = 0},
-  [1] = {.lex_state = 94},
+  [1] = {.lex_state = 95},
   [2] = {.lex_state = 2},
   [3] = {.lex_state = 2},
   [4] = {.lex_state = 2},
-  [5] = {.lex_state = 94},
-  [6] = {.lex_state = 94},
+  [5] = {.lex_state = 2},
+  [6] = {.lex_state = 2},
   [7] = {.lex_state = 2},
-  [8] = {.lex_state = 2},
-  [9] = {.lex_state = 2},
-  [10] = {.lex_state = 2},
-  [11] = {.lex_state = 2},
-  [12] = {.lex_state = 2},
-  [13] = {.lex_state = 2},
-  [14] = {.lex_state = 2},
-  [15] = {.lex_state = 2},
-  [16] = {.lex_state = 95},
-  [17] = {.lex_state = 94},
-  [18] = {.lex_state = 94},
-  [19] = {.lex_state = 94},
-  [20] = {.lex_state = 94},
-  [21] = {.lex_state = 94},
-  [22] = {.lex_state = 94},
-  [23] = {.lex_state = 94},
-  [24] = {.lex_state = 94},
-  [25] = {.lex_state = 94},
-  [26] = {.lex_state = 94},
-  [27] = {.lex_state = 94},
-  [28] = {.lex_state = 94},
-  [29] = {.lex_state = 94},
-  [30] = {.lex_state = 94},
-  [31] = {.lex_state = 94},
-  [32] = {.lex_state = 94},
-  [33] = {.lex_state = 94},
-  [34] = {.lex_state = 94},
-  [35] = {.lex_state = 94},
-  [36] = {.lex_state = 94},
-  [37] = {.lex_state = 94},
-  [38] = {.lex_state = 94},
-  [39] = {.lex_state = 94},
-  [40] = {.lex_state = 94},
-  [41] = {.lex_state = 94},
-  [42] = {.lex_state = 94},
-  [43] = {.lex_state = 94},
-  [44] = {.lex_state = 94},
-  [45] = {.lex_state = 94},
-  [46] = {.lex_state = 94},
-  [47] = {.lex_state = 94},
-  [48] = {.lex_state = 94},
-  [49] = {.lex_state = 94},
-  [50] = {.lex_state = 94},
-  [51] = {.lex_state = 94},
-  [52] = {.lex_state = 94},
-  [53] = {.lex_state = 94},
-  [54] = {.lex_state = 94},
-  [55] = {.lex_state = 94},
-  [56] = {.lex_state = 1},
-  [57] = {.lex_state = 94},
-  [58] = {.lex_state = 1},
-  [59] = {.lex_state = 1},
-  [60] = {.lex_state = 94},
-  [61] = {.lex_state = 94},
-  [62] = {.lex_state = 94},
-  [63] = {.lex_state = 1},
-  [64] = {.lex_state = 1},
-  [65] = {.lex_state = 1},
-  [66] = {.lex_state = 1},
-  [67] = {.lex_state = 94},
-  [68] = {.lex_state = 1},
-  [69] = {.lex_state = 1},
-  [70] = {.lex_state = 1},
-  [71] = {.lex_state = 1},
-  [72] = {.lex_state = 1},
-  [73] = {.lex_state = 94},
-  [74] = {.lex_state = 1},
-  [75] = {.lex_state = 1},
-  [76] = {.lex_state = 1},
-  [77] = {.lex_state = 1},
-  [78] = {.lex_state = 1},
-  [79] = {.lex_state = 1},
-  [80] = {.lex_state = 1},
-  [81] = {.lex_state = 1},
-  [82] = {.lex_state = 1},
-  [83] = {.lex_state = 94},
-  [84] = {.lex_state = 94},
-  [85] = {.lex_state = 94},
-  [86] = {.lex_state = 94},
-  [87] = {.lex_state = 94},
-  [88] = {.lex_state = 94},
-  [89] = {.lex_state = 94},
-  [90] = {.lex_state = 94},
-  [91] = {.lex_state = 94},
-  [92] = {.lex_state = 94},
-  [93] = {.lex_state = 94},
-  [94] = {.lex_state = 11},
-  [95] = {.lex_state = 94},
-  [96] = {.lex_state = 94},
-  [97] = {.lex_state = 0},
+  [8] = {.lex_state = 1},
+  [9] = {.lex_state = 1},
+  [10] = {.lex_state = 1},
+  [11] = {.lex_state = 1},
+  [12] = {.lex_state = 1},
+  [13] = {.lex_state = 1},
+  [14] = {.lex_state = 1},
+  [15] = {.lex_state = 1},
+  [16] = {.lex_state = 1},
+  [17] = {.lex_state = 1},
+  [18] = {.lex_state = 1},
+  [19] = {.lex_state = 1},
+  [20] = {.lex_state = 1},
+  [21] = {.lex_state = 1},
+  [22] = {.lex_state = 1},
+  [23] = {.lex_state = 95},
+  [24] = {.lex_state = 95},
+  [25] = {.lex_state = 1},
+  [26] = {.lex_state = 1},
+  [27] = {.lex_state = 1},
+  [28] = {.lex_state = 1},
+  [29] = {.lex_state = 1},
+  [30] = {.lex_state = 1},
+  [31] = {.lex_state = 1},
+  [32] = {.lex_state = 2},
+  [33] = {.lex_state = 2},
+  [34] = {.lex_state = 3},
+  [35] = {.lex_state = 3},
+  [36] = {.lex_state = 3},
+  [37] = {.lex_state = 2},
+  [38] = {.lex_state = 2},
+  [39] = {.lex_state = 2},
+  [40] = {.lex_state = 2},
+  [41] = {.lex_state = 2},
+  [42] = {.lex_state = 2},
+  [43] = {.lex_state = 2},
+  [44] = {.lex_state = 2},
+  [45] = {.lex_state = 2},
+  [46] = {.lex_state = 2},
+  [47] = {.lex_state = 2},
+  [48] = {.lex_state = 2},
+  [49] = {.lex_state = 2},
+  [50] = {.lex_state = 2},
+  [51] = {.lex_state = 2},
+  [52] = {.lex_state = 2},
+  [53] = {.lex_state = 2},
+  [54] = {.lex_state = 2},
+  [55] = {.lex_state = 2},
+  [56] = {.lex_state = 96},
+  [57] = {.lex_state = 95},
+  [58] = {.lex_state = 95},
+  [59] = {.lex_state = 95},
+  [60] = {.lex_state = 95},
+  [61] = {.lex_state = 95},
+  [62] = {.lex_state = 95},
+  [63] = {.lex_state = 3},
+  [64] = {.lex_state = 95},
+  [65] = {.lex_state = 95},
+  [66] = {.lex_state = 95},
+  [67] = {.lex_state = 95},
+  [68] = {.lex_state = 95},
+  [69] = {.lex_state = 95},
+  [70] = {.lex_state = 95},
+  [71] = {.lex_state = 95},
+  [72] = {.lex_state = 95},
+  [73] = {.lex_state = 95},
+  [74] = {.lex_state = 95},
+  [75] = {.lex_state = 95},
+  [76] = {.lex_state = 0},
+  [77] = {.lex_state = 0},
+  [78] = {.lex_state = 0},
+  [79] = {.lex_state = 0},
+  [80] = {.lex_state = 0},
+  [81] = {.lex_state = 0},
+  [82] = {.lex_state = 4},
+  [83] = {.lex_state = 4},
+  [84] = {.lex_state = 4},
+  [85] = {.lex_state = 95},
+  [86] = {.lex_state = 95},
+  [87] = {.lex_state = 95},
+  [88] = {.lex_state = 4},
+  [89] = {.lex_state = 4},
+  [90] = {.lex_state = 0},
+  [91] = {.lex_state = 4},
+  [92] = {.lex_state = 4},
+  [93] = {.lex_state = 4},
+  [94] = {.lex_state = 4},
+  [95] = {.lex_state = 4},
+  [96] = {.lex_state = 4},
+  [97] = {.lex_state = 4},
   [98] = {.lex_state = 0},
-  [99] = {.lex_state = 0},
-  [100] = {.lex_state = 0},
-  [101] = {.lex_state = 0},
-  [102] = {.lex_state = 0},
-  [103] = {.lex_state = 0},
-  [104] = {.lex_state = 0},
-  [105] = {.lex_state = 0},
-  [106] = {.lex_state = 0},
-  [107] = {.lex_state = 0},
-  [108] = {.lex_state = 0},
-  [109] = {.lex_state = 0},
-  [110] = {.lex_state = 0},
-  [111] = {.lex_state = 0},
-  [112] = {.lex_state = 0},
-  [113] = {.lex_state = 0},
-  [114] = {.lex_state = 0},
-  [115] = {.lex_state = 0},
-  [116] = {.lex_state = 1},
+  [99] = {.lex_state = 4},
+  [100] = {.lex_state = 4},
+  [101] = {.lex_state = 4},
+  [102] = {.lex_state = 4},
+  [103] = {.lex_state = 4},
+  [104] = {.lex_state = 4},
+  [105] = {.lex_state = 4},
+  [106] = {.lex_state = 4},
+  [107] = {.lex_state = 4},
+  [108] = {.lex_state = 4},
+  [109] = {.lex_state = 4},
+  [110] = {.lex_state = 4},
+  [111] = {.lex_state = 4},
+  [112] = {.lex_state = 4},
+  [113] = {.lex_state = 4},
+  [114] = {.lex_state = 4},
+  [115] = {.lex_state = 4},
+  [116] = {.lex_state = 0},
   [117] = {.lex_state = 0},
   [118] = {.lex_state = 0},
-  [119] = {.lex_state = 1},
+  [119] = {.lex_state = 0},
   [120] = {.lex_state = 0},
-  [121] = {.lex_state = 1},
-  [122] = {.lex_state = 1},
-  [123] = {.lex_state = 1},
-  [124] = {.lex_state = 1},
-  [125] = {.lex_state = 1},
-  [126] = {.lex_state = 1},
-  [127] = {.lex_state = 1},
-  [128] = {.lex_state = 0},
-  [129] = {.lex_state = 1},
+  [121] = {.lex_state = 0},
+  [122] = {.lex_state = 0},
+  [123] = {.lex_state = 0},
+  [124] = {.lex_state = 0},
+  [125] = {.lex_state = 0},
+  [126] = {.lex_state = 0},
+  [127] = {.lex_state = 0},
+  [128] = {.lex_state = 95},
+  [129] = {.lex_state = 95},
   [130] = {.lex_state = 1},
-  [131] = {.lex_state = 0},
-  [132] = {.lex_state = 1},
+  [131] = {.lex_state = 95},
+  [132] = {.lex_state = 0},
+  [133] = {.lex_state = 0},
+  [134] = {.lex_state = 0},
+  [135] = {.lex_state = 0},
+  [136] = {.lex_state = 0},
+  [137] = {.lex_state = 0},
+  [138] = {.lex_state = 0},
+  [139] = {.lex_state = 0},
+  [140] = {.lex_state = 0},
+  [141] = {.lex_state = 95},
+  [142] = {.lex_state = 0},
+  [143] = {.lex_state = 95},
+  [144] = {.lex_state = 0},
+  [145] = {.lex_state = 0},
+  [146] = {.lex_state = 0},
+  [147] = {.lex_state = 0},
+  [148] = {.lex_state = 95},
+  [149] = {.lex_state = 0},
+  [150] = {.lex_state = 0},
+  [151] = {.lex_state = 0},
+  [152] = {.lex_state = 4},
+  [153] = {.lex_state = 95},
+  [154] = {.lex_state = 0},
+  [155] = {.lex_state = 4},
+  [156] = {.lex_state = 4},
+  [157] = {.lex_state = 4},
+  [158] = {.lex_state = 0},
+  [159] = {.lex_state = 4},
+  [160] = {.lex_state = 4},
+  [161] = {.lex_state = 0},
+  [162] = {.lex_state = 4},
+  [163] = {.lex_state = 4},
+  [164] = {.lex_state = 4},
+  [165] = {.lex_state = 0},
+  [166] = {.lex_state = 4},
+  [167] = {.lex_state = 4},
+  [168] = {.lex_state = 0},
+  [169] = {.lex_state = 4},
+  [170] = {.lex_state = 0},
 };
 
 static const uint16_t ts_parse_table[LARGE_STATE_COUNT][SYMBOL_COUNT] = {
@@ -3905,6 +4129,10 @@ static const uint16_t ts_parse_table[LARGE_STATE_COUNT][SYMBOL_COUNT] = {
     [anon_sym_clampf4] = ACTIONS(1),
     [anon_sym_LBRACE] = ACTIONS(1),
     [anon_sym_RBRACE] = ACTIONS(1),
+    [anon_sym_if] = ACTIONS(1),
+    [anon_sym_else] = ACTIONS(1),
+    [anon_sym_while] = ACTIONS(1),
+    [anon_sym_for] = ACTIONS(1),
     [anon_sym_EQ] = ACTIONS(1),
     [anon_sym_SEMI] = ACTIONS(1),
     [anon_sym_return] = ACTIONS(1),
@@ -3929,20 +4157,20 @@ static const uint16_t ts_parse_table[LARGE_STATE_COUNT][SYMBOL_COUNT] = {
     [sym_comment] = ACTIONS(3),
   },
   [STATE(1)] = {
-    [sym_source_file] = STATE(128),
-    [sym__item] = STATE(5),
-    [sym_include_directive] = STATE(22),
-    [sym_preproc_directive] = STATE(22),
-    [sym_shader_definition] = STATE(22),
-    [sym_shader_kind] = STATE(126),
-    [sym_function_definition] = STATE(22),
-    [sym_function_context] = STATE(95),
-    [sym__modifier] = STATE(60),
-    [sym_frequency_modifier] = STATE(60),
-    [sym_type] = STATE(124),
-    [sym_declaration] = STATE(22),
-    [aux_sym_source_file_repeat1] = STATE(5),
-    [aux_sym_parameter_repeat1] = STATE(32),
+    [sym_source_file] = STATE(161),
+    [sym__item] = STATE(23),
+    [sym_include_directive] = STATE(70),
+    [sym_preproc_directive] = STATE(70),
+    [sym_shader_definition] = STATE(70),
+    [sym_shader_kind] = STATE(167),
+    [sym_function_definition] = STATE(70),
+    [sym_function_context] = STATE(129),
+    [sym__modifier] = STATE(85),
+    [sym_frequency_modifier] = STATE(85),
+    [sym_type] = STATE(166),
+    [sym_declaration] = STATE(70),
+    [aux_sym_source_file_repeat1] = STATE(23),
+    [aux_sym_parameter_repeat1] = STATE(73),
     [ts_builtin_sym_end] = ACTIONS(5),
     [aux_sym_include_directive_token1] = ACTIONS(7),
     [sym_directive_name] = ACTIONS(9),
@@ -3969,24 +4197,25 @@ static const uint16_t ts_parse_table[LARGE_STATE_COUNT][SYMBOL_COUNT] = {
     [sym_comment] = ACTIONS(3),
   },
   [STATE(2)] = {
-    [sym__modifier] = STATE(60),
-    [sym_frequency_modifier] = STATE(60),
-    [sym_type] = STATE(119),
-    [sym__statement] = STATE(3),
-    [sym_declaration] = STATE(8),
-    [sym_assignment_statement] = STATE(8),
-    [sym_expression_statement] = STATE(8),
-    [sym_return_statement] = STATE(8),
-    [sym__expression] = STATE(88),
-    [sym_call_expression] = STATE(46),
-    [sym_index_expression] = STATE(46),
-    [sym_parenthesized_expression] = STATE(46),
-    [sym_constructor_expression] = STATE(46),
-    [sym_unary_expression] = STATE(46),
-    [sym_binary_expression] = STATE(46),
-    [sym_boolean_literal] = STATE(46),
-    [aux_sym_parameter_repeat1] = STATE(33),
-    [aux_sym_block_repeat1] = STATE(3),
+    [sym__modifier] = STATE(85),
+    [sym_frequency_modifier] = STATE(85),
+    [sym_type] = STATE(155),
+    [sym__statement] = STATE(5),
+    [sym_unsupported_statement] = STATE(54),
+    [sym_declaration] = STATE(54),
+    [sym_assignment_statement] = STATE(54),
+    [sym_expression_statement] = STATE(54),
+    [sym_return_statement] = STATE(54),
+    [sym__expression] = STATE(124),
+    [sym_call_expression] = STATE(9),
+    [sym_index_expression] = STATE(9),
+    [sym_parenthesized_expression] = STATE(9),
+    [sym_constructor_expression] = STATE(9),
+    [sym_unary_expression] = STATE(9),
+    [sym_binary_expression] = STATE(9),
+    [sym_boolean_literal] = STATE(9),
+    [aux_sym_parameter_repeat1] = STATE(74),
+    [aux_sym_block_repeat1] = STATE(5),
     [sym_identifier] = ACTIONS(25),
     [anon_sym_LPAREN] = ACTIONS(27),
     [anon_sym_constant] = ACTIONS(29),
@@ -4008,33 +4237,37 @@ static const uint16_t ts_parse_table[LARGE_STATE_COUNT][SYMBOL_COUNT] = {
     [anon_sym_clampf4] = ACTIONS(21),
     [anon_sym_LBRACE] = ACTIONS(35),
     [anon_sym_RBRACE] = ACTIONS(37),
-    [anon_sym_return] = ACTIONS(39),
-    [anon_sym_DASH] = ACTIONS(41),
-    [anon_sym_BANG] = ACTIONS(41),
-    [sym_number_literal] = ACTIONS(43),
-    [anon_sym_true] = ACTIONS(45),
-    [anon_sym_false] = ACTIONS(45),
+    [anon_sym_if] = ACTIONS(39),
+    [anon_sym_while] = ACTIONS(41),
+    [anon_sym_for] = ACTIONS(43),
+    [anon_sym_return] = ACTIONS(45),
+    [anon_sym_DASH] = ACTIONS(47),
+    [anon_sym_BANG] = ACTIONS(47),
+    [sym_number_literal] = ACTIONS(49),
+    [anon_sym_true] = ACTIONS(51),
+    [anon_sym_false] = ACTIONS(51),
     [sym_comment] = ACTIONS(3),
   },
   [STATE(3)] = {
-    [sym__modifier] = STATE(60),
-    [sym_frequency_modifier] = STATE(60),
-    [sym_type] = STATE(119),
-    [sym__statement] = STATE(4),
-    [sym_declaration] = STATE(8),
-    [sym_assignment_statement] = STATE(8),
-    [sym_expression_statement] = STATE(8),
-    [sym_return_statement] = STATE(8),
-    [sym__expression] = STATE(88),
-    [sym_call_expression] = STATE(46),
-    [sym_index_expression] = STATE(46),
-    [sym_parenthesized_expression] = STATE(46),
-    [sym_constructor_expression] = STATE(46),
-    [sym_unary_expression] = STATE(46),
-    [sym_binary_expression] = STATE(46),
-    [sym_boolean_literal] = STATE(46),
-    [aux_sym_parameter_repeat1] = STATE(33),
-    [aux_sym_block_repeat1] = STATE(4),
+    [sym__modifier] = STATE(85),
+    [sym_frequency_modifier] = STATE(85),
+    [sym_type] = STATE(155),
+    [sym__statement] = STATE(5),
+    [sym_unsupported_statement] = STATE(54),
+    [sym_declaration] = STATE(54),
+    [sym_assignment_statement] = STATE(54),
+    [sym_expression_statement] = STATE(54),
+    [sym_return_statement] = STATE(54),
+    [sym__expression] = STATE(124),
+    [sym_call_expression] = STATE(9),
+    [sym_index_expression] = STATE(9),
+    [sym_parenthesized_expression] = STATE(9),
+    [sym_constructor_expression] = STATE(9),
+    [sym_unary_expression] = STATE(9),
+    [sym_binary_expression] = STATE(9),
+    [sym_boolean_literal] = STATE(9),
+    [aux_sym_parameter_repeat1] = STATE(74),
+    [aux_sym_block_repeat1] = STATE(5),
     [sym_identifier] = ACTIONS(25),
     [anon_sym_LPAREN] = ACTIONS(27),
     [anon_sym_constant] = ACTIONS(29),
@@ -4055,67 +4288,874 @@ static const uint16_t ts_parse_table[LARGE_STATE_COUNT][SYMBOL_COUNT] = {
     [anon_sym_clampf3] = ACTIONS(21),
     [anon_sym_clampf4] = ACTIONS(21),
     [anon_sym_LBRACE] = ACTIONS(35),
-    [anon_sym_RBRACE] = ACTIONS(47),
-    [anon_sym_return] = ACTIONS(39),
-    [anon_sym_DASH] = ACTIONS(41),
-    [anon_sym_BANG] = ACTIONS(41),
-    [sym_number_literal] = ACTIONS(43),
-    [anon_sym_true] = ACTIONS(45),
-    [anon_sym_false] = ACTIONS(45),
+    [anon_sym_RBRACE] = ACTIONS(53),
+    [anon_sym_if] = ACTIONS(39),
+    [anon_sym_while] = ACTIONS(41),
+    [anon_sym_for] = ACTIONS(43),
+    [anon_sym_return] = ACTIONS(45),
+    [anon_sym_DASH] = ACTIONS(47),
+    [anon_sym_BANG] = ACTIONS(47),
+    [sym_number_literal] = ACTIONS(49),
+    [anon_sym_true] = ACTIONS(51),
+    [anon_sym_false] = ACTIONS(51),
     [sym_comment] = ACTIONS(3),
   },
   [STATE(4)] = {
-    [sym__modifier] = STATE(60),
-    [sym_frequency_modifier] = STATE(60),
-    [sym_type] = STATE(119),
-    [sym__statement] = STATE(4),
-    [sym_declaration] = STATE(8),
-    [sym_assignment_statement] = STATE(8),
-    [sym_expression_statement] = STATE(8),
-    [sym_return_statement] = STATE(8),
-    [sym__expression] = STATE(88),
-    [sym_call_expression] = STATE(46),
-    [sym_index_expression] = STATE(46),
-    [sym_parenthesized_expression] = STATE(46),
-    [sym_constructor_expression] = STATE(46),
-    [sym_unary_expression] = STATE(46),
-    [sym_binary_expression] = STATE(46),
-    [sym_boolean_literal] = STATE(46),
-    [aux_sym_parameter_repeat1] = STATE(33),
-    [aux_sym_block_repeat1] = STATE(4),
-    [sym_identifier] = ACTIONS(49),
-    [anon_sym_LPAREN] = ACTIONS(52),
-    [anon_sym_constant] = ACTIONS(55),
-    [anon_sym_primitive] = ACTIONS(58),
-    [anon_sym_vertex] = ACTIONS(55),
-    [anon_sym_fragment] = ACTIONS(55),
-    [sym_perlight_modifier] = ACTIONS(61),
-    [anon_sym_float] = ACTIONS(64),
-    [anon_sym_float1] = ACTIONS(64),
-    [anon_sym_float2] = ACTIONS(64),
-    [anon_sym_float3] = ACTIONS(64),
-    [anon_sym_float4] = ACTIONS(64),
-    [anon_sym_bool] = ACTIONS(64),
-    [anon_sym_matrix3] = ACTIONS(64),
-    [anon_sym_matrix4] = ACTIONS(64),
-    [anon_sym_texref] = ACTIONS(64),
-    [anon_sym_clampf] = ACTIONS(64),
-    [anon_sym_clampf3] = ACTIONS(64),
-    [anon_sym_clampf4] = ACTIONS(64),
-    [anon_sym_LBRACE] = ACTIONS(67),
-    [anon_sym_RBRACE] = ACTIONS(70),
-    [anon_sym_return] = ACTIONS(72),
-    [anon_sym_DASH] = ACTIONS(75),
-    [anon_sym_BANG] = ACTIONS(75),
-    [sym_number_literal] = ACTIONS(78),
-    [anon_sym_true] = ACTIONS(81),
-    [anon_sym_false] = ACTIONS(81),
+    [sym__modifier] = STATE(85),
+    [sym_frequency_modifier] = STATE(85),
+    [sym_type] = STATE(155),
+    [sym__statement] = STATE(3),
+    [sym_unsupported_statement] = STATE(54),
+    [sym_declaration] = STATE(54),
+    [sym_assignment_statement] = STATE(54),
+    [sym_expression_statement] = STATE(54),
+    [sym_return_statement] = STATE(54),
+    [sym__expression] = STATE(124),
+    [sym_call_expression] = STATE(9),
+    [sym_index_expression] = STATE(9),
+    [sym_parenthesized_expression] = STATE(9),
+    [sym_constructor_expression] = STATE(9),
+    [sym_unary_expression] = STATE(9),
+    [sym_binary_expression] = STATE(9),
+    [sym_boolean_literal] = STATE(9),
+    [aux_sym_parameter_repeat1] = STATE(74),
+    [aux_sym_block_repeat1] = STATE(3),
+    [sym_identifier] = ACTIONS(25),
+    [anon_sym_LPAREN] = ACTIONS(27),
+    [anon_sym_constant] = ACTIONS(29),
+    [anon_sym_primitive] = ACTIONS(31),
+    [anon_sym_vertex] = ACTIONS(29),
+    [anon_sym_fragment] = ACTIONS(29),
+    [sym_perlight_modifier] = ACTIONS(33),
+    [anon_sym_float] = ACTIONS(21),
+    [anon_sym_float1] = ACTIONS(21),
+    [anon_sym_float2] = ACTIONS(21),
+    [anon_sym_float3] = ACTIONS(21),
+    [anon_sym_float4] = ACTIONS(21),
+    [anon_sym_bool] = ACTIONS(21),
+    [anon_sym_matrix3] = ACTIONS(21),
+    [anon_sym_matrix4] = ACTIONS(21),
+    [anon_sym_texref] = ACTIONS(21),
+    [anon_sym_clampf] = ACTIONS(21),
+    [anon_sym_clampf3] = ACTIONS(21),
+    [anon_sym_clampf4] = ACTIONS(21),
+    [anon_sym_LBRACE] = ACTIONS(35),
+    [anon_sym_RBRACE] = ACTIONS(55),
+    [anon_sym_if] = ACTIONS(39),
+    [anon_sym_while] = ACTIONS(41),
+    [anon_sym_for] = ACTIONS(43),
+    [anon_sym_return] = ACTIONS(45),
+    [anon_sym_DASH] = ACTIONS(47),
+    [anon_sym_BANG] = ACTIONS(47),
+    [sym_number_literal] = ACTIONS(49),
+    [anon_sym_true] = ACTIONS(51),
+    [anon_sym_false] = ACTIONS(51),
+    [sym_comment] = ACTIONS(3),
+  },
+  [STATE(5)] = {
+    [sym__modifier] = STATE(85),
+    [sym_frequency_modifier] = STATE(85),
+    [sym_type] = STATE(155),
+    [sym__statement] = STATE(5),
+    [sym_unsupported_statement] = STATE(54),
+    [sym_declaration] = STATE(54),
+    [sym_assignment_statement] = STATE(54),
+    [sym_expression_statement] = STATE(54),
+    [sym_return_statement] = STATE(54),
+    [sym__expression] = STATE(124),
+    [sym_call_expression] = STATE(9),
+    [sym_index_expression] = STATE(9),
+    [sym_parenthesized_expression] = STATE(9),
+    [sym_constructor_expression] = STATE(9),
+    [sym_unary_expression] = STATE(9),
+    [sym_binary_expression] = STATE(9),
+    [sym_boolean_literal] = STATE(9),
+    [aux_sym_parameter_repeat1] = STATE(74),
+    [aux_sym_block_repeat1] = STATE(5),
+    [sym_identifier] = ACTIONS(57),
+    [anon_sym_LPAREN] = ACTIONS(60),
+    [anon_sym_constant] = ACTIONS(63),
+    [anon_sym_primitive] = ACTIONS(66),
+    [anon_sym_vertex] = ACTIONS(63),
+    [anon_sym_fragment] = ACTIONS(63),
+    [sym_perlight_modifier] = ACTIONS(69),
+    [anon_sym_float] = ACTIONS(72),
+    [anon_sym_float1] = ACTIONS(72),
+    [anon_sym_float2] = ACTIONS(72),
+    [anon_sym_float3] = ACTIONS(72),
+    [anon_sym_float4] = ACTIONS(72),
+    [anon_sym_bool] = ACTIONS(72),
+    [anon_sym_matrix3] = ACTIONS(72),
+    [anon_sym_matrix4] = ACTIONS(72),
+    [anon_sym_texref] = ACTIONS(72),
+    [anon_sym_clampf] = ACTIONS(72),
+    [anon_sym_clampf3] = ACTIONS(72),
+    [anon_sym_clampf4] = ACTIONS(72),
+    [anon_sym_LBRACE] = ACTIONS(75),
+    [anon_sym_RBRACE] = ACTIONS(78),
+    [anon_sym_if] = ACTIONS(80),
+    [anon_sym_while] = ACTIONS(83),
+    [anon_sym_for] = ACTIONS(86),
+    [anon_sym_return] = ACTIONS(89),
+    [anon_sym_DASH] = ACTIONS(92),
+    [anon_sym_BANG] = ACTIONS(92),
+    [sym_number_literal] = ACTIONS(95),
+    [anon_sym_true] = ACTIONS(98),
+    [anon_sym_false] = ACTIONS(98),
+    [sym_comment] = ACTIONS(3),
+  },
+  [STATE(6)] = {
+    [sym__modifier] = STATE(85),
+    [sym_frequency_modifier] = STATE(85),
+    [sym_type] = STATE(155),
+    [sym__statement] = STATE(2),
+    [sym_unsupported_statement] = STATE(54),
+    [sym_declaration] = STATE(54),
+    [sym_assignment_statement] = STATE(54),
+    [sym_expression_statement] = STATE(54),
+    [sym_return_statement] = STATE(54),
+    [sym__expression] = STATE(124),
+    [sym_call_expression] = STATE(9),
+    [sym_index_expression] = STATE(9),
+    [sym_parenthesized_expression] = STATE(9),
+    [sym_constructor_expression] = STATE(9),
+    [sym_unary_expression] = STATE(9),
+    [sym_binary_expression] = STATE(9),
+    [sym_boolean_literal] = STATE(9),
+    [aux_sym_parameter_repeat1] = STATE(74),
+    [aux_sym_block_repeat1] = STATE(2),
+    [sym_identifier] = ACTIONS(25),
+    [anon_sym_LPAREN] = ACTIONS(27),
+    [anon_sym_constant] = ACTIONS(29),
+    [anon_sym_primitive] = ACTIONS(31),
+    [anon_sym_vertex] = ACTIONS(29),
+    [anon_sym_fragment] = ACTIONS(29),
+    [sym_perlight_modifier] = ACTIONS(33),
+    [anon_sym_float] = ACTIONS(21),
+    [anon_sym_float1] = ACTIONS(21),
+    [anon_sym_float2] = ACTIONS(21),
+    [anon_sym_float3] = ACTIONS(21),
+    [anon_sym_float4] = ACTIONS(21),
+    [anon_sym_bool] = ACTIONS(21),
+    [anon_sym_matrix3] = ACTIONS(21),
+    [anon_sym_matrix4] = ACTIONS(21),
+    [anon_sym_texref] = ACTIONS(21),
+    [anon_sym_clampf] = ACTIONS(21),
+    [anon_sym_clampf3] = ACTIONS(21),
+    [anon_sym_clampf4] = ACTIONS(21),
+    [anon_sym_LBRACE] = ACTIONS(35),
+    [anon_sym_RBRACE] = ACTIONS(101),
+    [anon_sym_if] = ACTIONS(39),
+    [anon_sym_while] = ACTIONS(41),
+    [anon_sym_for] = ACTIONS(43),
+    [anon_sym_return] = ACTIONS(45),
+    [anon_sym_DASH] = ACTIONS(47),
+    [anon_sym_BANG] = ACTIONS(47),
+    [sym_number_literal] = ACTIONS(49),
+    [anon_sym_true] = ACTIONS(51),
+    [anon_sym_false] = ACTIONS(51),
     [sym_comment] = ACTIONS(3),
   },
 };
 
 static const uint16_t ts_small_parse_table[] = {
-  [0] = 18,
+  [0] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(105), 16,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_LBRACK,
+      anon_sym_RBRACK,
+      anon_sym_DASH,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      anon_sym_PLUS,
+      anon_sym_STAR,
+    ACTIONS(103), 25,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_if,
+      anon_sym_while,
+      anon_sym_for,
+      anon_sym_return,
+      anon_sym_LT,
+      anon_sym_GT,
+      anon_sym_SLASH,
+      sym_identifier,
+  [49] = 5,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(109), 1,
+      anon_sym_LPAREN,
+    STATE(12), 1,
+      sym_argument_list,
+    ACTIONS(111), 17,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_LBRACK,
+      anon_sym_RBRACK,
+      anon_sym_DASH,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      anon_sym_PLUS,
+      anon_sym_STAR,
+      sym_number_literal,
+    ACTIONS(107), 20,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      anon_sym_LT,
+      anon_sym_GT,
+      anon_sym_SLASH,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [100] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(111), 18,
+      anon_sym_LPAREN,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_LBRACK,
+      anon_sym_RBRACK,
+      anon_sym_DASH,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      anon_sym_PLUS,
+      anon_sym_STAR,
+      sym_number_literal,
+    ACTIONS(107), 20,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      anon_sym_LT,
+      anon_sym_GT,
+      anon_sym_SLASH,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [146] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(115), 18,
+      anon_sym_LPAREN,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_LBRACK,
+      anon_sym_RBRACK,
+      anon_sym_DASH,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      anon_sym_PLUS,
+      anon_sym_STAR,
+      sym_number_literal,
+    ACTIONS(113), 20,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      anon_sym_LT,
+      anon_sym_GT,
+      anon_sym_SLASH,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [192] = 4,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(119), 17,
+      anon_sym_LPAREN,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_RBRACK,
+      anon_sym_DASH,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      anon_sym_PLUS,
+      anon_sym_STAR,
+      sym_number_literal,
+    ACTIONS(117), 20,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      anon_sym_LT,
+      anon_sym_GT,
+      anon_sym_SLASH,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [240] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(125), 18,
+      anon_sym_LPAREN,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_LBRACK,
+      anon_sym_RBRACK,
+      anon_sym_DASH,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      anon_sym_PLUS,
+      anon_sym_STAR,
+      sym_number_literal,
+    ACTIONS(123), 20,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      anon_sym_LT,
+      anon_sym_GT,
+      anon_sym_SLASH,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [286] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(129), 18,
+      anon_sym_LPAREN,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_LBRACK,
+      anon_sym_RBRACK,
+      anon_sym_DASH,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      anon_sym_PLUS,
+      anon_sym_STAR,
+      sym_number_literal,
+    ACTIONS(127), 20,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      anon_sym_LT,
+      anon_sym_GT,
+      anon_sym_SLASH,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [332] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(133), 18,
+      anon_sym_LPAREN,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_LBRACK,
+      anon_sym_RBRACK,
+      anon_sym_DASH,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      anon_sym_PLUS,
+      anon_sym_STAR,
+      sym_number_literal,
+    ACTIONS(131), 20,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      anon_sym_LT,
+      anon_sym_GT,
+      anon_sym_SLASH,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [378] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(137), 18,
+      anon_sym_LPAREN,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_LBRACK,
+      anon_sym_RBRACK,
+      anon_sym_DASH,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      anon_sym_PLUS,
+      anon_sym_STAR,
+      sym_number_literal,
+    ACTIONS(135), 20,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      anon_sym_LT,
+      anon_sym_GT,
+      anon_sym_SLASH,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [424] = 4,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(141), 17,
+      anon_sym_LPAREN,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_RBRACK,
+      anon_sym_DASH,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      anon_sym_PLUS,
+      anon_sym_STAR,
+      sym_number_literal,
+    ACTIONS(139), 20,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      anon_sym_LT,
+      anon_sym_GT,
+      anon_sym_SLASH,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [472] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(145), 18,
+      anon_sym_LPAREN,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_LBRACK,
+      anon_sym_RBRACK,
+      anon_sym_DASH,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      anon_sym_PLUS,
+      anon_sym_STAR,
+      sym_number_literal,
+    ACTIONS(143), 20,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      anon_sym_LT,
+      anon_sym_GT,
+      anon_sym_SLASH,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [518] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(149), 18,
+      anon_sym_LPAREN,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_LBRACK,
+      anon_sym_RBRACK,
+      anon_sym_DASH,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      anon_sym_PLUS,
+      anon_sym_STAR,
+      sym_number_literal,
+    ACTIONS(147), 20,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      anon_sym_LT,
+      anon_sym_GT,
+      anon_sym_SLASH,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [564] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(153), 18,
+      anon_sym_LPAREN,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_LBRACK,
+      anon_sym_RBRACK,
+      anon_sym_DASH,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      anon_sym_PLUS,
+      anon_sym_STAR,
+      sym_number_literal,
+    ACTIONS(151), 20,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      anon_sym_LT,
+      anon_sym_GT,
+      anon_sym_SLASH,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [610] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(157), 18,
+      anon_sym_LPAREN,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_LBRACK,
+      anon_sym_RBRACK,
+      anon_sym_DASH,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      anon_sym_PLUS,
+      anon_sym_STAR,
+      sym_number_literal,
+    ACTIONS(155), 20,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      anon_sym_LT,
+      anon_sym_GT,
+      anon_sym_SLASH,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [656] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(161), 18,
+      anon_sym_LPAREN,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_LBRACK,
+      anon_sym_RBRACK,
+      anon_sym_DASH,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      anon_sym_PLUS,
+      anon_sym_STAR,
+      sym_number_literal,
+    ACTIONS(159), 20,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      anon_sym_LT,
+      anon_sym_GT,
+      anon_sym_SLASH,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [702] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(165), 18,
+      anon_sym_LPAREN,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_LBRACK,
+      anon_sym_RBRACK,
+      anon_sym_DASH,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      anon_sym_PLUS,
+      anon_sym_STAR,
+      sym_number_literal,
+    ACTIONS(163), 20,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      anon_sym_LT,
+      anon_sym_GT,
+      anon_sym_SLASH,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [748] = 18,
     ACTIONS(3), 1,
       sym_comment,
     ACTIONS(7), 1,
@@ -4128,15 +5168,15 @@ static const uint16_t ts_small_parse_table[] = {
       anon_sym_primitive,
     ACTIONS(19), 1,
       sym_perlight_modifier,
-    ACTIONS(84), 1,
+    ACTIONS(167), 1,
       ts_builtin_sym_end,
-    STATE(32), 1,
+    STATE(73), 1,
       aux_sym_parameter_repeat1,
-    STATE(95), 1,
+    STATE(129), 1,
       sym_function_context,
-    STATE(124), 1,
+    STATE(166), 1,
       sym_type,
-    STATE(126), 1,
+    STATE(167), 1,
       sym_shader_kind,
     ACTIONS(11), 2,
       anon_sym_surface,
@@ -4144,17 +5184,17 @@ static const uint16_t ts_small_parse_table[] = {
     ACTIONS(21), 2,
       anon_sym_float,
       anon_sym_clampf,
-    STATE(6), 2,
+    STATE(24), 2,
       sym__item,
       aux_sym_source_file_repeat1,
-    STATE(60), 2,
+    STATE(85), 2,
       sym__modifier,
       sym_frequency_modifier,
     ACTIONS(15), 3,
       anon_sym_constant,
       anon_sym_vertex,
       anon_sym_fragment,
-    STATE(22), 5,
+    STATE(70), 5,
       sym_include_directive,
       sym_preproc_directive,
       sym_shader_definition,
@@ -4171,865 +5211,1537 @@ static const uint16_t ts_small_parse_table[] = {
       anon_sym_texref,
       anon_sym_clampf3,
       anon_sym_clampf4,
-  [74] = 18,
+  [822] = 18,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(86), 1,
+    ACTIONS(169), 1,
       ts_builtin_sym_end,
-    ACTIONS(88), 1,
+    ACTIONS(171), 1,
       aux_sym_include_directive_token1,
-    ACTIONS(91), 1,
+    ACTIONS(174), 1,
       sym_directive_name,
-    ACTIONS(97), 1,
+    ACTIONS(180), 1,
       anon_sym_deformation,
-    ACTIONS(103), 1,
+    ACTIONS(186), 1,
       anon_sym_primitive,
-    ACTIONS(106), 1,
+    ACTIONS(189), 1,
       sym_perlight_modifier,
-    STATE(32), 1,
-      aux_sym_parameter_repeat1,
-    STATE(95), 1,
-      sym_function_context,
-    STATE(124), 1,
-      sym_type,
-    STATE(126), 1,
-      sym_shader_kind,
-    ACTIONS(94), 2,
-      anon_sym_surface,
-      anon_sym_light,
-    ACTIONS(109), 2,
-      anon_sym_float,
-      anon_sym_clampf,
-    STATE(6), 2,
-      sym__item,
-      aux_sym_source_file_repeat1,
-    STATE(60), 2,
-      sym__modifier,
-      sym_frequency_modifier,
-    ACTIONS(100), 3,
-      anon_sym_constant,
-      anon_sym_vertex,
-      anon_sym_fragment,
-    STATE(22), 5,
-      sym_include_directive,
-      sym_preproc_directive,
-      sym_shader_definition,
-      sym_function_definition,
-      sym_declaration,
-    ACTIONS(112), 10,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [148] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(117), 6,
-      anon_sym_LPAREN,
-      anon_sym_LBRACE,
-      anon_sym_RBRACE,
-      anon_sym_DASH,
-      anon_sym_BANG,
-      sym_number_literal,
-    ACTIONS(115), 21,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-      anon_sym_return,
-      sym_identifier,
-      anon_sym_true,
-      anon_sym_false,
-  [183] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(121), 6,
-      anon_sym_LPAREN,
-      anon_sym_LBRACE,
-      anon_sym_RBRACE,
-      anon_sym_DASH,
-      anon_sym_BANG,
-      sym_number_literal,
-    ACTIONS(119), 21,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-      anon_sym_return,
-      sym_identifier,
-      anon_sym_true,
-      anon_sym_false,
-  [218] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(125), 6,
-      anon_sym_LPAREN,
-      anon_sym_LBRACE,
-      anon_sym_RBRACE,
-      anon_sym_DASH,
-      anon_sym_BANG,
-      sym_number_literal,
-    ACTIONS(123), 21,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-      anon_sym_return,
-      sym_identifier,
-      anon_sym_true,
-      anon_sym_false,
-  [253] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(129), 6,
-      anon_sym_LPAREN,
-      anon_sym_LBRACE,
-      anon_sym_RBRACE,
-      anon_sym_DASH,
-      anon_sym_BANG,
-      sym_number_literal,
-    ACTIONS(127), 21,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-      anon_sym_return,
-      sym_identifier,
-      anon_sym_true,
-      anon_sym_false,
-  [288] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(133), 6,
-      anon_sym_LPAREN,
-      anon_sym_LBRACE,
-      anon_sym_RBRACE,
-      anon_sym_DASH,
-      anon_sym_BANG,
-      sym_number_literal,
-    ACTIONS(131), 21,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-      anon_sym_return,
-      sym_identifier,
-      anon_sym_true,
-      anon_sym_false,
-  [323] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(137), 6,
-      anon_sym_LPAREN,
-      anon_sym_LBRACE,
-      anon_sym_RBRACE,
-      anon_sym_DASH,
-      anon_sym_BANG,
-      sym_number_literal,
-    ACTIONS(135), 21,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-      anon_sym_return,
-      sym_identifier,
-      anon_sym_true,
-      anon_sym_false,
-  [358] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(141), 6,
-      anon_sym_LPAREN,
-      anon_sym_LBRACE,
-      anon_sym_RBRACE,
-      anon_sym_DASH,
-      anon_sym_BANG,
-      sym_number_literal,
-    ACTIONS(139), 21,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-      anon_sym_return,
-      sym_identifier,
-      anon_sym_true,
-      anon_sym_false,
-  [393] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(145), 6,
-      anon_sym_LPAREN,
-      anon_sym_LBRACE,
-      anon_sym_RBRACE,
-      anon_sym_DASH,
-      anon_sym_BANG,
-      sym_number_literal,
-    ACTIONS(143), 21,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-      anon_sym_return,
-      sym_identifier,
-      anon_sym_true,
-      anon_sym_false,
-  [428] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(149), 6,
-      anon_sym_LPAREN,
-      anon_sym_LBRACE,
-      anon_sym_RBRACE,
-      anon_sym_DASH,
-      anon_sym_BANG,
-      sym_number_literal,
-    ACTIONS(147), 21,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-      anon_sym_return,
-      sym_identifier,
-      anon_sym_true,
-      anon_sym_false,
-  [463] = 4,
-    ACTIONS(151), 1,
-      ts_builtin_sym_end,
-    ACTIONS(155), 1,
-      sym_directive_argument,
-    ACTIONS(157), 1,
-      sym_comment,
-    ACTIONS(153), 22,
-      aux_sym_include_directive_token1,
-      sym_directive_name,
-      anon_sym_surface,
-      anon_sym_light,
-      anon_sym_deformation,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [497] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(161), 4,
-      aux_sym_include_directive_token1,
-      sym_directive_name,
-      anon_sym_float,
-      anon_sym_clampf,
-    ACTIONS(159), 19,
-      ts_builtin_sym_end,
-      anon_sym_surface,
-      anon_sym_light,
-      anon_sym_deformation,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [528] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(165), 4,
-      aux_sym_include_directive_token1,
-      sym_directive_name,
-      anon_sym_float,
-      anon_sym_clampf,
-    ACTIONS(163), 19,
-      ts_builtin_sym_end,
-      anon_sym_surface,
-      anon_sym_light,
-      anon_sym_deformation,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [559] = 11,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(17), 1,
-      anon_sym_primitive,
-    ACTIONS(19), 1,
-      sym_perlight_modifier,
-    ACTIONS(167), 1,
-      anon_sym_RPAREN,
-    STATE(31), 1,
-      aux_sym_parameter_repeat1,
-    STATE(103), 1,
-      sym_parameter,
-    STATE(121), 1,
-      sym_type,
-    ACTIONS(21), 2,
-      anon_sym_float,
-      anon_sym_clampf,
-    STATE(60), 2,
-      sym__modifier,
-      sym_frequency_modifier,
-    ACTIONS(15), 3,
-      anon_sym_constant,
-      anon_sym_vertex,
-      anon_sym_fragment,
-    ACTIONS(23), 10,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [606] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(143), 4,
-      aux_sym_include_directive_token1,
-      sym_directive_name,
-      anon_sym_float,
-      anon_sym_clampf,
-    ACTIONS(145), 19,
-      ts_builtin_sym_end,
-      anon_sym_surface,
-      anon_sym_light,
-      anon_sym_deformation,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [637] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(123), 4,
-      aux_sym_include_directive_token1,
-      sym_directive_name,
-      anon_sym_float,
-      anon_sym_clampf,
-    ACTIONS(125), 19,
-      ts_builtin_sym_end,
-      anon_sym_surface,
-      anon_sym_light,
-      anon_sym_deformation,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [668] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(171), 4,
-      aux_sym_include_directive_token1,
-      sym_directive_name,
-      anon_sym_float,
-      anon_sym_clampf,
-    ACTIONS(169), 19,
-      ts_builtin_sym_end,
-      anon_sym_surface,
-      anon_sym_light,
-      anon_sym_deformation,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [699] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(175), 4,
-      aux_sym_include_directive_token1,
-      sym_directive_name,
-      anon_sym_float,
-      anon_sym_clampf,
-    ACTIONS(173), 19,
-      ts_builtin_sym_end,
-      anon_sym_surface,
-      anon_sym_light,
-      anon_sym_deformation,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [730] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(147), 4,
-      aux_sym_include_directive_token1,
-      sym_directive_name,
-      anon_sym_float,
-      anon_sym_clampf,
-    ACTIONS(149), 19,
-      ts_builtin_sym_end,
-      anon_sym_surface,
-      anon_sym_light,
-      anon_sym_deformation,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [761] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(179), 4,
-      aux_sym_include_directive_token1,
-      sym_directive_name,
-      anon_sym_float,
-      anon_sym_clampf,
-    ACTIONS(177), 19,
-      ts_builtin_sym_end,
-      anon_sym_surface,
-      anon_sym_light,
-      anon_sym_deformation,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [792] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(183), 4,
-      aux_sym_include_directive_token1,
-      sym_directive_name,
-      anon_sym_float,
-      anon_sym_clampf,
-    ACTIONS(181), 19,
-      ts_builtin_sym_end,
-      anon_sym_surface,
-      anon_sym_light,
-      anon_sym_deformation,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [823] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(187), 4,
-      aux_sym_include_directive_token1,
-      sym_directive_name,
-      anon_sym_float,
-      anon_sym_clampf,
-    ACTIONS(185), 19,
-      ts_builtin_sym_end,
-      anon_sym_surface,
-      anon_sym_light,
-      anon_sym_deformation,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [854] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(191), 4,
-      aux_sym_include_directive_token1,
-      sym_directive_name,
-      anon_sym_float,
-      anon_sym_clampf,
-    ACTIONS(189), 19,
-      ts_builtin_sym_end,
-      anon_sym_surface,
-      anon_sym_light,
-      anon_sym_deformation,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [885] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(139), 4,
-      aux_sym_include_directive_token1,
-      sym_directive_name,
-      anon_sym_float,
-      anon_sym_clampf,
-    ACTIONS(141), 19,
-      ts_builtin_sym_end,
-      anon_sym_surface,
-      anon_sym_light,
-      anon_sym_deformation,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [916] = 10,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(17), 1,
-      anon_sym_primitive,
-    ACTIONS(19), 1,
-      sym_perlight_modifier,
-    STATE(31), 1,
-      aux_sym_parameter_repeat1,
-    STATE(109), 1,
-      sym_parameter,
-    STATE(121), 1,
-      sym_type,
-    ACTIONS(21), 2,
-      anon_sym_float,
-      anon_sym_clampf,
-    STATE(60), 2,
-      sym__modifier,
-      sym_frequency_modifier,
-    ACTIONS(15), 3,
-      anon_sym_constant,
-      anon_sym_vertex,
-      anon_sym_fragment,
-    ACTIONS(23), 10,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [960] = 9,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(17), 1,
-      anon_sym_primitive,
-    ACTIONS(19), 1,
-      sym_perlight_modifier,
-    STATE(34), 1,
-      aux_sym_parameter_repeat1,
-    STATE(116), 1,
-      sym_type,
-    ACTIONS(21), 2,
-      anon_sym_float,
-      anon_sym_clampf,
-    STATE(60), 2,
-      sym__modifier,
-      sym_frequency_modifier,
-    ACTIONS(15), 3,
-      anon_sym_constant,
-      anon_sym_vertex,
-      anon_sym_fragment,
-    ACTIONS(23), 10,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [1001] = 9,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(17), 1,
-      anon_sym_primitive,
-    ACTIONS(19), 1,
-      sym_perlight_modifier,
-    STATE(34), 1,
-      aux_sym_parameter_repeat1,
-    STATE(127), 1,
-      sym_type,
-    ACTIONS(21), 2,
-      anon_sym_float,
-      anon_sym_clampf,
-    STATE(60), 2,
-      sym__modifier,
-      sym_frequency_modifier,
-    ACTIONS(15), 3,
-      anon_sym_constant,
-      anon_sym_vertex,
-      anon_sym_fragment,
-    ACTIONS(23), 10,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [1042] = 9,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(17), 1,
-      anon_sym_primitive,
-    ACTIONS(19), 1,
-      sym_perlight_modifier,
-    STATE(34), 1,
+    STATE(73), 1,
       aux_sym_parameter_repeat1,
     STATE(129), 1,
+      sym_function_context,
+    STATE(166), 1,
+      sym_type,
+    STATE(167), 1,
+      sym_shader_kind,
+    ACTIONS(177), 2,
+      anon_sym_surface,
+      anon_sym_light,
+    ACTIONS(192), 2,
+      anon_sym_float,
+      anon_sym_clampf,
+    STATE(24), 2,
+      sym__item,
+      aux_sym_source_file_repeat1,
+    STATE(85), 2,
+      sym__modifier,
+      sym_frequency_modifier,
+    ACTIONS(183), 3,
+      anon_sym_constant,
+      anon_sym_vertex,
+      anon_sym_fragment,
+    STATE(70), 5,
+      sym_include_directive,
+      sym_preproc_directive,
+      sym_shader_definition,
+      sym_function_definition,
+      sym_declaration,
+    ACTIONS(195), 10,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [896] = 12,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(204), 1,
+      anon_sym_PIPE_PIPE,
+    ACTIONS(206), 1,
+      anon_sym_AMP_AMP,
+    ACTIONS(214), 1,
+      anon_sym_STAR,
+    ACTIONS(216), 1,
+      anon_sym_SLASH,
+    ACTIONS(202), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(208), 2,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+    ACTIONS(210), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(212), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+    ACTIONS(200), 5,
+      anon_sym_LPAREN,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_SEMI,
+      sym_number_literal,
+    ACTIONS(198), 17,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [957] = 6,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(214), 1,
+      anon_sym_STAR,
+    ACTIONS(216), 1,
+      anon_sym_SLASH,
+    ACTIONS(141), 13,
+      anon_sym_LPAREN,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_SEMI,
+      anon_sym_DASH,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      anon_sym_PLUS,
+      sym_number_literal,
+    ACTIONS(139), 19,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      anon_sym_LT,
+      anon_sym_GT,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [1006] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(105), 15,
+      anon_sym_LPAREN,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_SEMI,
+      anon_sym_LBRACK,
+      anon_sym_DASH,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      anon_sym_PLUS,
+      anon_sym_STAR,
+      sym_number_literal,
+    ACTIONS(103), 20,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      anon_sym_LT,
+      anon_sym_GT,
+      anon_sym_SLASH,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [1049] = 11,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(206), 1,
+      anon_sym_AMP_AMP,
+    ACTIONS(214), 1,
+      anon_sym_STAR,
+    ACTIONS(216), 1,
+      anon_sym_SLASH,
+    ACTIONS(202), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(208), 2,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+    ACTIONS(210), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(212), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+    ACTIONS(141), 6,
+      anon_sym_LPAREN,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_SEMI,
+      anon_sym_PIPE_PIPE,
+      sym_number_literal,
+    ACTIONS(139), 17,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [1108] = 10,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(214), 1,
+      anon_sym_STAR,
+    ACTIONS(216), 1,
+      anon_sym_SLASH,
+    ACTIONS(202), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(208), 2,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+    ACTIONS(210), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(212), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+    ACTIONS(141), 7,
+      anon_sym_LPAREN,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_SEMI,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      sym_number_literal,
+    ACTIONS(139), 17,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [1165] = 9,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(214), 1,
+      anon_sym_STAR,
+    ACTIONS(216), 1,
+      anon_sym_SLASH,
+    ACTIONS(202), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(210), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(212), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+    ACTIONS(141), 9,
+      anon_sym_LPAREN,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_SEMI,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      sym_number_literal,
+    ACTIONS(139), 17,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [1220] = 7,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(214), 1,
+      anon_sym_STAR,
+    ACTIONS(216), 1,
+      anon_sym_SLASH,
+    ACTIONS(202), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(141), 11,
+      anon_sym_LPAREN,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_SEMI,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      sym_number_literal,
+    ACTIONS(139), 19,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_EQ,
+      anon_sym_BANG,
+      anon_sym_LT,
+      anon_sym_GT,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [1271] = 15,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(31), 1,
+      anon_sym_primitive,
+    ACTIONS(33), 1,
+      sym_perlight_modifier,
+    ACTIONS(39), 1,
+      anon_sym_if,
+    ACTIONS(41), 1,
+      anon_sym_while,
+    ACTIONS(43), 1,
+      anon_sym_for,
+    ACTIONS(45), 1,
+      anon_sym_return,
+    ACTIONS(218), 1,
+      sym_identifier,
+    ACTIONS(220), 1,
+      anon_sym_LBRACE,
+    STATE(74), 1,
+      aux_sym_parameter_repeat1,
+    STATE(155), 1,
+      sym_type,
+    STATE(85), 2,
+      sym__modifier,
+      sym_frequency_modifier,
+    ACTIONS(29), 3,
+      anon_sym_constant,
+      anon_sym_vertex,
+      anon_sym_fragment,
+    STATE(50), 6,
+      sym_block,
+      sym_unsupported_statement,
+      sym__unsupported_body,
+      sym_declaration,
+      sym_assignment_statement,
+      sym_return_statement,
+    ACTIONS(21), 12,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [1336] = 15,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(31), 1,
+      anon_sym_primitive,
+    ACTIONS(33), 1,
+      sym_perlight_modifier,
+    ACTIONS(39), 1,
+      anon_sym_if,
+    ACTIONS(41), 1,
+      anon_sym_while,
+    ACTIONS(43), 1,
+      anon_sym_for,
+    ACTIONS(45), 1,
+      anon_sym_return,
+    ACTIONS(218), 1,
+      sym_identifier,
+    ACTIONS(220), 1,
+      anon_sym_LBRACE,
+    STATE(74), 1,
+      aux_sym_parameter_repeat1,
+    STATE(155), 1,
+      sym_type,
+    STATE(85), 2,
+      sym__modifier,
+      sym_frequency_modifier,
+    ACTIONS(29), 3,
+      anon_sym_constant,
+      anon_sym_vertex,
+      anon_sym_fragment,
+    STATE(40), 6,
+      sym_block,
+      sym_unsupported_statement,
+      sym__unsupported_body,
+      sym_declaration,
+      sym_assignment_statement,
+      sym_return_statement,
+    ACTIONS(21), 12,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [1401] = 13,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    ACTIONS(224), 1,
+      anon_sym_LPAREN,
+    ACTIONS(226), 1,
+      anon_sym_RPAREN,
+    STATE(25), 1,
+      sym__expression,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    ACTIONS(230), 2,
+      anon_sym_EQ,
+      anon_sym_SEMI,
+    ACTIONS(232), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    STATE(35), 2,
+      sym_type,
+      aux_sym_unsupported_statement_repeat1,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+    ACTIONS(228), 12,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [1462] = 13,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(234), 1,
+      sym_identifier,
+    ACTIONS(237), 1,
+      anon_sym_LPAREN,
+    ACTIONS(240), 1,
+      anon_sym_RPAREN,
+    ACTIONS(245), 1,
+      anon_sym_LBRACE,
+    ACTIONS(254), 1,
+      sym_number_literal,
+    STATE(25), 1,
+      sym__expression,
+    ACTIONS(248), 2,
+      anon_sym_EQ,
+      anon_sym_SEMI,
+    ACTIONS(251), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    ACTIONS(257), 2,
+      anon_sym_true,
+      anon_sym_false,
+    STATE(35), 2,
+      sym_type,
+      aux_sym_unsupported_statement_repeat1,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+    ACTIONS(242), 12,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [1523] = 13,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    ACTIONS(224), 1,
+      anon_sym_LPAREN,
+    ACTIONS(260), 1,
+      anon_sym_RPAREN,
+    STATE(25), 1,
+      sym__expression,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    ACTIONS(232), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    ACTIONS(262), 2,
+      anon_sym_EQ,
+      anon_sym_SEMI,
+    STATE(34), 2,
+      sym_type,
+      aux_sym_unsupported_statement_repeat1,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+    ACTIONS(228), 12,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [1584] = 15,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(31), 1,
+      anon_sym_primitive,
+    ACTIONS(33), 1,
+      sym_perlight_modifier,
+    ACTIONS(39), 1,
+      anon_sym_if,
+    ACTIONS(41), 1,
+      anon_sym_while,
+    ACTIONS(43), 1,
+      anon_sym_for,
+    ACTIONS(45), 1,
+      anon_sym_return,
+    ACTIONS(218), 1,
+      sym_identifier,
+    ACTIONS(220), 1,
+      anon_sym_LBRACE,
+    STATE(74), 1,
+      aux_sym_parameter_repeat1,
+    STATE(155), 1,
+      sym_type,
+    STATE(85), 2,
+      sym__modifier,
+      sym_frequency_modifier,
+    ACTIONS(29), 3,
+      anon_sym_constant,
+      anon_sym_vertex,
+      anon_sym_fragment,
+    STATE(51), 6,
+      sym_block,
+      sym_unsupported_statement,
+      sym__unsupported_body,
+      sym_declaration,
+      sym_assignment_statement,
+      sym_return_statement,
+    ACTIONS(21), 12,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [1649] = 15,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(31), 1,
+      anon_sym_primitive,
+    ACTIONS(33), 1,
+      sym_perlight_modifier,
+    ACTIONS(39), 1,
+      anon_sym_if,
+    ACTIONS(41), 1,
+      anon_sym_while,
+    ACTIONS(43), 1,
+      anon_sym_for,
+    ACTIONS(45), 1,
+      anon_sym_return,
+    ACTIONS(218), 1,
+      sym_identifier,
+    ACTIONS(220), 1,
+      anon_sym_LBRACE,
+    STATE(74), 1,
+      aux_sym_parameter_repeat1,
+    STATE(155), 1,
+      sym_type,
+    STATE(85), 2,
+      sym__modifier,
+      sym_frequency_modifier,
+    ACTIONS(29), 3,
+      anon_sym_constant,
+      anon_sym_vertex,
+      anon_sym_fragment,
+    STATE(42), 6,
+      sym_block,
+      sym_unsupported_statement,
+      sym__unsupported_body,
+      sym_declaration,
+      sym_assignment_statement,
+      sym_return_statement,
+    ACTIONS(21), 12,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [1714] = 15,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(31), 1,
+      anon_sym_primitive,
+    ACTIONS(33), 1,
+      sym_perlight_modifier,
+    ACTIONS(39), 1,
+      anon_sym_if,
+    ACTIONS(41), 1,
+      anon_sym_while,
+    ACTIONS(43), 1,
+      anon_sym_for,
+    ACTIONS(45), 1,
+      anon_sym_return,
+    ACTIONS(218), 1,
+      sym_identifier,
+    ACTIONS(220), 1,
+      anon_sym_LBRACE,
+    STATE(74), 1,
+      aux_sym_parameter_repeat1,
+    STATE(155), 1,
+      sym_type,
+    STATE(85), 2,
+      sym__modifier,
+      sym_frequency_modifier,
+    ACTIONS(29), 3,
+      anon_sym_constant,
+      anon_sym_vertex,
+      anon_sym_fragment,
+    STATE(41), 6,
+      sym_block,
+      sym_unsupported_statement,
+      sym__unsupported_body,
+      sym_declaration,
+      sym_assignment_statement,
+      sym_return_statement,
+    ACTIONS(21), 12,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [1779] = 4,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(268), 1,
+      anon_sym_else,
+    ACTIONS(266), 6,
+      anon_sym_LPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_DASH,
+      anon_sym_BANG,
+      sym_number_literal,
+    ACTIONS(264), 24,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_if,
+      anon_sym_while,
+      anon_sym_for,
+      anon_sym_return,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [1820] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(272), 6,
+      anon_sym_LPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_DASH,
+      anon_sym_BANG,
+      sym_number_literal,
+    ACTIONS(270), 25,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_if,
+      anon_sym_else,
+      anon_sym_while,
+      anon_sym_for,
+      anon_sym_return,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [1859] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(272), 6,
+      anon_sym_LPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_DASH,
+      anon_sym_BANG,
+      sym_number_literal,
+    ACTIONS(270), 25,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_if,
+      anon_sym_else,
+      anon_sym_while,
+      anon_sym_for,
+      anon_sym_return,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [1898] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(276), 6,
+      anon_sym_LPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_DASH,
+      anon_sym_BANG,
+      sym_number_literal,
+    ACTIONS(274), 25,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_if,
+      anon_sym_else,
+      anon_sym_while,
+      anon_sym_for,
+      anon_sym_return,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [1937] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(280), 6,
+      anon_sym_LPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_DASH,
+      anon_sym_BANG,
+      sym_number_literal,
+    ACTIONS(278), 25,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_if,
+      anon_sym_else,
+      anon_sym_while,
+      anon_sym_for,
+      anon_sym_return,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [1976] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(284), 6,
+      anon_sym_LPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_DASH,
+      anon_sym_BANG,
+      sym_number_literal,
+    ACTIONS(282), 25,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_if,
+      anon_sym_else,
+      anon_sym_while,
+      anon_sym_for,
+      anon_sym_return,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [2015] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(288), 6,
+      anon_sym_LPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_DASH,
+      anon_sym_BANG,
+      sym_number_literal,
+    ACTIONS(286), 25,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_if,
+      anon_sym_else,
+      anon_sym_while,
+      anon_sym_for,
+      anon_sym_return,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [2054] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(292), 6,
+      anon_sym_LPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_DASH,
+      anon_sym_BANG,
+      sym_number_literal,
+    ACTIONS(290), 25,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_if,
+      anon_sym_else,
+      anon_sym_while,
+      anon_sym_for,
+      anon_sym_return,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [2093] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(296), 6,
+      anon_sym_LPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_DASH,
+      anon_sym_BANG,
+      sym_number_literal,
+    ACTIONS(294), 25,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_if,
+      anon_sym_else,
+      anon_sym_while,
+      anon_sym_for,
+      anon_sym_return,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [2132] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(300), 6,
+      anon_sym_LPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_DASH,
+      anon_sym_BANG,
+      sym_number_literal,
+    ACTIONS(298), 25,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_if,
+      anon_sym_else,
+      anon_sym_while,
+      anon_sym_for,
+      anon_sym_return,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [2171] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(266), 6,
+      anon_sym_LPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_DASH,
+      anon_sym_BANG,
+      sym_number_literal,
+    ACTIONS(264), 25,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_if,
+      anon_sym_else,
+      anon_sym_while,
+      anon_sym_for,
+      anon_sym_return,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [2210] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(304), 6,
+      anon_sym_LPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_DASH,
+      anon_sym_BANG,
+      sym_number_literal,
+    ACTIONS(302), 25,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_if,
+      anon_sym_else,
+      anon_sym_while,
+      anon_sym_for,
+      anon_sym_return,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [2249] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(308), 6,
+      anon_sym_LPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_DASH,
+      anon_sym_BANG,
+      sym_number_literal,
+    ACTIONS(306), 25,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_if,
+      anon_sym_else,
+      anon_sym_while,
+      anon_sym_for,
+      anon_sym_return,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [2288] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(312), 6,
+      anon_sym_LPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_DASH,
+      anon_sym_BANG,
+      sym_number_literal,
+    ACTIONS(310), 25,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_if,
+      anon_sym_else,
+      anon_sym_while,
+      anon_sym_for,
+      anon_sym_return,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [2327] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(316), 6,
+      anon_sym_LPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_DASH,
+      anon_sym_BANG,
+      sym_number_literal,
+    ACTIONS(314), 24,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_if,
+      anon_sym_while,
+      anon_sym_for,
+      anon_sym_return,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [2365] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(320), 6,
+      anon_sym_LPAREN,
+      anon_sym_LBRACE,
+      anon_sym_RBRACE,
+      anon_sym_DASH,
+      anon_sym_BANG,
+      sym_number_literal,
+    ACTIONS(318), 24,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      anon_sym_if,
+      anon_sym_while,
+      anon_sym_for,
+      anon_sym_return,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [2403] = 4,
+    ACTIONS(322), 1,
+      ts_builtin_sym_end,
+    ACTIONS(326), 1,
+      sym_directive_argument,
+    ACTIONS(328), 1,
+      sym_comment,
+    ACTIONS(324), 22,
+      aux_sym_include_directive_token1,
+      sym_directive_name,
+      anon_sym_surface,
+      anon_sym_light,
+      anon_sym_deformation,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [2437] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(294), 4,
+      aux_sym_include_directive_token1,
+      sym_directive_name,
+      anon_sym_float,
+      anon_sym_clampf,
+    ACTIONS(296), 19,
+      ts_builtin_sym_end,
+      anon_sym_surface,
+      anon_sym_light,
+      anon_sym_deformation,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [2468] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(282), 4,
+      aux_sym_include_directive_token1,
+      sym_directive_name,
+      anon_sym_float,
+      anon_sym_clampf,
+    ACTIONS(284), 19,
+      ts_builtin_sym_end,
+      anon_sym_surface,
+      anon_sym_light,
+      anon_sym_deformation,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [2499] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(286), 4,
+      aux_sym_include_directive_token1,
+      sym_directive_name,
+      anon_sym_float,
+      anon_sym_clampf,
+    ACTIONS(288), 19,
+      ts_builtin_sym_end,
+      anon_sym_surface,
+      anon_sym_light,
+      anon_sym_deformation,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [2530] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(274), 4,
+      aux_sym_include_directive_token1,
+      sym_directive_name,
+      anon_sym_float,
+      anon_sym_clampf,
+    ACTIONS(276), 19,
+      ts_builtin_sym_end,
+      anon_sym_surface,
+      anon_sym_light,
+      anon_sym_deformation,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [2561] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(332), 4,
+      aux_sym_include_directive_token1,
+      sym_directive_name,
+      anon_sym_float,
+      anon_sym_clampf,
+    ACTIONS(330), 19,
+      ts_builtin_sym_end,
+      anon_sym_surface,
+      anon_sym_light,
+      anon_sym_deformation,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [2592] = 11,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(17), 1,
+      anon_sym_primitive,
+    ACTIONS(19), 1,
+      sym_perlight_modifier,
+    ACTIONS(334), 1,
+      anon_sym_RPAREN,
+    STATE(72), 1,
+      aux_sym_parameter_repeat1,
+    STATE(138), 1,
+      sym_parameter,
+    STATE(169), 1,
       sym_type,
     ACTIONS(21), 2,
       anon_sym_float,
       anon_sym_clampf,
-    STATE(60), 2,
+    STATE(85), 2,
       sym__modifier,
       sym_frequency_modifier,
     ACTIONS(15), 3,
@@ -5047,26 +6759,254 @@ static const uint16_t ts_small_parse_table[] = {
       anon_sym_texref,
       anon_sym_clampf3,
       anon_sym_clampf4,
-  [1083] = 8,
+  [2639] = 3,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(196), 1,
-      anon_sym_primitive,
-    ACTIONS(199), 1,
-      sym_perlight_modifier,
-    STATE(34), 1,
-      aux_sym_parameter_repeat1,
-    ACTIONS(202), 2,
+    ACTIONS(338), 8,
+      anon_sym_LPAREN,
+      anon_sym_RPAREN,
+      anon_sym_LBRACE,
+      anon_sym_EQ,
+      anon_sym_SEMI,
+      anon_sym_DASH,
+      anon_sym_BANG,
+      sym_number_literal,
+    ACTIONS(336), 15,
+      anon_sym_float,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+      sym_identifier,
+      anon_sym_true,
+      anon_sym_false,
+  [2670] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(298), 4,
+      aux_sym_include_directive_token1,
+      sym_directive_name,
       anon_sym_float,
       anon_sym_clampf,
-    STATE(60), 2,
+    ACTIONS(300), 19,
+      ts_builtin_sym_end,
+      anon_sym_surface,
+      anon_sym_light,
+      anon_sym_deformation,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [2701] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(342), 4,
+      aux_sym_include_directive_token1,
+      sym_directive_name,
+      anon_sym_float,
+      anon_sym_clampf,
+    ACTIONS(340), 19,
+      ts_builtin_sym_end,
+      anon_sym_surface,
+      anon_sym_light,
+      anon_sym_deformation,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [2732] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(346), 4,
+      aux_sym_include_directive_token1,
+      sym_directive_name,
+      anon_sym_float,
+      anon_sym_clampf,
+    ACTIONS(344), 19,
+      ts_builtin_sym_end,
+      anon_sym_surface,
+      anon_sym_light,
+      anon_sym_deformation,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [2763] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(350), 4,
+      aux_sym_include_directive_token1,
+      sym_directive_name,
+      anon_sym_float,
+      anon_sym_clampf,
+    ACTIONS(348), 19,
+      ts_builtin_sym_end,
+      anon_sym_surface,
+      anon_sym_light,
+      anon_sym_deformation,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [2794] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(354), 4,
+      aux_sym_include_directive_token1,
+      sym_directive_name,
+      anon_sym_float,
+      anon_sym_clampf,
+    ACTIONS(352), 19,
+      ts_builtin_sym_end,
+      anon_sym_surface,
+      anon_sym_light,
+      anon_sym_deformation,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [2825] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(278), 4,
+      aux_sym_include_directive_token1,
+      sym_directive_name,
+      anon_sym_float,
+      anon_sym_clampf,
+    ACTIONS(280), 19,
+      ts_builtin_sym_end,
+      anon_sym_surface,
+      anon_sym_light,
+      anon_sym_deformation,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [2856] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(358), 4,
+      aux_sym_include_directive_token1,
+      sym_directive_name,
+      anon_sym_float,
+      anon_sym_clampf,
+    ACTIONS(356), 19,
+      ts_builtin_sym_end,
+      anon_sym_surface,
+      anon_sym_light,
+      anon_sym_deformation,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [2887] = 10,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(17), 1,
+      anon_sym_primitive,
+    ACTIONS(19), 1,
+      sym_perlight_modifier,
+    STATE(72), 1,
+      aux_sym_parameter_repeat1,
+    STATE(144), 1,
+      sym_parameter,
+    STATE(169), 1,
+      sym_type,
+    ACTIONS(21), 2,
+      anon_sym_float,
+      anon_sym_clampf,
+    STATE(85), 2,
       sym__modifier,
       sym_frequency_modifier,
-    ACTIONS(193), 3,
+    ACTIONS(15), 3,
       anon_sym_constant,
       anon_sym_vertex,
       anon_sym_fragment,
-    ACTIONS(204), 10,
+    ACTIONS(23), 10,
       anon_sym_float1,
       anon_sym_float2,
       anon_sym_float3,
@@ -5077,561 +7017,28 @@ static const uint16_t ts_small_parse_table[] = {
       anon_sym_texref,
       anon_sym_clampf3,
       anon_sym_clampf4,
-  [1121] = 5,
+  [2931] = 9,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(206), 1,
-      anon_sym_LPAREN,
-    STATE(37), 1,
-      sym_argument_list,
-    ACTIONS(210), 3,
-      anon_sym_LT,
-      anon_sym_GT,
-      anon_sym_SLASH,
-    ACTIONS(208), 15,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_LBRACK,
-      anon_sym_RBRACK,
-      anon_sym_DASH,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-      anon_sym_PLUS,
-      anon_sym_STAR,
-  [1153] = 9,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(224), 1,
-      anon_sym_STAR,
-    ACTIONS(226), 1,
-      anon_sym_SLASH,
-    ACTIONS(216), 2,
-      anon_sym_DASH,
-      anon_sym_PLUS,
-    ACTIONS(218), 2,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-    ACTIONS(220), 2,
-      anon_sym_LT,
-      anon_sym_GT,
-    ACTIONS(222), 2,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-    ACTIONS(212), 7,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_RBRACK,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-  [1191] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(230), 3,
-      anon_sym_LT,
-      anon_sym_GT,
-      anon_sym_SLASH,
-    ACTIONS(228), 15,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_LBRACK,
-      anon_sym_RBRACK,
-      anon_sym_DASH,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-      anon_sym_PLUS,
-      anon_sym_STAR,
-  [1217] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(234), 3,
-      anon_sym_LT,
-      anon_sym_GT,
-      anon_sym_SLASH,
-    ACTIONS(232), 15,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_LBRACK,
-      anon_sym_RBRACK,
-      anon_sym_DASH,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-      anon_sym_PLUS,
-      anon_sym_STAR,
-  [1243] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(238), 3,
-      anon_sym_LT,
-      anon_sym_GT,
-      anon_sym_SLASH,
-    ACTIONS(236), 15,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_LBRACK,
-      anon_sym_RBRACK,
-      anon_sym_DASH,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-      anon_sym_PLUS,
-      anon_sym_STAR,
-  [1269] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(242), 3,
-      anon_sym_LT,
-      anon_sym_GT,
-      anon_sym_SLASH,
-    ACTIONS(240), 15,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_LBRACK,
-      anon_sym_RBRACK,
-      anon_sym_DASH,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-      anon_sym_PLUS,
-      anon_sym_STAR,
-  [1295] = 6,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(224), 1,
-      anon_sym_STAR,
-    ACTIONS(226), 1,
-      anon_sym_SLASH,
-    ACTIONS(244), 2,
-      anon_sym_LT,
-      anon_sym_GT,
-    ACTIONS(212), 13,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_RBRACK,
-      anon_sym_DASH,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-      anon_sym_PLUS,
-  [1327] = 10,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(224), 1,
-      anon_sym_STAR,
-    ACTIONS(226), 1,
-      anon_sym_SLASH,
-    ACTIONS(246), 1,
-      anon_sym_AMP_AMP,
-    ACTIONS(216), 2,
-      anon_sym_DASH,
-      anon_sym_PLUS,
-    ACTIONS(218), 2,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-    ACTIONS(220), 2,
-      anon_sym_LT,
-      anon_sym_GT,
-    ACTIONS(222), 2,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-    ACTIONS(212), 6,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_RBRACK,
-      anon_sym_PIPE_PIPE,
-  [1367] = 8,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(224), 1,
-      anon_sym_STAR,
-    ACTIONS(226), 1,
-      anon_sym_SLASH,
-    ACTIONS(216), 2,
-      anon_sym_DASH,
-      anon_sym_PLUS,
-    ACTIONS(220), 2,
-      anon_sym_LT,
-      anon_sym_GT,
-    ACTIONS(222), 2,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-    ACTIONS(212), 9,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_RBRACK,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-  [1403] = 7,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(224), 1,
-      anon_sym_STAR,
-    ACTIONS(226), 1,
-      anon_sym_SLASH,
-    ACTIONS(216), 2,
-      anon_sym_DASH,
-      anon_sym_PLUS,
-    ACTIONS(244), 2,
-      anon_sym_LT,
-      anon_sym_GT,
-    ACTIONS(212), 11,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_RBRACK,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-  [1437] = 4,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(244), 3,
-      anon_sym_LT,
-      anon_sym_GT,
-      anon_sym_SLASH,
-    ACTIONS(212), 14,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_RBRACK,
-      anon_sym_DASH,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-      anon_sym_PLUS,
-      anon_sym_STAR,
-  [1465] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(210), 3,
-      anon_sym_LT,
-      anon_sym_GT,
-      anon_sym_SLASH,
-    ACTIONS(208), 15,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_LBRACK,
-      anon_sym_RBRACK,
-      anon_sym_DASH,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-      anon_sym_PLUS,
-      anon_sym_STAR,
-  [1491] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(250), 3,
-      anon_sym_LT,
-      anon_sym_GT,
-      anon_sym_SLASH,
-    ACTIONS(248), 15,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_LBRACK,
-      anon_sym_RBRACK,
-      anon_sym_DASH,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-      anon_sym_PLUS,
-      anon_sym_STAR,
-  [1517] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(254), 3,
-      anon_sym_LT,
-      anon_sym_GT,
-      anon_sym_SLASH,
-    ACTIONS(252), 15,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_LBRACK,
-      anon_sym_RBRACK,
-      anon_sym_DASH,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-      anon_sym_PLUS,
-      anon_sym_STAR,
-  [1543] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(258), 3,
-      anon_sym_LT,
-      anon_sym_GT,
-      anon_sym_SLASH,
-    ACTIONS(256), 15,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_LBRACK,
-      anon_sym_RBRACK,
-      anon_sym_DASH,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-      anon_sym_PLUS,
-      anon_sym_STAR,
-  [1569] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(262), 3,
-      anon_sym_LT,
-      anon_sym_GT,
-      anon_sym_SLASH,
-    ACTIONS(260), 15,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_LBRACK,
-      anon_sym_RBRACK,
-      anon_sym_DASH,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-      anon_sym_PLUS,
-      anon_sym_STAR,
-  [1595] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(266), 3,
-      anon_sym_LT,
-      anon_sym_GT,
-      anon_sym_SLASH,
-    ACTIONS(264), 15,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_LBRACK,
-      anon_sym_RBRACK,
-      anon_sym_DASH,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-      anon_sym_PLUS,
-      anon_sym_STAR,
-  [1621] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(270), 3,
-      anon_sym_LT,
-      anon_sym_GT,
-      anon_sym_SLASH,
-    ACTIONS(268), 15,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_LBRACK,
-      anon_sym_RBRACK,
-      anon_sym_DASH,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-      anon_sym_PLUS,
-      anon_sym_STAR,
-  [1647] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(274), 3,
-      anon_sym_LT,
-      anon_sym_GT,
-      anon_sym_SLASH,
-    ACTIONS(272), 15,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_LBRACK,
-      anon_sym_RBRACK,
-      anon_sym_DASH,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-      anon_sym_PLUS,
-      anon_sym_STAR,
-  [1673] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(278), 3,
-      anon_sym_LT,
-      anon_sym_GT,
-      anon_sym_SLASH,
-    ACTIONS(276), 15,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_LBRACK,
-      anon_sym_RBRACK,
-      anon_sym_DASH,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-      anon_sym_PLUS,
-      anon_sym_STAR,
-  [1699] = 4,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(282), 3,
-      anon_sym_LT,
-      anon_sym_GT,
-      anon_sym_SLASH,
-    ACTIONS(280), 14,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-      anon_sym_RBRACE,
-      anon_sym_SEMI,
-      anon_sym_RBRACK,
-      anon_sym_DASH,
-      anon_sym_PIPE_PIPE,
-      anon_sym_AMP_AMP,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-      anon_sym_PLUS,
-      anon_sym_STAR,
-  [1727] = 10,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(27), 1,
-      anon_sym_LPAREN,
-    ACTIONS(35), 1,
-      anon_sym_LBRACE,
-    ACTIONS(43), 1,
-      sym_number_literal,
-    ACTIONS(284), 1,
-      sym_identifier,
-    ACTIONS(286), 1,
-      anon_sym_RBRACE,
-    STATE(83), 1,
-      sym__expression,
-    ACTIONS(41), 2,
-      anon_sym_DASH,
-      anon_sym_BANG,
-    ACTIONS(45), 2,
-      anon_sym_true,
-      anon_sym_false,
-    STATE(46), 7,
-      sym_call_expression,
-      sym_index_expression,
-      sym_parenthesized_expression,
-      sym_constructor_expression,
-      sym_unary_expression,
-      sym_binary_expression,
-      sym_boolean_literal,
-  [1766] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(290), 2,
+    ACTIONS(17), 1,
+      anon_sym_primitive,
+    ACTIONS(19), 1,
+      sym_perlight_modifier,
+    STATE(75), 1,
+      aux_sym_parameter_repeat1,
+    STATE(164), 1,
+      sym_type,
+    ACTIONS(21), 2,
       anon_sym_float,
       anon_sym_clampf,
-    ACTIONS(288), 15,
+    STATE(85), 2,
+      sym__modifier,
+      sym_frequency_modifier,
+    ACTIONS(15), 3,
       anon_sym_constant,
-      anon_sym_primitive,
       anon_sym_vertex,
       anon_sym_fragment,
-      sym_perlight_modifier,
+    ACTIONS(23), 10,
       anon_sym_float1,
       anon_sym_float2,
       anon_sym_float3,
@@ -5642,122 +7049,254 @@ static const uint16_t ts_small_parse_table[] = {
       anon_sym_texref,
       anon_sym_clampf3,
       anon_sym_clampf4,
-  [1791] = 10,
+  [2972] = 9,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(27), 1,
-      anon_sym_LPAREN,
-    ACTIONS(35), 1,
-      anon_sym_LBRACE,
-    ACTIONS(43), 1,
-      sym_number_literal,
-    ACTIONS(284), 1,
-      sym_identifier,
-    ACTIONS(292), 1,
+    ACTIONS(17), 1,
+      anon_sym_primitive,
+    ACTIONS(19), 1,
+      sym_perlight_modifier,
+    STATE(75), 1,
+      aux_sym_parameter_repeat1,
+    STATE(162), 1,
+      sym_type,
+    ACTIONS(21), 2,
+      anon_sym_float,
+      anon_sym_clampf,
+    STATE(85), 2,
+      sym__modifier,
+      sym_frequency_modifier,
+    ACTIONS(15), 3,
+      anon_sym_constant,
+      anon_sym_vertex,
+      anon_sym_fragment,
+    ACTIONS(23), 10,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [3013] = 9,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(17), 1,
+      anon_sym_primitive,
+    ACTIONS(19), 1,
+      sym_perlight_modifier,
+    STATE(75), 1,
+      aux_sym_parameter_repeat1,
+    STATE(160), 1,
+      sym_type,
+    ACTIONS(21), 2,
+      anon_sym_float,
+      anon_sym_clampf,
+    STATE(85), 2,
+      sym__modifier,
+      sym_frequency_modifier,
+    ACTIONS(15), 3,
+      anon_sym_constant,
+      anon_sym_vertex,
+      anon_sym_fragment,
+    ACTIONS(23), 10,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [3054] = 8,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(363), 1,
+      anon_sym_primitive,
+    ACTIONS(366), 1,
+      sym_perlight_modifier,
+    STATE(75), 1,
+      aux_sym_parameter_repeat1,
+    ACTIONS(369), 2,
+      anon_sym_float,
+      anon_sym_clampf,
+    STATE(85), 2,
+      sym__modifier,
+      sym_frequency_modifier,
+    ACTIONS(360), 3,
+      anon_sym_constant,
+      anon_sym_vertex,
+      anon_sym_fragment,
+    ACTIONS(371), 10,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [3092] = 6,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(373), 1,
+      anon_sym_STAR,
+    ACTIONS(375), 1,
+      anon_sym_SLASH,
+    ACTIONS(139), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(141), 13,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
       anon_sym_RBRACE,
-    STATE(73), 1,
-      sym__expression,
-    ACTIONS(41), 2,
-      anon_sym_DASH,
-      anon_sym_BANG,
-    ACTIONS(45), 2,
-      anon_sym_true,
-      anon_sym_false,
-    STATE(46), 7,
-      sym_call_expression,
-      sym_index_expression,
-      sym_parenthesized_expression,
-      sym_constructor_expression,
-      sym_unary_expression,
-      sym_binary_expression,
-      sym_boolean_literal,
-  [1830] = 10,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(27), 1,
-      anon_sym_LPAREN,
-    ACTIONS(35), 1,
-      anon_sym_LBRACE,
-    ACTIONS(43), 1,
-      sym_number_literal,
-    ACTIONS(284), 1,
-      sym_identifier,
-    ACTIONS(294), 1,
       anon_sym_SEMI,
-    STATE(85), 1,
-      sym__expression,
-    ACTIONS(41), 2,
+      anon_sym_RBRACK,
       anon_sym_DASH,
-      anon_sym_BANG,
-    ACTIONS(45), 2,
-      anon_sym_true,
-      anon_sym_false,
-    STATE(46), 7,
-      sym_call_expression,
-      sym_index_expression,
-      sym_parenthesized_expression,
-      sym_constructor_expression,
-      sym_unary_expression,
-      sym_binary_expression,
-      sym_boolean_literal,
-  [1869] = 3,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+      anon_sym_PLUS,
+  [3124] = 10,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(298), 2,
-      anon_sym_float,
-      anon_sym_clampf,
-    ACTIONS(296), 15,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [1894] = 3,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(373), 1,
+      anon_sym_STAR,
+    ACTIONS(375), 1,
+      anon_sym_SLASH,
+    ACTIONS(379), 1,
+      anon_sym_AMP_AMP,
+    ACTIONS(377), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(381), 2,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+    ACTIONS(383), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(385), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+    ACTIONS(141), 6,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_RBRACK,
+      anon_sym_PIPE_PIPE,
+  [3164] = 9,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(302), 2,
-      anon_sym_float,
-      anon_sym_clampf,
-    ACTIONS(300), 15,
-      anon_sym_constant,
-      anon_sym_primitive,
-      anon_sym_vertex,
-      anon_sym_fragment,
-      sym_perlight_modifier,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [1919] = 6,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(373), 1,
+      anon_sym_STAR,
+    ACTIONS(375), 1,
+      anon_sym_SLASH,
+    ACTIONS(377), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(381), 2,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+    ACTIONS(383), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(385), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+    ACTIONS(141), 7,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_RBRACK,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+  [3202] = 8,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(206), 1,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(373), 1,
+      anon_sym_STAR,
+    ACTIONS(375), 1,
+      anon_sym_SLASH,
+    ACTIONS(377), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(383), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(385), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+    ACTIONS(141), 9,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_RBRACK,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+  [3238] = 7,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(373), 1,
+      anon_sym_STAR,
+    ACTIONS(375), 1,
+      anon_sym_SLASH,
+    ACTIONS(139), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(377), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(141), 11,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+      anon_sym_RBRACE,
+      anon_sym_SEMI,
+      anon_sym_RBRACK,
+      anon_sym_PIPE_PIPE,
+      anon_sym_AMP_AMP,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+  [3272] = 6,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(109), 1,
       anon_sym_LPAREN,
-    ACTIONS(304), 1,
+    ACTIONS(387), 1,
       anon_sym_EQ,
-    STATE(37), 1,
+    STATE(12), 1,
       sym_argument_list,
-    ACTIONS(210), 3,
+    ACTIONS(107), 3,
       anon_sym_LT,
       anon_sym_GT,
       anon_sym_SLASH,
-    ACTIONS(208), 11,
+    ACTIONS(111), 11,
       anon_sym_SEMI,
       anon_sym_LBRACK,
       anon_sym_DASH,
@@ -5769,169 +7308,57 @@ static const uint16_t ts_small_parse_table[] = {
       anon_sym_GT_EQ,
       anon_sym_PLUS,
       anon_sym_STAR,
-  [1950] = 10,
+  [3303] = 10,
     ACTIONS(3), 1,
       sym_comment,
     ACTIONS(27), 1,
       anon_sym_LPAREN,
     ACTIONS(35), 1,
       anon_sym_LBRACE,
-    ACTIONS(43), 1,
+    ACTIONS(49), 1,
       sym_number_literal,
-    ACTIONS(284), 1,
+    ACTIONS(222), 1,
       sym_identifier,
-    ACTIONS(306), 1,
+    ACTIONS(389), 1,
+      anon_sym_SEMI,
+    STATE(119), 1,
+      sym__expression,
+    ACTIONS(47), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [3342] = 10,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(27), 1,
+      anon_sym_LPAREN,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    ACTIONS(391), 1,
       anon_sym_RBRACE,
-    STATE(83), 1,
-      sym__expression,
-    ACTIONS(41), 2,
-      anon_sym_DASH,
-      anon_sym_BANG,
-    ACTIONS(45), 2,
-      anon_sym_true,
-      anon_sym_false,
-    STATE(46), 7,
-      sym_call_expression,
-      sym_index_expression,
-      sym_parenthesized_expression,
-      sym_constructor_expression,
-      sym_unary_expression,
-      sym_binary_expression,
-      sym_boolean_literal,
-  [1989] = 10,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(27), 1,
-      anon_sym_LPAREN,
-    ACTIONS(35), 1,
-      anon_sym_LBRACE,
-    ACTIONS(43), 1,
-      sym_number_literal,
-    ACTIONS(284), 1,
-      sym_identifier,
-    ACTIONS(308), 1,
-      anon_sym_RPAREN,
-    STATE(67), 1,
-      sym__expression,
-    ACTIONS(41), 2,
-      anon_sym_DASH,
-      anon_sym_BANG,
-    ACTIONS(45), 2,
-      anon_sym_true,
-      anon_sym_false,
-    STATE(46), 7,
-      sym_call_expression,
-      sym_index_expression,
-      sym_parenthesized_expression,
-      sym_constructor_expression,
-      sym_unary_expression,
-      sym_binary_expression,
-      sym_boolean_literal,
-  [2028] = 9,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(27), 1,
-      anon_sym_LPAREN,
-    ACTIONS(35), 1,
-      anon_sym_LBRACE,
-    ACTIONS(43), 1,
-      sym_number_literal,
-    ACTIONS(284), 1,
-      sym_identifier,
-    STATE(86), 1,
-      sym__expression,
-    ACTIONS(41), 2,
-      anon_sym_DASH,
-      anon_sym_BANG,
-    ACTIONS(45), 2,
-      anon_sym_true,
-      anon_sym_false,
-    STATE(46), 7,
-      sym_call_expression,
-      sym_index_expression,
-      sym_parenthesized_expression,
-      sym_constructor_expression,
-      sym_unary_expression,
-      sym_binary_expression,
-      sym_boolean_literal,
-  [2064] = 9,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(27), 1,
-      anon_sym_LPAREN,
-    ACTIONS(35), 1,
-      anon_sym_LBRACE,
-    ACTIONS(43), 1,
-      sym_number_literal,
-    ACTIONS(284), 1,
-      sym_identifier,
-    STATE(41), 1,
-      sym__expression,
-    ACTIONS(41), 2,
-      anon_sym_DASH,
-      anon_sym_BANG,
-    ACTIONS(45), 2,
-      anon_sym_true,
-      anon_sym_false,
-    STATE(46), 7,
-      sym_call_expression,
-      sym_index_expression,
-      sym_parenthesized_expression,
-      sym_constructor_expression,
-      sym_unary_expression,
-      sym_binary_expression,
-      sym_boolean_literal,
-  [2100] = 13,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(224), 1,
-      anon_sym_STAR,
-    ACTIONS(226), 1,
-      anon_sym_SLASH,
-    ACTIONS(246), 1,
-      anon_sym_AMP_AMP,
-    ACTIONS(310), 1,
-      anon_sym_COMMA,
-    ACTIONS(312), 1,
-      anon_sym_RPAREN,
-    ACTIONS(314), 1,
-      anon_sym_PIPE_PIPE,
     STATE(98), 1,
-      aux_sym_argument_list_repeat1,
-    ACTIONS(216), 2,
-      anon_sym_DASH,
-      anon_sym_PLUS,
-    ACTIONS(218), 2,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-    ACTIONS(220), 2,
-      anon_sym_LT,
-      anon_sym_GT,
-    ACTIONS(222), 2,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-  [2144] = 9,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(27), 1,
-      anon_sym_LPAREN,
-    ACTIONS(35), 1,
-      anon_sym_LBRACE,
-    ACTIONS(43), 1,
-      sym_number_literal,
-    ACTIONS(284), 1,
-      sym_identifier,
-    STATE(89), 1,
       sym__expression,
-    ACTIONS(41), 2,
+    ACTIONS(47), 2,
       anon_sym_DASH,
       anon_sym_BANG,
-    ACTIONS(45), 2,
+    ACTIONS(51), 2,
       anon_sym_true,
       anon_sym_false,
-    STATE(46), 7,
+    STATE(9), 7,
       sym_call_expression,
       sym_index_expression,
       sym_parenthesized_expression,
@@ -5939,165 +7366,28 @@ static const uint16_t ts_small_parse_table[] = {
       sym_unary_expression,
       sym_binary_expression,
       sym_boolean_literal,
-  [2180] = 9,
+  [3381] = 10,
     ACTIONS(3), 1,
       sym_comment,
     ACTIONS(27), 1,
       anon_sym_LPAREN,
     ACTIONS(35), 1,
       anon_sym_LBRACE,
-    ACTIONS(43), 1,
+    ACTIONS(49), 1,
       sym_number_literal,
-    ACTIONS(284), 1,
+    ACTIONS(222), 1,
       sym_identifier,
-    STATE(42), 1,
-      sym__expression,
-    ACTIONS(41), 2,
-      anon_sym_DASH,
-      anon_sym_BANG,
-    ACTIONS(45), 2,
-      anon_sym_true,
-      anon_sym_false,
-    STATE(46), 7,
-      sym_call_expression,
-      sym_index_expression,
-      sym_parenthesized_expression,
-      sym_constructor_expression,
-      sym_unary_expression,
-      sym_binary_expression,
-      sym_boolean_literal,
-  [2216] = 9,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(27), 1,
-      anon_sym_LPAREN,
-    ACTIONS(35), 1,
-      anon_sym_LBRACE,
-    ACTIONS(43), 1,
-      sym_number_literal,
-    ACTIONS(284), 1,
-      sym_identifier,
-    STATE(36), 1,
-      sym__expression,
-    ACTIONS(41), 2,
-      anon_sym_DASH,
-      anon_sym_BANG,
-    ACTIONS(45), 2,
-      anon_sym_true,
-      anon_sym_false,
-    STATE(46), 7,
-      sym_call_expression,
-      sym_index_expression,
-      sym_parenthesized_expression,
-      sym_constructor_expression,
-      sym_unary_expression,
-      sym_binary_expression,
-      sym_boolean_literal,
-  [2252] = 9,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(27), 1,
-      anon_sym_LPAREN,
-    ACTIONS(35), 1,
-      anon_sym_LBRACE,
-    ACTIONS(43), 1,
-      sym_number_literal,
-    ACTIONS(284), 1,
-      sym_identifier,
-    STATE(55), 1,
-      sym__expression,
-    ACTIONS(41), 2,
-      anon_sym_DASH,
-      anon_sym_BANG,
-    ACTIONS(45), 2,
-      anon_sym_true,
-      anon_sym_false,
-    STATE(46), 7,
-      sym_call_expression,
-      sym_index_expression,
-      sym_parenthesized_expression,
-      sym_constructor_expression,
-      sym_unary_expression,
-      sym_binary_expression,
-      sym_boolean_literal,
-  [2288] = 9,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(27), 1,
-      anon_sym_LPAREN,
-    ACTIONS(35), 1,
-      anon_sym_LBRACE,
-    ACTIONS(43), 1,
-      sym_number_literal,
-    ACTIONS(284), 1,
-      sym_identifier,
-    STATE(84), 1,
-      sym__expression,
-    ACTIONS(41), 2,
-      anon_sym_DASH,
-      anon_sym_BANG,
-    ACTIONS(45), 2,
-      anon_sym_true,
-      anon_sym_false,
-    STATE(46), 7,
-      sym_call_expression,
-      sym_index_expression,
-      sym_parenthesized_expression,
-      sym_constructor_expression,
-      sym_unary_expression,
-      sym_binary_expression,
-      sym_boolean_literal,
-  [2324] = 13,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(224), 1,
-      anon_sym_STAR,
-    ACTIONS(226), 1,
-      anon_sym_SLASH,
-    ACTIONS(246), 1,
-      anon_sym_AMP_AMP,
-    ACTIONS(314), 1,
-      anon_sym_PIPE_PIPE,
-    ACTIONS(316), 1,
-      anon_sym_COMMA,
-    ACTIONS(318), 1,
+    ACTIONS(393), 1,
       anon_sym_RBRACE,
-    STATE(99), 1,
-      aux_sym_constructor_expression_repeat1,
-    ACTIONS(216), 2,
-      anon_sym_DASH,
-      anon_sym_PLUS,
-    ACTIONS(218), 2,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-    ACTIONS(220), 2,
-      anon_sym_LT,
-      anon_sym_GT,
-    ACTIONS(222), 2,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-  [2368] = 9,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(27), 1,
-      anon_sym_LPAREN,
-    ACTIONS(35), 1,
-      anon_sym_LBRACE,
-    ACTIONS(43), 1,
-      sym_number_literal,
-    ACTIONS(284), 1,
-      sym_identifier,
-    STATE(43), 1,
+    STATE(116), 1,
       sym__expression,
-    ACTIONS(41), 2,
+    ACTIONS(47), 2,
       anon_sym_DASH,
       anon_sym_BANG,
-    ACTIONS(45), 2,
+    ACTIONS(51), 2,
       anon_sym_true,
       anon_sym_false,
-    STATE(46), 7,
+    STATE(9), 7,
       sym_call_expression,
       sym_index_expression,
       sym_parenthesized_expression,
@@ -6105,26 +7395,94 @@ static const uint16_t ts_small_parse_table[] = {
       sym_unary_expression,
       sym_binary_expression,
       sym_boolean_literal,
-  [2404] = 9,
+  [3420] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(397), 2,
+      anon_sym_float,
+      anon_sym_clampf,
+    ACTIONS(395), 15,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [3445] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(401), 2,
+      anon_sym_float,
+      anon_sym_clampf,
+    ACTIONS(399), 15,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [3470] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(405), 2,
+      anon_sym_float,
+      anon_sym_clampf,
+    ACTIONS(403), 15,
+      anon_sym_constant,
+      anon_sym_primitive,
+      anon_sym_vertex,
+      anon_sym_fragment,
+      sym_perlight_modifier,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [3495] = 10,
     ACTIONS(3), 1,
       sym_comment,
     ACTIONS(27), 1,
       anon_sym_LPAREN,
     ACTIONS(35), 1,
       anon_sym_LBRACE,
-    ACTIONS(43), 1,
+    ACTIONS(49), 1,
       sym_number_literal,
-    ACTIONS(284), 1,
+    ACTIONS(222), 1,
       sym_identifier,
-    STATE(44), 1,
+    ACTIONS(407), 1,
+      anon_sym_RBRACE,
+    STATE(116), 1,
       sym__expression,
-    ACTIONS(41), 2,
+    ACTIONS(47), 2,
       anon_sym_DASH,
       anon_sym_BANG,
-    ACTIONS(45), 2,
+    ACTIONS(51), 2,
       anon_sym_true,
       anon_sym_false,
-    STATE(46), 7,
+    STATE(9), 7,
       sym_call_expression,
       sym_index_expression,
       sym_parenthesized_expression,
@@ -6132,161 +7490,28 @@ static const uint16_t ts_small_parse_table[] = {
       sym_unary_expression,
       sym_binary_expression,
       sym_boolean_literal,
-  [2440] = 9,
+  [3534] = 10,
     ACTIONS(3), 1,
       sym_comment,
     ACTIONS(27), 1,
       anon_sym_LPAREN,
     ACTIONS(35), 1,
       anon_sym_LBRACE,
-    ACTIONS(43), 1,
+    ACTIONS(49), 1,
       sym_number_literal,
-    ACTIONS(284), 1,
+    ACTIONS(222), 1,
       sym_identifier,
-    STATE(92), 1,
-      sym__expression,
-    ACTIONS(41), 2,
-      anon_sym_DASH,
-      anon_sym_BANG,
-    ACTIONS(45), 2,
-      anon_sym_true,
-      anon_sym_false,
-    STATE(46), 7,
-      sym_call_expression,
-      sym_index_expression,
-      sym_parenthesized_expression,
-      sym_constructor_expression,
-      sym_unary_expression,
-      sym_binary_expression,
-      sym_boolean_literal,
-  [2476] = 9,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(27), 1,
-      anon_sym_LPAREN,
-    ACTIONS(35), 1,
-      anon_sym_LBRACE,
-    ACTIONS(43), 1,
-      sym_number_literal,
-    ACTIONS(284), 1,
-      sym_identifier,
-    STATE(45), 1,
-      sym__expression,
-    ACTIONS(41), 2,
-      anon_sym_DASH,
-      anon_sym_BANG,
-    ACTIONS(45), 2,
-      anon_sym_true,
-      anon_sym_false,
-    STATE(46), 7,
-      sym_call_expression,
-      sym_index_expression,
-      sym_parenthesized_expression,
-      sym_constructor_expression,
-      sym_unary_expression,
-      sym_binary_expression,
-      sym_boolean_literal,
-  [2512] = 9,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(27), 1,
-      anon_sym_LPAREN,
-    ACTIONS(35), 1,
-      anon_sym_LBRACE,
-    ACTIONS(43), 1,
-      sym_number_literal,
-    ACTIONS(284), 1,
-      sym_identifier,
-    STATE(83), 1,
-      sym__expression,
-    ACTIONS(41), 2,
-      anon_sym_DASH,
-      anon_sym_BANG,
-    ACTIONS(45), 2,
-      anon_sym_true,
-      anon_sym_false,
-    STATE(46), 7,
-      sym_call_expression,
-      sym_index_expression,
-      sym_parenthesized_expression,
-      sym_constructor_expression,
-      sym_unary_expression,
-      sym_binary_expression,
-      sym_boolean_literal,
-  [2548] = 9,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(27), 1,
-      anon_sym_LPAREN,
-    ACTIONS(35), 1,
-      anon_sym_LBRACE,
-    ACTIONS(43), 1,
-      sym_number_literal,
-    ACTIONS(284), 1,
-      sym_identifier,
-    STATE(87), 1,
-      sym__expression,
-    ACTIONS(41), 2,
-      anon_sym_DASH,
-      anon_sym_BANG,
-    ACTIONS(45), 2,
-      anon_sym_true,
-      anon_sym_false,
-    STATE(46), 7,
-      sym_call_expression,
-      sym_index_expression,
-      sym_parenthesized_expression,
-      sym_constructor_expression,
-      sym_unary_expression,
-      sym_binary_expression,
-      sym_boolean_literal,
-  [2584] = 9,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(27), 1,
-      anon_sym_LPAREN,
-    ACTIONS(35), 1,
-      anon_sym_LBRACE,
-    ACTIONS(43), 1,
-      sym_number_literal,
-    ACTIONS(284), 1,
-      sym_identifier,
-    STATE(93), 1,
-      sym__expression,
-    ACTIONS(41), 2,
-      anon_sym_DASH,
-      anon_sym_BANG,
-    ACTIONS(45), 2,
-      anon_sym_true,
-      anon_sym_false,
-    STATE(46), 7,
-      sym_call_expression,
-      sym_index_expression,
-      sym_parenthesized_expression,
-      sym_constructor_expression,
-      sym_unary_expression,
-      sym_binary_expression,
-      sym_boolean_literal,
-  [2620] = 9,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(27), 1,
-      anon_sym_LPAREN,
-    ACTIONS(35), 1,
-      anon_sym_LBRACE,
-    ACTIONS(43), 1,
-      sym_number_literal,
-    ACTIONS(284), 1,
-      sym_identifier,
+    ACTIONS(409), 1,
+      anon_sym_RPAREN,
     STATE(90), 1,
       sym__expression,
-    ACTIONS(41), 2,
+    ACTIONS(47), 2,
       anon_sym_DASH,
       anon_sym_BANG,
-    ACTIONS(45), 2,
+    ACTIONS(51), 2,
       anon_sym_true,
       anon_sym_false,
-    STATE(46), 7,
+    STATE(9), 7,
       sym_call_expression,
       sym_index_expression,
       sym_parenthesized_expression,
@@ -6294,26 +7519,84 @@ static const uint16_t ts_small_parse_table[] = {
       sym_unary_expression,
       sym_binary_expression,
       sym_boolean_literal,
-  [2656] = 9,
+  [3573] = 13,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(373), 1,
+      anon_sym_STAR,
+    ACTIONS(375), 1,
+      anon_sym_SLASH,
+    ACTIONS(379), 1,
+      anon_sym_AMP_AMP,
+    ACTIONS(411), 1,
+      anon_sym_COMMA,
+    ACTIONS(413), 1,
+      anon_sym_RPAREN,
+    ACTIONS(415), 1,
+      anon_sym_PIPE_PIPE,
+    STATE(135), 1,
+      aux_sym_argument_list_repeat1,
+    ACTIONS(377), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(381), 2,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+    ACTIONS(383), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(385), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+  [3617] = 9,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    ACTIONS(224), 1,
+      anon_sym_LPAREN,
+    STATE(16), 1,
+      sym__expression,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    ACTIONS(232), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [3653] = 9,
     ACTIONS(3), 1,
       sym_comment,
     ACTIONS(27), 1,
       anon_sym_LPAREN,
     ACTIONS(35), 1,
       anon_sym_LBRACE,
-    ACTIONS(43), 1,
+    ACTIONS(49), 1,
       sym_number_literal,
-    ACTIONS(284), 1,
+    ACTIONS(222), 1,
       sym_identifier,
-    STATE(91), 1,
+    STATE(11), 1,
       sym__expression,
-    ACTIONS(41), 2,
+    ACTIONS(47), 2,
       anon_sym_DASH,
       anon_sym_BANG,
-    ACTIONS(45), 2,
+    ACTIONS(51), 2,
       anon_sym_true,
       anon_sym_false,
-    STATE(46), 7,
+    STATE(9), 7,
       sym_call_expression,
       sym_index_expression,
       sym_parenthesized_expression,
@@ -6321,726 +7604,1438 @@ static const uint16_t ts_small_parse_table[] = {
       sym_unary_expression,
       sym_binary_expression,
       sym_boolean_literal,
-  [2692] = 11,
+  [3689] = 9,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(224), 1,
-      anon_sym_STAR,
-    ACTIONS(226), 1,
-      anon_sym_SLASH,
-    ACTIONS(246), 1,
-      anon_sym_AMP_AMP,
-    ACTIONS(314), 1,
-      anon_sym_PIPE_PIPE,
-    ACTIONS(216), 2,
-      anon_sym_DASH,
-      anon_sym_PLUS,
-    ACTIONS(218), 2,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-    ACTIONS(220), 2,
-      anon_sym_LT,
-      anon_sym_GT,
-    ACTIONS(222), 2,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-    ACTIONS(320), 2,
-      anon_sym_COMMA,
-      anon_sym_RBRACE,
-  [2731] = 11,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(224), 1,
-      anon_sym_STAR,
-    ACTIONS(226), 1,
-      anon_sym_SLASH,
-    ACTIONS(246), 1,
-      anon_sym_AMP_AMP,
-    ACTIONS(314), 1,
-      anon_sym_PIPE_PIPE,
-    ACTIONS(216), 2,
-      anon_sym_DASH,
-      anon_sym_PLUS,
-    ACTIONS(218), 2,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-    ACTIONS(220), 2,
-      anon_sym_LT,
-      anon_sym_GT,
-    ACTIONS(222), 2,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-    ACTIONS(322), 2,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-  [2770] = 11,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(224), 1,
-      anon_sym_STAR,
-    ACTIONS(226), 1,
-      anon_sym_SLASH,
-    ACTIONS(246), 1,
-      anon_sym_AMP_AMP,
-    ACTIONS(314), 1,
-      anon_sym_PIPE_PIPE,
-    ACTIONS(324), 1,
-      anon_sym_SEMI,
-    ACTIONS(216), 2,
-      anon_sym_DASH,
-      anon_sym_PLUS,
-    ACTIONS(218), 2,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-    ACTIONS(220), 2,
-      anon_sym_LT,
-      anon_sym_GT,
-    ACTIONS(222), 2,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-  [2808] = 11,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(224), 1,
-      anon_sym_STAR,
-    ACTIONS(226), 1,
-      anon_sym_SLASH,
-    ACTIONS(246), 1,
-      anon_sym_AMP_AMP,
-    ACTIONS(314), 1,
-      anon_sym_PIPE_PIPE,
-    ACTIONS(326), 1,
-      anon_sym_RBRACK,
-    ACTIONS(216), 2,
-      anon_sym_DASH,
-      anon_sym_PLUS,
-    ACTIONS(218), 2,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-    ACTIONS(220), 2,
-      anon_sym_LT,
-      anon_sym_GT,
-    ACTIONS(222), 2,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-  [2846] = 11,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(224), 1,
-      anon_sym_STAR,
-    ACTIONS(226), 1,
-      anon_sym_SLASH,
-    ACTIONS(246), 1,
-      anon_sym_AMP_AMP,
-    ACTIONS(314), 1,
-      anon_sym_PIPE_PIPE,
-    ACTIONS(328), 1,
-      anon_sym_SEMI,
-    ACTIONS(216), 2,
-      anon_sym_DASH,
-      anon_sym_PLUS,
-    ACTIONS(218), 2,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-    ACTIONS(220), 2,
-      anon_sym_LT,
-      anon_sym_GT,
-    ACTIONS(222), 2,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-  [2884] = 11,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(224), 1,
-      anon_sym_STAR,
-    ACTIONS(226), 1,
-      anon_sym_SLASH,
-    ACTIONS(246), 1,
-      anon_sym_AMP_AMP,
-    ACTIONS(314), 1,
-      anon_sym_PIPE_PIPE,
-    ACTIONS(330), 1,
-      anon_sym_SEMI,
-    ACTIONS(216), 2,
-      anon_sym_DASH,
-      anon_sym_PLUS,
-    ACTIONS(218), 2,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-    ACTIONS(220), 2,
-      anon_sym_LT,
-      anon_sym_GT,
-    ACTIONS(222), 2,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-  [2922] = 11,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(224), 1,
-      anon_sym_STAR,
-    ACTIONS(226), 1,
-      anon_sym_SLASH,
-    ACTIONS(246), 1,
-      anon_sym_AMP_AMP,
-    ACTIONS(314), 1,
-      anon_sym_PIPE_PIPE,
-    ACTIONS(332), 1,
-      anon_sym_SEMI,
-    ACTIONS(216), 2,
-      anon_sym_DASH,
-      anon_sym_PLUS,
-    ACTIONS(218), 2,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-    ACTIONS(220), 2,
-      anon_sym_LT,
-      anon_sym_GT,
-    ACTIONS(222), 2,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-  [2960] = 11,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(224), 1,
-      anon_sym_STAR,
-    ACTIONS(226), 1,
-      anon_sym_SLASH,
-    ACTIONS(246), 1,
-      anon_sym_AMP_AMP,
-    ACTIONS(314), 1,
-      anon_sym_PIPE_PIPE,
-    ACTIONS(334), 1,
-      anon_sym_SEMI,
-    ACTIONS(216), 2,
-      anon_sym_DASH,
-      anon_sym_PLUS,
-    ACTIONS(218), 2,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-    ACTIONS(220), 2,
-      anon_sym_LT,
-      anon_sym_GT,
-    ACTIONS(222), 2,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-  [2998] = 11,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(224), 1,
-      anon_sym_STAR,
-    ACTIONS(226), 1,
-      anon_sym_SLASH,
-    ACTIONS(246), 1,
-      anon_sym_AMP_AMP,
-    ACTIONS(314), 1,
-      anon_sym_PIPE_PIPE,
-    ACTIONS(336), 1,
-      anon_sym_RPAREN,
-    ACTIONS(216), 2,
-      anon_sym_DASH,
-      anon_sym_PLUS,
-    ACTIONS(218), 2,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-    ACTIONS(220), 2,
-      anon_sym_LT,
-      anon_sym_GT,
-    ACTIONS(222), 2,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-  [3036] = 11,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(224), 1,
-      anon_sym_STAR,
-    ACTIONS(226), 1,
-      anon_sym_SLASH,
-    ACTIONS(246), 1,
-      anon_sym_AMP_AMP,
-    ACTIONS(314), 1,
-      anon_sym_PIPE_PIPE,
-    ACTIONS(338), 1,
-      anon_sym_SEMI,
-    ACTIONS(216), 2,
-      anon_sym_DASH,
-      anon_sym_PLUS,
-    ACTIONS(218), 2,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-    ACTIONS(220), 2,
-      anon_sym_LT,
-      anon_sym_GT,
-    ACTIONS(222), 2,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-  [3074] = 11,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(214), 1,
-      anon_sym_LBRACK,
-    ACTIONS(224), 1,
-      anon_sym_STAR,
-    ACTIONS(226), 1,
-      anon_sym_SLASH,
-    ACTIONS(246), 1,
-      anon_sym_AMP_AMP,
-    ACTIONS(314), 1,
-      anon_sym_PIPE_PIPE,
-    ACTIONS(340), 1,
-      anon_sym_SEMI,
-    ACTIONS(216), 2,
-      anon_sym_DASH,
-      anon_sym_PLUS,
-    ACTIONS(218), 2,
-      anon_sym_EQ_EQ,
-      anon_sym_BANG_EQ,
-    ACTIONS(220), 2,
-      anon_sym_LT,
-      anon_sym_GT,
-    ACTIONS(222), 2,
-      anon_sym_LT_EQ,
-      anon_sym_GT_EQ,
-  [3112] = 4,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(342), 1,
-      anon_sym_shader,
-    ACTIONS(344), 2,
-      anon_sym_float,
-      anon_sym_clampf,
-    ACTIONS(346), 10,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [3135] = 4,
-    ACTIONS(3), 1,
-      sym_comment,
-    STATE(123), 1,
-      sym_type,
-    ACTIONS(21), 2,
-      anon_sym_float,
-      anon_sym_clampf,
-    ACTIONS(23), 10,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [3158] = 4,
-    ACTIONS(3), 1,
-      sym_comment,
-    STATE(130), 1,
-      sym_type,
-    ACTIONS(21), 2,
-      anon_sym_float,
-      anon_sym_clampf,
-    ACTIONS(23), 10,
-      anon_sym_float1,
-      anon_sym_float2,
-      anon_sym_float3,
-      anon_sym_float4,
-      anon_sym_bool,
-      anon_sym_matrix3,
-      anon_sym_matrix4,
-      anon_sym_texref,
-      anon_sym_clampf3,
-      anon_sym_clampf4,
-  [3181] = 5,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(348), 1,
+    ACTIONS(27), 1,
       anon_sym_LPAREN,
-    ACTIONS(350), 1,
-      anon_sym_EQ,
-    ACTIONS(352), 1,
-      anon_sym_SEMI,
-    STATE(107), 1,
-      sym_parameter_list,
-  [3197] = 4,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    STATE(126), 1,
+      sym__expression,
+    ACTIONS(47), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [3725] = 9,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(310), 1,
-      anon_sym_COMMA,
-    ACTIONS(354), 1,
-      anon_sym_RPAREN,
-    STATE(104), 1,
-      aux_sym_argument_list_repeat1,
-  [3210] = 4,
+    ACTIONS(27), 1,
+      anon_sym_LPAREN,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    STATE(122), 1,
+      sym__expression,
+    ACTIONS(47), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [3761] = 9,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(356), 1,
-      anon_sym_COMMA,
-    ACTIONS(358), 1,
-      anon_sym_RBRACE,
-    STATE(100), 1,
-      aux_sym_constructor_expression_repeat1,
-  [3223] = 4,
+    ACTIONS(27), 1,
+      anon_sym_LPAREN,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    STATE(121), 1,
+      sym__expression,
+    ACTIONS(47), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [3797] = 9,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(360), 1,
-      anon_sym_COMMA,
-    ACTIONS(363), 1,
-      anon_sym_RBRACE,
-    STATE(100), 1,
-      aux_sym_constructor_expression_repeat1,
-  [3236] = 4,
+    ACTIONS(27), 1,
+      anon_sym_LPAREN,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    STATE(77), 1,
+      sym__expression,
+    ACTIONS(47), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [3833] = 9,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(365), 1,
-      anon_sym_COMMA,
-    ACTIONS(368), 1,
-      anon_sym_RPAREN,
-    STATE(101), 1,
-      aux_sym_parameter_list_repeat1,
-  [3249] = 4,
+    ACTIONS(27), 1,
+      anon_sym_LPAREN,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    STATE(117), 1,
+      sym__expression,
+    ACTIONS(47), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [3869] = 13,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(370), 1,
-      anon_sym_COMMA,
-    ACTIONS(372), 1,
-      anon_sym_RPAREN,
-    STATE(101), 1,
-      aux_sym_parameter_list_repeat1,
-  [3262] = 4,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(370), 1,
-      anon_sym_COMMA,
-    ACTIONS(374), 1,
-      anon_sym_RPAREN,
-    STATE(102), 1,
-      aux_sym_parameter_list_repeat1,
-  [3275] = 4,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(322), 1,
-      anon_sym_RPAREN,
-    ACTIONS(376), 1,
-      anon_sym_COMMA,
-    STATE(104), 1,
-      aux_sym_argument_list_repeat1,
-  [3288] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(373), 1,
+      anon_sym_STAR,
+    ACTIONS(375), 1,
+      anon_sym_SLASH,
     ACTIONS(379), 1,
-      anon_sym_EQ,
-    ACTIONS(381), 1,
-      anon_sym_SEMI,
-  [3298] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(348), 1,
-      anon_sym_LPAREN,
-    STATE(110), 1,
-      sym_parameter_list,
-  [3308] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(383), 1,
-      anon_sym_LBRACE,
-    STATE(23), 1,
-      sym_block,
-  [3318] = 2,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(385), 2,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-  [3326] = 2,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(368), 2,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-  [3334] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(383), 1,
-      anon_sym_LBRACE,
-    STATE(28), 1,
-      sym_block,
-  [3344] = 2,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(387), 2,
-      anon_sym_COMMA,
-      anon_sym_RPAREN,
-  [3352] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(383), 1,
-      anon_sym_LBRACE,
-    STATE(25), 1,
-      sym_block,
-  [3362] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(389), 1,
-      anon_sym_EQ,
-    ACTIONS(391), 1,
-      anon_sym_SEMI,
-  [3372] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(393), 1,
-      anon_sym_EQ,
-    ACTIONS(395), 1,
-      anon_sym_SEMI,
-  [3382] = 3,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(348), 1,
-      anon_sym_LPAREN,
-    STATE(112), 1,
-      sym_parameter_list,
-  [3392] = 2,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(397), 1,
-      sym_identifier,
-  [3399] = 2,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(399), 1,
-      anon_sym_LBRACE,
-  [3406] = 2,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(401), 1,
-      anon_sym_LBRACE,
-  [3413] = 2,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(403), 1,
-      sym_identifier,
-  [3420] = 2,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(405), 1,
-      anon_sym_LBRACE,
-  [3427] = 2,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(407), 1,
-      sym_identifier,
-  [3434] = 2,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(409), 1,
-      anon_sym_group,
-  [3441] = 2,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(411), 1,
-      sym_identifier,
-  [3448] = 2,
-    ACTIONS(3), 1,
-      sym_comment,
-    ACTIONS(413), 1,
-      sym_identifier,
-  [3455] = 2,
-    ACTIONS(3), 1,
-      sym_comment,
+      anon_sym_AMP_AMP,
     ACTIONS(415), 1,
-      sym_identifier,
-  [3462] = 2,
-    ACTIONS(3), 1,
-      sym_comment,
+      anon_sym_PIPE_PIPE,
     ACTIONS(417), 1,
-      anon_sym_shader,
-  [3469] = 2,
-    ACTIONS(3), 1,
-      sym_comment,
+      anon_sym_COMMA,
     ACTIONS(419), 1,
-      sym_identifier,
-  [3476] = 2,
+      anon_sym_RBRACE,
+    STATE(132), 1,
+      aux_sym_constructor_expression_repeat1,
+    ACTIONS(377), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(381), 2,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+    ACTIONS(383), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(385), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+  [3913] = 9,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(421), 1,
-      ts_builtin_sym_end,
-  [3483] = 2,
+    ACTIONS(27), 1,
+      anon_sym_LPAREN,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    STATE(118), 1,
+      sym__expression,
+    ACTIONS(47), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [3949] = 9,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(27), 1,
+      anon_sym_LPAREN,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    STATE(127), 1,
+      sym__expression,
+    ACTIONS(47), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [3985] = 9,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(27), 1,
+      anon_sym_LPAREN,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    STATE(76), 1,
+      sym__expression,
+    ACTIONS(47), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [4021] = 9,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(27), 1,
+      anon_sym_LPAREN,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    STATE(116), 1,
+      sym__expression,
+    ACTIONS(47), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [4057] = 9,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    ACTIONS(224), 1,
+      anon_sym_LPAREN,
+    STATE(30), 1,
+      sym__expression,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    ACTIONS(232), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [4093] = 9,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(27), 1,
+      anon_sym_LPAREN,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    STATE(78), 1,
+      sym__expression,
+    ACTIONS(47), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [4129] = 9,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(27), 1,
+      anon_sym_LPAREN,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    STATE(79), 1,
+      sym__expression,
+    ACTIONS(47), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [4165] = 9,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(27), 1,
+      anon_sym_LPAREN,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    STATE(80), 1,
+      sym__expression,
+    ACTIONS(47), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [4201] = 9,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(27), 1,
+      anon_sym_LPAREN,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    STATE(16), 1,
+      sym__expression,
+    ACTIONS(47), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [4237] = 9,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(27), 1,
+      anon_sym_LPAREN,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    STATE(120), 1,
+      sym__expression,
+    ACTIONS(47), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [4273] = 9,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(27), 1,
+      anon_sym_LPAREN,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    STATE(123), 1,
+      sym__expression,
+    ACTIONS(47), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [4309] = 9,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    ACTIONS(224), 1,
+      anon_sym_LPAREN,
+    STATE(11), 1,
+      sym__expression,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    ACTIONS(232), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [4345] = 9,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(27), 1,
+      anon_sym_LPAREN,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    STATE(125), 1,
+      sym__expression,
+    ACTIONS(47), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [4381] = 9,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    ACTIONS(224), 1,
+      anon_sym_LPAREN,
+    STATE(26), 1,
+      sym__expression,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    ACTIONS(232), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [4417] = 9,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    ACTIONS(224), 1,
+      anon_sym_LPAREN,
+    STATE(28), 1,
+      sym__expression,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    ACTIONS(232), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [4453] = 9,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    ACTIONS(224), 1,
+      anon_sym_LPAREN,
+    STATE(29), 1,
+      sym__expression,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    ACTIONS(232), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [4489] = 9,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(35), 1,
+      anon_sym_LBRACE,
+    ACTIONS(49), 1,
+      sym_number_literal,
+    ACTIONS(222), 1,
+      sym_identifier,
+    ACTIONS(224), 1,
+      anon_sym_LPAREN,
+    STATE(31), 1,
+      sym__expression,
+    ACTIONS(51), 2,
+      anon_sym_true,
+      anon_sym_false,
+    ACTIONS(232), 2,
+      anon_sym_DASH,
+      anon_sym_BANG,
+    STATE(9), 7,
+      sym_call_expression,
+      sym_index_expression,
+      sym_parenthesized_expression,
+      sym_constructor_expression,
+      sym_unary_expression,
+      sym_binary_expression,
+      sym_boolean_literal,
+  [4525] = 11,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(373), 1,
+      anon_sym_STAR,
+    ACTIONS(375), 1,
+      anon_sym_SLASH,
+    ACTIONS(379), 1,
+      anon_sym_AMP_AMP,
+    ACTIONS(415), 1,
+      anon_sym_PIPE_PIPE,
+    ACTIONS(377), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(381), 2,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+    ACTIONS(383), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(385), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+    ACTIONS(421), 2,
+      anon_sym_COMMA,
+      anon_sym_RBRACE,
+  [4564] = 11,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(373), 1,
+      anon_sym_STAR,
+    ACTIONS(375), 1,
+      anon_sym_SLASH,
+    ACTIONS(379), 1,
+      anon_sym_AMP_AMP,
+    ACTIONS(415), 1,
+      anon_sym_PIPE_PIPE,
+    ACTIONS(377), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(381), 2,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+    ACTIONS(383), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(385), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+    ACTIONS(423), 2,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+  [4603] = 11,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(373), 1,
+      anon_sym_STAR,
+    ACTIONS(375), 1,
+      anon_sym_SLASH,
+    ACTIONS(379), 1,
+      anon_sym_AMP_AMP,
+    ACTIONS(415), 1,
+      anon_sym_PIPE_PIPE,
+    ACTIONS(425), 1,
+      anon_sym_SEMI,
+    ACTIONS(377), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(381), 2,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+    ACTIONS(383), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(385), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+  [4641] = 11,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(373), 1,
+      anon_sym_STAR,
+    ACTIONS(375), 1,
+      anon_sym_SLASH,
+    ACTIONS(379), 1,
+      anon_sym_AMP_AMP,
+    ACTIONS(415), 1,
+      anon_sym_PIPE_PIPE,
+    ACTIONS(427), 1,
+      anon_sym_SEMI,
+    ACTIONS(377), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(381), 2,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+    ACTIONS(383), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(385), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+  [4679] = 11,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(373), 1,
+      anon_sym_STAR,
+    ACTIONS(375), 1,
+      anon_sym_SLASH,
+    ACTIONS(379), 1,
+      anon_sym_AMP_AMP,
+    ACTIONS(415), 1,
+      anon_sym_PIPE_PIPE,
+    ACTIONS(429), 1,
+      anon_sym_SEMI,
+    ACTIONS(377), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(381), 2,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+    ACTIONS(383), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(385), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+  [4717] = 11,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(373), 1,
+      anon_sym_STAR,
+    ACTIONS(375), 1,
+      anon_sym_SLASH,
+    ACTIONS(379), 1,
+      anon_sym_AMP_AMP,
+    ACTIONS(415), 1,
+      anon_sym_PIPE_PIPE,
+    ACTIONS(431), 1,
+      anon_sym_SEMI,
+    ACTIONS(377), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(381), 2,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+    ACTIONS(383), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(385), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+  [4755] = 11,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(373), 1,
+      anon_sym_STAR,
+    ACTIONS(375), 1,
+      anon_sym_SLASH,
+    ACTIONS(379), 1,
+      anon_sym_AMP_AMP,
+    ACTIONS(415), 1,
+      anon_sym_PIPE_PIPE,
+    ACTIONS(433), 1,
+      anon_sym_SEMI,
+    ACTIONS(377), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(381), 2,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+    ACTIONS(383), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(385), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+  [4793] = 11,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(373), 1,
+      anon_sym_STAR,
+    ACTIONS(375), 1,
+      anon_sym_SLASH,
+    ACTIONS(379), 1,
+      anon_sym_AMP_AMP,
+    ACTIONS(415), 1,
+      anon_sym_PIPE_PIPE,
+    ACTIONS(435), 1,
+      anon_sym_RPAREN,
+    ACTIONS(377), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(381), 2,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+    ACTIONS(383), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(385), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+  [4831] = 11,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(373), 1,
+      anon_sym_STAR,
+    ACTIONS(375), 1,
+      anon_sym_SLASH,
+    ACTIONS(379), 1,
+      anon_sym_AMP_AMP,
+    ACTIONS(415), 1,
+      anon_sym_PIPE_PIPE,
+    ACTIONS(437), 1,
+      anon_sym_SEMI,
+    ACTIONS(377), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(381), 2,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+    ACTIONS(383), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(385), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+  [4869] = 11,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(373), 1,
+      anon_sym_STAR,
+    ACTIONS(375), 1,
+      anon_sym_SLASH,
+    ACTIONS(379), 1,
+      anon_sym_AMP_AMP,
+    ACTIONS(415), 1,
+      anon_sym_PIPE_PIPE,
+    ACTIONS(439), 1,
+      anon_sym_SEMI,
+    ACTIONS(377), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(381), 2,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+    ACTIONS(383), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(385), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+  [4907] = 11,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(373), 1,
+      anon_sym_STAR,
+    ACTIONS(375), 1,
+      anon_sym_SLASH,
+    ACTIONS(379), 1,
+      anon_sym_AMP_AMP,
+    ACTIONS(415), 1,
+      anon_sym_PIPE_PIPE,
+    ACTIONS(441), 1,
+      anon_sym_RPAREN,
+    ACTIONS(377), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(381), 2,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+    ACTIONS(383), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(385), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+  [4945] = 11,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(121), 1,
+      anon_sym_LBRACK,
+    ACTIONS(373), 1,
+      anon_sym_STAR,
+    ACTIONS(375), 1,
+      anon_sym_SLASH,
+    ACTIONS(379), 1,
+      anon_sym_AMP_AMP,
+    ACTIONS(415), 1,
+      anon_sym_PIPE_PIPE,
+    ACTIONS(443), 1,
+      anon_sym_RBRACK,
+    ACTIONS(377), 2,
+      anon_sym_DASH,
+      anon_sym_PLUS,
+    ACTIONS(381), 2,
+      anon_sym_EQ_EQ,
+      anon_sym_BANG_EQ,
+    ACTIONS(383), 2,
+      anon_sym_LT,
+      anon_sym_GT,
+    ACTIONS(385), 2,
+      anon_sym_LT_EQ,
+      anon_sym_GT_EQ,
+  [4983] = 4,
+    ACTIONS(3), 1,
+      sym_comment,
+    STATE(156), 1,
+      sym_type,
+    ACTIONS(21), 2,
+      anon_sym_float,
+      anon_sym_clampf,
+    ACTIONS(23), 10,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [5006] = 4,
+    ACTIONS(3), 1,
+      sym_comment,
+    STATE(163), 1,
+      sym_type,
+    ACTIONS(21), 2,
+      anon_sym_float,
+      anon_sym_clampf,
+    ACTIONS(23), 10,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [5029] = 4,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(445), 1,
+      anon_sym_shader,
+    ACTIONS(447), 2,
+      anon_sym_float,
+      anon_sym_clampf,
+    ACTIONS(449), 10,
+      anon_sym_float1,
+      anon_sym_float2,
+      anon_sym_float3,
+      anon_sym_float4,
+      anon_sym_bool,
+      anon_sym_matrix3,
+      anon_sym_matrix4,
+      anon_sym_texref,
+      anon_sym_clampf3,
+      anon_sym_clampf4,
+  [5052] = 5,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(451), 1,
+      anon_sym_LPAREN,
+    ACTIONS(453), 1,
+      anon_sym_EQ,
+    ACTIONS(455), 1,
+      anon_sym_SEMI,
+    STATE(151), 1,
+      sym_parameter_list,
+  [5068] = 4,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(457), 1,
+      anon_sym_COMMA,
+    ACTIONS(459), 1,
+      anon_sym_RBRACE,
+    STATE(134), 1,
+      aux_sym_constructor_expression_repeat1,
+  [5081] = 4,
     ACTIONS(3), 1,
       sym_comment,
     ACTIONS(423), 1,
+      anon_sym_RPAREN,
+    ACTIONS(461), 1,
+      anon_sym_COMMA,
+    STATE(133), 1,
+      aux_sym_argument_list_repeat1,
+  [5094] = 4,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(464), 1,
+      anon_sym_COMMA,
+    ACTIONS(467), 1,
+      anon_sym_RBRACE,
+    STATE(134), 1,
+      aux_sym_constructor_expression_repeat1,
+  [5107] = 4,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(411), 1,
+      anon_sym_COMMA,
+    ACTIONS(469), 1,
+      anon_sym_RPAREN,
+    STATE(133), 1,
+      aux_sym_argument_list_repeat1,
+  [5120] = 4,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(471), 1,
+      anon_sym_COMMA,
+    ACTIONS(473), 1,
+      anon_sym_RPAREN,
+    STATE(137), 1,
+      aux_sym_parameter_list_repeat1,
+  [5133] = 4,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(475), 1,
+      anon_sym_COMMA,
+    ACTIONS(478), 1,
+      anon_sym_RPAREN,
+    STATE(137), 1,
+      aux_sym_parameter_list_repeat1,
+  [5146] = 4,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(471), 1,
+      anon_sym_COMMA,
+    ACTIONS(480), 1,
+      anon_sym_RPAREN,
+    STATE(136), 1,
+      aux_sym_parameter_list_repeat1,
+  [5159] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(451), 1,
+      anon_sym_LPAREN,
+    STATE(140), 1,
+      sym_parameter_list,
+  [5169] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(482), 1,
+      anon_sym_LBRACE,
+    STATE(61), 1,
+      sym_block,
+  [5179] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(484), 1,
+      anon_sym_EQ,
+    ACTIONS(486), 1,
+      anon_sym_SEMI,
+  [5189] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(451), 1,
+      anon_sym_LPAREN,
+    STATE(145), 1,
+      sym_parameter_list,
+  [5199] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(488), 1,
+      anon_sym_EQ,
+    ACTIONS(490), 1,
+      anon_sym_SEMI,
+  [5209] = 2,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(478), 2,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+  [5217] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(482), 1,
+      anon_sym_LBRACE,
+    STATE(66), 1,
+      sym_block,
+  [5227] = 2,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(492), 2,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+  [5235] = 2,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(494), 2,
+      anon_sym_COMMA,
+      anon_sym_RPAREN,
+  [5243] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(496), 1,
+      anon_sym_EQ,
+    ACTIONS(498), 1,
+      anon_sym_SEMI,
+  [5253] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(27), 1,
+      anon_sym_LPAREN,
+    STATE(32), 1,
+      sym_parenthesized_expression,
+  [5263] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(27), 1,
+      anon_sym_LPAREN,
+    STATE(33), 1,
+      sym_parenthesized_expression,
+  [5273] = 3,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(482), 1,
+      anon_sym_LBRACE,
+    STATE(68), 1,
+      sym_block,
+  [5283] = 2,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(500), 1,
+      anon_sym_group,
+  [5290] = 2,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(502), 1,
+      anon_sym_EQ,
+  [5297] = 2,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(504), 1,
+      anon_sym_LBRACE,
+  [5304] = 2,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(506), 1,
       sym_identifier,
-  [3490] = 2,
+  [5311] = 2,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(425), 1,
+    ACTIONS(508), 1,
       sym_identifier,
-  [3497] = 2,
+  [5318] = 2,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(427), 1,
-      sym_string_literal,
-  [3504] = 2,
+    ACTIONS(338), 1,
+      sym_identifier,
+  [5325] = 2,
     ACTIONS(3), 1,
       sym_comment,
-    ACTIONS(342), 1,
+    ACTIONS(510), 1,
+      anon_sym_LBRACE,
+  [5332] = 2,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(445), 1,
       anon_sym_shader,
+  [5339] = 2,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(512), 1,
+      sym_identifier,
+  [5346] = 2,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(514), 1,
+      ts_builtin_sym_end,
+  [5353] = 2,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(516), 1,
+      sym_identifier,
+  [5360] = 2,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(518), 1,
+      sym_identifier,
+  [5367] = 2,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(520), 1,
+      sym_identifier,
+  [5374] = 2,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(522), 1,
+      anon_sym_LBRACE,
+  [5381] = 2,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(524), 1,
+      sym_identifier,
+  [5388] = 2,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(526), 1,
+      anon_sym_shader,
+  [5395] = 2,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(528), 1,
+      anon_sym_LPAREN,
+  [5402] = 2,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(530), 1,
+      sym_identifier,
+  [5409] = 2,
+    ACTIONS(3), 1,
+      sym_comment,
+    ACTIONS(532), 1,
+      sym_string_literal,
 };
 
 static const uint32_t ts_small_parse_table_map[] = {
-  [SMALL_STATE(5)] = 0,
-  [SMALL_STATE(6)] = 74,
-  [SMALL_STATE(7)] = 148,
-  [SMALL_STATE(8)] = 183,
-  [SMALL_STATE(9)] = 218,
-  [SMALL_STATE(10)] = 253,
-  [SMALL_STATE(11)] = 288,
-  [SMALL_STATE(12)] = 323,
-  [SMALL_STATE(13)] = 358,
-  [SMALL_STATE(14)] = 393,
-  [SMALL_STATE(15)] = 428,
-  [SMALL_STATE(16)] = 463,
-  [SMALL_STATE(17)] = 497,
-  [SMALL_STATE(18)] = 528,
-  [SMALL_STATE(19)] = 559,
-  [SMALL_STATE(20)] = 606,
-  [SMALL_STATE(21)] = 637,
-  [SMALL_STATE(22)] = 668,
-  [SMALL_STATE(23)] = 699,
-  [SMALL_STATE(24)] = 730,
-  [SMALL_STATE(25)] = 761,
-  [SMALL_STATE(26)] = 792,
-  [SMALL_STATE(27)] = 823,
-  [SMALL_STATE(28)] = 854,
-  [SMALL_STATE(29)] = 885,
-  [SMALL_STATE(30)] = 916,
-  [SMALL_STATE(31)] = 960,
-  [SMALL_STATE(32)] = 1001,
-  [SMALL_STATE(33)] = 1042,
-  [SMALL_STATE(34)] = 1083,
-  [SMALL_STATE(35)] = 1121,
-  [SMALL_STATE(36)] = 1153,
-  [SMALL_STATE(37)] = 1191,
-  [SMALL_STATE(38)] = 1217,
-  [SMALL_STATE(39)] = 1243,
-  [SMALL_STATE(40)] = 1269,
-  [SMALL_STATE(41)] = 1295,
-  [SMALL_STATE(42)] = 1327,
-  [SMALL_STATE(43)] = 1367,
-  [SMALL_STATE(44)] = 1403,
-  [SMALL_STATE(45)] = 1437,
-  [SMALL_STATE(46)] = 1465,
-  [SMALL_STATE(47)] = 1491,
-  [SMALL_STATE(48)] = 1517,
-  [SMALL_STATE(49)] = 1543,
-  [SMALL_STATE(50)] = 1569,
-  [SMALL_STATE(51)] = 1595,
-  [SMALL_STATE(52)] = 1621,
-  [SMALL_STATE(53)] = 1647,
-  [SMALL_STATE(54)] = 1673,
-  [SMALL_STATE(55)] = 1699,
-  [SMALL_STATE(56)] = 1727,
-  [SMALL_STATE(57)] = 1766,
-  [SMALL_STATE(58)] = 1791,
-  [SMALL_STATE(59)] = 1830,
-  [SMALL_STATE(60)] = 1869,
-  [SMALL_STATE(61)] = 1894,
-  [SMALL_STATE(62)] = 1919,
-  [SMALL_STATE(63)] = 1950,
-  [SMALL_STATE(64)] = 1989,
-  [SMALL_STATE(65)] = 2028,
-  [SMALL_STATE(66)] = 2064,
-  [SMALL_STATE(67)] = 2100,
-  [SMALL_STATE(68)] = 2144,
-  [SMALL_STATE(69)] = 2180,
-  [SMALL_STATE(70)] = 2216,
-  [SMALL_STATE(71)] = 2252,
-  [SMALL_STATE(72)] = 2288,
-  [SMALL_STATE(73)] = 2324,
-  [SMALL_STATE(74)] = 2368,
-  [SMALL_STATE(75)] = 2404,
-  [SMALL_STATE(76)] = 2440,
-  [SMALL_STATE(77)] = 2476,
-  [SMALL_STATE(78)] = 2512,
-  [SMALL_STATE(79)] = 2548,
-  [SMALL_STATE(80)] = 2584,
-  [SMALL_STATE(81)] = 2620,
-  [SMALL_STATE(82)] = 2656,
-  [SMALL_STATE(83)] = 2692,
-  [SMALL_STATE(84)] = 2731,
-  [SMALL_STATE(85)] = 2770,
-  [SMALL_STATE(86)] = 2808,
-  [SMALL_STATE(87)] = 2846,
-  [SMALL_STATE(88)] = 2884,
-  [SMALL_STATE(89)] = 2922,
-  [SMALL_STATE(90)] = 2960,
-  [SMALL_STATE(91)] = 2998,
-  [SMALL_STATE(92)] = 3036,
-  [SMALL_STATE(93)] = 3074,
-  [SMALL_STATE(94)] = 3112,
-  [SMALL_STATE(95)] = 3135,
-  [SMALL_STATE(96)] = 3158,
-  [SMALL_STATE(97)] = 3181,
-  [SMALL_STATE(98)] = 3197,
-  [SMALL_STATE(99)] = 3210,
-  [SMALL_STATE(100)] = 3223,
-  [SMALL_STATE(101)] = 3236,
-  [SMALL_STATE(102)] = 3249,
-  [SMALL_STATE(103)] = 3262,
-  [SMALL_STATE(104)] = 3275,
-  [SMALL_STATE(105)] = 3288,
-  [SMALL_STATE(106)] = 3298,
-  [SMALL_STATE(107)] = 3308,
-  [SMALL_STATE(108)] = 3318,
-  [SMALL_STATE(109)] = 3326,
-  [SMALL_STATE(110)] = 3334,
-  [SMALL_STATE(111)] = 3344,
-  [SMALL_STATE(112)] = 3352,
-  [SMALL_STATE(113)] = 3362,
-  [SMALL_STATE(114)] = 3372,
-  [SMALL_STATE(115)] = 3382,
-  [SMALL_STATE(116)] = 3392,
-  [SMALL_STATE(117)] = 3399,
-  [SMALL_STATE(118)] = 3406,
-  [SMALL_STATE(119)] = 3413,
-  [SMALL_STATE(120)] = 3420,
-  [SMALL_STATE(121)] = 3427,
-  [SMALL_STATE(122)] = 3434,
-  [SMALL_STATE(123)] = 3441,
-  [SMALL_STATE(124)] = 3448,
-  [SMALL_STATE(125)] = 3455,
-  [SMALL_STATE(126)] = 3462,
-  [SMALL_STATE(127)] = 3469,
-  [SMALL_STATE(128)] = 3476,
-  [SMALL_STATE(129)] = 3483,
-  [SMALL_STATE(130)] = 3490,
-  [SMALL_STATE(131)] = 3497,
-  [SMALL_STATE(132)] = 3504,
+  [SMALL_STATE(7)] = 0,
+  [SMALL_STATE(8)] = 49,
+  [SMALL_STATE(9)] = 100,
+  [SMALL_STATE(10)] = 146,
+  [SMALL_STATE(11)] = 192,
+  [SMALL_STATE(12)] = 240,
+  [SMALL_STATE(13)] = 286,
+  [SMALL_STATE(14)] = 332,
+  [SMALL_STATE(15)] = 378,
+  [SMALL_STATE(16)] = 424,
+  [SMALL_STATE(17)] = 472,
+  [SMALL_STATE(18)] = 518,
+  [SMALL_STATE(19)] = 564,
+  [SMALL_STATE(20)] = 610,
+  [SMALL_STATE(21)] = 656,
+  [SMALL_STATE(22)] = 702,
+  [SMALL_STATE(23)] = 748,
+  [SMALL_STATE(24)] = 822,
+  [SMALL_STATE(25)] = 896,
+  [SMALL_STATE(26)] = 957,
+  [SMALL_STATE(27)] = 1006,
+  [SMALL_STATE(28)] = 1049,
+  [SMALL_STATE(29)] = 1108,
+  [SMALL_STATE(30)] = 1165,
+  [SMALL_STATE(31)] = 1220,
+  [SMALL_STATE(32)] = 1271,
+  [SMALL_STATE(33)] = 1336,
+  [SMALL_STATE(34)] = 1401,
+  [SMALL_STATE(35)] = 1462,
+  [SMALL_STATE(36)] = 1523,
+  [SMALL_STATE(37)] = 1584,
+  [SMALL_STATE(38)] = 1649,
+  [SMALL_STATE(39)] = 1714,
+  [SMALL_STATE(40)] = 1779,
+  [SMALL_STATE(41)] = 1820,
+  [SMALL_STATE(42)] = 1859,
+  [SMALL_STATE(43)] = 1898,
+  [SMALL_STATE(44)] = 1937,
+  [SMALL_STATE(45)] = 1976,
+  [SMALL_STATE(46)] = 2015,
+  [SMALL_STATE(47)] = 2054,
+  [SMALL_STATE(48)] = 2093,
+  [SMALL_STATE(49)] = 2132,
+  [SMALL_STATE(50)] = 2171,
+  [SMALL_STATE(51)] = 2210,
+  [SMALL_STATE(52)] = 2249,
+  [SMALL_STATE(53)] = 2288,
+  [SMALL_STATE(54)] = 2327,
+  [SMALL_STATE(55)] = 2365,
+  [SMALL_STATE(56)] = 2403,
+  [SMALL_STATE(57)] = 2437,
+  [SMALL_STATE(58)] = 2468,
+  [SMALL_STATE(59)] = 2499,
+  [SMALL_STATE(60)] = 2530,
+  [SMALL_STATE(61)] = 2561,
+  [SMALL_STATE(62)] = 2592,
+  [SMALL_STATE(63)] = 2639,
+  [SMALL_STATE(64)] = 2670,
+  [SMALL_STATE(65)] = 2701,
+  [SMALL_STATE(66)] = 2732,
+  [SMALL_STATE(67)] = 2763,
+  [SMALL_STATE(68)] = 2794,
+  [SMALL_STATE(69)] = 2825,
+  [SMALL_STATE(70)] = 2856,
+  [SMALL_STATE(71)] = 2887,
+  [SMALL_STATE(72)] = 2931,
+  [SMALL_STATE(73)] = 2972,
+  [SMALL_STATE(74)] = 3013,
+  [SMALL_STATE(75)] = 3054,
+  [SMALL_STATE(76)] = 3092,
+  [SMALL_STATE(77)] = 3124,
+  [SMALL_STATE(78)] = 3164,
+  [SMALL_STATE(79)] = 3202,
+  [SMALL_STATE(80)] = 3238,
+  [SMALL_STATE(81)] = 3272,
+  [SMALL_STATE(82)] = 3303,
+  [SMALL_STATE(83)] = 3342,
+  [SMALL_STATE(84)] = 3381,
+  [SMALL_STATE(85)] = 3420,
+  [SMALL_STATE(86)] = 3445,
+  [SMALL_STATE(87)] = 3470,
+  [SMALL_STATE(88)] = 3495,
+  [SMALL_STATE(89)] = 3534,
+  [SMALL_STATE(90)] = 3573,
+  [SMALL_STATE(91)] = 3617,
+  [SMALL_STATE(92)] = 3653,
+  [SMALL_STATE(93)] = 3689,
+  [SMALL_STATE(94)] = 3725,
+  [SMALL_STATE(95)] = 3761,
+  [SMALL_STATE(96)] = 3797,
+  [SMALL_STATE(97)] = 3833,
+  [SMALL_STATE(98)] = 3869,
+  [SMALL_STATE(99)] = 3913,
+  [SMALL_STATE(100)] = 3949,
+  [SMALL_STATE(101)] = 3985,
+  [SMALL_STATE(102)] = 4021,
+  [SMALL_STATE(103)] = 4057,
+  [SMALL_STATE(104)] = 4093,
+  [SMALL_STATE(105)] = 4129,
+  [SMALL_STATE(106)] = 4165,
+  [SMALL_STATE(107)] = 4201,
+  [SMALL_STATE(108)] = 4237,
+  [SMALL_STATE(109)] = 4273,
+  [SMALL_STATE(110)] = 4309,
+  [SMALL_STATE(111)] = 4345,
+  [SMALL_STATE(112)] = 4381,
+  [SMALL_STATE(113)] = 4417,
+  [SMALL_STATE(114)] = 4453,
+  [SMALL_STATE(115)] = 4489,
+  [SMALL_STATE(116)] = 4525,
+  [SMALL_STATE(117)] = 4564,
+  [SMALL_STATE(118)] = 4603,
+  [SMALL_STATE(119)] = 4641,
+  [SMALL_STATE(120)] = 4679,
+  [SMALL_STATE(121)] = 4717,
+  [SMALL_STATE(122)] = 4755,
+  [SMALL_STATE(123)] = 4793,
+  [SMALL_STATE(124)] = 4831,
+  [SMALL_STATE(125)] = 4869,
+  [SMALL_STATE(126)] = 4907,
+  [SMALL_STATE(127)] = 4945,
+  [SMALL_STATE(128)] = 4983,
+  [SMALL_STATE(129)] = 5006,
+  [SMALL_STATE(130)] = 5029,
+  [SMALL_STATE(131)] = 5052,
+  [SMALL_STATE(132)] = 5068,
+  [SMALL_STATE(133)] = 5081,
+  [SMALL_STATE(134)] = 5094,
+  [SMALL_STATE(135)] = 5107,
+  [SMALL_STATE(136)] = 5120,
+  [SMALL_STATE(137)] = 5133,
+  [SMALL_STATE(138)] = 5146,
+  [SMALL_STATE(139)] = 5159,
+  [SMALL_STATE(140)] = 5169,
+  [SMALL_STATE(141)] = 5179,
+  [SMALL_STATE(142)] = 5189,
+  [SMALL_STATE(143)] = 5199,
+  [SMALL_STATE(144)] = 5209,
+  [SMALL_STATE(145)] = 5217,
+  [SMALL_STATE(146)] = 5227,
+  [SMALL_STATE(147)] = 5235,
+  [SMALL_STATE(148)] = 5243,
+  [SMALL_STATE(149)] = 5253,
+  [SMALL_STATE(150)] = 5263,
+  [SMALL_STATE(151)] = 5273,
+  [SMALL_STATE(152)] = 5283,
+  [SMALL_STATE(153)] = 5290,
+  [SMALL_STATE(154)] = 5297,
+  [SMALL_STATE(155)] = 5304,
+  [SMALL_STATE(156)] = 5311,
+  [SMALL_STATE(157)] = 5318,
+  [SMALL_STATE(158)] = 5325,
+  [SMALL_STATE(159)] = 5332,
+  [SMALL_STATE(160)] = 5339,
+  [SMALL_STATE(161)] = 5346,
+  [SMALL_STATE(162)] = 5353,
+  [SMALL_STATE(163)] = 5360,
+  [SMALL_STATE(164)] = 5367,
+  [SMALL_STATE(165)] = 5374,
+  [SMALL_STATE(166)] = 5381,
+  [SMALL_STATE(167)] = 5388,
+  [SMALL_STATE(168)] = 5395,
+  [SMALL_STATE(169)] = 5402,
+  [SMALL_STATE(170)] = 5409,
 };
 
 static const TSParseActionEntry ts_parse_actions[] = {
@@ -7048,204 +9043,251 @@ static const TSParseActionEntry ts_parse_actions[] = {
   [1] = {.entry = {.count = 1, .reusable = false}}, RECOVER(),
   [3] = {.entry = {.count = 1, .reusable = true}}, SHIFT_EXTRA(),
   [5] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_source_file, 0, 0, 0),
-  [7] = {.entry = {.count = 1, .reusable = false}}, SHIFT(131),
-  [9] = {.entry = {.count = 1, .reusable = false}}, SHIFT(16),
-  [11] = {.entry = {.count = 1, .reusable = true}}, SHIFT(94),
-  [13] = {.entry = {.count = 1, .reusable = true}}, SHIFT(132),
-  [15] = {.entry = {.count = 1, .reusable = true}}, SHIFT(57),
-  [17] = {.entry = {.count = 1, .reusable = true}}, SHIFT(122),
-  [19] = {.entry = {.count = 1, .reusable = true}}, SHIFT(60),
-  [21] = {.entry = {.count = 1, .reusable = false}}, SHIFT(125),
-  [23] = {.entry = {.count = 1, .reusable = true}}, SHIFT(125),
-  [25] = {.entry = {.count = 1, .reusable = false}}, SHIFT(62),
-  [27] = {.entry = {.count = 1, .reusable = true}}, SHIFT(82),
-  [29] = {.entry = {.count = 1, .reusable = false}}, SHIFT(57),
-  [31] = {.entry = {.count = 1, .reusable = false}}, SHIFT(122),
-  [33] = {.entry = {.count = 1, .reusable = false}}, SHIFT(60),
-  [35] = {.entry = {.count = 1, .reusable = true}}, SHIFT(58),
-  [37] = {.entry = {.count = 1, .reusable = true}}, SHIFT(26),
-  [39] = {.entry = {.count = 1, .reusable = false}}, SHIFT(59),
-  [41] = {.entry = {.count = 1, .reusable = true}}, SHIFT(71),
-  [43] = {.entry = {.count = 1, .reusable = true}}, SHIFT(46),
-  [45] = {.entry = {.count = 1, .reusable = false}}, SHIFT(47),
-  [47] = {.entry = {.count = 1, .reusable = true}}, SHIFT(27),
-  [49] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(62),
-  [52] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(82),
-  [55] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(57),
-  [58] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(122),
-  [61] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(60),
-  [64] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(125),
-  [67] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(58),
-  [70] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0),
-  [72] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(59),
-  [75] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(71),
-  [78] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(46),
-  [81] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(47),
-  [84] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_source_file, 1, 0, 0),
-  [86] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0),
-  [88] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(131),
-  [91] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(16),
-  [94] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(94),
-  [97] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(132),
-  [100] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(57),
-  [103] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(122),
-  [106] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(60),
-  [109] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(125),
-  [112] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(125),
-  [115] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_assignment_statement, 4, 0, 23),
-  [117] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_assignment_statement, 4, 0, 23),
-  [119] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym__statement, 1, 0, 0),
-  [121] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym__statement, 1, 0, 0),
-  [123] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_declaration, 5, 0, 12),
-  [125] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_declaration, 5, 0, 12),
-  [127] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_return_statement, 2, 0, 0),
-  [129] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_return_statement, 2, 0, 0),
-  [131] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_expression_statement, 2, 0, 17),
-  [133] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_expression_statement, 2, 0, 17),
-  [135] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_return_statement, 3, 0, 22),
-  [137] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_return_statement, 3, 0, 22),
-  [139] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_declaration, 6, 0, 18),
-  [141] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_declaration, 6, 0, 18),
-  [143] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_declaration, 3, 0, 6),
-  [145] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_declaration, 3, 0, 6),
-  [147] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_declaration, 4, 0, 8),
-  [149] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_declaration, 4, 0, 8),
-  [151] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_preproc_directive, 1, 0, 1),
-  [153] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_preproc_directive, 1, 0, 1),
-  [155] = {.entry = {.count = 1, .reusable = false}}, SHIFT(18),
-  [157] = {.entry = {.count = 1, .reusable = false}}, SHIFT_EXTRA(),
-  [159] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_include_directive, 2, 0, 3),
-  [161] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_include_directive, 2, 0, 3),
-  [163] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_preproc_directive, 2, 0, 4),
-  [165] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_preproc_directive, 2, 0, 4),
-  [167] = {.entry = {.count = 1, .reusable = true}}, SHIFT(117),
-  [169] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym__item, 1, 0, 0),
-  [171] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym__item, 1, 0, 0),
-  [173] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_function_definition, 4, 0, 7),
-  [175] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_function_definition, 4, 0, 7),
-  [177] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_function_definition, 5, 0, 9),
-  [179] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_function_definition, 5, 0, 9),
-  [181] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_block, 2, 0, 0),
-  [183] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_block, 2, 0, 0),
-  [185] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_block, 3, 0, 0),
-  [187] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_block, 3, 0, 0),
-  [189] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_shader_definition, 6, 0, 13),
-  [191] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_shader_definition, 6, 0, 13),
-  [193] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_parameter_repeat1, 2, 0, 5), SHIFT_REPEAT(57),
-  [196] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_parameter_repeat1, 2, 0, 5), SHIFT_REPEAT(122),
-  [199] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_parameter_repeat1, 2, 0, 5), SHIFT_REPEAT(60),
-  [202] = {.entry = {.count = 1, .reusable = false}}, REDUCE(aux_sym_parameter_repeat1, 2, 0, 5),
-  [204] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_parameter_repeat1, 2, 0, 5),
-  [206] = {.entry = {.count = 1, .reusable = true}}, SHIFT(64),
-  [208] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym__expression, 1, 0, 0),
-  [210] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym__expression, 1, 0, 0),
-  [212] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_binary_expression, 3, 0, 16),
-  [214] = {.entry = {.count = 1, .reusable = true}}, SHIFT(65),
-  [216] = {.entry = {.count = 1, .reusable = true}}, SHIFT(66),
-  [218] = {.entry = {.count = 1, .reusable = true}}, SHIFT(74),
-  [220] = {.entry = {.count = 1, .reusable = false}}, SHIFT(75),
-  [222] = {.entry = {.count = 1, .reusable = true}}, SHIFT(75),
-  [224] = {.entry = {.count = 1, .reusable = true}}, SHIFT(77),
-  [226] = {.entry = {.count = 1, .reusable = false}}, SHIFT(77),
-  [228] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_call_expression, 2, 0, 11),
-  [230] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_call_expression, 2, 0, 11),
-  [232] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_parenthesized_expression, 3, 0, 14),
-  [234] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_parenthesized_expression, 3, 0, 14),
-  [236] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_constructor_expression, 3, 0, 15),
-  [238] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_constructor_expression, 3, 0, 15),
-  [240] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_argument_list, 2, 0, 0),
-  [242] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_argument_list, 2, 0, 0),
-  [244] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_binary_expression, 3, 0, 16),
-  [246] = {.entry = {.count = 1, .reusable = true}}, SHIFT(70),
-  [248] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_boolean_literal, 1, 0, 0),
-  [250] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_boolean_literal, 1, 0, 0),
-  [252] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_constructor_expression, 4, 0, 15),
-  [254] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_constructor_expression, 4, 0, 15),
-  [256] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_constructor_expression, 4, 0, 19),
-  [258] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_constructor_expression, 4, 0, 19),
-  [260] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_argument_list, 3, 0, 0),
-  [262] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_argument_list, 3, 0, 0),
-  [264] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_index_expression, 4, 0, 21),
-  [266] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_index_expression, 4, 0, 21),
-  [268] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_constructor_expression, 5, 0, 19),
-  [270] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_constructor_expression, 5, 0, 19),
-  [272] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_argument_list, 4, 0, 0),
-  [274] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_argument_list, 4, 0, 0),
-  [276] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_constructor_expression, 2, 0, 0),
-  [278] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_constructor_expression, 2, 0, 0),
-  [280] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_unary_expression, 2, 0, 10),
-  [282] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_unary_expression, 2, 0, 10),
-  [284] = {.entry = {.count = 1, .reusable = false}}, SHIFT(35),
-  [286] = {.entry = {.count = 1, .reusable = true}}, SHIFT(52),
-  [288] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_frequency_modifier, 1, 0, 0),
-  [290] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_frequency_modifier, 1, 0, 0),
-  [292] = {.entry = {.count = 1, .reusable = true}}, SHIFT(54),
-  [294] = {.entry = {.count = 1, .reusable = true}}, SHIFT(10),
-  [296] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_parameter_repeat1, 1, 0, 2),
-  [298] = {.entry = {.count = 1, .reusable = false}}, REDUCE(aux_sym_parameter_repeat1, 1, 0, 2),
-  [300] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_frequency_modifier, 2, 0, 0),
-  [302] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_frequency_modifier, 2, 0, 0),
-  [304] = {.entry = {.count = 1, .reusable = false}}, SHIFT(68),
-  [306] = {.entry = {.count = 1, .reusable = true}}, SHIFT(48),
-  [308] = {.entry = {.count = 1, .reusable = true}}, SHIFT(40),
-  [310] = {.entry = {.count = 1, .reusable = true}}, SHIFT(72),
-  [312] = {.entry = {.count = 1, .reusable = true}}, SHIFT(50),
-  [314] = {.entry = {.count = 1, .reusable = true}}, SHIFT(69),
-  [316] = {.entry = {.count = 1, .reusable = true}}, SHIFT(63),
-  [318] = {.entry = {.count = 1, .reusable = true}}, SHIFT(39),
-  [320] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_constructor_expression_repeat1, 2, 0, 15),
-  [322] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_argument_list_repeat1, 2, 0, 0),
-  [324] = {.entry = {.count = 1, .reusable = true}}, SHIFT(12),
-  [326] = {.entry = {.count = 1, .reusable = true}}, SHIFT(51),
-  [328] = {.entry = {.count = 1, .reusable = true}}, SHIFT(21),
-  [330] = {.entry = {.count = 1, .reusable = true}}, SHIFT(11),
-  [332] = {.entry = {.count = 1, .reusable = true}}, SHIFT(7),
-  [334] = {.entry = {.count = 1, .reusable = true}}, SHIFT(13),
-  [336] = {.entry = {.count = 1, .reusable = true}}, SHIFT(38),
-  [338] = {.entry = {.count = 1, .reusable = true}}, SHIFT(29),
-  [340] = {.entry = {.count = 1, .reusable = true}}, SHIFT(9),
-  [342] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_shader_kind, 1, 0, 0),
-  [344] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_function_context, 1, 0, 0),
-  [346] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_function_context, 1, 0, 0),
-  [348] = {.entry = {.count = 1, .reusable = true}}, SHIFT(19),
-  [350] = {.entry = {.count = 1, .reusable = true}}, SHIFT(79),
-  [352] = {.entry = {.count = 1, .reusable = true}}, SHIFT(20),
-  [354] = {.entry = {.count = 1, .reusable = true}}, SHIFT(53),
-  [356] = {.entry = {.count = 1, .reusable = true}}, SHIFT(56),
-  [358] = {.entry = {.count = 1, .reusable = true}}, SHIFT(49),
-  [360] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_constructor_expression_repeat1, 2, 0, 20), SHIFT_REPEAT(78),
-  [363] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_constructor_expression_repeat1, 2, 0, 20),
-  [365] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_parameter_list_repeat1, 2, 0, 0), SHIFT_REPEAT(30),
-  [368] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_parameter_list_repeat1, 2, 0, 0),
-  [370] = {.entry = {.count = 1, .reusable = true}}, SHIFT(30),
-  [372] = {.entry = {.count = 1, .reusable = true}}, SHIFT(118),
-  [374] = {.entry = {.count = 1, .reusable = true}}, SHIFT(120),
-  [376] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_argument_list_repeat1, 2, 0, 0), SHIFT_REPEAT(72),
-  [379] = {.entry = {.count = 1, .reusable = true}}, SHIFT(76),
-  [381] = {.entry = {.count = 1, .reusable = true}}, SHIFT(24),
-  [383] = {.entry = {.count = 1, .reusable = true}}, SHIFT(2),
-  [385] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_parameter, 2, 0, 6),
-  [387] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_parameter, 3, 0, 8),
-  [389] = {.entry = {.count = 1, .reusable = true}}, SHIFT(80),
-  [391] = {.entry = {.count = 1, .reusable = true}}, SHIFT(14),
-  [393] = {.entry = {.count = 1, .reusable = true}}, SHIFT(81),
-  [395] = {.entry = {.count = 1, .reusable = true}}, SHIFT(15),
-  [397] = {.entry = {.count = 1, .reusable = true}}, SHIFT(111),
-  [399] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_parameter_list, 2, 0, 0),
-  [401] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_parameter_list, 4, 0, 0),
-  [403] = {.entry = {.count = 1, .reusable = true}}, SHIFT(113),
-  [405] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_parameter_list, 3, 0, 0),
-  [407] = {.entry = {.count = 1, .reusable = true}}, SHIFT(108),
-  [409] = {.entry = {.count = 1, .reusable = true}}, SHIFT(61),
-  [411] = {.entry = {.count = 1, .reusable = true}}, SHIFT(115),
-  [413] = {.entry = {.count = 1, .reusable = true}}, SHIFT(97),
-  [415] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_type, 1, 0, 0),
-  [417] = {.entry = {.count = 1, .reusable = true}}, SHIFT(96),
-  [419] = {.entry = {.count = 1, .reusable = true}}, SHIFT(105),
-  [421] = {.entry = {.count = 1, .reusable = true}},  ACCEPT_INPUT(),
-  [423] = {.entry = {.count = 1, .reusable = true}}, SHIFT(114),
-  [425] = {.entry = {.count = 1, .reusable = true}}, SHIFT(106),
-  [427] = {.entry = {.count = 1, .reusable = true}}, SHIFT(17),
+  [7] = {.entry = {.count = 1, .reusable = false}}, SHIFT(170),
+  [9] = {.entry = {.count = 1, .reusable = false}}, SHIFT(56),
+  [11] = {.entry = {.count = 1, .reusable = true}}, SHIFT(130),
+  [13] = {.entry = {.count = 1, .reusable = true}}, SHIFT(159),
+  [15] = {.entry = {.count = 1, .reusable = true}}, SHIFT(86),
+  [17] = {.entry = {.count = 1, .reusable = true}}, SHIFT(152),
+  [19] = {.entry = {.count = 1, .reusable = true}}, SHIFT(85),
+  [21] = {.entry = {.count = 1, .reusable = false}}, SHIFT(157),
+  [23] = {.entry = {.count = 1, .reusable = true}}, SHIFT(157),
+  [25] = {.entry = {.count = 1, .reusable = false}}, SHIFT(81),
+  [27] = {.entry = {.count = 1, .reusable = true}}, SHIFT(93),
+  [29] = {.entry = {.count = 1, .reusable = false}}, SHIFT(86),
+  [31] = {.entry = {.count = 1, .reusable = false}}, SHIFT(152),
+  [33] = {.entry = {.count = 1, .reusable = false}}, SHIFT(85),
+  [35] = {.entry = {.count = 1, .reusable = true}}, SHIFT(83),
+  [37] = {.entry = {.count = 1, .reusable = true}}, SHIFT(48),
+  [39] = {.entry = {.count = 1, .reusable = false}}, SHIFT(150),
+  [41] = {.entry = {.count = 1, .reusable = false}}, SHIFT(149),
+  [43] = {.entry = {.count = 1, .reusable = false}}, SHIFT(168),
+  [45] = {.entry = {.count = 1, .reusable = false}}, SHIFT(82),
+  [47] = {.entry = {.count = 1, .reusable = true}}, SHIFT(92),
+  [49] = {.entry = {.count = 1, .reusable = true}}, SHIFT(9),
+  [51] = {.entry = {.count = 1, .reusable = false}}, SHIFT(13),
+  [53] = {.entry = {.count = 1, .reusable = true}}, SHIFT(57),
+  [55] = {.entry = {.count = 1, .reusable = true}}, SHIFT(59),
+  [57] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(81),
+  [60] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(93),
+  [63] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(86),
+  [66] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(152),
+  [69] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(85),
+  [72] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(157),
+  [75] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(83),
+  [78] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0),
+  [80] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(150),
+  [83] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(149),
+  [86] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(168),
+  [89] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(82),
+  [92] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(92),
+  [95] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(9),
+  [98] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_block_repeat1, 2, 0, 0), SHIFT_REPEAT(13),
+  [101] = {.entry = {.count = 1, .reusable = true}}, SHIFT(46),
+  [103] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_parenthesized_expression, 3, 0, 14),
+  [105] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_parenthesized_expression, 3, 0, 14),
+  [107] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym__expression, 1, 0, 0),
+  [109] = {.entry = {.count = 1, .reusable = true}}, SHIFT(89),
+  [111] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym__expression, 1, 0, 0),
+  [113] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_constructor_expression, 2, 0, 0),
+  [115] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_constructor_expression, 2, 0, 0),
+  [117] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_unary_expression, 2, 0, 10),
+  [119] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_unary_expression, 2, 0, 10),
+  [121] = {.entry = {.count = 1, .reusable = true}}, SHIFT(100),
+  [123] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_call_expression, 2, 0, 11),
+  [125] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_call_expression, 2, 0, 11),
+  [127] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_boolean_literal, 1, 0, 0),
+  [129] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_boolean_literal, 1, 0, 0),
+  [131] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_constructor_expression, 3, 0, 15),
+  [133] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_constructor_expression, 3, 0, 15),
+  [135] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_argument_list, 2, 0, 0),
+  [137] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_argument_list, 2, 0, 0),
+  [139] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_binary_expression, 3, 0, 16),
+  [141] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_binary_expression, 3, 0, 16),
+  [143] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_constructor_expression, 4, 0, 15),
+  [145] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_constructor_expression, 4, 0, 15),
+  [147] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_constructor_expression, 4, 0, 19),
+  [149] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_constructor_expression, 4, 0, 19),
+  [151] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_argument_list, 3, 0, 0),
+  [153] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_argument_list, 3, 0, 0),
+  [155] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_index_expression, 4, 0, 21),
+  [157] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_index_expression, 4, 0, 21),
+  [159] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_constructor_expression, 5, 0, 19),
+  [161] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_constructor_expression, 5, 0, 19),
+  [163] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_argument_list, 4, 0, 0),
+  [165] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_argument_list, 4, 0, 0),
+  [167] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_source_file, 1, 0, 0),
+  [169] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0),
+  [171] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(170),
+  [174] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(56),
+  [177] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(130),
+  [180] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(159),
+  [183] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(86),
+  [186] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(152),
+  [189] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(85),
+  [192] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(157),
+  [195] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(157),
+  [198] = {.entry = {.count = 1, .reusable = false}}, REDUCE(aux_sym_unsupported_statement_repeat1, 1, 0, 0),
+  [200] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_unsupported_statement_repeat1, 1, 0, 0),
+  [202] = {.entry = {.count = 1, .reusable = true}}, SHIFT(112),
+  [204] = {.entry = {.count = 1, .reusable = true}}, SHIFT(113),
+  [206] = {.entry = {.count = 1, .reusable = true}}, SHIFT(114),
+  [208] = {.entry = {.count = 1, .reusable = true}}, SHIFT(103),
+  [210] = {.entry = {.count = 1, .reusable = false}}, SHIFT(115),
+  [212] = {.entry = {.count = 1, .reusable = true}}, SHIFT(115),
+  [214] = {.entry = {.count = 1, .reusable = true}}, SHIFT(91),
+  [216] = {.entry = {.count = 1, .reusable = false}}, SHIFT(91),
+  [218] = {.entry = {.count = 1, .reusable = false}}, SHIFT(153),
+  [220] = {.entry = {.count = 1, .reusable = true}}, SHIFT(6),
+  [222] = {.entry = {.count = 1, .reusable = false}}, SHIFT(8),
+  [224] = {.entry = {.count = 1, .reusable = true}}, SHIFT(109),
+  [226] = {.entry = {.count = 1, .reusable = true}}, SHIFT(38),
+  [228] = {.entry = {.count = 1, .reusable = false}}, SHIFT(63),
+  [230] = {.entry = {.count = 1, .reusable = true}}, SHIFT(35),
+  [232] = {.entry = {.count = 1, .reusable = true}}, SHIFT(110),
+  [234] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_unsupported_statement_repeat1, 2, 0, 0), SHIFT_REPEAT(8),
+  [237] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_unsupported_statement_repeat1, 2, 0, 0), SHIFT_REPEAT(109),
+  [240] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_unsupported_statement_repeat1, 2, 0, 0),
+  [242] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_unsupported_statement_repeat1, 2, 0, 0), SHIFT_REPEAT(63),
+  [245] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_unsupported_statement_repeat1, 2, 0, 0), SHIFT_REPEAT(83),
+  [248] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_unsupported_statement_repeat1, 2, 0, 0), SHIFT_REPEAT(35),
+  [251] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_unsupported_statement_repeat1, 2, 0, 0), SHIFT_REPEAT(110),
+  [254] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_unsupported_statement_repeat1, 2, 0, 0), SHIFT_REPEAT(9),
+  [257] = {.entry = {.count = 2, .reusable = false}}, REDUCE(aux_sym_unsupported_statement_repeat1, 2, 0, 0), SHIFT_REPEAT(13),
+  [260] = {.entry = {.count = 1, .reusable = true}}, SHIFT(37),
+  [262] = {.entry = {.count = 1, .reusable = true}}, SHIFT(34),
+  [264] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_unsupported_statement, 3, 0, 22),
+  [266] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_unsupported_statement, 3, 0, 22),
+  [268] = {.entry = {.count = 1, .reusable = false}}, SHIFT(39),
+  [270] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_unsupported_statement, 5, 0, 22),
+  [272] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_unsupported_statement, 5, 0, 22),
+  [274] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_declaration, 3, 0, 6),
+  [276] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_declaration, 3, 0, 6),
+  [278] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_declaration, 4, 0, 8),
+  [280] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_declaration, 4, 0, 8),
+  [282] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_declaration, 5, 0, 12),
+  [284] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_declaration, 5, 0, 12),
+  [286] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_block, 2, 0, 0),
+  [288] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_block, 2, 0, 0),
+  [290] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_return_statement, 3, 0, 23),
+  [292] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_return_statement, 3, 0, 23),
+  [294] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_block, 3, 0, 0),
+  [296] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_block, 3, 0, 0),
+  [298] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_declaration, 6, 0, 18),
+  [300] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_declaration, 6, 0, 18),
+  [302] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_unsupported_statement, 4, 0, 22),
+  [304] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_unsupported_statement, 4, 0, 22),
+  [306] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_return_statement, 2, 0, 0),
+  [308] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_return_statement, 2, 0, 0),
+  [310] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_assignment_statement, 4, 0, 24),
+  [312] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_assignment_statement, 4, 0, 24),
+  [314] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym__statement, 1, 0, 0),
+  [316] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym__statement, 1, 0, 0),
+  [318] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_expression_statement, 2, 0, 17),
+  [320] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_expression_statement, 2, 0, 17),
+  [322] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_preproc_directive, 1, 0, 1),
+  [324] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_preproc_directive, 1, 0, 1),
+  [326] = {.entry = {.count = 1, .reusable = false}}, SHIFT(65),
+  [328] = {.entry = {.count = 1, .reusable = false}}, SHIFT_EXTRA(),
+  [330] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_shader_definition, 6, 0, 13),
+  [332] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_shader_definition, 6, 0, 13),
+  [334] = {.entry = {.count = 1, .reusable = true}}, SHIFT(154),
+  [336] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_type, 1, 0, 0),
+  [338] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_type, 1, 0, 0),
+  [340] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_preproc_directive, 2, 0, 4),
+  [342] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_preproc_directive, 2, 0, 4),
+  [344] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_function_definition, 5, 0, 9),
+  [346] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_function_definition, 5, 0, 9),
+  [348] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_include_directive, 2, 0, 3),
+  [350] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_include_directive, 2, 0, 3),
+  [352] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_function_definition, 4, 0, 7),
+  [354] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_function_definition, 4, 0, 7),
+  [356] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym__item, 1, 0, 0),
+  [358] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym__item, 1, 0, 0),
+  [360] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_parameter_repeat1, 2, 0, 5), SHIFT_REPEAT(86),
+  [363] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_parameter_repeat1, 2, 0, 5), SHIFT_REPEAT(152),
+  [366] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_parameter_repeat1, 2, 0, 5), SHIFT_REPEAT(85),
+  [369] = {.entry = {.count = 1, .reusable = false}}, REDUCE(aux_sym_parameter_repeat1, 2, 0, 5),
+  [371] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_parameter_repeat1, 2, 0, 5),
+  [373] = {.entry = {.count = 1, .reusable = true}}, SHIFT(107),
+  [375] = {.entry = {.count = 1, .reusable = false}}, SHIFT(107),
+  [377] = {.entry = {.count = 1, .reusable = true}}, SHIFT(101),
+  [379] = {.entry = {.count = 1, .reusable = true}}, SHIFT(104),
+  [381] = {.entry = {.count = 1, .reusable = true}}, SHIFT(105),
+  [383] = {.entry = {.count = 1, .reusable = false}}, SHIFT(106),
+  [385] = {.entry = {.count = 1, .reusable = true}}, SHIFT(106),
+  [387] = {.entry = {.count = 1, .reusable = false}}, SHIFT(95),
+  [389] = {.entry = {.count = 1, .reusable = true}}, SHIFT(52),
+  [391] = {.entry = {.count = 1, .reusable = true}}, SHIFT(10),
+  [393] = {.entry = {.count = 1, .reusable = true}}, SHIFT(17),
+  [395] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_parameter_repeat1, 1, 0, 2),
+  [397] = {.entry = {.count = 1, .reusable = false}}, REDUCE(aux_sym_parameter_repeat1, 1, 0, 2),
+  [399] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_frequency_modifier, 1, 0, 0),
+  [401] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_frequency_modifier, 1, 0, 0),
+  [403] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_frequency_modifier, 2, 0, 0),
+  [405] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_frequency_modifier, 2, 0, 0),
+  [407] = {.entry = {.count = 1, .reusable = true}}, SHIFT(21),
+  [409] = {.entry = {.count = 1, .reusable = true}}, SHIFT(15),
+  [411] = {.entry = {.count = 1, .reusable = true}}, SHIFT(97),
+  [413] = {.entry = {.count = 1, .reusable = true}}, SHIFT(19),
+  [415] = {.entry = {.count = 1, .reusable = true}}, SHIFT(96),
+  [417] = {.entry = {.count = 1, .reusable = true}}, SHIFT(84),
+  [419] = {.entry = {.count = 1, .reusable = true}}, SHIFT(14),
+  [421] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_constructor_expression_repeat1, 2, 0, 15),
+  [423] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_argument_list_repeat1, 2, 0, 0),
+  [425] = {.entry = {.count = 1, .reusable = true}}, SHIFT(58),
+  [427] = {.entry = {.count = 1, .reusable = true}}, SHIFT(47),
+  [429] = {.entry = {.count = 1, .reusable = true}}, SHIFT(45),
+  [431] = {.entry = {.count = 1, .reusable = true}}, SHIFT(53),
+  [433] = {.entry = {.count = 1, .reusable = true}}, SHIFT(64),
+  [435] = {.entry = {.count = 1, .reusable = true}}, SHIFT(27),
+  [437] = {.entry = {.count = 1, .reusable = true}}, SHIFT(55),
+  [439] = {.entry = {.count = 1, .reusable = true}}, SHIFT(49),
+  [441] = {.entry = {.count = 1, .reusable = true}}, SHIFT(7),
+  [443] = {.entry = {.count = 1, .reusable = true}}, SHIFT(20),
+  [445] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_shader_kind, 1, 0, 0),
+  [447] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym_function_context, 1, 0, 0),
+  [449] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_function_context, 1, 0, 0),
+  [451] = {.entry = {.count = 1, .reusable = true}}, SHIFT(62),
+  [453] = {.entry = {.count = 1, .reusable = true}}, SHIFT(99),
+  [455] = {.entry = {.count = 1, .reusable = true}}, SHIFT(60),
+  [457] = {.entry = {.count = 1, .reusable = true}}, SHIFT(88),
+  [459] = {.entry = {.count = 1, .reusable = true}}, SHIFT(18),
+  [461] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_argument_list_repeat1, 2, 0, 0), SHIFT_REPEAT(97),
+  [464] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_constructor_expression_repeat1, 2, 0, 20), SHIFT_REPEAT(102),
+  [467] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_constructor_expression_repeat1, 2, 0, 20),
+  [469] = {.entry = {.count = 1, .reusable = true}}, SHIFT(22),
+  [471] = {.entry = {.count = 1, .reusable = true}}, SHIFT(71),
+  [473] = {.entry = {.count = 1, .reusable = true}}, SHIFT(158),
+  [475] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_parameter_list_repeat1, 2, 0, 0), SHIFT_REPEAT(71),
+  [478] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_parameter_list_repeat1, 2, 0, 0),
+  [480] = {.entry = {.count = 1, .reusable = true}}, SHIFT(165),
+  [482] = {.entry = {.count = 1, .reusable = true}}, SHIFT(4),
+  [484] = {.entry = {.count = 1, .reusable = true}}, SHIFT(94),
+  [486] = {.entry = {.count = 1, .reusable = true}}, SHIFT(69),
+  [488] = {.entry = {.count = 1, .reusable = true}}, SHIFT(111),
+  [490] = {.entry = {.count = 1, .reusable = true}}, SHIFT(44),
+  [492] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_parameter, 3, 0, 8),
+  [494] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_parameter, 2, 0, 6),
+  [496] = {.entry = {.count = 1, .reusable = true}}, SHIFT(108),
+  [498] = {.entry = {.count = 1, .reusable = true}}, SHIFT(43),
+  [500] = {.entry = {.count = 1, .reusable = true}}, SHIFT(87),
+  [502] = {.entry = {.count = 1, .reusable = true}}, SHIFT(95),
+  [504] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_parameter_list, 2, 0, 0),
+  [506] = {.entry = {.count = 1, .reusable = true}}, SHIFT(148),
+  [508] = {.entry = {.count = 1, .reusable = true}}, SHIFT(139),
+  [510] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_parameter_list, 4, 0, 0),
+  [512] = {.entry = {.count = 1, .reusable = true}}, SHIFT(143),
+  [514] = {.entry = {.count = 1, .reusable = true}},  ACCEPT_INPUT(),
+  [516] = {.entry = {.count = 1, .reusable = true}}, SHIFT(141),
+  [518] = {.entry = {.count = 1, .reusable = true}}, SHIFT(142),
+  [520] = {.entry = {.count = 1, .reusable = true}}, SHIFT(146),
+  [522] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_parameter_list, 3, 0, 0),
+  [524] = {.entry = {.count = 1, .reusable = true}}, SHIFT(131),
+  [526] = {.entry = {.count = 1, .reusable = true}}, SHIFT(128),
+  [528] = {.entry = {.count = 1, .reusable = true}}, SHIFT(36),
+  [530] = {.entry = {.count = 1, .reusable = true}}, SHIFT(147),
+  [532] = {.entry = {.count = 1, .reusable = true}}, SHIFT(67),
 };
 
 #ifdef __cplusplus

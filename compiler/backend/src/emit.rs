@@ -319,7 +319,12 @@ impl Emitter<'_> {
                     if wgsl {
                         format!("(({} == {zero}) {and} ({} == {zero}))", s(0), s(1))
                     } else {
-                        format!("bvec{}(ivec{0}(equal({}, {zero})) * ivec{0}(equal({}, {zero})))", ty.float_size().unwrap_or(1), s(0), s(1))
+                        format!(
+                            "bvec{}(ivec{0}(equal({}, {zero})) * ivec{0}(equal({}, {zero})))",
+                            ty.float_size().unwrap_or(1),
+                            s(0),
+                            s(1)
+                        )
                     }
                 } else {
                     format!("(({} == 0.0) && ({} == 0.0))", s(0), s(1))
@@ -328,7 +333,9 @@ impl Emitter<'_> {
             }
             // `min(max(x, lo), hi)`, the reference's definition, also when
             // lo > hi (both targets leave that undefined for `clamp`).
-            B::Clamp if self.known(args[1], |_| true) && self.known(args[2], |_| true) && self.ordered(args[1], args[2]) => {
+            B::Clamp
+                if self.known(args[1], |_| true) && self.known(args[2], |_| true) && self.ordered(args[1], args[2]) =>
+            {
                 format!("clamp({}, {}, {})", s(0), s(1), s(2))
             }
             B::Clamp => format!("min(max({}, {}), {})", s(0), s(1), s(2)),

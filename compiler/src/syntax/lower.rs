@@ -392,6 +392,7 @@ impl Lowerer<'_> {
         let mut body = Vec::new();
         let mut broken_decls = Vec::new();
         let mut broken_stmts = Vec::new();
+        let mut unsupported = false;
         let body_node = node.child_by_field_id(self.f.body);
         if let Some(block) = body_node {
             let mut cursor = block.walk();
@@ -406,6 +407,8 @@ impl Lowerer<'_> {
                 if s.kind() == "comment" {
                     continue;
                 }
+                // Skipped control flow: like a syntax error, the body is incomplete.
+                unsupported |= s.kind() == "unsupported_statement";
                 if let Some(stmt) = self.statement(s) {
                     if errors::contains_error(s) || (after_error && s.kind() == "expression_statement") {
                         broken_stmts.push(body.len());
@@ -424,7 +427,7 @@ impl Lowerer<'_> {
             body,
             broken_decls,
             broken_stmts,
-            has_syntax_errors: node.has_error(),
+            has_syntax_errors: node.has_error() || unsupported,
             span: self.span(node),
             body_span: body_node.map_or(self.span(node), |b| self.span(b)),
         })
@@ -499,6 +502,17 @@ impl Lowerer<'_> {
                 StmtKind::Expr(self.expr(node.child_by_field_id(self.f.expression)?, 0))
             }
             "return_statement" => StmtKind::Return(node.child_by_field_id(self.f.value).map(|v| self.expr(v, 0))),
+            "unsupported_statement" => {
+                let kw = node.child(0).filter(|k| !k.is_named());
+                let at = kw.map_or(span, |k| self.span(k));
+                let word = kw.map_or("if", |k| k.kind());
+                self.diags.push(
+                    Diagnostic::new(Code::SyntaxUnsupportedStatement, at, format!("RTSL has no `{word}` statement"))
+                        .label("skipped: the statements after it are still checked")
+                        .note("RTSL has no control flow: choose values with `select(condition, a, b)`, which evaluates both"),
+                );
+                return None;
+            }
             _ => return None,
         };
         Some(Stmt { kind, span })
