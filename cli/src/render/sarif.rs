@@ -169,7 +169,6 @@ fn level(s: Severity) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::uri;
-    use std::io::Write;
     use std::path::Path;
 
     #[test]
