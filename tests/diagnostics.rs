@@ -828,6 +828,23 @@ surface shader float4 shade(float4 uv, texref t1, texref t2, primitive group flo
             d(Code::SyntaxUnsupportedStatement, "5:5-5:10", "RTSL has no `while` statement"),
         ],
     },
+    // A misplaced `perlight` is reported, then ignored (no perlight escape
+    // follows); a keyword used as a name is not also unused.
+    Case {
+        code: Code::ModifierPerlightContext,
+        src: Src::Text(
+            "float f(perlight float x) { return x; }
+surface shader float4 shade(float4 uv) {
+    float light = 1;
+    return uv * f(1);
+}
+",
+        ),
+        expect: &[
+            d(Code::ModifierPerlightContext, "1:9-1:17", "`perlight` in a function"),
+            d(Code::SyntaxError, "3:11-3:16", "`light` is a keyword and cannot be used as a name"),
+        ],
+    },
     // Found only once calls are inlined: `two(2)` is 4.
     Case {
         code: Code::TypeIndexRange,
@@ -1176,8 +1193,8 @@ light shader float4 lamp(float4 color) {
 ",
         ),
         expect: &[
+            // One report: the keyword, not also an unused variable.
             d(Code::SyntaxError, "2:11-2:17", "`return` is a keyword and cannot be used as a name"),
-            d(Code::UnusedVariable, "2:11-2:17", "unused variable `return`"),
         ],
     },
     Case {

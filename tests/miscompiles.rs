@@ -18,6 +18,16 @@ fn lowered(src: &str) -> (rtsl_compiler::Analysis, rtsl_compiler::ir::Program) {
     (a, p)
 }
 
+/// WGSL and GLSL of `p`, each validated by its peer tool.
+fn emitted(name: &str, a: &rtsl_compiler::Analysis, p: &rtsl_compiler::ir::Program) -> (String, String, String) {
+    let (wgsl, _, _) = emit(p, &a.sources, Target::Wgsl);
+    validate_wgsl(name, &wgsl);
+    let (v, f, _) = emit(p, &a.sources, Target::Glsl);
+    validate_glsl(name, "vert", &v);
+    validate_glsl(name, "frag", &f);
+    (wgsl, v, f)
+}
+
 /// The colour with the shader's parameters set to `params` (and the
 /// vertex at the origin, transformed by the identity).
 fn shade(p: &rtsl_compiler::ir::Program, params: Vec<Value>) -> Vec<f64> {
@@ -84,13 +94,9 @@ fn ddy_follows_the_lower_left_convention() {
 }
 ",
     );
-    let (wgsl, _, _) = emit(&p, &a.sources, Target::Wgsl);
+    let (wgsl, _, f) = emitted("ddy", &a, &p);
     assert!(wgsl.contains("(-dpdy(") && wgsl.contains("dpdx(") && !wgsl.contains("-dpdx("), "{wgsl}");
-    validate_wgsl("ddy", &wgsl);
-    let (v, f, _) = emit(&p, &a.sources, Target::Glsl);
     assert!(f.contains("(-dFdy(") && !f.contains("-dFdx("), "{f}");
-    validate_glsl("ddy", "vert", &v);
-    validate_glsl("ddy", "frag", &f);
 }
 
 /// A literal beyond the f32 range is the largest float on every target and
@@ -145,12 +151,8 @@ fn matrices_cross_stages_one_location_per_column() {
     assert!(n >= 8, "two matrices cross: {interps:?}");
     let (n, distinct) = slots(&attrs);
     assert_eq!(n, distinct, "attribute locations overlap: {attrs:?}");
-    let (wgsl, _, _) = emit(&p, &a.sources, Target::Wgsl);
-    validate_wgsl("matrix-io", &wgsl);
+    let (wgsl, _, _) = emitted("matrix-io", &a, &p);
     assert!(wgsl.contains("p_m_c3: vec4<f32>"), "{wgsl}");
-    let (v, f, _) = emit(&p, &a.sources, Target::Glsl);
-    validate_glsl("matrix-io", "vert", &v);
-    validate_glsl("matrix-io", "frag", &f);
 }
 
 /// Constant operations whose value is infinite or NaN are not folded; WGSL
@@ -165,12 +167,8 @@ fn non_finite_constants_stay_run_time_values_in_wgsl() {
 }
 ",
     );
-    let (wgsl, _, _) = emit(&p, &a.sources, Target::Wgsl);
+    let (wgsl, _, _) = emitted("non-finite", &a, &p);
     assert!(wgsl.contains("rtsl_keep_"), "{wgsl}");
-    validate_wgsl("non-finite", &wgsl);
-    let (v, f, _) = emit(&p, &a.sources, Target::Glsl);
-    validate_glsl("non-finite", "vert", &v);
-    validate_glsl("non-finite", "frag", &f);
 }
 
 /// Inputs the reference defines but GPUs leave undefined are guarded where
@@ -187,15 +185,11 @@ fn undefined_gpu_inputs_are_guarded() {
 }
 ",
     );
-    let (wgsl, _, _) = emit(&p, &a.sources, Target::Wgsl);
-    validate_wgsl("guards", &wgsl);
+    let (wgsl, v, _) = emitted("guards", &a, &p);
     assert!(wgsl.contains("min(max("), "clamp with run-time bounds: {wgsl}");
     assert!(wgsl.contains("clamp(vin.p_uv, vec4<f32>(0.0), vec4<f32>(1.0))") || wgsl.contains("clamp("), "{wgsl}");
     assert!(wgsl.contains("select(inverseSqrt("), "rsqrt guarded: {wgsl}");
     assert!(wgsl.contains("select(pow("), "pow guarded: {wgsl}");
     assert!(wgsl.contains("pow(vin.p_uv, vec4<f32>(2.0))"), "a non-zero constant exponent is not guarded: {wgsl}");
-    let (v, f, _) = emit(&p, &a.sources, Target::Glsl);
-    validate_glsl("guards", "vert", &v);
-    validate_glsl("guards", "frag", &f);
     assert!(v.contains("min(max(") && v.contains("mix(inversesqrt("), "{v}");
 }

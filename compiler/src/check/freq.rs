@@ -440,7 +440,12 @@ impl<'a> Eval<'a> {
             .params
             .iter()
             .map(|p| Val {
-                f: Freq { level: p.mods.freq.map_or(Level::Constant, |m| m.0), perlight: p.mods.perlight.is_some() },
+                // `perlight` outside surface context is already an error:
+                // ignored here, so that it does not cascade.
+                f: Freq {
+                    level: p.mods.freq.map_or(Level::Constant, |m| m.0),
+                    perlight: p.mods.perlight.is_some() && func.kind.context() == Context::Surface,
+                },
                 ..Val::default()
             })
             .collect();
@@ -513,7 +518,7 @@ impl<'a> Eval<'a> {
         let mut locals = Vec::with_capacity(sf.locals.len());
         let mut fixed_locals = Vec::with_capacity(sf.locals.len());
         for l in &sf.locals {
-            let perlight = l.mods.perlight.is_some();
+            let perlight = l.mods.perlight.is_some() && func.kind.context() == Context::Surface;
             let v = match l.mods.freq {
                 Some((lvl, span)) => Val {
                     f: Freq { level: lvl, perlight },
@@ -931,8 +936,9 @@ impl<'a> Eval<'a> {
             Some(Callee::User(g)) => {
                 let func = self.ast.function(g);
                 let mut params = Vec::with_capacity(vals.len());
+                let surface = func.kind.context() == Context::Surface;
                 for (i, (p, v)) in func.params.iter().zip(vals).enumerate() {
-                    params.push(self.bind_param(inst, p, v, args.get(i).copied()));
+                    params.push(self.bind_param(inst, p, surface, v, args.get(i).copied()));
                 }
                 let mut path = Vec::new();
                 if inst.record {
@@ -955,8 +961,10 @@ impl<'a> Eval<'a> {
     }
 
     /// The value a parameter takes for an argument, checking constraints.
-    fn bind_param(&mut self, inst: &Inst<'a>, p: &'a Param, v: Val<'a>, arg: Option<ExprId>) -> Val<'a> {
-        let perlight = p.mods.perlight.is_some();
+    /// `surface`: the callee is a surface function, where `perlight`
+    /// parameters exist (elsewhere the checker reports the modifier).
+    fn bind_param(&mut self, inst: &Inst<'a>, p: &'a Param, surface: bool, v: Val<'a>, arg: Option<ExprId>) -> Val<'a> {
+        let perlight = p.mods.perlight.is_some() && surface;
         let Some((lvl, mspan)) = p.mods.freq else {
             let mut v = v;
             if perlight && !v.f.perlight {

@@ -460,7 +460,9 @@ impl Checker<'_> {
         let sf = &self.sema.fns[id.0 as usize];
         let mut out = Vec::new();
         for l in &sf.locals {
-            if !l.read && !l.name.name.starts_with('_') && l.name.span.start < dead_from {
+            // A keyword used as a name is already a syntax error.
+            let keyword = crate::syntax::KEYWORDS.contains(&l.name.name.as_str());
+            if !l.read && !l.name.name.starts_with('_') && l.name.span.start < dead_from && !keyword {
                 out.push(
                     Diagnostic::new(Code::UnusedVariable, l.name.span, format!("unused variable `{}`", l.name.name))
                         .label("never read")
