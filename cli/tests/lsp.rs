@@ -1150,3 +1150,20 @@ fn random_edits_keep_diagnostics_equal_to_a_fresh_check() {
     }
     c.shutdown();
 }
+
+/// What only compiling finds (an index known once calls are inlined) is a
+/// diagnostic in the editor too, as in `rtsl check`.
+#[test]
+fn errors_only_lowering_finds_are_diagnostics() {
+    let (mut c, _) = started(json!({}), Value::Null);
+    let text = "float two(float x) { return x * 2; }\nsurface shader float4 s(float4 uv) {\n    return {uv[two(2)], 0, 0, 1};\n}\n";
+    let u = "file:///tmp/rtsl-lsp-lowering/s.rtsl";
+    c.open(u, text);
+    let d = c.diagnostics_with(u, "type-index-range");
+    let found: Vec<&Value> =
+        d["params"]["diagnostics"].as_array().unwrap().iter().filter(|d| d["code"] == "type-index-range").collect();
+    assert_eq!(found.len(), 1, "{d}");
+    assert!(found[0]["message"].as_str().unwrap().starts_with("component index 4 is out of range for `float4`"), "{d}");
+    assert_eq!(found[0]["range"]["start"], pos(text, "two(2)", 0));
+    c.shutdown();
+}
