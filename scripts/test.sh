@@ -22,6 +22,10 @@ command -v spirv-opt >/dev/null 2>&1 || missing="$missing spirv-tools"
 ldconfig -p 2>/dev/null | grep -q 'libEGL.so.1 ' || missing="$missing libegl1"
 ls /usr/lib/*/libEGL_mesa.so.0 >/dev/null 2>&1 || missing="$missing libegl-mesa0"
 ls /usr/lib/*/dri/swrast_dri.so >/dev/null 2>&1 || missing="$missing libgl1-mesa-dri"
+# Vulkan on the CPU (Mesa's lavapipe) runs the compiled WGSL through wgpu:
+# the GPU oracle of tests/differential.rs. No adapter there is a failure.
+ldconfig -p 2>/dev/null | grep -q 'libvulkan.so.1 ' || missing="$missing libvulkan1"
+ls /usr/share/vulkan/icd.d/lvp_icd*.json >/dev/null 2>&1 || missing="$missing mesa-vulkan-drivers"
 # Neovim (0.7 or later) is the real LSP client of cli/tests/nvim.rs.
 command -v nvim >/dev/null 2>&1 || missing="$missing neovim"
 if [ -n "$missing" ]; then
@@ -40,6 +44,8 @@ echo "== grammar (installs tree-sitter-cli 0.27.1 when missing)"
 scripts/grammar-check.sh
 
 echo "== cargo test"
+# Mesa wants a private runtime directory (it only warns without one).
+export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
 cargo test --workspace --locked
 
 echo "== all test suites passed"

@@ -9,7 +9,9 @@
 //! bit for bit in f64, at several input points.
 //!
 //! `RTSL_DIFF_PROGRAMS` (default 500) and `RTSL_DIFF_SEED` (default 1) set
-//! the batch. A failing program is shrunk (statements dropped while it
+//! the batch. The GPU oracle (`the_gpu_agrees_with_the_f32_reference`, over
+//! `RTSL_GPU_PROGRAMS`, default 500, of the same generator) runs the WGSL of
+//! each program without textures or derivatives through wgpu. A failing program is shrunk (statements dropped while it
 //! still fails) and printed; keep it as a regression file in
 //! `tests/fixtures/differential/`, which this test also runs.
 
@@ -642,4 +644,79 @@ fn random_programs_agree_across_every_oracle() {
     }
     println!("{total} programs ({} kept, {count} generated from seed {first}), {} failed", kept.len(), failures.len());
     assert!(failures.is_empty(), "{} of {total} programs failed:\n\n{}", failures.len(), failures.join("\n\n"));
+}
+
+/// The GPU as an oracle: each program without textures or derivatives run
+/// for one pixel through wgpu on the system's Vulkan driver (lavapipe in
+/// CI) must give the f32 reference's colour (the IR interpreter in f32),
+/// within 1e-3 relative to the value's size plus the f32 reference's own
+/// distance from f64 (an ill-conditioned value differs between correct
+/// f32 implementations).
+#[test]
+fn the_gpu_agrees_with_the_f32_reference() {
+    let gpu = rtsl_preview::headless::Headless::new().unwrap_or_else(|e| panic!("{e}"));
+    let count: u64 = std::env::var("RTSL_GPU_PROGRAMS").ok().and_then(|s| s.parse().ok()).unwrap_or(500);
+    let calls = instances();
+    let (mut ran, mut failures) = (0, Vec::new());
+    for seed in 1..=count {
+        let mut g = Gen { rng: Rng::new(seed), calls: &calls, helpers: Vec::new() };
+        let lights = g.rng.below(4);
+        let src = g.program(lights);
+        if src.contains("texref tex") || src.contains("ddx(") || src.contains("ddy(") {
+            continue;
+        }
+        let a = rtsl_compiler::analyze_str(&src);
+        let Ok(shader) = a.select_shader(Some("s")) else { continue };
+        let mut rng = Rng::new(seed ^ 0xABCD);
+        let lights: Vec<(String, Vec<f64>, f64)> = a
+            .shaders(FnKind::LightShader)
+            .iter()
+            .map(|&f| (a.ast.function(f).name.name.clone(), (0..4).map(|_| rng.unit()).collect(), rng.unit()))
+            .collect();
+        let bindings: Vec<LightBinding> = a
+            .shaders(FnKind::LightShader)
+            .iter()
+            .zip(&lights)
+            .map(|(&f, (_, c, k))| LightBinding {
+                shader: Some(f),
+                position: [0.0, 0.0, 0.0, 1.0],
+                values: vec![("lc".into(), c.clone()), ("lk".into(), vec![*k])],
+            })
+            .collect();
+        let Ok(p) = a.lower(shader, &bindings) else { continue };
+        let mut inputs = point(&mut rng, &lights).inputs;
+        let rows: Vec<Value> = rtsl_preview::headless::POINT_MVP.iter().map(|r| Value::vector(r).unwrap()).collect();
+        inputs.predefined.insert(Predefined::ApiMvp, construct(&rows, true, Precision::F64).unwrap());
+        let pos = inputs.predefined[&Predefined::ApiPosition].as_vector().map(|v| v.as_slice().to_vec()).unwrap();
+        inputs.predefined.insert(Predefined::ApiPosition, Value::vector(&[pos[0], pos[1], pos[2], 1.0]).unwrap());
+        let frag = FragmentInputs { xyz_screen: rtsl_preview::headless::POINT_XYZ_SCREEN };
+        let reference = |prec| match color(&p, &inputs, prec, &rtsl_compiler::ir::numerics::NoTextures, &frag) {
+            Ok(Value::Float(v)) => Some(v.as_slice().to_vec()),
+            _ => None,
+        };
+        let (Some(r32), Some(r64)) = (reference(Precision::F32), reference(Precision::F64)) else { continue };
+        let got = match gpu.shade_point(&p, &a.sources, &inputs) {
+            Ok(g) => g,
+            Err(e) => {
+                failures.push(format!("seed {seed}: {e}\n{src}"));
+                continue;
+            }
+        };
+        ran += 1;
+        for i in 0..4 {
+            let (g, x, y) = (got[i] as f64, r32[i], r64[i]);
+            // Only finite, representable values are compared.
+            if !x.is_finite() || !y.is_finite() || x.abs() > 1e30 {
+                continue;
+            }
+            let tol = 1e-3 * y.abs().max(1.0) + 4.0 * (x - y).abs();
+            if (g - x).abs() > tol {
+                failures.push(format!("seed {seed}: component {i}: GPU {g}, f32 reference {x} (f64 {y})\n{src}"));
+                break;
+            }
+        }
+    }
+    println!("{ran} programs run on {} agree with the f32 reference ({} failed)", gpu.adapter, failures.len());
+    assert!(ran > count / 4, "too few programs ran on the GPU ({ran})");
+    assert!(failures.is_empty(), "{} of {ran} failed:\n\n{}", failures.len(), failures.join("\n\n"));
 }
