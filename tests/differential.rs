@@ -646,15 +646,59 @@ fn random_programs_agree_across_every_oracle() {
     assert!(failures.is_empty(), "{} of {total} programs failed:\n\n{}", failures.len(), failures.join("\n\n"));
 }
 
+/// `program.local` slots (a uniform each, in the plan's order; matrices a
+/// row per slot) and vertex attributes for the ARB programs of `p`.
+fn arb_inputs(
+    p: &rtsl_compiler::ir::Program,
+    inputs: &Inputs,
+    frag: &FragmentInputs,
+) -> (Vec<[f32; 4]>, Vec<(u32, [f32; 4])>) {
+    let values =
+        rtsl_compiler::ir::eval::evaluate(p, inputs, Precision::F32, &rtsl_compiler::ir::numerics::NoTextures, frag)
+            .unwrap_or_default();
+    let vec4 = |xs: &[f64]| {
+        let mut v = [0f32; 4];
+        for (d, x) in v.iter_mut().zip(xs) {
+            *d = *x as f32;
+        }
+        v
+    };
+    let rows = |v: &Value| -> Vec<[f32; 4]> {
+        match v {
+            Value::Float(x) => vec![vec4(x.as_slice())],
+            Value::Bool(b) => vec![[f32::from(u8::from(*b)); 4]],
+            Value::Matrix(m) => (0..m.size()).map(|i| m.row(i).map_or([0.0; 4], |r| vec4(r.as_slice()))).collect(),
+            Value::Texref(_) => vec![[0.0; 4]],
+        }
+    };
+    let plan = plan(p);
+    let mut locals = Vec::new();
+    for u in &plan.uniforms {
+        match u.node.and_then(|h| values.get(h.0 as usize).copied().flatten()) {
+            Some(v) => locals.extend(rows(&v)),
+            None => locals.push([1.0, 1.0, 0.0, 0.0]),
+        }
+    }
+    let attribs = plan
+        .attributes
+        .iter()
+        .filter_map(|a| values.get(a.node.0 as usize).copied().flatten().map(|v| (a.location, rows(&v)[0])))
+        .collect();
+    (locals, attribs)
+}
+
 /// The GPU as an oracle: each program without textures or derivatives run
 /// for one pixel through wgpu on the system's Vulkan driver (lavapipe in
-/// CI) must give the f32 reference's colour (the IR interpreter in f32),
-/// within 1e-3 relative to the value's size plus the f32 reference's own
-/// distance from f64 (an ill-conditioned value differs between correct
-/// f32 implementations).
+/// CI), and its ARB programs run by Mesa, must give the f32 reference's
+/// colour (the IR interpreter in f32), within 1e-3 relative to the value's
+/// size plus the f32 reference's own distance from f64 (an ill-conditioned
+/// value differs between correct f32 implementations), at points where
+/// every intermediate value is finite.
 #[test]
 fn the_gpu_agrees_with_the_f32_reference() {
     let gpu = rtsl_preview::headless::Headless::new().unwrap_or_else(|e| panic!("{e}"));
+    let gl = gl().unwrap_or_else(|e| panic!("{MESA_PACKAGES} ({e})"));
+    let mut arb_ran = 0;
     let count: u64 = std::env::var("RTSL_GPU_PROGRAMS").ok().and_then(|s| s.parse().ok()).unwrap_or(500);
     let calls = instances();
     let (mut ran, mut failures) = (0, Vec::new());
@@ -695,6 +739,26 @@ fn the_gpu_agrees_with_the_f32_reference() {
             _ => None,
         };
         let (Some(r32), Some(r64)) = (reference(Precision::F32), reference(Precision::F64)) else { continue };
+        // Where an intermediate value is infinite or NaN the targets may
+        // differ by specification (Vulkan leaves x / 0 undefined; ARB's RSQ
+        // takes |x|): those points are compared by the CPU oracles only.
+        let finite = |v: &Option<Value>| match v {
+            Some(Value::Float(x)) => x.as_slice().iter().all(|c| c.is_finite()),
+            Some(Value::Matrix(m)) => {
+                (0..m.size()).all(|i| m.row(i).is_some_and(|r| r.as_slice().iter().all(|c| c.is_finite())))
+            }
+            _ => true,
+        };
+        let all = rtsl_compiler::ir::eval::evaluate(
+            &p,
+            &inputs,
+            Precision::F32,
+            &rtsl_compiler::ir::numerics::NoTextures,
+            &frag,
+        );
+        if !all.is_ok_and(|vals| vals.iter().all(finite)) {
+            continue;
+        }
         let got = match gpu.shade_point(&p, &a.sources, &inputs) {
             Ok(g) => g,
             Err(e) => {
@@ -703,20 +767,41 @@ fn the_gpu_agrees_with_the_f32_reference() {
             }
         };
         ran += 1;
-        for i in 0..4 {
-            let (g, x, y) = (got[i] as f64, r32[i], r64[i]);
-            // Only finite, representable values are compared.
-            if !x.is_finite() || !y.is_finite() || x.abs() > 1e30 {
-                continue;
+        let mut results = vec![("wgpu", got)];
+        // The ARB programs, run by Mesa (GL's window depth differs from
+        // Vulkan's, so `xyz_screen` is left out).
+        if !src.contains("xyz_screen") {
+            if let Ok(arb) = emit_arb(&p, &plan(&p)) {
+                let (locals, attribs) = arb_inputs(&p, &inputs, &frag);
+                match gl.run_point(&arb.vertex, &arb.fragment, &locals, &attribs) {
+                    Ok(px) => {
+                        arb_ran += 1;
+                        results.push(("ARB", px));
+                    }
+                    Err(e) => failures.push(format!("seed {seed}: ARB: {e}\n{src}")),
+                }
             }
-            let tol = 1e-3 * y.abs().max(1.0) + 4.0 * (x - y).abs();
-            if (g - x).abs() > tol {
-                failures.push(format!("seed {seed}: component {i}: GPU {g}, f32 reference {x} (f64 {y})\n{src}"));
-                break;
+        }
+        for (who, got) in results {
+            for i in 0..4 {
+                let (g, x, y) = (got[i] as f64, r32[i], r64[i]);
+                // Only finite, representable values are compared.
+                if !x.is_finite() || !y.is_finite() || x.abs() > 1e30 {
+                    continue;
+                }
+                let tol = 1e-3 * y.abs().max(1.0) + 4.0 * (x - y).abs();
+                if (g - x).abs() > tol {
+                    failures.push(format!("seed {seed}: component {i}: {who} {g}, f32 reference {x} (f64 {y})\n{src}"));
+                    break;
+                }
             }
         }
     }
-    println!("{ran} programs run on {} agree with the f32 reference ({} failed)", gpu.adapter, failures.len());
+    println!(
+        "{ran} programs run on {} and {arb_ran} as ARB programs on Mesa agree with the f32 reference ({} failed)",
+        gpu.adapter,
+        failures.len()
+    );
     assert!(ran > count / 4, "too few programs ran on the GPU ({ran})");
     assert!(failures.is_empty(), "{} of {ran} failed:\n\n{}", failures.len(), failures.join("\n\n"));
 }

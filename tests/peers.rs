@@ -99,6 +99,26 @@ type GetProgramiv = unsafe extern "C" fn(u32, u32, *mut i32);
 type GetIntegerv = unsafe extern "C" fn(u32, *mut i32);
 type GetString = unsafe extern "C" fn(u32) -> *const c_char;
 
+/// The fixed-function entry points that draw one point into a 1×1 float
+/// framebuffer with the bound ARB programs.
+struct Draw {
+    gen_framebuffers: unsafe extern "C" fn(i32, *mut u32),
+    bind_framebuffer: unsafe extern "C" fn(u32, u32),
+    gen_renderbuffers: unsafe extern "C" fn(i32, *mut u32),
+    bind_renderbuffer: unsafe extern "C" fn(u32, u32),
+    renderbuffer_storage: unsafe extern "C" fn(u32, u32, i32, i32),
+    framebuffer_renderbuffer: unsafe extern "C" fn(u32, u32, u32, u32),
+    viewport: unsafe extern "C" fn(i32, i32, i32, i32),
+    clear: unsafe extern "C" fn(u32),
+    enable: unsafe extern "C" fn(u32),
+    program_local: unsafe extern "C" fn(u32, u32, *const f32),
+    vertex_attrib: unsafe extern "C" fn(u32, *const f32),
+    begin: unsafe extern "C" fn(u32),
+    end: unsafe extern "C" fn(),
+    read_pixels: unsafe extern "C" fn(i32, i32, i32, i32, u32, u32, *mut c_void),
+    get_error: unsafe extern "C" fn() -> u32,
+}
+
 pub struct Gl {
     _egl: libloading::Library,
     gen_programs: GenPrograms,
@@ -107,6 +127,7 @@ pub struct Gl {
     get_programiv: GetProgramiv,
     get_integerv: GetIntegerv,
     get_string: GetString,
+    draw: Draw,
 }
 
 pub const MESA_PACKAGES: &str =
@@ -174,12 +195,79 @@ pub fn gl() -> Result<Gl, String> {
             get_programiv: std::mem::transmute::<Ptr, GetProgramiv>(proc_addr("glGetProgramivARB")?),
             get_integerv: std::mem::transmute::<Ptr, GetIntegerv>(proc_addr("glGetIntegerv")?),
             get_string: std::mem::transmute::<Ptr, GetString>(proc_addr("glGetString")?),
+            draw: Draw {
+                gen_framebuffers: std::mem::transmute::<Ptr, _>(proc_addr("glGenFramebuffers")?),
+                bind_framebuffer: std::mem::transmute::<Ptr, _>(proc_addr("glBindFramebuffer")?),
+                gen_renderbuffers: std::mem::transmute::<Ptr, _>(proc_addr("glGenRenderbuffers")?),
+                bind_renderbuffer: std::mem::transmute::<Ptr, _>(proc_addr("glBindRenderbuffer")?),
+                renderbuffer_storage: std::mem::transmute::<Ptr, _>(proc_addr("glRenderbufferStorage")?),
+                framebuffer_renderbuffer: std::mem::transmute::<Ptr, _>(proc_addr("glFramebufferRenderbuffer")?),
+                viewport: std::mem::transmute::<Ptr, _>(proc_addr("glViewport")?),
+                clear: std::mem::transmute::<Ptr, _>(proc_addr("glClear")?),
+                enable: std::mem::transmute::<Ptr, _>(proc_addr("glEnable")?),
+                program_local: std::mem::transmute::<Ptr, _>(proc_addr("glProgramLocalParameter4fvARB")?),
+                vertex_attrib: std::mem::transmute::<Ptr, _>(proc_addr("glVertexAttrib4fvARB")?),
+                begin: std::mem::transmute::<Ptr, _>(proc_addr("glBegin")?),
+                end: std::mem::transmute::<Ptr, _>(proc_addr("glEnd")?),
+                read_pixels: std::mem::transmute::<Ptr, _>(proc_addr("glReadPixels")?),
+                get_error: std::mem::transmute::<Ptr, _>(proc_addr("glGetError")?),
+            },
             _egl: egl,
         })
     }
 }
 
 impl Gl {
+    /// Runs an ARB vertex and fragment program for one point into a 1×1
+    /// `GL_RGBA32F` framebuffer: `locals` are both programs'
+    /// `program.local[k]`, `attribs` the vertex attributes (attribute 0 last:
+    /// it provokes the vertex). The pixel read back.
+    pub fn run_point(
+        &self,
+        vp: &str,
+        fp: &str,
+        locals: &[[f32; 4]],
+        attribs: &[(u32, [f32; 4])],
+    ) -> Result<[f32; 4], String> {
+        const FRAMEBUFFER: u32 = 0x8D40;
+        const RENDERBUFFER: u32 = 0x8D41;
+        const RGBA32F: u32 = 0x8814;
+        const COLOR_ATTACHMENT0: u32 = 0x8CE0;
+        let d = &self.draw;
+        self.load(GL_VERTEX_PROGRAM_ARB, vp)?;
+        self.load(GL_FRAGMENT_PROGRAM_ARB, fp)?;
+        unsafe {
+            let (mut fb, mut rb) = (0, 0);
+            (d.gen_framebuffers)(1, &mut fb);
+            (d.bind_framebuffer)(FRAMEBUFFER, fb);
+            (d.gen_renderbuffers)(1, &mut rb);
+            (d.bind_renderbuffer)(RENDERBUFFER, rb);
+            (d.renderbuffer_storage)(RENDERBUFFER, RGBA32F, 1, 1);
+            (d.framebuffer_renderbuffer)(FRAMEBUFFER, COLOR_ATTACHMENT0, RENDERBUFFER, rb);
+            (d.viewport)(0, 0, 1, 1);
+            (d.clear)(0x4000);
+            (d.enable)(GL_VERTEX_PROGRAM_ARB);
+            (d.enable)(GL_FRAGMENT_PROGRAM_ARB);
+            for (k, v) in locals.iter().enumerate() {
+                (d.program_local)(GL_VERTEX_PROGRAM_ARB, k as u32, v.as_ptr());
+                (d.program_local)(GL_FRAGMENT_PROGRAM_ARB, k as u32, v.as_ptr());
+            }
+            (d.begin)(0);
+            for (loc, v) in attribs.iter().filter(|(l, _)| *l != 0) {
+                (d.vertex_attrib)(*loc, v.as_ptr());
+            }
+            let zero = attribs.iter().find(|(l, _)| *l == 0).map_or([0.0, 0.0, 0.0, 1.0], |a| a.1);
+            (d.vertex_attrib)(0, zero.as_ptr());
+            (d.end)();
+            let mut px = [0f32; 4];
+            (d.read_pixels)(0, 0, 1, 1, 0x1908, 0x1406, px.as_mut_ptr().cast());
+            match (d.get_error)() {
+                0 => Ok(px),
+                e => Err(format!("GL error 0x{e:x}")),
+            }
+        }
+    }
+
     pub fn string(&self, name: u32) -> String {
         unsafe {
             let p = (self.get_string)(name);
