@@ -135,6 +135,8 @@ pub const MESA_PACKAGES: &str =
 
 /// Opens libEGL, makes a surfaceless compatibility-profile context current
 /// and loads the ARB program entry points.
+// The `Draw` fields' types annotate each transmute.
+#[allow(clippy::missing_transmute_annotations)]
 pub fn gl() -> Result<Gl, String> {
     unsafe {
         let egl = libloading::Library::new("libEGL.so.1").map_err(|e| format!("libEGL.so.1: {e}"))?;
