@@ -646,13 +646,12 @@ fn random_programs_agree_across_every_oracle() {
     assert!(failures.is_empty(), "{} of {total} programs failed:\n\n{}", failures.len(), failures.join("\n\n"));
 }
 
+/// Vertex attributes by location.
+type Attribs = Vec<(u32, [f32; 4])>;
+
 /// `program.local` slots (a uniform each, in the plan's order; matrices a
 /// row per slot) and vertex attributes for the ARB programs of `p`.
-fn arb_inputs(
-    p: &rtsl_compiler::ir::Program,
-    inputs: &Inputs,
-    frag: &FragmentInputs,
-) -> (Vec<[f32; 4]>, Vec<(u32, [f32; 4])>) {
+fn arb_inputs(p: &rtsl_compiler::ir::Program, inputs: &Inputs, frag: &FragmentInputs) -> (Vec<[f32; 4]>, Attribs) {
     let values =
         rtsl_compiler::ir::eval::evaluate(p, inputs, Precision::F32, &rtsl_compiler::ir::numerics::NoTextures, frag)
             .unwrap_or_default();
