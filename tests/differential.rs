@@ -11,7 +11,8 @@
 //! `RTSL_DIFF_PROGRAMS` (default 500) and `RTSL_DIFF_SEED` (default 1) set
 //! the batch. The GPU oracle (`the_gpu_agrees_with_the_f32_reference`, over
 //! `RTSL_GPU_PROGRAMS`, default 500, of the same generator) runs the WGSL of
-//! each program without textures or derivatives through wgpu. A failing program is shrunk (statements dropped while it
+//! each program without derivatives through wgpu (textures bound, nearest
+//! filtering), and its ARB programs (those without textures) through Mesa. A failing program is shrunk (statements dropped while it
 //! still fails) and printed; keep it as a regression file in
 //! `tests/fixtures/differential/`, which this test also runs.
 
@@ -686,7 +687,7 @@ fn arb_inputs(p: &rtsl_compiler::ir::Program, inputs: &Inputs, frag: &FragmentIn
     (locals, attribs)
 }
 
-/// The GPU as an oracle: each program without textures or derivatives run
+/// The GPU as an oracle: each program without derivatives run
 /// for one pixel through wgpu on the system's Vulkan driver (lavapipe in
 /// CI), and its ARB programs run by Mesa, must give the f32 reference's
 /// colour (the IR interpreter in f32), within 1e-3 relative to the value's
@@ -705,7 +706,7 @@ fn the_gpu_agrees_with_the_f32_reference() {
         let mut g = Gen { rng: Rng::new(seed), calls: &calls, helpers: Vec::new() };
         let lights = g.rng.below(4);
         let src = g.program(lights);
-        if src.contains("texref tex") || src.contains("ddx(") || src.contains("ddy(") {
+        if src.contains("ddx(") || src.contains("ddy(") {
             continue;
         }
         let a = rtsl_compiler::analyze_str(&src);
@@ -733,7 +734,8 @@ fn the_gpu_agrees_with_the_f32_reference() {
         let pos = inputs.predefined[&Predefined::ApiPosition].as_vector().map(|v| v.as_slice().to_vec()).unwrap();
         inputs.predefined.insert(Predefined::ApiPosition, Value::vector(&[pos[0], pos[1], pos[2], 1.0]).unwrap());
         let frag = FragmentInputs { xyz_screen: rtsl_preview::headless::POINT_XYZ_SCREEN };
-        let reference = |prec| match color(&p, &inputs, prec, &rtsl_compiler::ir::numerics::NoTextures, &frag) {
+        let tex = textures();
+        let reference = |prec| match color(&p, &inputs, prec, &tex, &frag) {
             Ok(Value::Float(v)) => Some(v.as_slice().to_vec()),
             _ => None,
         };
@@ -758,7 +760,7 @@ fn the_gpu_agrees_with_the_f32_reference() {
         if !all.is_ok_and(|vals| vals.iter().all(finite)) {
             continue;
         }
-        let got = match gpu.shade_point(&p, &a.sources, &inputs) {
+        let got = match gpu.shade_point(&p, &a.sources, &inputs, &tex) {
             Ok(g) => g,
             Err(e) => {
                 failures.push(format!("seed {seed}: {e}\n{src}"));
@@ -768,8 +770,8 @@ fn the_gpu_agrees_with_the_f32_reference() {
         ran += 1;
         let mut results = vec![("wgpu", got)];
         // The ARB programs, run by Mesa (GL's window depth differs from
-        // Vulkan's, so `xyz_screen` is left out).
-        if !src.contains("xyz_screen") {
+        // Vulkan's, so `xyz_screen` is left out; textures are not bound there).
+        if !src.contains("xyz_screen") && !src.contains("texref tex") {
             if let Ok(arb) = emit_arb(&p, &plan(&p)) {
                 let (locals, attribs) = arb_inputs(&p, &inputs, &frag);
                 match gl.run_point(&arb.vertex, &arb.fragment, &locals, &attribs) {

@@ -10,8 +10,9 @@
 
 use rtsl_compiler::backend::plan::{plan, Plan};
 use rtsl_compiler::backend::{emit, Target};
+use rtsl_compiler::ir::builtin::TexDim;
 use rtsl_compiler::ir::eval::{evaluate, Inputs};
-use rtsl_compiler::ir::numerics::{FragmentInputs, NoTextures, Precision, Value};
+use rtsl_compiler::ir::numerics::{Filter, FragmentInputs, Precision, Sampler, Texture, Value, Wrap};
 use rtsl_compiler::ir::{Program, SourceLines};
 
 /// `__mvp` rows that put any point with w = 1 at the centre of the pixel,
@@ -43,18 +44,82 @@ impl Headless {
         Ok(Headless { device, queue, adapter: name })
     }
 
-    /// The colour `p` computes on the GPU for `inputs` (no textures).
-    pub fn shade_point(&self, p: &Program, sources: &dyn SourceLines, inputs: &Inputs) -> Result<[f32; 4], String> {
+    /// The colour `p` computes on the GPU for `inputs`; a texref parameter
+    /// `Value::Texref(unit)` reads `textures[unit]` (uploaded as
+    /// `Rgba32Float`, which samples unfiltered: nearest filtering only).
+    pub fn shade_point(
+        &self,
+        p: &Program,
+        sources: &dyn SourceLines,
+        inputs: &Inputs,
+        textures: &[(Texture, Sampler)],
+    ) -> Result<[f32; 4], String> {
         let plan = plan(p);
-        if !plan.textures.is_empty() {
-            return Err("textures are not uploaded yet".into());
-        }
         let frag = FragmentInputs { xyz_screen: POINT_XYZ_SCREEN };
-        let values = evaluate(p, inputs, Precision::F32, &NoTextures, &frag).map_err(|e| e.to_string())?;
+        let units = textures.to_vec();
+        let values = evaluate(p, inputs, Precision::F32, &units, &frag).map_err(|e| e.to_string())?;
         let uniforms = uniform_bytes(&plan, &values);
         let (vertex, layout) = vertex_bytes(&plan, &values);
         let (wgsl, _, _) = emit(p, sources, Target::Wgsl);
-        self.draw(&wgsl, &uniforms, &vertex, &layout)
+        let mut bound = Vec::new();
+        for t in &plan.textures {
+            let unit =
+                inputs.params.get(t.param).and_then(|v| v.as_texref()).ok_or("a texture parameter has no unit")?;
+            let (tex, sampler) = textures.get(unit as usize).ok_or_else(|| format!("no texture in unit {unit}"))?;
+            if sampler.filter != Filter::Nearest {
+                return Err("only nearest filtering is uploaded".into());
+            }
+            bound.push((t.binding, tex, sampler));
+        }
+        self.draw(&wgsl, &uniforms, &vertex, &layout, &bound)
+    }
+
+    /// A texture's view and sampler, bound at `binding` and `binding + 1`.
+    fn upload(
+        &self,
+        tex: &Texture,
+        sampler: &Sampler,
+    ) -> (wgpu::TextureView, wgpu::Sampler, wgpu::TextureViewDimension) {
+        let (dimension, view) = match tex.dims {
+            TexDim::D2 => (wgpu::TextureDimension::D2, wgpu::TextureViewDimension::D2),
+            TexDim::D3 => (wgpu::TextureDimension::D3, wgpu::TextureViewDimension::D3),
+            TexDim::Cube => (wgpu::TextureDimension::D2, wgpu::TextureViewDimension::Cube),
+        };
+        let size = wgpu::Extent3d { width: tex.width, height: tex.height, depth_or_array_layers: tex.depth };
+        let texture = self.device.create_texture(&wgpu::TextureDescriptor {
+            label: None,
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension,
+            format: wgpu::TextureFormat::Rgba32Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        let bytes: Vec<u8> = tex.texels.iter().flat_map(|t| t.iter().flat_map(|c| c.to_le_bytes())).collect();
+        self.queue.write_texture(
+            texture.as_image_copy(),
+            &bytes,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(16 * tex.width),
+                rows_per_image: Some(tex.height),
+            },
+            size,
+        );
+        let view_desc = wgpu::TextureViewDescriptor { dimension: Some(view), ..Default::default() };
+        let address = |w: Wrap| match w {
+            Wrap::Repeat => wgpu::AddressMode::Repeat,
+            Wrap::ClampToEdge => wgpu::AddressMode::ClampToEdge,
+            Wrap::MirroredRepeat => wgpu::AddressMode::MirrorRepeat,
+        };
+        let smp = self.device.create_sampler(&wgpu::SamplerDescriptor {
+            address_mode_u: address(sampler.wrap_s),
+            address_mode_v: address(sampler.wrap_t),
+            address_mode_w: address(sampler.wrap_r),
+            ..Default::default()
+        });
+        (texture.create_view(&view_desc), smp, view)
     }
 
     fn draw(
@@ -63,9 +128,11 @@ impl Headless {
         uniforms: &[u8],
         vertex: &[u8],
         attrs: &[wgpu::VertexAttribute],
+        textures: &[(u32, &Texture, &Sampler)],
     ) -> Result<[f32; 4], String> {
         let d = &self.device;
         let scope = d.push_error_scope(wgpu::ErrorFilter::Validation);
+        let uploaded: Vec<_> = textures.iter().map(|(b, t, s)| (*b, self.upload(t, s))).collect();
         let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: None,
             source: wgpu::ShaderSource::Wgsl(wgsl.into()),
@@ -77,24 +144,41 @@ impl Headless {
             mapped_at_creation: false,
         });
         self.queue.write_buffer(&ubuf, 0, uniforms);
-        let bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: None,
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
+        let mut layout_entries = vec![wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        }];
+        let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: ubuf.as_entire_binding() }];
+        for (binding, (view, smp, dim)) in &uploaded {
+            layout_entries.push(wgpu::BindGroupLayoutEntry {
+                binding: *binding,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                    view_dimension: *dim,
+                    multisampled: false,
                 },
                 count: None,
-            }],
-        });
-        let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: None,
-            layout: &bgl,
-            entries: &[wgpu::BindGroupEntry { binding: 0, resource: ubuf.as_entire_binding() }],
-        });
+            });
+            layout_entries.push(wgpu::BindGroupLayoutEntry {
+                binding: binding + 1,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::NonFiltering),
+                count: None,
+            });
+            entries
+                .push(wgpu::BindGroupEntry { binding: *binding, resource: wgpu::BindingResource::TextureView(view) });
+            entries.push(wgpu::BindGroupEntry { binding: binding + 1, resource: wgpu::BindingResource::Sampler(smp) });
+        }
+        let bgl =
+            d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: None, entries: &layout_entries });
+        let bind = d.create_bind_group(&wgpu::BindGroupDescriptor { label: None, layout: &bgl, entries: &entries });
         let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: None,
             bind_group_layouts: &[Some(&bgl)],
