@@ -426,7 +426,7 @@ fn matrix(rng: &mut Rng, k: usize) -> Value {
     construct(&rows, true, Precision::F64).unwrap()
 }
 
-fn point(rng: &mut Rng, lights: &[(String, Vec<f64>, f64)]) -> Point {
+fn point(rng: &mut Rng, lights: &[LightValues]) -> Point {
     let mut v = |n: usize| Value::vector(&(0..n).map(|_| rng.unit()).collect::<Vec<_>>()).unwrap();
     let params = vec![v(4), v(3), v(1), Value::Texref(0), Value::Texref(1), Value::Texref(2)];
     let mut predefined = HashMap::new();
@@ -481,6 +481,29 @@ fn same(a: &Value, b: &Value) -> bool {
     }
 }
 
+/// A bound light: its shader's name and its `lc`, `lk` values.
+type LightValues = (String, Vec<f64>, f64);
+
+/// Every light shader of the file bound, with random values for its
+/// `lc` and `lk` parameters: (name, lc, lk) per light, and the bindings.
+fn bind_lights(a: &rtsl_compiler::Analysis, rng: &mut Rng) -> (Vec<LightValues>, Vec<LightBinding>) {
+    let shaders = a.shaders(FnKind::LightShader);
+    let lights: Vec<LightValues> = shaders
+        .iter()
+        .map(|&f| (a.ast.function(f).name.name.clone(), (0..4).map(|_| rng.unit()).collect(), rng.unit()))
+        .collect();
+    let bindings = shaders
+        .iter()
+        .zip(&lights)
+        .map(|(&f, (_, c, k))| LightBinding {
+            shader: Some(f),
+            position: [0.0, 0.0, 0.0, 1.0],
+            values: vec![("lc".into(), c.clone()), ("lk".into(), vec![*k])],
+        })
+        .collect();
+    (lights, bindings)
+}
+
 /// What one program did wrong, if anything; GLSL is collected for a batch.
 fn run_program(
     src: &str,
@@ -493,21 +516,7 @@ fn run_program(
         return Some(format!("does not check: {:?}", rtsl_tests::summarize(&a)));
     }
     let mut rng = Rng::new(seed ^ 0xABCD);
-    let lights: Vec<(String, Vec<f64>, f64)> = a
-        .shaders(FnKind::LightShader)
-        .iter()
-        .map(|&f| (a.ast.function(f).name.name.clone(), (0..4).map(|_| rng.unit()).collect(), rng.unit()))
-        .collect();
-    let bindings: Vec<LightBinding> = a
-        .shaders(FnKind::LightShader)
-        .iter()
-        .zip(&lights)
-        .map(|(&f, (_, c, k))| LightBinding {
-            shader: Some(f),
-            position: [0.0, 0.0, 0.0, 1.0],
-            values: vec![("lc".into(), c.clone()), ("lk".into(), vec![*k])],
-        })
-        .collect();
+    let (lights, bindings) = bind_lights(&a, &mut rng);
     let shader = a.select_shader(Some("s")).ok()?;
     let p = match a.lower(shader, &bindings) {
         Ok(p) => p,
@@ -712,21 +721,7 @@ fn the_gpu_agrees_with_the_f32_reference() {
         let a = rtsl_compiler::analyze_str(&src);
         let Ok(shader) = a.select_shader(Some("s")) else { continue };
         let mut rng = Rng::new(seed ^ 0xABCD);
-        let lights: Vec<(String, Vec<f64>, f64)> = a
-            .shaders(FnKind::LightShader)
-            .iter()
-            .map(|&f| (a.ast.function(f).name.name.clone(), (0..4).map(|_| rng.unit()).collect(), rng.unit()))
-            .collect();
-        let bindings: Vec<LightBinding> = a
-            .shaders(FnKind::LightShader)
-            .iter()
-            .zip(&lights)
-            .map(|(&f, (_, c, k))| LightBinding {
-                shader: Some(f),
-                position: [0.0, 0.0, 0.0, 1.0],
-                values: vec![("lc".into(), c.clone()), ("lk".into(), vec![*k])],
-            })
-            .collect();
+        let (lights, bindings) = bind_lights(&a, &mut rng);
         let Ok(p) = a.lower(shader, &bindings) else { continue };
         let mut inputs = point(&mut rng, &lights).inputs;
         let rows: Vec<Value> = rtsl_preview::headless::POINT_MVP.iter().map(|r| Value::vector(r).unwrap()).collect();
@@ -743,13 +738,6 @@ fn the_gpu_agrees_with_the_f32_reference() {
         // Where an intermediate value is infinite or NaN the targets may
         // differ by specification (Vulkan leaves x / 0 undefined; ARB's RSQ
         // takes |x|): those points are compared by the CPU oracles only.
-        let finite = |v: &Option<Value>| match v {
-            Some(Value::Float(x)) => x.as_slice().iter().all(|c| c.is_finite()),
-            Some(Value::Matrix(m)) => {
-                (0..m.size()).all(|i| m.row(i).is_some_and(|r| r.as_slice().iter().all(|c| c.is_finite())))
-            }
-            _ => true,
-        };
         let all = rtsl_compiler::ir::eval::evaluate(
             &p,
             &inputs,
@@ -757,7 +745,7 @@ fn the_gpu_agrees_with_the_f32_reference() {
             &rtsl_compiler::ir::numerics::NoTextures,
             &frag,
         );
-        if !all.is_ok_and(|vals| vals.iter().all(finite)) {
+        if !all.is_ok_and(|vals| vals.iter().flatten().all(Value::is_finite)) {
             continue;
         }
         let got = match gpu.shade_point(&p, &a.sources, &inputs, &tex) {

@@ -337,15 +337,7 @@ impl Builder<'_> {
             }
             _ => return None,
         };
-        let finite = match &v {
-            Value::Float(x) => x.as_slice().iter().all(|c| c.is_finite()),
-            Value::Matrix(m) => {
-                (0..m.size()).all(|i| m.row(i).is_some_and(|r| r.as_slice().iter().all(|c| c.is_finite())))
-            }
-            Value::Bool(_) => true,
-            Value::Texref(_) => false,
-        };
-        finite.then_some(v)
+        (v.is_finite() && !matches!(v, Value::Texref(_))).then_some(v)
     }
 
     /// Constant folding: the value of `op` when all its operands are constants.

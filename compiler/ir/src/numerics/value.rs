@@ -242,6 +242,17 @@ impl Value {
         }
     }
 
+    /// Whether every float component is finite (bools and texrefs are).
+    pub fn is_finite(&self) -> bool {
+        match self {
+            Value::Float(v) => v.as_slice().iter().all(|c| c.is_finite()),
+            Value::Matrix(m) => {
+                (0..m.size()).all(|i| m.row(i).is_some_and(|r| r.as_slice().iter().all(|c| c.is_finite())))
+            }
+            Value::Bool(_) | Value::Texref(_) => true,
+        }
+    }
+
     /// The zero of a float or matrix type (`clampf` gives float zeros).
     pub fn zero(ty: Type) -> Option<Value> {
         match ty.arith() {
