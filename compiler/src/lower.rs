@@ -378,19 +378,10 @@ impl Builder<'_> {
     fn component(&mut self, index: Handle, count: u8, base_ty: Type, span: Span) -> u8 {
         let known = self.known(index, 0).and_then(|v| v.as_scalar());
         let problem = match known {
-            Some(x) if x.fract() == 0.0 && x >= 0.0 && x < count as f64 => return x as u8,
-            Some(x) if x.fract() != 0.0 => crate::Diagnostic::new(
-                crate::Code::TypeIndexNotIntegral,
-                span,
-                format!("component index `{x}` is not a whole number"),
-            )
-            .label(format!("`{base_ty}` components are numbered 0 to {}", count - 1)),
-            Some(x) => crate::Diagnostic::new(
-                crate::Code::TypeIndexRange,
-                span,
-                format!("component index {x} is out of range for `{base_ty}`"),
-            )
-            .label(format!("valid indices are 0 to {}", count - 1)),
+            Some(x) => match crate::check::sema::index_problem(x, count, base_ty, span) {
+                None => return x as u8,
+                Some(d) => d,
+            },
             None => crate::Diagnostic::new(
                 crate::Code::TypeIndexUnknown,
                 span,

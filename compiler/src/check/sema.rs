@@ -92,6 +92,25 @@ impl Sema {
     }
 }
 
+/// Why a folded index `v` selects no component of a `count`-component
+/// `base` (`type-index-not-integral`, `type-index-range`), if it does not:
+/// the one rule the checker and lowering (after inlining) both apply.
+pub fn index_problem(v: f64, count: u8, base: Type, span: Span) -> Option<Diagnostic> {
+    if v.fract() != 0.0 {
+        return Some(
+            Diagnostic::new(Code::TypeIndexNotIntegral, span, format!("component index `{v}` is not a whole number"))
+                .label(format!("`{base}` components are numbered 0 to {}", count - 1)),
+        );
+    }
+    if v < 0.0 || v >= count as f64 {
+        return Some(
+            Diagnostic::new(Code::TypeIndexRange, span, format!("component index {v} is out of range for `{base}`"))
+                .label(format!("valid indices are 0 to {}", count - 1)),
+        );
+    }
+    None
+}
+
 /// `name(float3, texref) -> float`
 pub fn signature_text(f: &Function) -> String {
     let params: Vec<&str> = f.params.iter().map(|p| p.ty.map_or("?", |t| t.name())).collect();
@@ -832,25 +851,8 @@ impl Checker<'_> {
                     }
                 };
                 if let (Some(n), Some(v)) = (count, self.const_value(*index, 0)) {
-                    let ispan = ast.expr(*index).span;
-                    if v.fract() != 0.0 {
-                        self.diags.push(
-                            Diagnostic::new(
-                                Code::TypeIndexNotIntegral,
-                                ispan,
-                                format!("component index `{v}` is not a whole number"),
-                            )
-                            .label(format!("`{bt}` components are numbered 0 to {}", n - 1)),
-                        );
-                    } else if v < 0.0 || v >= n as f64 {
-                        self.diags.push(
-                            Diagnostic::new(
-                                Code::TypeIndexRange,
-                                ispan,
-                                format!("component index {v} is out of range for `{bt}`"),
-                            )
-                            .label(format!("valid indices are 0 to {}", n - 1)),
-                        );
+                    if let Some(d) = index_problem(v, n, bt, ast.expr(*index).span) {
+                        self.diags.push(d);
                     }
                 }
                 result
