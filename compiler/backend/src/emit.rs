@@ -210,6 +210,15 @@ impl Emitter<'_> {
         !l.is_empty() && !h.is_empty() && (0..n).all(|i| at(&l, i) <= at(&h, i))
     }
 
+    /// `x == 0` component-wise (GLSL's `==` compares whole vectors).
+    fn is_zero(&self, x: &str, ty: Type) -> String {
+        let zero = self.splat("0.0".into(), Type::Float(1), ty);
+        match self.t {
+            Target::Glsl if ty.float_size().unwrap_or(1) > 1 => format!("equal({x}, {zero})"),
+            _ => format!("({x} == {zero})"),
+        }
+    }
+
     /// `cond ? yes : no` in the dialect (component-wise for vectors).
     fn choose(&self, cond: &str, yes: &str, no: &str, ty: Type) -> String {
         match self.t {
@@ -291,13 +300,8 @@ impl Emitter<'_> {
             }
             B::Rsqrt => {
                 let r = format!("{}({})", if wgsl { "inverseSqrt" } else { "inversesqrt" }, a[0]);
-                let zero = self.splat("0.0".into(), Type::Float(1), ty);
                 let one = self.splat("1.0".into(), Type::Float(1), ty);
-                let cond = match self.t {
-                    Target::Glsl if ty.float_size().unwrap_or(1) > 1 => format!("equal({}, {zero})", a[0]),
-                    _ => format!("({} == {zero})", a[0]),
-                };
-                self.choose(&cond, &format!("({one} / {})", a[0]), &r, ty)
+                self.choose(&self.is_zero(&a[0], ty), &format!("({one} / {})", a[0]), &r, ty)
             }
             B::Rcp => format!("(1.0 / {})", a[0]),
             B::Clamp01 => format!(
@@ -311,24 +315,9 @@ impl Emitter<'_> {
             // `pow(±0, 0) = 1` in the reference; GPUs often give NaN (exp2(0 · -∞)).
             B::Pow if self.known(args[1], |y| y != 0.0) => format!("pow({}, {})", s(0), s(1)),
             B::Pow => {
-                let zero = self.splat("0.0".into(), Type::Float(1), ty);
                 let one = self.splat("1.0".into(), Type::Float(1), ty);
-                let both = if ty.float_size().unwrap_or(1) > 1 {
-                    let and = if wgsl { "&" } else { "&&" };
-                    // Component-wise: GLSL compares vectors as a whole.
-                    if wgsl {
-                        format!("(({} == {zero}) {and} ({} == {zero}))", s(0), s(1))
-                    } else {
-                        format!(
-                            "bvec{}(ivec{0}(equal({}, {zero})) * ivec{0}(equal({}, {zero})))",
-                            ty.float_size().unwrap_or(1),
-                            s(0),
-                            s(1)
-                        )
-                    }
-                } else {
-                    format!("(({} == 0.0) && ({} == 0.0))", s(0), s(1))
-                };
+                // x = y = 0 exactly when |x| + |y| = 0 (NaN is not zero).
+                let both = self.is_zero(&format!("(abs({}) + abs({}))", s(0), s(1)), ty);
                 self.choose(&both, &one, &format!("pow({}, {})", s(0), s(1)), ty)
             }
             // `min(max(x, lo), hi)`, the reference's definition, also when
