@@ -1,6 +1,7 @@
 //! Differential testing: random well-typed RTSL programs (a surface shader,
-//! helper functions, 0–3 bound light shaders, every built-in, constructors,
-//! indices, `select`, textures, matrices, perlight values and `integrate`),
+//! helper functions, 0–3 bound light shaders, some of which sample textures,
+//! every built-in, constructors, indices, `select`, textures filtered
+//! nearest or linearly, matrices, perlight values and `integrate`),
 //! each of which must check clean, lower to a valid IR, validate in every
 //! peer tool (naga, glslangValidator, Mesa for ARB, the NV checker; an
 //! assembly target may only refuse with `Unsupported`), and agree across
@@ -11,10 +12,10 @@
 //! `RTSL_DIFF_PROGRAMS` (default 500) and `RTSL_DIFF_SEED` (default 1) set
 //! the batch. The GPU oracle (`the_gpu_agrees_with_the_f32_reference`, over
 //! `RTSL_GPU_PROGRAMS`, default 500, of the same generator) runs the WGSL of
-//! each program without derivatives through wgpu (textures bound, nearest
-//! filtering), and its ARB programs (those without textures) through Mesa. A failing program is shrunk (statements dropped while it
-//! still fails) and printed; keep it as a regression file in
-//! `tests/fixtures/differential/`, which this test also runs.
+//! each program through wgpu and its ARB programs through Mesa, textures
+//! bound (see [`gpu_program`]). A failing program, for either oracle, is
+//! shrunk (statements dropped while it still fails) and printed; keep it as
+//! a regression file in `tests/fixtures/differential/`, which both run.
 
 use std::collections::HashMap;
 use std::fmt::Write;
@@ -25,7 +26,7 @@ use rtsl_compiler::backend::plan::plan;
 use rtsl_compiler::backend::{emit, ErrorKind, Target};
 use rtsl_compiler::ir::builtin::{FreqRule, TexDim, BUILTINS};
 use rtsl_compiler::ir::eval::{color, Inputs};
-use rtsl_compiler::ir::numerics::{construct, FragmentInputs, Precision, Sampler, Texture, Value};
+use rtsl_compiler::ir::numerics::{construct, Filter, FragmentInputs, Precision, Sampler, Texture, Value};
 use rtsl_compiler::ir::{Builtin, Predefined, Type};
 use rtsl_compiler::lower::LightBinding;
 use rtsl_compiler::syntax::ast::FnKind;
@@ -87,7 +88,8 @@ struct Scope {
     perlight_ok: bool,
     /// A surface body with lights bound: `integrate` may appear.
     surface: bool,
-    texture: bool,
+    /// The 2D, 3D and cube texrefs in scope, if any.
+    texture: Option<[&'static str; 3]>,
 }
 
 const LITERALS: &[&str] = &["0", "1", "2", "0.5", "-1.5", "3", "0.25", "-2", "1.25", "4"];
@@ -265,7 +267,7 @@ impl Gen<'_> {
             .iter()
             .filter(|(b, args, ret)| {
                 *ret == ty
-                    && (s.texture || !args.contains(&Type::Texref))
+                    && (s.texture.is_some() || !args.contains(&Type::Texref))
                     && (s.surface || b.freq() != FreqRule::Fragment)
             })
             .collect();
@@ -277,11 +279,12 @@ impl Gen<'_> {
         let mut parts = Vec::new();
         for t in args {
             if t == Type::Texref {
+                let [d2, d3, cube] = s.texture.unwrap_or_default();
                 parts.push(
                     match b.tex() {
-                        Some(TexDim::D3) => "vol",
-                        Some(TexDim::Cube) => "env",
-                        _ => "tex",
+                        Some(TexDim::D3) => d3,
+                        Some(TexDim::Cube) => cube,
+                        _ => d2,
                     }
                     .to_string(),
                 );
@@ -332,7 +335,7 @@ impl Gen<'_> {
         for h in 0..self.rng.below(3) {
             let params: Vec<Type> = (0..1 + self.rng.below(2)).map(|_| self.ty()).collect();
             let ret = *self.rng.pick(&[Type::Float(1), Type::Float(3), Type::Float(4)]);
-            let mut scope = Scope { vars: Vec::new(), perlight_ok: false, surface: false, texture: false };
+            let mut scope = Scope { vars: Vec::new(), perlight_ok: false, surface: false, texture: None };
             let decl: Vec<String> = params
                 .iter()
                 .enumerate()
@@ -345,7 +348,11 @@ impl Gen<'_> {
             writeln!(src, "{} h{h}({}) {{\n    return {body};\n}}", ret.name(), decl.join(", ")).ok();
             self.helpers.push((format!("h{h}"), params, ret));
         }
+        // A light shader that samples makes `Cl` per fragment.
+        let mut cl_frag = false;
         for l in 0..lights {
+            let textured = self.rng.chance(30);
+            cl_frag |= textured;
             let mut scope = Scope {
                 vars: vec![
                     Var { name: "lc".into(), ty: Type::Float(4), flags: Flags::default() },
@@ -356,10 +363,11 @@ impl Gen<'_> {
                 ],
                 perlight_ok: false,
                 surface: false,
-                texture: false,
+                texture: textured.then_some(["ltex", "lvol", "lenv"]),
             };
             let (body, _) = self.expr(Type::Float(4), 3, &mut scope);
-            writeln!(src, "light shader float4 lamp{l}(float4 lc, float lk) {{\n    return {body};\n}}").ok();
+            let texrefs = if textured { ", texref ltex, texref lvol, texref lenv" } else { "" };
+            writeln!(src, "light shader float4 lamp{l}(float4 lc, float lk{texrefs}) {{\n    return {body};\n}}").ok();
         }
         let texture = self.rng.chance(40);
         let mut scope = Scope {
@@ -376,11 +384,11 @@ impl Gen<'_> {
                 Var { name: "L".into(), ty: Type::Float(3), flags: Flags { perlight: true, frag: false } },
                 Var { name: "H".into(), ty: Type::Float(3), flags: Flags { perlight: true, frag: false } },
                 Var { name: "Sdist".into(), ty: Type::Float(1), flags: Flags { perlight: true, frag: false } },
-                Var { name: "Cl".into(), ty: Type::Float(4), flags: Flags { perlight: true, frag: false } },
+                Var { name: "Cl".into(), ty: Type::Float(4), flags: Flags { perlight: true, frag: cl_frag } },
             ],
             perlight_ok: false,
             surface: true,
-            texture,
+            texture: texture.then_some(["tex", "vol", "env"]),
         };
         let mut body = String::new();
         for i in 0..1 + self.rng.below(5) {
@@ -452,15 +460,23 @@ fn point(rng: &mut Rng, lights: &[LightValues]) -> Point {
     }
     // The default headlight reads a position too.
     let light_positions = (0..lights.len().max(1)).map(|_| [rng.unit(), rng.unit(), rng.unit(), 1.0]).collect();
-    let light_params = lights.iter().map(|(_, c, k)| vec![Value::vector(c).unwrap(), Value::scalar(*k)]).collect();
+    // A textured light's `ltex`, `lvol`, `lenv` read the surface's units.
+    let light_params = lights
+        .iter()
+        .map(|(_, c, k)| {
+            vec![Value::vector(c).unwrap(), Value::scalar(*k), Value::Texref(0), Value::Texref(1), Value::Texref(2)]
+        })
+        .collect();
     let frag = FragmentInputs { xyz_screen: [rng.unit() + 3.0, rng.unit() + 3.0, 0.5, 1.0] };
     Point { inputs: Inputs { params, predefined, light_positions, light_params, ..Inputs::default() }, frag }
 }
 
-fn textures() -> Vec<(Texture, Sampler)> {
+/// The three texture units the generated surface shaders read (2D, 3D,
+/// cube), all with `filter`.
+fn textures(filter: Filter) -> Vec<(Texture, Sampler)> {
     let texels =
         |n: usize| (0..n).map(|i| [(i % 5) as f32 / 4.0, (i % 3) as f32 / 2.0, (i % 7) as f32 / 6.0, 1.0]).collect();
-    let s = Sampler::default();
+    let s = Sampler { filter, ..Sampler::default() };
     vec![
         (Texture::new_2d(4, 4, texels(16)).unwrap(), s),
         (Texture::new_3d(2, 2, 2, texels(8)).unwrap(), s),
@@ -525,7 +541,7 @@ fn run_program(
     if let Err(e) = rtsl_compiler::ir::validate::validate(&p) {
         return Some(format!("invalid IR: {e}"));
     }
-    let tex = textures();
+    let tex = textures(if seed.is_multiple_of(2) { Filter::Linear } else { Filter::Nearest });
     for _ in 0..3 {
         let pt = point(&mut rng, &lights);
         let inputs = pt.inputs;
@@ -592,7 +608,7 @@ fn run_program(
 }
 
 /// Drops statement lines while the program still checks and still fails.
-fn shrink(src: &str, seed: u64, gl: &rtsl_tests::peers::Gl) -> String {
+fn shrink(src: &str, fails: impl Fn(&str) -> bool) -> String {
     let mut lines: Vec<String> = src.lines().map(str::to_string).collect();
     loop {
         let mut changed = false;
@@ -606,9 +622,8 @@ fn shrink(src: &str, seed: u64, gl: &rtsl_tests::peers::Gl) -> String {
             let mut cand = lines.clone();
             cand.remove(i);
             let text = cand.join("\n") + "\n";
-            let mut sink = Vec::new();
             let checks = rtsl_compiler::analyze_str(&text).errors() == 0;
-            if checks && run_program(&text, seed, &mut sink, gl).is_some() {
+            if checks && fails(&text) {
                 lines = cand;
                 changed = true;
             } else {
@@ -621,31 +636,44 @@ fn shrink(src: &str, seed: u64, gl: &rtsl_tests::peers::Gl) -> String {
     }
 }
 
-#[test]
-fn random_programs_agree_across_every_oracle() {
-    let gl = gl().unwrap_or_else(|e| panic!("{MESA_PACKAGES} ({e})"));
-    let count: u64 = std::env::var("RTSL_DIFF_PROGRAMS").ok().and_then(|s| s.parse().ok()).unwrap_or(500);
-    let first: u64 = std::env::var("RTSL_DIFF_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(1);
-    let calls = instances();
-    let mut failures = Vec::new();
-    let mut glsl = Vec::new();
-    let mut programs = Vec::new();
-    // The kept regressions first, then the batch.
+/// The kept regressions (seed, text, name): `tests/fixtures/differential/`.
+fn kept() -> Vec<(u64, String, String)> {
     let dir = rtsl_tests::root().join("tests/fixtures/differential");
-    let mut kept: Vec<_> = std::fs::read_dir(&dir).map(|d| d.flatten().map(|e| e.path()).collect()).unwrap_or_default();
-    kept.sort();
-    for path in kept.iter().filter(|p| p.extension().is_some_and(|e| e == "rtsl")) {
-        programs.push((0, std::fs::read_to_string(path).unwrap(), path.display().to_string()));
-    }
+    let mut paths: Vec<_> =
+        std::fs::read_dir(&dir).map(|d| d.flatten().map(|e| e.path()).collect()).unwrap_or_default();
+    paths.sort();
+    paths
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "rtsl"))
+        .map(|p| (0, std::fs::read_to_string(p).unwrap(), p.display().to_string()))
+        .collect()
+}
+
+/// The kept regressions, then `count` generated programs from seed `first`.
+fn batch(first: u64, count: u64) -> Vec<(u64, String, String)> {
+    let calls = instances();
+    let mut programs = kept();
     for seed in first..first + count {
         let mut g = Gen { rng: Rng::new(seed), calls: &calls, helpers: Vec::new() };
         let lights = g.rng.below(4);
         programs.push((seed, g.program(lights), format!("seed {seed}")));
     }
+    programs
+}
+
+#[test]
+fn random_programs_agree_across_every_oracle() {
+    let gl = gl().unwrap_or_else(|e| panic!("{MESA_PACKAGES} ({e})"));
+    let count: u64 = std::env::var("RTSL_DIFF_PROGRAMS").ok().and_then(|s| s.parse().ok()).unwrap_or(500);
+    let first: u64 = std::env::var("RTSL_DIFF_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(1);
+    let mut failures = Vec::new();
+    let mut glsl = Vec::new();
+    let kept = kept();
+    let programs = batch(first, count);
     let total = programs.len();
     for (seed, src, name) in &programs {
         if let Some(why) = run_program(src, *seed, &mut glsl, &gl) {
-            let small = shrink(src, *seed, &gl);
+            let small = shrink(src, |text| run_program(text, *seed, &mut Vec::new(), &gl).is_some());
             failures.push(format!("{name}: {why}\n--- program (shrunk)\n{small}--- program\n{src}"));
         }
     }
@@ -661,10 +689,13 @@ type Attribs = Vec<(u32, [f32; 4])>;
 
 /// `program.local` slots (a uniform each, in the plan's order; matrices a
 /// row per slot) and vertex attributes for the ARB programs of `p`.
-fn arb_inputs(p: &rtsl_compiler::ir::Program, inputs: &Inputs, frag: &FragmentInputs) -> (Vec<[f32; 4]>, Attribs) {
-    let values =
-        rtsl_compiler::ir::eval::evaluate(p, inputs, Precision::F32, &rtsl_compiler::ir::numerics::NoTextures, frag)
-            .unwrap_or_default();
+fn arb_inputs(
+    p: &rtsl_compiler::ir::Program,
+    inputs: &Inputs,
+    frag: &FragmentInputs,
+    tex: &[(Texture, Sampler)],
+) -> (Vec<[f32; 4]>, Attribs) {
+    let values = rtsl_compiler::ir::eval::evaluate(p, inputs, Precision::F32, &tex.to_vec(), frag).unwrap_or_default();
     let vec4 = |xs: &[f64]| {
         let mut v = [0f32; 4];
         for (d, x) in v.iter_mut().zip(xs) {
@@ -696,93 +727,129 @@ fn arb_inputs(p: &rtsl_compiler::ir::Program, inputs: &Inputs, frag: &FragmentIn
     (locals, attribs)
 }
 
-/// The GPU as an oracle: each program without derivatives run
-/// for one pixel through wgpu on the system's Vulkan driver (lavapipe in
-/// CI), and its ARB programs run by Mesa, must give the f32 reference's
-/// colour (the IR interpreter in f32), within 1e-3 relative to the value's
-/// size plus the f32 reference's own distance from f64 (an ill-conditioned
-/// value differs between correct f32 implementations), at points where
-/// every intermediate value is finite.
+/// `inputs` with `__mvp` and `__position.w` that put the vertex on the
+/// headless device's one pixel.
+fn on_the_pixel(mut inputs: Inputs) -> Inputs {
+    let rows: Vec<Value> = rtsl_preview::headless::POINT_MVP.iter().map(|r| Value::vector(r).unwrap()).collect();
+    inputs.predefined.insert(Predefined::ApiMvp, construct(&rows, true, Precision::F64).unwrap());
+    let pos =
+        inputs.predefined.get(&Predefined::ApiPosition).and_then(|v| v.as_vector()).map(|v| v.as_slice().to_vec());
+    let pos = pos.unwrap_or(vec![0.0; 4]);
+    inputs.predefined.insert(Predefined::ApiPosition, Value::vector(&[pos[0], pos[1], pos[2], 1.0]).unwrap());
+    inputs
+}
+
+/// What the GPU oracle did with one program.
+enum Gpu {
+    /// Not comparable: it does not lower, or an intermediate value is not
+    /// finite at the point, or it reads `xyz_screen` under a derivative.
+    Skipped,
+    /// Agreed with the f32 reference on wgpu, and on Mesa's ARB when `arb`.
+    Agreed { arb: bool },
+}
+
+/// Runs one program for one pixel through wgpu on the system's Vulkan
+/// driver (lavapipe in CI) and its ARB programs through Mesa; an error says
+/// which result differs from the f32 reference (the IR interpreter in f32)
+/// by more than 1e-3 relative to the value's size plus the f32 reference's
+/// own distance from f64 (an ill-conditioned value differs between correct
+/// f32 implementations).
+///
+/// One point is drawn, so every interpolant has its vertex's value in the
+/// whole quad and a derivative is 0, as in the single-fragment reference;
+/// only `xyz_screen` varies there, so a program reading it under `ddx` or
+/// `ddy` is skipped (`gpu_derivatives_follow_the_lower_left_convention`
+/// checks those values).
+fn gpu_program(
+    src: &str,
+    seed: u64,
+    gpu: &rtsl_preview::headless::Headless,
+    gl: &rtsl_tests::peers::Gl,
+) -> Result<Gpu, String> {
+    let derivative = src.contains("ddx(") || src.contains("ddy(");
+    if derivative && src.contains("xyz_screen") {
+        return Ok(Gpu::Skipped);
+    }
+    let a = rtsl_compiler::analyze_str(src);
+    let Ok(shader) = a.select_shader(Some("s")) else { return Ok(Gpu::Skipped) };
+    let mut rng = Rng::new(seed ^ 0xABCD);
+    let (lights, bindings) = bind_lights(&a, &mut rng);
+    let Ok(p) = a.lower(shader, &bindings) else { return Ok(Gpu::Skipped) };
+    let inputs = on_the_pixel(point(&mut rng, &lights).inputs);
+    let frag = FragmentInputs { xyz_screen: rtsl_preview::headless::POINT_XYZ_SCREEN };
+    let linear = gpu.linear && seed.is_multiple_of(2);
+    let tex = textures(if linear { Filter::Linear } else { Filter::Nearest });
+    let reference = |prec| match color(&p, &inputs, prec, &tex, &frag) {
+        Ok(Value::Float(v)) => Some(v.as_slice().to_vec()),
+        _ => None,
+    };
+    let (Some(r32), Some(r64)) = (reference(Precision::F32), reference(Precision::F64)) else {
+        return Ok(Gpu::Skipped);
+    };
+    // Where an intermediate value is infinite or NaN the targets may differ
+    // by specification (Vulkan leaves x / 0 undefined; ARB's RSQ takes |x|):
+    // those points are compared by the CPU oracles only.
+    let all = rtsl_compiler::ir::eval::evaluate(&p, &inputs, Precision::F32, &tex, &frag);
+    if !all.is_ok_and(|vals| vals.iter().flatten().all(Value::is_finite)) {
+        return Ok(Gpu::Skipped);
+    }
+    let mut results = vec![("wgpu", gpu.shade_point(&p, &a.sources, &inputs, &tex)?)];
+    // The ARB programs, run by Mesa (GL's window depth differs from
+    // Vulkan's, so `xyz_screen` is left out).
+    let mut arb_ran = false;
+    if !src.contains("xyz_screen") {
+        if let Ok(arb) = emit_arb(&p, &plan(&p)) {
+            let (locals, attribs) = arb_inputs(&p, &inputs, &frag, &tex);
+            let units: Vec<(&Texture, &Sampler)> = plan(&p)
+                .textures
+                .iter()
+                .filter_map(|t| match &p.node(t.node).op {
+                    rtsl_compiler::ir::program::Op::Input(i) => inputs.value(i).ok()?.as_texref(),
+                    _ => None,
+                })
+                .filter_map(|u| tex.get(u as usize).map(|(t, s)| (t, s)))
+                .collect();
+            let px =
+                gl.run_point(&arb.vertex, &arb.fragment, &locals, &attribs, &units).map_err(|e| format!("ARB: {e}"))?;
+            arb_ran = true;
+            results.push(("ARB", px));
+        }
+    }
+    for (who, got) in results {
+        for i in 0..4 {
+            let (g, x, y) = (got[i] as f64, r32[i], r64[i]);
+            // Only finite, representable values are compared.
+            if !x.is_finite() || !y.is_finite() || x.abs() > 1e30 {
+                continue;
+            }
+            let tol = 1e-3 * y.abs().max(1.0) + 4.0 * (x - y).abs();
+            if (g - x).abs() > tol {
+                return Err(format!("component {i}: {who} {g}, f32 reference {x} (f64 {y})"));
+            }
+        }
+    }
+    Ok(Gpu::Agreed { arb: arb_ran })
+}
+
+/// The GPU as an oracle: the kept regressions and `RTSL_GPU_PROGRAMS`
+/// generated programs (half of those with textures filtered linearly), each
+/// through [`gpu_program`]. A failure is shrunk like the CPU oracles' ones.
 #[test]
 fn the_gpu_agrees_with_the_f32_reference() {
     let gpu = rtsl_preview::headless::Headless::new().unwrap_or_else(|e| panic!("{e}"));
     let gl = gl().unwrap_or_else(|e| panic!("{MESA_PACKAGES} ({e})"));
-    let mut arb_ran = 0;
     let count: u64 = std::env::var("RTSL_GPU_PROGRAMS").ok().and_then(|s| s.parse().ok()).unwrap_or(500);
-    let calls = instances();
-    let (mut ran, mut failures) = (0, Vec::new());
-    for seed in 1..=count {
-        let mut g = Gen { rng: Rng::new(seed), calls: &calls, helpers: Vec::new() };
-        let lights = g.rng.below(4);
-        let src = g.program(lights);
-        if src.contains("ddx(") || src.contains("ddy(") {
-            continue;
-        }
-        let a = rtsl_compiler::analyze_str(&src);
-        let Ok(shader) = a.select_shader(Some("s")) else { continue };
-        let mut rng = Rng::new(seed ^ 0xABCD);
-        let (lights, bindings) = bind_lights(&a, &mut rng);
-        let Ok(p) = a.lower(shader, &bindings) else { continue };
-        let mut inputs = point(&mut rng, &lights).inputs;
-        let rows: Vec<Value> = rtsl_preview::headless::POINT_MVP.iter().map(|r| Value::vector(r).unwrap()).collect();
-        inputs.predefined.insert(Predefined::ApiMvp, construct(&rows, true, Precision::F64).unwrap());
-        let pos = inputs.predefined[&Predefined::ApiPosition].as_vector().map(|v| v.as_slice().to_vec()).unwrap();
-        inputs.predefined.insert(Predefined::ApiPosition, Value::vector(&[pos[0], pos[1], pos[2], 1.0]).unwrap());
-        let frag = FragmentInputs { xyz_screen: rtsl_preview::headless::POINT_XYZ_SCREEN };
-        let tex = textures();
-        let reference = |prec| match color(&p, &inputs, prec, &tex, &frag) {
-            Ok(Value::Float(v)) => Some(v.as_slice().to_vec()),
-            _ => None,
-        };
-        let (Some(r32), Some(r64)) = (reference(Precision::F32), reference(Precision::F64)) else { continue };
-        // Where an intermediate value is infinite or NaN the targets may
-        // differ by specification (Vulkan leaves x / 0 undefined; ARB's RSQ
-        // takes |x|): those points are compared by the CPU oracles only.
-        let all = rtsl_compiler::ir::eval::evaluate(
-            &p,
-            &inputs,
-            Precision::F32,
-            &rtsl_compiler::ir::numerics::NoTextures,
-            &frag,
-        );
-        if !all.is_ok_and(|vals| vals.iter().flatten().all(Value::is_finite)) {
-            continue;
-        }
-        let got = match gpu.shade_point(&p, &a.sources, &inputs, &tex) {
-            Ok(g) => g,
-            Err(e) => {
-                failures.push(format!("seed {seed}: {e}\n{src}"));
-                continue;
+    let (mut ran, mut arb_ran, mut failures) = (0, 0, Vec::new());
+    for (seed, src, name) in batch(1, count) {
+        match gpu_program(&src, seed, &gpu, &gl) {
+            Ok(Gpu::Skipped) => {}
+            Ok(Gpu::Agreed { arb }) => {
+                ran += 1;
+                arb_ran += usize::from(arb);
             }
-        };
-        ran += 1;
-        let mut results = vec![("wgpu", got)];
-        // The ARB programs, run by Mesa (GL's window depth differs from
-        // Vulkan's, so `xyz_screen` is left out; textures are not bound there).
-        if !src.contains("xyz_screen") && !src.contains("texref tex") {
-            if let Ok(arb) = emit_arb(&p, &plan(&p)) {
-                let (locals, attribs) = arb_inputs(&p, &inputs, &frag);
-                match gl.run_point(&arb.vertex, &arb.fragment, &locals, &attribs) {
-                    Ok(px) => {
-                        arb_ran += 1;
-                        results.push(("ARB", px));
-                    }
-                    Err(e) => failures.push(format!("seed {seed}: ARB: {e}\n{src}")),
-                }
-            }
-        }
-        for (who, got) in results {
-            for i in 0..4 {
-                let (g, x, y) = (got[i] as f64, r32[i], r64[i]);
-                // Only finite, representable values are compared.
-                if !x.is_finite() || !y.is_finite() || x.abs() > 1e30 {
-                    continue;
-                }
-                let tol = 1e-3 * y.abs().max(1.0) + 4.0 * (x - y).abs();
-                if (g - x).abs() > tol {
-                    failures.push(format!("seed {seed}: component {i}: {who} {g}, f32 reference {x} (f64 {y})\n{src}"));
-                    break;
-                }
+            Err(why) => {
+                let small = shrink(&src, |text| gpu_program(text, seed, &gpu, &gl).is_err());
+                failures.push(format!("{name}: {why}\n--- program (shrunk)\n{small}--- program\n{src}"));
             }
         }
     }
@@ -791,6 +858,104 @@ fn the_gpu_agrees_with_the_f32_reference() {
         gpu.adapter,
         failures.len()
     );
-    assert!(ran > count / 4, "too few programs ran on the GPU ({ran})");
-    assert!(failures.is_empty(), "{} of {ran} failed:\n\n{}", failures.len(), failures.join("\n\n"));
+    assert!(ran > count as usize / 4, "too few programs ran on the GPU ({ran})");
+    assert!(arb_ran > count as usize / 8, "too few ARB programs ran on Mesa ({arb_ran})");
+    assert!(failures.is_empty(), "{} programs failed:\n\n{}", failures.len(), failures.join("\n\n"));
+}
+
+/// The one program `src` (surface shader `s`, no lights) compiled, with
+/// parameter values `params`, run on wgpu and, where the ARB back end can
+/// express it, on Mesa: (target, pixel) per target, and the f32 reference.
+fn run_small(
+    src: &str,
+    params: Vec<Value>,
+    gpu: &rtsl_preview::headless::Headless,
+    gl: &rtsl_tests::peers::Gl,
+) -> (Vec<(&'static str, [f32; 4])>, Vec<f64>) {
+    let a = rtsl_compiler::analyze_str(src);
+    assert_eq!(a.errors(), 0, "{src}: {:?}", rtsl_tests::summarize(&a));
+    let p = a.lower(a.select_shader(Some("s")).unwrap(), &[]).unwrap();
+    let inputs = on_the_pixel(Inputs { params, ..Inputs::default() });
+    let frag = FragmentInputs { xyz_screen: rtsl_preview::headless::POINT_XYZ_SCREEN };
+    let reference = match color(&p, &inputs, Precision::F32, &rtsl_compiler::ir::numerics::NoTextures, &frag) {
+        Ok(Value::Float(v)) => v.as_slice().to_vec(),
+        other => panic!("{src}: {other:?}"),
+    };
+    let mut out =
+        vec![("wgpu", gpu.shade_point(&p, &a.sources, &inputs, &[]).unwrap_or_else(|e| panic!("{src}: {e}")))];
+    if let Ok(arb) = emit_arb(&p, &plan(&p)) {
+        let (locals, attribs) = arb_inputs(&p, &inputs, &frag, &[]);
+        out.push(("ARB", gl.run_point(&arb.vertex, &arb.fragment, &locals, &attribs, &[]).unwrap()));
+    }
+    (out, reference)
+}
+
+/// `ddx` and `ddy` on the GPU: from one pixel to the next `xyz_screen`
+/// grows by 1 to the right and, in RTSL's lower-left convention, by 1
+/// upwards (the WGSL back end negates `dpdy`).
+#[test]
+fn gpu_derivatives_follow_the_lower_left_convention() {
+    let gpu = rtsl_preview::headless::Headless::new().unwrap_or_else(|e| panic!("{e}"));
+    let gl = gl().unwrap_or_else(|e| panic!("{MESA_PACKAGES} ({e})"));
+    let src = "surface shader float4 s() {\n    float4 p = xyz_screen();\n    \
+               return {ddx(p[0]), ddy(p[1]), ddx(p[1]), ddy(p[0])};\n}\n";
+    let (got, _) = run_small(src, Vec::new(), &gpu, &gl);
+    assert_eq!(got.len(), 1, "ARB has no derivatives");
+    assert_eq!(got[0].1, [1.0, 1.0, 0.0, 0.0], "{src}");
+}
+
+/// The edge cases docs/numerics.md promises on every target, run with
+/// run-time operands (so nothing folds): guarded ones (`clamp` with lo > hi,
+/// `pow(0, 0)`, `rsqrt(±0)`, `normalize(0)`) and the ones left unguarded
+/// because drivers already give the reference value (a NaN operand of `min`
+/// and `max`, `log2(±0)`, a negative `pow` base). Each must equal the f32
+/// reference bit for bit (NaN matching NaN), and the reference the
+/// documented value; the documented exceptions of ARB are listed.
+#[test]
+fn gpu_edge_values_are_the_documented_ones() {
+    let gpu = rtsl_preview::headless::Headless::new().unwrap_or_else(|e| panic!("{e}"));
+    let gl = gl().unwrap_or_else(|e| panic!("{MESA_PACKAGES} ({e})"));
+    let nan = f64::NAN;
+    let inf = f64::INFINITY;
+    // (expression of a and b, a, b, documented value, ARB's documented exception)
+    type Case = (&'static str, [f64; 4], [f64; 4], f64, Option<f64>);
+    let cases: &[Case] = &[
+        ("min(a[0], b[0])", [nan, 0.0, 0.0, 0.0], [2.0, 0.0, 0.0, 0.0], 2.0, None),
+        ("min(b[0], a[0])", [nan, 0.0, 0.0, 0.0], [2.0, 0.0, 0.0, 0.0], 2.0, None),
+        ("max(a[0], b[0])", [nan, 0.0, 0.0, 0.0], [-2.0, 0.0, 0.0, 0.0], -2.0, None),
+        ("max(b[0], a[0])", [nan, 0.0, 0.0, 0.0], [-2.0, 0.0, 0.0, 0.0], -2.0, None),
+        ("clamp(a[0], b[0], b[1])", [0.5, 0.0, 0.0, 0.0], [3.0, 1.0, 0.0, 0.0], 1.0, None),
+        ("clamp(a[0], b[0], b[1])", [nan, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], 0.0, None),
+        ("log2(a[0])", [0.0; 4], [0.0; 4], -inf, None),
+        ("log2(a[0])", [-0.0, 0.0, 0.0, 0.0], [0.0; 4], -inf, None),
+        ("pow(a[0], b[0])", [-2.0, 0.0, 0.0, 0.0], [2.0, 0.0, 0.0, 0.0], nan, None),
+        ("pow(a[0], b[0])", [0.0; 4], [0.0; 4], 1.0, Some(0.0)),
+        ("pow(a[0], b[0])", [0.0; 4], [2.0, 0.0, 0.0, 0.0], 0.0, None),
+        ("rsqrt(a[0])", [0.0; 4], [0.0; 4], inf, None),
+        ("rsqrt(a[0])", [-0.0, 0.0, 0.0, 0.0], [0.0; 4], -inf, Some(inf)),
+        ("rsqrt(a[0])", [-4.0, 0.0, 0.0, 0.0], [0.0; 4], nan, Some(0.5)),
+        ("sqrt(a[0])", [-4.0, 0.0, 0.0, 0.0], [0.0; 4], nan, Some(2.0)),
+        ("normalize({a[0], a[1], a[2]})[0]", [0.0; 4], [0.0; 4], 0.0, None),
+        ("normalize({a[0], a[1], a[2]})[0]", [3.0, 4.0, 0.0, 0.0], [0.0; 4], 0.6, None),
+    ];
+    let same = |x: f64, y: f64| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan());
+    let mut wrong = Vec::new();
+    for (expr, a, b, documented, arb_exception) in cases {
+        let src = format!("surface shader float4 s(float4 a, float4 b) {{\n    return {{{expr}, 0, 0, 1}};\n}}\n");
+        let params = vec![Value::vector(a).unwrap(), Value::vector(b).unwrap()];
+        let (got, reference) = run_small(&src, params, &gpu, &gl);
+        if !same(reference[0], *documented as f32 as f64) {
+            wrong.push(format!("{expr} at a = {a:?}, b = {b:?}: reference {}, documented {documented}", reference[0]));
+        }
+        for (who, px) in got {
+            let expected = match (who, arb_exception) {
+                ("ARB", Some(e)) => *e as f32 as f64,
+                _ => reference[0],
+            };
+            if !same(px[0] as f64, expected) {
+                wrong.push(format!("{expr} at a = {a:?}, b = {b:?}: {who} gives {}, expected {expected}", px[0]));
+            }
+        }
+    }
+    assert!(wrong.is_empty(), "{} edge values differ on {}:\n{}", wrong.len(), gpu.adapter, wrong.join("\n"));
 }

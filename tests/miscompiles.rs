@@ -193,3 +193,32 @@ fn undefined_gpu_inputs_are_guarded() {
     assert!(wgsl.contains("pow(vin.p_uv, vec4<f32>(2.0))"), "a non-zero constant exponent is not guarded: {wgsl}");
     assert!(v.contains("min(max(") && v.contains("mix(inversesqrt("), "{v}");
 }
+
+/// A light shader's texref parameter is a texture of the program, one per
+/// bound light (it was declared as a `bool` uniform and sampled under an
+/// undefined name).
+#[test]
+fn a_light_shaders_texture_is_bound_per_light() {
+    let a = rtsl_compiler::analyze_str(
+        "light shader float4 spot(texref cookie, float4 lc) {
+    return lc * texture(cookie, {L[0], L[1]});
+}
+surface shader float4 s() {
+    return integrate(Cl * max(dot(N, L), 0));
+}
+",
+    );
+    assert_eq!(a.errors(), 0, "{:?}", rtsl_tests::summarize(&a));
+    let spot = a.shaders(rtsl_compiler::syntax::ast::FnKind::LightShader)[0];
+    let light = |x: f64| LightBinding { shader: Some(spot), position: [x, 0.0, 1.0, 1.0], values: Vec::new() };
+    let p = a.lower(a.select_shader(Some("s")).unwrap(), &[light(1.0), light(-1.0)]).unwrap();
+    let (wgsl, _, frag) = emitted("light-texture", &a, &p);
+    let plan = rtsl_compiler::backend::plan::plan(&p);
+    let names: Vec<&str> = plan.textures.iter().map(|t| t.name.as_str()).collect();
+    assert_eq!(names, ["light0_p_cookie", "light1_p_cookie"]);
+    assert!(plan.uniforms.iter().all(|u| !u.name.contains("cookie")), "{:?}", plan.uniforms);
+    assert!(wgsl.contains("textureSample(light1_p_cookie_tex, light1_p_cookie_smp"), "{wgsl}");
+    assert!(frag.contains("uniform sampler2D light0_p_cookie;"), "{frag}");
+    let arb = rtsl_compiler::backend::arb::emit_arb(&p, &plan).unwrap();
+    assert!(arb.fragment.contains("texture[0], 2D") && arb.fragment.contains("texture[1], 2D"), "{}", arb.fragment);
+}

@@ -6,6 +6,8 @@ use std::ffi::{c_char, c_void, CStr, CString};
 use std::process::Command;
 
 use rtsl_compiler::backend::arb::ArbCounts;
+use rtsl_compiler::ir::builtin::TexDim;
+use rtsl_compiler::ir::numerics::{Filter, Sampler, Texture, Wrap};
 
 /// Panics unless naga parses and validates `src`.
 pub fn validate_wgsl(name: &str, src: &str) {
@@ -117,6 +119,13 @@ struct Draw {
     end: unsafe extern "C" fn(),
     read_pixels: unsafe extern "C" fn(i32, i32, i32, i32, u32, u32, *mut c_void),
     get_error: unsafe extern "C" fn() -> u32,
+    active_texture: unsafe extern "C" fn(u32),
+    gen_textures: unsafe extern "C" fn(i32, *mut u32),
+    delete_textures: unsafe extern "C" fn(i32, *const u32),
+    bind_texture: unsafe extern "C" fn(u32, u32),
+    tex_parameteri: unsafe extern "C" fn(u32, u32, i32),
+    tex_image_2d: unsafe extern "C" fn(u32, i32, i32, i32, i32, i32, u32, u32, *const c_void),
+    tex_image_3d: unsafe extern "C" fn(u32, i32, i32, i32, i32, i32, i32, u32, u32, *const c_void),
 }
 
 pub struct Gl {
@@ -213,6 +222,13 @@ pub fn gl() -> Result<Gl, String> {
                 end: std::mem::transmute::<Ptr, _>(proc_addr("glEnd")?),
                 read_pixels: std::mem::transmute::<Ptr, _>(proc_addr("glReadPixels")?),
                 get_error: std::mem::transmute::<Ptr, _>(proc_addr("glGetError")?),
+                active_texture: std::mem::transmute::<Ptr, _>(proc_addr("glActiveTexture")?),
+                gen_textures: std::mem::transmute::<Ptr, _>(proc_addr("glGenTextures")?),
+                delete_textures: std::mem::transmute::<Ptr, _>(proc_addr("glDeleteTextures")?),
+                bind_texture: std::mem::transmute::<Ptr, _>(proc_addr("glBindTexture")?),
+                tex_parameteri: std::mem::transmute::<Ptr, _>(proc_addr("glTexParameteri")?),
+                tex_image_2d: std::mem::transmute::<Ptr, _>(proc_addr("glTexImage2D")?),
+                tex_image_3d: std::mem::transmute::<Ptr, _>(proc_addr("glTexImage3D")?),
             },
             _egl: egl,
         })
@@ -223,13 +239,16 @@ impl Gl {
     /// Runs an ARB vertex and fragment program for one point into a 1×1
     /// `GL_RGBA32F` framebuffer: `locals` are both programs'
     /// `program.local[k]`, `attribs` the vertex attributes (attribute 0 last:
-    /// it provokes the vertex). The pixel read back.
+    /// it provokes the vertex), `textures[unit]` the texture bound to
+    /// `texture[unit]` (uploaded as `GL_RGBA32F`, one level). The pixel read
+    /// back.
     pub fn run_point(
         &self,
         vp: &str,
         fp: &str,
         locals: &[[f32; 4]],
         attribs: &[(u32, [f32; 4])],
+        textures: &[(&Texture, &Sampler)],
     ) -> Result<[f32; 4], String> {
         const FRAMEBUFFER: u32 = 0x8D40;
         const RENDERBUFFER: u32 = 0x8D41;
@@ -248,8 +267,12 @@ impl Gl {
             (d.framebuffer_renderbuffer)(FRAMEBUFFER, COLOR_ATTACHMENT0, RENDERBUFFER, rb);
             (d.viewport)(0, 0, 1, 1);
             (d.clear)(0x4000);
+            let names: Vec<u32> = textures.iter().enumerate().map(|(unit, (t, s))| self.upload(unit, t, s)).collect();
             (d.enable)(GL_VERTEX_PROGRAM_ARB);
             (d.enable)(GL_FRAGMENT_PROGRAM_ARB);
+            // GL_TEXTURE_CUBE_MAP_SEAMLESS: the reference (and Vulkan) filter
+            // across cube faces.
+            (d.enable)(0x884F);
             for (k, v) in locals.iter().enumerate() {
                 (d.program_local)(GL_VERTEX_PROGRAM_ARB, k as u32, v.as_ptr());
                 (d.program_local)(GL_FRAGMENT_PROGRAM_ARB, k as u32, v.as_ptr());
@@ -263,11 +286,62 @@ impl Gl {
             (d.end)();
             let mut px = [0f32; 4];
             (d.read_pixels)(0, 0, 1, 1, 0x1908, 0x1406, px.as_mut_ptr().cast());
+            (d.delete_textures)(names.len() as i32, names.as_ptr());
             match (d.get_error)() {
                 0 => Ok(px),
                 e => Err(format!("GL error 0x{e:x}")),
             }
         }
+    }
+
+    /// Binds `tex` to texture unit `unit` with `sampler`'s state; its name.
+    unsafe fn upload(&self, unit: usize, tex: &Texture, sampler: &Sampler) -> u32 {
+        const RGBA32F: i32 = 0x8814;
+        const RGBA: u32 = 0x1908;
+        const FLOAT: u32 = 0x1406;
+        let d = &self.draw;
+        let target = match tex.dims {
+            TexDim::D2 => 0x0DE1,
+            TexDim::D3 => 0x806F,
+            TexDim::Cube => 0x8513,
+        };
+        let mut name = 0;
+        (d.active_texture)(0x84C0 + unit as u32);
+        (d.gen_textures)(1, &mut name);
+        (d.bind_texture)(target, name);
+        let (w, h) = (tex.width as i32, tex.height as i32);
+        match tex.dims {
+            TexDim::D2 => (d.tex_image_2d)(target, 0, RGBA32F, w, h, 0, RGBA, FLOAT, tex.texels.as_ptr().cast()),
+            TexDim::D3 => {
+                (d.tex_image_3d)(target, 0, RGBA32F, w, h, tex.depth as i32, 0, RGBA, FLOAT, tex.texels.as_ptr().cast())
+            }
+            // Faces +X, -X, +Y, -Y, +Z, -Z, as GL numbers them.
+            TexDim::Cube => {
+                for (face, texels) in tex.texels.chunks((w * h) as usize).enumerate() {
+                    (d.tex_image_2d)(0x8515 + face as u32, 0, RGBA32F, w, h, 0, RGBA, FLOAT, texels.as_ptr().cast());
+                }
+            }
+        }
+        let filter = match sampler.filter {
+            Filter::Nearest => 0x2600,
+            Filter::Linear => 0x2601,
+        };
+        let wrap = |w: Wrap| match w {
+            Wrap::Repeat => 0x2901,
+            Wrap::ClampToEdge => 0x812F,
+            Wrap::MirroredRepeat => 0x8370,
+        };
+        for (pname, value) in [
+            (0x2800, filter),
+            (0x2801, filter),
+            (0x813D, 0), // GL_TEXTURE_MAX_LEVEL: one level, complete without mipmaps
+            (0x2802, wrap(sampler.wrap_s)),
+            (0x2803, wrap(sampler.wrap_t)),
+            (0x8072, wrap(sampler.wrap_r)),
+        ] {
+            (d.tex_parameteri)(target, pname, value);
+        }
+        name
     }
 
     pub fn string(&self, name: u32) -> String {

@@ -27,6 +27,9 @@ pub struct Headless {
     queue: wgpu::Queue,
     /// The adapter's name, for reports ("llvmpipe (LLVM 15.0.6, 256 bits)").
     pub adapter: String,
+    /// Whether `Rgba32Float` textures can be sampled with a linear filter
+    /// (`FLOAT32_FILTERABLE`; lavapipe has it).
+    pub linear: bool,
 }
 
 impl Headless {
@@ -39,14 +42,15 @@ impl Headless {
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
             .map_err(|e| format!("no Vulkan adapter ({e}); install mesa-vulkan-drivers"))?;
         let name = adapter.get_info().name;
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor::default()))
-            .map_err(|e| format!("{name}: {e}"))?;
-        Ok(Headless { device, queue, adapter: name })
+        let required_features = adapter.features() & wgpu::Features::FLOAT32_FILTERABLE;
+        let desc = wgpu::DeviceDescriptor { required_features, ..Default::default() };
+        let (device, queue) = pollster::block_on(adapter.request_device(&desc)).map_err(|e| format!("{name}: {e}"))?;
+        Ok(Headless { device, queue, adapter: name, linear: !required_features.is_empty() })
     }
 
     /// The colour `p` computes on the GPU for `inputs`; a texref parameter
     /// `Value::Texref(unit)` reads `textures[unit]` (uploaded as
-    /// `Rgba32Float`, which samples unfiltered: nearest filtering only).
+    /// `Rgba32Float`; a linear filter needs [`Headless::linear`]).
     pub fn shade_point(
         &self,
         p: &Program,
@@ -63,11 +67,13 @@ impl Headless {
         let (wgsl, _, _) = emit(p, sources, Target::Wgsl);
         let mut bound = Vec::new();
         for t in &plan.textures {
-            let unit =
-                inputs.params.get(t.param).and_then(|v| v.as_texref()).ok_or("a texture parameter has no unit")?;
+            let unit = values
+                .get(t.node.0 as usize)
+                .and_then(|v| v.as_ref()?.as_texref())
+                .ok_or_else(|| format!("texture `{}` has no unit", t.name))?;
             let (tex, sampler) = textures.get(unit as usize).ok_or_else(|| format!("no texture in unit {unit}"))?;
-            if sampler.filter != Filter::Nearest {
-                return Err("only nearest filtering is uploaded".into());
+            if sampler.filter == Filter::Linear && !self.linear {
+                return Err(format!("{} cannot filter Rgba32Float textures linearly", self.adapter));
             }
             bound.push((t.binding, tex, sampler));
         }
@@ -113,10 +119,16 @@ impl Headless {
             Wrap::ClampToEdge => wgpu::AddressMode::ClampToEdge,
             Wrap::MirroredRepeat => wgpu::AddressMode::MirrorRepeat,
         };
+        let filter = match sampler.filter {
+            Filter::Nearest => wgpu::FilterMode::Nearest,
+            Filter::Linear => wgpu::FilterMode::Linear,
+        };
         let smp = self.device.create_sampler(&wgpu::SamplerDescriptor {
             address_mode_u: address(sampler.wrap_s),
             address_mode_v: address(sampler.wrap_t),
             address_mode_w: address(sampler.wrap_r),
+            mag_filter: filter,
+            min_filter: filter,
             ..Default::default()
         });
         (texture.create_view(&view_desc), smp, view)
@@ -132,7 +144,8 @@ impl Headless {
     ) -> Result<[f32; 4], String> {
         let d = &self.device;
         let scope = d.push_error_scope(wgpu::ErrorFilter::Validation);
-        let uploaded: Vec<_> = textures.iter().map(|(b, t, s)| (*b, self.upload(t, s))).collect();
+        let uploaded: Vec<_> =
+            textures.iter().map(|(b, t, s)| (*b, s.filter == Filter::Linear, self.upload(t, s))).collect();
         let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: None,
             source: wgpu::ShaderSource::Wgsl(wgsl.into()),
@@ -155,12 +168,12 @@ impl Headless {
             count: None,
         }];
         let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: ubuf.as_entire_binding() }];
-        for (binding, (view, smp, dim)) in &uploaded {
+        for (binding, linear, (view, smp, dim)) in &uploaded {
             layout_entries.push(wgpu::BindGroupLayoutEntry {
                 binding: *binding,
                 visibility: wgpu::ShaderStages::FRAGMENT,
                 ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                    sample_type: wgpu::TextureSampleType::Float { filterable: *linear },
                     view_dimension: *dim,
                     multisampled: false,
                 },
@@ -169,7 +182,11 @@ impl Headless {
             layout_entries.push(wgpu::BindGroupLayoutEntry {
                 binding: binding + 1,
                 visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::NonFiltering),
+                ty: wgpu::BindingType::Sampler(if *linear {
+                    wgpu::SamplerBindingType::Filtering
+                } else {
+                    wgpu::SamplerBindingType::NonFiltering
+                }),
                 count: None,
             });
             entries

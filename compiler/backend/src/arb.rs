@@ -22,13 +22,13 @@
 //!
 //! `xyz_screen()` is `fragment.position` with `w = 1` (OpenGL's window
 //! origin is already at the lower left, so no flip is needed). `normalize`
-//! of a zero vector is not guarded here (DP3, RSQ, MUL).
+//! is DP3, RSQ, MIN (the cap that keeps the zero vector zero), MUL.
 
 use std::collections::HashMap;
 use std::fmt::Write;
 
 use rtsl_ir::builtin::TexDim;
-use rtsl_ir::{BinaryOp, Builtin, Handle, Input, Level, Op, Program, Span, Type, UnaryOp};
+use rtsl_ir::{BinaryOp, Builtin, Handle, Level, Op, Program, Span, Type, UnaryOp};
 
 use crate::error::Error;
 use crate::plan::Plan;
@@ -558,6 +558,12 @@ impl Stage<'_> {
                 let t = self.new_virtual();
                 self.dot(t, a[0].clone(), a[0].clone(), size);
                 self.emit("RSQ", t, 1, vec![Src::temp(t).comp(0)]);
+                // RSQ(0) is +inf and 0 * inf NaN: capping it at the largest
+                // float makes the zero vector normalize to itself (as the
+                // reference does) and changes no result where the squared
+                // length is a positive float (RSQ of the smallest is 2.6e22).
+                let cap = self.scalar(f32::MAX as f64);
+                self.emit("MIN", t, 1, vec![Src::temp(t).comp(0), cap]);
                 self.emit("MUL", d, m, vec![a[0].clone(), Src::temp(t).comp(0)]);
             }
             B::Normalize => {
@@ -661,10 +667,7 @@ impl Stage<'_> {
                 self.emit("MAD", d, 15, vec![Src::named("fragment.position".into()), s, o]);
             }
             B::Texture | B::Texture3d | B::TextureCube if fp => {
-                let Op::Input(Input::Param { index, .. }) = &self.p.node(args[0]).op else {
-                    return Err(Error::internal(format!("`{}`: texture is not a parameter", self.name(h))));
-                };
-                let Some(unit) = self.plan.textures.iter().position(|t| t.param == *index) else {
+                let Some(unit) = self.plan.textures.iter().position(|t| t.node == args[0]) else {
                     return Err(Error::internal(format!("`{}`: texture has no unit", self.name(h))));
                 };
                 let target = match f.tex() {

@@ -4,7 +4,7 @@
 use std::fmt::Write;
 
 use rtsl_ir::builtin::TexDim;
-use rtsl_ir::{BinaryOp, Builtin, Handle, Input, Level, Op, Program, SourceLines, Type, UnaryOp};
+use rtsl_ir::{BinaryOp, Builtin, Handle, Level, Op, Program, SourceLines, Type, UnaryOp};
 
 use crate::plan::{plan, Plan};
 
@@ -76,7 +76,7 @@ impl Emitter<'_> {
             Op::Const(v) => self.literal(n.ty, &v.iter().map(|b| b.get()).collect::<Vec<_>>()),
             Op::Bool(b) => b.to_string(),
             Op::Promote(inner) => self.r(*inner, stage),
-            Op::Input(Input::Param { .. }) if n.ty == Type::Texref => name.clone(),
+            Op::Input(_) if n.ty == Type::Texref => name.clone(),
             // Uniforms: host values, and inputs declared `fragment` (set per
             // draw, read per fragment).
             _ if n.stage <= Level::PrimitiveGroup || (matches!(n.op, Op::Input(_)) && n.stage == Level::Fragment) => {

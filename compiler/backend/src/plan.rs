@@ -45,8 +45,9 @@ pub struct Texture {
     pub dimension: &'static str,
     /// Binding of the texture; its sampler is at `binding + 1`.
     pub binding: u32,
+    /// The texref input read: a surface, light or deformation parameter.
     #[serde(skip)]
-    pub param: usize,
+    pub node: Handle,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -182,11 +183,11 @@ pub fn plan(p: &Program) -> Plan {
         let gpu_use = used_at[i].is_some_and(|l| l >= Level::Vertex);
         match (&node.op, node.stage) {
             (Op::Const(_) | Op::Bool(_), _) => {}
-            (Op::Input(Input::Param { index, .. }), _) if node.ty == Type::Texref => {
+            (Op::Input(_), _) if node.ty == Type::Texref => {
                 let dim = texture_dim(p, h);
                 let binding = 1 + 2 * plan.textures.len() as u32;
                 let name = plan.names[i].clone();
-                plan.textures.push(Texture { name, dimension: dim.name(), binding, param: *index });
+                plan.textures.push(Texture { name, dimension: dim.name(), binding, node: h });
             }
             (Op::Input(input), Level::Vertex) => {
                 let source = match input {

@@ -29,17 +29,20 @@ pub struct Inputs {
     pub deformation_params: Vec<Value>,
 }
 
-fn input(inputs: &Inputs, i: &Input) -> Result<Value, EvalError> {
-    let missing = || EvalError::Unbound(format!("{i:?}"));
-    match i {
-        Input::Param { index, .. } => inputs.params.get(*index).cloned().ok_or_else(missing),
-        Input::Predefined(n) => inputs.predefined.get(n).cloned().ok_or_else(missing),
-        Input::LightPosition(l) => inputs.light_positions.get(*l).and_then(|p| Value::vector(p)).ok_or_else(missing),
-        Input::LightParam { light, index, .. } => {
-            inputs.light_params.get(*light).and_then(|v| v.get(*index)).cloned().ok_or_else(missing)
+impl Inputs {
+    /// The value of one input.
+    pub fn value(&self, i: &Input) -> Result<Value, EvalError> {
+        let missing = || EvalError::Unbound(format!("{i:?}"));
+        match i {
+            Input::Param { index, .. } => self.params.get(*index).cloned().ok_or_else(missing),
+            Input::Predefined(n) => self.predefined.get(n).cloned().ok_or_else(missing),
+            Input::LightPosition(l) => self.light_positions.get(*l).and_then(|p| Value::vector(p)).ok_or_else(missing),
+            Input::LightParam { light, index, .. } => {
+                self.light_params.get(*light).and_then(|v| v.get(*index)).cloned().ok_or_else(missing)
+            }
+            Input::Viewport => Value::vector(&self.viewport).ok_or_else(missing),
+            Input::DeformParam { index, .. } => self.deformation_params.get(*index).cloned().ok_or_else(missing),
         }
-        Input::Viewport => Value::vector(&inputs.viewport).ok_or_else(missing),
-        Input::DeformParam { index, .. } => inputs.deformation_params.get(*index).cloned().ok_or_else(missing),
     }
 }
 
@@ -103,7 +106,7 @@ fn run_partial(
                 }
             }
             Op::Bool(b) => Value::Bool(*b),
-            Op::Input(i) => input(inputs, i)?.rounded(precision),
+            Op::Input(i) => inputs.value(i)?.rounded(precision),
             Op::Unary(op, a) => unary(*op, &get(a)?, precision)?,
             Op::Binary(op, a, b) => binary(*op, &get(a)?, &get(b)?, precision)?,
             Op::Index(a, k) => index(&get(a)?, &Value::scalar(*k as f64), precision)?,
