@@ -369,6 +369,26 @@ impl Gen<'_> {
             let texrefs = if textured { ", texref ltex, texref lvol, texref lenv" } else { "" };
             writeln!(src, "light shader float4 lamp{l}(float4 lc, float lk{texrefs}) {{\n    return {body};\n}}").ok();
         }
+        // A deformation shader (its result stands for `__position`), w = 1.
+        if self.rng.chance(20) {
+            let mut scope = Scope {
+                vars: vec![
+                    Var { name: "dk".into(), ty: Type::Float(1), flags: Flags::default() },
+                    Var { name: "duv".into(), ty: Type::Float(4), flags: Flags::default() },
+                    Var { name: "__position".into(), ty: Type::Float(4), flags: Flags::default() },
+                    Var { name: "__normal".into(), ty: Type::Float(3), flags: Flags::default() },
+                ],
+                perlight_ok: false,
+                surface: false,
+                texture: None,
+            };
+            let (body, _) = self.expr(Type::Float(3), 3, &mut scope);
+            writeln!(
+                src,
+                "deformation shader float4 bend(primitive group float dk, float4 duv) {{\n    return {{({body}), 1}};\n}}"
+            )
+            .ok();
+        }
         let texture = self.rng.chance(40);
         let mut scope = Scope {
             vars: vec![
@@ -437,6 +457,7 @@ fn matrix(rng: &mut Rng, k: usize) -> Value {
 fn point(rng: &mut Rng, lights: &[LightValues]) -> Point {
     let mut v = |n: usize| Value::vector(&(0..n).map(|_| rng.unit()).collect::<Vec<_>>()).unwrap();
     let params = vec![v(4), v(3), v(1), Value::Texref(0), Value::Texref(1), Value::Texref(2)];
+    let deformation_params = vec![v(1), v(4)];
     let mut predefined = HashMap::new();
     for (p, n) in [
         (Predefined::ApiPosition, 4),
@@ -468,7 +489,10 @@ fn point(rng: &mut Rng, lights: &[LightValues]) -> Point {
         })
         .collect();
     let frag = FragmentInputs { xyz_screen: [rng.unit() + 3.0, rng.unit() + 3.0, 0.5, 1.0] };
-    Point { inputs: Inputs { params, predefined, light_positions, light_params, ..Inputs::default() }, frag }
+    Point {
+        inputs: Inputs { params, predefined, light_positions, light_params, deformation_params, ..Inputs::default() },
+        frag,
+    }
 }
 
 /// The three texture units the generated surface shaders read (2D, 3D,
@@ -534,7 +558,8 @@ fn run_program(
     let mut rng = Rng::new(seed ^ 0xABCD);
     let (lights, bindings) = bind_lights(&a, &mut rng);
     let shader = a.select_shader(Some("s")).ok()?;
-    let p = match a.lower(shader, &bindings) {
+    let deformation = a.shaders(FnKind::DeformationShader).first().copied();
+    let p = match a.lower_with(shader, &bindings, deformation) {
         Ok(p) => p,
         Err(d) => return Some(format!("does not lower: {d:?}")),
     };
@@ -546,8 +571,16 @@ fn run_program(
         let pt = point(&mut rng, &lights);
         let inputs = pt.inputs;
         let ir = color(&p, &inputs, Precision::F64, &tex, &pt.frag);
-        let reference =
-            rtsl_compiler::reference::surface_color(&a, shader, &bindings, &inputs, Precision::F64, &tex, &pt.frag);
+        let reference = rtsl_compiler::reference::surface_color(
+            &a,
+            shader,
+            &bindings,
+            deformation,
+            &inputs,
+            Precision::F64,
+            &tex,
+            &pt.frag,
+        );
         match (ir, reference) {
             (Ok(x), Ok(y)) if same(&x, &y) => {}
             (x, y) => return Some(format!("IR interpreter {x:?} != source evaluator {y:?}")),
@@ -636,7 +669,8 @@ fn shrink(src: &str, fails: impl Fn(&str) -> bool) -> String {
     }
 }
 
-/// The kept regressions (seed, text, name): `tests/fixtures/differential/`.
+/// The kept regressions (seed, text, name): `tests/fixtures/differential/`;
+/// a first line `// seed: N` gives the seed of its inputs (default 0).
 fn kept() -> Vec<(u64, String, String)> {
     let dir = rtsl_tests::root().join("tests/fixtures/differential");
     let mut paths: Vec<_> =
@@ -645,7 +679,11 @@ fn kept() -> Vec<(u64, String, String)> {
     paths
         .iter()
         .filter(|p| p.extension().is_some_and(|e| e == "rtsl"))
-        .map(|p| (0, std::fs::read_to_string(p).unwrap(), p.display().to_string()))
+        .map(|p| {
+            let text = std::fs::read_to_string(p).unwrap();
+            let seed = text.lines().next().and_then(|l| l.strip_prefix("// seed: ")).and_then(|s| s.parse().ok());
+            (seed.unwrap_or(0), text, p.display().to_string())
+        })
         .collect()
 }
 
@@ -739,6 +777,65 @@ fn on_the_pixel(mut inputs: Inputs) -> Inputs {
     inputs
 }
 
+/// Whether a value computed on the GPU lies so close to a discontinuity of
+/// the operation reading it that correct f32 implementations may land on
+/// either side (ARB's `x / x` is `x * RCP(x)`, 0.99999994, and its `floor`
+/// 0; a nearest lookup at a texel edge; a projective lookup with q near 0):
+/// such points are left to the CPU oracles. "Close" is 1e-4 relative.
+fn near_a_discontinuity(p: &rtsl_compiler::ir::Program, vals: &[Option<Value>], tex: &[(Texture, Sampler)]) -> bool {
+    use rtsl_compiler::ir::program::Op;
+    use rtsl_compiler::ir::{BinaryOp as O, Level};
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-4 * a.abs().max(b.abs()).max(1.0);
+    let near_integer = |x: f64| close(x, x.round());
+    let comps = |h: rtsl_compiler::ir::Handle| -> Vec<f64> {
+        match vals.get(h.0 as usize).copied().flatten() {
+            Some(Value::Float(x)) => x.as_slice().to_vec(),
+            _ => Vec::new(),
+        }
+    };
+    p.nodes.iter().any(|n| {
+        if n.stage < Level::Vertex {
+            return false;
+        }
+        match &n.op {
+            Op::Binary(O::Lt | O::Le | O::Gt | O::Ge | O::Eq | O::Ne, a, b) => {
+                comps(*a).iter().zip(comps(*b)).any(|(x, y)| close(*x, y))
+            }
+            Op::Call(Builtin::Floor | Builtin::Frac, args) => comps(args[0]).into_iter().any(near_integer),
+            // The scalar `normalize` is the sign.
+            Op::Call(Builtin::Normalize, args) => {
+                comps(args[0]).len() == 1 && comps(args[0]).iter().any(|x| close(*x, 0.0))
+            }
+            Op::Call(b @ (Builtin::Texture | Builtin::Texture3d | Builtin::TextureCube), args) => {
+                let Some(Some(Value::Texref(unit))) = vals.get(args[0].0 as usize) else { return true };
+                let Some((t, s)) = tex.get(*unit as usize) else { return true };
+                let c = comps(args[1]);
+                let nearest = s.filter == Filter::Nearest;
+                if *b == Builtin::TextureCube {
+                    let mut m: Vec<f64> = c.iter().take(3).map(|x| x.abs()).collect();
+                    m.sort_by(f64::total_cmp);
+                    // The face changes where two magnitudes tie.
+                    return m.len() < 3
+                        || close(m[2], m[1])
+                        || close(m[2], 0.0)
+                        || (nearest && m[..2].iter().any(|x| near_integer((x / m[2] + 1.0) / 2.0 * t.width as f64)));
+                }
+                let n = if *b == Builtin::Texture3d { 3 } else { 2 };
+                let q = if c.len() == 4 { c[3] } else { 1.0 };
+                if close(q, 0.0) || c.len() < n {
+                    return true;
+                }
+                let sizes = [t.width, t.height, t.depth];
+                c[..n].iter().zip(sizes).any(|(x, size)| {
+                    let u = x / q * size as f64;
+                    !u.is_finite() || (nearest && near_integer(u))
+                })
+            }
+            _ => false,
+        }
+    })
+}
+
 /// What the GPU oracle did with one program.
 enum Gpu {
     /// Not comparable: it does not lower, or an intermediate value is not
@@ -774,7 +871,8 @@ fn gpu_program(
     let Ok(shader) = a.select_shader(Some("s")) else { return Ok(Gpu::Skipped) };
     let mut rng = Rng::new(seed ^ 0xABCD);
     let (lights, bindings) = bind_lights(&a, &mut rng);
-    let Ok(p) = a.lower(shader, &bindings) else { return Ok(Gpu::Skipped) };
+    let deformation = a.shaders(FnKind::DeformationShader).first().copied();
+    let Ok(p) = a.lower_with(shader, &bindings, deformation) else { return Ok(Gpu::Skipped) };
     let inputs = on_the_pixel(point(&mut rng, &lights).inputs);
     let frag = FragmentInputs { xyz_screen: rtsl_preview::headless::POINT_XYZ_SCREEN };
     let linear = gpu.linear && seed.is_multiple_of(2);
@@ -789,8 +887,10 @@ fn gpu_program(
     // Where an intermediate value is infinite or NaN the targets may differ
     // by specification (Vulkan leaves x / 0 undefined; ARB's RSQ takes |x|):
     // those points are compared by the CPU oracles only.
-    let all = rtsl_compiler::ir::eval::evaluate(&p, &inputs, Precision::F32, &tex, &frag);
-    if !all.is_ok_and(|vals| vals.iter().flatten().all(Value::is_finite)) {
+    let Ok(all) = rtsl_compiler::ir::eval::evaluate(&p, &inputs, Precision::F32, &tex, &frag) else {
+        return Ok(Gpu::Skipped);
+    };
+    if !all.iter().flatten().all(Value::is_finite) || near_a_discontinuity(&p, &all, &tex) {
         return Ok(Gpu::Skipped);
     }
     let mut results = vec![("wgpu", gpu.shade_point(&p, &a.sources, &inputs, &tex)?)];

@@ -1167,3 +1167,116 @@ fn errors_only_lowering_finds_are_diagnostics() {
     assert_eq!(found[0]["range"]["start"], pos(text, "two(2)", 0));
     c.shutdown();
 }
+
+fn frame(body: &[u8]) -> Vec<u8> {
+    let mut f = format!("Content-Length: {}\r\n\r\n", body.len()).into_bytes();
+    f.extend_from_slice(body);
+    f
+}
+
+/// Frames that cannot be read are skipped, each with a logged error, and
+/// the server answers what follows: bad JSON, a JSON array, invalid UTF-8,
+/// an empty body, bad and lying lengths, a length of 1e9 with no body (no
+/// allocation: the peak memory stays small) and of 99999999999. Ids outside
+/// i32 and string ids are answered with the id sent.
+#[test]
+fn malformed_frames_are_skipped_and_the_server_goes_on() {
+    let (mut c, _) = started(json!({}), Value::Null);
+    let hover = |id: &str| {
+        format!(
+            r#"{{"jsonrpc":"2.0","id":{id},"method":"textDocument/hover","params":{{"textDocument":{{"uri":"file:///tmp/x.rtsl"}},"position":{{"line":0,"character":0}}}}}}"#
+        )
+    };
+    let bad: Vec<Vec<u8>> = vec![
+        frame(b"{not json"),
+        frame(b"[1, 2, 3]"),
+        frame(b"\"\xff\xfe\""),
+        frame(b""),
+        b"Content-Length: -4\r\n\r\n".to_vec(),
+        b"Content-Length: abc\r\n\r\n{}".to_vec(),
+        b"Content-Type: text/plain\r\n\r\n{}".to_vec(),
+        format!("Content-Length: 9000\r\n\r\n{}", hover("1")).into_bytes(),
+        b"Content-Length: 1000000000\r\n\r\n".to_vec(),
+        b"Content-Length: 99999999999\r\n\r\n".to_vec(),
+    ];
+    for (i, b) in bad.iter().enumerate() {
+        c.send_raw(b);
+        let id = 100 + i;
+        c.send_raw(&frame(hover(&id.to_string()).as_bytes()));
+        let r = c.wait(|m| m["id"] == id);
+        assert!(r.get("result").is_some(), "after {:?}: {r}", String::from_utf8_lossy(b));
+    }
+    for id in ["2147483648", "-2147483649", "\"a string\"", "1.5"] {
+        c.send_raw(&frame(hover(id).as_bytes()));
+        let want: Value = serde_json::from_str(id).unwrap();
+        let r = c.wait(|m| m["id"] == want);
+        assert!(r.get("result").is_some(), "{id}: {r}");
+    }
+    // A request whose method is not a string is answered InvalidRequest.
+    c.send_raw(&frame(br#"{"jsonrpc":"2.0","id":77,"method":5}"#));
+    let r = c.wait(|m| m["id"] == 77);
+    assert_eq!(r["error"]["code"], -32600, "{r}");
+    let peak = c.peak_memory_kb();
+    assert!(peak < 200_000, "peak memory {peak} kB");
+    c.shutdown();
+}
+
+/// The transport fuzzed: 10 000 random byte-level frames (truncated,
+/// oversized, invalid UTF-8, lying lengths, random bytes), each followed by
+/// a well-formed request of a random kind: the server never exits, its peak
+/// memory stays bounded, and every well-formed request is answered.
+#[test]
+fn ten_thousand_random_frames_never_stop_the_server() {
+    // Each skipped frame is logged: 10 000 lines kept out of the test output.
+    let mut c = Client::start_with(BIN, std::process::Stdio::null());
+    c.initialize(json!({}), Value::Null);
+    let u = "file:///tmp/rtsl-fuzz/a.rtsl";
+    let text = "surface shader float4 s(float4 uv) {\n    float k = uv[0] * 2;\n    return {k, k, k, 1};\n}\n";
+    c.open(u, text);
+    let mut seed = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed
+    };
+    let methods =
+        ["textDocument/hover", "textDocument/completion", "textDocument/definition", "textDocument/documentSymbol"];
+    let count = 10_000;
+    for i in 0..count {
+        let line = next() % 5;
+        let ch = next() % 30;
+        let req = json!({"jsonrpc": "2.0", "id": i, "method": methods[(next() % 4) as usize],
+            "params": {"textDocument": {"uri": u}, "position": {"line": line, "character": ch}}})
+        .to_string();
+        let cut = (next() as usize) % req.len();
+        let junk: Vec<u8> = (0..next() % 40).map(|_| (next() % 256) as u8).collect();
+        let bad: Vec<u8> = match next() % 7 {
+            0 => frame(&req.as_bytes()[..cut]),
+            1 => format!("Content-Length: {}\r\n\r\n{}", cut, &req[..cut / 2]).into_bytes(),
+            2 => format!("Content-Length: {}\r\n\r\n{}", req.len() + 1 + (next() % 200) as usize, &req[..cut])
+                .into_bytes(),
+            3 => frame(&junk),
+            4 => junk.clone(),
+            5 => format!("Content-Length: {}\r\n\r\n", 70_000_000 + next() % 1_000_000).into_bytes(),
+            _ => {
+                let mut b = req.clone().into_bytes();
+                b[cut] = 0xff;
+                frame(&b)
+            }
+        };
+        // A bad frame must not be able to carry a well-formed request's id.
+        let bad = String::from_utf8_lossy(&bad).replace(&format!("\"id\":{i}"), "\"id\":-1").into_bytes();
+        c.send_raw(&bad);
+        c.send_raw(&frame(req.as_bytes()));
+    }
+    let mut answered = std::collections::HashSet::new();
+    while answered.len() < count as usize {
+        let r = c.wait(|m| m.get("method").is_none() && m["id"].as_i64().is_some_and(|i| i >= 0));
+        assert!(r.get("result").is_some(), "{r}");
+        answered.insert(r["id"].as_i64().unwrap_or(-1));
+    }
+    let peak = c.peak_memory_kb();
+    assert!(peak < 300_000, "peak memory {peak} kB");
+    c.shutdown();
+}

@@ -42,15 +42,22 @@ struct Eval<'a> {
     cl: Vec<Value>,
     /// The light a light shader runs for (light context).
     light: Option<usize>,
+    /// The bound deformation shader's result, which `__position` reads
+    /// everywhere but in that shader.
+    position: Option<Value>,
     depth: usize,
 }
 
 /// The colour `shader` computes with these inputs and lights, in precision
-/// `p` (the default headlight when `lights` is empty).
+/// `p` (the default headlight when `lights` is empty), with `deformation`'s
+/// result (its parameters from `inputs.deformation_params`) standing for
+/// `__position`.
+#[allow(clippy::too_many_arguments)] // one per thing a program reads
 pub fn surface_color(
     a: &Analysis,
     shader: FnId,
     lights: &[LightBinding],
+    deformation: Option<FnId>,
     inputs: &Inputs,
     p: Precision,
     textures: &dyn TextureSource,
@@ -58,7 +65,28 @@ pub fn surface_color(
 ) -> Result<Value, EvalError> {
     let lights: Vec<Option<FnId>> =
         if lights.is_empty() { vec![None] } else { lights.iter().map(|l| l.shader).collect() };
-    let mut ev = Eval { a, inputs, p, textures, frag, lights: lights.clone(), cl: Vec::new(), light: None, depth: 0 };
+    let mut ev = Eval {
+        a,
+        inputs,
+        p,
+        textures,
+        frag,
+        lights: lights.clone(),
+        cl: Vec::new(),
+        light: None,
+        position: None,
+        depth: 0,
+    };
+    if let Some(d) = deformation {
+        let params = (0..a.ast.function(d).params.len())
+            .map(|k| {
+                let v = inputs.deformation_params.get(k).ok_or_else(|| unbound("a deformation parameter"))?;
+                Ok(V::One(v.rounded(p)))
+            })
+            .collect::<Result<Vec<V>, EvalError>>()?;
+        let r = ev.call(d, params)?;
+        ev.position = Some(ev.one(r)?);
+    }
     for (i, l) in lights.iter().enumerate() {
         let c = match l {
             None => Value::vector(&[1.0; 4]).ok_or_else(|| unbound("the headlight"))?,
@@ -116,6 +144,9 @@ impl Eval<'_> {
     }
 
     fn api(&self, pre: Predefined) -> Result<Value, EvalError> {
+        if let (Predefined::ApiPosition, Some(p)) = (pre, self.position) {
+            return Ok(p);
+        }
         let pre = match pre {
             Predefined::ApiObjnormal => Predefined::ApiNormal,
             Predefined::ApiObjbinormal => Predefined::ApiBinormal,

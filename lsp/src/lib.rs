@@ -15,5 +15,6 @@ mod publish;
 mod server;
 mod snapshot;
 mod state;
+pub mod transport;
 
 pub use server::{run_stdio, serve};

@@ -161,16 +161,36 @@ fn answer(req: &Request, handler: impl FnOnce() -> handlers::Reply) -> Response 
 
 /// Serves on standard input and output until the client shuts down.
 pub fn run_stdio() -> Result<(), String> {
-    let (conn, io) = Connection::stdio();
-    serve(&conn)?;
-    // The IO threads end once the connection (and its sender) is gone.
+    let (conn, io) = crate::transport::stdio();
+    let served = serve(&conn);
+    // The writer ends once the connection (and its sender) is gone.
     drop(conn);
-    io.join().map_err(|e| e.to_string())
+    io.join().map_err(|e| e.to_string())?;
+    served
+}
+
+/// Waits for `initialize`: other requests are answered
+/// `ServerNotInitialized`, other notifications dropped; `exit` (or the end
+/// of the input) ends the server.
+fn initialize_request(conn: &Connection) -> Result<(RequestId, Value), String> {
+    for m in &conn.receiver {
+        match m {
+            Message::Request(r) if r.method == "initialize" => return Ok((r.id, r.params)),
+            Message::Request(r) => {
+                let code = ErrorCode::ServerNotInitialized as i32;
+                let resp = Response::new_err(r.id, code, format!("`{}` before `initialize`", r.method));
+                let _ = conn.sender.send(Message::Response(resp));
+            }
+            Message::Notification(n) if n.method == "exit" => return Err("exit before initialize".into()),
+            _ => {}
+        }
+    }
+    Err("the client went away before initialize".into())
 }
 
 /// Runs the server on a connection (stdio, or in memory in tests).
 pub fn serve(conn: &Connection) -> Result<(), String> {
-    let (id, params) = conn.initialize_start().map_err(|e| e.to_string())?;
+    let (id, params) = initialize_request(conn)?;
     let init: InitializeParams = serde_json::from_value(params).unwrap_or_default();
     let caps = &init.capabilities;
     let utf8 = caps
@@ -206,7 +226,9 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
         "capabilities": capabilities::server(enc, pull),
         "serverInfo": {"name": "rtsl", "version": env!("CARGO_PKG_VERSION")},
     });
-    conn.initialize_finish(id, result).map_err(|e| e.to_string())?;
+    // `initialized` is not waited for: the main loop ignores it, and a
+    // client that sends something else first is served all the same.
+    let _ = conn.sender.send(Message::Response(Response::new_ok(id, result)));
     let mut state = State::new(Workspace::new(folders, settings), enc, pull, client);
     request_configuration(conn, &mut state);
     if watch {

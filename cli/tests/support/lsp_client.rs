@@ -23,8 +23,18 @@ const TIMEOUT: Duration = Duration::from_secs(60);
 
 impl Client {
     pub fn start(bin: &str) -> Client {
-        let mut child =
-            Command::new(bin).arg("lsp").stdin(Stdio::piped()).stdout(Stdio::piped()).spawn().expect("start rtsl lsp");
+        Client::start_with(bin, Stdio::inherit())
+    }
+
+    /// With the server's log (stderr) sent to `stderr`.
+    pub fn start_with(bin: &str, stderr: Stdio) -> Client {
+        let mut child = Command::new(bin)
+            .arg("lsp")
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(stderr)
+            .spawn()
+            .expect("start rtsl lsp");
         let mut out = BufReader::new(child.stdout.take().expect("stdout"));
         let (tx, rx) = channel();
         std::thread::spawn(move || loop {
@@ -63,6 +73,23 @@ impl Client {
         let stdin = self.child.stdin.as_mut().expect("stdin");
         write!(stdin, "Content-Length: {}\r\n\r\n{body}", body.len()).expect("write");
         stdin.flush().expect("flush");
+    }
+
+    /// Bytes written as they are (malformed frames).
+    pub fn send_raw(&mut self, bytes: &[u8]) {
+        let stdin = self.child.stdin.as_mut().expect("stdin");
+        stdin.write_all(bytes).expect("write");
+        stdin.flush().expect("flush");
+    }
+
+    /// The server's peak resident memory so far, in kB (`VmHWM`).
+    pub fn peak_memory_kb(&self) -> u64 {
+        let status = std::fs::read_to_string(format!("/proc/{}/status", self.child.id())).unwrap_or_default();
+        status
+            .lines()
+            .find_map(|l| l.strip_prefix("VmHWM:"))
+            .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+            .unwrap_or(0)
     }
 
     pub fn notify(&mut self, method: &str, params: Value) {
