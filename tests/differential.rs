@@ -600,7 +600,7 @@ fn run_program(
     glsl.push((format!("diff{seed}"), "frag", f));
     let plan = plan(&p);
     match emit_arb(&p, &plan) {
-        Err(e) if e.kind == ErrorKind::Unsupported => {}
+        Err(e) if matches!(e.kind, ErrorKind::Unsupported | ErrorKind::OverLimit) => {}
         Err(e) => return Some(format!("ARB: {:?}: {e}", e.kind)),
         Ok(arb) => {
             for (target, text, ours) in [
@@ -802,6 +802,10 @@ fn near_a_discontinuity(p: &rtsl_compiler::ir::Program, vals: &[Option<Value>], 
                 comps(*a).iter().zip(comps(*b)).any(|(x, y)| close(*x, y))
             }
             Op::Call(Builtin::Floor | Builtin::Frac, args) => comps(args[0]).into_iter().any(near_integer),
+            // pow(0, 0): 1 here, 0 on Mesa's ARB (docs/numerics.md).
+            Op::Call(Builtin::Pow, args) => {
+                comps(args[0]).iter().zip(comps(args[1])).any(|(x, y)| close(*x, 0.0) && close(y, 0.0))
+            }
             // The scalar `normalize` is the sign.
             Op::Call(Builtin::Normalize, args) => {
                 comps(args[0]).len() == 1 && comps(args[0]).iter().any(|x| close(*x, 0.0))

@@ -13,7 +13,10 @@
 //!   (does the server keep up, and how far behind is it);
 //! - 1 000 open files: VmHWM and VmRSS of the server once all are published;
 //! - a cold open of flame: process start and `initialize`, then first
-//!   diagnostics.
+//!   diagnostics;
+//! - a workspace of 1 000 shaders including one library: the index's
+//!   warm-up, references to the library function (p99 aim 50 ms), a hover
+//!   sent right behind each (aim 10 ms) and workspace symbols.
 //!
 //! Request latencies are measured after the change's diagnostics arrived
 //! (closed loop: one message in flight), so they time the feature on the
@@ -522,6 +525,52 @@ fn cold_open(bin: &str, flame: &str, runs: usize) -> Value {
     json!({"start_and_initialize": init.json(), "open_to_first_diagnostics": first.json()})
 }
 
+/// 5\. A workspace of `files` shaders including one library, as a folder:
+/// the background index's warm-up, then references to the library's
+/// function (answered from the index), a hover sent right behind each, and
+/// workspace symbols.
+fn workspace_index(bin: &str, files: usize, runs: usize) -> Value {
+    let dir = std::env::temp_dir().join(format!("rtsl-bench-ws-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("bench workspace");
+    let lib = "float shade_k(float x) {\n    return x * 2;\n}\n";
+    std::fs::write(dir.join("lib.rtsl"), lib).expect("write");
+    for i in 0..files {
+        let s = format!("#include \"lib.rtsl\"\nsurface shader float4 s{i}(float4 uv) {{\n    return {{shade_k(uv[0]), {i}, 0, 1}};\n}}\n");
+        std::fs::write(dir.join(format!("s{i}.rtsl")), s).expect("write");
+    }
+    let root = format!("file://{}", dir.display());
+    let lu = format!("{root}/lib.rtsl");
+    let mut c = Client::start(bin);
+    let t = Instant::now();
+    c.send(json!({"jsonrpc": "2.0", "id": 0, "method": "initialize", "params": {"processId": null, "rootUri": root, "capabilities": {}}}));
+    c.wait(|m| m["id"] == 0);
+    c.notify("initialized", json!({}));
+    c.open(&lu, lib);
+    let refs = json!({"textDocument": {"uri": lu}, "position": {"line": 0, "character": 8}, "context": {"includeDeclaration": true}});
+    let first = c.request("textDocument/references", refs.clone());
+    let warm_up = t.elapsed();
+    assert_eq!(first["result"].as_array().map(Vec::len), Some(files + 1), "{first}");
+    let (mut references, mut hover_behind, mut symbols) = (Samples::default(), Samples::default(), Samples::default());
+    let hover = json!({"textDocument": {"uri": lu}, "position": {"line": 0, "character": 8}});
+    for _ in 0..runs {
+        references.push(timed(&mut c, "textDocument/references", refs.clone()).0);
+        let id = c.send_request("textDocument/references", refs.clone());
+        hover_behind.push(timed(&mut c, "textDocument/hover", hover.clone()).0);
+        c.wait(|m| m["id"] == id);
+        symbols.push(timed(&mut c, "workspace/symbol", json!({"query": "s1"})).0);
+    }
+    c.shutdown();
+    let _ = std::fs::remove_dir_all(&dir);
+    json!({
+        "files": files,
+        "index_warm_up_to_first_references_us": Samples::us(warm_up),
+        "references": references.json(),
+        "hover_behind_references": hover_behind.json(),
+        "workspace_symbols": symbols.json(),
+    })
+}
+
 fn worst_p99(f: &Features) -> (f64, &'static str) {
     f.rows().iter().filter_map(|(k, s)| Some((s.json()["p99_us"].as_f64()?, *k))).fold((0.0, ""), |a, b| {
         if b.0 > a.0 {
@@ -570,6 +619,10 @@ fn main() {
     let many = open_many(bin, &corpus, plan.files);
     let t_many = t.elapsed();
 
+    let t = Instant::now();
+    let ws = workspace_index(bin, plan.files, if plan.quick { 10 } else { 100 });
+    let t_ws = t.elapsed();
+
     let (flame_p99, flame_worst) = worst_p99(&typing);
     let (k10_p99, k10_worst) = worst_p99(&e.f);
     let hwm = many["vmhwm_mib"].as_f64().unwrap_or(f64::NAN);
@@ -593,16 +646,26 @@ fn main() {
             "open_loop_typing": e.open_loop,
         },
         "open_1000_files": many,
+        "workspace_index": ws,
         "open_flame_cold": cold,
         "aims": {
             "typing_flame_p99_under_2000_us": {"worst_p99_us": flame_p99, "of": flame_worst, "met": flame_p99 < 2000.0},
             "edit_10k_lines_p99_under_30000_us": {"worst_p99_us": k10_p99, "of": k10_worst, "met": k10_p99 < 30000.0},
             "open_1000_files_under_100_mib": {"vmhwm_mib": hwm, "met": hwm < 100.0},
+            "references_p99_under_50000_us": {
+                "p99_us": ws["references"]["p99_us"],
+                "met": ws["references"]["p99_us"].as_f64().is_some_and(|v| v < 50000.0),
+            },
+            "hover_behind_references_p99_under_10000_us": {
+                "p99_us": ws["hover_behind_references"]["p99_us"],
+                "met": ws["hover_behind_references"]["p99_us"].as_f64().is_some_and(|v| v < 10000.0),
+            },
         },
         "seconds": {
             "flame": (t_flame.as_secs_f64() * 10.0).round() / 10.0,
             "edit_10k": (t_10k.as_secs_f64() * 10.0).round() / 10.0,
             "open_many": (t_many.as_secs_f64() * 10.0).round() / 10.0,
+            "workspace_index": (t_ws.as_secs_f64() * 10.0).round() / 10.0,
             "total": (t_all.elapsed().as_secs_f64() * 10.0).round() / 10.0,
         },
     });
@@ -623,5 +686,6 @@ fn main() {
     );
     eprintln!("{} files open: {many}", plan.files);
     eprintln!("cold flame: {}", out["open_flame_cold"]);
+    eprintln!("workspace index: {}", out["workspace_index"]);
     println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
 }

@@ -325,5 +325,15 @@ fn includes_outside_the_project_are_not_read() {
     let out = stdout(&o);
     assert!(out.contains("is not a regular file"), "{out}");
     assert!(!out.contains("PATH="), "{out}");
+    // A project file linking outside its directory is not read (its parse
+    // error would quote the target's first line).
+    std::fs::write(dir.join("secret.txt"), "SECRET-TOKEN-LINE\n").unwrap();
+    std::fs::create_dir_all(dir.join("proj")).unwrap();
+    std::os::unix::fs::symlink(dir.join("secret.txt"), dir.join("proj/rtsl.toml")).unwrap();
+    std::fs::write(dir.join("proj/s.rtsl"), "surface shader float4 s(float4 uv) {\n    return uv;\n}\n").unwrap();
+    let o = rtsl(&["check", dir.join("proj/s.rtsl").to_str().unwrap()]);
+    let all = format!("{}{}", stdout(&o), String::from_utf8_lossy(&o.stderr));
+    assert!(all.contains("rtsl.toml: not read"), "{all}");
+    assert!(!all.contains("SECRET-TOKEN"), "{all}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -1280,3 +1280,139 @@ fn ten_thousand_random_frames_never_stop_the_server() {
     assert!(peak < 300_000, "peak memory {peak} kB");
     c.shutdown();
 }
+
+/// `p`-th percentile of `xs` (sorted here), in milliseconds.
+fn percentile(xs: &mut [f64], p: f64) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    xs[((xs.len() as f64 - 1.0) * p).round() as usize]
+}
+
+/// A workspace of 1 000 shaders including one library: references come
+/// from the background index, a hover sent while the index is still being
+/// built is answered at once (the references request waits for the index,
+/// not the hover), and a waiting request can be cancelled. The latency
+/// bounds here are for the debug build and this test's debug JSON client
+/// (the release figures, aims 50 and 10 ms, are the `lsp_latency` bench's);
+/// re-analysing the workspace per request took 1.5 s.
+#[test]
+fn workspace_requests_come_from_an_index_and_never_block() {
+    let dir = scratch("index-1000");
+    let lib = "float shade_k(float x) {\n    return x * 2;\n}\n";
+    std::fs::write(dir.join("lib.rtsl"), lib).unwrap();
+    for i in 0..1000 {
+        let s = format!(
+            "#include \"lib.rtsl\"\nsurface shader float4 s{i}(float4 uv) {{\n    return {{shade_k(uv[0]), {i}, 0, 1}};\n}}\n"
+        );
+        std::fs::write(dir.join(format!("s{i}.rtsl")), s).unwrap();
+    }
+    let mut c = Client::start(BIN);
+    c.send(json!({"jsonrpc": "2.0", "id": 0, "method": "initialize", "params": {"processId": null, "rootUri": uri(&dir), "capabilities": {"window": {"workDoneProgress": true}}}}));
+    c.wait(|m| m["id"] == 0);
+    c.notify("initialized", json!({}));
+    let lu = uri(&dir.join("lib.rtsl"));
+    c.open(&lu, lib);
+    let refs = json!({"textDocument": doc(&lu), "position": {"line": 0, "character": 8}, "context": {"includeDeclaration": true}});
+    // While the index is built: a references request and a hover behind it.
+    let t = std::time::Instant::now();
+    let waiting = c.send_request("textDocument/references", refs.clone());
+    let cancelled = c.send_request("textDocument/references", refs.clone());
+    c.notify("$/cancelRequest", json!({"id": cancelled}));
+    let h = c.request("textDocument/hover", at(&lu, json!({"line": 0, "character": 8})));
+    let hover_ms = t.elapsed().as_secs_f64() * 1000.0;
+    assert!(h["result"]["contents"]["value"].as_str().is_some_and(|v| v.contains("shade_k")), "{h}");
+    let r = c.wait(|m| m["id"] == cancelled);
+    assert_eq!(r["error"]["code"], -32800, "{r}");
+    let r = c.wait(|m| m["id"] == waiting);
+    let ms_index = t.elapsed().as_secs_f64() * 1000.0;
+    assert_eq!(r["result"].as_array().map(Vec::len), Some(1001), "the declaration and 1 000 calls");
+    assert!(hover_ms < ms_index, "the hover ({hover_ms} ms) did not wait for the index ({ms_index} ms)");
+    // Progress was reported for the scan.
+    let ended = c.wait(|m| m["method"] == "$/progress" && m["params"]["value"]["kind"] == "end");
+    assert!(ended["params"]["value"]["message"].as_str().is_some_and(|m| m.starts_with("1001 files")), "{ended}");
+    // Warm: references p99, and a hover right after a references request.
+    let mut times = Vec::new();
+    let mut hovers = Vec::new();
+    for _ in 0..50 {
+        let t = std::time::Instant::now();
+        let r = c.request("textDocument/references", refs.clone());
+        times.push(t.elapsed().as_secs_f64() * 1000.0);
+        assert_eq!(r["result"].as_array().map(Vec::len), Some(1001));
+        let id = c.send_request("textDocument/references", refs.clone());
+        let t = std::time::Instant::now();
+        c.request("textDocument/hover", at(&lu, json!({"line": 0, "character": 8})));
+        hovers.push(t.elapsed().as_secs_f64() * 1000.0);
+        c.wait(|m| m["id"] == id);
+    }
+    let p99 = percentile(&mut times, 0.99);
+    let hover_p99 = percentile(&mut hovers, 0.99);
+    println!("references on 1 000 shaders: p50 {:.1} ms, p99 {p99:.1} ms; hover behind one: p99 {hover_p99:.1} ms (first answer after {ms_index:.0} ms)", percentile(&mut times, 0.5));
+    assert!(p99 < 200.0, "references p99 {p99} ms");
+    assert!(hover_p99 < 50.0, "hover behind references p99 {hover_p99} ms");
+    // Workspace symbols from the index too.
+    let r = c.request("workspace/symbol", json!({"query": "s99"}));
+    let names: Vec<&str> = r["result"].as_array().unwrap().iter().filter_map(|s| s["name"].as_str()).collect();
+    assert!(names.contains(&"s99") && names.contains(&"s999"), "{names:?}");
+    c.shutdown();
+}
+
+/// `/` as a workspace folder: the walk reads a bounded number of
+/// directories, so requests are answered in bounded time and memory.
+#[test]
+fn the_root_directory_as_a_folder_is_bounded() {
+    let mut c = Client::start(BIN);
+    c.send(json!({"jsonrpc": "2.0", "id": 0, "method": "initialize", "params": {"processId": null, "rootUri": "file:///", "capabilities": {}}}));
+    c.wait(|m| m["id"] == 0);
+    c.notify("initialized", json!({}));
+    let u = "file:///tmp/rtsl-root-folder/a.rtsl";
+    let text = "float k(float x) {\n    return x;\n}\n";
+    c.open(u, text);
+    let t = std::time::Instant::now();
+    let h = c.request("textDocument/hover", at(u, json!({"line": 0, "character": 6})));
+    let hover_ms = t.elapsed().as_secs_f64() * 1000.0;
+    assert!(h.get("result").is_some(), "{h}");
+    let r = c.request("workspace/symbol", json!({"query": "zzzz-no-such-name"}));
+    let all_ms = t.elapsed().as_secs_f64() * 1000.0;
+    assert_eq!(r["result"], json!([]), "{r}");
+    let peak = c.peak_memory_kb();
+    println!("`/` as a folder: hover {hover_ms:.0} ms, workspace symbols after {all_ms:.0} ms, peak {peak} kB");
+    assert!(all_ms < 120_000.0, "{all_ms} ms");
+    assert!(peak < 600_000, "peak memory {peak} kB");
+    c.shutdown();
+}
+
+/// Single-file mode (no workspace folders): a project file that links
+/// outside the document's directory is not read, so nothing of it is
+/// quoted; includes outside get one message whether or not they exist.
+#[test]
+fn links_and_paths_outside_the_project_are_not_read_or_told_apart() {
+    let dir = scratch("symlink-guard");
+    let secret = dir.join("secret.txt");
+    std::fs::write(&secret, "TOP-SECRET-LINE = 1\n[[light]]\n").unwrap();
+    let proj = dir.join("proj");
+    std::fs::create_dir_all(&proj).unwrap();
+    let link = proj.join("rtsl.toml");
+    let _ = std::fs::remove_file(&link);
+    std::os::unix::fs::symlink(&secret, &link).unwrap();
+    let text = "#include \"../secret.txt\"\n#include \"../no-such-file.rtsl\"\nsurface shader float4 s(float4 uv) {\n    return uv;\n}\n";
+    let u = uri(&proj.join("s.rtsl"));
+    let mut c = Client::start(BIN);
+    c.initialize(json!({}), Value::Null);
+    c.open(&u, text);
+    let d = c.diagnostics(&u);
+    let all = d["params"]["diagnostics"].to_string();
+    assert!(!all.contains("TOP-SECRET"), "the linked file was quoted: {all}");
+    let msgs: Vec<String> = d["params"]["diagnostics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|d| d["range"]["start"]["line"] == 0 || d["range"]["start"]["line"] == 1)
+        .map(|d| {
+            let m = d["message"].as_str().unwrap_or_default();
+            m.replace("secret.txt", "X").replace("no-such-file.rtsl", "X")
+        })
+        .collect();
+    assert_eq!(msgs.len(), 2, "{all}");
+    assert_eq!(msgs[0], msgs[1], "existing and missing outside files are told apart");
+    assert!(msgs[0].contains("outside"), "{msgs:?}");
+    c.shutdown();
+}

@@ -90,6 +90,20 @@ pub fn discover(start: &Path) -> Option<PathBuf> {
 }
 
 pub fn load(path: &Path) -> Result<Project, String> {
+    // A project file is read only if it is a regular file in its own
+    // directory: one that links elsewhere (`rtsl.toml -> /etc/passwd` in a
+    // checked-out repository) would be quoted in the parse error.
+    let dir = path.parent().map(|d| if d.as_os_str().is_empty() { Path::new(".") } else { d });
+    let inside = match (std::fs::canonicalize(path), dir.map(std::fs::canonicalize)) {
+        (Ok(file), Some(Ok(dir))) => file.parent() == Some(dir.as_path()) && file.is_file(),
+        _ => false,
+    };
+    if !inside {
+        return Err(format!(
+            "{}: not read: it is not a regular file in its own directory (a link elsewhere?)",
+            path.display()
+        ));
+    }
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let raw: Raw = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
     let base = path.parent().unwrap_or(Path::new("."));

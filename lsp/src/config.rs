@@ -92,9 +92,9 @@ impl Workspace {
         let mut proj = project::Project::default();
         let mut problem = None;
         if let Some(file) = project::discover(doc) {
-            // Without workspace folders, a project file above the document is
-            // still the user's own configuration.
-            if self.folders.is_empty() || self.readable(doc, &file) {
+            // Without workspace folders the project's directory is the root,
+            // so a project file that links elsewhere is not read either.
+            if self.readable(doc, &file) {
                 match self.project(&file) {
                     Ok(p) => proj = p,
                     Err(e) => problem = Some(e),
@@ -142,6 +142,11 @@ impl Workspace {
     /// the document's) stands in for one.
     pub fn readable(&self, doc: &Path, path: &Path) -> bool {
         let Ok(canon) = std::fs::canonicalize(path) else { return false };
+        self.roots(doc).iter().filter_map(|r| std::fs::canonicalize(r).ok()).any(|r| canon.starts_with(r))
+    }
+
+    /// The directories [`Workspace::readable`] allows for `doc`.
+    fn roots(&self, doc: &Path) -> Vec<PathBuf> {
         let mut roots: Vec<PathBuf> = self.folders.clone();
         roots.extend(self.settings.include.iter().map(|p| self.absolute(p)));
         roots.extend(self.settings.light_files.iter().filter_map(|f| self.absolute(f).parent().map(Path::to_path_buf)));
@@ -149,13 +154,35 @@ impl Workspace {
             let project = project::discover(doc).and_then(|f| f.parent().map(Path::to_path_buf));
             roots.extend(project.or_else(|| doc.parent().map(Path::to_path_buf)));
         }
-        roots.iter().filter_map(|r| std::fs::canonicalize(r).ok()).any(|r| canon.starts_with(r))
+        roots
+    }
+
+    /// Whether `path`, taken lexically (no file system access), lies under
+    /// one of `doc`'s roots: a path outside is refused without looking at
+    /// it, so the answer cannot tell whether it exists.
+    fn lexically_inside(&self, doc: &Path, path: &Path) -> bool {
+        let p = rtsl_compiler::include::normalize(&self.absolute(path));
+        self.roots(doc).iter().any(|r| {
+            p.starts_with(rtsl_compiler::include::normalize(r))
+                || std::fs::canonicalize(r).is_ok_and(|c| p.starts_with(c))
+        })
+    }
+}
+
+/// The texts of open documents, which stand for their files on disk.
+pub trait Buffers {
+    fn text(&self, path: &Path) -> Option<String>;
+}
+
+impl Buffers for Documents {
+    fn text(&self, path: &Path) -> Option<String> {
+        self.get(path).map(|d| d.text.clone())
     }
 }
 
 /// Open buffers first, then the disk, but only where [`Workspace::readable`].
 pub struct GuardedLoader<'a> {
-    pub docs: &'a Documents,
+    pub docs: &'a dyn Buffers,
     pub ws: &'a Workspace,
     /// The document being analysed.
     pub root: &'a Path,
@@ -163,8 +190,8 @@ pub struct GuardedLoader<'a> {
 
 impl Loader for GuardedLoader<'_> {
     fn load(&self, path: &Path) -> Result<String, String> {
-        if let Some(d) = self.docs.get(path) {
-            return Ok(d.text.clone());
+        if let Some(t) = self.docs.text(path) {
+            return Ok(t);
         }
         if !self.ws.readable(self.root, path) {
             return Err(
@@ -175,8 +202,13 @@ impl Loader for GuardedLoader<'_> {
         FsLoader.load(path)
     }
     fn resolve(&self, path: &Path) -> Option<PathBuf> {
-        if self.docs.get(path).is_some() {
+        if self.docs.text(path).is_some() {
             return Some(path.to_path_buf());
+        }
+        // Outside: "found", so that `load` refuses it with the same message
+        // whether or not it exists.
+        if !self.ws.lexically_inside(self.root, path) {
+            return Some(rtsl_compiler::include::normalize(path));
         }
         FsLoader.resolve(path)
     }

@@ -10,9 +10,10 @@ use lsp_types::*;
 use serde::de::DeserializeOwned;
 use serde_json::Value;
 
-use crate::convert::{self, Conv};
+use crate::convert;
 use crate::features::navigation::{self, Role, Symbol};
 use crate::features::{actions, completion, extensions, hints, hover, lens, signature, structure, symbols, tokens};
+use crate::index::Index;
 use crate::state::State;
 
 pub type Reply = Result<Value, (ErrorCode, String)>;
@@ -78,15 +79,7 @@ pub fn request(state: &State, req: &Request) -> Reply {
                 links
             }))
         }
-        References::METHOD => {
-            let p: ReferenceParams = params(req)?;
-            let tp = p.text_document_position;
-            let decl = p.context.include_declaration;
-            let occ = occurrences(state, &tp.text_document.uri, tp.position, None)?;
-            let locs: Vec<Location> =
-                occ.into_iter().filter(|(_, r)| decl || *r != Role::Declaration).map(|(l, _)| l).collect();
-            json(Some(locs))
-        }
+        References::METHOD => references_job(state, req)?(),
         DocumentHighlightRequest::METHOD => {
             let p: DocumentHighlightParams = params(req)?;
             let tp = p.text_document_position_params;
@@ -274,65 +267,112 @@ fn format(state: &State, uri: &Uri, lines: Option<(u32, u32)>) -> Reply {
     json(Some(crate::format::edits(&doc.text, &formatted, state.enc, lines)))
 }
 
-/// Every occurrence of the symbol at `pos`, in this document and, for
-/// functions and constants, in every workspace file that sees the same
-/// declaration.
-/// With `rename_to`, fails where that name would clash in any of the
-/// analyses visited, or an occurrence lies outside the workspace.
-fn occurrences(
+/// The symbol at `pos`, its occurrences in this document's analysis, and
+/// the files declaring it.
+type Local = (Symbol, Vec<(Location, Role)>, Vec<std::path::PathBuf>);
+
+fn local_occurrences(state: &State, uri: &Uri, pos: Position) -> Option<Local> {
+    state
+        .with(uri, |cx| {
+            let (sym, _) = navigation::symbol_at(cx.a, cx.offset(pos))?;
+            let all = navigation::occurrences(cx.a, &sym);
+            let here: Vec<(Location, Role)> = all.iter().filter_map(|&(s, r)| Some((cx.location(s)?, r))).collect();
+            let decl_files: Vec<std::path::PathBuf> = all
+                .iter()
+                .filter(|(_, r)| *r == Role::Declaration)
+                .map(|(s, _)| cx.a.sources.get(s.file).path.clone())
+                .collect();
+            Some((sym, here, decl_files))
+        })
+        .flatten()
+}
+
+/// `local` completed, for functions and constants, with their occurrences
+/// in every other indexed file whose analysis read a declaring file; and
+/// those files. Runs on any thread.
+fn indexed_occurrences(
+    index: &Index,
+    this: &std::path::Path,
+    local: Local,
+) -> (Vec<(Location, Role)>, Vec<std::path::PathBuf>) {
+    let (sym, mut out, decl_files) = local;
+    let mut files: Vec<std::path::PathBuf> = Vec::new();
+    if !matches!(sym, Symbol::Function(_) | Symbol::Constant(..)) {
+        return (out, files);
+    }
+    let mut more: Vec<(Location, Role)> = Vec::new();
+    for (path, e) in index.entries.iter().filter(|(p, _)| p.as_path() != this) {
+        if !decl_files.iter().any(|d| e.reads.contains(d)) {
+            continue;
+        }
+        files.push(path.clone());
+        if let Some((_, occ)) = e.occurrences.iter().find(|(s, _)| *s == sym) {
+            more.extend(occ.iter().cloned());
+        }
+    }
+    let key = |l: &Location| (l.uri.as_str().to_string(), l.range.start.line, l.range.start.character);
+    fn order(l: &Location) -> (&str, u32, u32) {
+        (l.uri.as_str(), l.range.start.line, l.range.start.character)
+    }
+    more.sort_by(|(a, _), (b, _)| order(a).cmp(&order(b)));
+    let mut seen: std::collections::HashSet<_> = out.iter().map(|(l, _)| key(l)).collect();
+    for (loc, role) in more {
+        if seen.insert(key(&loc)) {
+            out.push((loc, role));
+        }
+    }
+    files.sort();
+    (out, files)
+}
+
+/// References, as a job for the worker thread: the symbol is found here,
+/// the workspace's occurrences are gathered there from the index.
+pub fn references_job(state: &State, req: &Request) -> Result<crate::worker::Job, (ErrorCode, String)> {
+    let p: ReferenceParams = params(req)?;
+    let tp = p.text_document_position;
+    let decl = p.context.include_declaration;
+    let local = local_occurrences(state, &tp.text_document.uri, tp.position);
+    let index = state.index.index.clone();
+    let this = convert::path(&tp.text_document.uri);
+    Ok(Box::new(move || {
+        let Some(local) = local else { return json(Some(Vec::<Location>::new())) };
+        let (occ, _) = match index.lock() {
+            Ok(i) => indexed_occurrences(&i, &this, local),
+            Err(_) => (local.1, Vec::new()),
+        };
+        let locs: Vec<Location> =
+            occ.into_iter().filter(|(_, r)| decl || *r != Role::Declaration).map(|(l, _)| l).collect();
+        json(Some(locs))
+    }))
+}
+
+/// Every occurrence of the symbol at `pos` for renaming it to `new_name`:
+/// fails where that name would clash in any analysis that sees the symbol,
+/// or an occurrence lies outside the workspace.
+fn rename_occurrences(
     state: &State,
     uri: &Uri,
     pos: Position,
-    rename_to: Option<&str>,
+    new_name: &str,
 ) -> Result<Vec<(Location, Role)>, (ErrorCode, String)> {
-    let found = state.with(uri, |cx| {
-        let (sym, _) = navigation::symbol_at(cx.a, cx.offset(pos))?;
-        let here: Vec<(Location, Role)> =
-            navigation::occurrences(cx.a, &sym).into_iter().filter_map(|(s, r)| Some((cx.location(s)?, r))).collect();
-        let decl_files: Vec<std::path::PathBuf> = navigation::occurrences(cx.a, &sym)
-            .into_iter()
-            .filter(|(_, r)| *r == Role::Declaration)
-            .map(|(s, _)| cx.a.sources.get(s.file).path.clone())
-            .collect();
-        Some((sym, here, decl_files))
-    });
-    let Some((sym, mut out, decl_files)) = found.flatten() else { return Ok(Vec::new()) };
-    if matches!(sym, Symbol::Function(_) | Symbol::Constant(..)) {
-        let this = convert::path(uri);
-        for path in state.workspace_files() {
-            if path == this {
-                continue;
-            }
-            let Some(s) = state.analyse_file(&path) else { continue };
-            let a = &s.a;
-            // Only analyses that include a file declaring the symbol.
-            if !decl_files.iter().any(|d| a.sources.find(d).is_some()) {
-                continue;
-            }
-            if let Some(why) = rename_to.and_then(|n| navigation::conflict(a, &sym, n)) {
-                return Err(failed(format!("{why} (in {})", path.display())));
-            }
-            let file_uri = state.docs.get(&path).map(|d| d.uri.clone()).or_else(|| convert::uri(&path));
-            let Some(file_uri) = file_uri else { continue };
-            let readable = |p: &std::path::Path| state.ws.readable(&path, p);
-            let cx = crate::features::Ctx::new(&s, state.enc, &file_uri, &readable);
-            for (span, role) in navigation::occurrences(a, &sym) {
-                if let Some(loc) = cx.location(span) {
-                    if !out.iter().any(|(l, _)| *l == loc) {
-                        out.push((loc, role));
-                    }
-                }
-            }
+    let Some(local) = local_occurrences(state, uri, pos) else { return Ok(Vec::new()) };
+    let sym = local.0.clone();
+    let (out, files) = match state.index.index.lock() {
+        Ok(i) => indexed_occurrences(&i, &convert::path(uri), local),
+        Err(_) => return Err(failed("the workspace index is unavailable".to_string())),
+    };
+    for path in files {
+        let Some(s) = state.analyse_file(&path) else { continue };
+        if let Some(why) = navigation::conflict(&s.a, &sym, new_name) {
+            return Err(failed(format!("{why} (in {})", path.display())));
         }
     }
-    if rename_to.is_some() {
-        let outside = out
-            .iter()
-            .map(|(l, _)| convert::path(&l.uri))
-            .find(|p| state.docs.get(p).is_none() && !state.ws.readable(p, p));
-        if let Some(p) = outside {
-            return Err(failed(format!("{} is outside the workspace folders: not renamed there", p.display())));
-        }
+    let outside = out
+        .iter()
+        .map(|(l, _)| convert::path(&l.uri))
+        .find(|p| state.docs.get(p).is_none() && !state.ws.readable(p, p));
+    if let Some(p) = outside {
+        return Err(failed(format!("{} is outside the workspace folders: not renamed there", p.display())));
     }
     Ok(out)
 }
@@ -354,42 +394,29 @@ fn rename(state: &State, tp: &TextDocumentPositionParams, new_name: &str) -> Rep
         Some(None) => {}
     }
     let mut changes: HashMap<Uri, Vec<TextEdit>> = HashMap::new();
-    for (loc, _) in occurrences(state, &tp.text_document.uri, tp.position, Some(new_name))? {
+    for (loc, _) in rename_occurrences(state, &tp.text_document.uri, tp.position, new_name)? {
         changes.entry(loc.uri).or_default().push(TextEdit { range: loc.range, new_text: new_name.to_string() });
     }
     json(Some(WorkspaceEdit { changes: Some(changes), ..WorkspaceEdit::default() }))
 }
 
-#[allow(deprecated)] // `SymbolInformation::deprecated` must be named to build one.
+/// Top-level names of the workspace's files matching `query`, from the
+/// index (current: the main loop waits for it), in path order, at most 1000.
 fn workspace_symbols(state: &State, query: &str) -> Vec<SymbolInformation> {
+    let Ok(index) = state.index.index.lock() else { return Vec::new() };
+    let mut paths: Vec<&std::path::PathBuf> = index.entries.keys().collect();
+    paths.sort();
     let mut out = Vec::new();
-    for path in state.workspace_files() {
-        // Names only: a parse of the file (its buffer if open), no analysis.
-        let text = match state.docs.get(&path) {
-            Some(d) => d.text.clone(),
-            None if state.ws.readable(&path, &path) => match std::fs::read_to_string(&path) {
-                Ok(t) => t,
-                Err(_) => continue,
-            },
-            None => continue,
-        };
-        let Some(uri) = state.docs.get(&path).map(|d| d.uri.clone()).or_else(|| convert::uri(&path)) else { continue };
-        let file = rtsl_compiler::source::SourceFile::new(path.clone(), text);
-        let mut ast = rtsl_compiler::syntax::ast::Ast::default();
-        let root = rtsl_compiler::FileId(0);
-        rtsl_compiler::syntax::parse_file(root, &file.text, &mut ast, &mut Vec::new());
-        let conv = Conv { file: &file, enc: state.enc };
-        for (name, kind, span) in symbols::top_level(&ast, root, query) {
-            out.push(SymbolInformation {
-                name,
-                kind,
-                tags: None,
-                deprecated: None,
-                location: Location { uri: uri.clone(), range: conv.range(span) },
-                container_name: path.file_name().map(|n| n.to_string_lossy().into_owned()),
-            });
+    for p in paths {
+        let e = &index.entries[p];
+        let uri = state.docs.get(p).map(|d| &d.uri).unwrap_or(&e.uri);
+        for s in e.symbols.iter().filter(|s| symbols::matches(query, &s.name)) {
+            let mut s = s.clone();
+            s.location.uri = uri.clone();
+            out.push(s);
         }
-        if out.len() > 1000 {
+        if out.len() >= 1000 {
+            out.truncate(1000);
             break;
         }
     }

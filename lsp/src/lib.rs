@@ -11,10 +11,12 @@ mod documents;
 mod features;
 mod format;
 mod handlers;
+mod index;
 mod publish;
 mod server;
 mod snapshot;
 mod state;
 pub mod transport;
+mod worker;
 
 pub use server::{run_stdio, serve};

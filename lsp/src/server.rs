@@ -23,9 +23,15 @@ use serde_json::Value;
 use crate::config::{Settings, Workspace};
 use crate::convert::{self, Encoding};
 use crate::documents::Document;
+use crate::index::{self, Indexer};
 use crate::publish::{publish, publish_all, publish_dependents, refresh_limits, send_notification};
 use crate::state::{Client, State};
+use crate::worker::Worker;
 use crate::{capabilities, handlers};
+
+/// Requests answered from the workspace index, which wait until it is
+/// current (other requests are answered meanwhile).
+const NEEDS_INDEX: &[&str] = &["textDocument/references", "textDocument/rename", "workspace/symbol"];
 
 /// How long the client must be quiet before the limits are recomputed.
 const QUIET: std::time::Duration = std::time::Duration::from_millis(40);
@@ -61,6 +67,7 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
             if let Ok(p) = serde_json::from_value::<lsp_types::DidOpenTextDocumentParams>(n.params) {
                 let path = convert::path(&p.text_document.uri);
                 let d = p.text_document;
+                state.index.buffer(&path, Some(&d.text));
                 state.docs.open(path.clone(), Document::new(d.uri, d.text, d.version));
                 publish(conn, state, &path);
                 publish_dependents(conn, state, &path, true);
@@ -71,6 +78,7 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
                 let path = convert::path(&p.text_document.uri);
                 state.docs.change(&path, p.text_document.version, p.content_changes, state.enc);
                 if !superseded(queue, &p.text_document.uri) {
+                    state.index.buffer(&path, state.docs.get(&path).map(|d| d.text.as_str()));
                     publish(conn, state, &path);
                     publish_dependents(conn, state, &path, false);
                 }
@@ -80,6 +88,7 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
             if let Ok(p) = serde_json::from_value::<lsp_types::DidCloseTextDocumentParams>(n.params) {
                 let path = convert::path(&p.text_document.uri);
                 state.docs.close(&path);
+                state.index.buffer(&path, None);
                 state.tokens.borrow_mut().remove(&path);
                 state.deps.borrow_mut().remove(&path);
                 state.limits.borrow_mut().remove(&path);
@@ -105,6 +114,7 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
                 let removed: Vec<PathBuf> = p.event.removed.iter().map(|f| convert::path(&f.uri)).collect();
                 state.ws.folders.retain(|f| !removed.contains(f));
                 state.ws.folders.extend(p.event.added.iter().map(|f| convert::path(&f.uri)));
+                state.index.rescan(&state.ws);
                 state.docs.generation += 1;
                 state.limits.borrow_mut().clear();
                 publish_all(conn, state);
@@ -113,6 +123,7 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
         }
         // Files changed on disk (headers, `rtsl.toml`): everything may differ.
         "workspace/didChangeWatchedFiles" => {
+            state.index.rescan(&state.ws);
             state.docs.generation += 1;
             state.limits.borrow_mut().clear();
             publish_all(conn, state);
@@ -128,6 +139,7 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
 fn apply_settings(conn: &Connection, state: &mut State, s: Settings) {
     if s != state.ws.settings {
         state.ws.settings = s;
+        state.index.rescan(&state.ws);
         state.docs.generation += 1;
         // Limits of another profile or binding are not carried over.
         state.limits.borrow_mut().clear();
@@ -157,6 +169,23 @@ fn answer(req: &Request, handler: impl FnOnce() -> handlers::Reply) -> Response 
         Ok(v) => Response::new_ok(req.id.clone(), v),
         Err((code, msg)) => Response::new_err(req.id.clone(), code as i32, msg),
     }
+}
+
+/// Answers `req`: on the worker thread for references (over the index),
+/// here for everything else.
+fn dispatch(conn: &Connection, state: &State, worker: &Worker, req: &Request) {
+    if req.method == "textDocument/references" {
+        match catch_unwind(AssertUnwindSafe(|| handlers::references_job(state, req))) {
+            Ok(Ok(job)) => return worker.run(req.id.clone(), &req.method, job),
+            Ok(Err(e)) => {
+                let _ = conn.sender.send(Message::Response(answer(req, || Err(e))));
+                return;
+            }
+            Err(_) => {}
+        }
+    }
+    let resp = answer(req, || handlers::request(state, req));
+    let _ = conn.sender.send(Message::Response(resp));
 }
 
 /// Serves on standard input and output until the client shuts down.
@@ -229,7 +258,13 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
     // `initialized` is not waited for: the main loop ignores it, and a
     // client that sends something else first is served all the same.
     let _ = conn.sender.send(Message::Response(Response::new_ok(id, result)));
-    let mut state = State::new(Workspace::new(folders, settings), enc, pull, client);
+    // Everything the client sends, and the index thread's wake-ups, arrive
+    // on one channel (see below).
+    let (tx, rx) = std::sync::mpsc::channel();
+    let progress = caps.window.as_ref().and_then(|w| w.work_done_progress).unwrap_or(false);
+    let indexer = Indexer::start(enc, tx.clone(), progress.then(|| conn.sender.clone()));
+    let mut state = State::new(Workspace::new(folders, settings), enc, pull, client, indexer);
+    state.index.rescan(&state.ws);
     request_configuration(conn, &mut state);
     if watch {
         // Headers and project files changed outside the editor.
@@ -240,10 +275,9 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
         }]});
         state.ask(conn, "client/registerCapability", registration);
     }
-    // lsp-server hands messages over one at a time (a rendezvous channel):
-    // a thread drains it into an unbounded one, so that what the client has
-    // sent is seen at once (changes superseded, requests cancelled).
-    let (tx, rx) = std::sync::mpsc::channel();
+    // A thread drains the connection into an unbounded channel, so that
+    // what the client has sent is seen at once (changes superseded,
+    // requests cancelled).
     let incoming = conn.receiver.clone();
     std::thread::spawn(move || {
         for m in incoming {
@@ -252,7 +286,10 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
             }
         }
     });
+    let worker = Worker::start(conn.sender.clone());
     let mut queue: VecDeque<Message> = VecDeque::new();
+    // Requests waiting for the workspace index to be current.
+    let mut pending: Vec<Request> = Vec::new();
     let mut shut_down = false;
     loop {
         queue.extend(rx.try_iter());
@@ -297,11 +334,37 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
                     let _ = conn.sender.send(Message::Response(resp));
                     continue;
                 }
-                let resp = answer(&req, || handlers::request(&state, &req));
-                let _ = conn.sender.send(Message::Response(resp));
+                if NEEDS_INDEX.contains(&req.method.as_str()) && !state.index.is_current() {
+                    pending.push(req);
+                    continue;
+                }
+                dispatch(conn, &state, &worker, &req);
             }
             Message::Notification(n) if n.method == "exit" => {
                 return if shut_down { Ok(()) } else { Err("exit before shutdown".to_string()) };
+            }
+            // The index caught up: answer what waited for it.
+            Message::Notification(n) if n.method == index::INDEXED => {
+                if state.index.is_current() {
+                    for req in std::mem::take(&mut pending) {
+                        dispatch(conn, &state, &worker, &req);
+                    }
+                }
+            }
+            Message::Notification(n) if n.method == Cancel::METHOD => {
+                let m = Message::Notification(n);
+                if let Some(i) = pending.iter().position(|r| cancels(&m, &r.id)) {
+                    let req = pending.remove(i);
+                    let resp = Response::new_err(req.id, ErrorCode::RequestCanceled as i32, "cancelled".to_string());
+                    let _ = conn.sender.send(Message::Response(resp));
+                } else if let Message::Notification(n) = &m {
+                    let id = serde_json::from_value::<lsp_types::CancelParams>(n.params.clone()).map(|p| p.id);
+                    match id {
+                        Ok(lsp_types::NumberOrString::Number(x)) => worker.cancel(RequestId::from(x)),
+                        Ok(lsp_types::NumberOrString::String(x)) => worker.cancel(RequestId::from(x)),
+                        Err(_) => {}
+                    }
+                }
             }
             Message::Notification(n) => {
                 let _ = catch_unwind(AssertUnwindSafe(|| notification(conn, &mut state, n, &mut queue)));

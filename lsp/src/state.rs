@@ -14,6 +14,7 @@ use crate::config::{GuardedLoader, Workspace};
 use crate::convert::{self, Encoding};
 use crate::documents::Documents;
 use crate::features::Ctx;
+use crate::index::Indexer;
 use crate::snapshot::Snapshot;
 
 /// Analyses kept for reuse; others are dropped (and recomputed on demand),
@@ -69,10 +70,12 @@ pub struct State {
     /// Bumped whenever recomputed limits differ from those shown: part of
     /// pulled diagnostics' result ids.
     pub limits_rev: std::cell::Cell<u64>,
+    /// The workspace index, kept by its own thread.
+    pub index: Indexer,
 }
 
 impl State {
-    pub fn new(ws: Workspace, enc: Encoding, pull: bool, client: Client) -> State {
+    pub fn new(ws: Workspace, enc: Encoding, pull: bool, client: Client, index: Indexer) -> State {
         State {
             docs: Documents::default(),
             client,
@@ -90,6 +93,7 @@ impl State {
             tokens: RefCell::new(HashMap::new()),
             next_result: std::cell::Cell::new(1),
             limits_rev: std::cell::Cell::new(0),
+            index,
         }
     }
 
@@ -190,35 +194,6 @@ impl State {
         let doc = convert::path(uri);
         let readable = |p: &Path| self.ws.readable(&doc, p);
         Some(f(&Ctx::new(&s, self.enc, uri, &readable)))
-    }
-
-    /// Files of the workspace folders and open documents (for workspace-wide
-    /// symbols, references and rename), bounded in number and depth.
-    pub fn workspace_files(&self) -> Vec<PathBuf> {
-        const MAX_FILES: usize = 2000;
-        let mut out: Vec<PathBuf> = self.docs.iter().map(|(p, _)| p.clone()).collect();
-        let mut stack: Vec<(PathBuf, usize)> = self.ws.folders.iter().map(|f| (f.clone(), 0)).collect();
-        while let Some((dir, depth)) = stack.pop() {
-            let Ok(entries) = std::fs::read_dir(&dir) else { continue };
-            for e in entries.flatten() {
-                let path = e.path();
-                let name = e.file_name().to_string_lossy().into_owned();
-                if name.starts_with('.') || name == "target" || name == "node_modules" {
-                    continue;
-                }
-                match e.file_type() {
-                    Ok(t) if t.is_dir() && depth < 16 => stack.push((path, depth + 1)),
-                    Ok(t) if t.is_file() && path.extension().is_some_and(|x| x == "rtsl") && !out.contains(&path) => {
-                        out.push(path)
-                    }
-                    _ => {}
-                }
-                if out.len() >= MAX_FILES {
-                    return out;
-                }
-            }
-        }
-        out
     }
 
     /// An analysis of a workspace file: the open document's, else the disk's.

@@ -340,6 +340,23 @@ fn id_from_json(v: &Value) -> Option<RequestId> {
 /// The JSON text of a message as the client must see it: `jsonrpc` added,
 /// tagged numeric ids restored.
 pub fn to_json(m: &Message) -> String {
+    let id = match m {
+        Message::Request(r) => Some(&r.id),
+        Message::Response(r) => Some(&r.id),
+        Message::Notification(_) => None,
+    };
+    let tagged = id
+        .and_then(|i| serde_json::to_value(i).ok())
+        .is_some_and(|v| v.as_str().is_some_and(|s| s.starts_with(NUMBER_ID)));
+    if !tagged {
+        #[derive(serde::Serialize)]
+        struct JsonRpc<'a> {
+            jsonrpc: &'static str,
+            #[serde(flatten)]
+            msg: &'a Message,
+        }
+        return serde_json::to_string(&JsonRpc { jsonrpc: "2.0", msg: m }).unwrap_or_default();
+    }
     let mut v = serde_json::to_value(m).unwrap_or(Value::Null);
     if let Value::Object(obj) = &mut v {
         obj.insert("jsonrpc".into(), Value::from("2.0"));

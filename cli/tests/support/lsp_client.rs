@@ -11,6 +11,14 @@ use std::time::Duration;
 
 use serde_json::{json, Value};
 
+/// A server left running by a failing test would hold the test's output
+/// pipes open: it is killed when its client goes.
+impl Drop for Client {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+    }
+}
+
 pub struct Client {
     pub child: Child,
     rx: Receiver<Value>,

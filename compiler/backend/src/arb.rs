@@ -1013,8 +1013,19 @@ pub(super) fn select(p: &Program, plan: &Plan, target: &str) -> Result<[Selected
     Ok([vertex, fragment])
 }
 
+/// Texture coordinate sets an ARB program may address (Mesa's
+/// `MAX_TEXTURE_COORDS`, and what GL 2-era hardware had).
+const TEX_COORDS: u32 = 8;
+
 /// Emits the `!!ARBvp1.0` and `!!ARBfp1.0` programs of `p`.
 pub fn emit_arb(p: &Program, plan: &Plan) -> Result<ArbPrograms, Error> {
+    if let Some(i) = plan.interpolants.iter().find(|i| i.location + crate::plan::locations(i.ty) > TEX_COORDS) {
+        return Err(Error::over_limit(format!(
+            "interpolant `{}` needs texture coordinate set {}: ARB programs have {TEX_COORDS}",
+            i.name, i.location
+        ))
+        .at(p.node(i.node).span));
+    }
     let mut out = Vec::new();
     for mut s in select(p, plan, "ARB")? {
         let stage = s.stage;

@@ -49,25 +49,27 @@ pub fn document_symbols(cx: &Ctx) -> Vec<DocumentSymbol> {
     out
 }
 
-/// Top-level names of `file` in `ast` matching `query` (a
-/// case-insensitive subsequence, as editors filter): (name, kind, span).
-pub fn top_level(ast: &Ast, file: FileId, query: &str) -> Vec<(String, SymbolKind, Span)> {
+/// Whether `name` matches `query`: a case-insensitive subsequence, as
+/// editors filter.
+pub fn matches(query: &str, name: &str) -> bool {
     let q: Vec<char> = query.to_lowercase().chars().collect();
-    let matches = |name: &str| {
-        let mut it = q.iter().peekable();
-        for c in name.to_lowercase().chars() {
-            if it.peek() == Some(&&c) {
-                it.next();
-            }
+    let mut it = q.iter().peekable();
+    for c in name.to_lowercase().chars() {
+        if it.peek() == Some(&&c) {
+            it.next();
         }
-        it.peek().is_none()
-    };
+    }
+    it.peek().is_none()
+}
+
+/// Top-level names of `file` in `ast`: (name, kind, span).
+pub fn top_level(ast: &Ast, file: FileId) -> Vec<(String, SymbolKind, Span)> {
     let mut out = Vec::new();
-    for f in ast.functions.iter().filter(|f| f.span.file == file && matches(&f.name.name)) {
+    for f in ast.functions.iter().filter(|f| f.span.file == file) {
         let kind = if f.kind.is_shader() { SymbolKind::CLASS } else { SymbolKind::FUNCTION };
         out.push((f.name.name.clone(), kind, f.name.span));
     }
-    for c in ast.constants.iter().filter(|c| c.span.file == file && matches(&c.name.name)) {
+    for c in ast.constants.iter().filter(|c| c.span.file == file) {
         out.push((c.name.name.clone(), SymbolKind::CONSTANT, c.name.span));
     }
     out
