@@ -248,14 +248,28 @@ fn hover_explains_frequency_stage_and_cost() {
     let h = hover(&mut c, &au, &aniso, "aniso_uv", 1);
     assert!(h.contains("perlight vertex") && h.contains("once for each bound light"), "{h}");
     // Declarations: a variable with its reasons, a shader parameter.
+    // One layout for declarations and uses: the declaration as code first.
     let h = hover(&mut c, &fu, &flame, "framediff", 0);
-    assert!(h.starts_with("variable `framediff`: `float` · computed per **primitive group**"), "{h}");
+    assert!(
+        h.starts_with("```rtsl\nfloat framediff\n```\n\nvariable `framediff` · computed per **primitive group**"),
+        "{h}"
+    );
     assert!(h.contains("parameter `time` is declared `primitive group`"), "{h}");
     let h = hover(&mut c, &fu, &flame, "uv,", 0);
-    assert!(h.starts_with("parameter `uv` of `flame`: `float4` · computed per **vertex**"), "{h}");
+    assert!(h.starts_with("```rtsl\nfloat4 uv\n```\n\nparameter `uv` of `flame` · computed per **vertex**"), "{h}");
     assert!(h.contains("the default for a `float4` parameter of a surface shader"), "{h}");
     let h = hover(&mut c, &fu, &flame, "fastspline(float", 0);
-    assert!(h.starts_with("function `fastspline(float) -> float`"), "{h}");
+    assert!(h.starts_with("```rtsl\nfastspline(float) -> float\n```\n\nfunction"), "{h}");
+    // An assignment target (not an expression) has its variable's hover.
+    let h = hover(&mut c, &fu, &flame, "turb = ", 0);
+    assert!(h.starts_with("```rtsl\nfloat turb\n```\n\nvariable `turb` · stored per **fragment**"), "{h}");
+    // A call of a user function: its inlined body's instructions, not 0.
+    let h = hover(&mut c, &fu, &flame, "noise3D(", 1);
+    assert!(h.starts_with("```rtsl\nnoise3D("), "{h}");
+    assert!(h.contains("`noise3D`'s inlined body vertex 0, fragment 28 (4 calls in the file)"), "{h}");
+    // A literal: its line's cost, nothing dangling.
+    let h = hover(&mut c, &fu, &flame, "0.5", 0);
+    assert!(h.ends_with("instructions"), "{h}");
     // A computation: its own share of the emitted program (one ADD), and its
     // line's (the ADD and the three MOVs that pack `T`).
     let h = hover(&mut c, &fu, &flame, "+framediff", 0);
@@ -268,7 +282,7 @@ fn hover_explains_frequency_stage_and_cost() {
     );
     // A built-in call: documentation and signatures.
     let h = hover(&mut c, &fu, &flame, "texture(noisetex", 0);
-    assert!(h.contains("built-in `texture`") && h.contains("`(texref, float2) -> float4`"), "{h}");
+    assert!(h.contains("built-in `texture`") && h.contains("texture (texref, float2) -> float4"), "{h}");
     c.shutdown();
 }
 
@@ -671,6 +685,32 @@ fn code_actions_fix_and_move_computation_between_stages() {
         titles[0].starts_with("Compute `u` per vertex: vertex +") && titles[0].contains("fragment −"),
         "{titles:?}"
     );
+    // A rewrite that changes no program is not offered (a copy of an input
+    // interpolated either way).
+    let text = "surface shader float4 s(float4 uv) {\n    float4 c = uv;\n    return c;\n}\n";
+    c.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": u, "version": 5}, "contentChanges": [{"text": text}]}),
+    );
+    c.diagnostics(u);
+    let r = c.request("textDocument/codeAction", json!({"textDocument": doc(u), "range": {"start": pos(text, "c =", 0), "end": pos(text, "c =", 0)}, "context": {"diagnostics": []}}));
+    assert_eq!(r["result"], json!([]), "a no-op refactoring: {r}");
+    // Quick fixes anywhere on the reported line, not only inside the span.
+    let text = "surface shader float4 s(float4 uv) {\n    float4 c = uvv;\n    return c;\n}\n";
+    c.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": u, "version": 6}, "contentChanges": [{"text": text}]}),
+    );
+    c.diagnostics(u);
+    for col in [0, 4, 11, 18] {
+        let at = json!({"line": 1, "character": col});
+        let r = c.request(
+            "textDocument/codeAction",
+            json!({"textDocument": doc(u), "range": {"start": at, "end": at}, "context": {"diagnostics": []}}),
+        );
+        let titles: Vec<&str> = r["result"].as_array().unwrap().iter().filter_map(|a| a["title"].as_str()).collect();
+        assert!(titles.iter().any(|t| t.contains("`uv`")), "column {col}: {titles:?}");
+    }
     c.shutdown();
 }
 
@@ -1414,5 +1454,27 @@ fn links_and_paths_outside_the_project_are_not_read_or_told_apart() {
     assert_eq!(msgs.len(), 2, "{all}");
     assert_eq!(msgs[0], msgs[1], "existing and missing outside files are told apart");
     assert!(msgs[0].contains("outside"), "{msgs:?}");
+    c.shutdown();
+}
+
+/// Unused and unreachable code is tagged `Unnecessary` (editors fade it);
+/// a `file://localhost/` URI names the same file as `file:///`.
+#[test]
+fn unused_code_is_tagged_and_localhost_uris_are_files() {
+    let (mut c, _) = started(json!({}), Value::Null);
+    let dir = scratch("tags");
+    let path = dir.join("t.rtsl");
+    let text = "surface shader float4 s(float4 uv, float4 w) {\n    float k = 1;\n    return uv;\n}\n";
+    std::fs::write(&path, text).unwrap();
+    let u = format!("file://localhost{}", path.display());
+    c.open(&u, text);
+    let d = c.diagnostics(&u);
+    let list = d["params"]["diagnostics"].as_array().unwrap().clone();
+    let tagged: Vec<&str> =
+        list.iter().filter(|d| d["tags"] == json!([1])).filter_map(|d| d["code"].as_str()).collect();
+    assert_eq!(tagged, ["unused-parameter", "unused-variable"], "{list:?}");
+    // Definition of `uv` lands in this document, under the URI it was opened with.
+    let r = c.request("textDocument/definition", at(&u, json!({"line": 2, "character": 12})));
+    assert_eq!(r["result"]["uri"], u, "{r}");
     c.shutdown();
 }

@@ -114,7 +114,9 @@ impl Conv<'_> {
 
 pub fn path(uri: &Uri) -> PathBuf {
     let s = uri.as_str();
-    let raw = s.strip_prefix("file://").unwrap_or(s);
+    // `file://localhost/p` names the same file as `file:///p` (RFC 8089).
+    let raw = s.strip_prefix("file://localhost/").map(|r| &s[s.len() - r.len() - 1..]);
+    let raw = raw.or_else(|| s.strip_prefix("file://")).unwrap_or(s);
     // Percent-decoding of the path part.
     let bytes = raw.as_bytes();
     let mut out = Vec::with_capacity(bytes.len());
@@ -189,5 +191,7 @@ mod tests {
         let uri: Uri = "file:///tmp/a%20b/c.rtsl".parse().unwrap();
         assert_eq!(path(&uri), PathBuf::from("/tmp/a b/c.rtsl"));
         assert_eq!(super::uri(&path(&uri)).unwrap().as_str(), uri.as_str());
+        let local: Uri = "file://localhost/tmp/a%20b/c.rtsl".parse().unwrap();
+        assert_eq!(path(&local), PathBuf::from("/tmp/a b/c.rtsl"));
     }
 }

@@ -2,7 +2,7 @@
 //! information for secondary labels, notes in the message, plus binding
 //! and configuration problems and the profile's limits.
 
-use lsp_types::{Diagnostic, DiagnosticRelatedInformation, DiagnosticSeverity, NumberOrString, Range};
+use lsp_types::{Diagnostic, DiagnosticRelatedInformation, DiagnosticSeverity, DiagnosticTag, NumberOrString, Range};
 use rtsl_compiler::Severity;
 
 use crate::features::Ctx;
@@ -25,8 +25,12 @@ fn convert(cx: &Ctx, d: &rtsl_compiler::Diagnostic, range: Range, prefix: &str) 
         message.push_str("\nnote: ");
         message.push_str(n);
     }
+    // Editors fade what is unused or unreachable.
+    use rtsl_compiler::Code as C;
+    let unnecessary = matches!(d.code, C::UnusedVariable | C::UnusedParameter | C::StmtUnreachable);
     Diagnostic {
         range,
+        tags: unnecessary.then(|| vec![DiagnosticTag::UNNECESSARY]),
         severity: Some(match d.severity {
             Severity::Error => DiagnosticSeverity::ERROR,
             Severity::Warning => DiagnosticSeverity::WARNING,

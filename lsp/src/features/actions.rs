@@ -31,13 +31,22 @@ fn action(
     })
 }
 
-/// Quick fixes of the diagnostics overlapping `start..end`.
+/// Quick fixes of the diagnostics whose lines (those of the primary span)
+/// or whose fixes' edits `start..end` touches: the cursor anywhere on the
+/// reported line, or on the word a fix rewrites.
 fn quick_fixes(cx: &Ctx, start: u32, end: u32, out: &mut Vec<CodeActionOrCommand>) {
     let a = cx.a;
     let conv = cx.conv();
+    let file = a.sources.get(a.root);
+    let touches = |s: u32, e: u32| !(e < start || s > end);
     for d in a.diagnostics.iter().filter(|d| d.primary.span.file == a.root) {
         let s = d.primary.span;
-        if s.end < start || s.start > end {
+        let first = file.line_start(file.line_index(s.start)).unwrap_or(s.start as usize) as u32;
+        let last_line = file.line_index(s.end) + 1;
+        let after = file.line_start(last_line).map_or(file.text.len() as u32, |x| x as u32);
+        let on_fix =
+            d.fixes.iter().flat_map(|f| &f.edits).any(|e| e.span.file == a.root && touches(e.span.start, e.span.end));
+        if !touches(first, after.saturating_sub(1).max(first)) && !on_fix {
             continue;
         }
         for (i, f) in d.fixes.iter().enumerate() {
@@ -62,11 +71,13 @@ fn signed(n: i64) -> String {
     }
 }
 
-/// "vertex +2, fragment −3 instructions, interpolants −1 (nv30)".
-fn cost_change(before: &Snapshot, after: &Snapshot) -> Option<String> {
+/// "vertex +2, fragment −3 instructions, interpolants −1 (nv30)"; and
+/// whether anything changed.
+fn cost_change(before: &Snapshot, after: &Snapshot) -> Option<(String, bool)> {
     let (b, a) = (before.costs(), after.costs());
     let prof = before.profile.as_ref()?;
     let mut parts = Vec::new();
+    let mut changed = false;
     for cb in &b {
         let Some(ca) = a.iter().find(|c| c.program.shader == cb.program.shader) else { continue };
         let d = |x: u32, y: u32| y as i64 - x as i64;
@@ -75,6 +86,7 @@ fn cost_change(before: &Snapshot, after: &Snapshot) -> Option<String> {
             d(cb.cost.fragment.instructions, ca.cost.fragment.instructions),
             d(cb.cost.fragment.interpolants, ca.cost.fragment.interpolants),
         );
+        changed |= (v, f, i) != (0, 0, 0);
         let mut s = format!("vertex {}, fragment {} instructions", signed(v), signed(f));
         if i != 0 {
             s.push_str(&format!(", interpolants {}", signed(i)));
@@ -84,7 +96,7 @@ fn cost_change(before: &Snapshot, after: &Snapshot) -> Option<String> {
         }
         parts.push(s);
     }
-    (!parts.is_empty()).then(|| format!("{} ({})", parts.join("; "), prof.name))
+    (!parts.is_empty()).then(|| (format!("{} ({})", parts.join("; "), prof.name), changed))
 }
 
 /// The two levers over where a declaration's value is computed (titled
@@ -127,7 +139,12 @@ fn frequency_actions(
         if after.a.errors() > 0 {
             return;
         }
-        let change = cost_change(cx.s, &after).map_or(String::new(), |c| format!(": {c}"));
+        // A rewrite that changes no program is no refactoring.
+        let change = match cost_change(cx.s, &after) {
+            Some((_, false)) => return,
+            Some((c, true)) => format!(": {c}"),
+            None => String::new(),
+        };
         let edits = edits
             .into_iter()
             .map(|(s, e, t)| TextEdit {
