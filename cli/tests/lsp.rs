@@ -163,8 +163,13 @@ fn diagnostics_fixes_hover_definition_tokens_completion_lens_hints() {
     let label = |l: &str| items.iter().find(|i| i["label"] == l).cloned();
     assert!(label("surf").is_some() && label("uv").is_some(), "locals and parameters");
     assert!(label("Cl").is_some(), "surface context sees Cl");
-    assert!(label("normalize").unwrap()["documentation"].is_string(), "built-ins with docs");
-    assert!(label("fragment").is_some(), "keywords");
+    // Documentation comes with `completionItem/resolve`.
+    let r = c.request("completionItem/resolve", label("normalize").unwrap());
+    let docs = r["result"]["documentation"]["value"].as_str().unwrap_or_default();
+    assert!(docs.starts_with("```rtsl\nnormalize (floatN) -> floatN\n```"), "{r}");
+    // After `return `: values, not keywords or types.
+    assert!(label("fragment").is_none() && label("float4").is_none() && label("return").is_none(), "{items:?}");
+    assert!(label("true").is_some());
 
     let r = c.request("textDocument/codeLens", json!({"textDocument": doc(u)}));
     let title = r["result"][0]["command"]["title"].as_str().unwrap().to_string();
@@ -1476,5 +1481,77 @@ fn unused_code_is_tagged_and_localhost_uris_are_files() {
     // Definition of `uv` lands in this document, under the URI it was opened with.
     let r = c.request("textDocument/definition", at(&u, json!({"line": 2, "character": 12})));
     assert_eq!(r["result"]["uri"], u, "{r}");
+    c.shutdown();
+}
+
+/// Completion by syntactic place, ranked (locals by proximity, then
+/// parameters, constants and functions, built-ins, predefined), expected
+/// type first, shadowed predefined names left out, `textEdit`s over the
+/// typed word, call snippets where the client takes them.
+#[test]
+fn completion_is_filtered_by_place_and_ranked() {
+    let mut c = Client::start(BIN);
+    c.initialize(json!({"textDocument": {"completion": {"completionItem": {"snippetSupport": true}}}}), Value::Null);
+    let u = "file:///tmp/rtsl-lsp-complete/c.rtsl";
+    let text = "float3 h(float3 a) {\n    return a;\n}\nsurface shader float4 s(float4 uv, float3 col) {\n    float3 T = col;\n    float k = uv[0];\n    float3 x = h(T);\n    \n    return {x, k};\n}\n";
+    c.open(u, text);
+    c.diagnostics(u);
+    let complete = |c: &mut Client, line: u32, character: u32| -> Vec<Value> {
+        let r = c.request("textDocument/completion", at(u, json!({"line": line, "character": character})));
+        let mut items = r["result"].as_array().cloned().unwrap_or_default();
+        items.sort_by(|a, b| a["sortText"].as_str().cmp(&b["sortText"].as_str()));
+        items
+    };
+    let labels =
+        |items: &[Value]| items.iter().filter_map(|i| i["label"].as_str().map(str::to_string)).collect::<Vec<_>>();
+    // Inside `float3 x = h(T)`, at `T` (line 6, column 17): values only.
+    let items = complete(&mut c, 6, 17);
+    let l = labels(&items);
+    for kw in ["surface", "shader", "return", "float", "vertex"] {
+        assert!(!l.iter().any(|x| x == kw), "{kw} in an expression: {l:?}");
+    }
+    assert_eq!(l.iter().filter(|x| *x == "T").count(), 1, "the local shadows predefined `T`: {l:?}");
+    assert!(!l.iter().any(|x| x == "x"), "`x` is not visible in its own initialiser: {l:?}");
+    // Ranked: nearest local first (`k` was declared after `T`), then
+    // parameters, then functions, built-ins, predefined.
+    let rank = |name: &str| l.iter().position(|x| x == name).unwrap_or_else(|| panic!("{name} missing: {l:?}"));
+    assert!(rank("k") < rank("T") && rank("T") < rank("uv") && rank("uv") < rank("h"), "{l:?}");
+    assert!(rank("h") < rank("normalize") && rank("normalize") < rank("N"), "{l:?}");
+    // The item replaces the typed word.
+    let t = &items[rank("T")];
+    assert_eq!(t["textEdit"]["range"]["start"], json!({"line": 6, "character": 17}), "{t}");
+    assert_eq!(t["textEdit"]["newText"], "T");
+    // Predefined variables with their frequency.
+    let n = &items[rank("N")];
+    assert_eq!(n["detail"], "float3 · vertex", "{n}");
+    // Calls as snippets with their parameters.
+    let h = &items[rank("h")];
+    assert_eq!(h["textEdit"]["newText"], "h(${1:a})", "{h}");
+    assert_eq!(h["insertTextFormat"], 2);
+    // The expected type first: after `float3 x = ` float3 values lead each group.
+    let text2 = text.replace("    float3 x = h(T);", "    float3 x = ");
+    c.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": u, "version": 1}, "contentChanges": [{"text": text2}]}),
+    );
+    c.diagnostics(u);
+    let l = labels(&complete(&mut c, 6, 15));
+    let rank = |name: &str| l.iter().position(|x| x == name).unwrap_or_else(|| panic!("{name} missing: {l:?}"));
+    assert!(rank("T") < rank("k"), "float3 `T` before float `k`: {l:?}");
+    assert!(rank("col") < rank("uv"), "float3 `col` before float4 `uv`: {l:?}");
+    c.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": u, "version": 2}, "contentChanges": [{"text": text}]}),
+    );
+    c.diagnostics(u);
+    // A statement's start: `return`, types, modifiers and the variables.
+    let l = labels(&complete(&mut c, 7, 4));
+    assert!(["return", "float3", "fragment", "k", "uv"].iter().all(|w| l.iter().any(|x| x == w)), "{l:?}");
+    assert!(!l.iter().any(|x| x == "normalize" || x == "surface"), "{l:?}");
+    // Right after a type: a new name, nothing to offer.
+    assert!(complete(&mut c, 5, 10).is_empty());
+    // Top level: declarations.
+    let l = labels(&complete(&mut c, 10, 0));
+    assert!(l.iter().any(|x| x == "surface") && !l.iter().any(|x| x == "uv" || x == "normalize"), "{l:?}");
     c.shutdown();
 }

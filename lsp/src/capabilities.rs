@@ -54,6 +54,7 @@ pub fn server(enc: Encoding, pull: bool) -> ServerCapabilities {
         document_range_formatting_provider: Some(OneOf::Left(true)),
         completion_provider: Some(CompletionOptions {
             trigger_characters: Some(vec!["\"".to_string(), "/".to_string()]),
+            resolve_provider: Some(true),
             ..CompletionOptions::default()
         }),
         signature_help_provider: Some(SignatureHelpOptions {

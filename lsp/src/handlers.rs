@@ -157,7 +157,12 @@ pub fn request(state: &State, req: &Request) -> Reply {
         Completion::METHOD => {
             let p: CompletionParams = params(req)?;
             let tp = p.text_document_position;
-            json(state.with(&tp.text_document.uri, |cx| completion::completion(cx, cx.offset(tp.position))))
+            let snippets = state.client.snippets;
+            json(state.with(&tp.text_document.uri, |cx| completion::completion(cx, cx.offset(tp.position), snippets)))
+        }
+        ResolveCompletionItem::METHOD => {
+            let it: CompletionItem = params(req)?;
+            json(Some(completion::resolve(it)))
         }
         SignatureHelpRequest::METHOD => {
             let p: SignatureHelpParams = params(req)?;

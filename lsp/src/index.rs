@@ -35,6 +35,9 @@ pub const MAX_FILES: usize = 5_000;
 /// Directory depth below a folder.
 const MAX_DEPTH: usize = 32;
 
+/// How long edits must pause before the index follows them.
+const QUIET: std::time::Duration = std::time::Duration::from_millis(150);
+
 /// The internal notification the thread sends to wake the main loop.
 pub const INDEXED: &str = "$/rtsl/indexed";
 
@@ -141,6 +144,16 @@ impl Worker {
         while let Ok(first) = rx.recv() {
             let mut todo: Vec<(u64, Job)> = vec![first];
             todo.extend(rx.try_iter());
+            // Edits come a keystroke at a time: reindex once typing pauses,
+            // not on every key (the analysis would compete with the main
+            // loop's for the cores). A rescan starts at once.
+            while !todo.iter().any(|(_, j)| matches!(j, Job::Rescan(..))) {
+                match rx.recv_timeout(QUIET) {
+                    Ok(j) => todo.push(j),
+                    Err(mpsc::RecvTimeoutError::Timeout) => break,
+                    Err(mpsc::RecvTimeoutError::Disconnected) => return,
+                }
+            }
             let last = todo.iter().map(|(g, _)| *g).max().unwrap_or(0);
             let mut dirty: HashSet<PathBuf> = HashSet::new();
             let mut rescan = false;

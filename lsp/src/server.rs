@@ -230,8 +230,15 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
     let enc = if utf8 { Encoding::Utf8 } else { Encoding::Utf16 };
     let pull = caps.text_document.as_ref().is_some_and(|t| t.diagnostic.is_some());
     let ws_caps = caps.workspace.as_ref();
+    let snippets = caps
+        .text_document
+        .as_ref()
+        .and_then(|t| t.completion.as_ref())
+        .and_then(|c| c.completion_item.as_ref())
+        .and_then(|i| i.snippet_support)
+        .unwrap_or(false);
     let mut client =
-        Client { configuration: ws_caps.and_then(|w| w.configuration).unwrap_or(false), refresh: Vec::new() };
+        Client { configuration: ws_caps.and_then(|w| w.configuration).unwrap_or(false), refresh: Vec::new(), snippets };
     let supported = [
         ("workspace/diagnostic/refresh", ws_caps.and_then(|w| w.diagnostic.as_ref()).and_then(|d| d.refresh_support)),
         (

@@ -40,6 +40,8 @@ pub struct Client {
     pub configuration: bool,
     /// `workspace/{diagnostic,semanticTokens,inlayHint,codeLens}/refresh`.
     pub refresh: Vec<&'static str>,
+    /// Snippets in completion items.
+    pub snippets: bool,
 }
 
 pub struct State {

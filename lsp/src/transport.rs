@@ -349,13 +349,13 @@ pub fn to_json(m: &Message) -> String {
         .and_then(|i| serde_json::to_value(i).ok())
         .is_some_and(|v| v.as_str().is_some_and(|s| s.starts_with(NUMBER_ID)));
     if !tagged {
-        #[derive(serde::Serialize)]
-        struct JsonRpc<'a> {
-            jsonrpc: &'static str,
-            #[serde(flatten)]
-            msg: &'a Message,
-        }
-        return serde_json::to_string(&JsonRpc { jsonrpc: "2.0", msg: m }).unwrap_or_default();
+        // A message is a JSON object: `jsonrpc` goes in front of its fields.
+        let body = serde_json::to_string(m).unwrap_or_default();
+        return match body.strip_prefix('{') {
+            Some("}") => r#"{"jsonrpc":"2.0"}"#.to_string(),
+            Some(rest) => format!(r#"{{"jsonrpc":"2.0",{rest}"#),
+            None => body,
+        };
     }
     let mut v = serde_json::to_value(m).unwrap_or(Value::Null);
     if let Value::Object(obj) = &mut v {
