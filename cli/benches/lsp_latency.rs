@@ -109,7 +109,12 @@ fn start(bin: &str) -> Client {
     let mut c = Client::start(bin);
     // UTF-16 positions (the default); no pull-diagnostics capability, so the
     // server pushes them after each change.
-    let init = c.initialize(json!({"general": {"positionEncodings": ["utf-16"]}}), json!({}));
+    // Completion list item defaults, as VS Code declares them (LSP 3.17).
+    let caps = json!({
+        "general": {"positionEncodings": ["utf-16"]},
+        "textDocument": {"completion": {"completionList": {"itemDefaults": ["commitCharacters", "editRange", "insertTextFormat", "data"]}}},
+    });
+    let init = c.initialize(caps, json!({}));
     assert_eq!(init["result"]["capabilities"]["textDocumentSync"]["change"], 2, "incremental sync: {init}");
     c
 }

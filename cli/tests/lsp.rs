@@ -1554,4 +1554,19 @@ fn completion_is_filtered_by_place_and_ranked() {
     let l = labels(&complete(&mut c, 10, 0));
     assert!(l.iter().any(|x| x == "surface") && !l.iter().any(|x| x == "uv" || x == "normalize"), "{l:?}");
     c.shutdown();
+    // A client taking LSP 3.17 item defaults gets the range once, and each
+    // item's text only where it is not the label.
+    let mut c = Client::start(BIN);
+    c.initialize(json!({"textDocument": {"completion": {"completionItem": {"snippetSupport": true}, "completionList": {"itemDefaults": ["editRange"]}}}}), Value::Null);
+    c.open(u, text);
+    c.diagnostics(u);
+    let r = c.request("textDocument/completion", at(u, json!({"line": 6, "character": 17})));
+    assert_eq!(r["result"]["itemDefaults"]["editRange"]["start"], json!({"line": 6, "character": 17}), "{r}");
+    let items = r["result"]["items"].as_array().unwrap();
+    let h = items.iter().find(|i| i["label"] == "h").unwrap();
+    assert_eq!(h["textEditText"], "h(${1:a})", "{h}");
+    assert!(items.iter().all(|i| i.get("textEdit").is_none()), "no per-item edits");
+    let t = items.iter().find(|i| i["label"] == "T").unwrap();
+    assert!(t.get("textEditText").is_none(), "{t}");
+    c.shutdown();
 }

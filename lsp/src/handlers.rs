@@ -157,8 +157,11 @@ pub fn request(state: &State, req: &Request) -> Reply {
         Completion::METHOD => {
             let p: CompletionParams = params(req)?;
             let tp = p.text_document_position;
-            let snippets = state.client.snippets;
-            json(state.with(&tp.text_document.uri, |cx| completion::completion(cx, cx.offset(tp.position), snippets)))
+            let (snippets, defaults) = (state.client.snippets, state.client.edit_range_default);
+            let list = state.with(&tp.text_document.uri, |cx| {
+                completion::completion(cx, cx.offset(tp.position), snippets, defaults)
+            });
+            Ok(list.unwrap_or(Value::Null))
         }
         ResolveCompletionItem::METHOD => {
             let it: CompletionItem = params(req)?;

@@ -63,16 +63,28 @@ pub struct Index {
 enum Job {
     /// Walk the folders again and index everything.
     Rescan(Vec<PathBuf>, Settings),
-    /// These files (buffers or disk) changed: reindex them and their includers.
-    Changed(Vec<PathBuf>),
+    /// Buffers changed (see [`Edits`]).
+    Edited,
+}
+
+/// The open buffers' texts as the thread sees them, and what changed since
+/// it last looked. A keystroke only writes here; the thread is woken once
+/// per burst of edits (`woken`), not per key.
+#[derive(Default)]
+struct Edits {
+    buffers: HashMap<PathBuf, String>,
+    dirty: HashSet<PathBuf>,
+    /// The generation of the last edit.
+    generation: u64,
+    last: Option<std::time::Instant>,
+    woken: bool,
 }
 
 /// The main loop's handle on the index thread.
 pub struct Indexer {
     jobs: mpsc::Sender<(u64, Job)>,
     pub index: Arc<Mutex<Index>>,
-    /// Texts of the open documents, as the thread sees them.
-    buffers: Arc<Mutex<HashMap<PathBuf, String>>>,
+    edits: Arc<Mutex<Edits>>,
     submitted: std::cell::Cell<u64>,
 }
 
@@ -86,16 +98,16 @@ impl Indexer {
     ) -> Indexer {
         let (jobs, rx) = mpsc::channel();
         let index = Arc::new(Mutex::new(Index::default()));
-        let buffers = Arc::new(Mutex::new(HashMap::new()));
-        let worker = Worker { enc, index: index.clone(), buffers: buffers.clone(), wake, client, scans: 0 };
+        let edits = Arc::new(Mutex::new(Edits::default()));
+        let worker = Worker { enc, index: index.clone(), edits: edits.clone(), wake, client, scans: 0 };
         std::thread::spawn(move || worker.run(&rx));
-        Indexer { jobs, index, buffers, submitted: std::cell::Cell::new(0) }
+        Indexer { jobs, index, edits, submitted: std::cell::Cell::new(0) }
     }
 
-    fn submit(&self, job: Job) {
+    fn next_generation(&self) -> u64 {
         let g = self.submitted.get() + 1;
         self.submitted.set(g);
-        let _ = self.jobs.send((g, job));
+        g
     }
 
     /// Whether every job submitted so far is reflected.
@@ -104,25 +116,32 @@ impl Indexer {
     }
 
     pub fn rescan(&self, ws: &Workspace) {
-        self.submit(Job::Rescan(ws.folders.clone(), ws.settings.clone()));
+        let g = self.next_generation();
+        let _ = self.jobs.send((g, Job::Rescan(ws.folders.clone(), ws.settings.clone())));
     }
 
     /// An open document's text changed (or, with `None`, it was closed).
     pub fn buffer(&self, path: &Path, text: Option<&str>) {
-        if let Ok(mut b) = self.buffers.lock() {
-            match text {
-                Some(t) => b.insert(path.to_path_buf(), t.to_string()),
-                None => b.remove(path),
-            };
+        let g = self.next_generation();
+        let Ok(mut e) = self.edits.lock() else { return };
+        match text {
+            Some(t) => e.buffers.insert(path.to_path_buf(), t.to_string()),
+            None => e.buffers.remove(path),
+        };
+        e.dirty.insert(path.to_path_buf());
+        e.generation = g;
+        e.last = Some(std::time::Instant::now());
+        if !e.woken {
+            e.woken = true;
+            let _ = self.jobs.send((g, Job::Edited));
         }
-        self.submit(Job::Changed(vec![path.to_path_buf()]));
     }
 }
 
 struct Worker {
     enc: Encoding,
     index: Arc<Mutex<Index>>,
-    buffers: Arc<Mutex<HashMap<PathBuf, String>>>,
+    edits: Arc<Mutex<Edits>>,
     wake: mpsc::Sender<Message>,
     client: Option<crossbeam_channel::Sender<Message>>,
     scans: u64,
@@ -144,29 +163,35 @@ impl Worker {
         while let Ok(first) = rx.recv() {
             let mut todo: Vec<(u64, Job)> = vec![first];
             todo.extend(rx.try_iter());
+            let mut rescan = false;
             // Edits come a keystroke at a time: reindex once typing pauses,
             // not on every key (the analysis would compete with the main
             // loop's for the cores). A rescan starts at once.
-            while !todo.iter().any(|(_, j)| matches!(j, Job::Rescan(..))) {
-                match rx.recv_timeout(QUIET) {
-                    Ok(j) => todo.push(j),
-                    Err(mpsc::RecvTimeoutError::Timeout) => break,
-                    Err(mpsc::RecvTimeoutError::Disconnected) => return,
-                }
-            }
-            let last = todo.iter().map(|(g, _)| *g).max().unwrap_or(0);
-            let mut dirty: HashSet<PathBuf> = HashSet::new();
-            let mut rescan = false;
-            for (_, job) in todo {
-                match job {
-                    Job::Rescan(folders, settings) => {
-                        ws = Workspace::new(folders, settings);
-                        rescan = true;
+            if !todo.iter().any(|(_, j)| matches!(j, Job::Rescan(..))) {
+                loop {
+                    let since = self.edits.lock().ok().and_then(|e| e.last).map(|t| t.elapsed());
+                    match since {
+                        Some(d) if d < QUIET => std::thread::sleep(QUIET - d),
+                        _ => break,
                     }
-                    Job::Changed(paths) => dirty.extend(paths),
+                }
+                todo.extend(rx.try_iter());
+            }
+            let mut last = todo.iter().map(|(g, _)| *g).max().unwrap_or(0);
+            for (_, job) in todo {
+                if let Job::Rescan(folders, settings) = job {
+                    ws = Workspace::new(folders, settings);
+                    rescan = true;
                 }
             }
-            let buffers = Buffers(self.buffers.lock().map(|b| b.clone()).unwrap_or_default());
+            let (buffers, dirty) = match self.edits.lock() {
+                Ok(mut e) => {
+                    e.woken = false;
+                    last = last.max(e.generation);
+                    (Buffers(e.buffers.clone()), std::mem::take(&mut e.dirty))
+                }
+                Err(_) => (Buffers(HashMap::new()), HashSet::new()),
+            };
             if rescan {
                 let (files, truncated) = walk(&ws.folders, MAX_DIRS, MAX_FILES);
                 walked = files;

@@ -230,15 +230,18 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
     let enc = if utf8 { Encoding::Utf8 } else { Encoding::Utf16 };
     let pull = caps.text_document.as_ref().is_some_and(|t| t.diagnostic.is_some());
     let ws_caps = caps.workspace.as_ref();
-    let snippets = caps
-        .text_document
-        .as_ref()
-        .and_then(|t| t.completion.as_ref())
-        .and_then(|c| c.completion_item.as_ref())
-        .and_then(|i| i.snippet_support)
-        .unwrap_or(false);
-    let mut client =
-        Client { configuration: ws_caps.and_then(|w| w.configuration).unwrap_or(false), refresh: Vec::new(), snippets };
+    let completion = caps.text_document.as_ref().and_then(|t| t.completion.as_ref());
+    let snippets = completion.and_then(|c| c.completion_item.as_ref()).and_then(|i| i.snippet_support).unwrap_or(false);
+    let edit_range_default = completion
+        .and_then(|c| c.completion_list.as_ref())
+        .and_then(|l| l.item_defaults.as_ref())
+        .is_some_and(|d| d.iter().any(|x| x == "editRange"));
+    let mut client = Client {
+        configuration: ws_caps.and_then(|w| w.configuration).unwrap_or(false),
+        refresh: Vec::new(),
+        snippets,
+        edit_range_default,
+    };
     let supported = [
         ("workspace/diagnostic/refresh", ws_caps.and_then(|w| w.diagnostic.as_ref()).and_then(|d| d.refresh_support)),
         (

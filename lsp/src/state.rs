@@ -42,6 +42,8 @@ pub struct Client {
     pub refresh: Vec<&'static str>,
     /// Snippets in completion items.
     pub snippets: bool,
+    /// `itemDefaults.editRange` in completion lists (LSP 3.17).
+    pub edit_range_default: bool,
 }
 
 pub struct State {

@@ -145,7 +145,28 @@ fn sort_text(group: u8, ty: Option<Type>, expected: Option<Type>, within: usize,
     format!("{group}{miss}{within:06}{label}")
 }
 
-pub fn completion(cx: &Ctx, offset: usize, snippets: bool) -> Vec<CompletionItem> {
+/// The completion list at `offset`. With `defaults` (the client takes LSP
+/// 3.17 `itemDefaults.editRange`) the word's range is given once for the
+/// list, each item's text in `textEditText` where it is not its label: a
+/// `textEdit` per item made the list half again as large and its latency
+/// double (`lsp_latency` bench, typing flame).
+pub fn completion(cx: &Ctx, offset: usize, snippets: bool, defaults: bool) -> serde_json::Value {
+    let (items, range) = items(cx, offset, snippets, defaults);
+    if !defaults {
+        return serde_json::to_value(items).unwrap_or_default();
+    }
+    let mut items = serde_json::to_value(items).unwrap_or_default();
+    for it in items.as_array_mut().into_iter().flatten() {
+        if let Some(o) = it.as_object_mut() {
+            if let Some(text) = o.remove("insertText") {
+                o.insert("textEditText".to_string(), text);
+            }
+        }
+    }
+    serde_json::json!({"isIncomplete": false, "itemDefaults": {"editRange": range}, "items": items})
+}
+
+fn items(cx: &Ctx, offset: usize, snippets: bool, defaults: bool) -> (Vec<CompletionItem>, Range) {
     let a = cx.a;
     let file = a.sources.get(a.root);
     let text = &file.text;
@@ -153,9 +174,10 @@ pub fn completion(cx: &Ctx, offset: usize, snippets: bool) -> Vec<CompletionItem
     let line = text.get(line_start..offset).unwrap_or("");
     if let Some(rest) = line.trim_start().strip_prefix("#include") {
         let rest = rest.trim_start();
+        let none = Range::default();
         return match rest.strip_prefix('"').or_else(|| rest.strip_prefix('<')) {
-            Some(partial) => include_paths(cx, partial),
-            None => Vec::new(),
+            Some(partial) => (include_paths(cx, partial), none),
+            None => (Vec::new(), none),
         };
     }
     let mut offset = offset.min(text.len());
@@ -170,9 +192,12 @@ pub fn completion(cx: &Ctx, offset: usize, snippets: bool) -> Vec<CompletionItem
     let mut push = |mut it: CompletionItem, sort: String, insert: Option<String>| {
         let snippet = insert.is_some();
         it.sort_text = Some(sort);
-        it.filter_text = Some(it.label.clone());
-        it.text_edit =
-            Some(CompletionTextEdit::Edit(TextEdit { range, new_text: insert.unwrap_or_else(|| it.label.clone()) }));
+        if defaults {
+            it.insert_text = insert;
+        } else {
+            let new_text = insert.unwrap_or_else(|| it.label.clone());
+            it.text_edit = Some(CompletionTextEdit::Edit(TextEdit { range, new_text }));
+        }
         if snippet {
             it.insert_text_format = Some(InsertTextFormat::SNIPPET);
         }
@@ -184,16 +209,16 @@ pub fn completion(cx: &Ctx, offset: usize, snippets: bool) -> Vec<CompletionItem
         }
     };
     match place {
-        Place::NewName => return Vec::new(),
+        Place::NewName => return (Vec::new(), range),
         Place::TopLevel => {
             words(&mut push, &["surface", "light", "deformation", "shader", "constant"]);
             words(&mut push, TYPES);
-            return out;
+            return (out, range);
         }
         Place::Params => {
             words(&mut push, TYPES);
             words(&mut push, &["constant", "primitive", "group", "vertex", "fragment"]);
-            return out;
+            return (out, range);
         }
         _ => {}
     }
@@ -244,7 +269,7 @@ pub fn completion(cx: &Ctx, offset: usize, snippets: bool) -> Vec<CompletionItem
             words(&mut push, &["return"]);
             words(&mut push, TYPES);
             words(&mut push, MODIFIERS);
-            return out;
+            return (out, range);
         }
         for (i, p) in PREDEFINED.iter().enumerate().filter(|(_, p)| p.visible_in(func.kind.context())) {
             if shadowing.contains(&p.name) {
@@ -306,7 +331,7 @@ pub fn completion(cx: &Ctx, offset: usize, snippets: bool) -> Vec<CompletionItem
             None,
         );
     }
-    out
+    (out, range)
 }
 
 /// `completionItem/resolve`: the documentation of a built-in or predefined
