@@ -1570,3 +1570,21 @@ fn completion_is_filtered_by_place_and_ranked() {
     assert!(t.get("textEditText").is_none(), "{t}");
     c.shutdown();
 }
+
+/// A document over the size limit: one `limit-file-size` diagnostic, and
+/// the structure requests answer at once with nothing (they scanned the
+/// whole text).
+#[test]
+fn a_document_over_the_size_limit_is_not_scanned() {
+    let (mut c, _) = started(json!({}), Value::Null);
+    let u = "file:///tmp/rtsl-lsp-huge/huge.rtsl";
+    let text = "// x\n".repeat(1_100_000);
+    c.open(u, &text);
+    let d = c.diagnostics(u);
+    assert_eq!(d["params"]["diagnostics"][0]["code"], "limit-file-size", "{d}");
+    let t = std::time::Instant::now();
+    let r = c.request("textDocument/foldingRange", json!({"textDocument": doc(u)}));
+    assert_eq!(r["result"], json!([]), "{r}");
+    assert!(t.elapsed() < std::time::Duration::from_secs(2), "{:?}", t.elapsed());
+    c.shutdown();
+}

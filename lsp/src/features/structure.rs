@@ -10,6 +10,10 @@ use super::Ctx;
 pub fn folding_ranges(cx: &Ctx) -> Vec<FoldingRange> {
     let a = cx.a;
     let file = a.sources.get(a.root);
+    // A file over the size limit is not parsed (`limit-file-size`), nor scanned here.
+    if file.text.len() > rtsl_compiler::syntax::MAX_FILE_SIZE {
+        return Vec::new();
+    }
     let line = |off: u32| file.line_index(off) as u32;
     let mut out = Vec::new();
     let mut push = |start: u32, end: u32, kind: Option<FoldingRangeKind>| {
