@@ -1588,3 +1588,38 @@ fn a_document_over_the_size_limit_is_not_scanned() {
     assert!(t.elapsed() < std::time::Duration::from_secs(2), "{:?}", t.elapsed());
     c.shutdown();
 }
+
+/// An unsaved (`untitled:`) document: its includes resolve in the first
+/// workspace folder, and without one nothing of the server's working
+/// directory is read for it.
+#[test]
+fn unsaved_documents_never_read_the_working_directory() {
+    let dir = scratch("unsaved");
+    std::fs::create_dir_all(dir.join("ws")).unwrap();
+    std::fs::create_dir_all(dir.join("cwd")).unwrap();
+    let lib = "float gain(float x) {\n    return x * 2;\n}\n";
+    std::fs::write(dir.join("ws/lib.rtsl"), lib).unwrap();
+    std::fs::write(dir.join("cwd/lib.rtsl"), lib).unwrap();
+    std::fs::write(dir.join("cwd/rtsl.toml"), "profile = \"no-such-profile\"\n").unwrap();
+    let text = "#include \"lib.rtsl\"\nsurface shader float4 s(float4 uv) {\n    return {gain(uv[0]), 0, 0, 1};\n}\n";
+    let u = "untitled:Untitled-1";
+    // No folder, started in a directory holding lib.rtsl and an rtsl.toml.
+    let mut c = Client::start_in(BIN, std::process::Stdio::inherit(), Some(&dir.join("cwd")));
+    c.initialize(json!({}), Value::Null);
+    c.open(u, text);
+    let d = c.diagnostics(u);
+    let all = d["params"]["diagnostics"].to_string();
+    assert!(all.contains("include-not-found"), "the working directory's lib.rtsl was read: {all}");
+    assert!(!all.contains("no-such-profile"), "the working directory's rtsl.toml was read: {all}");
+    c.shutdown();
+    // With a folder: the include resolves there.
+    let mut c = Client::start_in(BIN, std::process::Stdio::inherit(), Some(&dir.join("cwd")));
+    c.request(
+        "initialize",
+        json!({"capabilities": {}, "workspaceFolders": [{"uri": uri(&dir.join("ws")), "name": "ws"}]}),
+    );
+    c.notify("initialized", json!({}));
+    c.open(u, text);
+    assert_eq!(c.diagnostics(u)["params"]["diagnostics"], json!([]));
+    c.shutdown();
+}

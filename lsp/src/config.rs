@@ -91,7 +91,9 @@ impl Workspace {
     pub fn resolve(&self, doc: &Path) -> Config {
         let mut proj = project::Project::default();
         let mut problem = None;
-        if let Some(file) = project::discover(doc) {
+        // A document that is not a file takes the first folder's project.
+        let doc = &self.unsaved_home(doc).unwrap_or_else(|| doc.to_path_buf());
+        if let Some(file) = project::discover(doc).filter(|f| !f.starts_with(crate::convert::UNSAVED)) {
             // Without workspace folders the project's directory is the root,
             // so a project file that links elsewhere is not read either.
             if self.readable(doc, &file) {
@@ -145,12 +147,21 @@ impl Workspace {
         self.roots(doc).iter().filter_map(|r| std::fs::canonicalize(r).ok()).any(|r| canon.starts_with(r))
     }
 
+    /// Where a path under [`crate::convert::UNSAVED`] (a document that is not
+    /// a file, or what it includes) stands: the same name in the first
+    /// workspace folder, if there is one.
+    fn unsaved_home(&self, path: &Path) -> Option<PathBuf> {
+        let rest = path.strip_prefix(crate::convert::UNSAVED).ok()?;
+        Some(self.folders.first()?.join(rest))
+    }
+
     /// The directories [`Workspace::readable`] allows for `doc`.
     fn roots(&self, doc: &Path) -> Vec<PathBuf> {
         let mut roots: Vec<PathBuf> = self.folders.clone();
         roots.extend(self.settings.include.iter().map(|p| self.absolute(p)));
         roots.extend(self.settings.light_files.iter().filter_map(|f| self.absolute(f).parent().map(Path::to_path_buf)));
-        if self.folders.is_empty() {
+        // (A document that is not a file has no directory of its own.)
+        if self.folders.is_empty() && !doc.starts_with(crate::convert::UNSAVED) {
             let project = project::discover(doc).and_then(|f| f.parent().map(Path::to_path_buf));
             roots.extend(project.or_else(|| doc.parent().map(Path::to_path_buf)));
         }
@@ -204,6 +215,10 @@ impl Loader for GuardedLoader<'_> {
     fn resolve(&self, path: &Path) -> Option<PathBuf> {
         if self.docs.text(path).is_some() {
             return Some(path.to_path_buf());
+        }
+        // An unsaved document's includes resolve in the first folder.
+        if let Some(home) = self.ws.unsaved_home(path) {
+            return self.resolve(&home);
         }
         // Outside: "found", so that `load` refuses it with the same message
         // whether or not it exists.

@@ -112,8 +112,16 @@ impl Conv<'_> {
     }
 }
 
+/// The directory that stands for the documents that are not files
+/// (`untitled:`): absolute, so that nothing about them resolves against the
+/// server's working directory, and under no root the server reads.
+pub const UNSAVED: &str = "/<rtsl-unsaved>";
+
 pub fn path(uri: &Uri) -> PathBuf {
     let s = uri.as_str();
+    if !s.starts_with("file:") {
+        return Path::new(UNSAVED).join(s.replace('/', "%2F"));
+    }
     // `file://localhost/p` names the same file as `file:///p` (RFC 8089).
     let raw = s.strip_prefix("file://localhost/").map(|r| &s[s.len() - r.len() - 1..]);
     let raw = raw.or_else(|| s.strip_prefix("file://")).unwrap_or(s);
@@ -193,5 +201,7 @@ mod tests {
         assert_eq!(super::uri(&path(&uri)).unwrap().as_str(), uri.as_str());
         let local: Uri = "file://localhost/tmp/a%20b/c.rtsl".parse().unwrap();
         assert_eq!(path(&local), PathBuf::from("/tmp/a b/c.rtsl"));
+        let unsaved: Uri = "untitled:Untitled-1".parse().unwrap();
+        assert_eq!(path(&unsaved), PathBuf::from("/<rtsl-unsaved>/untitled:Untitled-1"));
     }
 }

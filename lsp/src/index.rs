@@ -262,8 +262,12 @@ impl Worker {
         out
     }
 
-    /// One file's entry (its buffer if open, else the disk's text).
+    /// One file's entry (its buffer if open, else the disk's text); none
+    /// for a document that is not a file.
     fn analyse(&self, ws: &Workspace, buffers: &Buffers, path: &Path) -> Option<Entry> {
+        if path.starts_with(crate::convert::UNSAVED) {
+            return None;
+        }
         let text = match buffers.0.get(path) {
             Some(t) => t.clone(),
             None if ws.readable(path, path) => std::fs::read_to_string(path).ok()?,

@@ -36,13 +36,17 @@ impl Client {
 
     /// With the server's log (stderr) sent to `stderr`.
     pub fn start_with(bin: &str, stderr: Stdio) -> Client {
-        let mut child = Command::new(bin)
-            .arg("lsp")
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(stderr)
-            .spawn()
-            .expect("start rtsl lsp");
+        Client::start_in(bin, stderr, None)
+    }
+
+    /// Also in working directory `cwd`.
+    pub fn start_in(bin: &str, stderr: Stdio, cwd: Option<&std::path::Path>) -> Client {
+        let mut cmd = Command::new(bin);
+        if let Some(d) = cwd {
+            cmd.current_dir(d);
+        }
+        let mut child =
+            cmd.arg("lsp").stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(stderr).spawn().expect("start rtsl lsp");
         let mut out = BufReader::new(child.stdout.take().expect("stdout"));
         let (tx, rx) = channel();
         std::thread::spawn(move || loop {
