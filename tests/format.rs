@@ -216,6 +216,7 @@ fn perturb(text: &str, seed: u64) -> String {
     let mut out = String::new();
     let mut prev_end = 0;
     let mut prev_comment = true;
+    let mut prev_text = String::new();
     for leaf in &leaves {
         let gap = &text[prev_end..leaf.start];
         let breaks = gap.matches('\n').count();
@@ -224,7 +225,10 @@ fn perturb(text: &str, seed: u64) -> String {
             // A multi-line comment is re-indented by how far it moves.
             out.push_str(gap);
         } else {
+            // An author's break inside a list is kept by the formatter.
+            let in_list = matches!(prev_text.as_str(), "," | "(" | "{") || matches!(leaf.text.as_str(), ")" | "}");
             let lines = match breaks {
+                0 | 1 if in_list => breaks,
                 0 | 1 if !prev_comment && !comment => rng.below(2) as usize,
                 0 | 1 => breaks,
                 _ => 2 + rng.below(3) as usize,
@@ -234,6 +238,7 @@ fn perturb(text: &str, seed: u64) -> String {
         out.push_str(&leaf.text);
         prev_end = leaf.end;
         prev_comment = comment;
+        prev_text = leaf.text.clone();
     }
     let lines = rng.below(3) as usize;
     out.push_str(&rng.gap(lines, false));

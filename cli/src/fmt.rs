@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use rayon::prelude::*;
-use rtsl_compiler::format::format;
+use rtsl_compiler::format::{format_with, Options};
 
 use crate::check::collect;
 
@@ -49,7 +49,7 @@ pub fn run(args: &FmtArgs) -> ExitCode {
         .par_iter()
         .map(|path| {
             let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
-            let out = format(&text).map_err(|e| format!("cannot format: {e}"))?;
+            let out = format_with(&text, &options(path)?).map_err(|e| format!("cannot format: {e}"))?;
             Ok((out != text).then_some(out))
         })
         .collect();
@@ -76,6 +76,17 @@ pub fn run(args: &FmtArgs) -> ExitCode {
     exit(failed, args.check && changed)
 }
 
+/// The layout for `path`: its project's `[format] width`, else the default.
+fn options(path: &Path) -> Result<Options, String> {
+    let mut o = Options::default();
+    if let Some(file) = rtsl_compiler::project::discover(path) {
+        if let Some(w) = rtsl_compiler::project::load(&file)?.format_width {
+            o.width = w;
+        }
+    }
+    Ok(o)
+}
+
 fn stdin(check: bool) -> ExitCode {
     let mut bytes = Vec::new();
     if let Err(e) = std::io::stdin().read_to_end(&mut bytes) {
@@ -86,7 +97,7 @@ fn stdin(check: bool) -> ExitCode {
         eprintln!("error: <stdin>: not UTF-8 text");
         return ExitCode::from(EXIT_FAILED);
     };
-    let out = match format(&text) {
+    let out = match format_with(&text, &Options::default()) {
         Ok(out) => out,
         Err(e) => {
             eprintln!("error: <stdin>: cannot format: {e}");

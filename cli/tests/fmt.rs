@@ -98,3 +98,22 @@ fn syntax_errors_leave_the_file_alone() {
     assert_eq!(run.code, 2, "{run:?}");
     assert!(run.stderr.starts_with("error: missing.rtsl: "), "{run:?}");
 }
+
+/// `[format] width` in the project's `rtsl.toml` sets the line width; a
+/// width out of range is refused with the bounds.
+#[test]
+fn the_project_sets_the_line_width() {
+    let dir = scratch("width");
+    let long = "float f(float alpha, float beta, float gamma, float delta) {\n    return alpha;\n}\n";
+    write(&dir.join("rtsl.toml"), "[format]\nwidth = 40\n");
+    write(&dir.join("a.rtsl"), long);
+    let run = rtsl(&dir, &["fmt", "a.rtsl"], "");
+    assert_eq!(run.code, 0, "{run:?}");
+    let out = read(&dir.join("a.rtsl"));
+    assert!(out.lines().all(|l| l.chars().count() <= 40), "{out}");
+    assert!(out.starts_with("float f(float alpha, float beta,\n    float gamma"), "{out}");
+    write(&dir.join("rtsl.toml"), "[format]\nwidth = 5\n");
+    let run = rtsl(&dir, &["fmt", "a.rtsl"], "");
+    assert_eq!(run.code, 2, "{run:?}");
+    assert!(run.stderr.contains("the width must be 40 to 400"), "{run:?}");
+}

@@ -578,6 +578,17 @@ fn formatting_edits_changed_lines_only_and_refuses_broken_text() {
     let formatted = apply(messy, edits);
     assert_eq!(formatted, rtsl_compiler::format::format(messy).unwrap(), "the same as `rtsl fmt`");
     assert!(formatted.contains("// keep me") && formatted.contains("// and me"), "{formatted}");
+    // The client's indentation: tabs, or two spaces.
+    let r = c.request(
+        "textDocument/formatting",
+        json!({"textDocument": doc(u), "options": {"tabSize": 2, "insertSpaces": false}}),
+    );
+    assert!(apply(messy, &r["result"]).contains("\n\treturn n;\n"), "{r}");
+    let r = c.request(
+        "textDocument/formatting",
+        json!({"textDocument": doc(u), "options": {"tabSize": 2, "insertSpaces": true}}),
+    );
+    assert!(apply(messy, &r["result"]).contains("\n  return n;\n"), "{r}");
     let first = edits.as_array().unwrap().iter().map(|e| e["range"]["start"]["line"].as_u64().unwrap()).min();
     assert_eq!(first, Some(1), "the unchanged first line is not rewritten");
     // A range: only its lines change.

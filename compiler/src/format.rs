@@ -5,9 +5,13 @@
 //! space, a line break or a blank line. The text of every token is kept
 //! (comments lose trailing blanks and are re-indented as a whole), so the
 //! program cannot change; the result is parsed again and its tokens compared
-//! to make sure. The only line breaks taken from the source are those next
-//! to comments and blank lines between statements, which makes the output a
-//! function of the tokens and those breaks, and so idempotent.
+//! to make sure. The line breaks taken from the source are those next to
+//! comments, blank lines between statements, and breaks an author made
+//! inside an argument, parameter or constructor list (after a comma or the
+//! opening bracket, or before the closing one). A list item that would pass
+//! the line width starts a new line after its comma. The output is a
+//! function of the tokens and those breaks, so it is idempotent: the breaks
+//! it adds are kept the next time.
 //!
 //! The walk is iterative: nesting depth is bounded only by the file size.
 
@@ -17,7 +21,21 @@ use tree_sitter::{Language, Node, Parser, Tree};
 
 use crate::syntax::MAX_FILE_SIZE;
 
-const INDENT: usize = 4;
+/// How a file is laid out.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Options {
+    /// Lines longer than this are broken after a list's commas.
+    pub width: usize,
+    /// Spaces per indentation level; tabs instead when `tabs`.
+    pub indent: usize,
+    pub tabs: bool,
+}
+
+impl Default for Options {
+    fn default() -> Options {
+        Options { width: 100, indent: 4, tabs: false }
+    }
+}
 
 /// Why a text was not formatted.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -43,9 +61,14 @@ impl std::error::Error for FormatError {}
 /// limit, is refused rather than guessed at. A UTF-8 byte-order mark is
 /// kept (the parser, like `rtsl check`, reads past it).
 pub fn format(text: &str) -> Result<String, FormatError> {
+    format_with(text, &Options::default())
+}
+
+/// [`format`] with a line width and indentation of the caller's choosing.
+pub fn format_with(text: &str, opts: &Options) -> Result<String, FormatError> {
     const BOM: &str = "\u{feff}";
     if let Some(rest) = text.strip_prefix(BOM) {
-        return format(rest).map(|out| format!("{BOM}{out}"));
+        return format_with(rest, opts).map(|out| format!("{BOM}{out}"));
     }
     if text.len() > MAX_FILE_SIZE {
         return Err(FormatError::new(format!("file is {} bytes; the limit is {MAX_FILE_SIZE} bytes", text.len())));
@@ -57,7 +80,7 @@ pub fn format(text: &str) -> Result<String, FormatError> {
     }
     let kinds = Kinds::new(&language);
     let tokens = tokens(&kinds, tree.root_node(), text)?;
-    let out = layout(&tokens, text);
+    let out = layout(&tokens, text, opts);
     // Cheap insurance that no spacing rule ever joined or split a token.
     let again = parse(&language, &out)?;
     if again.root_node().has_error() || signature(tree.root_node(), text) != signature(again.root_node(), &out) {
@@ -184,6 +207,8 @@ struct Token<'a> {
     unit_start: bool,
     /// Directly inside the file or a block (not within a statement).
     top: bool,
+    /// Directly inside an argument, parameter or constructor list.
+    list: bool,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -231,6 +256,7 @@ fn tokens<'a>(k: &Kinds, root: Node, text: &'a str) -> Result<Vec<Token<'a>>, Fo
                 breaks: gap.matches('\n').count(),
                 unit_start,
                 top: parent == Some(Parent::Container),
+                list: matches!(parent, Some(Parent::List | Parent::Constructor)),
             });
             prev_end = range.end;
         } else if cursor.goto_first_child() {
@@ -326,7 +352,60 @@ fn separator(a: &Token, a_first: bool, b: &Token) -> Sep {
     if b.unit_start || matches!(b.class, Include | Directive | CloseBlock) || matches!(a.class, OpenBlock | Include) {
         return brk();
     }
+    // An author's break inside a list stays (one line, no blank).
+    let opens = matches!(a.class, OpenList | OpenCtor) || (a.class == Comma && a.list);
+    let closes = matches!(b.class, CloseParen | CloseCtor) && b.list;
+    if b.breaks > 0 && (opens || closes) {
+        return Sep::Line;
+    }
     inline(a, b)
+}
+
+/// For each token that starts a list item (after `(`, `{` of a constructor
+/// or a comma), the columns the item takes up to its comma or closing
+/// bracket, written on one line. A multi-line comment counts its first line
+/// only: the others are re-indented, so counting them would make the result
+/// depend on the input's indentation (and formatting not idempotent).
+fn item_widths(tokens: &[Token]) -> Vec<usize> {
+    use Class::*;
+    let mut widths = vec![0; tokens.len()];
+    // Open items: (index of its first token, columns so far), one per level.
+    let mut open: Vec<(usize, usize)> = Vec::new();
+    for (i, t) in tokens.iter().enumerate() {
+        let len = t.text.split('\n').next().unwrap_or("").chars().count() + 1;
+        match t.class {
+            OpenList | OpenParen | OpenBracket | OpenCtor => {
+                if let Some(top) = open.last_mut() {
+                    top.1 += len;
+                }
+                open.push((i + 1, 0));
+            }
+            CloseParen | CloseBracket | CloseCtor => {
+                if let Some((start, w)) = open.pop() {
+                    if let Some(slot) = widths.get_mut(start) {
+                        *slot = w;
+                    }
+                }
+                if let Some(top) = open.last_mut() {
+                    top.1 += len;
+                }
+            }
+            Comma if t.list => {
+                if let Some((start, w)) = open.pop() {
+                    if let Some(slot) = widths.get_mut(start) {
+                        *slot = w + 1;
+                    }
+                }
+                open.push((i + 1, 0));
+            }
+            _ => {
+                if let Some(top) = open.last_mut() {
+                    top.1 += len;
+                }
+            }
+        }
+    }
+    widths
 }
 
 fn inline(a: &Token, b: &Token) -> Sep {
@@ -345,15 +424,35 @@ fn inline(a: &Token, b: &Token) -> Sep {
     }
 }
 
-fn layout(tokens: &[Token], text: &str) -> String {
+fn layout(tokens: &[Token], text: &str, opts: &Options) -> String {
     let mut out = String::with_capacity(text.len() + text.len() / 8);
     let mut depth = 0usize;
+    // Brackets open within the current statement (for continuation indent).
+    let mut nest = 0usize;
     let mut a_first = true;
+    let widths = item_widths(tokens);
+    let unit = if opts.tabs { "\t".to_string() } else { " ".repeat(opts.indent) };
+    let column = |out: &str| {
+        let line = &out[out.rfind('\n').map_or(0, |n| n + 1)..];
+        line.chars().map(|c| if c == '\t' { opts.indent } else { 1 }).sum::<usize>()
+    };
     for (i, tok) in tokens.iter().enumerate() {
         if tok.class == Class::CloseBlock {
             depth = depth.saturating_sub(1);
         }
-        let first = match i.checked_sub(1).map(|p| separator(&tokens[p], a_first, tok)) {
+        if matches!(tok.class, Class::CloseParen | Class::CloseBracket | Class::CloseCtor) {
+            nest = nest.saturating_sub(1);
+        }
+        if tok.unit_start {
+            nest = 0;
+        }
+        let mut sep = i.checked_sub(1).map(|p| separator(&tokens[p], a_first, tok));
+        // A list item that would pass the width starts a line after its comma.
+        let after_comma = i > 0 && tokens[i - 1].class == Class::Comma && tokens[i - 1].list;
+        if sep == Some(Sep::Space) && after_comma && column(&out) + 1 + widths[i] > opts.width {
+            sep = Some(Sep::Line);
+        }
+        let first = match sep {
             None => true,
             Some(Sep::None) => false,
             Some(Sep::Space) => {
@@ -369,9 +468,20 @@ fn layout(tokens: &[Token], text: &str) -> String {
             }
         };
         if first {
-            // A line inside a statement (after a comment) is a continuation.
-            let extra = usize::from(!tok.unit_start && !tok.top);
-            out.extend(std::iter::repeat_n(' ', (depth + extra) * INDENT));
+            // A line inside a statement is a continuation: one level more,
+            // and one per bracket open beyond the first.
+            // (A closing bracket lines up with what opened it.)
+            let closing = matches!(tok.class, Class::CloseParen | Class::CloseBracket | Class::CloseCtor);
+            let extra = if tok.unit_start || tok.top {
+                0
+            } else if closing {
+                nest
+            } else {
+                nest.max(1)
+            };
+            for _ in 0..depth + extra {
+                out.push_str(&unit);
+            }
         }
         match tok.class {
             Class::LineComment => out.push_str(tok.text.trim_end()),
@@ -386,6 +496,9 @@ fn layout(tokens: &[Token], text: &str) -> String {
         }
         if tok.class == Class::OpenBlock {
             depth += 1;
+        }
+        if matches!(tok.class, Class::OpenList | Class::OpenParen | Class::OpenBracket | Class::OpenCtor) {
+            nest += 1;
         }
         a_first = first;
     }
@@ -441,9 +554,10 @@ mod tests {
         let src = "float  f ( float x,float y ){return x*2+-y/(x-1)  ;}\n";
         assert_eq!(fmt(src), "float f(float x, float y) {\n    return x * 2 + -y / (x - 1);\n}\n");
         let src = "surface shader float4\nflame (float4 uv,\n   primitive  group float time)\n{\n\n\n  float3 T = {uv[0],uv[1] , 0,};\n  return {T,time};\n\n}";
+        // The author's break in the parameter list stays; the others go.
         assert_eq!(
             fmt(src),
-            "surface shader float4 flame(float4 uv, primitive group float time) {\n    float3 T = {uv[0], uv[1], 0,};\n    return {T, time};\n}\n"
+            "surface shader float4 flame(float4 uv,\n    primitive group float time) {\n    float3 T = {uv[0], uv[1], 0,};\n    return {T, time};\n}\n"
         );
         assert_eq!(
             fmt("float f() { return - -x + !(a<b)*f(); }"),
@@ -454,6 +568,38 @@ mod tests {
             fmt("float f() { return(select(x < 0, -x, x)); }"),
             "float f() {\n    return (select(x < 0, -x, x));\n}\n"
         );
+    }
+
+    #[test]
+    fn breaks_inside_lists_are_kept_and_long_lists_wrap() {
+        // Breaks after `(` and commas and before `)` in a call are kept,
+        // the closing bracket lines up with the statement.
+        let src = "float f(float a, float b) { return a; }\nfloat g(float x) {\n    return f(\n        x,\n   x * 2\n    );\n}\n";
+        assert_eq!(
+            fmt(src),
+            "float f(float a, float b) {\n    return a;\n}\nfloat g(float x) {\n    return f(\n        x,\n        x * 2\n    );\n}\n"
+        );
+        // A call longer than the width breaks after the comma before the
+        // item that would pass it; nested lists indent once more.
+        let args: Vec<String> = (0..12).map(|i| format!("value_number_{i}")).collect();
+        let src =
+            format!("float g(float x) {{\n    return h({}, k(x, {}));\n}}\n", args.join(", "), args[..6].join(", "));
+        let out = fmt(&src);
+        assert!(out.lines().all(|l| l.chars().count() <= 100), "{out}");
+        assert!(out.lines().count() > 3, "{out}");
+        let o = super::Options { width: 60, ..super::Options::default() };
+        let narrow = super::format_with(&src, &o).unwrap();
+        assert!(narrow.lines().all(|l| l.chars().count() <= 60), "{narrow}");
+        assert_eq!(super::format_with(&narrow, &o).unwrap(), narrow, "idempotent at another width");
+    }
+
+    #[test]
+    fn tabs_and_indent_width_are_options() {
+        let src = "float f(float x) { return x; }\n";
+        let tabs = super::Options { tabs: true, ..super::Options::default() };
+        assert_eq!(super::format_with(src, &tabs).unwrap(), "float f(float x) {\n\treturn x;\n}\n");
+        let two = super::Options { indent: 2, ..super::Options::default() };
+        assert_eq!(super::format_with(src, &two).unwrap(), "float f(float x) {\n  return x;\n}\n");
     }
 
     #[test]

@@ -39,7 +39,19 @@ struct Raw {
     /// `[budget]` with `[budget.fragment]` style tables: counter = max.
     #[serde(default)]
     budget: BTreeMap<String, BTreeMap<String, u32>>,
+    /// `[format]`: `width = 100`.
+    #[serde(default)]
+    format: RawFormat,
 }
+
+#[derive(Deserialize, Debug, Default)]
+#[serde(deny_unknown_fields)]
+struct RawFormat {
+    width: Option<usize>,
+}
+
+/// The line widths `[format] width` may set.
+pub const FORMAT_WIDTHS: std::ops::RangeInclusive<usize> = 40..=400;
 
 #[derive(Deserialize, Debug)]
 #[serde(deny_unknown_fields)]
@@ -70,6 +82,8 @@ pub struct Project {
     pub budget: Vec<String>,
     /// The hardware profile named by the project, if any.
     pub profile: Option<String>,
+    /// `rtsl fmt`'s line width (`[format] width`), if set.
+    pub format_width: Option<usize>,
 }
 
 /// The nearest `rtsl.toml` at or above `start`'s directory.
@@ -132,7 +146,16 @@ pub fn load(path: &Path) -> Result<Project, String> {
         }
         lights.push(if items.is_empty() { l.shader } else { format!("{}:{}", l.shader, items.join(",")) });
     }
+    if let Some(w) = raw.format.width.filter(|w| !FORMAT_WIDTHS.contains(w)) {
+        return Err(format!(
+            "{}: `[format] width = {w}`: the width must be {} to {}",
+            path.display(),
+            FORMAT_WIDTHS.start(),
+            FORMAT_WIDTHS.end()
+        ));
+    }
     Ok(Project {
+        format_width: raw.format.width,
         light_files: raw.light_files.into_iter().map(|p| base.join(p)).collect(),
         include: raw.include.into_iter().map(|p| base.join(p)).collect(),
         lights,
@@ -188,11 +211,13 @@ pub struct Config {
     pub budgets: Vec<crate::review::Budget>,
     /// An unknown profile or a malformed budget.
     pub problem: Option<String>,
+    /// `[format] width`, if the project sets it.
+    pub format_width: Option<usize>,
 }
 
 impl Config {
     pub fn new(project: &Project, over: &Overrides) -> Config {
-        let mut c = Config::default();
+        let mut c = Config { format_width: project.format_width, ..Config::default() };
         c.options.include_dirs = over.include.iter().chain(&project.include).cloned().collect();
         c.options.light_files = over.light_files.iter().chain(&project.light_files).cloned().collect();
         c.lights = if over.lights.is_empty() {

@@ -144,11 +144,11 @@ pub fn request(state: &State, req: &Request) -> Reply {
         }
         Formatting::METHOD => {
             let p: DocumentFormattingParams = params(req)?;
-            format(state, &p.text_document.uri, None)
+            format(state, &p.text_document.uri, &p.options, None)
         }
         RangeFormatting::METHOD => {
             let p: DocumentRangeFormattingParams = params(req)?;
-            format(state, &p.text_document.uri, Some((p.range.start.line, p.range.end.line)))
+            format(state, &p.text_document.uri, &p.options, Some((p.range.start.line, p.range.end.line)))
         }
         CodeLensRequest::METHOD => {
             let p: CodeLensParams = params(req)?;
@@ -265,9 +265,20 @@ fn whole_tokens(state: &State, uri: &Uri) -> Option<(String, Vec<SemanticToken>,
 }
 
 /// `rtsl fmt` of the buffer as edits (those meeting `lines` only, when given).
-fn format(state: &State, uri: &Uri, lines: Option<(u32, u32)>) -> Reply {
-    let Some(doc) = state.docs.get(&convert::path(uri)) else { return json(None::<Value>) };
-    let mut formatted = rtsl_compiler::format::format(&doc.text).map_err(|e| failed(e.to_string()))?;
+/// The client's `tabSize`/`insertSpaces`, and the width of the document's
+/// `rtsl.toml` (`[format] width`, default 100).
+fn format(state: &State, uri: &Uri, options: &FormattingOptions, lines: Option<(u32, u32)>) -> Reply {
+    let path = convert::path(uri);
+    let Some(doc) = state.docs.get(&path) else { return json(None::<Value>) };
+    let mut opts = rtsl_compiler::format::Options {
+        indent: (options.tab_size as usize).clamp(1, 16),
+        tabs: !options.insert_spaces,
+        ..Default::default()
+    };
+    if let Some(w) = state.ws.resolve(&path).format_width {
+        opts.width = w;
+    }
+    let mut formatted = rtsl_compiler::format::format_with(&doc.text, &opts).map_err(|e| failed(e.to_string()))?;
     // The formatter writes `\n`; a CRLF buffer keeps its line endings.
     if doc.text.contains("\r\n") {
         formatted = formatted.replace('\n', "\r\n");
