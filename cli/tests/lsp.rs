@@ -1634,3 +1634,41 @@ fn unsaved_documents_never_read_the_working_directory() {
     assert_eq!(c.diagnostics(u)["params"]["diagnostics"], json!([]));
     c.shutdown();
 }
+
+/// Flame's hints without noise: texrefs (always per primitive group, a
+/// handle) get no frequency label and no "uploaded" marker, and an argument
+/// uploaded to a function is marked at its first call with that argument
+/// only (noise3D is called four times with the same ones).
+#[test]
+fn inlay_hints_leave_out_texrefs_and_repeated_uploads() {
+    let (mut c, _) = started(json!({}), Value::Null);
+    let flame = example("flame.rtsl");
+    let u = "file:///tmp/rtsl-lsp-hints/flame.rtsl";
+    c.open(u, &flame);
+    c.diagnostics(u);
+    let r = c.request("textDocument/inlayHint", json!({"textDocument": doc(u), "range": {"start": {"line": 0, "character": 0}, "end": {"line": 999, "character": 0}}}));
+    let lines: Vec<&str> = flame.lines().collect();
+    let hints: Vec<(String, String)> = r["result"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|h| {
+            let (l, ch) = (
+                h["position"]["line"].as_u64().unwrap() as usize,
+                h["position"]["character"].as_u64().unwrap() as usize,
+            );
+            (lines[l][..ch].to_string(), h["label"].as_str().unwrap().to_string())
+        })
+        .collect();
+    for (before, label) in &hints {
+        let word = before.rsplit(|c: char| !(c.is_ascii_alphanumeric() || c == '_')).next().unwrap_or("");
+        assert!(!["noisetex", "permutetex", "depthtex"].contains(&word), "a hint after texref `{word}`: {label}");
+    }
+    let l1 = hints
+        .iter()
+        .filter(|(b, l)| b.ends_with("L1weight") && b.contains("noise3D") && l.contains("uploaded"))
+        .count();
+    assert_eq!(l1, 1, "{hints:?}");
+    assert!(hints.iter().any(|(b, l)| b.ends_with("v+framediff") && l.contains("uploaded")), "the useful ones stay");
+    c.shutdown();
+}

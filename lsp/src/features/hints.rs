@@ -5,6 +5,8 @@
 use std::collections::BTreeMap;
 
 use lsp_types::{InlayHint, InlayHintKind, InlayHintLabel, InlayHintTooltip};
+use rtsl_compiler::check::sema::Callee;
+use rtsl_compiler::ir::Type;
 use rtsl_compiler::syntax::ast::{ExprId, ExprKind, Level};
 use rtsl_compiler::Freq;
 
@@ -42,14 +44,20 @@ pub fn inlay_hints(cx: &Ctx, start: usize, end: usize) -> Vec<InlayHint> {
     let mut out = Vec::new();
     // Unqualified declarations: the frequency of every instantiation, joined
     // (a written `vertex` or `fragment` says it already).
-    let qualified: std::collections::HashSet<(u32, u32)> = a
-        .ast
-        .functions
-        .iter()
-        .flat_map(|f| f.params.iter().filter(|p| p.mods.freq.is_some()).map(|p| p.name.span))
-        .chain(a.sema.fns.iter().flat_map(|f| f.locals.iter().filter(|l| l.mods.freq.is_some()).map(|l| l.name.span)))
-        .map(|s| (s.start, s.end))
-        .collect();
+    // Texrefs are always per primitive group: a label would say nothing.
+    let texref = |t: Option<Type>| t == Some(Type::Texref);
+    let qualified: std::collections::HashSet<(u32, u32)> =
+        a.ast
+            .functions
+            .iter()
+            .flat_map(|f| f.params.iter().filter(|p| p.mods.freq.is_some() || texref(p.ty)).map(|p| p.name.span))
+            .chain(
+                a.sema.fns.iter().flat_map(|f| {
+                    f.locals.iter().filter(|l| l.mods.freq.is_some() || texref(l.ty)).map(|l| l.name.span)
+                }),
+            )
+            .map(|s| (s.start, s.end))
+            .collect();
     let mut by_decl: BTreeMap<(u32, u32), Vec<String>> = BTreeMap::new();
     for en in
         a.freq.entries.iter().filter(|e| e.span.file == a.root && !qualified.contains(&(e.span.start, e.span.end)))
@@ -65,20 +73,36 @@ pub fn inlay_hints(cx: &Ctx, start: usize, end: usize) -> Vec<InlayHint> {
             out.push(hint(cx, end_at, format!(": {}", freqs.join(" | ")), None, InlayHintKind::TYPE));
         }
     }
-    // Operands computed at a lower frequency than what uses them.
+    // Operands computed at a lower frequency than what uses them (not
+    // texrefs, which are handles; an argument uploaded to a function is
+    // marked at its first call with that same argument text only).
     let mut marks: BTreeMap<u32, (&str, &str)> = BTreeMap::new();
+    let mut uploaded_args: std::collections::HashSet<(rtsl_compiler::syntax::ast::FnId, usize, &str)> =
+        std::collections::HashSet::new();
     let freq = |e: ExprId| cx.expr_freq(e);
     for (i, e) in a.ast.exprs.iter().enumerate() {
         if e.span.file != a.root {
             continue;
         }
-        let Some(outer) = freq(ExprId(i as u32)) else { continue };
-        for c in a.ast.children(ExprId(i as u32)) {
+        let parent = ExprId(i as u32);
+        let Some(outer) = freq(parent) else { continue };
+        let callee = match a.sema.callee(parent) {
+            Some(Callee::User(f)) => Some(f),
+            _ => None,
+        };
+        for (k, c) in a.ast.children(parent).into_iter().enumerate() {
             let node = a.ast.expr(c);
-            if matches!(node.kind, ExprKind::Number(_) | ExprKind::Bool(_) | ExprKind::Paren(_)) {
+            if matches!(node.kind, ExprKind::Number(_) | ExprKind::Bool(_) | ExprKind::Paren(_))
+                || a.sema.ty(c) == Type::Texref
+            {
                 continue;
             }
             if let Some(x) = freq(c).and_then(|inner| crossing(inner, outer)) {
+                if let (Some(f), ("⇡ uploaded", _)) = (callee, x) {
+                    if !uploaded_args.insert((f, k, a.sources.slice(node.span))) {
+                        continue;
+                    }
+                }
                 marks.insert(node.span.end, x);
             }
         }
