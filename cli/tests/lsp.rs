@@ -178,6 +178,20 @@ fn diagnostics_fixes_hover_definition_tokens_completion_lens_hints() {
         "{title}"
     );
     assert_eq!(r["result"][0]["range"]["start"], json!({"line": 0, "character": 22}));
+    // The lens runs `rtsl.showCost`: where the instructions go, as a message,
+    // and the cost report as the command's result.
+    let cmd = r["result"][0]["command"].clone();
+    assert_eq!(cmd["command"], "rtsl.showCost", "{cmd}");
+    let run = c.request("workspace/executeCommand", json!({"command": cmd["command"], "arguments": cmd["arguments"]}));
+    assert_eq!(run["result"]["shaders"][0]["shader"], "s", "{run}");
+    let m = c.wait(|m| m["method"] == "window/showMessage");
+    let text = m["params"]["message"].as_str().unwrap_or_default();
+    assert!(
+        text.starts_with("`s` (nv30): vertex ")
+            && text.contains("the costliest lines: 1 (vertex ")
+            && text.contains(", 2 (fragment 2)"),
+        "{text}"
+    );
 
     let r = c.request("textDocument/inlayHint", json!({"textDocument": doc(u), "range": {"start": {"line": 0, "character": 0}, "end": {"line": 9, "character": 0}}}));
     let labels: Vec<(u64, u64, String)> = r["result"]
@@ -189,17 +203,12 @@ fn diagnostics_fixes_hover_definition_tokens_completion_lens_hints() {
             (p["line"].as_u64().unwrap(), p["character"].as_u64().unwrap(), h["label"].as_str().unwrap().to_string())
         })
         .collect();
-    let want = [
-        (0, 32, ": primitive group"),
-        (0, 43, ": vertex"),
-        (1, 15, ": fragment"),
-        (1, 27, "⇡ uploaded"),
-        (1, 31, "⇢ interpolated"),
-    ];
-    assert_eq!(labels, want.map(|(l, c, s)| (l, c, s.to_string())), "t, uv, surf; t uploaded, uv interpolated");
+    // (The texref `t` is always per primitive group: no label, no marker.)
+    let want = [(0, 43, ": vertex"), (1, 15, ": fragment"), (1, 31, "⇢ interpolated")];
+    assert_eq!(labels, want.map(|(l, c, s)| (l, c, s.to_string())), "uv, surf; uv interpolated");
     // A range selects the hints inside it.
     let r = c.request("textDocument/inlayHint", json!({"textDocument": doc(u), "range": {"start": {"line": 1, "character": 0}, "end": {"line": 1, "character": 28}}}));
-    assert_eq!(r["result"].as_array().unwrap().len(), 2);
+    assert_eq!(r["result"].as_array().unwrap().len(), 1);
 
     // An unknown request gets an error, not a crash.
     assert!(c.request("textDocument/foo", json!({}))["error"].is_object());

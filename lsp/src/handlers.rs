@@ -265,6 +265,32 @@ fn whole_tokens(state: &State, uri: &Uri) -> Option<(String, Vec<SemanticToken>,
 }
 
 /// `rtsl fmt` of the buffer as edits (those meeting `lines` only, when given).
+/// `workspace/executeCommand`: the cost lens's command. The answer, and a
+/// message for the user (`window/showMessage`).
+pub fn execute_command(state: &State, req: &Request) -> (Reply, Option<String>) {
+    let p: ExecuteCommandParams = match params(req) {
+        Ok(p) => p,
+        Err(e) => return (Err(e), None),
+    };
+    if p.command != lens::SHOW_COST {
+        return (Err(failed(format!("no command `{}`", p.command))), None);
+    }
+    let uri = p.arguments.first().and_then(|v| v.as_str()).and_then(|s| s.parse::<Uri>().ok());
+    let shader = p.arguments.get(1).and_then(|v| v.as_str()).map(str::to_string);
+    let (Some(uri), Some(shader)) = (uri, shader) else {
+        return (Err((ErrorCode::InvalidParams, "arguments: the document's URI and a shader name".into())), None);
+    };
+    let found = state.with(&uri, |cx| {
+        let summary = lens::cost_summary(cx, &shader)?;
+        let report = extensions::Request::Cost.answer(cx, "", Some(&shader)).ok()?;
+        Some((summary, report))
+    });
+    match found.flatten() {
+        Some((summary, report)) => (Ok(report), Some(summary)),
+        None => (Err(failed(format!("no cost for `{shader}` in this document"))), None),
+    }
+}
+
 /// The client's `tabSize`/`insertSpaces`, and the width of the document's
 /// `rtsl.toml` (`[format] width`, default 100).
 fn format(state: &State, uri: &Uri, options: &FormattingOptions, lines: Option<(u32, u32)>) -> Reply {

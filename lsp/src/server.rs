@@ -174,6 +174,20 @@ fn answer(req: &Request, handler: impl FnOnce() -> handlers::Reply) -> Response 
 /// Answers `req`: on the worker thread for references (over the index),
 /// here for everything else.
 fn dispatch(conn: &Connection, state: &State, worker: &Worker, req: &Request) {
+    if req.method == "workspace/executeCommand" {
+        let mut message = None;
+        let resp = answer(req, || {
+            let (reply, m) = handlers::execute_command(state, req);
+            message = m;
+            reply
+        });
+        if let Some(m) = message {
+            let params = lsp_types::ShowMessageParams { typ: lsp_types::MessageType::INFO, message: m };
+            send_notification(conn, "window/showMessage", params);
+        }
+        let _ = conn.sender.send(Message::Response(resp));
+        return;
+    }
     if req.method == "textDocument/references" {
         match catch_unwind(AssertUnwindSafe(|| handlers::references_job(state, req))) {
             Ok(Ok(job)) => return worker.run(req.id.clone(), &req.method, job),
