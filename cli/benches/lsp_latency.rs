@@ -16,7 +16,11 @@
 //!   diagnostics;
 //! - a workspace of 1 000 shaders including one library: the index's
 //!   warm-up, references to the library function (p99 aim 50 ms), a hover
-//!   sent right behind each (aim 10 ms) and workspace symbols.
+//!   sent right behind each (aim 10 ms) and workspace symbols;
+//! - typing mid-file: ~300 characters (seven lines) in the middle of flame
+//!   and of a 5 000-line file deleted, then retyped a character at a time,
+//!   each change timed to its diagnostics, split by whether the text had
+//!   errors then (aims: flame p99 2 ms, 5 000 lines p99 16 ms).
 //!
 //! Request latencies are measured after the change's diagnostics arrived
 //! (closed loop: one message in flight), so they time the feature on the
@@ -239,6 +243,51 @@ fn typing_flame(bin: &str, text: &str, plan: &Plan) -> Features {
     }
     c.shutdown();
     f
+}
+
+/// 6\. Typing mid-file as a person does: about seven lines in the middle of
+/// `text` deleted in one change (the text breaks: names undefined, syntax
+/// errors), then retyped one character per change until it is whole again,
+/// each timed to its diagnostics. Returns the samples, split by whether the
+/// text had errors at that version.
+fn retype_mid_file(bin: &str, uri: &str, text: &str, chars: usize) -> Value {
+    let mut c = start(bin);
+    c.open(uri, text);
+    diagnostics_for(&mut c, uri, 0);
+    let lines: Vec<&str> = text.lines().collect();
+    let first = lines.len() / 2;
+    // Whole lines from the middle, about `chars` characters.
+    let mut last = first;
+    let mut n = 0;
+    while last < lines.len() && n < chars {
+        n += lines[last].len() + 1;
+        last += 1;
+    }
+    let gone: String = lines[first..last].iter().map(|l| format!("{l}\n")).collect();
+    let (t, _) = edit(&mut c, uri, 1, (first as u32, 0), (last as u32, 0), "");
+    let (mut broken, mut valid) = (Samples::default(), Samples::default());
+    broken.push(t);
+    let (mut line, mut col) = (first as u32, 0u32);
+    for (i, ch) in gone.chars().enumerate() {
+        let (t, d) = edit(&mut c, uri, i as i64 + 2, (line, col), (line, col), &ch.to_string());
+        let errors = d["params"]["diagnostics"].as_array().is_some_and(|a| a.iter().any(|d| d["severity"] == 1));
+        if errors { &mut broken } else { &mut valid }.push(t);
+        if ch == '\n' {
+            (line, col) = (line + 1, 0);
+        } else {
+            col += ch.len_utf16() as u32;
+        }
+    }
+    c.shutdown();
+    let mut all = Samples::default();
+    all.0.extend(broken.0.iter().chain(&valid.0));
+    json!({
+        "lines": lines.len(),
+        "retyped_characters": gone.chars().count(),
+        "all": all.json(),
+        "while_broken": broken.json(),
+        "while_valid": valid.json(),
+    })
 }
 
 /// Names declared at the top level of `text` (an identifier followed by `(`
@@ -628,6 +677,15 @@ fn main() {
     let ws = workspace_index(bin, plan.files, if plan.quick { 10 } else { 100 });
     let t_ws = t.elapsed();
 
+    let t = Instant::now();
+    let retype = if plan.quick { 30 } else { 300 };
+    let (lib5k, _) = library(&corpus, 5_000);
+    let mid = json!({
+        "flame": retype_mid_file(bin, FLAME_URI, &flame, retype),
+        "lines_5000": retype_mid_file(bin, LIB_URI, &lib5k, retype),
+    });
+    let t_mid = t.elapsed();
+
     let (flame_p99, flame_worst) = worst_p99(&typing);
     let (k10_p99, k10_worst) = worst_p99(&e.f);
     let hwm = many["vmhwm_mib"].as_f64().unwrap_or(f64::NAN);
@@ -652,11 +710,20 @@ fn main() {
         },
         "open_1000_files": many,
         "workspace_index": ws,
+        "retype_mid_file": mid,
         "open_flame_cold": cold,
         "aims": {
             "typing_flame_p99_under_2000_us": {"worst_p99_us": flame_p99, "of": flame_worst, "met": flame_p99 < 2000.0},
             "edit_10k_lines_p99_under_30000_us": {"worst_p99_us": k10_p99, "of": k10_worst, "met": k10_p99 < 30000.0},
             "open_1000_files_under_100_mib": {"vmhwm_mib": hwm, "met": hwm < 100.0},
+            "retype_mid_flame_p99_under_2000_us": {
+                "p99_us": mid["flame"]["all"]["p99_us"],
+                "met": mid["flame"]["all"]["p99_us"].as_f64().is_some_and(|v| v < 2000.0),
+            },
+            "retype_mid_5000_lines_p99_under_16000_us": {
+                "p99_us": mid["lines_5000"]["all"]["p99_us"],
+                "met": mid["lines_5000"]["all"]["p99_us"].as_f64().is_some_and(|v| v < 16000.0),
+            },
             "references_p99_under_50000_us": {
                 "p99_us": ws["references"]["p99_us"],
                 "met": ws["references"]["p99_us"].as_f64().is_some_and(|v| v < 50000.0),
@@ -671,6 +738,7 @@ fn main() {
             "edit_10k": (t_10k.as_secs_f64() * 10.0).round() / 10.0,
             "open_many": (t_many.as_secs_f64() * 10.0).round() / 10.0,
             "workspace_index": (t_ws.as_secs_f64() * 10.0).round() / 10.0,
+            "retype_mid_file": (t_mid.as_secs_f64() * 10.0).round() / 10.0,
             "total": (t_all.elapsed().as_secs_f64() * 10.0).round() / 10.0,
         },
     });
@@ -692,5 +760,6 @@ fn main() {
     eprintln!("{} files open: {many}", plan.files);
     eprintln!("cold flame: {}", out["open_flame_cold"]);
     eprintln!("workspace index: {}", out["workspace_index"]);
+    eprintln!("retyping mid-file: {}", out["retype_mid_file"]);
     println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
 }
