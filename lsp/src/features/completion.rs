@@ -77,26 +77,6 @@ const TYPES: &[&str] = &[
 ];
 const MODIFIERS: &[&str] = &["constant", "primitive", "group", "vertex", "fragment", "perlight"];
 
-fn type_named(name: &str) -> Option<Type> {
-    let all = [
-        Type::Float(1),
-        Type::Float(2),
-        Type::Float(3),
-        Type::Float(4),
-        Type::Clampf(1),
-        Type::Clampf(3),
-        Type::Clampf(4),
-        Type::Bool,
-        Type::Matrix3,
-        Type::Matrix4,
-        Type::Texref,
-    ];
-    if name == "float1" {
-        return Some(Type::Float(1));
-    }
-    all.into_iter().find(|t| t.name() == name)
-}
-
 fn is_ident(c: char) -> bool {
     c.is_ascii_alphanumeric() || c == '_'
 }
@@ -133,7 +113,7 @@ fn place(cx: &Ctx, word_start: usize) -> Place {
     let stmt: Vec<&str> = before[stmt_start..].split_whitespace().collect();
     let expected = match stmt.as_slice() {
         ["return"] => func.ret,
-        [.., ty, _, "="] => type_named(ty),
+        [.., ty, _, "="] => Type::from_keyword(ty),
         _ => None,
     };
     Place::Expression(expected)
