@@ -1532,11 +1532,15 @@ fn completion_is_filtered_by_place_and_ranked() {
     }
     assert_eq!(l.iter().filter(|x| *x == "T").count(), 1, "the local shadows predefined `T`: {l:?}");
     assert!(!l.iter().any(|x| x == "x"), "`x` is not visible in its own initialiser: {l:?}");
-    // Ranked: nearest local first (`k` was declared after `T`), then
-    // parameters, then functions, built-ins, predefined.
+    // Ranked: locals, then parameters, functions, built-ins, predefined;
+    // `h` takes a float3, so float3 values lead (`T` before the nearer `k`).
     let rank = |name: &str| l.iter().position(|x| x == name).unwrap_or_else(|| panic!("{name} missing: {l:?}"));
-    assert!(rank("k") < rank("T") && rank("T") < rank("uv") && rank("uv") < rank("h"), "{l:?}");
+    assert!(rank("T") < rank("k") && rank("k") < rank("uv") && rank("uv") < rank("h"), "{l:?}");
     assert!(rank("h") < rank("normalize") && rank("normalize") < rank("N"), "{l:?}");
+    // Nearest local first where no type is expected (in `{x, k}`).
+    let near = labels(&complete(&mut c, 8, 12));
+    let place = |name: &str| near.iter().position(|x| x == name).unwrap_or(usize::MAX);
+    assert!(place("x") < place("k") && place("k") < place("T"), "{near:?}");
     // The item replaces the typed word.
     let t = &items[rank("T")];
     assert_eq!(t["textEdit"]["range"]["start"], json!({"line": 6, "character": 17}), "{t}");
@@ -1559,6 +1563,16 @@ fn completion_is_filtered_by_place_and_ranked() {
     let rank = |name: &str| l.iter().position(|x| x == name).unwrap_or_else(|| panic!("{name} missing: {l:?}"));
     assert!(rank("T") < rank("k"), "float3 `T` before float `k`: {l:?}");
     assert!(rank("col") < rank("uv"), "float3 `col` before float4 `uv`: {l:?}");
+    // Inside a call: the parameter's type (`h` takes a float3).
+    let text3 = text.replace("    float3 x = h(T);", "    float3 x = h(");
+    c.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": u, "version": 9}, "contentChanges": [{"text": text3}]}),
+    );
+    c.diagnostics(u);
+    let l = labels(&complete(&mut c, 6, 17));
+    let rank = |name: &str| l.iter().position(|x| x == name).unwrap_or_else(|| panic!("{name} missing: {l:?}"));
+    assert!(rank("T") < rank("k") && rank("col") < rank("uv"), "float3 first in `h(`: {l:?}");
     c.notify(
         "textDocument/didChange",
         json!({"textDocument": {"uri": u, "version": 2}, "contentChanges": [{"text": text}]}),

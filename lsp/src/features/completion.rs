@@ -114,9 +114,49 @@ fn place(cx: &Ctx, word_start: usize) -> Place {
     let expected = match stmt.as_slice() {
         ["return"] => func.ret,
         [.., ty, _, "="] => Type::from_keyword(ty),
-        _ => None,
+        _ => argument_type(cx, &before[stmt_start..]),
     };
     Place::Expression(expected)
+}
+
+/// The type of the argument being written at the end of `stmt`, when it
+/// is directly inside a call whose parameter there has one type: a user
+/// function's parameter, or a built-in's where every signature agrees.
+fn argument_type(cx: &Ctx, stmt: &str) -> Option<Type> {
+    // The innermost unclosed `(`, and the commas before the cursor in it.
+    let (mut depth, mut commas) = (0i32, 0usize);
+    let mut open = None;
+    for (i, c) in stmt.char_indices().rev() {
+        match c {
+            ')' | ']' | '}' => depth += 1,
+            '(' | '[' | '{' if depth > 0 => depth -= 1,
+            '(' => {
+                open = Some(i);
+                break;
+            }
+            '[' | '{' => return None,
+            ',' if depth == 0 => commas += 1,
+            _ => {}
+        }
+    }
+    let head = stmt[..open?].trim_end();
+    let name: &str = &head[word_start(head)..];
+    let a = cx.a;
+    let users: Vec<_> = a.ast.functions.iter().filter(|f| f.name.name == name && !f.kind.is_shader()).collect();
+    if !users.is_empty() {
+        let tys: Vec<Option<Type>> = users.iter().map(|f| f.params.get(commas).and_then(|p| p.ty)).collect();
+        return tys.iter().all(|t| *t == tys[0]).then_some(tys[0]).flatten();
+    }
+    let b = rtsl_compiler::ir::builtin::BUILTINS.iter().find(|b| b.name == name)?;
+    let tys: Vec<Option<Type>> = b
+        .sigs
+        .iter()
+        .map(|s| {
+            let params = s.strip_prefix('(')?.split_once(')')?.0;
+            Type::from_keyword(params.split(',').nth(commas)?.trim())
+        })
+        .collect();
+    tys.iter().all(|t| *t == tys[0]).then_some(tys[0]).flatten()
 }
 
 /// The rank key: group, then whether the type is the expected one.
