@@ -1695,3 +1695,22 @@ fn inlay_hints_leave_out_texrefs_and_repeated_uploads() {
     assert!(hints.iter().any(|(b, l)| b.ends_with("v+framediff") && l.contains("uploaded")), "the useful ones stay");
     c.shutdown();
 }
+
+/// `Cl` is offered with the frequency of the light bound to the file (a
+/// light that samples a texture makes it per fragment).
+#[test]
+fn completion_shows_cl_at_the_bound_lights_frequency() {
+    let dir = scratch("cl-freq");
+    std::fs::write(dir.join("rtsl.toml"), "[[light]]\nshader = \"spot\"\n").unwrap();
+    let text = "light shader float4 spot(texref cookie) {\n    return texture(cookie, {L[0], L[1]});\n}\nsurface shader float4 s() {\n    return integrate(Cl);\n}\n";
+    let path = dir.join("s.rtsl");
+    std::fs::write(&path, text).unwrap();
+    let u = uri(&path);
+    let (mut c, _) = started(json!({}), Value::Null);
+    c.open(&u, text);
+    c.diagnostics(&u);
+    let r = c.request("textDocument/completion", at(&u, json!({"line": 4, "character": 21})));
+    let cl = r["result"].as_array().unwrap().iter().find(|i| i["label"] == "Cl").cloned().unwrap_or_default();
+    assert_eq!(cl["detail"], "float4 · perlight fragment", "{cl}");
+    c.shutdown();
+}

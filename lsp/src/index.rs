@@ -274,11 +274,22 @@ impl Worker {
             None => return None,
         };
         let uri = convert::uri(path)?;
-        let loader = GuardedLoader { docs: buffers, ws, root: path };
-        let (s, _) = Snapshot::new(path, text, &loader, ws.resolve(path), None);
-        let readable = |p: &Path| ws.readable(path, p);
-        let cx = Ctx::new(&s, self.enc, &uri, &readable);
-        Some(entry(&cx))
+        // A bug in the analysis of one file must not stop the index (the
+        // requests waiting for it would wait for ever): that file is left out.
+        let run = std::panic::AssertUnwindSafe(|| {
+            let loader = GuardedLoader { docs: buffers, ws, root: path };
+            let (s, _) = Snapshot::new(path, text, &loader, ws.resolve(path), None);
+            let readable = |p: &Path| ws.readable(path, p);
+            let cx = Ctx::new(&s, self.enc, &uri, &readable);
+            entry(&cx)
+        });
+        match std::panic::catch_unwind(run) {
+            Ok(e) => Some(e),
+            Err(_) => {
+                eprintln!("rtsl lsp: indexing {} failed; it is left out of the index", path.display());
+                None
+            }
+        }
     }
 }
 

@@ -296,7 +296,14 @@ fn items(cx: &Ctx, offset: usize, snippets: bool, defaults: bool) -> (Vec<Comple
                 continue;
             }
             let freq = if p.is_light_color() {
-                "the bound light shader's frequency".to_string()
+                // The bound lights' results, joined (the headlight is constant).
+                let level =
+                    cx.s.lights
+                        .iter()
+                        .map(|l| l.shader.and_then(|f| a.freq.results.get(&f)).map_or(p.level, |r| r.level))
+                        .max()
+                        .unwrap_or(p.level);
+                format!("perlight {}", level.as_str())
             } else if p.perlight && func.kind.context() == rtsl_compiler::ir::predefined::Context::Surface {
                 format!("perlight {}", p.level.as_str())
             } else {
