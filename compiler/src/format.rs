@@ -373,36 +373,24 @@ fn item_widths(tokens: &[Token]) -> Vec<usize> {
     let mut open: Vec<(usize, usize)> = Vec::new();
     for (i, t) in tokens.iter().enumerate() {
         let len = t.text.split('\n').next().unwrap_or("").chars().count() + 1;
-        match t.class {
-            OpenList | OpenParen | OpenBracket | OpenCtor => {
-                if let Some(top) = open.last_mut() {
-                    top.1 += len;
-                }
-                open.push((i + 1, 0));
-            }
-            CloseParen | CloseBracket | CloseCtor => {
-                if let Some((start, w)) = open.pop() {
-                    if let Some(slot) = widths.get_mut(start) {
-                        *slot = w;
-                    }
-                }
-                if let Some(top) = open.last_mut() {
-                    top.1 += len;
+        let comma = t.class == Comma && t.list;
+        // A closing bracket or a list comma ends the item open at its level
+        // (the comma counted in it).
+        if comma || matches!(t.class, CloseParen | CloseBracket | CloseCtor) {
+            if let Some((start, w)) = open.pop() {
+                if let Some(slot) = widths.get_mut(start) {
+                    *slot = w + usize::from(comma);
                 }
             }
-            Comma if t.list => {
-                if let Some((start, w)) = open.pop() {
-                    if let Some(slot) = widths.get_mut(start) {
-                        *slot = w + 1;
-                    }
-                }
-                open.push((i + 1, 0));
+        }
+        if !comma {
+            if let Some(top) = open.last_mut() {
+                top.1 += len;
             }
-            _ => {
-                if let Some(top) = open.last_mut() {
-                    top.1 += len;
-                }
-            }
+        }
+        // An opening bracket or a comma starts an item after it.
+        if comma || matches!(t.class, OpenList | OpenParen | OpenBracket | OpenCtor) {
+            open.push((i + 1, 0));
         }
     }
     widths

@@ -355,14 +355,15 @@ fn indexed_occurrences(
             more.extend(occ.iter().cloned());
         }
     }
-    let key = |l: &Location| (l.uri.as_str().to_string(), l.range.start.line, l.range.start.character);
-    fn order(l: &Location) -> (&str, u32, u32) {
+    fn key(l: &Location) -> (&str, u32, u32) {
         (l.uri.as_str(), l.range.start.line, l.range.start.character)
     }
-    more.sort_by(|(a, _), (b, _)| order(a).cmp(&order(b)));
-    let mut seen: std::collections::HashSet<_> = out.iter().map(|(l, _)| key(l)).collect();
+    more.sort_by(|(a, _), (b, _)| key(a).cmp(&key(b)));
+    let mut seen: std::collections::HashSet<(String, u32, u32)> =
+        out.iter().map(|(l, _)| key(l)).map(|(u, a, b)| (u.to_string(), a, b)).collect();
     for (loc, role) in more {
-        if seen.insert(key(&loc)) {
+        let (u, a, b) = key(&loc);
+        if seen.insert((u.to_string(), a, b)) {
             out.push((loc, role));
         }
     }

@@ -56,8 +56,6 @@ pub struct Index {
     pub entries: HashMap<PathBuf, Entry>,
     /// The index reflects every job up to this generation.
     pub current: u64,
-    /// Why the last walk stopped early, if it did.
-    pub truncated: Option<String>,
 }
 
 enum Job {
@@ -159,7 +157,7 @@ impl crate::config::Buffers for Buffers {
 impl Worker {
     fn run(mut self, rx: &mpsc::Receiver<(u64, Job)>) {
         let mut ws = Workspace::new(Vec::new(), Settings::default());
-        let mut walked: Vec<PathBuf> = Vec::new();
+        let mut walked: HashSet<PathBuf> = HashSet::new();
         while let Ok(first) = rx.recv() {
             let mut todo: Vec<(u64, Job)> = vec![first];
             todo.extend(rx.try_iter());
@@ -194,13 +192,15 @@ impl Worker {
             };
             if rescan {
                 let (files, truncated) = walk(&ws.folders, MAX_DIRS, MAX_FILES);
-                walked = files;
-                let mut all: Vec<PathBuf> = walked.clone();
-                all.extend(buffers.0.keys().filter(|p| !walked.contains(p)).cloned());
+                if let Some(why) = truncated {
+                    eprintln!("rtsl lsp: the workspace walk {why}; files past that are not indexed");
+                }
+                walked = files.iter().cloned().collect();
+                let mut all = files;
+                all.extend(buffers.0.keys().filter(|p| !walked.contains(*p)).cloned());
                 let entries = self.analyse_all(&ws, &buffers, &all);
                 if let Ok(mut i) = self.index.lock() {
                     i.entries = entries;
-                    i.truncated = truncated;
                 }
             } else {
                 // The changed files and every file whose analysis read one.

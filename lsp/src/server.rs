@@ -26,7 +26,7 @@ use crate::documents::Document;
 use crate::index::{self, Indexer};
 use crate::publish::{publish, publish_all, publish_dependents, refresh_limits, send_notification};
 use crate::state::{Client, State};
-use crate::worker::Worker;
+use crate::worker::{self, Worker};
 use crate::{capabilities, handlers};
 
 /// Requests answered from the workspace index, which wait until it is
@@ -38,15 +38,17 @@ const QUIET: std::time::Duration = std::time::Duration::from_millis(40);
 
 /// Whether `m` is a `$/cancelRequest` for request `id`.
 fn cancels(m: &Message, id: &RequestId) -> bool {
-    let Message::Notification(n) = m else { return false };
+    cancelled_id(m).as_ref() == Some(id)
+}
+
+/// The request a `$/cancelRequest` names (ids as the transport reads them,
+/// so one outside i32 matches too).
+fn cancelled_id(m: &Message) -> Option<RequestId> {
+    let Message::Notification(n) = m else { return None };
     if n.method != Cancel::METHOD {
-        return false;
+        return None;
     }
-    match serde_json::from_value::<lsp_types::CancelParams>(n.params.clone()).map(|p| p.id) {
-        Ok(lsp_types::NumberOrString::Number(x)) => RequestId::from(x) == *id,
-        Ok(lsp_types::NumberOrString::String(x)) => RequestId::from(x) == *id,
-        Err(_) => false,
-    }
+    crate::transport::id_from_json(n.params.get("id")?)
 }
 
 /// Whether a later queued message changes or closes the same document.
@@ -163,12 +165,7 @@ fn request_configuration(conn: &Connection, state: &mut State) {
 /// The response to `req` from `handler`; a panic in it is an
 /// `InternalError` answer naming the method, and the server goes on.
 fn answer(req: &Request, handler: impl FnOnce() -> handlers::Reply) -> Response {
-    let result = catch_unwind(AssertUnwindSafe(handler))
-        .unwrap_or_else(|_| Err((ErrorCode::InternalError, format!("the server failed on `{}`", req.method))));
-    match result {
-        Ok(v) => Response::new_ok(req.id.clone(), v),
-        Err((code, msg)) => Response::new_err(req.id.clone(), code as i32, msg),
-    }
+    worker::respond(req.id.clone(), &req.method, handler)
 }
 
 /// Answers `req`: on the worker thread for references (over the index),
@@ -299,9 +296,9 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
         }]});
         state.ask(conn, "client/registerCapability", registration);
     }
-    // A thread drains the connection into an unbounded channel, so that
-    // what the client has sent is seen at once (changes superseded,
-    // requests cancelled).
+    // A thread forwards the connection into that channel, where the index
+    // thread's wake-ups arrive too; the main loop drains it at once (changes
+    // superseded, requests cancelled).
     let incoming = conn.receiver.clone();
     std::thread::spawn(move || {
         for m in incoming {
@@ -354,8 +351,7 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
                 }
                 if let Some(i) = queue.iter().position(|m| cancels(m, &req.id)) {
                     queue.remove(i);
-                    let resp = Response::new_err(req.id, ErrorCode::RequestCanceled as i32, "cancelled".to_string());
-                    let _ = conn.sender.send(Message::Response(resp));
+                    let _ = conn.sender.send(Message::Response(worker::cancelled(req.id)));
                     continue;
                 }
                 if NEEDS_INDEX.contains(&req.method.as_str()) && !state.index.is_current() {
@@ -375,19 +371,15 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
                     }
                 }
             }
+            // A request waiting for the index is answered here; one on the
+            // worker's queue is dropped there (one already answered: nothing).
             Message::Notification(n) if n.method == Cancel::METHOD => {
-                let m = Message::Notification(n);
-                if let Some(i) = pending.iter().position(|r| cancels(&m, &r.id)) {
-                    let req = pending.remove(i);
-                    let resp = Response::new_err(req.id, ErrorCode::RequestCanceled as i32, "cancelled".to_string());
-                    let _ = conn.sender.send(Message::Response(resp));
-                } else if let Message::Notification(n) = &m {
-                    let id = serde_json::from_value::<lsp_types::CancelParams>(n.params.clone()).map(|p| p.id);
-                    match id {
-                        Ok(lsp_types::NumberOrString::Number(x)) => worker.cancel(RequestId::from(x)),
-                        Ok(lsp_types::NumberOrString::String(x)) => worker.cancel(RequestId::from(x)),
-                        Err(_) => {}
+                let Some(id) = cancelled_id(&Message::Notification(n)) else { continue };
+                match pending.iter().position(|r| r.id == id) {
+                    Some(i) => {
+                        let _ = conn.sender.send(Message::Response(worker::cancelled(pending.remove(i).id)));
                     }
+                    None => worker.cancel(id),
                 }
             }
             Message::Notification(n) => {

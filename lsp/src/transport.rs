@@ -326,7 +326,8 @@ pub fn parse(body: &[u8]) -> Frame {
     }
 }
 
-fn id_from_json(v: &Value) -> Option<RequestId> {
+/// An id as the server holds it (see the module's notes on ids).
+pub fn id_from_json(v: &Value) -> Option<RequestId> {
     match v {
         Value::String(s) => Some(RequestId::from(s.clone())),
         Value::Number(n) => match n.as_i64().and_then(|x| i32::try_from(x).ok()) {

@@ -97,9 +97,8 @@ fn code(text: &str) -> String {
     format!("```rtsl\n{text}\n```")
 }
 
-/// The frequency recorded for a local's declaration (all instantiations
-/// joined).
-fn local_freq(cx: &Ctx, decl: Span) -> Option<Freq> {
+/// The frequency recorded for a declaration (all instantiations joined).
+fn decl_freq(cx: &Ctx, decl: Span) -> Option<Freq> {
     cx.a.freq.entries.iter().filter(|en| en.span == decl).filter_map(|en| en.freq).reduce(|x, y| x.join(y))
 }
 
@@ -118,14 +117,14 @@ fn declaration(cx: &Ctx, offset: usize) -> Option<Hover> {
     use crate::features::navigation::{symbol_at, Symbol};
     let a = cx.a;
     let (sym, span) = symbol_at(a, offset)?;
-    let freq = a.freq.entries.iter().filter(|en| en.span == span).filter_map(|en| en.freq).reduce(|x, y| x.join(y));
+    let freq = decl_freq(cx, span);
     let mut lines = Vec::new();
     match sym {
         // At the declaration or an assignment target (not an expression).
         Symbol::Local(f, l) => {
             let info = a.sema.fns.get(f.0 as usize)?.locals.get(l as usize)?;
             let at_decl = info.name.span == span;
-            let freq = if at_decl { freq } else { local_freq(cx, info.name.span) };
+            let freq = if at_decl { freq } else { decl_freq(cx, info.name.span) };
             lines.push(code(&format!("{} {}", info.ty.map_or("?", |t| t.name()), info.name.name)));
             lines.push(per_freq(format!("variable `{}`", info.name.name), freq, !at_decl));
             if let Some(init) =
