@@ -230,6 +230,20 @@ pub struct Signature {
     pub text: &'static str,
 }
 
+impl Pat {
+    /// The pattern as the signature table writes it.
+    pub fn text(&self) -> &'static str {
+        match self {
+            Pat::Exact(t) => t.name(),
+            Pat::FloatN => "floatN",
+            Pat::FloatNOrScalar => "floatN|float",
+            Pat::Any => "T",
+            Pat::Numeric => "N",
+            Pat::MatrixN => "matrixN",
+        }
+    }
+}
+
 fn parse_pat(s: &str) -> Pat {
     match s.trim() {
         "floatN" => Pat::FloatN,
@@ -313,6 +327,12 @@ mod tests {
             assert_eq!(b.id as usize, i, "{} is out of variant order", b.name);
             assert_eq!(b.id.signatures().len(), b.sigs.len(), "{}", b.name);
             assert_eq!(lookup(b.name), Some(b.id));
+            // A pattern's text reads back as the pattern.
+            for s in b.id.signatures() {
+                for p in s.params.iter().chain([&s.ret]) {
+                    assert_eq!(parse_pat(p.text()), *p, "{}: {}", b.name, s.text);
+                }
+            }
         }
     }
 

@@ -14,6 +14,7 @@ use lsp_types::{
     CompletionItem, CompletionItemKind, CompletionTextEdit, Documentation, InsertTextFormat, MarkupContent, MarkupKind,
     Range, TextEdit,
 };
+use rtsl_compiler::ir::builtin::Pat;
 use rtsl_compiler::ir::predefined::PREDEFINED;
 use rtsl_compiler::ir::Type;
 
@@ -148,14 +149,14 @@ fn argument_type(cx: &Ctx, stmt: &str) -> Option<Type> {
         return tys.iter().all(|t| *t == tys[0]).then_some(tys[0]).flatten();
     }
     let b = rtsl_compiler::ir::builtin::BUILTINS.iter().find(|b| b.name == name)?;
-    let tys: Vec<Option<Type>> = b
-        .sigs
-        .iter()
-        .map(|s| {
-            let params = s.strip_prefix('(')?.split_once(')')?.0;
-            Type::from_keyword(params.split(',').nth(commas)?.trim())
-        })
-        .collect();
+    let tys: Vec<Option<Type>> =
+        b.id.signatures()
+            .iter()
+            .map(|s| match s.params.get(commas) {
+                Some(Pat::Exact(t)) => Some(*t),
+                _ => None,
+            })
+            .collect();
     tys.iter().all(|t| *t == tys[0]).then_some(tys[0]).flatten()
 }
 
@@ -335,16 +336,9 @@ fn items(cx: &Ctx, offset: usize, snippets: bool, defaults: bool) -> (Vec<Comple
     for (i, b) in rtsl_compiler::ir::builtin::BUILTINS.iter().enumerate() {
         // Placeholders from the first signature's parameter types.
         let call = snippets.then(|| {
-            let params =
-                b.sigs.first().and_then(|s| s.strip_prefix('(')).and_then(|s| s.split_once(')')).map(|(p, _)| p);
-            let args: Vec<String> = params
-                .unwrap_or("")
-                .split(',')
-                .map(str::trim)
-                .filter(|p| !p.is_empty())
-                .enumerate()
-                .map(|(k, p)| format!("${{{}:{}}}", k + 1, p))
-                .collect();
+            let params = b.id.signatures().first().map(|s| s.params.as_slice()).unwrap_or_default();
+            let args: Vec<String> =
+                params.iter().enumerate().map(|(k, p)| format!("${{{}:{}}}", k + 1, p.text())).collect();
             format!("{}({})", b.name, args.join(", "))
         });
         let mut it = item(b.name, CompletionItemKind::FUNCTION, Some(b.sigs.join("; ")));
