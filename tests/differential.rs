@@ -706,7 +706,6 @@ fn random_programs_agree_across_every_oracle() {
     let first: u64 = std::env::var("RTSL_DIFF_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(1);
     let mut failures = Vec::new();
     let mut glsl = Vec::new();
-    let kept = kept();
     let programs = batch(first, count);
     let total = programs.len();
     for (seed, src, name) in &programs {
@@ -718,7 +717,8 @@ fn random_programs_agree_across_every_oracle() {
     for e in glsl_check_all(&glsl) {
         failures.push(format!("glslang rejects a program's GLSL: {e}"));
     }
-    println!("{total} programs ({} kept, {count} generated from seed {first}), {} failed", kept.len(), failures.len());
+    let kept = total - count as usize;
+    println!("{total} programs ({kept} kept, {count} generated from seed {first}), {} failed", failures.len());
     assert!(failures.is_empty(), "{} of {total} programs failed:\n\n{}", failures.len(), failures.join("\n\n"));
 }
 
@@ -902,9 +902,10 @@ fn gpu_program(
     // Vulkan's, so `xyz_screen` is left out).
     let mut arb_ran = false;
     if !src.contains("xyz_screen") {
-        if let Ok(arb) = emit_arb(&p, &plan(&p)) {
+        let pl = plan(&p);
+        if let Ok(arb) = emit_arb(&p, &pl) {
             let (locals, attribs) = arb_inputs(&p, &inputs, &frag, &tex);
-            let units: Vec<(&Texture, &Sampler)> = plan(&p)
+            let units: Vec<(&Texture, &Sampler)> = pl
                 .textures
                 .iter()
                 .filter_map(|t| match &p.node(t.node).op {
