@@ -1013,15 +1013,19 @@ pub(super) fn select(p: &Program, plan: &Plan, target: &str) -> Result<[Selected
     Ok([vertex, fragment])
 }
 
-/// Texture coordinate sets an ARB program may address (Mesa's
-/// `MAX_TEXTURE_COORDS`, and what GL 2-era hardware had).
-const TEX_COORDS: u32 = 8;
+/// Texture coordinate sets an ARB program may address: the `arb`
+/// profile's fragment interpolants (Mesa's `MAX_TEXTURE_COORDS`).
+fn tex_coords() -> u32 {
+    static N: std::sync::OnceLock<u32> = std::sync::OnceLock::new();
+    *N.get_or_init(|| crate::cost::profile("arb").and_then(|p| p.fragment.interpolants).unwrap_or(u32::MAX))
+}
 
 /// Emits the `!!ARBvp1.0` and `!!ARBfp1.0` programs of `p`.
 pub fn emit_arb(p: &Program, plan: &Plan) -> Result<ArbPrograms, Error> {
-    if let Some(i) = plan.interpolants.iter().find(|i| i.location + crate::plan::locations(i.ty) > TEX_COORDS) {
+    let sets = tex_coords();
+    if let Some(i) = plan.interpolants.iter().find(|i| i.location + crate::plan::locations(i.ty) > sets) {
         return Err(Error::over_limit(format!(
-            "interpolant `{}` needs texture coordinate set {}: ARB programs have {TEX_COORDS}",
+            "interpolant `{}` needs texture coordinate set {}: ARB programs have {sets}",
             i.name, i.location
         ))
         .at(p.node(i.node).span));
