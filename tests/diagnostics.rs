@@ -1487,7 +1487,7 @@ fn run(src: &Src) -> Analysis {
         Src::Check(t) => {
             let config = rtsl_compiler::project::Config { profile: "nv30".into(), ..Default::default() };
             let loader = rtsl_compiler::MemoryLoader::default();
-            let (mut b, _) =
+            let mut b =
                 rtsl_compiler::project::analyze_bound(Path::new("input.rtsl"), t.to_string(), &loader, &config, None);
             let found = rtsl_compiler::project::review(&b, &config);
             b.analysis.diagnostics.extend(found);

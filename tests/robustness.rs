@@ -154,6 +154,37 @@ fn every_prefix_of_the_corpus() {
     eprintln!("{analysed} prefixes in {:.2?}", started.elapsed());
 }
 
+/// Every shader in the repository (corpus, fixtures, highlight tests) parses
+/// item by item exactly as in one piece; the clean ones are split at all.
+#[test]
+fn every_shader_in_the_repository_splits_exactly() {
+    fn walk(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+        for e in std::fs::read_dir(dir).expect("readable").flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p.extension().is_some_and(|x| x == "rtsl") {
+                out.push(p);
+            }
+        }
+    }
+    let mut files = Vec::new();
+    for d in ["examples", "tests/fixtures", "grammar/test/highlight"] {
+        walk(&root().join(d), &mut files);
+    }
+    assert!(files.len() >= 30, "{} files", files.len());
+    for f in &files {
+        let text = std::fs::read_to_string(f).expect("readable");
+        if let Err(e) = split_is_exact(&text) {
+            panic!("{}: {e}", f.display());
+        }
+    }
+    for (stem, text) in corpus() {
+        let items = rtsl_compiler::syntax::split_items(&text).len();
+        assert!(items >= analyze_str(&text).ast.functions.len(), "{stem}: {items} items");
+    }
+}
+
 // ---------------------------------------------------------------- properties
 
 /// Tokens and fragments RTSL text is made of, plus some it must survive.
@@ -372,6 +403,27 @@ fn check_case(a: &Analysis, took: Duration) -> Result<(), TestCaseError> {
     Ok(())
 }
 
+/// Text that parses without a syntax error as one piece parses to the same
+/// AST and diagnostics item by item (the split never cuts inside an item).
+fn split_is_exact(text: &str) -> Result<(), TestCaseError> {
+    use rtsl_compiler::syntax::{ast::Ast, parse_file, parse_whole};
+    let (mut whole, mut whole_diags) = (Ast::default(), Vec::new());
+    parse_whole(rtsl_compiler::FileId(0), text, &mut whole, &mut whole_diags);
+    if whole_diags.iter().any(|d| d.code == Code::SyntaxError) || text.len() > MAX_FILE_SIZE {
+        return Ok(());
+    }
+    let (mut items, mut item_diags) = (Ast::default(), Vec::new());
+    parse_file(rtsl_compiler::FileId(0), text, &mut items, &mut item_diags);
+    prop_assert_eq!(format!("{whole:?}"), format!("{items:?}"), "AST differs for {:?}", text);
+    let key = |d: &[rtsl_compiler::Diagnostic]| {
+        let mut v: Vec<String> = d.iter().map(|d| format!("{d:?}")).collect();
+        v.sort();
+        v
+    };
+    prop_assert_eq!(key(&whole_diags), key(&item_diags), "diagnostics differ for {:?}", text);
+    Ok(())
+}
+
 fn analyze_timed(text: &str) -> (Analysis, Duration) {
     let t = Instant::now();
     let a = analyze_str(text);
@@ -391,6 +443,7 @@ proptest! {
         }
         let (a, took) = analyze_timed(&text);
         check_case(&a, took)?;
+        split_is_exact(&text)?;
     }
 
     /// Edited corpus files that still check clean compile through every
@@ -422,6 +475,7 @@ proptest! {
         let text = tokens.join(if spaced { " " } else { "" });
         let (a, took) = analyze_timed(&text);
         check_case(&a, took)?;
+        split_is_exact(&text)?;
     }
 
     /// Random characters.
@@ -430,6 +484,7 @@ proptest! {
         let text: String = chars.into_iter().collect();
         let (a, took) = analyze_timed(&text);
         check_case(&a, took)?;
+        split_is_exact(&text)?;
     }
 
     /// Two random files that may include each other (and themselves, and

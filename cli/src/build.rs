@@ -90,7 +90,7 @@ pub fn prepare(args: &BindArgs) -> Result<(Analysis, ir::Program), ExitCode> {
     };
     let config = project::Config::new(&project, &over);
     let loader = project::loader(&args.file, project_file.as_deref(), &config, args.allow_include_anywhere);
-    let (bound, _) = project::analyze_bound(&args.file, text, &loader, &config, None);
+    let bound = project::analyze_bound(&args.file, text, &loader, &config, None);
     let (mut a, lights, deformation, setup) = (bound.analysis, bound.lights, bound.deformation, bound.setup);
     let color = std::io::stderr().is_terminal();
     let show = |a: &rtsl_compiler::Analysis| {

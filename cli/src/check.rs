@@ -211,7 +211,7 @@ fn check_file(path: &Path, text: String, args: &CheckArgs) -> Result<Analysis, S
         return Err(format!("{}: {p}", path.display()));
     }
     let loader = rtsl_compiler::project::loader(path, project_file.as_deref(), &config, args.allow_include_anywhere);
-    let (mut b, _) = rtsl_compiler::project::analyze_bound(path, text, &loader, &config, None);
+    let mut b = rtsl_compiler::project::analyze_bound(path, text, &loader, &config, None);
     let found = rtsl_compiler::project::review(&b, &config);
     let setup = std::mem::take(&mut b.setup);
     let mut a = b.analysis;

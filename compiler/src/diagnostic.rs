@@ -94,6 +94,18 @@ impl Diagnostic {
     pub fn span(&self) -> Span {
         self.primary.span
     }
+    /// The same diagnostic about text that moved `delta` bytes later.
+    pub(crate) fn moved(mut self, delta: u32) -> Diagnostic {
+        let Diagnostic { code: _, severity: _, message: _, primary, secondary, notes: _, fixes } = &mut self;
+        let by = |s: &mut Span| {
+            s.start += delta;
+            s.end += delta;
+        };
+        by(&mut primary.span);
+        secondary.iter_mut().for_each(|l| by(&mut l.span));
+        fixes.iter_mut().flat_map(|f| f.edits.iter_mut()).for_each(|e| by(&mut e.span));
+        self
+    }
 }
 
 /// Sorts by position and drops exact repeats (a function inlined at several

@@ -131,9 +131,9 @@ pub struct Loaded {
 
 /// Loads the root and its includes, then `extra` files (light files of a
 /// binding) as if the root included them, after its own includes (paths
-/// tried as given, then relative to the include directories). The root is
-/// reparsed incrementally from `old_tree` when given (see
-/// [`syntax::parse_file_reusing`]); its new tree is returned.
+/// tried as given, then relative to the include directories). The root's
+/// unchanged items come from `cache` when given (see
+/// [`syntax::parse_file_reusing`]), which is left holding its new ones.
 pub fn load(
     root_path: &Path,
     root_text: String,
@@ -141,17 +141,10 @@ pub fn load(
     loader: &dyn Loader,
     include_dirs: &[PathBuf],
     diags: &mut Vec<Diagnostic>,
-    old_tree: Option<&crate::syntax::ReuseTree>,
-) -> (Loaded, Option<crate::syntax::ReuseTree>) {
-    let mut l = Loading {
-        loader,
-        include_dirs,
-        sources: SourceMap::new(),
-        ast: Ast::default(),
-        ids: Vec::new(),
-        diags,
-        root_tree: (old_tree, None),
-    };
+    cache: Option<&mut crate::syntax::ItemCache>,
+) -> Loaded {
+    let mut l =
+        Loading { loader, include_dirs, sources: SourceMap::new(), ast: Ast::default(), ids: Vec::new(), diags, cache };
     let identity = loader.resolve(root_path).unwrap_or_else(|| root_path.to_path_buf());
     let root = l.sources.add(root_path, root_text);
     l.ids.push(identity.clone());
@@ -161,8 +154,7 @@ pub fn load(
     for e in extra {
         l.include(Path::new(""), &e.display().to_string(), span, &mut chain);
     }
-    let tree = l.root_tree.1.take();
-    (Loaded { sources: l.sources, ast: l.ast, root }, tree)
+    Loaded { sources: l.sources, ast: l.ast, root }
 }
 
 struct Loading<'a> {
@@ -173,17 +165,15 @@ struct Loading<'a> {
     /// Canonical identity of each loaded file, by FileId.
     ids: Vec<PathBuf>,
     diags: &'a mut Vec<Diagnostic>,
-    /// The root's earlier tree in, its new one out.
-    root_tree: (Option<&'a crate::syntax::ReuseTree>, Option<crate::syntax::ReuseTree>),
+    /// The root's parsed items, reused and renewed.
+    cache: Option<&'a mut crate::syntax::ItemCache>,
 }
 
 impl Loading<'_> {
     fn file(&mut self, id: FileId, chain: &mut Vec<PathBuf>) {
         let text = std::mem::take(self.sources.get_mut_text(id));
         let parsed = if id == FileId(0) {
-            let (parsed, tree) = syntax::parse_file_reusing(id, &text, &mut self.ast, self.diags, self.root_tree.0);
-            self.root_tree.1 = tree;
-            parsed
+            syntax::parse_file_reusing(id, &text, &mut self.ast, self.diags, self.cache.as_deref_mut())
         } else {
             syntax::parse_file(id, &text, &mut self.ast, self.diags)
         };

@@ -57,22 +57,21 @@ pub struct Analysis {
 }
 
 pub fn analyze(path: &Path, text: String, loader: &dyn Loader, options: &Options) -> Analysis {
-    analyze_reusing(path, text, loader, options, None).0
+    analyze_reusing(path, text, loader, options, None)
 }
 
-/// As [`analyze`], reparsing the root incrementally from `old_tree` (the
-/// tree this returned for an earlier text, `edit`ed since to this one);
-/// returns the root's new tree for the next edit. Editors use it.
+/// As [`analyze`], taking the root's unchanged top-level items from `cache`
+/// (the items of an earlier text of the file) instead of parsing them, and
+/// leaving it holding this text's. Editors use it; the result is the same.
 pub fn analyze_reusing(
     path: &Path,
     text: String,
     loader: &dyn Loader,
     options: &Options,
-    old_tree: Option<&crate::syntax::ReuseTree>,
-) -> (Analysis, Option<crate::syntax::ReuseTree>) {
+    cache: Option<&mut crate::syntax::ItemCache>,
+) -> Analysis {
     let mut diags = Vec::new();
-    let (loaded, tree) =
-        include::load(path, text, &options.light_files, loader, &options.include_dirs, &mut diags, old_tree);
+    let loaded = include::load(path, text, &options.light_files, loader, &options.include_dirs, &mut diags, cache);
     // A file that could not be loaded or parsed may declare any name: names
     // are then not reported as undefined, which would only be a cascade.
     let mut incomplete = false;
@@ -98,7 +97,7 @@ pub fn analyze_reusing(
     }
     let freq = check::freq::infer(&loaded.ast, &sema, &mut diags);
     diagnostic::sort_and_dedup(&mut diags);
-    (Analysis { sources: loaded.sources, root: loaded.root, ast: loaded.ast, sema, freq, diagnostics: diags }, tree)
+    Analysis { sources: loaded.sources, root: loaded.root, ast: loaded.ast, sema, freq, diagnostics: diags }
 }
 
 /// Analyses a single in-memory file (no includes resolve).
@@ -185,12 +184,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn incremental_reparse_gives_the_fresh_analysis() {
+    fn reusing_items_gives_the_fresh_analysis() {
         let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/flame.rtsl"));
         let mut text = std::fs::read_to_string(path).unwrap();
-        let (_, mut tree) = analyze_reusing(path, text.clone(), &FsLoader, &Options::default(), None);
-        // Valid edits (reused subtrees), then broken ones (parsed afresh),
-        // then back: each analysis equals a fresh one.
+        let mut cache = syntax::ItemCache::default();
+        analyze_reusing(path, text.clone(), &FsLoader, &Options::default(), Some(&mut cache));
+        let items = cache.len();
+        // Valid edits, then broken ones, then back: each analysis equals a
+        // fresh one.
         let edits: &[(&str, &str)] = &[
             ("float u = uv[0];", "float u = uv[1];"),
             ("time*0.2", "time * 0.25"),
@@ -201,11 +202,8 @@ mod tests {
         ];
         for (from, to) in edits {
             let start = text.find(from).unwrap();
-            if let Some(t) = tree.as_mut() {
-                t.edit(&text, start, start + from.len(), to);
-            }
             text.replace_range(start..start + from.len(), to);
-            let (a, t) = analyze_reusing(path, text.clone(), &FsLoader, &Options::default(), tree.as_ref());
+            let a = analyze_reusing(path, text.clone(), &FsLoader, &Options::default(), Some(&mut cache));
             let fresh = analyze(path, text.clone(), &FsLoader, &Options::default());
             let key = |a: &Analysis| -> Vec<String> {
                 a.diagnostics
@@ -215,7 +213,7 @@ mod tests {
             };
             assert_eq!(key(&a), key(&fresh), "after {from:?} -> {to:?}");
             assert_eq!(format!("{:?}", a.ast), format!("{:?}", fresh.ast), "same AST after {from:?} -> {to:?}");
-            tree = t;
+            assert_eq!(cache.len(), items, "the cache holds this text's items only");
         }
     }
 

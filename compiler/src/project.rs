@@ -271,22 +271,22 @@ pub struct Bound {
 }
 
 /// Analyses `text` under `config` and binds its lights and deformation,
-/// reparsing from `old_tree` when given (see [`crate::analyze_reusing`]).
+/// reusing the parsed items in `cache` when given (see [`crate::analyze_reusing`]).
 pub fn analyze_bound(
     path: &Path,
     text: String,
     loader: &dyn crate::Loader,
     config: &Config,
-    old_tree: Option<&crate::syntax::ReuseTree>,
-) -> (Bound, Option<crate::syntax::ReuseTree>) {
-    let (mut a, tree) = crate::analyze_reusing(path, text, loader, &config.options, old_tree);
+    cache: Option<&mut crate::syntax::ItemCache>,
+) -> Bound {
+    let mut a = crate::analyze_reusing(path, text, loader, &config.options, cache);
     let before = a.diagnostics.len();
     let lights = if config.lights.is_empty() { None } else { crate::binding::bind_lights(&mut a, &config.lights) };
     let deformation =
         config.deformation.as_ref().and_then(|(label, d)| crate::binding::bind_deformation(&mut a, label, d));
     let setup = a.diagnostics.split_off(before);
     let lights = lights.unwrap_or_else(|| vec![crate::lower::LightBinding::default_light()]);
-    (Bound { analysis: a, lights, deformation, setup }, tree)
+    Bound { analysis: a, lights, deformation, setup }
 }
 
 /// What compiling a bound file finds ([`crate::review::review`]), on its

@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use lsp_types::{TextDocumentContentChangeEvent, Uri};
-use rtsl_compiler::syntax::ReuseTree;
+use rtsl_compiler::syntax::ItemCache;
 
 use crate::convert::{Encoding, Lines};
 
@@ -14,14 +14,14 @@ pub struct Document {
     pub uri: Uri,
     pub text: String,
     pub version: i32,
-    /// The syntax tree of the last analysis, edited along with the text
-    /// since, so that the next analysis reparses incrementally.
-    pub tree: RefCell<Option<ReuseTree>>,
+    /// The top-level items of the last analysis, by text: the next one
+    /// parses only those that changed.
+    pub items: RefCell<ItemCache>,
 }
 
 impl Document {
     pub fn new(uri: Uri, text: String, version: i32) -> Document {
-        Document { uri, text, version, tree: RefCell::new(None) }
+        Document { uri, text, version, items: RefCell::default() }
     }
 }
 
@@ -57,17 +57,11 @@ impl Documents {
         let Some(doc) = self.docs.get_mut(path) else { return };
         for c in changes {
             match c.range {
-                None => {
-                    doc.text = c.text;
-                    *doc.tree.get_mut() = None;
-                }
+                None => doc.text = c.text,
                 Some(r) => {
                     let lines = Lines::new(&doc.text);
                     let start = lines.offset(enc, r.start);
                     let end = lines.offset(enc, r.end).max(start);
-                    if let Some(tree) = doc.tree.get_mut() {
-                        tree.edit(&doc.text, start, end, &c.text);
-                    }
                     doc.text.replace_range(start..end, &c.text);
                 }
             }

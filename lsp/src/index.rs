@@ -278,7 +278,7 @@ impl Worker {
         // requests waiting for it would wait for ever): that file is left out.
         let run = std::panic::AssertUnwindSafe(|| {
             let loader = GuardedLoader { docs: buffers, ws, root: path };
-            let (s, _) = Snapshot::new(path, text, &loader, ws.resolve(path), None);
+            let s = Snapshot::new(path, text, &loader, ws.resolve(path), None);
             let readable = |p: &Path| ws.readable(path, p);
             let cx = Ctx::new(&s, self.enc, &uri, &readable);
             entry(&cx)

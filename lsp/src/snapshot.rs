@@ -12,6 +12,7 @@ use rtsl_compiler::ir::Program;
 use rtsl_compiler::lower::LightBinding;
 use rtsl_compiler::project::{self, Config};
 use rtsl_compiler::syntax::ast::FnId;
+use rtsl_compiler::syntax::ItemCache;
 use rtsl_compiler::{Analysis, Diagnostic, Loader};
 
 pub struct ShaderCost {
@@ -38,18 +39,18 @@ pub struct Snapshot {
 }
 
 impl Snapshot {
-    /// Analyses `text`, reparsing from `old` (the document's edited tree)
-    /// when given; returns the new tree too.
+    /// Analyses `text`, reusing the document's parsed items from `cache`
+    /// when given (and renewing them).
     pub fn new(
         path: &Path,
         text: String,
         loader: &dyn Loader,
         config: Config,
-        old: Option<&rtsl_compiler::syntax::ReuseTree>,
-    ) -> (Snapshot, Option<rtsl_compiler::syntax::ReuseTree>) {
-        let (b, tree) = project::analyze_bound(path, text, loader, &config, old);
+        cache: Option<&mut ItemCache>,
+    ) -> Snapshot {
+        let b = project::analyze_bound(path, text, loader, &config, cache);
         let profile = rtsl_compiler::backend::cost::profile(&config.profile);
-        let s = Snapshot {
+        Snapshot {
             a: b.analysis,
             lights: b.lights,
             deformation: b.deformation,
@@ -57,8 +58,7 @@ impl Snapshot {
             setup: b.setup,
             config,
             costs: RefCell::new(HashMap::new()),
-        };
-        (s, tree)
+        }
     }
 
     /// The surface shaders of the root file (none while it has errors or

@@ -16,6 +16,7 @@ use crate::documents::Documents;
 use crate::features::Ctx;
 use crate::index::Indexer;
 use crate::snapshot::Snapshot;
+use rtsl_compiler::syntax::ItemCache;
 
 /// Analyses kept for reuse; others are dropped (and recomputed on demand),
 /// which bounds memory with many open files.
@@ -59,8 +60,8 @@ pub struct State {
     pub(crate) cache: RefCell<VecDeque<(PathBuf, u64, Rc<Snapshot>)>>,
     /// Analyses of files on disk: (modified time, generation, analysis).
     disk: RefCell<HashMap<PathBuf, DiskEntry>>,
-    /// Documents holding a syntax tree for incremental reparsing, latest first.
-    pub(crate) treed: RefCell<VecDeque<PathBuf>>,
+    /// Documents holding their parsed items for reuse, latest first.
+    pub(crate) itemed: RefCell<VecDeque<PathBuf>>,
     /// What each open document's last analysis read: a change to one of
     /// those files changes that document's diagnostics.
     pub(crate) deps: RefCell<HashMap<PathBuf, Reads>>,
@@ -90,7 +91,7 @@ impl State {
             pull,
             cache: RefCell::new(VecDeque::new()),
             disk: RefCell::new(HashMap::new()),
-            treed: RefCell::new(VecDeque::new()),
+            itemed: RefCell::new(VecDeque::new()),
             deps: RefCell::new(HashMap::new()),
             limits: RefCell::new(HashMap::new()),
             stale_limits: RefCell::new(Vec::new()),
@@ -139,18 +140,13 @@ impl State {
 
     /// Analyses `text` as if it were the document at `path`.
     pub fn analyse_text(&self, path: &Path, text: String) -> Snapshot {
-        self.analyse_reusing(path, text, None).0
+        self.analyse_reusing(path, text, None)
     }
 
-    fn analyse_reusing(
-        &self,
-        path: &Path,
-        text: String,
-        old: Option<&rtsl_compiler::syntax::ReuseTree>,
-    ) -> (Snapshot, Option<rtsl_compiler::syntax::ReuseTree>) {
+    fn analyse_reusing(&self, path: &Path, text: String, cache: Option<&mut ItemCache>) -> Snapshot {
         let config = self.ws.resolve(path);
         let loader = GuardedLoader { docs: &self.docs, ws: &self.ws, root: path };
-        Snapshot::new(path, text, &loader, config, old)
+        Snapshot::new(path, text, &loader, config, cache)
     }
 
     /// The current analysis of an open document (cached per generation).
@@ -165,20 +161,18 @@ impl State {
         }
         let doc = self.docs.get(path)?;
         drop(cache);
-        let old = doc.tree.borrow_mut().take();
-        let (s, tree) = self.analyse_reusing(path, doc.text.clone(), old.as_ref());
-        *doc.tree.borrow_mut() = tree;
-        // Only the documents analysed last keep their trees (memory).
-        let mut treed = self.treed.borrow_mut();
-        treed.retain(|p| p != path);
-        treed.push_front(path.to_path_buf());
-        let keep = CACHE.min(treed.len());
-        for p in treed.split_off(keep) {
+        let s = self.analyse_reusing(path, doc.text.clone(), Some(&mut doc.items.borrow_mut()));
+        // Only the documents analysed last keep their items (memory).
+        let mut itemed = self.itemed.borrow_mut();
+        itemed.retain(|p| p != path);
+        itemed.push_front(path.to_path_buf());
+        let keep = CACHE.min(itemed.len());
+        for p in itemed.split_off(keep) {
             if let Some(d) = self.docs.get(&p) {
-                *d.tree.borrow_mut() = None;
+                *d.items.borrow_mut() = ItemCache::default();
             }
         }
-        drop(treed);
+        drop(itemed);
         let s = Rc::new(s);
         let reads = Reads {
             files: s.a.sources.files().map(|(_, f)| f.path.clone()).collect(),

@@ -193,3 +193,115 @@ impl Ast {
         (0..self.functions.len() as u32).map(FnId)
     }
 }
+
+/// Moves a separately parsed item into an arena: spans `delta` bytes
+/// later, expression ids after the arena's own. Every field is named, so a
+/// new one is a compile error here until it is moved too.
+struct Move {
+    delta: u32,
+    exprs: u32,
+}
+
+impl Move {
+    fn span(&self, s: Span) -> Span {
+        Span { file: s.file, start: s.start + self.delta, end: s.end + self.delta }
+    }
+    fn id(&self, e: ExprId) -> ExprId {
+        ExprId(e.0 + self.exprs)
+    }
+    fn ident(&self, i: &mut Ident) {
+        i.span = self.span(i.span);
+    }
+    fn mods(&self, m: &mut Modifiers) {
+        let Modifiers { freq, perlight } = m;
+        if let Some((_, s)) = freq {
+            *s = self.span(*s);
+        }
+        if let Some(s) = perlight {
+            *s = self.span(*s);
+        }
+    }
+    fn decl(&self, d: &mut Decl) {
+        let Decl { mods, ty: _, name, init, span } = d;
+        self.mods(mods);
+        self.ident(name);
+        *init = init.map(|e| self.id(e));
+        *span = self.span(*span);
+    }
+    fn function(&self, f: &mut Function) {
+        let Function {
+            kind: _,
+            ret: _,
+            ret_span,
+            name,
+            params,
+            body,
+            broken_decls: _,
+            broken_stmts: _,
+            has_syntax_errors: _,
+            span,
+            body_span,
+        } = f;
+        *ret_span = self.span(*ret_span);
+        self.ident(name);
+        for Param { mods, ty: _, name, span } in params {
+            self.mods(mods);
+            self.ident(name);
+            *span = self.span(*span);
+        }
+        for Stmt { kind, span } in body {
+            match kind {
+                StmtKind::Decl(d) => self.decl(d),
+                StmtKind::Assign { target, value } => {
+                    self.ident(target);
+                    *value = value.map(|e| self.id(e));
+                }
+                StmtKind::Expr(e) => *e = self.id(*e),
+                StmtKind::Return(e) => *e = e.map(|e| self.id(e)),
+            }
+            *span = self.span(*span);
+        }
+        *span = self.span(*span);
+        *body_span = self.span(*body_span);
+    }
+    fn expr(&self, e: &mut Expr) {
+        let Expr { kind, span } = e;
+        match kind {
+            ExprKind::Number(_) | ExprKind::Bool(_) | ExprKind::Error => {}
+            ExprKind::Name(i) => self.ident(i),
+            ExprKind::Call { callee, args } => {
+                self.ident(callee);
+                args.iter_mut().for_each(|a| *a = self.id(*a));
+            }
+            ExprKind::Index { base, index } => (*base, *index) = (self.id(*base), self.id(*index)),
+            ExprKind::Unary { op: _, operand } | ExprKind::Paren(operand) => *operand = self.id(*operand),
+            ExprKind::Binary { op: _, lhs, rhs } => (*lhs, *rhs) = (self.id(*lhs), self.id(*rhs)),
+            ExprKind::Brace { elems, rows: _ } => elems.iter_mut().for_each(|a| *a = self.id(*a)),
+        }
+        *span = self.span(*span);
+    }
+}
+
+impl Ast {
+    /// Appends `item` (an item parsed on its own, positions from 0) as if it
+    /// had been parsed here at byte `at`; returns the id its first function
+    /// gets.
+    pub(crate) fn append(&mut self, item: Ast, at: u32) -> u32 {
+        let m = Move { delta: at, exprs: self.exprs.len() as u32 };
+        let first = self.functions.len() as u32;
+        let Ast { functions, constants, exprs } = item;
+        self.functions.extend(functions.into_iter().map(|mut f| {
+            m.function(&mut f);
+            f
+        }));
+        self.constants.extend(constants.into_iter().map(|mut d| {
+            m.decl(&mut d);
+            d
+        }));
+        self.exprs.extend(exprs.into_iter().map(|mut e| {
+            m.expr(&mut e);
+            e
+        }));
+        first
+    }
+}

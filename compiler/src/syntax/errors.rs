@@ -10,7 +10,7 @@ use crate::suggest::{self, Candidate};
 
 /// Past this many, further syntax errors in one file are not reported: they
 /// are almost always one mistake seen many times.
-const MAX_SYNTAX_ERRORS: usize = 50;
+pub const MAX_SYNTAX_ERRORS: usize = 50;
 
 /// Reports the errors of the tree. Errors that reach `cut` or beyond (where
 /// an unclosed comment ends the text early) are consequences of that and

@@ -3,7 +3,10 @@
 
 use tree_sitter::{Node, Parser};
 
+use std::collections::HashMap;
+
 use super::ast::*;
+use super::items::{self, Item, ItemCache};
 use super::{errors, MAX_FILE_SIZE, MAX_NESTING};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
@@ -11,26 +14,26 @@ use crate::source::{FileId, Span};
 use rtsl_ir::types::Type;
 
 /// What one file contributed to the [`Ast`].
-#[derive(Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct ParsedFile {
     pub includes: Vec<Include>,
     pub functions: Vec<FnId>,
 }
 
 pub fn parse_file(file: FileId, text: &str, ast: &mut Ast, diags: &mut Vec<Diagnostic>) -> ParsedFile {
-    parse_file_reusing(file, text, ast, diags, None).0
+    parse_file_reusing(file, text, ast, diags, None)
 }
 
-/// As [`parse_file`], reparsing incrementally from `old` (the tree of an
-/// earlier text, already `edit`ed to this one), and returning the new tree
-/// for the next edit (`None` when it is not reusable).
+/// As [`parse_file`], item by item ([`super::items`]); with a `cache`, the
+/// items whose text it holds are taken from it instead of parsed, and it is
+/// left holding this text's items, for the next edit.
 pub fn parse_file_reusing(
     file: FileId,
     text: &str,
     ast: &mut Ast,
     diags: &mut Vec<Diagnostic>,
-    old: Option<&super::ReuseTree>,
-) -> (ParsedFile, Option<super::ReuseTree>) {
+    mut cache: Option<&mut ItemCache>,
+) -> ParsedFile {
     if text.len() > MAX_FILE_SIZE {
         diags.push(
             Diagnostic::new(
@@ -40,13 +43,14 @@ pub fn parse_file_reusing(
             )
             .label("file not parsed"),
         );
-        return (ParsedFile::default(), None);
+        return ParsedFile::default();
     }
     let mut parser = Parser::new();
     let language = tree_sitter::Language::from(tree_sitter_rtsl::LANGUAGE);
     if parser.set_language(&language).is_err() {
-        return (ParsedFile::default(), None);
+        return ParsedFile::default();
     }
+    let fields = Fields::new(&language);
     // An unclosed `/*` comments out the rest of the file: parse without it,
     // and drop the syntax errors that only say the file ends too soon.
     let unclosed = errors::unterminated_comment(text);
@@ -58,22 +62,43 @@ pub fn parse_file_reusing(
         }
         None => text,
     };
-    // A masked text is not the buffer's: its tree cannot follow the buffer's edits.
-    let old = if unclosed.is_some() { None } else { old.map(|t| &t.0) };
-    let Some(mut tree) = parser.parse(text, old) else {
-        return (ParsedFile::default(), None);
-    };
-    // Error recovery may differ when old subtrees are reused: a text with
-    // errors is parsed afresh, so that its diagnostics are always those of
-    // `rtsl check`.
-    if old.is_some() && tree.root_node().has_error() {
-        let Some(fresh) = parser.parse(text, None) else {
-            return (ParsedFile::default(), None);
-        };
-        tree = fresh;
-    }
     let cut = unclosed.map_or(usize::MAX, |at| text[..at].trim_end().len());
-    errors::collect(file, text, &language, tree.root_node(), cut, diags);
+    let caching = cache.is_some();
+    let mut old = match cache.as_deref_mut() {
+        Some(c) if c.file == file => std::mem::take(&mut c.items),
+        _ => HashMap::new(),
+    };
+    let mut kept = HashMap::new();
+    let mut out = ParsedFile::default();
+    let (mut syntax_left, mut nesting_reported) = (errors::MAX_SYNTAX_ERRORS, false);
+    for range in items::split(text) {
+        let piece = &text[range.clone()];
+        let item_cut = if cut < range.end { cut.saturating_sub(range.start) } else { usize::MAX };
+        let key = (Box::<str>::from(piece), item_cut);
+        let item = match old.remove(&key).or_else(|| kept.get(&key).cloned()) {
+            Some(item) => item,
+            None => parse_item(&mut parser, &language, fields, file, piece, item_cut),
+        };
+        let at = range.start as u32;
+        let Item { ast: item_ast, parsed, syntax, diags: found } =
+            if caching { kept.entry(key).or_insert(item).clone() } else { item };
+        let first = ast.append(item_ast, at);
+        out.functions.extend(parsed.functions.iter().map(|f| FnId(f.0 + first)));
+        out.includes.extend(parsed.includes.into_iter().map(|i| Include { path: i.path, span: moved(i.span, at) }));
+        let n = syntax.len().min(syntax_left);
+        syntax_left -= n;
+        diags.extend(syntax.into_iter().take(n).map(|d| d.moved(at)));
+        for d in found {
+            // The nesting limit is reported once per file.
+            if d.code == Code::LimitNesting && std::mem::replace(&mut nesting_reported, true) {
+                continue;
+            }
+            diags.push(d.moved(at));
+        }
+    }
+    if let Some(c) = cache {
+        (c.file, c.items) = (file, kept);
+    }
     if let Some(at) = unclosed {
         diags.push(
             Diagnostic::new(
@@ -85,12 +110,48 @@ pub fn parse_file_reusing(
             .note("everything from here to the end of the file is part of the comment"),
         );
     }
-    let mut lowerer = Lowerer { f: Fields::new(&language), file, text, ast, diags, nesting_reported: false };
+    out
+}
+
+/// The whole text parsed as one piece, without the item split: what the
+/// split must agree with on text without syntax errors (tests compare them).
+pub fn parse_whole(file: FileId, text: &str, ast: &mut Ast, diags: &mut Vec<Diagnostic>) -> ParsedFile {
+    let mut parser = Parser::new();
+    let language = tree_sitter::Language::from(tree_sitter_rtsl::LANGUAGE);
+    if parser.set_language(&language).is_err() {
+        return ParsedFile::default();
+    }
+    let item = parse_item(&mut parser, &language, Fields::new(&language), file, text, usize::MAX);
+    ast.append(item.ast, 0);
+    diags.extend(item.syntax.into_iter().chain(item.diags));
+    item.parsed
+}
+
+fn moved(s: Span, delta: u32) -> Span {
+    Span { file: s.file, start: s.start + delta, end: s.end + delta }
+}
+
+/// One item parsed and lowered on its own (positions from its start).
+fn parse_item(
+    parser: &mut Parser,
+    language: &tree_sitter::Language,
+    f: Fields,
+    file: FileId,
+    text: &str,
+    cut: usize,
+) -> Item {
+    let (mut ast, mut diags, mut syntax) = (Ast::default(), Vec::new(), Vec::new());
+    let Some(tree) = parser.parse(text, None) else {
+        return Item { ast, parsed: ParsedFile::default(), syntax, diags };
+    };
+    errors::collect(file, text, language, tree.root_node(), cut, &mut syntax);
+    let mut lowerer = Lowerer { f, file, text, ast: &mut ast, diags: &mut diags, nesting_reported: false };
     let parsed = lowerer.source_file(tree.root_node());
-    (parsed, unclosed.is_none().then_some(super::ReuseTree(tree)))
+    Item { ast, parsed, syntax, diags }
 }
 
 /// Field ids, looked up once per parse (by-name lookup scans a table).
+#[derive(Copy, Clone)]
 struct Fields {
     arguments: u16,
     body: u16,

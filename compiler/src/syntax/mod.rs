@@ -1,13 +1,13 @@
-//! Parsing: tree-sitter CST to [`ast`], plus syntax diagnostics.
+//! Parsing: tree-sitter CST to [`ast`] item by item, plus syntax diagnostics.
 
 pub mod ast;
 mod errors;
+mod items;
 mod lower;
-mod reuse;
 
+pub use items::{split as split_items, ItemCache};
 pub(crate) use lower::missing_initializer;
-pub use lower::{parse_file, parse_file_reusing, ParsedFile, KEYWORDS};
-pub use reuse::ReuseTree;
+pub use lower::{parse_file, parse_file_reusing, parse_whole, ParsedFile, KEYWORDS};
 
 /// Expressions nested deeper than this are not analysed (`limit-nesting`).
 pub const MAX_NESTING: usize = 256;

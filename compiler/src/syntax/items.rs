@@ -1,0 +1,232 @@
+//! A file as a sequence of top-level items, each parsed on its own.
+//!
+//! The text is split lexically (comments and string literals skipped)
+//! before parsing, at places where, in text without syntax errors, one
+//! item ends and the next begins: so a correct file parses to exactly the
+//! tree a whole-file parse gives (tests below). In broken text the split
+//! also starts an item at every function or shader header, so an unclosed
+//! brace costs only the item it is in. `rtsl check` and the language server
+//! both parse this way; the server keeps the parsed items between edits
+//! ([`ItemCache`]) and reparses only the items whose text changed.
+
+use std::collections::HashMap;
+use std::ops::Range;
+
+use super::ast::Ast;
+use super::lower::ParsedFile;
+use crate::diagnostic::Diagnostic;
+use crate::source::FileId;
+
+/// What tells where items begin: a word, an opening or closing bracket, a
+/// statement end, a directive line, anything else.
+#[derive(Copy, Clone, Debug, PartialEq)]
+enum Tok {
+    Word,
+    Open,
+    Close,
+    Semi,
+    Directive,
+    Other,
+}
+
+/// The significant tokens of `text`: kind and byte range.
+fn tokens(text: &str) -> Vec<(Tok, Range<usize>)> {
+    let b = text.as_bytes();
+    let mut out = Vec::with_capacity(text.len() / 4);
+    let mut i = 0;
+    while i < b.len() {
+        let c = b[i];
+        let s = i;
+        let kind = match c {
+            b' ' | b'\t' | b'\r' | b'\n' | 0x0b | 0x0c => {
+                i += 1;
+                continue;
+            }
+            b'/' if b.get(i + 1) == Some(&b'/') => {
+                i = text[i..].find('\n').map_or(b.len(), |k| i + k);
+                continue;
+            }
+            b'/' if b.get(i + 1) == Some(&b'*') => {
+                i = text[i + 2..].find("*/").map_or(b.len(), |k| i + 2 + k + 2);
+                continue;
+            }
+            b'"' => {
+                i = match text[i + 1..].find(['"', '\n']) {
+                    Some(k) if b[i + 1 + k] == b'"' => i + k + 2,
+                    _ => i + 1,
+                };
+                Tok::Other
+            }
+            b'#' => {
+                i = text[i..].find('\n').map_or(b.len(), |k| i + k);
+                Tok::Directive
+            }
+            c if c.is_ascii_alphabetic() || c == b'_' => {
+                while i < b.len() && (b[i].is_ascii_alphanumeric() || b[i] == b'_') {
+                    i += 1;
+                }
+                Tok::Word
+            }
+            b'{' | b'(' => {
+                i += 1;
+                Tok::Open
+            }
+            b'}' | b')' => {
+                i += 1;
+                Tok::Close
+            }
+            b';' => {
+                i += 1;
+                Tok::Semi
+            }
+            _ => {
+                // One character (a UTF-8 sequence whole).
+                i += text[i..].chars().next().map_or(1, char::len_utf8);
+                Tok::Other
+            }
+        };
+        out.push((kind, s..i));
+    }
+    out
+}
+
+const TYPES: &[&str] = &[
+    "float", "float1", "float2", "float3", "float4", "bool", "matrix3", "matrix4", "texref", "clampf", "clampf3",
+    "clampf4",
+];
+/// Words that can begin a top-level item (besides `#`).
+const ITEM_STARTS: &[&str] =
+    &["surface", "light", "deformation", "constant", "primitive", "vertex", "fragment", "perlight"];
+
+/// Byte ranges that cover `text`, in order, each a run of whole items when
+/// the text has no syntax errors. A boundary sits where the previous item's
+/// last token ends (comments before an item belong to it).
+pub fn split(text: &str) -> Vec<Range<usize>> {
+    let toks = tokens(text);
+    let word = |k: usize| match toks.get(k) {
+        Some((Tok::Word, r)) => &text[r.clone()],
+        _ => "",
+    };
+    // `TYPE NAME (` at `k`: a function header, which no statement or
+    // expression contains.
+    let header = |k: usize| {
+        TYPES.contains(&word(k))
+            && !word(k + 1).is_empty()
+            && toks.get(k + 2).is_some_and(|(_, r)| &text[r.clone()] == "(")
+    };
+    let mut cuts = Vec::new();
+    let mut depth = 0usize;
+    let mut prev: Option<Tok> = None;
+    for k in 0..toks.len() {
+        let kind = toks[k].0;
+        let w = word(k);
+        let after_item = depth == 0 && matches!(prev, Some(Tok::Semi | Tok::Close | Tok::Directive));
+        let starts = match kind {
+            Tok::Directive => true,
+            Tok::Word => {
+                (after_item && (TYPES.contains(&w) || ITEM_STARTS.contains(&w)))
+                    || (matches!(w, "surface" | "light" | "deformation") && word(k + 1) == "shader")
+                    || (matches!(w, "surface" | "light") && header(k + 1))
+                    || (header(k) && !matches!(word(k.wrapping_sub(1)), "surface" | "light" | "shader"))
+            }
+            _ => false,
+        };
+        if starts && k > 0 {
+            cuts.push(toks[k - 1].1.end);
+            depth = 0;
+        }
+        match kind {
+            Tok::Open => depth += 1,
+            Tok::Close => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        prev = Some(kind);
+    }
+    let mut out = Vec::with_capacity(cuts.len() + 1);
+    let mut start = 0;
+    for c in cuts {
+        if c > start {
+            out.push(start..c);
+            start = c;
+        }
+    }
+    out.push(start..text.len());
+    out
+}
+
+/// One item's parse, positions relative to its start.
+#[derive(Clone, Debug)]
+pub(crate) struct Item {
+    pub ast: Ast,
+    pub parsed: ParsedFile,
+    /// The parser's syntax errors (at most the per-file cap), in order.
+    pub syntax: Vec<Diagnostic>,
+    /// Everything else lowering found.
+    pub diags: Vec<Diagnostic>,
+}
+
+/// The items of a file's last parse, by text: what the next parse of the
+/// file (after an edit) reuses instead of parsing again. Opaque to callers.
+#[derive(Clone, Debug, Default)]
+pub struct ItemCache {
+    pub(crate) file: FileId,
+    /// Keyed by the item's text and where an unclosed comment cuts it.
+    pub(crate) items: HashMap<(Box<str>, usize), Item>,
+}
+
+impl ItemCache {
+    pub fn len(&self) -> usize {
+        self.items.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pieces(text: &str) -> Vec<&str> {
+        split(text).into_iter().map(|r| &text[r]).collect()
+    }
+
+    #[test]
+    fn items_split_where_they_end() {
+        let text = "#include \"a.rtsl\"\n// noise\nfloat f(float x) { return x; }\nconstant float k = 2;\nfloat4 c = {1, 2, 3, 4};\nsurface shader float4 s() { return c; }\n";
+        assert_eq!(
+            pieces(text),
+            [
+                "#include \"a.rtsl\"",
+                "\n// noise\nfloat f(float x) { return x; }",
+                "\nconstant float k = 2;",
+                "\nfloat4 c = {1, 2, 3, 4};",
+                "\nsurface shader float4 s() { return c; }\n",
+            ]
+        );
+        // A brace list at file scope is not an item's end; words inside
+        // comments and strings are not tokens; context functions split
+        // before their context.
+        let text = "float4 c = {1, 2} /* float f() { */ ;\nlight float g(float x) { return x; } surface float h() { float y = 1; return y; }";
+        assert_eq!(
+            pieces(text),
+            [
+                "float4 c = {1, 2} /* float f() { */ ;",
+                "\nlight float g(float x) { return x; }",
+                " surface float h() { float y = 1; return y; }"
+            ]
+        );
+    }
+
+    #[test]
+    fn a_header_ends_an_unclosed_item() {
+        let text = "float f(float x) {\n    return x;\nfloat g(float y) { return (y; }\nsurface shader float4 s() {";
+        assert_eq!(
+            pieces(text),
+            ["float f(float x) {\n    return x;", "\nfloat g(float y) { return (y; }", "\nsurface shader float4 s() {"]
+        );
+        // Unindented statements are not headers.
+        let text = "float f(float x) {\nfloat y = x;\nreturn float3(y);\n}\n";
+        assert_eq!(pieces(text), [text]);
+    }
+}
