@@ -17,26 +17,36 @@ fn subst_cost(a: char, b: char) -> usize {
 
 /// Optimal-string-alignment distance in half-edits.
 pub fn distance(a: &str, b: &str) -> usize {
+    distance_within(a, b, usize::MAX).unwrap_or(usize::MAX)
+}
+
+/// [`distance`] when it is at most `limit`, else `None` (found early: once
+/// a whole row exceeds the limit, so does the end). Three rows, reused.
+fn distance_within(a: &str, b: &str, limit: usize) -> Option<usize> {
     let a: Vec<char> = a.chars().collect();
     let b: Vec<char> = b.chars().collect();
-    let (n, m) = (a.len(), b.len());
-    let mut d = vec![vec![0usize; m + 1]; n + 1];
-    for (i, row) in d.iter_mut().enumerate() {
-        row[0] = 2 * i;
-    }
-    for (j, cell) in d[0].iter_mut().enumerate() {
-        *cell = 2 * j;
-    }
-    for i in 1..=n {
+    let m = b.len();
+    // Rows i-2, i-1 and i of the table (row 0 is the last one computed).
+    let mut rows = [vec![0usize; m + 1], vec![0usize; m + 1], (0..=m).map(|j| 2 * j).collect()];
+    for i in 1..=a.len() {
+        rows.rotate_left(1);
+        let [two, one, cur] = &mut rows;
+        cur[0] = 2 * i;
+        let mut best = cur[0];
         for j in 1..=m {
-            let mut v = (d[i - 1][j] + 2).min(d[i][j - 1] + 2).min(d[i - 1][j - 1] + subst_cost(a[i - 1], b[j - 1]));
+            let mut v = (one[j] + 2).min(cur[j - 1] + 2).min(one[j - 1] + subst_cost(a[i - 1], b[j - 1]));
             if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
-                v = v.min(d[i - 2][j - 2] + 2);
+                v = v.min(two[j - 2] + 2);
             }
-            d[i][j] = v;
+            cur[j] = v;
+            best = best.min(v);
+        }
+        if best > limit {
+            return None;
         }
     }
-    d[n][m]
+    let d = rows[2][m];
+    (d <= limit).then_some(d)
 }
 
 /// A candidate name and whether its type (and perlight-ness) fits the use.
@@ -90,8 +100,7 @@ pub fn rank<'a>(wanted: &str, candidates: impl IntoIterator<Item = Candidate<'a>
         .filter(|c| c.name != wanted)
         // Each character of length difference is a whole edit (2).
         .filter(|c| 2 * c.name.chars().take(len + limit + 1).count().abs_diff(len) <= limit)
-        .map(|c| (distance(wanted, c.name), !c.fits, c.name))
-        .filter(|&(d, _, _)| d <= limit)
+        .filter_map(|c| Some((distance_within(wanted, c.name, limit)?, !c.fits, c.name)))
         .collect();
     scored.sort();
     scored.dedup_by(|a, b| a.2 == b.2);
@@ -119,6 +128,56 @@ mod tests {
             ),
             vec!["edgedensity"]
         );
+    }
+
+    #[test]
+    fn the_bounded_distance_is_the_full_tables() {
+        // The whole table, as the definition reads.
+        fn full(a: &str, b: &str) -> usize {
+            let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+            let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+            for i in 0..=a.len() {
+                for j in 0..=b.len() {
+                    d[i][j] = if i == 0 || j == 0 {
+                        2 * (i + j)
+                    } else {
+                        let mut v = (d[i - 1][j] + 2)
+                            .min(d[i][j - 1] + 2)
+                            .min(d[i - 1][j - 1] + subst_cost(a[i - 1], b[j - 1]));
+                        if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                            v = v.min(d[i - 2][j - 2] + 2);
+                        }
+                        v
+                    };
+                }
+            }
+            d[a.len()][b.len()]
+        }
+        let names = [
+            "",
+            "a",
+            "ab",
+            "ba",
+            "Cl",
+            "C1",
+            "noise3D",
+            "nosie3d",
+            "texture",
+            "edgedensity",
+            "ledgedensity",
+            "xyz_screen",
+            "xzy_scren",
+            "ö𝔵",
+        ];
+        for a in names {
+            for b in names {
+                let d = full(a, b);
+                assert_eq!(distance(a, b), d, "{a} {b}");
+                for limit in 0..8 {
+                    assert_eq!(distance_within(a, b, limit), (d <= limit).then_some(d), "{a} {b} within {limit}");
+                }
+            }
+        }
     }
 
     #[test]
