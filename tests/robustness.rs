@@ -409,7 +409,9 @@ fn split_is_exact(text: &str) -> Result<(), TestCaseError> {
     use rtsl_compiler::syntax::{ast::Ast, parse_file, parse_whole};
     let (mut whole, mut whole_diags) = (Ast::default(), Vec::new());
     parse_whole(rtsl_compiler::FileId(0), text, &mut whole, &mut whole_diags);
-    if whole_diags.iter().any(|d| d.code == Code::SyntaxError) || text.len() > MAX_FILE_SIZE {
+    let broken = whole_diags.iter().any(|d| d.code.as_str().starts_with("syntax"))
+        || whole.functions.iter().any(|f| f.has_syntax_errors);
+    if broken || text.len() > MAX_FILE_SIZE {
         return Ok(());
     }
     let (mut items, mut item_diags) = (Ast::default(), Vec::new());

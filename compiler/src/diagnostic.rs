@@ -94,13 +94,10 @@ impl Diagnostic {
     pub fn span(&self) -> Span {
         self.primary.span
     }
-    /// The same diagnostic about text that moved `delta` bytes later.
-    pub(crate) fn moved(mut self, delta: u32) -> Diagnostic {
+    /// The same diagnostic about text that moved (`to` maps its spans).
+    pub(crate) fn moved(mut self, to: impl Fn(Span) -> Span) -> Diagnostic {
         let Diagnostic { code: _, severity: _, message: _, primary, secondary, notes: _, fixes } = &mut self;
-        let by = |s: &mut Span| {
-            s.start += delta;
-            s.end += delta;
-        };
+        let by = |s: &mut Span| *s = to(*s);
         by(&mut primary.span);
         secondary.iter_mut().for_each(|l| by(&mut l.span));
         fixes.iter_mut().flat_map(|f| f.edits.iter_mut()).for_each(|e| by(&mut e.span));

@@ -189,7 +189,6 @@ mod tests {
         let mut text = std::fs::read_to_string(path).unwrap();
         let mut cache = syntax::ItemCache::default();
         analyze_reusing(path, text.clone(), &FsLoader, &Options::default(), Some(&mut cache));
-        let items = cache.len();
         // Valid edits, then broken ones, then back: each analysis equals a
         // fresh one.
         let edits: &[(&str, &str)] = &[
@@ -213,7 +212,9 @@ mod tests {
             };
             assert_eq!(key(&a), key(&fresh), "after {from:?} -> {to:?}");
             assert_eq!(format!("{:?}", a.ast), format!("{:?}", fresh.ast), "same AST after {from:?} -> {to:?}");
-            assert_eq!(cache.len(), items, "the cache holds this text's items only");
+            let mut fresh_cache = syntax::ItemCache::default();
+            analyze_reusing(path, text.clone(), &FsLoader, &Options::default(), Some(&mut fresh_cache));
+            assert_eq!(cache.len(), fresh_cache.len(), "the cache holds this text's pieces only");
         }
     }
 

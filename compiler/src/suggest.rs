@@ -21,31 +21,46 @@ pub fn distance(a: &str, b: &str) -> usize {
 }
 
 /// [`distance`] when it is at most `limit`, else `None` (found early: once
-/// a whole row exceeds the limit, so does the end). Three rows, reused.
+/// a whole row exceeds the limit, so does the end). Names of suggestion
+/// size are compared on the stack (this runs for every candidate).
 fn distance_within(a: &str, b: &str, limit: usize) -> Option<usize> {
-    let a: Vec<char> = a.chars().collect();
-    let b: Vec<char> = b.chars().collect();
-    let m = b.len();
-    // Rows i-2, i-1 and i of the table (row 0 is the last one computed).
-    let mut rows = [vec![0usize; m + 1], vec![0usize; m + 1], (0..=m).map(|j| 2 * j).collect()];
+    const N: usize = 80;
+    let (n, m) = (a.chars().count(), b.chars().count());
+    if n >= N || m >= N {
+        let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+        return osa(&a, &b, limit, &mut vec![0; 3 * (m + 1)]);
+    }
+    let (mut ac, mut bc) = (['\0'; N], ['\0'; N]);
+    a.chars().zip(ac.iter_mut()).for_each(|(c, slot)| *slot = c);
+    b.chars().zip(bc.iter_mut()).for_each(|(c, slot)| *slot = c);
+    osa(&ac[..n], &bc[..m], limit, &mut [0; 3 * N])
+}
+
+/// The table three rows at a time in `rows` (row `i` at `(i % 3) * (m + 1)`).
+fn osa(a: &[char], b: &[char], limit: usize, rows: &mut [usize]) -> Option<usize> {
+    let w = b.len() + 1;
+    let at = |i: usize, j: usize| (i % 3) * w + j;
+    for (j, cell) in rows[..w].iter_mut().enumerate() {
+        *cell = 2 * j;
+    }
     for i in 1..=a.len() {
-        rows.rotate_left(1);
-        let [two, one, cur] = &mut rows;
-        cur[0] = 2 * i;
-        let mut best = cur[0];
-        for j in 1..=m {
-            let mut v = (one[j] + 2).min(cur[j - 1] + 2).min(one[j - 1] + subst_cost(a[i - 1], b[j - 1]));
+        rows[at(i, 0)] = 2 * i;
+        let mut best = 2 * i;
+        for j in 1..w {
+            let mut v = (rows[at(i - 1, j)] + 2)
+                .min(rows[at(i, j - 1)] + 2)
+                .min(rows[at(i - 1, j - 1)] + subst_cost(a[i - 1], b[j - 1]));
             if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
-                v = v.min(two[j - 2] + 2);
+                v = v.min(rows[at(i - 2, j - 2)] + 2);
             }
-            cur[j] = v;
+            rows[at(i, j)] = v;
             best = best.min(v);
         }
         if best > limit {
             return None;
         }
     }
-    let d = rows[2][m];
+    let d = rows[at(a.len(), b.len())];
     (d <= limit).then_some(d)
 }
 
@@ -178,6 +193,10 @@ mod tests {
                 }
             }
         }
+        // Past the stack buffers.
+        let (long, longer) = ("ab".repeat(45), format!("{}ba", "ab".repeat(44)));
+        assert_eq!(distance(&long, &longer), full(&long, &longer));
+        assert_eq!(distance(&long, "ab"), full(&long, "ab"));
     }
 
     #[test]

@@ -194,17 +194,39 @@ impl Ast {
     }
 }
 
-/// Moves a separately parsed item into an arena: spans `delta` bytes
-/// later, expression ids after the arena's own. Every field is named, so a
-/// new one is a compile error here until it is moved too.
+/// Where positions of a separately parsed piece land in the file: `delta`
+/// bytes later (wrapping: a piece parsed after a prefix of its own moves
+/// back), and `extra` more from `from` on (a body emptied for parsing).
+#[derive(Copy, Clone, Debug)]
+pub(crate) struct Shift {
+    pub delta: u32,
+    pub from: u32,
+    pub extra: u32,
+}
+
+impl Shift {
+    pub fn by(delta: u32) -> Shift {
+        Shift { delta, from: u32::MAX, extra: 0 }
+    }
+    pub fn pos(self, p: u32) -> u32 {
+        p.wrapping_add(self.delta).wrapping_add(if p >= self.from { self.extra } else { 0 })
+    }
+    pub fn span(self, s: Span) -> Span {
+        Span { file: s.file, start: self.pos(s.start), end: self.pos(s.end) }
+    }
+}
+
+/// Moves a separately parsed piece into an arena: positions by a
+/// [`Shift`], expression ids after the arena's own. Every field is named,
+/// so a new one is a compile error here until it is moved too.
 struct Move {
-    delta: u32,
+    shift: Shift,
     exprs: u32,
 }
 
 impl Move {
     fn span(&self, s: Span) -> Span {
-        Span { file: s.file, start: s.start + self.delta, end: s.end + self.delta }
+        self.shift.span(s)
     }
     fn id(&self, e: ExprId) -> ExprId {
         ExprId(e.0 + self.exprs)
@@ -228,6 +250,19 @@ impl Move {
         *init = init.map(|e| self.id(e));
         *span = self.span(*span);
     }
+    fn stmt(&self, s: &mut Stmt) {
+        let Stmt { kind, span } = s;
+        match kind {
+            StmtKind::Decl(d) => self.decl(d),
+            StmtKind::Assign { target, value } => {
+                self.ident(target);
+                *value = value.map(|e| self.id(e));
+            }
+            StmtKind::Expr(e) => *e = self.id(*e),
+            StmtKind::Return(e) => *e = e.map(|e| self.id(e)),
+        }
+        *span = self.span(*span);
+    }
     fn function(&self, f: &mut Function) {
         let Function {
             kind: _,
@@ -249,18 +284,7 @@ impl Move {
             self.ident(name);
             *span = self.span(*span);
         }
-        for Stmt { kind, span } in body {
-            match kind {
-                StmtKind::Decl(d) => self.decl(d),
-                StmtKind::Assign { target, value } => {
-                    self.ident(target);
-                    *value = value.map(|e| self.id(e));
-                }
-                StmtKind::Expr(e) => *e = self.id(*e),
-                StmtKind::Return(e) => *e = e.map(|e| self.id(e)),
-            }
-            *span = self.span(*span);
-        }
+        body.iter_mut().for_each(|s| self.stmt(s));
         *span = self.span(*span);
         *body_span = self.span(*body_span);
     }
@@ -283,13 +307,12 @@ impl Move {
 }
 
 impl Ast {
-    /// Appends `item` (an item parsed on its own, positions from 0) as if it
-    /// had been parsed here at byte `at`; returns the id its first function
-    /// gets.
-    pub(crate) fn append(&mut self, item: Ast, at: u32) -> u32 {
-        let m = Move { delta: at, exprs: self.exprs.len() as u32 };
+    /// Appends `piece` (parsed on its own) with its positions shifted;
+    /// returns the id its first function gets.
+    pub(crate) fn append(&mut self, piece: Ast, shift: Shift) -> u32 {
+        let m = Move { shift, exprs: self.exprs.len() as u32 };
         let first = self.functions.len() as u32;
-        let Ast { functions, constants, exprs } = item;
+        let Ast { functions, constants, exprs } = piece;
         self.functions.extend(functions.into_iter().map(|mut f| {
             m.function(&mut f);
             f
@@ -303,5 +326,25 @@ impl Ast {
             e
         }));
         first
+    }
+
+    /// Appends the statements of `group`'s one function (statements parsed
+    /// in a function of their own) to the body of function `f`.
+    pub(crate) fn splice_body(&mut self, f: usize, group: Ast, shift: Shift) {
+        let m = Move { shift, exprs: self.exprs.len() as u32 };
+        let Ast { functions, constants: _, exprs } = group;
+        self.exprs.extend(exprs.into_iter().map(|mut e| {
+            m.expr(&mut e);
+            e
+        }));
+        let (Some(target), Some(from)) = (self.functions.get_mut(f), functions.into_iter().next()) else { return };
+        let base = target.body.len();
+        target.body.extend(from.body.into_iter().map(|mut s| {
+            m.stmt(&mut s);
+            s
+        }));
+        target.broken_decls.extend(from.broken_decls);
+        target.broken_stmts.extend(from.broken_stmts.into_iter().map(|i| i + base));
+        target.has_syntax_errors |= from.has_syntax_errors;
     }
 }

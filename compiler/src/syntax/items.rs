@@ -154,6 +154,95 @@ pub fn split(text: &str) -> Vec<Range<usize>> {
     out
 }
 
+/// A function or shader item whose body is closed: where the body's braces
+/// are, and the body cut into groups of whole statements (positions in the
+/// item). Such an item is parsed as its shell (the body emptied) and each
+/// group on its own, so an edit in a long body reparses one group.
+#[derive(Debug, PartialEq)]
+pub(crate) struct Body {
+    pub open: usize,
+    pub close: usize,
+    pub groups: Vec<Range<usize>>,
+}
+
+/// Statements per group, on average: a group ends after a statement whose
+/// text hashes to 0 modulo this, so that where groups end depends on the
+/// statements alone, not on what was typed before them.
+const GROUP: u64 = 4;
+
+/// The [`Body`] of an item, if it is a function or shader whose body's
+/// closing brace ends it.
+pub(crate) fn body(text: &str) -> Option<Body> {
+    let toks = tokens(text);
+    let at = |k: usize| toks.get(k).map_or("", |(_, r)| &text[r.clone()]);
+    let mut k = 0;
+    while matches!(at(k), "surface" | "light" | "deformation" | "shader") {
+        k += 1;
+    }
+    if !(TYPES.contains(&at(k)) && toks.get(k + 1).is_some_and(|t| t.0 == Tok::Word) && at(k + 2) == "(") {
+        return None;
+    }
+    // The parameter list: parentheses only, nothing that ends a statement.
+    let (mut k, mut depth) = (k + 2, 0usize);
+    loop {
+        match at(k) {
+            "(" => depth += 1,
+            ")" => {
+                depth -= 1;
+                if depth == 0 {
+                    break;
+                }
+            }
+            "{" | "}" | ";" | "" => return None,
+            _ => {}
+        }
+        k += 1;
+    }
+    k += 1;
+    if at(k) != "{" {
+        return None;
+    }
+    let open = k;
+    let mut braces = 0usize;
+    let close = (open..toks.len()).find(|&j| {
+        match at(j) {
+            "{" => braces += 1,
+            "}" => braces -= 1,
+            _ => {}
+        }
+        braces == 0
+    })?;
+    if close + 1 != toks.len() {
+        return None;
+    }
+    let (open_at, close_at) = (toks[open].1.start, toks[close].1.start);
+    let mut groups = Vec::new();
+    let (mut start, mut first, mut depth) = (open_at + 1, None::<usize>, 0usize);
+    for (kind, r) in &toks[open + 1..close] {
+        first.get_or_insert(r.start);
+        match kind {
+            Tok::Open => depth += 1,
+            Tok::Close => depth = depth.saturating_sub(1),
+            Tok::Semi if depth == 0 => {
+                let statement = &text[first.take().unwrap_or(r.start)..r.end];
+                if fnv(statement).is_multiple_of(GROUP) {
+                    groups.push(start..r.end);
+                    start = r.end;
+                }
+            }
+            _ => {}
+        }
+    }
+    if start < close_at {
+        groups.push(start..close_at);
+    }
+    Some(Body { open: open_at, close: close_at, groups })
+}
+
+fn fnv(text: &str) -> u64 {
+    text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3))
+}
+
 /// One item's parse, positions relative to its start.
 #[derive(Clone, Debug)]
 pub(crate) struct Item {
@@ -163,15 +252,43 @@ pub(crate) struct Item {
     pub syntax: Vec<Diagnostic>,
     /// Everything else lowering found.
     pub diags: Vec<Diagnostic>,
+    /// For a function parsed in parts (when caching): its shell and groups,
+    /// which the next parse reuses if this item is edited.
+    pub parts: Vec<((Part, Box<str>), Item)>,
 }
 
-/// The items of a file's last parse, by text: what the next parse of the
-/// file (after an edit) reuses instead of parsing again. Opaque to callers.
+impl Item {
+    /// A copy without the parts (what assembling a file needs).
+    pub fn unparted(&self) -> Item {
+        let Item { ast, parsed, syntax, diags, parts: _ } = self;
+        Item {
+            ast: ast.clone(),
+            parsed: parsed.clone(),
+            syntax: syntax.clone(),
+            diags: diags.clone(),
+            parts: Vec::new(),
+        }
+    }
+}
+
+/// What a cached parse is of.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+pub(crate) enum Part {
+    /// An item parsed whole, cut where an unclosed comment starts.
+    Whole { cut: usize },
+    /// A function with its body emptied.
+    Shell,
+    /// Statements of a body, parsed in a function of their own.
+    Group,
+}
+
+/// The items of a file's last parse, by text (with their parts): what the
+/// next parse of the file (after an edit) reuses instead of parsing again.
+/// Opaque to callers.
 #[derive(Clone, Debug, Default)]
 pub struct ItemCache {
     pub(crate) file: FileId,
-    /// Keyed by the item's text and where an unclosed comment cuts it.
-    pub(crate) items: HashMap<(Box<str>, usize), Item>,
+    pub(crate) items: HashMap<(Part, Box<str>), Item>,
 }
 
 impl ItemCache {
@@ -228,5 +345,26 @@ mod tests {
         // Unindented statements are not headers.
         let text = "float f(float x) {\nfloat y = x;\nreturn float3(y);\n}\n";
         assert_eq!(pieces(text), [text]);
+    }
+
+    #[test]
+    fn a_closed_body_is_cut_into_groups_of_statements() {
+        let text = "surface shader float4 s(float4 uv) {\n    float a = f(1; 2);\n    float4 c = {1, 2, 3, 4};\n    a = 2; // x;\n    return c;\n}";
+        let b = body(text).expect("a body");
+        assert_eq!(&text[b.open..=b.open], "{");
+        assert_eq!(&text[b.close..], "}");
+        // The groups cover the inside of the body, each ending after a `;`
+        // outside brackets (or at the closing brace).
+        assert_eq!(b.groups.first().map(|g| g.start), Some(b.open + 1));
+        assert_eq!(b.groups.last().map(|g| g.end), Some(b.close));
+        assert!(b.groups.windows(2).all(|w| w[0].end == w[1].start));
+        for g in &b.groups[..b.groups.len() - 1] {
+            assert!(text[g.clone()].ends_with(';'), "{:?}", &text[g.clone()]);
+        }
+        // Not split: a declaration, an unclosed body, a body followed by more.
+        assert_eq!(body("float4 c = {1, 2, 3, 4};"), None);
+        assert_eq!(body("float f() { return 1;"), None);
+        assert_eq!(body("float f() { return 1; } ;"), None);
+        assert_eq!(body("float f(float x { return 1; }"), None);
     }
 }

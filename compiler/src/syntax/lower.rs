@@ -5,8 +5,9 @@ use tree_sitter::{Node, Parser};
 
 use std::collections::HashMap;
 
+use super::ast::Shift;
 use super::ast::*;
-use super::items::{self, Item, ItemCache};
+use super::items::{self, Item, ItemCache, Part};
 use super::{errors, MAX_FILE_SIZE, MAX_NESTING};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
@@ -63,37 +64,50 @@ pub fn parse_file_reusing(
         None => text,
     };
     let cut = unclosed.map_or(usize::MAX, |at| text[..at].trim_end().len());
-    let caching = cache.is_some();
     let mut old = match cache.as_deref_mut() {
         Some(c) if c.file == file => std::mem::take(&mut c.items),
         _ => HashMap::new(),
     };
+    let mut pieces = Pieces { parser, language, fields, file, parts: HashMap::new(), caching: cache.is_some() };
+    let ranges = items::split(text);
+    let key = |r: &std::ops::Range<usize>| {
+        let item_cut = if cut < r.end { cut.saturating_sub(r.start) } else { usize::MAX };
+        (Part::Whole { cut: item_cut }, Box::<str>::from(&text[r.clone()]))
+    };
+    // Unchanged items first; the parts of the old items left over (those
+    // edited) serve to parse the new ones.
+    let mut found: Vec<Option<Item>> = ranges.iter().map(|r| old.remove(&key(r))).collect();
+    pieces.parts = old.into_values().flat_map(|i| i.parts).collect();
     let mut kept = HashMap::new();
     let mut out = ParsedFile::default();
     let (mut syntax_left, mut nesting_reported) = (errors::MAX_SYNTAX_ERRORS, false);
-    for range in items::split(text) {
-        let piece = &text[range.clone()];
-        let item_cut = if cut < range.end { cut.saturating_sub(range.start) } else { usize::MAX };
-        let key = (Box::<str>::from(piece), item_cut);
-        let item = match old.remove(&key).or_else(|| kept.get(&key).cloned()) {
+    for (range, found) in ranges.iter().zip(&mut found) {
+        let key = key(range);
+        let item = match found.take().or_else(|| kept.get(&key).cloned()) {
             Some(item) => item,
-            None => parse_item(&mut parser, &language, fields, file, piece, item_cut),
+            None => pieces.item(
+                &key.1,
+                match key.0 {
+                    Part::Whole { cut } => cut,
+                    _ => usize::MAX,
+                },
+            ),
         };
-        let at = range.start as u32;
-        let Item { ast: item_ast, parsed, syntax, diags: found } =
-            if caching { kept.entry(key).or_insert(item).clone() } else { item };
-        let first = ast.append(item_ast, at);
+        let item = if pieces.caching { kept.entry(key).or_insert(item).unparted() } else { item };
+        let Item { ast: item_ast, parsed, syntax, diags: found, parts: _ } = item;
+        let to = Shift::by(range.start as u32);
+        let first = ast.append(item_ast, to);
         out.functions.extend(parsed.functions.iter().map(|f| FnId(f.0 + first)));
-        out.includes.extend(parsed.includes.into_iter().map(|i| Include { path: i.path, span: moved(i.span, at) }));
+        out.includes.extend(parsed.includes.into_iter().map(|i| Include { path: i.path, span: to.span(i.span) }));
         let n = syntax.len().min(syntax_left);
         syntax_left -= n;
-        diags.extend(syntax.into_iter().take(n).map(|d| d.moved(at)));
+        diags.extend(syntax.into_iter().take(n).map(|d| d.moved(|s| to.span(s))));
         for d in found {
             // The nesting limit is reported once per file.
             if d.code == Code::LimitNesting && std::mem::replace(&mut nesting_reported, true) {
                 continue;
             }
-            diags.push(d.moved(at));
+            diags.push(d.moved(|s| to.span(s)));
         }
     }
     if let Some(c) = cache {
@@ -122,13 +136,74 @@ pub fn parse_whole(file: FileId, text: &str, ast: &mut Ast, diags: &mut Vec<Diag
         return ParsedFile::default();
     }
     let item = parse_item(&mut parser, &language, Fields::new(&language), file, text, usize::MAX);
-    ast.append(item.ast, 0);
+    ast.append(item.ast, Shift::by(0));
     diags.extend(item.syntax.into_iter().chain(item.diags));
     item.parsed
 }
 
-fn moved(s: Span, delta: u32) -> Span {
-    Span { file: s.file, start: s.start + delta, end: s.end + delta }
+/// A body's statements are parsed after this (and before a `}`): a function
+/// of their own, so that they parse as they do in any body.
+const GROUP_PREFIX: &str = "bool a(){";
+
+/// The parser, and the parts (shells and groups) of the edited items of the
+/// last parse.
+struct Pieces {
+    parser: Parser,
+    language: tree_sitter::Language,
+    fields: Fields,
+    file: FileId,
+    parts: HashMap<(Part, Box<str>), Item>,
+    caching: bool,
+}
+
+impl Pieces {
+    /// The parse of `text` as `part`, reused when the last parse had it;
+    /// `wrap` is what the parser sees around it (positions stay relative to
+    /// the wrapped text). Recorded in `used` when caching.
+    fn part(&mut self, part: Part, text: &str, wrap: (&str, &str), used: &mut Vec<((Part, Box<str>), Item)>) -> Item {
+        let key = (part, Box::<str>::from(text));
+        let item = match self.parts.remove(&key) {
+            Some(item) => item,
+            None if wrap.0.is_empty() && wrap.1.is_empty() => {
+                parse_item(&mut self.parser, &self.language, self.fields, self.file, text, usize::MAX)
+            }
+            None => {
+                let wrapped = format!("{}{text}{}", wrap.0, wrap.1);
+                parse_item(&mut self.parser, &self.language, self.fields, self.file, &wrapped, usize::MAX)
+            }
+        };
+        if self.caching {
+            used.push((key, item.clone()));
+        }
+        item
+    }
+
+    /// One item parsed: a function with a closed body as its shell and its
+    /// groups of statements ([`items::body`]), anything else whole.
+    fn item(&mut self, text: &str, cut: usize) -> Item {
+        let Some(body) = (cut == usize::MAX).then(|| items::body(text)).flatten() else {
+            return parse_item(&mut self.parser, &self.language, self.fields, self.file, text, cut);
+        };
+        let mut parts = Vec::new();
+        let shell_text = format!("{}{}", &text[..=body.open], &text[body.close..]);
+        let shell = self.part(Part::Shell, &shell_text, ("", ""), &mut parts);
+        // Positions after the emptied body move back to where the body ends.
+        let to = Shift { delta: 0, from: body.open as u32 + 1, extra: (body.close - body.open - 1) as u32 };
+        let mut ast = Ast::default();
+        ast.append(shell.ast, to);
+        let mut syntax: Vec<Diagnostic> = shell.syntax.into_iter().map(|d| d.moved(|s| to.span(s))).collect();
+        let mut diags: Vec<Diagnostic> = shell.diags.into_iter().map(|d| d.moved(|s| to.span(s))).collect();
+        for g in &body.groups {
+            let group = self.part(Part::Group, &text[g.clone()], (GROUP_PREFIX, "}"), &mut parts);
+            let to = Shift::by((g.start as u32).wrapping_sub(GROUP_PREFIX.len() as u32));
+            ast.splice_body(0, group.ast, to);
+            syntax.extend(group.syntax.into_iter().map(|d| d.moved(|s| to.span(s))));
+            diags.extend(group.diags.into_iter().map(|d| d.moved(|s| to.span(s))));
+        }
+        syntax.sort_by_key(|d| d.primary.span.start);
+        syntax.truncate(errors::MAX_SYNTAX_ERRORS);
+        Item { ast, parsed: shell.parsed, syntax, diags, parts }
+    }
 }
 
 /// One item parsed and lowered on its own (positions from its start).
@@ -142,12 +217,12 @@ fn parse_item(
 ) -> Item {
     let (mut ast, mut diags, mut syntax) = (Ast::default(), Vec::new(), Vec::new());
     let Some(tree) = parser.parse(text, None) else {
-        return Item { ast, parsed: ParsedFile::default(), syntax, diags };
+        return Item { ast, parsed: ParsedFile::default(), syntax, diags, parts: Vec::new() };
     };
     errors::collect(file, text, language, tree.root_node(), cut, &mut syntax);
     let mut lowerer = Lowerer { f, file, text, ast: &mut ast, diags: &mut diags, nesting_reported: false };
     let parsed = lowerer.source_file(tree.root_node());
-    Item { ast, parsed, syntax, diags }
+    Item { ast, parsed, syntax, diags, parts: Vec::new() }
 }
 
 /// Field ids, looked up once per parse (by-name lookup scans a table).
