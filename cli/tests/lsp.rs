@@ -1504,6 +1504,27 @@ fn unused_code_is_tagged_and_localhost_uris_are_files() {
     c.shutdown();
 }
 
+/// With a `codeUrl` setting each diagnostic links its code's documentation
+/// (`codeDescription`); without one, or with one that names no code, none.
+#[test]
+fn diagnostics_link_their_codes_documentation_when_configured() {
+    let text = "surface shader float4 s(float4 uv) {\n    return uvv;\n}\n";
+    let hrefs = |options: Value| {
+        let (mut c, _) = started(json!({}), options);
+        c.open("file:///tmp/rtsl-code-url/t.rtsl", text);
+        let d = c.diagnostics("file:///tmp/rtsl-code-url/t.rtsl");
+        c.shutdown();
+        let list = d["params"]["diagnostics"].as_array().unwrap().clone();
+        assert!(!list.is_empty(), "{d}");
+        list.iter().map(|d| d["codeDescription"]["href"].as_str().map(str::to_string)).collect::<Vec<_>>()
+    };
+    let linked = hrefs(json!({"rtsl": {"codeUrl": "https://example.org/rtsl/codes#{code}"}}));
+    assert_eq!(linked[0].as_deref(), Some("https://example.org/rtsl/codes#name-undefined"), "{linked:?}");
+    assert!(linked.iter().all(Option::is_some), "{linked:?}");
+    assert!(hrefs(Value::Null).iter().all(Option::is_none));
+    assert!(hrefs(json!({"rtsl": {"codeUrl": "https://example.org/codes"}})).iter().all(Option::is_none));
+}
+
 /// Completion by syntactic place, ranked (locals by proximity, then
 /// parameters, constants and functions, built-ins, predefined), expected
 /// type first, shadowed predefined names left out, `textEdit`s over the

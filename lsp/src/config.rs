@@ -26,10 +26,13 @@ pub struct Settings {
     pub lights: Vec<String>,
     /// A deformation shader to bind.
     pub deformation: Option<String>,
+    /// Where a diagnostic code's documentation is: a URL with `{code}` in
+    /// it, given to each diagnostic as its `codeDescription`.
+    pub code_url: Option<String>,
 }
 
 impl Settings {
-    const KEYS: [&'static str; 5] = ["profile", "include", "lightFiles", "lights", "deformation"];
+    const KEYS: [&'static str; 6] = ["profile", "include", "lightFiles", "lights", "deformation", "codeUrl"];
 
     /// From a settings object: `{"rtsl": {...}}` or the section itself.
     /// `None` when it holds no `rtsl` settings at all (other servers' or an
@@ -61,6 +64,10 @@ impl Settings {
             light_files: list("lightFiles").into_iter().map(PathBuf::from).collect(),
             lights: list("lights"),
             deformation: text("deformation"),
+            // Only a URL that names the code, and parses as a URI once it does.
+            code_url: text("codeUrl").filter(|u| {
+                u.contains("{code}") && u.replace("{code}", "syntax-error").parse::<lsp_types::Uri>().is_ok()
+            }),
         })
     }
 }

@@ -36,6 +36,9 @@ fn convert(cx: &Ctx, d: &rtsl_compiler::Diagnostic, range: Range, prefix: &str) 
             Severity::Warning => DiagnosticSeverity::WARNING,
         }),
         code: Some(NumberOrString::String(d.code.as_str().to_string())),
+        code_description: cx.code_url.and_then(|u| {
+            Some(lsp_types::CodeDescription { href: u.replace("{code}", d.code.as_str()).parse().ok()? })
+        }),
         source: Some("rtsl".to_string()),
         message,
         related_information: (!related.is_empty()).then_some(related),

@@ -1,6 +1,6 @@
 //! The server's state: open documents, workspace and client capabilities,
-//! and the analyses (a small cache, the trees kept for incremental
-//! reparsing, what each document read, the limits last shown).
+//! and the analyses (a small cache, the parsed items kept for the next
+//! analysis, what each document read, the limits last shown).
 
 use std::cell::RefCell;
 use std::collections::{HashMap, VecDeque};
@@ -191,7 +191,8 @@ impl State {
         let s = self.snapshot(&convert::path(uri))?;
         let doc = convert::path(uri);
         let readable = |p: &Path| self.ws.readable(&doc, p);
-        Some(f(&Ctx::new(&s, self.enc, uri, &readable)))
+        let cx = Ctx { code_url: self.ws.settings.code_url.as_deref(), ..Ctx::new(&s, self.enc, uri, &readable) };
+        Some(f(&cx))
     }
 
     /// An analysis of a workspace file: the open document's, else the disk's.

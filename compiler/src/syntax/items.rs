@@ -5,9 +5,11 @@
 //! item ends and the next begins: so a correct file parses to exactly the
 //! tree a whole-file parse gives (tests below). In broken text the split
 //! also starts an item at every function or shader header, so an unclosed
-//! brace costs only the item it is in. `rtsl check` and the language server
-//! both parse this way; the server keeps the parsed items between edits
-//! ([`ItemCache`]) and reparses only the items whose text changed.
+//! brace costs only the item it is in. A function whose body's closing brace
+//! ends it is parsed as its shell and groups of statements ([`body`]).
+//! `rtsl check` and the language server both parse this way; the server
+//! keeps the pieces between edits ([`ItemCache`]) and parses again only
+//! those whose text changed.
 
 use std::collections::HashMap;
 use std::ops::Range;

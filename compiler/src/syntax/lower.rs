@@ -76,24 +76,24 @@ pub fn parse_file_reusing(
     };
     // Unchanged items first; the parts of the old items left over (those
     // edited) serve to parse the new ones.
-    let mut found: Vec<Option<Item>> = ranges.iter().map(|r| old.remove(&key(r))).collect();
+    let mut found: Vec<Option<Item>> =
+        ranges.iter().map(|r| if old.is_empty() { None } else { old.remove(&key(r)) }).collect();
     pieces.parts = old.into_values().flat_map(|i| i.parts).collect();
     let mut kept = HashMap::new();
     let mut out = ParsedFile::default();
     let (mut syntax_left, mut nesting_reported) = (errors::MAX_SYNTAX_ERRORS, false);
     for (range, found) in ranges.iter().zip(&mut found) {
-        let key = key(range);
-        let item = match found.take().or_else(|| kept.get(&key).cloned()) {
-            Some(item) => item,
-            None => pieces.item(
-                &key.1,
-                match key.0 {
-                    Part::Whole { cut } => cut,
-                    _ => usize::MAX,
-                },
-            ),
+        let item_cut = if cut < range.end { cut.saturating_sub(range.start) } else { usize::MAX };
+        let item = if pieces.caching {
+            let key = key(range);
+            let item = match found.take().or_else(|| kept.get(&key).cloned()) {
+                Some(item) => item,
+                None => pieces.item(&key.1, item_cut),
+            };
+            kept.entry(key).or_insert(item).unparted()
+        } else {
+            pieces.item(&text[range.clone()], item_cut)
         };
-        let item = if pieces.caching { kept.entry(key).or_insert(item).unparted() } else { item };
         let Item { ast: item_ast, parsed, syntax, diags: found, parts: _ } = item;
         let to = Shift::by(range.start as u32);
         let first = ast.append(item_ast, to);

@@ -27,6 +27,8 @@ pub struct Ctx<'a> {
     pub uri: &'a Uri,
     /// Whether the server may read a path on disk for this document.
     pub readable: &'a dyn Fn(&std::path::Path) -> bool,
+    /// The `codeUrl` setting: where each code's documentation is.
+    pub code_url: Option<&'a str>,
 }
 
 impl<'a> Ctx<'a> {
@@ -36,7 +38,7 @@ impl<'a> Ctx<'a> {
         uri: &'a Uri,
         readable: &'a dyn Fn(&std::path::Path) -> bool,
     ) -> Ctx<'a> {
-        Ctx { s, a: &s.a, enc, uri, readable }
+        Ctx { s, a: &s.a, enc, uri, readable, code_url: None }
     }
 
     /// Conversions in the root file.
