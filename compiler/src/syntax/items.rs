@@ -167,13 +167,15 @@ pub(crate) struct Body {
     pub groups: Vec<Range<usize>>,
 }
 
-/// Statements per group, on average: a group ends after a statement whose
-/// text hashes to 0 modulo this, so that where groups end depends on the
-/// statements alone, not on what was typed before them.
+/// A group ends after a statement whose text hashes to 0 modulo `GROUP`
+/// once it holds `MIN_GROUP` bytes: where groups end depends on the
+/// statements since the last end, not on what was typed further up, and a
+/// group is large enough that parsing it costs more than starting a parse.
 const GROUP: u64 = 4;
+const MIN_GROUP: usize = 384;
 
 /// The [`Body`] of an item, if it is a function or shader whose body's
-/// closing brace ends it.
+/// closing brace ends it and holds more than one group.
 pub(crate) fn body(text: &str) -> Option<Body> {
     let toks = tokens(text);
     let at = |k: usize| toks.get(k).map_or("", |(_, r)| &text[r.clone()]);
@@ -227,7 +229,7 @@ pub(crate) fn body(text: &str) -> Option<Body> {
             Tok::Close => depth = depth.saturating_sub(1),
             Tok::Semi if depth == 0 => {
                 let statement = &text[first.take().unwrap_or(r.start)..r.end];
-                if fnv(statement).is_multiple_of(GROUP) {
+                if r.end - start >= MIN_GROUP && fnv(statement).is_multiple_of(GROUP) {
                     groups.push(start..r.end);
                     start = r.end;
                 }
@@ -238,7 +240,8 @@ pub(crate) fn body(text: &str) -> Option<Body> {
     if start < close_at {
         groups.push(start..close_at);
     }
-    Some(Body { open: open_at, close: close_at, groups })
+    // A body of one group is parsed with its item: one parse, not two.
+    (groups.len() > 1).then_some(Body { open: open_at, close: close_at, groups })
 }
 
 fn fnv(text: &str) -> u64 {
@@ -352,17 +355,27 @@ mod tests {
     #[test]
     fn a_closed_body_is_cut_into_groups_of_statements() {
         let text = "surface shader float4 s(float4 uv) {\n    float a = f(1; 2);\n    float4 c = {1, 2, 3, 4};\n    a = 2; // x;\n    return c;\n}";
-        let b = body(text).expect("a body");
-        assert_eq!(&text[b.open..=b.open], "{");
-        assert_eq!(&text[b.close..], "}");
-        // The groups cover the inside of the body, each ending after a `;`
-        // outside brackets (or at the closing brace).
+        assert_eq!(body(text), None, "a short body is parsed with its item");
+        // A long body: groups cover its inside, each but the last ending
+        // after a `;` outside brackets, none shorter than the minimum.
+        let stmts: String = (0..80).map(|i| format!("    float v{i} = f({i}; {{1, {i}}});\n")).collect();
+        let text = format!("float g(float x) {{\n{stmts}    return x;\n}}");
+        let b = body(&text).expect("a body");
+        assert_eq!((&text[b.open..=b.open], &text[b.close..]), ("{", "}"));
+        assert!(b.groups.len() >= 4, "{} groups", b.groups.len());
         assert_eq!(b.groups.first().map(|g| g.start), Some(b.open + 1));
         assert_eq!(b.groups.last().map(|g| g.end), Some(b.close));
         assert!(b.groups.windows(2).all(|w| w[0].end == w[1].start));
         for g in &b.groups[..b.groups.len() - 1] {
-            assert!(text[g.clone()].ends_with(';'), "{:?}", &text[g.clone()]);
+            assert!(text[g.clone()].ends_with(';') && g.len() >= MIN_GROUP, "{:?}", &text[g.clone()]);
         }
+        // An edit changes only the groups around it.
+        let texts =
+            |t: &str| -> Vec<String> { body(t).unwrap().groups.iter().map(|g| t[g.clone()].to_string()).collect() };
+        let before = texts(&text);
+        let edited = text.replace("float v40 = f(40;", "float v40 = f(40 + 1;");
+        let changed = texts(&edited).iter().filter(|g| !before.contains(g)).count();
+        assert!(changed <= 2, "{changed} of {} groups changed", before.len());
         // Not split: a declaration, an unclosed body, a body followed by more.
         assert_eq!(body("float4 c = {1, 2, 3, 4};"), None);
         assert_eq!(body("float f() { return 1;"), None);
