@@ -90,7 +90,7 @@ fn is_broken_tail(node: Node, ancestors: &[Node]) -> bool {
         .is_some_and(|p| p.has_error() && matches!(p.kind(), "shader_definition" | "function_definition"))
 }
 
-const TYPE_NAMES: &[&str] = &[
+pub(crate) const TYPE_NAMES: &[&str] = &[
     "float", "float1", "float2", "float3", "float4", "bool", "matrix3", "matrix4", "texref", "clampf", "clampf3",
     "clampf4",
 ];

@@ -15,6 +15,7 @@ use std::collections::HashMap;
 use std::ops::Range;
 
 use super::ast::Ast;
+use super::errors::TYPE_NAMES as TYPES;
 use super::lower::ParsedFile;
 use crate::diagnostic::Diagnostic;
 use crate::source::FileId;
@@ -92,10 +93,6 @@ fn tokens(text: &str) -> Vec<(Tok, Range<usize>)> {
     out
 }
 
-const TYPES: &[&str] = &[
-    "float", "float1", "float2", "float3", "float4", "bool", "matrix3", "matrix4", "texref", "clampf", "clampf3",
-    "clampf4",
-];
 /// Words that can begin a top-level item (besides `#`).
 const ITEM_STARTS: &[&str] =
     &["surface", "light", "deformation", "constant", "primitive", "vertex", "fragment", "perlight"];
