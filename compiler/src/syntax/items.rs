@@ -6,7 +6,7 @@
 //! tree a whole-file parse gives (tests below). In broken text the split
 //! also starts an item at every function or shader header, so an unclosed
 //! brace costs only the item it is in. A function whose body's closing brace
-//! ends it is parsed as its shell and groups of statements ([`body`]).
+//! ends it is parsed as its shell and groups of statements ([`Body`]).
 //! `rtsl check` and the language server both parse this way; the server
 //! keeps the pieces between edits ([`ItemCache`]) and parses again only
 //! those whose text changed.
@@ -101,56 +101,74 @@ const ITEM_STARTS: &[&str] =
 /// the text has no syntax errors. A boundary sits where the previous item's
 /// last token ends (comments before an item belong to it).
 pub fn split(text: &str) -> Vec<Range<usize>> {
-    let toks = tokens(text);
-    let word = |k: usize| match toks.get(k) {
-        Some((Tok::Word, r)) => &text[r.clone()],
-        _ => "",
-    };
-    // `TYPE NAME (` at `k`: a function header, which no statement or
-    // expression contains.
-    let header = |k: usize| {
-        TYPES.contains(&word(k))
-            && !word(k + 1).is_empty()
-            && toks.get(k + 2).is_some_and(|(_, r)| &text[r.clone()] == "(")
-    };
-    let mut cuts = Vec::new();
-    let mut depth = 0usize;
-    let mut prev: Option<Tok> = None;
-    for k in 0..toks.len() {
-        let kind = toks[k].0;
-        let w = word(k);
-        let after_item = depth == 0 && matches!(prev, Some(Tok::Semi | Tok::Close | Tok::Directive));
-        let starts = match kind {
-            Tok::Directive => true,
-            Tok::Word => {
-                (after_item && (TYPES.contains(&w) || ITEM_STARTS.contains(&w)))
-                    || (matches!(w, "surface" | "light" | "deformation") && word(k + 1) == "shader")
-                    || (matches!(w, "surface" | "light") && header(k + 1))
-                    || (header(k) && !matches!(word(k.wrapping_sub(1)), "surface" | "light" | "shader"))
-            }
-            _ => false,
+    Split::new(text).items.into_iter().map(|(bytes, _)| bytes).collect()
+}
+
+/// A text's tokens, lexed once, and its items: byte range and token range.
+pub(crate) struct Split {
+    toks: Vec<(Tok, Range<usize>)>,
+    pub items: Vec<(Range<usize>, Range<usize>)>,
+}
+
+impl Split {
+    /// The [`Body`] of item `i` of `text` (the text this was made of).
+    pub fn body(&self, text: &str, i: usize) -> Option<Body> {
+        let (bytes, toks) = self.items.get(i)?;
+        body_of(text, &self.toks[toks.clone()], bytes.start)
+    }
+
+    pub fn new(text: &str) -> Split {
+        let toks = tokens(text);
+        let word = |k: usize| match toks.get(k) {
+            Some((Tok::Word, r)) => &text[r.clone()],
+            _ => "",
         };
-        if starts && k > 0 {
-            cuts.push(toks[k - 1].1.end);
-            depth = 0;
+        // `TYPE NAME (` at `k`: a function header, which no statement or
+        // expression contains.
+        let header = |k: usize| {
+            TYPES.contains(&word(k))
+                && !word(k + 1).is_empty()
+                && toks.get(k + 2).is_some_and(|(_, r)| &text[r.clone()] == "(")
+        };
+        let mut cuts = Vec::new();
+        let mut depth = 0usize;
+        let mut prev: Option<Tok> = None;
+        for k in 0..toks.len() {
+            let kind = toks[k].0;
+            let w = word(k);
+            let after_item = depth == 0 && matches!(prev, Some(Tok::Semi | Tok::Close | Tok::Directive));
+            let starts = match kind {
+                Tok::Directive => true,
+                Tok::Word => {
+                    (after_item && (TYPES.contains(&w) || ITEM_STARTS.contains(&w)))
+                        || (matches!(w, "surface" | "light" | "deformation") && word(k + 1) == "shader")
+                        || (matches!(w, "surface" | "light") && header(k + 1))
+                        || (header(k) && !matches!(word(k.wrapping_sub(1)), "surface" | "light" | "shader"))
+                }
+                _ => false,
+            };
+            if starts && k > 0 {
+                cuts.push((toks[k - 1].1.end, k));
+                depth = 0;
+            }
+            match kind {
+                Tok::Open => depth += 1,
+                Tok::Close => depth = depth.saturating_sub(1),
+                _ => {}
+            }
+            prev = Some(kind);
         }
-        match kind {
-            Tok::Open => depth += 1,
-            Tok::Close => depth = depth.saturating_sub(1),
-            _ => {}
+        let mut items = Vec::with_capacity(cuts.len() + 1);
+        let (mut start, mut first) = (0, 0);
+        for (c, k) in cuts {
+            if c > start {
+                items.push((start..c, first..k));
+                (start, first) = (c, k);
+            }
         }
-        prev = Some(kind);
+        items.push((start..text.len(), first..toks.len()));
+        Split { toks, items }
     }
-    let mut out = Vec::with_capacity(cuts.len() + 1);
-    let mut start = 0;
-    for c in cuts {
-        if c > start {
-            out.push(start..c);
-            start = c;
-        }
-    }
-    out.push(start..text.len());
-    out
 }
 
 /// A function or shader item whose body is closed: where the body's braces
@@ -171,10 +189,10 @@ pub(crate) struct Body {
 const GROUP: u64 = 4;
 const MIN_GROUP: usize = 384;
 
-/// The [`Body`] of an item, if it is a function or shader whose body's
-/// closing brace ends it and holds more than one group.
-pub(crate) fn body(text: &str) -> Option<Body> {
-    let toks = tokens(text);
+/// The [`Body`] of an item (its tokens `toks` in `text`, starting at byte
+/// `base`), if it is a function or shader whose body's closing brace ends
+/// it and holds more than one group; positions relative to `base`.
+fn body_of(text: &str, toks: &[(Tok, Range<usize>)], base: usize) -> Option<Body> {
     let at = |k: usize| toks.get(k).map_or("", |(_, r)| &text[r.clone()]);
     let mut k = 0;
     while matches!(at(k), "surface" | "light" | "deformation" | "shader") {
@@ -238,7 +256,8 @@ pub(crate) fn body(text: &str) -> Option<Body> {
         groups.push(start..close_at);
     }
     // A body of one group is parsed with its item: one parse, not two.
-    (groups.len() > 1).then_some(Body { open: open_at, close: close_at, groups })
+    let groups: Vec<Range<usize>> = groups.into_iter().map(|g| g.start - base..g.end - base).collect();
+    (groups.len() > 1).then_some(Body { open: open_at - base, close: close_at - base, groups })
 }
 
 fn fnv(text: &str) -> u64 {
@@ -305,6 +324,10 @@ impl ItemCache {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn body(text: &str) -> Option<Body> {
+        body_of(text, &tokens(text), 0)
+    }
 
     fn pieces(text: &str) -> Vec<&str> {
         split(text).into_iter().map(|r| &text[r]).collect()

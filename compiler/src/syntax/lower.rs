@@ -7,7 +7,7 @@ use std::collections::HashMap;
 
 use super::ast::Shift;
 use super::ast::*;
-use super::items::{self, Item, ItemCache, Part};
+use super::items::{self, Body, Item, ItemCache, Part};
 use super::{errors, MAX_FILE_SIZE, MAX_NESTING};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
@@ -25,7 +25,7 @@ pub fn parse_file(file: FileId, text: &str, ast: &mut Ast, diags: &mut Vec<Diagn
     parse_file_reusing(file, text, ast, diags, None)
 }
 
-/// As [`parse_file`], item by item ([`super::items`]); with a `cache`, the
+/// As [`parse_file`], item by item (see `syntax/items.rs`); with a `cache`, the
 /// items whose text it holds are taken from it instead of parsed, and it is
 /// left holding this text's items, for the next edit.
 pub fn parse_file_reusing(
@@ -46,11 +46,7 @@ pub fn parse_file_reusing(
         );
         return ParsedFile::default();
     }
-    let mut parser = Parser::new();
-    let language = tree_sitter::Language::from(tree_sitter_rtsl::LANGUAGE);
-    if parser.set_language(&language).is_err() {
-        return ParsedFile::default();
-    }
+    let Some((parser, language)) = new_parser() else { return ParsedFile::default() };
     let fields = Fields::new(&language);
     // An unclosed `/*` comments out the rest of the file: parse without it,
     // and drop the syntax errors that only say the file ends too soon.
@@ -69,30 +65,29 @@ pub fn parse_file_reusing(
         _ => HashMap::new(),
     };
     let mut pieces = Pieces { parser, language, fields, file, parts: HashMap::new(), caching: cache.is_some() };
-    let ranges = items::split(text);
-    let key = |r: &std::ops::Range<usize>| {
-        let item_cut = if cut < r.end { cut.saturating_sub(r.start) } else { usize::MAX };
-        (Part::Whole { cut: item_cut }, Box::<str>::from(&text[r.clone()]))
-    };
+    let split = items::Split::new(text);
+    // Where an unclosed comment cuts an item, relative to its start.
+    let cut_in = |r: &std::ops::Range<usize>| if cut < r.end { cut.saturating_sub(r.start) } else { usize::MAX };
+    let key = |r: &std::ops::Range<usize>| (Part::Whole { cut: cut_in(r) }, Box::<str>::from(&text[r.clone()]));
     // Unchanged items first; the parts of the old items left over (those
     // edited) serve to parse the new ones.
     let mut found: Vec<Option<Item>> =
-        ranges.iter().map(|r| if old.is_empty() { None } else { old.remove(&key(r)) }).collect();
+        split.items.iter().map(|(r, _)| if old.is_empty() { None } else { old.remove(&key(r)) }).collect();
     pieces.parts = old.into_values().flat_map(|i| i.parts).collect();
     let mut kept = HashMap::new();
     let mut out = ParsedFile::default();
     let (mut syntax_left, mut nesting_reported) = (errors::MAX_SYNTAX_ERRORS, false);
-    for (range, found) in ranges.iter().zip(&mut found) {
-        let item_cut = if cut < range.end { cut.saturating_sub(range.start) } else { usize::MAX };
+    for (i, ((range, _), found)) in split.items.iter().zip(&mut found).enumerate() {
+        let body = || split.body(text, i);
         let item = if pieces.caching {
             let key = key(range);
             let item = match found.take().or_else(|| kept.get(&key).cloned()) {
                 Some(item) => item,
-                None => pieces.item(&key.1, item_cut),
+                None => pieces.item(&key.1, cut_in(range), body),
             };
             kept.entry(key).or_insert(item).unparted()
         } else {
-            pieces.item(&text[range.clone()], item_cut)
+            pieces.item(&text[range.clone()], cut_in(range), body)
         };
         let Item { ast: item_ast, parsed, syntax, diags: found, parts: _ } = item;
         let to = Shift::by(range.start as u32);
@@ -130,15 +125,18 @@ pub fn parse_file_reusing(
 /// The whole text parsed as one piece, without the item split: what the
 /// split must agree with on text without syntax errors (tests compare them).
 pub fn parse_whole(file: FileId, text: &str, ast: &mut Ast, diags: &mut Vec<Diagnostic>) -> ParsedFile {
-    let mut parser = Parser::new();
-    let language = tree_sitter::Language::from(tree_sitter_rtsl::LANGUAGE);
-    if parser.set_language(&language).is_err() {
-        return ParsedFile::default();
-    }
+    let Some((mut parser, language)) = new_parser() else { return ParsedFile::default() };
     let item = parse_item(&mut parser, &language, Fields::new(&language), file, text, usize::MAX);
     ast.append(item.ast, Shift::by(0));
     diags.extend(item.syntax.into_iter().chain(item.diags));
     item.parsed
+}
+
+fn new_parser() -> Option<(Parser, tree_sitter::Language)> {
+    let mut parser = Parser::new();
+    let language = tree_sitter::Language::from(tree_sitter_rtsl::LANGUAGE);
+    parser.set_language(&language).ok()?;
+    Some((parser, language))
 }
 
 /// A body's statements are parsed after this (and before a `}`): a function
@@ -162,26 +160,21 @@ impl Pieces {
     /// the wrapped text). Recorded in `used` when caching.
     fn part(&mut self, part: Part, text: &str, wrap: (&str, &str), used: &mut Vec<((Part, Box<str>), Item)>) -> Item {
         let key = (part, Box::<str>::from(text));
-        let item = match self.parts.remove(&key) {
-            Some(item) => item,
-            None if wrap.0.is_empty() && wrap.1.is_empty() => {
-                parse_item(&mut self.parser, &self.language, self.fields, self.file, text, usize::MAX)
-            }
-            None => {
-                let wrapped = format!("{}{text}{}", wrap.0, wrap.1);
-                parse_item(&mut self.parser, &self.language, self.fields, self.file, &wrapped, usize::MAX)
-            }
-        };
+        let item = self.parts.remove(&key).unwrap_or_else(|| {
+            let wrapped = format!("{}{text}{}", wrap.0, wrap.1);
+            parse_item(&mut self.parser, &self.language, self.fields, self.file, &wrapped, usize::MAX)
+        });
         if self.caching {
             used.push((key, item.clone()));
         }
         item
     }
 
-    /// One item parsed: a function with a closed body as its shell and its
-    /// groups of statements ([`items::body`]), anything else whole.
-    fn item(&mut self, text: &str, cut: usize) -> Item {
-        let Some(body) = (cut == usize::MAX).then(|| items::body(text)).flatten() else {
+    /// One item parsed: a function with a closed body (`body`, asked for
+    /// only here) as its shell and its groups of statements, anything else
+    /// whole.
+    fn item(&mut self, text: &str, cut: usize, body: impl FnOnce() -> Option<Body>) -> Item {
+        let Some(body) = (cut == usize::MAX).then(body).flatten() else {
             return parse_item(&mut self.parser, &self.language, self.fields, self.file, text, cut);
         };
         let mut parts = Vec::new();
