@@ -14,7 +14,7 @@ use proptest::test_runner::RngSeed;
 use rtsl_compiler::check::freq::MAX_INLINE;
 use rtsl_compiler::include::MAX_INCLUDE_DEPTH;
 use rtsl_compiler::syntax::{MAX_FILE_SIZE, MAX_NESTING};
-use rtsl_compiler::{analyze, analyze_str, Analysis, Code, MemoryLoader, Options, Span};
+use rtsl_compiler::{analyze, analyze_reusing, analyze_str, Analysis, Code, MemoryLoader, Options, Reuse, Span};
 use rtsl_tests::{root, summarize, CORPUS};
 
 // ---------------------------------------------------------------- helpers
@@ -426,6 +426,41 @@ fn split_is_exact(text: &str) -> Result<(), TestCaseError> {
     Ok(())
 }
 
+/// Everything an analysis reports, in a form two analyses compare by:
+/// the AST, every diagnostic whole, and the frequency table.
+fn analysis_key(a: &Analysis) -> Vec<String> {
+    let mut results: Vec<String> = a.freq.results.iter().map(|(f, r)| format!("{f:?} {r:?}")).collect();
+    results.sort();
+    vec![
+        format!("{:?}", a.ast),
+        format!("{:?}", a.diagnostics),
+        format!("{:?}", a.freq.entries),
+        format!("{:?}", a.freq.expr),
+        results.join("\n"),
+    ]
+}
+
+/// Each text in turn analysed reusing the analysis before it equals a
+/// fresh analysis of that text; returns the frequency roots reused.
+fn reuse_is_exact(texts: &[String]) -> Result<usize, TestCaseError> {
+    let mut reuse = Reuse::default();
+    let mut reused = 0;
+    let path = Path::new("input.rtsl");
+    for text in texts {
+        let (loader, options) = (MemoryLoader::default(), Options::default());
+        let a = analyze_reusing(path, text.clone(), &loader, &options, Some(&mut reuse));
+        let fresh = analyze(path, text.clone(), &loader, &options);
+        let (got, want) = (analysis_key(&a), analysis_key(&fresh));
+        for (what, (g, w)) in
+            ["AST", "diagnostics", "entries", "expression frequencies", "results"].iter().zip(got.iter().zip(&want))
+        {
+            prop_assert!(g == w, "{what} differ after reuse for {:?}", text);
+        }
+        reused += reuse.roots_reused();
+    }
+    Ok(reused)
+}
+
 fn analyze_timed(text: &str) -> (Analysis, Duration) {
     let t = Instant::now();
     let a = analyze_str(text);
@@ -504,6 +539,63 @@ proptest! {
         let an = analyze(Path::new("a.rtsl"), a, &loader, &Options::default());
         check_case(&an, t.elapsed())?;
     }
+}
+
+proptest! {
+    // Each case analyses a 700-line file twice per edit.
+    #![proptest_config(config(64))]
+
+    /// The corpus in one file, edited again and again: each analysis that
+    /// reuses the one before (parsed items, frequencies of the roots whose
+    /// functions did not change) equals a fresh analysis.
+    #[test]
+    fn edits_analysed_by_reuse_are_exact(edits in prop::collection::vec(mutation(), 1..12)) {
+        let mut text: String = corpus().into_iter().map(|(_, t)| t).collect::<Vec<_>>().join("\n");
+        let mut texts = vec![text.clone()];
+        for m in &edits {
+            apply(&mut text, m);
+            texts.push(text.clone());
+        }
+        reuse_is_exact(&texts)?;
+    }
+}
+
+#[path = "../compiler/benches/support/library.rs"]
+mod library;
+
+/// An edit inside one helper of a generated library checks only that
+/// helper again and re-infers only the roots that reach it (the shaders
+/// calling it, directly or not, and the uncalled helpers above it); every
+/// other function and root is taken from the analysis before, and the
+/// result is still that of a fresh analysis.
+#[test]
+fn an_edit_in_one_function_reinfers_only_the_roots_that_reach_it() {
+    let before = library::library(400);
+    let at = before.find("float3 a = x * 17.0").expect("helper 17");
+    let mut after = before.clone();
+    after.replace_range(at..at + "float3 a = x * 17.0".len(), "float3 a = x * 17.5");
+    let fresh = analyze_str(&after);
+    let edited = fresh.ast.fn_ids().find(|&f| fresh.ast.function(f).name.name == "f17").expect("f17");
+    let mut called = vec![false; fresh.ast.functions.len()];
+    for f in fresh.ast.fn_ids() {
+        if fresh.ast.function(f).kind.is_shader() {
+            for g in fresh.ast.fn_ids() {
+                called[g.0 as usize] |= fresh.sema.reaches(f, g);
+            }
+        }
+    }
+    let roots: Vec<_> =
+        fresh.ast.fn_ids().filter(|&f| fresh.ast.function(f).kind.is_shader() || !called[f.0 as usize]).collect();
+    let reaching = roots.iter().filter(|&&r| fresh.sema.reaches(r, edited)).count();
+    assert!(reaching >= 1 && reaching < roots.len(), "{reaching} of {}", roots.len());
+    let mut reuse = Reuse::default();
+    let (loader, options, path) = (MemoryLoader::default(), Options::default(), Path::new("input.rtsl"));
+    analyze_reusing(path, before, &loader, &options, Some(&mut reuse));
+    assert_eq!(reuse.roots(), roots.len(), "every root of the library is kept");
+    let a = analyze_reusing(path, after, &loader, &options, Some(&mut reuse));
+    assert_eq!(reuse.roots_reused(), roots.len() - reaching);
+    assert_eq!(reuse.functions_reused(), fresh.ast.functions.len() - 1, "only the edited function is checked again");
+    assert_eq!(analysis_key(&a), analysis_key(&fresh));
 }
 
 // ---------------------------------------------------------------- nesting
@@ -937,4 +1029,22 @@ fn suggestions_are_bounded_per_file() {
     let noted = undefined.iter().filter(|d| d.notes.iter().any(|n| n.contains("no suggestions past"))).count();
     assert_eq!(noted, 1);
     assert!(took.as_secs() < 20, "20 000 undefined names took {took:?}");
+}
+
+/// Did-you-mean suggestions stop after a file's allowance: functions
+/// taken from the analysis before spend it as checking them would.
+#[test]
+fn reuse_spends_the_suggestion_allowance_as_checking_does() {
+    let mut text = String::new();
+    for i in 0..60 {
+        text.push_str(&format!("float g{i}(float x) {{\n    float y = x + valuex{i} + valuey{i} + valuez{i} + valuew{i};\n    return y;\n}}\n"));
+    }
+    let mut texts = vec![text.clone()];
+    for at in ["valuex3 ", "valuey40 ", "valuex59 "] {
+        let i = text.find(at).expect("name");
+        text.replace_range(i..i + at.len(), "vluex ");
+        texts.push(text.clone());
+    }
+    let reused = reuse_is_exact(&texts).map_err(|e| e.to_string()).unwrap();
+    assert!(reused > 0);
 }

@@ -1,7 +1,9 @@
 //! Language-server latency: `rtsl lsp` (this build's binary) driven over
 //! stdio by the protocol tests' client, printed as JSON on stdout with a
 //! table on stderr. Run with `cargo bench -p rtsl --bench lsp_latency`;
-//! `RTSL_BENCH_QUICK=1` cuts every count by about ten for a smoke run.
+//! `RTSL_BENCH_QUICK=1` cuts every count by about ten for a smoke run;
+//! `RTSL_BENCH_BIN=PATH` drives another build's binary instead (run the
+//! two builds one after the other to compare them).
 //!
 //! - typing flame: an empty document, then examples/flame.rtsl one character
 //!   per incremental `didChange`, each timed to its version's
@@ -651,7 +653,10 @@ fn table(rows: &mut Vec<String>, section: &str, f: &Features) {
 }
 
 fn main() {
-    let bin = env!("CARGO_BIN_EXE_rtsl");
+    // Another build of the server (`RTSL_BENCH_BIN`), for comparing two
+    // builds in one sitting: wall time on a shared machine drifts between runs.
+    let bin_var = std::env::var("RTSL_BENCH_BIN").ok();
+    let bin = bin_var.as_deref().unwrap_or(env!("CARGO_BIN_EXE_rtsl"));
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
     let corpus: Vec<String> =
         CORPUS.iter().map(|s| std::fs::read_to_string(root.join(format!("{s}.rtsl"))).expect("corpus file")).collect();

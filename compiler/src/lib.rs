@@ -60,18 +60,57 @@ pub fn analyze(path: &Path, text: String, loader: &dyn Loader, options: &Options
     analyze_reusing(path, text, loader, options, None)
 }
 
-/// As [`analyze`], taking the root's unchanged top-level items from `cache`
-/// (the items of an earlier text of the file) instead of parsing them, and
-/// leaving it holding this text's. Editors use it; the result is the same.
+/// What an analysis of a file keeps for the next analysis of the same file
+/// (after an edit): the root's parsed top-level items, what checking found
+/// in each function, and what frequency inference found for each shader
+/// and uncalled function, each kept for what did not change. Opaque to
+/// callers.
+#[derive(Debug, Default)]
+pub struct Reuse {
+    items: syntax::ItemCache,
+    sema: check::sema::Memo,
+    freq: check::freq::Memo,
+}
+
+impl Reuse {
+    /// Parsed pieces held.
+    pub fn pieces(&self) -> usize {
+        self.items.len()
+    }
+    /// Checked functions held.
+    pub fn functions(&self) -> usize {
+        self.sema.len()
+    }
+    /// Checked functions the last analysis took from the one before.
+    pub fn functions_reused(&self) -> usize {
+        self.sema.replayed()
+    }
+    /// Frequency roots held.
+    pub fn roots(&self) -> usize {
+        self.freq.len()
+    }
+    /// Frequency roots the last analysis took from the one before.
+    pub fn roots_reused(&self) -> usize {
+        self.freq.replayed()
+    }
+}
+
+/// As [`analyze`], taking from `reuse` (what an earlier analysis of the
+/// file kept) the unchanged top-level items instead of parsing them, the
+/// names and types of unchanged functions instead of checking them, and the
+/// frequencies of roots whose functions did not change instead of inferring
+/// them, and leaving it holding this analysis'. Editors use it; the result
+/// is the same.
 pub fn analyze_reusing(
     path: &Path,
     text: String,
     loader: &dyn Loader,
     options: &Options,
-    cache: Option<&mut crate::syntax::ItemCache>,
+    mut reuse: Option<&mut Reuse>,
 ) -> Analysis {
     let mut diags = Vec::new();
-    let loaded = include::load(path, text, &options.light_files, loader, &options.include_dirs, &mut diags, cache);
+    let items = reuse.as_deref_mut().map(|r| &mut r.items);
+    let loaded = include::load(path, text, &options.light_files, loader, &options.include_dirs, &mut diags, items);
     // A file that could not be loaded or parsed may declare any name: names
     // are then not reported as undefined, which would only be a cascade.
     let mut incomplete = false;
@@ -87,7 +126,13 @@ pub fn analyze_reusing(
         }
     }
     let before = diags.len();
-    let sema = check::sema::analyze(&loaded.ast, &loaded.sources, &mut diags);
+    let shapes = reuse.as_ref().map(|_| check::prints::shapes(&loaded.ast));
+    let sema = match (&mut reuse, &shapes) {
+        (Some(r), Some(shapes)) => {
+            check::sema::analyze_reusing(&loaded.ast, &loaded.sources, &mut diags, shapes, &mut r.sema)
+        }
+        _ => check::sema::analyze(&loaded.ast, &loaded.sources, &mut diags),
+    };
     if incomplete {
         let mut i = 0;
         diags.retain(|d| {
@@ -95,7 +140,10 @@ pub fn analyze_reusing(
             i <= before || !matches!(d.code, Code::NameUndefined | Code::NameUndefinedFunction)
         });
     }
-    let freq = check::freq::infer(&loaded.ast, &sema, &mut diags);
+    let freq = match (reuse, &shapes) {
+        (Some(r), Some(shapes)) => check::freq::infer_reusing(&loaded.ast, &sema, &mut diags, shapes, &mut r.freq),
+        _ => check::freq::infer(&loaded.ast, &sema, &mut diags),
+    };
     diagnostic::sort_and_dedup(&mut diags);
     Analysis { sources: loaded.sources, root: loaded.root, ast: loaded.ast, sema, freq, diagnostics: diags }
 }
@@ -187,7 +235,7 @@ mod tests {
     fn reusing_items_gives_the_fresh_analysis() {
         let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/flame.rtsl"));
         let mut text = std::fs::read_to_string(path).unwrap();
-        let mut cache = syntax::ItemCache::default();
+        let mut cache = Reuse::default();
         analyze_reusing(path, text.clone(), &FsLoader, &Options::default(), Some(&mut cache));
         // Valid edits, then broken ones, then back: each analysis equals a
         // fresh one.
@@ -212,9 +260,16 @@ mod tests {
             };
             assert_eq!(key(&a), key(&fresh), "after {from:?} -> {to:?}");
             assert_eq!(format!("{:?}", a.ast), format!("{:?}", fresh.ast), "same AST after {from:?} -> {to:?}");
-            let mut fresh_cache = syntax::ItemCache::default();
+            assert_eq!(
+                format!("{:?}", a.freq),
+                format!("{:?}", fresh.freq),
+                "same frequencies after {from:?} -> {to:?}"
+            );
+            let mut fresh_cache = Reuse::default();
             analyze_reusing(path, text.clone(), &FsLoader, &Options::default(), Some(&mut fresh_cache));
-            assert_eq!(cache.len(), fresh_cache.len(), "the cache holds this text's pieces only");
+            assert_eq!(cache.pieces(), fresh_cache.pieces(), "the cache holds this text's pieces only");
+            assert_eq!(cache.roots(), fresh_cache.roots(), "and this analysis' roots only");
+            assert_eq!(cache.functions(), fresh_cache.functions(), "and this analysis' functions only");
         }
     }
 

@@ -271,15 +271,15 @@ pub struct Bound {
 }
 
 /// Analyses `text` under `config` and binds its lights and deformation,
-/// reusing the parsed items in `cache` when given (see [`crate::analyze_reusing`]).
+/// reusing what an earlier analysis kept when given (see [`crate::analyze_reusing`]).
 pub fn analyze_bound(
     path: &Path,
     text: String,
     loader: &dyn crate::Loader,
     config: &Config,
-    cache: Option<&mut crate::syntax::ItemCache>,
+    reuse: Option<&mut crate::Reuse>,
 ) -> Bound {
-    let mut a = crate::analyze_reusing(path, text, loader, &config.options, cache);
+    let mut a = crate::analyze_reusing(path, text, loader, &config.options, reuse);
     let before = a.diagnostics.len();
     let lights = if config.lights.is_empty() { None } else { crate::binding::bind_lights(&mut a, &config.lights) };
     let deformation =

@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use lsp_types::{TextDocumentContentChangeEvent, Uri};
-use rtsl_compiler::syntax::ItemCache;
+use rtsl_compiler::Reuse;
 
 use crate::convert::{Encoding, Lines};
 
@@ -14,14 +14,14 @@ pub struct Document {
     pub uri: Uri,
     pub text: String,
     pub version: i32,
-    /// The top-level items of the last analysis, by text: the next one
-    /// parses only those that changed.
-    pub items: RefCell<ItemCache>,
+    /// What the last analysis kept (parsed items, frequencies): the next one
+    /// redoes only what changed.
+    pub reuse: RefCell<Reuse>,
 }
 
 impl Document {
     pub fn new(uri: Uri, text: String, version: i32) -> Document {
-        Document { uri, text, version, items: RefCell::default() }
+        Document { uri, text, version, reuse: RefCell::default() }
     }
 }
 

@@ -12,7 +12,7 @@ use rtsl_compiler::ir::Program;
 use rtsl_compiler::lower::LightBinding;
 use rtsl_compiler::project::{self, Config};
 use rtsl_compiler::syntax::ast::FnId;
-use rtsl_compiler::syntax::ItemCache;
+use rtsl_compiler::Reuse;
 use rtsl_compiler::{Analysis, Diagnostic, Loader};
 
 pub struct ShaderCost {
@@ -39,15 +39,9 @@ pub struct Snapshot {
 }
 
 impl Snapshot {
-    /// Analyses `text`, reusing the document's parsed items from `cache`
+    /// Analyses `text`, reusing what the document's last analysis kept
     /// when given (and renewing them).
-    pub fn new(
-        path: &Path,
-        text: String,
-        loader: &dyn Loader,
-        config: Config,
-        cache: Option<&mut ItemCache>,
-    ) -> Snapshot {
+    pub fn new(path: &Path, text: String, loader: &dyn Loader, config: Config, cache: Option<&mut Reuse>) -> Snapshot {
         let b = project::analyze_bound(path, text, loader, &config, cache);
         let profile = rtsl_compiler::backend::cost::profile(&config.profile);
         Snapshot {

@@ -16,7 +16,7 @@ use crate::documents::Documents;
 use crate::features::Ctx;
 use crate::index::Indexer;
 use crate::snapshot::Snapshot;
-use rtsl_compiler::syntax::ItemCache;
+use rtsl_compiler::Reuse;
 
 /// Analyses kept for reuse; others are dropped (and recomputed on demand),
 /// which bounds memory with many open files.
@@ -143,7 +143,7 @@ impl State {
         self.analyse_reusing(path, text, None)
     }
 
-    fn analyse_reusing(&self, path: &Path, text: String, cache: Option<&mut ItemCache>) -> Snapshot {
+    fn analyse_reusing(&self, path: &Path, text: String, cache: Option<&mut Reuse>) -> Snapshot {
         let config = self.ws.resolve(path);
         let loader = GuardedLoader { docs: &self.docs, ws: &self.ws, root: path };
         Snapshot::new(path, text, &loader, config, cache)
@@ -161,7 +161,7 @@ impl State {
         }
         let doc = self.docs.get(path)?;
         drop(cache);
-        let s = self.analyse_reusing(path, doc.text.clone(), Some(&mut doc.items.borrow_mut()));
+        let s = self.analyse_reusing(path, doc.text.clone(), Some(&mut doc.reuse.borrow_mut()));
         // Only the documents analysed last keep their items (memory).
         let mut itemed = self.itemed.borrow_mut();
         itemed.retain(|p| p != path);
@@ -169,7 +169,7 @@ impl State {
         let keep = CACHE.min(itemed.len());
         for p in itemed.split_off(keep) {
             if let Some(d) = self.docs.get(&p) {
-                *d.items.borrow_mut() = ItemCache::default();
+                *d.reuse.borrow_mut() = Reuse::default();
             }
         }
         drop(itemed);

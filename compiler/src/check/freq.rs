@@ -5,6 +5,7 @@
 use std::collections::HashMap;
 use std::rc::Rc;
 
+use super::prints::{try_move, Frame, Prints, Shape};
 use super::sema::{Callee, Res, Sema};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
@@ -266,10 +267,26 @@ struct Eval<'a> {
     limit_hit: bool,
     tex_dims: HashMap<Span, (TexDim, Span)>,
     called: Vec<bool>,
+    /// What this root wrote, for [`Memo`].
+    capture: Option<&'a mut Capture>,
 }
 
 pub fn infer(ast: &Ast, sema: &Sema, diags: &mut Vec<Diagnostic>) -> FreqTable {
-    infer_probing(ast, sema, diags, None)
+    infer_probing(ast, sema, diags, None, None)
+}
+
+/// As [`infer`], taking from `memo` what an earlier analysis of the same
+/// file inferred for each root (a shader, or a function no shader calls)
+/// whose reached functions did not change, and leaving it holding this
+/// analysis' roots. The table and the diagnostics are the same.
+pub(crate) fn infer_reusing(
+    ast: &Ast,
+    sema: &Sema,
+    diags: &mut Vec<Diagnostic>,
+    shapes: &[Shape],
+    memo: &mut Memo,
+) -> FreqTable {
+    infer_probing(ast, sema, diags, None, Some((memo, shapes)))
 }
 
 /// Why `e` has its frequency: the chain of reasons (span, text) behind its
@@ -277,12 +294,78 @@ pub fn infer(ast: &Ast, sema: &Sema, diags: &mut Vec<Diagnostic>) -> FreqTable {
 /// inference again, keeping the provenance of this one expression.
 pub fn provenance(ast: &Ast, sema: &Sema, e: ExprId) -> Vec<(Span, String)> {
     let mut diags = Vec::new();
-    infer_probing(ast, sema, &mut diags, Some(e)).chain
+    infer_probing(ast, sema, &mut diags, Some(e), None).chain
 }
 
-fn infer_probing(ast: &Ast, sema: &Sema, diags: &mut Vec<Diagnostic>, probe: Option<ExprId>) -> FreqTable {
+/// What inference found for each root of the last analysis, relative to
+/// the functions the root reached ([`prints::Frame`]): spans are numbered
+/// by reached function and count from its start, expressions from its
+/// lowest id. Only roots that stopped at no limit are kept.
+#[derive(Default)]
+pub struct Memo {
+    roots: HashMap<[u64; 2], Output>,
+    /// Roots the last analysis took from the one before.
+    replayed: usize,
+}
+
+impl std::fmt::Debug for Memo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Memo({} roots, {} replayed)", self.roots.len(), self.replayed)
+    }
+}
+
+impl Memo {
+    /// Roots held (those of the last analysis).
+    pub fn len(&self) -> usize {
+        self.roots.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.roots.is_empty()
+    }
+    /// Roots the last analysis took from the one before.
+    pub fn replayed(&self) -> usize {
+        self.replayed
+    }
+}
+
+struct Output {
+    /// A shader's result (`None` for a function no shader calls).
+    result: Option<Freq>,
+    entries: Vec<FreqEntry>,
+    /// (reached function, expression − its base, frequency).
+    exprs: Vec<(u32, u32, Freq)>,
+    diags: Vec<Diagnostic>,
+    /// Reached functions instantiated (called).
+    called: Vec<u32>,
+    /// Fixpoint work spent (the budget is shared by all roots).
+    work: usize,
+}
+
+/// What a root's inference wrote, recorded as it runs.
+#[derive(Default)]
+struct Capture {
+    exprs: Vec<(FnId, ExprId, Freq)>,
+    called: Vec<FnId>,
+}
+
+/// The state shared by the roots of one analysis.
+struct Shared<'m> {
+    called: Vec<bool>,
+    depth_reported: bool,
+    /// Fixpoint work so far, the budget, whether its end was reported.
+    fix: (usize, usize, bool),
+    old: HashMap<[u64; 2], Output>,
+    memo: Option<&'m mut Memo>,
+}
+
+fn infer_probing(
+    ast: &Ast,
+    sema: &Sema,
+    diags: &mut Vec<Diagnostic>,
+    probe: Option<ExprId>,
+    reuse: Option<(&mut Memo, &[Shape])>,
+) -> FreqTable {
     let mut table = FreqTable { expr: vec![None; ast.exprs.len()], probe, ..FreqTable::default() };
-    let mut called = vec![false; ast.functions.len()];
     // Light shaders first: a bound light's result is `Cl`.
     let mut order: Vec<FnId> = ast.fn_ids().filter(|&f| ast.function(f).kind.is_shader()).collect();
     order.sort_by_key(|&f| ast.function(f).kind != FnKind::LightShader);
@@ -298,18 +381,28 @@ fn infer_probing(ast: &Ast, sema: &Sema, diags: &mut Vec<Diagnostic>, probe: Opt
     if let Some(target) = probed {
         order.retain(|&s| sema.reaches(s, target));
     }
-    // Each shader reports the depth limit; uncalled functions (those past
-    // where a shader's analysis stopped, too) report it once in all.
-    let mut depth_reported = false;
-    // The fixpoint budget is shared by all analyses.
-    let mut fix = (0, FIXPOINT_WORK_BASE.saturating_add(FIXPOINT_WORK_PER_EXPR.saturating_mul(ast.exprs.len())), false);
+    let (mut memo, mut prints) = match reuse {
+        Some((m, shapes)) => (Some(m), Some(Prints::new(ast, sema, shapes))),
+        None => (None, None),
+    };
+    let mut shared = Shared {
+        called: vec![false; ast.functions.len()],
+        // Each shader reports the depth limit; uncalled functions (those
+        // past where a shader's analysis stopped, too) report it once in all.
+        depth_reported: false,
+        // The fixpoint budget is shared by all analyses.
+        fix: (0, FIXPOINT_WORK_BASE.saturating_add(FIXPOINT_WORK_PER_EXPR.saturating_mul(ast.exprs.len())), false),
+        old: memo
+            .as_deref_mut()
+            .map(|m| {
+                m.replayed = 0;
+                std::mem::take(&mut m.roots)
+            })
+            .unwrap_or_default(),
+        memo,
+    };
     for f in order {
-        let mut ev = Eval::new(ast, sema, diags, &mut table, Some(f), std::mem::take(&mut called));
-        (ev.fix_work, ev.fix_budget, ev.fix_reported) = fix;
-        ev.root(f, Binding::Default);
-        called = ev.called;
-        depth_reported |= ev.depth_reported;
-        fix = (ev.fix_work, ev.fix_budget, ev.fix_reported);
+        run_root(ast, sema, diags, &mut table, &mut shared, prints.as_mut(), f, true);
     }
     if probe.is_some() && table.chain_freq.is_some() {
         return table;
@@ -318,17 +411,137 @@ fn infer_probing(ast: &Ast, sema: &Sema, diags: &mut Vec<Diagnostic>, probe: Opt
         if probed.is_some_and(|p| p != f) {
             continue;
         }
-        if !called[f.0 as usize] && !ast.function(f).kind.is_shader() {
-            let mut ev = Eval::new(ast, sema, diags, &mut table, None, std::mem::take(&mut called));
-            ev.depth_reported = depth_reported;
-            (ev.fix_work, ev.fix_budget, ev.fix_reported) = fix;
-            ev.uncalled(f);
-            called = ev.called;
-            depth_reported = ev.depth_reported;
-            fix = (ev.fix_work, ev.fix_budget, ev.fix_reported);
+        if !shared.called[f.0 as usize] && !ast.function(f).kind.is_shader() {
+            run_root(ast, sema, diags, &mut table, &mut shared, prints.as_mut(), f, false);
         }
     }
     table
+}
+
+/// Infers one root: a shader (`shader`) with the default binding, or a
+/// function no shader calls. With prints, an earlier analysis' result is
+/// taken when the root's frame is unchanged and the fixpoint budget left
+/// covers its work (then inference would find the same); a fresh result
+/// is kept for the next analysis unless inference stopped at a limit.
+#[allow(clippy::too_many_arguments)]
+fn run_root(
+    ast: &Ast,
+    sema: &Sema,
+    diags: &mut Vec<Diagnostic>,
+    table: &mut FreqTable,
+    shared: &mut Shared,
+    prints: Option<&mut Prints>,
+    f: FnId,
+    shader: bool,
+) {
+    let Some(prints) = prints else {
+        eval_root(ast, sema, diags, table, shared, f, shader, None);
+        return;
+    };
+    let frame = prints.frame(u8::from(shader), f);
+    if let Some(out) = shared.old.remove(&frame.key) {
+        if shared.fix.0.saturating_add(out.work) <= shared.fix.1 {
+            replay(&out, &frame, diags, table, shared, f);
+            if let Some(memo) = shared.memo.as_deref_mut() {
+                memo.roots.insert(frame.key, out);
+                memo.replayed += 1;
+            }
+            return;
+        }
+    }
+    let (entries, first_diag, work) = (table.entries.len(), diags.len(), shared.fix.0);
+    let mut capture = Capture::default();
+    let stopped = eval_root(ast, sema, diags, table, shared, f, shader, Some(&mut capture));
+    if stopped {
+        return;
+    }
+    let out = (|| {
+        let rel = |s: Span| frame.relative(s);
+        let mut entries_out = Vec::with_capacity(table.entries.len() - entries);
+        for e in &table.entries[entries..] {
+            entries_out.push(FreqEntry {
+                span: rel(e.span)?,
+                function: FnId(frame.number(e.function)?),
+                shader: e.shader.map(|_| FnId(0)),
+                call_path: e.call_path.iter().map(|&s| rel(s)).collect::<Option<_>>()?,
+                ..e.clone()
+            });
+        }
+        let mut exprs = Vec::with_capacity(capture.exprs.len());
+        for &(g, e, v) in &capture.exprs {
+            let n = frame.number(g)?;
+            exprs.push((n, frame.offset(n, e)?, v));
+        }
+        let diags_out = diags[first_diag..].iter().map(|d| try_move(d, rel)).collect::<Option<_>>()?;
+        let called = capture.called.iter().map(|&g| frame.number(g)).collect::<Option<_>>()?;
+        let result = shader.then(|| table.results.get(&f).copied()).flatten();
+        Some(Output { result, entries: entries_out, exprs, diags: diags_out, called, work: shared.fix.0 - work })
+    })();
+    if let (Some(out), Some(memo)) = (out, shared.memo.as_deref_mut()) {
+        memo.roots.insert(frame.key, out);
+    }
+}
+
+/// Writes an earlier result into this analysis, moved to where the
+/// frame's functions are now.
+fn replay(
+    out: &Output,
+    frame: &Frame,
+    diags: &mut Vec<Diagnostic>,
+    table: &mut FreqTable,
+    shared: &mut Shared,
+    f: FnId,
+) {
+    let abs = |s: Span| frame.absolute(s);
+    for e in &out.entries {
+        table.entries.push(FreqEntry {
+            span: abs(e.span),
+            function: frame.reached[e.function.0 as usize],
+            shader: e.shader.map(|_| f),
+            call_path: e.call_path.iter().map(|&s| abs(s)).collect(),
+            ..e.clone()
+        });
+    }
+    diags.extend(out.diags.iter().map(|d| d.clone().moved(abs)));
+    for &(n, off, v) in &out.exprs {
+        let slot = &mut table.expr[frame.expr(n, off).0 as usize];
+        *slot = Some(slot.map_or(v, |s| s.join(v)));
+    }
+    for &n in &out.called {
+        shared.called[frame.reached[n as usize].0 as usize] = true;
+    }
+    if let Some(r) = out.result {
+        table.results.insert(f, r);
+    }
+    shared.fix.0 += out.work;
+}
+
+/// Runs inference for one root; whether it stopped at a limit.
+#[allow(clippy::too_many_arguments)]
+fn eval_root(
+    ast: &Ast,
+    sema: &Sema,
+    diags: &mut Vec<Diagnostic>,
+    table: &mut FreqTable,
+    shared: &mut Shared,
+    f: FnId,
+    shader: bool,
+    capture: Option<&mut Capture>,
+) -> bool {
+    let mut ev = Eval::new(ast, sema, diags, table, shader.then_some(f), std::mem::take(&mut shared.called));
+    ev.capture = capture;
+    (ev.fix_work, ev.fix_budget, ev.fix_reported) = shared.fix;
+    if shader {
+        ev.root(f, Binding::Default);
+        shared.depth_reported |= ev.depth_reported;
+    } else {
+        ev.depth_reported = shared.depth_reported;
+        ev.uncalled(f);
+        shared.depth_reported = ev.depth_reported;
+    }
+    shared.called = std::mem::take(&mut ev.called);
+    shared.fix = (ev.fix_work, ev.fix_budget, ev.fix_reported);
+    ev.limit_hit
 }
 
 /// Frequencies of one surface shader under `binding` (for building it),
@@ -386,6 +599,7 @@ impl<'a> Eval<'a> {
             limit_hit: false,
             tex_dims: HashMap::new(),
             called,
+            capture: None,
         }
     }
 
@@ -495,6 +709,9 @@ impl<'a> Eval<'a> {
             }
         } else {
             self.called[f.0 as usize] = true;
+            if let Some(c) = &mut self.capture {
+                c.called.push(f);
+            }
             if let Some(r) = self.rec_memo.get(&rec_key) {
                 let ret = r.ret.clone();
                 let size = r.size;
@@ -844,6 +1061,9 @@ impl<'a> Eval<'a> {
         if inst.record {
             let slot = &mut self.table.expr[e.0 as usize];
             *slot = Some(slot.map_or(v.f, |s| s.join(v.f)));
+            if let Some(c) = &mut self.capture {
+                c.exprs.push((inst.f, e, v.f));
+            }
             if self.table.probe == Some(e) && self.table.chain_freq.is_none_or(|f| f.join(v.f) != f) {
                 self.table.chain_freq = Some(v.f);
                 self.table.chain = chain_of(&v);

@@ -2,4 +2,5 @@
 //! (frequency inference).
 
 pub mod freq;
+pub(crate) mod prints;
 pub mod sema;

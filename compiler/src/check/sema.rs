@@ -4,6 +4,7 @@
 
 use std::collections::HashMap;
 
+use super::prints::{self, Shape};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
 use crate::source::{SourceMap, Span};
@@ -118,6 +119,110 @@ pub fn signature_text(f: &Function) -> String {
 }
 
 pub fn analyze(ast: &Ast, sources: &SourceMap, diags: &mut Vec<Diagnostic>) -> Sema {
+    analyze_inner(ast, sources, diags, None)
+}
+
+/// As [`analyze`], taking from `memo` what an earlier analysis of the same
+/// file found in each function whose shape and file-level key did not
+/// change, and leaving it holding this analysis' functions. The tables and
+/// the diagnostics are the same.
+pub(crate) fn analyze_reusing(
+    ast: &Ast,
+    sources: &SourceMap,
+    diags: &mut Vec<Diagnostic>,
+    shapes: &[Shape],
+    memo: &mut Memo,
+) -> Sema {
+    analyze_inner(ast, sources, diags, Some((shapes, memo)))
+}
+
+/// What checking each function found in the last analysis, keyed by its
+/// shape and the file-level key ([`prints::file_key`]), positions relative
+/// to the function and expressions to its lowest id. Only functions whose
+/// diagnostics point inside them, checked while did-you-mean suggestions
+/// were still given, are kept.
+#[derive(Default)]
+pub struct Memo {
+    fns: HashMap<[u64; 2], FnOut>,
+    replayed: usize,
+}
+
+impl std::fmt::Debug for Memo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Memo({} functions, {} replayed)", self.fns.len(), self.replayed)
+    }
+}
+
+impl Memo {
+    /// Functions held (those of the last analysis).
+    pub fn len(&self) -> usize {
+        self.fns.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.fns.is_empty()
+    }
+    /// Functions the last analysis took from the one before.
+    pub fn replayed(&self) -> usize {
+        self.replayed
+    }
+}
+
+struct FnOut {
+    /// Type, name and callee of each expression, in the shape's order.
+    values: Vec<(Type, Option<Res>, Option<Callee>)>,
+    sema: FnSema,
+    diags: Vec<Diagnostic>,
+    /// Suggestions given (the file's allowance is shared).
+    suggested: usize,
+}
+
+/// `sf` moved: spans by `span`, expression ids by `id`.
+fn move_fn_sema(
+    sf: &FnSema,
+    span: impl Fn(Span) -> Option<Span>,
+    id: impl Fn(ExprId) -> Option<ExprId>,
+) -> Option<FnSema> {
+    let FnSema { locals, decl_local, assign_target, params_read, calls } = sf;
+    let mut moved = Vec::with_capacity(locals.len());
+    for l in locals {
+        let LocalInfo { name, ty, mods, has_init, init, read } = l;
+        let Modifiers { freq, perlight } = mods;
+        moved.push(LocalInfo {
+            name: Ident { name: name.name.clone(), span: span(name.span)? },
+            ty: *ty,
+            mods: Modifiers {
+                freq: match freq {
+                    Some((l, s)) => Some((*l, span(*s)?)),
+                    None => None,
+                },
+                perlight: match perlight {
+                    Some(s) => Some(span(*s)?),
+                    None => None,
+                },
+            },
+            has_init: *has_init,
+            init: match init {
+                Some(e) => Some(id(*e)?),
+                None => None,
+            },
+            read: *read,
+        });
+    }
+    Some(FnSema {
+        locals: moved,
+        decl_local: decl_local.clone(),
+        assign_target: assign_target.clone(),
+        params_read: params_read.clone(),
+        calls: calls.iter().map(|&(g, e)| Some((g, id(e)?))).collect::<Option<_>>()?,
+    })
+}
+
+fn analyze_inner(
+    ast: &Ast,
+    sources: &SourceMap,
+    diags: &mut Vec<Diagnostic>,
+    mut reuse: Option<(&[Shape], &mut Memo)>,
+) -> Sema {
     let mut s = Checker {
         folding_fn: None,
         ast,
@@ -157,8 +262,29 @@ pub fn analyze(ast: &Ast, sources: &SourceMap, diags: &mut Vec<Diagnostic>) -> S
         };
         s.sema.constant_ty[i] = c.ty.unwrap_or(ty);
     }
+    let file = reuse.as_ref().map(|_| prints::file_key(ast, &s.sema));
+    let mut old = reuse
+        .as_mut()
+        .map(|(_, m)| {
+            m.replayed = 0;
+            std::mem::take(&mut m.fns)
+        })
+        .unwrap_or_default();
     for id in ast.fn_ids() {
-        s.function(id);
+        match (&mut reuse, file) {
+            (Some((shapes, memo)), Some(file)) => {
+                let shape = &shapes[id.0 as usize];
+                let key = prints::combine(file, shape.hash);
+                if let Some(out) = old.remove(&key).filter(|o| o.suggested <= s.suggestions_left) {
+                    s.replay(id, shape, &out);
+                    memo.fns.insert(key, out);
+                    memo.replayed += 1;
+                } else if let Some(out) = s.function_kept(id, shape) {
+                    memo.fns.insert(key, out);
+                }
+            }
+            _ => s.function(id),
+        }
     }
     s.recursion();
     s.sema
@@ -276,6 +402,38 @@ impl Checker<'_> {
                 self.sema.constants_by_name.insert(c.name.name.clone(), i as u32);
             }
         }
+    }
+
+    /// Checks function `id`, returning what it found relative to it
+    /// unless that cannot be kept (see [`Memo`]).
+    fn function_kept(&mut self, id: FnId, shape: &Shape) -> Option<FnOut> {
+        let (first, left, noted) = (self.diags.len(), self.suggestions_left, self.suggestions_noted);
+        self.function(id);
+        if self.suggestions_noted != noted {
+            return None;
+        }
+        let base = shape.base;
+        let values = shape.exprs.iter().map(|&e| (self.sema.ty(e), self.sema.res(e), self.sema.callee(e))).collect();
+        let rel = |s: Span| shape.relative(s);
+        let sema = move_fn_sema(&self.sema.fns[id.0 as usize], rel, |e| e.0.checked_sub(base).map(ExprId))?;
+        let diags = self.diags[first..].iter().map(|d| prints::try_move(d, rel)).collect::<Option<_>>()?;
+        Some(FnOut { values, sema, diags, suggested: left - self.suggestions_left })
+    }
+
+    /// Writes what an earlier analysis found in function `id` (now at
+    /// `shape`) into this one.
+    fn replay(&mut self, id: FnId, shape: &Shape, out: &FnOut) {
+        for (&e, &(ty, res, callee)) in shape.exprs.iter().zip(&out.values) {
+            let i = e.0 as usize;
+            (self.sema.expr_ty[i], self.sema.names[i], self.sema.calls[i]) = (ty, res, callee);
+        }
+        let abs = |s: Span| Some(shape.absolute(s));
+        let base = shape.base;
+        if let Some(sf) = move_fn_sema(&out.sema, abs, |e| Some(ExprId(e.0 + base))) {
+            self.sema.fns[id.0 as usize] = sf;
+        }
+        self.diags.extend(out.diags.iter().map(|d| d.clone().moved(|s| shape.absolute(s))));
+        self.suggestions_left -= out.suggested;
     }
 
     fn function(&mut self, id: FnId) {
