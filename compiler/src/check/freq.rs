@@ -5,7 +5,7 @@
 use std::collections::HashMap;
 use std::rc::Rc;
 
-use super::prints::{try_move, Frame, Prints, Shape};
+use super::prints::{self, try_move, Frame, Prints, Shape};
 use super::sema::{Callee, Res, Sema};
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
@@ -301,34 +301,9 @@ pub fn provenance(ast: &Ast, sema: &Sema, e: ExprId) -> Vec<(Span, String)> {
 /// the functions the root reached ([`prints::Frame`]): spans are numbered
 /// by reached function and count from its start, expressions from its
 /// lowest id. Only roots that stopped at no limit are kept.
-#[derive(Default)]
-pub struct Memo {
-    roots: HashMap<[u64; 2], Output>,
-    /// Roots the last analysis took from the one before.
-    replayed: usize,
-}
+pub(crate) type Memo = prints::Memo<Output>;
 
-impl std::fmt::Debug for Memo {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Memo({} roots, {} replayed)", self.roots.len(), self.replayed)
-    }
-}
-
-impl Memo {
-    /// Roots held (those of the last analysis).
-    pub fn len(&self) -> usize {
-        self.roots.len()
-    }
-    pub fn is_empty(&self) -> bool {
-        self.roots.is_empty()
-    }
-    /// Roots the last analysis took from the one before.
-    pub fn replayed(&self) -> usize {
-        self.replayed
-    }
-}
-
-struct Output {
+pub(crate) struct Output {
     /// A shader's result (`None` for a function no shader calls).
     result: Option<Freq>,
     entries: Vec<FreqEntry>,
@@ -392,13 +367,7 @@ fn infer_probing(
         depth_reported: false,
         // The fixpoint budget is shared by all analyses.
         fix: (0, FIXPOINT_WORK_BASE.saturating_add(FIXPOINT_WORK_PER_EXPR.saturating_mul(ast.exprs.len())), false),
-        old: memo
-            .as_deref_mut()
-            .map(|m| {
-                m.replayed = 0;
-                std::mem::take(&mut m.roots)
-            })
-            .unwrap_or_default(),
+        old: memo.as_deref_mut().map(Memo::start).unwrap_or_default(),
         memo,
     };
     for f in order {
@@ -443,8 +412,7 @@ fn run_root(
         if shared.fix.0.saturating_add(out.work) <= shared.fix.1 {
             replay(&out, &frame, diags, table, shared, f);
             if let Some(memo) = shared.memo.as_deref_mut() {
-                memo.roots.insert(frame.key, out);
-                memo.replayed += 1;
+                memo.keep(frame.key, out, true);
             }
             return;
         }
@@ -478,7 +446,7 @@ fn run_root(
         Some(Output { result, entries: entries_out, exprs, diags: diags_out, called, work: shared.fix.0 - work })
     })();
     if let (Some(out), Some(memo)) = (out, shared.memo.as_deref_mut()) {
-        memo.roots.insert(frame.key, out);
+        memo.keep(frame.key, out, false);
     }
 }
 

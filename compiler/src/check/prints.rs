@@ -158,6 +158,44 @@ fn exprs_of(ast: &Ast, f: &Function) -> Vec<ExprId> {
     out
 }
 
+/// What the last analysis of a file kept, by key, for the next one.
+pub(crate) struct Memo<T> {
+    held: HashMap<[u64; 2], T>,
+    /// Entries the last analysis took from the one before.
+    replayed: usize,
+}
+
+impl<T> Default for Memo<T> {
+    fn default() -> Self {
+        Memo { held: HashMap::new(), replayed: 0 }
+    }
+}
+
+impl<T> std::fmt::Debug for Memo<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Memo({} held, {} replayed)", self.held.len(), self.replayed)
+    }
+}
+
+impl<T> Memo<T> {
+    pub fn len(&self) -> usize {
+        self.held.len()
+    }
+    pub fn replayed(&self) -> usize {
+        self.replayed
+    }
+    /// Starts an analysis: what the last one kept, taken out.
+    pub fn start(&mut self) -> HashMap<[u64; 2], T> {
+        self.replayed = 0;
+        std::mem::take(&mut self.held)
+    }
+    /// Keeps `out` for the next analysis; `replayed`: taken from the last.
+    pub fn keep(&mut self, key: [u64; 2], out: T, replayed: bool) {
+        self.held.insert(key, out);
+        self.replayed += usize::from(replayed);
+    }
+}
+
 /// Two keys as one.
 pub(crate) fn combine(a: [u64; 2], b: [u64; 2]) -> [u64; 2] {
     let mut h = Both::new();

@@ -141,33 +141,9 @@ pub(crate) fn analyze_reusing(
 /// to the function and expressions to its lowest id. Only functions whose
 /// diagnostics point inside them, checked while did-you-mean suggestions
 /// were still given, are kept.
-#[derive(Default)]
-pub struct Memo {
-    fns: HashMap<[u64; 2], FnOut>,
-    replayed: usize,
-}
+pub(crate) type Memo = prints::Memo<FnOut>;
 
-impl std::fmt::Debug for Memo {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Memo({} functions, {} replayed)", self.fns.len(), self.replayed)
-    }
-}
-
-impl Memo {
-    /// Functions held (those of the last analysis).
-    pub fn len(&self) -> usize {
-        self.fns.len()
-    }
-    pub fn is_empty(&self) -> bool {
-        self.fns.is_empty()
-    }
-    /// Functions the last analysis took from the one before.
-    pub fn replayed(&self) -> usize {
-        self.replayed
-    }
-}
-
-struct FnOut {
+pub(crate) struct FnOut {
     /// Type, name and callee of each expression, in the shape's order.
     values: Vec<(Type, Option<Res>, Option<Callee>)>,
     sema: FnSema,
@@ -263,13 +239,7 @@ fn analyze_inner(
         s.sema.constant_ty[i] = c.ty.unwrap_or(ty);
     }
     let file = reuse.as_ref().map(|_| prints::file_key(ast, &s.sema));
-    let mut old = reuse
-        .as_mut()
-        .map(|(_, m)| {
-            m.replayed = 0;
-            std::mem::take(&mut m.fns)
-        })
-        .unwrap_or_default();
+    let mut old = reuse.as_mut().map(|(_, m)| m.start()).unwrap_or_default();
     for id in ast.fn_ids() {
         match (&mut reuse, file) {
             (Some((shapes, memo)), Some(file)) => {
@@ -277,10 +247,9 @@ fn analyze_inner(
                 let key = prints::combine(file, shape.hash);
                 if let Some(out) = old.remove(&key).filter(|o| o.suggested <= s.suggestions_left) {
                     s.replay(id, shape, &out);
-                    memo.fns.insert(key, out);
-                    memo.replayed += 1;
+                    memo.keep(key, out, true);
                 } else if let Some(out) = s.function_kept(id, shape) {
-                    memo.fns.insert(key, out);
+                    memo.keep(key, out, false);
                 }
             }
             _ => s.function(id),
