@@ -429,15 +429,7 @@ fn split_is_exact(text: &str) -> Result<(), TestCaseError> {
 /// Everything an analysis reports, in a form two analyses compare by:
 /// the AST, every diagnostic whole, and the frequency table.
 fn analysis_key(a: &Analysis) -> Vec<String> {
-    let mut results: Vec<String> = a.freq.results.iter().map(|(f, r)| format!("{f:?} {r:?}")).collect();
-    results.sort();
-    vec![
-        format!("{:?}", a.ast),
-        format!("{:?}", a.diagnostics),
-        format!("{:?}", a.freq.entries),
-        format!("{:?}", a.freq.expr),
-        results.join("\n"),
-    ]
+    vec![format!("{:?}", a.ast), format!("{:?}", a.diagnostics), format!("{:?}", a.freq)]
 }
 
 /// Each text in turn analysed reusing the analysis before it equals a
@@ -451,9 +443,7 @@ fn reuse_is_exact(texts: &[String]) -> Result<usize, TestCaseError> {
         let a = analyze_reusing(path, text.clone(), &loader, &options, Some(&mut reuse));
         let fresh = analyze(path, text.clone(), &loader, &options);
         let (got, want) = (analysis_key(&a), analysis_key(&fresh));
-        for (what, (g, w)) in
-            ["AST", "diagnostics", "entries", "expression frequencies", "results"].iter().zip(got.iter().zip(&want))
-        {
+        for (what, (g, w)) in ["AST", "diagnostics", "frequencies"].iter().zip(got.iter().zip(&want)) {
             prop_assert!(g == w, "{what} differ after reuse for {:?}", text);
         }
         reused += reuse.roots_reused();

@@ -126,12 +126,13 @@ pub fn analyze_reusing(
         }
     }
     let before = diags.len();
-    let shapes = reuse.as_ref().map(|_| check::prints::shapes(&loaded.ast));
-    let sema = match (&mut reuse, &shapes) {
-        (Some(r), Some(shapes)) => {
+    // Reusing: every function's shape, which both checks look results up by.
+    let mut reusing = reuse.map(|r| (r, check::prints::shapes(&loaded.ast)));
+    let sema = match &mut reusing {
+        Some((r, shapes)) => {
             check::sema::analyze_reusing(&loaded.ast, &loaded.sources, &mut diags, shapes, &mut r.sema)
         }
-        _ => check::sema::analyze(&loaded.ast, &loaded.sources, &mut diags),
+        None => check::sema::analyze(&loaded.ast, &loaded.sources, &mut diags),
     };
     if incomplete {
         let mut i = 0;
@@ -140,9 +141,9 @@ pub fn analyze_reusing(
             i <= before || !matches!(d.code, Code::NameUndefined | Code::NameUndefinedFunction)
         });
     }
-    let freq = match (reuse, &shapes) {
-        (Some(r), Some(shapes)) => check::freq::infer_reusing(&loaded.ast, &sema, &mut diags, shapes, &mut r.freq),
-        _ => check::freq::infer(&loaded.ast, &sema, &mut diags),
+    let freq = match reusing {
+        Some((r, shapes)) => check::freq::infer_reusing(&loaded.ast, &sema, &mut diags, &shapes, &mut r.freq),
+        None => check::freq::infer(&loaded.ast, &sema, &mut diags),
     };
     diagnostic::sort_and_dedup(&mut diags);
     Analysis { sources: loaded.sources, root: loaded.root, ast: loaded.ast, sema, freq, diagnostics: diags }

@@ -2,7 +2,7 @@
 //! inlining calls, with provenance for every raise. Produces the side table
 //! every consumer reads ([`FreqTable`]) and the `freq-*` diagnostics.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::rc::Rc;
 
 use super::prints::{self, try_move, Frame, Prints, Shape};
@@ -196,7 +196,7 @@ pub struct FreqTable {
     /// Per expression: the join over every instantiation.
     pub expr: Vec<Option<Freq>>,
     /// What each shader's result is (for light shaders: `Cl`).
-    pub results: HashMap<FnId, Freq>,
+    pub results: BTreeMap<FnId, Freq>,
     /// With [`provenance`]: the expression asked about, and why it has its
     /// highest frequency (outermost reason first).
     probe: Option<ExprId>,
@@ -324,11 +324,16 @@ struct Capture {
 }
 
 /// The state shared by the roots of one analysis.
-struct Shared<'m> {
+struct Shared<'a, 'm> {
+    ast: &'a Ast,
+    sema: &'a Sema,
     called: Vec<bool>,
     depth_reported: bool,
     /// Fixpoint work so far, the budget, whether its end was reported.
     fix: (usize, usize, bool),
+    /// Reusing: this analysis' fingerprints, what the last one kept, and
+    /// where this one's results are kept.
+    prints: Option<Prints<'a>>,
     old: HashMap<[u64; 2], Output>,
     memo: Option<&'m mut Memo>,
 }
@@ -356,11 +361,14 @@ fn infer_probing(
     if let Some(target) = probed {
         order.retain(|&s| sema.reaches(s, target));
     }
-    let (mut memo, mut prints) = match reuse {
+    let (mut memo, prints) = match reuse {
         Some((m, shapes)) => (Some(m), Some(Prints::new(ast, sema, shapes))),
         None => (None, None),
     };
     let mut shared = Shared {
+        ast,
+        sema,
+        prints,
         called: vec![false; ast.functions.len()],
         // Each shader reports the depth limit; uncalled functions (those
         // past where a shader's analysis stopped, too) report it once in all.
@@ -371,7 +379,7 @@ fn infer_probing(
         memo,
     };
     for f in order {
-        run_root(ast, sema, diags, &mut table, &mut shared, prints.as_mut(), f, true);
+        run_root(diags, &mut table, &mut shared, f, true);
     }
     if probe.is_some() && table.chain_freq.is_some() {
         return table;
@@ -381,7 +389,7 @@ fn infer_probing(
             continue;
         }
         if !shared.called[f.0 as usize] && !ast.function(f).kind.is_shader() {
-            run_root(ast, sema, diags, &mut table, &mut shared, prints.as_mut(), f, false);
+            run_root(diags, &mut table, &mut shared, f, false);
         }
     }
     table
@@ -392,19 +400,9 @@ fn infer_probing(
 /// taken when the root's frame is unchanged and the fixpoint budget left
 /// covers its work (then inference would find the same); a fresh result
 /// is kept for the next analysis unless inference stopped at a limit.
-#[allow(clippy::too_many_arguments)]
-fn run_root(
-    ast: &Ast,
-    sema: &Sema,
-    diags: &mut Vec<Diagnostic>,
-    table: &mut FreqTable,
-    shared: &mut Shared,
-    prints: Option<&mut Prints>,
-    f: FnId,
-    shader: bool,
-) {
-    let Some(prints) = prints else {
-        eval_root(ast, sema, diags, table, shared, f, shader, None);
+fn run_root(diags: &mut Vec<Diagnostic>, table: &mut FreqTable, shared: &mut Shared, f: FnId, shader: bool) {
+    let Some(prints) = shared.prints.as_mut() else {
+        eval_root(diags, table, shared, f, shader, None);
         return;
     };
     let frame = prints.frame(u8::from(shader), f);
@@ -419,7 +417,7 @@ fn run_root(
     }
     let (entries, first_diag, work) = (table.entries.len(), diags.len(), shared.fix.0);
     let mut capture = Capture::default();
-    let stopped = eval_root(ast, sema, diags, table, shared, f, shader, Some(&mut capture));
+    let stopped = eval_root(diags, table, shared, f, shader, Some(&mut capture));
     if stopped {
         return;
     }
@@ -485,10 +483,7 @@ fn replay(
 }
 
 /// Runs inference for one root; whether it stopped at a limit.
-#[allow(clippy::too_many_arguments)]
 fn eval_root(
-    ast: &Ast,
-    sema: &Sema,
     diags: &mut Vec<Diagnostic>,
     table: &mut FreqTable,
     shared: &mut Shared,
@@ -496,7 +491,8 @@ fn eval_root(
     shader: bool,
     capture: Option<&mut Capture>,
 ) -> bool {
-    let mut ev = Eval::new(ast, sema, diags, table, shader.then_some(f), std::mem::take(&mut shared.called));
+    let called = std::mem::take(&mut shared.called);
+    let mut ev = Eval::new(shared.ast, shared.sema, diags, table, shader.then_some(f), called);
     ev.capture = capture;
     (ev.fix_work, ev.fix_budget, ev.fix_reported) = shared.fix;
     if shader {

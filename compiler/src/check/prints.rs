@@ -1,9 +1,10 @@
-//! Fingerprints of functions as frequency inference reads them: the AST of
-//! the function and the names, callees and locals resolved for it, with
-//! positions relative to the function's start and expression ids relative
-//! to its lowest one. A function that did not change hashes the same
-//! wherever an edit elsewhere moved it, so what was inferred from it can be
-//! moved along instead of inferred again ([`super::freq::Memo`]).
+//! Fingerprints of functions, with positions relative to the function's
+//! start and expression ids relative to its lowest one: its syntax
+//! ([`Shape`], what checking reads), and that with what its names resolved
+//! to ([`Print`], what frequency inference reads). A function that did not
+//! change hashes the same wherever an edit elsewhere moved it, so what was
+//! found in it can be moved along instead of found again
+//! ([`super::sema::Memo`], [`super::freq::Memo`]).
 
 use std::collections::HashMap;
 use std::hash::{Hash, Hasher};
@@ -13,14 +14,11 @@ use crate::diagnostic::Diagnostic;
 use crate::syntax::ast::*;
 use rtsl_ir::{FileId, Span};
 
-/// One function's fingerprint and where it sits.
+/// One function's fingerprint for frequency inference.
 pub(crate) struct Print {
-    /// 128 bits: two hashes of the same stream, seeded apart.
     hash: [u64; 2],
-    pub span: Span,
-    /// The lowest expression id of the function's body.
-    pub base: u32,
-    /// The user functions it calls: (call expression − `base`, callee).
+    /// The user functions it calls: (call expression − the shape's base,
+    /// callee).
     calls: Vec<(u32, FnId)>,
 }
 
@@ -145,14 +143,7 @@ fn exprs_of(ast: &Ast, f: &Function) -> Vec<ExprId> {
         }
         while let Some(e) = stack.pop() {
             out.push(e);
-            match &ast.expr(e).kind {
-                ExprKind::Number(_) | ExprKind::Bool(_) | ExprKind::Name(_) | ExprKind::Error => {}
-                ExprKind::Call { args, .. } => stack.extend(args.iter().rev()),
-                ExprKind::Index { base, index } => stack.extend([*index, *base]),
-                ExprKind::Unary { operand, .. } | ExprKind::Paren(operand) => stack.push(*operand),
-                ExprKind::Binary { lhs, rhs, .. } => stack.extend([*rhs, *lhs]),
-                ExprKind::Brace { elems, .. } => stack.extend(elems.iter().rev()),
-            }
+            ast.each_child(e, |c| stack.push(c));
         }
     }
     out
@@ -365,7 +356,7 @@ pub(crate) fn file_key(ast: &Ast, sema: &Sema) -> [u64; 2] {
             w.id(e);
             w.expr(e);
             w.res(sema.res(e));
-            stack.extend(ast.children(e));
+            ast.each_child(e, |c| stack.push(c));
         }
     }
     w.h.finish128()
@@ -404,7 +395,7 @@ fn print(ast: &Ast, sema: &Sema, id: FnId, shape: &Shape) -> Print {
             }
         }
     }
-    Print { hash: w.h.finish128(), span: f.span, base, calls }
+    Print { hash: w.h.finish128(), calls }
 }
 
 /// The functions one analysis root reaches, numbered in a fixed order from
@@ -450,8 +441,7 @@ impl<'a> Prints<'a> {
         while let Some(&f) = reached.get(i) {
             let p = self.get(f);
             h.put(p.hash);
-            let calls: Vec<(u32, FnId)> = p.calls.clone();
-            for (at, g) in calls {
+            for &(at, g) in &p.calls {
                 let n = *index.entry(g).or_insert_with(|| {
                     reached.push(g);
                     reached.len() as u32 - 1
@@ -460,7 +450,8 @@ impl<'a> Prints<'a> {
             }
             i += 1;
         }
-        let at: Vec<(Span, u32)> = reached.iter().map(|&f| (self.get(f).span, self.get(f).base)).collect();
+        let at: Vec<(Span, u32)> =
+            reached.iter().map(|&f| (self.shapes[f.0 as usize].span, self.shapes[f.0 as usize].base)).collect();
         let mut by_place: Vec<(FileId, u32, u32, u32)> =
             at.iter().enumerate().map(|(n, (s, _))| (s.file, s.start, s.end, n as u32)).collect();
         by_place.sort_unstable();

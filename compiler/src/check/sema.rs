@@ -1212,22 +1212,12 @@ impl Checker<'_> {
             return None;
         }
         let node = self.ast.expr(e);
-        let kids: Vec<ExprId> = match &node.kind {
-            ExprKind::Call { args, .. } => {
-                if let Some(Callee::Builtin(b)) = self.sema.callee(e) {
-                    if b.freq() == builtins::FreqRule::Fragment {
-                        return Some((node.span, b.name()));
-                    }
-                }
-                args.clone()
+        if let (ExprKind::Call { .. }, Some(Callee::Builtin(b))) = (&node.kind, self.sema.callee(e)) {
+            if b.freq() == builtins::FreqRule::Fragment {
+                return Some((node.span, b.name()));
             }
-            ExprKind::Index { base, index } => vec![*base, *index],
-            ExprKind::Unary { operand, .. } => vec![*operand],
-            ExprKind::Binary { lhs, rhs, .. } => vec![*lhs, *rhs],
-            ExprKind::Brace { elems, .. } => elems.clone(),
-            ExprKind::Paren(x) => vec![*x],
-            _ => Vec::new(),
-        };
+        }
+        let kids = self.ast.children(e);
         kids.into_iter().find_map(|k| self.fragment_call(k, depth + 1))
     }
 

@@ -180,13 +180,26 @@ impl Ast {
     }
     /// The direct operands of an expression, in source order.
     pub fn children(&self, id: ExprId) -> Vec<ExprId> {
+        let mut out = Vec::new();
+        self.each_child(id, |c| out.push(c));
+        out
+    }
+    /// Calls `f` with each direct operand of an expression, in source
+    /// order, without allocating (walks over whole bodies use it).
+    pub fn each_child(&self, id: ExprId, mut f: impl FnMut(ExprId)) {
         match &self.expr(id).kind {
-            ExprKind::Number(_) | ExprKind::Bool(_) | ExprKind::Name(_) | ExprKind::Error => Vec::new(),
-            ExprKind::Call { args, .. } => args.clone(),
-            ExprKind::Index { base, index } => vec![*base, *index],
-            ExprKind::Unary { operand, .. } | ExprKind::Paren(operand) => vec![*operand],
-            ExprKind::Binary { lhs, rhs, .. } => vec![*lhs, *rhs],
-            ExprKind::Brace { elems, .. } => elems.clone(),
+            ExprKind::Number(_) | ExprKind::Bool(_) | ExprKind::Name(_) | ExprKind::Error => {}
+            ExprKind::Call { args, .. } => args.iter().for_each(|&a| f(a)),
+            ExprKind::Index { base, index } => {
+                f(*base);
+                f(*index);
+            }
+            ExprKind::Unary { operand, .. } | ExprKind::Paren(operand) => f(*operand),
+            ExprKind::Binary { lhs, rhs, .. } => {
+                f(*lhs);
+                f(*rhs);
+            }
+            ExprKind::Brace { elems, .. } => elems.iter().for_each(|&a| f(a)),
         }
     }
     pub fn fn_ids(&self) -> impl Iterator<Item = FnId> {
