@@ -233,7 +233,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn reusing_items_gives_the_fresh_analysis() {
+    fn reusing_gives_the_fresh_analysis() {
         let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/flame.rtsl"));
         let mut text = std::fs::read_to_string(path).unwrap();
         let mut cache = Reuse::default();

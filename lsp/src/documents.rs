@@ -14,8 +14,8 @@ pub struct Document {
     pub uri: Uri,
     pub text: String,
     pub version: i32,
-    /// What the last analysis kept (parsed items, frequencies): the next one
-    /// redoes only what changed.
+    /// What the last analysis kept (parsed items, checked functions,
+    /// frequencies): the next one redoes only what changed.
     pub reuse: RefCell<Reuse>,
 }
 

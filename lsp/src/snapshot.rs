@@ -41,8 +41,8 @@ pub struct Snapshot {
 impl Snapshot {
     /// Analyses `text`, reusing what the document's last analysis kept
     /// when given (and renewing them).
-    pub fn new(path: &Path, text: String, loader: &dyn Loader, config: Config, cache: Option<&mut Reuse>) -> Snapshot {
-        let b = project::analyze_bound(path, text, loader, &config, cache);
+    pub fn new(path: &Path, text: String, loader: &dyn Loader, config: Config, reuse: Option<&mut Reuse>) -> Snapshot {
+        let b = project::analyze_bound(path, text, loader, &config, reuse);
         let profile = rtsl_compiler::backend::cost::profile(&config.profile);
         Snapshot {
             a: b.analysis,

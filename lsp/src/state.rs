@@ -1,5 +1,5 @@
 //! The server's state: open documents, workspace and client capabilities,
-//! and the analyses (a small cache, the parsed items kept for the next
+//! and the analyses (a small cache, what recent documents keep for the next
 //! analysis, what each document read, the limits last shown).
 
 use std::cell::RefCell;
@@ -60,8 +60,8 @@ pub struct State {
     pub(crate) cache: RefCell<VecDeque<(PathBuf, u64, Rc<Snapshot>)>>,
     /// Analyses of files on disk: (modified time, generation, analysis).
     disk: RefCell<HashMap<PathBuf, DiskEntry>>,
-    /// Documents holding their parsed items for reuse, latest first.
-    pub(crate) itemed: RefCell<VecDeque<PathBuf>>,
+    /// Documents holding what their last analysis kept for reuse, latest first.
+    pub(crate) reusing: RefCell<VecDeque<PathBuf>>,
     /// What each open document's last analysis read: a change to one of
     /// those files changes that document's diagnostics.
     pub(crate) deps: RefCell<HashMap<PathBuf, Reads>>,
@@ -91,7 +91,7 @@ impl State {
             pull,
             cache: RefCell::new(VecDeque::new()),
             disk: RefCell::new(HashMap::new()),
-            itemed: RefCell::new(VecDeque::new()),
+            reusing: RefCell::new(VecDeque::new()),
             deps: RefCell::new(HashMap::new()),
             limits: RefCell::new(HashMap::new()),
             stale_limits: RefCell::new(Vec::new()),
@@ -143,10 +143,10 @@ impl State {
         self.analyse_reusing(path, text, None)
     }
 
-    fn analyse_reusing(&self, path: &Path, text: String, cache: Option<&mut Reuse>) -> Snapshot {
+    fn analyse_reusing(&self, path: &Path, text: String, reuse: Option<&mut Reuse>) -> Snapshot {
         let config = self.ws.resolve(path);
         let loader = GuardedLoader { docs: &self.docs, ws: &self.ws, root: path };
-        Snapshot::new(path, text, &loader, config, cache)
+        Snapshot::new(path, text, &loader, config, reuse)
     }
 
     /// The current analysis of an open document (cached per generation).
@@ -162,17 +162,17 @@ impl State {
         let doc = self.docs.get(path)?;
         drop(cache);
         let s = self.analyse_reusing(path, doc.text.clone(), Some(&mut doc.reuse.borrow_mut()));
-        // Only the documents analysed last keep their items (memory).
-        let mut itemed = self.itemed.borrow_mut();
-        itemed.retain(|p| p != path);
-        itemed.push_front(path.to_path_buf());
-        let keep = CACHE.min(itemed.len());
-        for p in itemed.split_off(keep) {
+        // Only the documents analysed last keep what they reuse (memory).
+        let mut reusing = self.reusing.borrow_mut();
+        reusing.retain(|p| p != path);
+        reusing.push_front(path.to_path_buf());
+        let keep = CACHE.min(reusing.len());
+        for p in reusing.split_off(keep) {
             if let Some(d) = self.docs.get(&p) {
                 *d.reuse.borrow_mut() = Reuse::default();
             }
         }
-        drop(itemed);
+        drop(reusing);
         let s = Rc::new(s);
         let reads = Reads {
             files: s.a.sources.files().map(|(_, f)| f.path.clone()).collect(),

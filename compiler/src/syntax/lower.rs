@@ -69,25 +69,27 @@ pub fn parse_file_reusing(
     // Where an unclosed comment cuts an item, relative to its start.
     let cut_in = |r: &std::ops::Range<usize>| if cut < r.end { cut.saturating_sub(r.start) } else { usize::MAX };
     let key = |r: &std::ops::Range<usize>| (Part::Whole { cut: cut_in(r) }, Box::<str>::from(&text[r.clone()]));
-    // Unchanged items first; the parts of the old items left over (those
-    // edited) serve to parse the new ones.
-    let mut found: Vec<Option<Item>> =
-        split.items.iter().map(|(r, _)| if old.is_empty() { None } else { old.remove(&key(r)) }).collect();
+    // Each item's key (its text copied) made once, when caching. Unchanged
+    // items first; the parts of the old items left over (those edited)
+    // serve to parse the new ones.
+    let mut keyed: Vec<Option<(Part, Box<str>)>> =
+        split.items.iter().map(|(r, _)| pieces.caching.then(|| key(r))).collect();
+    let mut found: Vec<Option<Item>> = keyed.iter().map(|k| old.remove(k.as_ref()?)).collect();
     pieces.parts = old.into_values().flat_map(|i| i.parts).collect();
     let mut kept = HashMap::new();
     let mut out = ParsedFile::default();
     let (mut syntax_left, mut nesting_reported) = (errors::MAX_SYNTAX_ERRORS, false);
-    for (i, ((range, _), found)) in split.items.iter().zip(&mut found).enumerate() {
+    for (i, (((range, _), found), key)) in split.items.iter().zip(&mut found).zip(&mut keyed).enumerate() {
         let body = || split.body(text, i);
-        let item = if pieces.caching {
-            let key = key(range);
-            let item = match found.take().or_else(|| kept.get(&key).cloned()) {
-                Some(item) => item,
-                None => pieces.item(&key.1, cut_in(range), body),
-            };
-            kept.entry(key).or_insert(item).unparted()
-        } else {
-            pieces.item(&text[range.clone()], cut_in(range), body)
+        let item = match key.take() {
+            Some(key) => {
+                let item = match found.take().or_else(|| kept.get(&key).cloned()) {
+                    Some(item) => item,
+                    None => pieces.item(&key.1, cut_in(range), body),
+                };
+                kept.entry(key).or_insert(item).unparted()
+            }
+            None => pieces.item(&text[range.clone()], cut_in(range), body),
         };
         let Item { ast: item_ast, parsed, syntax, diags: found, parts: _ } = item;
         let to = Shift::by(range.start as u32);
