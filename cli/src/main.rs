@@ -5,6 +5,7 @@ mod check;
 mod cost;
 mod files;
 mod fmt;
+mod picture;
 mod render;
 
 use std::path::PathBuf;
@@ -29,6 +30,8 @@ enum Command {
     Cost(cost::CostArgs),
     /// Format shaders in place (comments kept; `--check` only reports).
     Fmt(fmt::FmtArgs),
+    /// Render a scene (or a shader on the default scene) to PNG.
+    Render(picture::RenderArgs),
     /// Run the language server on standard input and output.
     Lsp,
 }
@@ -102,6 +105,7 @@ fn main() -> ExitCode {
         Command::Build(args) => build::run(&args),
         Command::Cost(args) => cost::run(&args),
         Command::Fmt(args) => fmt::run(&args),
+        Command::Render(args) => picture::run(&args),
         Command::Lsp => match rtsl_lsp::run_stdio() {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {

@@ -83,6 +83,21 @@ fn run_partial(
     frag: &FragmentInputs,
 ) -> Result<Vec<Option<Value>>, EvalError> {
     let mut vals: Vec<Option<Value>> = known.to_vec();
+    run_into(p, which, &mut vals, inputs, precision, textures, frag)?;
+    Ok(vals)
+}
+
+/// Evaluates the nodes in `which` into `vals`, which holds every other
+/// operand they read.
+fn run_into(
+    p: &Program,
+    which: &[bool],
+    vals: &mut [Option<Value>],
+    inputs: &Inputs,
+    precision: Precision,
+    textures: &dyn TextureSource,
+    frag: &FragmentInputs,
+) -> Result<(), EvalError> {
     for (i, n) in p.nodes.iter().enumerate() {
         if !which[i] {
             continue;
@@ -119,7 +134,78 @@ fn run_partial(
         };
         vals[i] = Some(v);
     }
-    Ok(vals)
+    Ok(())
+}
+
+/// A program cut by stage for drawing: the host nodes once per draw, the
+/// vertex nodes once per vertex over the host values, the fragment nodes
+/// once per fragment over host and interpolated values. A renderer's
+/// rasteriser interpolates [`Stages::interpolants`] between the vertices.
+#[derive(Clone, Debug)]
+pub struct Stages {
+    host: Vec<bool>,
+    vertex: Vec<bool>,
+    fragment: Vec<bool>,
+    /// Vertex-stage nodes the fragment stage reads, in node order.
+    pub interpolants: Vec<Handle>,
+}
+
+impl Stages {
+    pub fn new(p: &Program) -> Stages {
+        let live = p.live();
+        let at = |level: fn(Level) -> bool| -> Vec<bool> {
+            p.nodes.iter().zip(&live).map(|(n, &l)| l && level(n.stage)).collect()
+        };
+        let host = at(|s| s <= Level::PrimitiveGroup);
+        let vertex = at(|s| s == Level::Vertex);
+        let fragment = at(|s| s == Level::Fragment);
+        let mut read = vec![false; p.nodes.len()];
+        for (i, &f) in fragment.iter().enumerate() {
+            if f {
+                for o in p.operands(Handle(i as u32)) {
+                    read[o.0 as usize] = true;
+                }
+            }
+        }
+        let interpolants =
+            (0..p.nodes.len()).filter(|&i| vertex[i] && read[i]).map(|i| Handle(i as u32)).collect::<Vec<_>>();
+        Stages { host, vertex, fragment, interpolants }
+    }
+
+    /// The host program's values (index = node; `None` elsewhere).
+    pub fn host(&self, p: &Program, inputs: &Inputs, precision: Precision) -> Result<Vec<Option<Value>>, EvalError> {
+        let none = crate::numerics::texture::NoTextures;
+        run(p, &self.host, inputs, precision, &none, &FragmentInputs::default())
+    }
+
+    /// One vertex: `host` plus the vertex stage, whose inputs (attributes)
+    /// `inputs` holds.
+    pub fn vertex(
+        &self,
+        p: &Program,
+        host: &[Option<Value>],
+        inputs: &Inputs,
+        precision: Precision,
+        textures: &dyn TextureSource,
+    ) -> Result<Vec<Option<Value>>, EvalError> {
+        run_partial(p, &self.vertex, host, inputs, precision, textures, &FragmentInputs::default())
+    }
+
+    /// One fragment's colour: `vals` holds the host values and the
+    /// interpolated [`Stages::interpolants`]; the fragment nodes are
+    /// written into it.
+    pub fn fragment(
+        &self,
+        p: &Program,
+        vals: &mut [Option<Value>],
+        inputs: &Inputs,
+        precision: Precision,
+        textures: &dyn TextureSource,
+        frag: &FragmentInputs,
+    ) -> Result<Value, EvalError> {
+        run_into(p, &self.fragment, vals, inputs, precision, textures, frag)?;
+        vals[p.color.0 as usize].ok_or(EvalError::Unbound("color".into()))
+    }
 }
 
 /// The fragment colour at one point.

@@ -1,0 +1,193 @@
+//! `rtsl render`: a scene (or a bare shader on the default scene) rendered
+//! to PNG on the GPU (wgpu) or on the CPU reference.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::ValueEnum;
+use codespan_reporting::diagnostic::{Diagnostic as CsDiagnostic, Label, Severity as CsSeverity};
+use codespan_reporting::files::SimpleFile;
+use codespan_reporting::term::{self, termcolor::Buffer, Config};
+use rtsl_compiler::ir::numerics::Precision;
+use rtsl_compiler::Severity;
+use rtsl_preview::image::{encode, write_file, Image};
+use rtsl_preview::scene::{self, Report, Scene, MAX_SIZE};
+
+use crate::render;
+
+#[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
+pub enum Backend {
+    /// wgpu on the first Vulkan adapter (Mesa lavapipe without a GPU).
+    Gpu,
+    /// The reference interpreter rasterising the same triangles.
+    Cpu,
+}
+
+#[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
+pub enum Numbers {
+    F32,
+    F64,
+}
+
+#[derive(clap::Args)]
+pub struct RenderArgs {
+    /// A scene file (`.toml`) or a shader (`.rtsl`, on the default scene).
+    input: PathBuf,
+    /// The PNG to write; with `--frames`, `NAME-0000.png`… beside it
+    /// (or one animated PNG with `--animate`).
+    #[arg(short = 'o', long = "output", value_name = "FILE")]
+    output: PathBuf,
+    /// Picture size, e.g. `512x512` (default: the scene's).
+    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    size: Option<[u32; 2]>,
+    /// Time in seconds (default: the scene's).
+    #[arg(long, value_name = "T")]
+    time: Option<f64>,
+    /// Frames to render from the time on.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=10000))]
+    frames: u32,
+    /// Frames per second of `--frames`.
+    #[arg(long, value_name = "F", default_value_t = 24.0)]
+    fps: f64,
+    /// Write the frames as one animated PNG at the output path.
+    #[arg(long)]
+    animate: bool,
+    #[arg(long, value_enum, default_value = "gpu")]
+    backend: Backend,
+    /// Arithmetic of the CPU backend.
+    #[arg(long, value_enum, default_value = "f32")]
+    precision: Numbers,
+    /// The surface shader of a `.rtsl` file that has several.
+    #[arg(long, value_name = "NAME")]
+    shader: Option<String>,
+    /// Print the adapter and timings on standard error.
+    #[arg(short = 'v', long)]
+    verbose: bool,
+}
+
+fn parse_size(s: &str) -> Result<[u32; 2], String> {
+    let (w, h) = s.split_once(['x', 'X']).ok_or("expected WIDTHxHEIGHT, e.g. 512x512")?;
+    let side = |t: &str| -> Result<u32, String> {
+        let v: u32 = t.trim().parse().map_err(|_| format!("`{t}` is not a whole number"))?;
+        if v == 0 || v > MAX_SIZE {
+            return Err(format!("each side must be 1 to {MAX_SIZE} pixels"));
+        }
+        Ok(v)
+    };
+    Ok([side(w)?, side(h)?])
+}
+
+fn fail(code: u8, msg: impl std::fmt::Display) -> ExitCode {
+    eprintln!("error: {msg}");
+    ExitCode::from(code)
+}
+
+/// Scene diagnostics as rustc-style snippets of the scene file, then the
+/// diagnostics of shaders that did not compile.
+fn show(report: &Report, color: bool) {
+    let mut buf = if color { Buffer::ansi() } else { Buffer::no_color() };
+    let file = SimpleFile::new(report.path.display().to_string(), report.text.as_str());
+    for d in &report.diagnostics {
+        let severity = if d.severity == Severity::Error { CsSeverity::Error } else { CsSeverity::Warning };
+        let mut cs = CsDiagnostic::new(severity).with_code(d.code).with_message(&d.message);
+        if !report.text.is_empty() && d.span.end <= report.text.len() {
+            cs = cs.with_labels(vec![Label::primary((), d.span.clone())]);
+        }
+        cs = cs.with_notes(d.notes.iter().map(|n| format!("note: {n}")).collect());
+        let _ = term::emit_to_write_style(&mut buf, &Config::default(), &file, &cs);
+    }
+    eprint!("{}", String::from_utf8_lossy(buf.as_slice()));
+    if !report.shaders.is_empty() {
+        eprint!("{}", render::human::render(&report.shaders, color));
+    }
+}
+
+fn numbered(output: &Path, i: u32) -> PathBuf {
+    let stem = output.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "frame".into());
+    output.with_file_name(format!("{stem}-{i:04}.png"))
+}
+
+pub fn run(args: &RenderArgs) -> ExitCode {
+    let color = std::io::stderr().is_terminal();
+    let started = Instant::now();
+    let is_scene = args.input.extension().is_some_and(|e| e == "toml");
+    if is_scene && args.shader.is_some() {
+        return fail(2, "--shader applies to a `.rtsl` file; a scene names each object's shader");
+    }
+    let dir = args.output.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        return fail(2, format!("cannot write {}: {} is not a directory", args.output.display(), dir.display()));
+    }
+    let loaded =
+        if is_scene { scene::load(&args.input) } else { scene::default_for(&args.input, args.shader.as_deref()) };
+    let scene: Scene = match loaded {
+        Ok((scene, warnings)) => {
+            show(&warnings, color);
+            scene
+        }
+        Err(report) => {
+            show(&report, color);
+            return fail(1, format!("{}: {} error(s); nothing rendered", args.input.display(), report.errors()));
+        }
+    };
+    let size = args.size.unwrap_or(scene.size);
+    let t0 = args.time.unwrap_or(scene.time);
+    let precision = if args.precision == Numbers::F64 { Precision::F64 } else { Precision::F32 };
+    let mut gpu = None;
+    if args.backend == Backend::Gpu {
+        match rtsl_preview::gpu::Renderer::new() {
+            Ok(r) => {
+                if args.verbose {
+                    eprintln!("adapter: {}", r.gpu.adapter);
+                }
+                gpu = Some(r);
+            }
+            Err(e) => return fail(2, e),
+        }
+    } else if args.verbose {
+        eprintln!("backend: CPU reference ({})", if precision == Precision::F64 { "f64" } else { "f32" });
+    }
+    if args.verbose {
+        eprintln!("loaded in {:.1} ms", started.elapsed().as_secs_f64() * 1e3);
+    }
+    let mut frames: Vec<Image> = Vec::new();
+    for i in 0..args.frames {
+        let t = t0 + i as f64 / args.fps.max(1e-6);
+        let frame_start = Instant::now();
+        let image = match &mut gpu {
+            Some(r) => r.render(&scene, t, size),
+            None => rtsl_preview::cpu::render(&scene, t, size, precision),
+        };
+        let image = match image {
+            Ok(img) => img,
+            Err(e) => return fail(1, format!("{}: {e}", args.input.display())),
+        };
+        if args.verbose {
+            eprintln!("frame {i} (t = {t:.3} s): {:.1} ms", frame_start.elapsed().as_secs_f64() * 1e3);
+        }
+        if args.animate {
+            frames.push(image);
+            continue;
+        }
+        let path = if args.frames > 1 { numbered(&args.output, i) } else { args.output.clone() };
+        let bytes = match image.png(true) {
+            Ok(b) => b,
+            Err(e) => return fail(2, format!("{}: {e}", path.display())),
+        };
+        if let Err(e) = write_file(&path, &bytes) {
+            return fail(2, format!("cannot write {}: {e}", path.display()));
+        }
+    }
+    if args.animate {
+        let bytes = match encode(&frames.iter().collect::<Vec<_>>(), true, args.fps) {
+            Ok(b) => b,
+            Err(e) => return fail(2, format!("{}: {e}", args.output.display())),
+        };
+        if let Err(e) = write_file(&args.output, &bytes) {
+            return fail(2, format!("cannot write {}: {e}", args.output.display()));
+        }
+    }
+    ExitCode::SUCCESS
+}

@@ -1,0 +1,301 @@
+//! The CPU reference renderer: the same draws as the GPU's, the vertex and
+//! fragment programs run by the IR interpreter in f32 or f64, and a
+//! rasteriser that follows Vulkan's rules — clipping to `0 ≤ z ≤ w`, pixel
+//! centres at +0.5, the top-left fill rule, perspective-correct
+//! interpolation, depth `Less` in f32, fragment colours clamped to [0, 1]
+//! before blending, the target 8 bits per channel after every draw.
+//!
+//! What it does not model: `ddx`/`ddy` (the interpreter's are zero) and
+//! multisampling (it renders one sample per pixel).
+
+use rayon::prelude::*;
+use rtsl_compiler::ir::numerics::{FragmentInputs, Precision, Sampler, Texture, TextureSource, Value, Vector};
+
+use crate::frame::{frame, Draw};
+use crate::gpu::pack_depth_texture;
+use crate::image::Image;
+use crate::scene::{Blend, Scene};
+
+/// A clip-space vertex with its interpolants flattened to numbers.
+#[derive(Clone)]
+struct ClipVertex {
+    clip: [f64; 4],
+    values: Vec<f64>,
+}
+
+fn lerp(a: &ClipVertex, b: &ClipVertex, t: f64) -> ClipVertex {
+    ClipVertex {
+        clip: [0, 1, 2, 3].map(|i| a.clip[i] + (b.clip[i] - a.clip[i]) * t),
+        values: a.values.iter().zip(&b.values).map(|(x, y)| x + (y - x) * t).collect(),
+    }
+}
+
+/// Sutherland–Hodgman against `plane(v) ≥ 0`.
+fn clip(poly: Vec<ClipVertex>, plane: impl Fn(&[f64; 4]) -> f64) -> Vec<ClipVertex> {
+    let mut out = Vec::with_capacity(poly.len() + 2);
+    for i in 0..poly.len() {
+        let (a, b) = (&poly[i], &poly[(i + 1) % poly.len()]);
+        let (da, db) = (plane(&a.clip), plane(&b.clip));
+        if da >= 0.0 {
+            out.push(a.clone());
+        }
+        if (da >= 0.0) != (db >= 0.0) {
+            out.push(lerp(a, b, da / (da - db)));
+        }
+    }
+    out
+}
+
+/// A screen-space vertex: window x, y (y down, pixels), depth, 1/w and the
+/// interpolants divided by w.
+struct ScreenVertex {
+    x: f64,
+    y: f64,
+    z: f64,
+    inv_w: f64,
+    values: Vec<f64>,
+}
+
+struct Layout {
+    /// Per interpolant: node index, component count (0 for a boolean, which
+    /// is flat: the first vertex's value).
+    slots: Vec<(usize, usize)>,
+}
+
+fn flatten(vals: &[Option<Value>], layout: &Layout) -> Vec<f64> {
+    let mut out = Vec::new();
+    for &(node, n) in &layout.slots {
+        if let Some(Value::Float(v)) = vals[node] {
+            out.extend_from_slice(&v.as_slice()[..n]);
+        }
+    }
+    out
+}
+
+struct Buffers {
+    width: u32,
+    height: u32,
+    color: Vec<[u8; 4]>,
+    depth: Vec<f32>,
+}
+
+fn to_unorm(x: f64) -> u8 {
+    // Vulkan clamps to [0, 1]; a NaN becomes 0 on every driver we know.
+    if x.is_nan() {
+        0
+    } else {
+        (x.clamp(0.0, 1.0) * 255.0).round() as u8
+    }
+}
+
+fn blend(mode: Blend, src: [f64; 4], dst: [u8; 4]) -> [u8; 4] {
+    let s = src.map(|c| if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) });
+    let d = dst.map(|c| c as f64 / 255.0);
+    let out = match mode {
+        Blend::None => s,
+        Blend::Alpha => {
+            let a = s[3];
+            [
+                s[0] * a + d[0] * (1.0 - a),
+                s[1] * a + d[1] * (1.0 - a),
+                s[2] * a + d[2] * (1.0 - a),
+                s[3] + d[3] * (1.0 - a),
+            ]
+        }
+        Blend::Premultiplied => [0, 1, 2, 3].map(|i| s[i] + d[i] * (1.0 - s[3])),
+        Blend::Add => [0, 1, 2, 3].map(|i| s[i] + d[i]),
+    };
+    out.map(|c| to_unorm(c as f32 as f64))
+}
+
+/// Renders the scene at time `t` on the CPU in `precision`.
+pub fn render(scene: &Scene, t: f64, size: [u32; 2], precision: Precision) -> Result<Image, String> {
+    let draws = frame(scene, t, size)?;
+    let bg = scene.background.map(to_unorm);
+    let mut buf = Buffers {
+        width: size[0],
+        height: size[1],
+        color: vec![bg; (size[0] * size[1]) as usize],
+        depth: vec![1.0; (size[0] * size[1]) as usize],
+    };
+    let mut packed: Vec<(usize, Texture)> = Vec::new();
+    for draw in &draws {
+        for &u in &draw.units {
+            if scene.textures[u].packed_depth && !packed.iter().any(|(i, _)| *i == u) {
+                packed.push((u, pack_depth_texture(&buf.depth, size, scene.textures[u].texture.width)));
+            }
+        }
+        let units: Vec<(Texture, Sampler)> = draw
+            .units
+            .iter()
+            .map(|&u| {
+                let st = &scene.textures[u];
+                let tex =
+                    packed.iter().find(|(i, _)| *i == u).map_or_else(|| (*st.texture).clone(), |(_, t)| t.clone());
+                (tex, st.sampler)
+            })
+            .collect();
+        draw_one(draw, &units, &mut buf, precision).map_err(|e| format!("object `{}`: {e}", draw.object.name))?;
+    }
+    Ok(Image { width: size[0], height: size[1], pixels: buf.color })
+}
+
+fn draw_one(
+    draw: &Draw,
+    units: &(dyn TextureSource + Sync),
+    buf: &mut Buffers,
+    precision: Precision,
+) -> Result<(), String> {
+    let p = &draw.object.program;
+    let layout = Layout {
+        slots: draw
+            .stages
+            .interpolants
+            .iter()
+            .map(|h| {
+                let n = match p.node(*h).ty {
+                    rtsl_compiler::ir::Type::Bool => 0,
+                    t => t.float_size().unwrap_or(0) as usize,
+                };
+                (h.0 as usize, n)
+            })
+            .collect(),
+    };
+    // The vertex stage at every vertex.
+    let vertices: Vec<(ClipVertex, Vec<Option<Value>>)> = (0..draw.mesh.positions.len())
+        .into_par_iter()
+        .map(|i| {
+            let inputs = draw.vertex_inputs(i);
+            let vals = draw.stages.vertex(p, &draw.host, &inputs, precision, units).map_err(|e| e.to_string())?;
+            let pos = vals[p.position.0 as usize].as_ref().and_then(|v| v.as_vector()).map(|v| v.as_slice().to_vec());
+            let pos = pos.filter(|v| v.len() == 4).ok_or("the clip position is not a float4")?;
+            let clip = [pos[0], pos[1], pos[2], pos[3]];
+            Ok((ClipVertex { clip, values: flatten(&vals, &layout) }, vals))
+        })
+        .collect::<Result<_, String>>()?;
+    let (w, h) = (buf.width as f64, buf.height as f64);
+    let mut triangles: Vec<([ScreenVertex; 3], usize)> = Vec::new();
+    for tri in &draw.mesh.triangles {
+        let poly: Vec<ClipVertex> = tri.iter().map(|&i| vertices[i as usize].0.clone()).collect();
+        // Near and far planes (0 ≤ z ≤ w); x and y need no clipping, as
+        // interpolated values do not depend on where a triangle is cut.
+        let poly = clip(clip(poly, |c| c[2]), |c| c[3] - c[2]);
+        let poly = clip(poly, |c| c[3] - 1e-9);
+        if poly.len() < 3 {
+            continue;
+        }
+        let screen: Vec<ScreenVertex> = poly
+            .iter()
+            .map(|v| {
+                let inv_w = 1.0 / v.clip[3];
+                ScreenVertex {
+                    x: (v.clip[0] * inv_w * 0.5 + 0.5) * w,
+                    y: (0.5 - v.clip[1] * inv_w * 0.5) * h,
+                    z: v.clip[2] * inv_w,
+                    inv_w,
+                    values: v.values.iter().map(|x| x * inv_w).collect(),
+                }
+            })
+            .collect();
+        let mut screen = screen.into_iter();
+        let first = screen.next().ok_or("empty polygon")?;
+        let rest: Vec<ScreenVertex> = screen.collect();
+        for pair in rest.windows(2) {
+            let copy =
+                |v: &ScreenVertex| ScreenVertex { x: v.x, y: v.y, z: v.z, inv_w: v.inv_w, values: v.values.clone() };
+            triangles.push(([copy(&first), copy(&pair[0]), copy(&pair[1])], tri[0] as usize));
+        }
+    }
+    let base: Vec<Option<Value>> = draw.host.clone();
+    let blend_mode = draw.object.blend;
+    let depth_write = draw.object.depth_write;
+    let width = buf.width as usize;
+    let height = buf.height;
+    let color_rows = buf.color.par_chunks_mut(width);
+    let depth_rows = buf.depth.par_chunks_mut(width);
+    let errors: Vec<String> = color_rows
+        .zip(depth_rows)
+        .enumerate()
+        .filter_map(|(row, (colors, depths))| {
+            let mut vals = base.clone();
+            let py = row as f64 + 0.5;
+            for (tri, provoking) in &triangles {
+                let [a, b, c] = tri;
+                let area = edge(a, b, c.x, c.y);
+                if area == 0.0 || !area.is_finite() {
+                    continue;
+                }
+                let (ymin, ymax) = (a.y.min(b.y).min(c.y), a.y.max(b.y).max(c.y));
+                if py < ymin || py > ymax {
+                    continue;
+                }
+                let xmin = a.x.min(b.x).min(c.x).floor().max(0.0) as usize;
+                let xmax = (a.x.max(b.x).max(c.x).ceil().min(w) as usize).min(width);
+                for (px, (color, depth)) in colors.iter_mut().zip(depths.iter_mut()).enumerate().take(xmax).skip(xmin) {
+                    let x = px as f64 + 0.5;
+                    let (w0, w1, w2) = (edge(b, c, x, py), edge(c, a, x, py), edge(a, b, x, py));
+                    if !(covers(w0, b, c, area) && covers(w1, c, a, area) && covers(w2, a, b, area)) {
+                        continue;
+                    }
+                    let (l0, l1, l2) = (w0 / area, w1 / area, w2 / area);
+                    let z = (l0 * a.z + l1 * b.z + l2 * c.z) as f32;
+                    if !(z < *depth) || !(0.0..=1.0).contains(&z) {
+                        continue;
+                    }
+                    let inv_w = l0 * a.inv_w + l1 * b.inv_w + l2 * c.inv_w;
+                    let mut k = 0;
+                    for &(node, n) in &layout.slots {
+                        if n == 0 {
+                            vals[node] = vertices[*provoking].1[node];
+                            continue;
+                        }
+                        let mut comps = [0.0; 4];
+                        for (j, c_out) in comps.iter_mut().enumerate().take(n) {
+                            let i = k + j;
+                            *c_out = (l0 * a.values[i] + l1 * b.values[i] + l2 * c.values[i]) / inv_w;
+                        }
+                        k += n;
+                        vals[node] = Vector::new(&comps[..n]).map(|v| Value::Float(v.rounded(precision)));
+                    }
+                    let frag = FragmentInputs { xyz_screen: [x, height as f64 - py, z as f64, 1.0] };
+                    let out = match draw.stages.fragment(p, &mut vals, &draw.inputs, precision, units, &frag) {
+                        Ok(v) => v,
+                        Err(e) => return Some(e.to_string()),
+                    };
+                    let Some(rgba) = out.as_vector().filter(|v| v.len() == 4).map(|v| v.as_slice().to_vec()) else {
+                        return Some("the colour is not a float4".into());
+                    };
+                    *color = blend(blend_mode, [rgba[0], rgba[1], rgba[2], rgba[3]], *color);
+                    if depth_write {
+                        *depth = z;
+                    }
+                }
+            }
+            None
+        })
+        .collect();
+    match errors.into_iter().next() {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+/// Twice the signed area of (a, b, p).
+fn edge(a: &ScreenVertex, b: &ScreenVertex, px: f64, py: f64) -> f64 {
+    (b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x)
+}
+
+/// Inside the edge a→b, or on it when it is a top or left edge (so that
+/// pixels on an edge shared by two triangles are drawn once).
+fn covers(e: f64, a: &ScreenVertex, b: &ScreenVertex, area: f64) -> bool {
+    let e = e * area.signum();
+    if e > 0.0 {
+        return true;
+    }
+    if e < 0.0 {
+        return false;
+    }
+    // Oriented as if the triangle were clockwise on screen (y down).
+    let (dx, dy) = if area > 0.0 { (b.x - a.x, b.y - a.y) } else { (a.x - b.x, a.y - b.y) };
+    (dy == 0.0 && dx > 0.0) || dy < 0.0
+}

@@ -1,0 +1,468 @@
+//! The scene renderer on wgpu: one offscreen target (colour `Rgba8Unorm`,
+//! optional 4× multisampling, `Depth32Float`), pipelines cached by program
+//! and state, vertex buffers holding only the attributes the program reads,
+//! textures uploaded once (a packed depth each frame).
+
+use std::collections::HashMap;
+use std::hash::{Hash, Hasher};
+use std::sync::Arc;
+
+use rtsl_compiler::ir::numerics::{Filter, Texture};
+use rtsl_compiler::ir::Op;
+
+use crate::device::{columns, uniform_bytes, Device};
+use crate::frame::{frame, Draw};
+use crate::image::Image;
+use crate::scene::{Blend, Scene};
+use crate::texgen::pack_depth;
+
+const COLOR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// The offscreen target: what the window shows too.
+pub struct Target {
+    pub size: [u32; 2],
+    pub samples: u32,
+    /// The single-sample colour (resolved into when multisampled).
+    pub color: wgpu::Texture,
+    msaa: Option<wgpu::Texture>,
+    pub depth: wgpu::Texture,
+}
+
+impl Target {
+    pub fn new(d: &wgpu::Device, size: [u32; 2], samples: u32) -> Target {
+        let extent = wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: 1 };
+        let make = |format, samples, usage| {
+            d.create_texture(&wgpu::TextureDescriptor {
+                label: None,
+                size: extent,
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        use wgpu::TextureUsages as U;
+        let color = make(COLOR, 1, U::RENDER_ATTACHMENT | U::COPY_SRC | U::TEXTURE_BINDING);
+        let msaa = (samples > 1).then(|| make(COLOR, samples, U::RENDER_ATTACHMENT));
+        let depth =
+            make(DEPTH, samples, if samples > 1 { U::RENDER_ATTACHMENT } else { U::RENDER_ATTACHMENT | U::COPY_SRC });
+        Target { size, samples, color, msaa, depth }
+    }
+}
+
+struct Pipeline {
+    pipeline: wgpu::RenderPipeline,
+}
+
+struct Uploaded {
+    view: wgpu::TextureView,
+    sampler: wgpu::Sampler,
+    dim: wgpu::TextureViewDimension,
+    texture: Arc<Texture>,
+}
+
+/// Pipeline cache use since the renderer was made, for the benchmarks.
+#[derive(Clone, Debug, Default)]
+pub struct Counters {
+    pub pipelines_built: usize,
+    pub pipelines_reused: usize,
+}
+
+pub struct Renderer {
+    pub gpu: Device,
+    pipelines: HashMap<u64, Pipeline>,
+    textures: HashMap<usize, Uploaded>,
+    target: Option<Target>,
+    pub counters: Counters,
+}
+
+fn row_pitch(width: u32, bytes: u32) -> u32 {
+    (width * bytes).div_ceil(256) * 256
+}
+
+impl Renderer {
+    pub fn new() -> Result<Renderer, String> {
+        Ok(Renderer {
+            gpu: Device::new()?,
+            pipelines: HashMap::new(),
+            textures: HashMap::new(),
+            target: None,
+            counters: Counters::default(),
+        })
+    }
+
+    /// Forgets uploaded textures (a new scene reuses the indices).
+    pub fn forget_textures(&mut self) {
+        self.textures.clear();
+    }
+
+    fn target(&mut self, size: [u32; 2], samples: u32) -> &Target {
+        if self.target.as_ref().is_none_or(|t| t.size != size || t.samples != samples) {
+            self.target = Some(Target::new(&self.gpu.device, size, samples));
+        }
+        self.target.as_ref().expect("made above")
+    }
+
+    fn texture(&mut self, scene: &Scene, index: usize) -> Result<(), String> {
+        let st = &scene.textures[index];
+        if self.textures.get(&index).is_some_and(|u| Arc::ptr_eq(&u.texture, &st.texture)) {
+            return Ok(());
+        }
+        if st.sampler.filter == Filter::Linear && !self.gpu.linear {
+            return Err(format!("{} cannot filter float textures linearly (texture `{}`)", self.gpu.adapter, st.name));
+        }
+        let (view, sampler, dim) = self.gpu.upload(&st.texture, &st.sampler);
+        self.textures.insert(index, Uploaded { view, sampler, dim, texture: st.texture.clone() });
+        Ok(())
+    }
+
+    /// Renders the scene at time `t` into a picture of `size`.
+    pub fn render(&mut self, scene: &Scene, t: f64, size: [u32; 2]) -> Result<Image, String> {
+        let draws = frame(scene, t, size)?;
+        let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        for i in draws.iter().flat_map(|d| d.units.iter().copied()).collect::<Vec<_>>() {
+            if !scene.textures[i].packed_depth {
+                self.texture(scene, i)?;
+            }
+        }
+        let samples = scene.samples;
+        self.target(size, samples);
+        let mut cleared = false;
+        let mut packed: Vec<usize> = Vec::new();
+        let mut start = 0;
+        // Drawn in runs: a run ends where the next object reads a packed
+        // depth that has not been made yet from what is drawn so far.
+        while start <= draws.len() {
+            let end = (start..draws.len())
+                .find(|&i| draws[i].units.iter().any(|&u| scene.textures[u].packed_depth && !packed.contains(&u)))
+                .unwrap_or(draws.len());
+            if end > start || !cleared {
+                self.draw_run(scene, &draws[start..end], size, !cleared)?;
+                cleared = true;
+            }
+            if end == draws.len() {
+                break;
+            }
+            if samples > 1 {
+                return Err("a packed depth texture needs `samples = 1`".into());
+            }
+            let depth = self.read_depth(size)?;
+            for u in draws[end].units.clone() {
+                if scene.textures[u].packed_depth && !packed.contains(&u) {
+                    let st = &scene.textures[u];
+                    let tex = pack_depth_texture(&depth, size, st.texture.width);
+                    let (view, sampler, dim) = self.gpu.upload(&tex, &st.sampler);
+                    self.textures.insert(u, Uploaded { view, sampler, dim, texture: st.texture.clone() });
+                    packed.push(u);
+                }
+            }
+            start = end;
+        }
+        let image = self.read_color(size)?;
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(format!("wgpu rejects the frame: {e}"));
+        }
+        Ok(image)
+    }
+
+    fn pipeline(
+        &mut self,
+        draw: &Draw,
+        layout: &[wgpu::VertexAttribute],
+        stride: u64,
+        bgl: &wgpu::BindGroupLayout,
+        samples: u32,
+    ) -> u64 {
+        let o = draw.object;
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        o.wgsl.hash(&mut h);
+        for a in layout {
+            (a.shader_location, a.offset, a.format as u32).hash(&mut h);
+        }
+        (stride, o.blend, o.depth_write, samples).hash(&mut h);
+        for &u in &draw.units {
+            let up = &self.textures[&u];
+            (up.dim as u32, up.texture.dims as u32).hash(&mut h);
+        }
+        let key = h.finish();
+        if self.pipelines.contains_key(&key) {
+            self.counters.pipelines_reused += 1;
+            return key;
+        }
+        self.counters.pipelines_built += 1;
+        let d = &self.gpu.device;
+        let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(&o.name),
+            source: wgpu::ShaderSource::Wgsl(o.wgsl.as_str().into()),
+        });
+        let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: None,
+            bind_group_layouts: &[Some(bgl)],
+            immediate_size: 0,
+        });
+        let buffers = [Some(wgpu::VertexBufferLayout {
+            array_stride: stride,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: layout,
+        })];
+        use wgpu::{BlendComponent as C, BlendFactor as F, BlendOperation as Op};
+        let blend = match o.blend {
+            Blend::None => None,
+            Blend::Alpha => Some(wgpu::BlendState {
+                color: C { src_factor: F::SrcAlpha, dst_factor: F::OneMinusSrcAlpha, operation: Op::Add },
+                alpha: C { src_factor: F::One, dst_factor: F::OneMinusSrcAlpha, operation: Op::Add },
+            }),
+            Blend::Premultiplied => Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+            Blend::Add => Some(wgpu::BlendState {
+                color: C { src_factor: F::One, dst_factor: F::One, operation: Op::Add },
+                alpha: C { src_factor: F::One, dst_factor: F::One, operation: Op::Add },
+            }),
+        };
+        let pipeline = d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(&o.name),
+            layout: Some(&pl),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: if layout.is_empty() { &[] } else { &buffers },
+            },
+            primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleList, ..Default::default() },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH,
+                depth_write_enabled: Some(o.depth_write),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: wgpu::MultisampleState { count: samples, ..Default::default() },
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState { format: COLOR, blend, write_mask: wgpu::ColorWrites::ALL })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        self.pipelines.insert(key, Pipeline { pipeline });
+        key
+    }
+
+    fn draw_run(&mut self, scene: &Scene, draws: &[Draw], size: [u32; 2], clear: bool) -> Result<(), String> {
+        struct Prepared {
+            key: u64,
+            bind: wgpu::BindGroup,
+            vbuf: wgpu::Buffer,
+            ibuf: wgpu::Buffer,
+            count: u32,
+            has_attrs: bool,
+        }
+        let mut prepared = Vec::new();
+        for draw in draws {
+            let plan = &draw.object.plan;
+            let uniforms = uniform_bytes(plan, &draw.host, size);
+            let d = &self.gpu.device;
+            let ubuf = d.create_buffer(&wgpu::BufferDescriptor {
+                label: None,
+                size: uniforms.len().max(16) as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            self.gpu.queue.write_buffer(&ubuf, 0, &uniforms);
+            let mut bound = Vec::new();
+            for t in &plan.textures {
+                let unit = draw
+                    .host
+                    .get(t.node.0 as usize)
+                    .and_then(|v| v.as_ref()?.as_texref())
+                    .ok_or_else(|| format!("texture `{}` has no unit", t.name))?;
+                let index = *draw.units.get(unit as usize).ok_or_else(|| format!("no texture in unit {unit}"))?;
+                let up = self.textures.get(&index).ok_or_else(|| format!("texture {index} was not uploaded"))?;
+                let linear = scene.textures[index].sampler.filter == Filter::Linear;
+                bound.push((t.binding, linear, (up.view.clone(), up.sampler.clone(), up.dim)));
+            }
+            let (bgl, bind) = self.gpu.bindings(&ubuf, &bound);
+            let (vertex, layout, stride) = vertex_buffer(draw)?;
+            let key = self.pipeline(draw, &layout, stride, &bgl, scene.samples);
+            let d = &self.gpu.device;
+            let vbuf = d.create_buffer(&wgpu::BufferDescriptor {
+                label: None,
+                size: (vertex.len() as u64).max(4),
+                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            self.gpu.queue.write_buffer(&vbuf, 0, &vertex);
+            let indices: Vec<u8> = draw.mesh.triangles.iter().flatten().flat_map(|i| i.to_le_bytes()).collect();
+            let ibuf = d.create_buffer(&wgpu::BufferDescriptor {
+                label: None,
+                size: (indices.len() as u64).max(4),
+                usage: wgpu::BufferUsages::INDEX | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            self.gpu.queue.write_buffer(&ibuf, 0, &indices);
+            prepared.push(Prepared {
+                key,
+                bind,
+                vbuf,
+                ibuf,
+                count: draw.mesh.triangles.len() as u32 * 3,
+                has_attrs: !layout.is_empty(),
+            });
+        }
+        let target = self.target.as_ref().ok_or("no target")?;
+        let color_view = target.color.create_view(&Default::default());
+        let msaa_view = target.msaa.as_ref().map(|m| m.create_view(&Default::default()));
+        let depth_view = target.depth.create_view(&Default::default());
+        let bg = scene.background;
+        let mut enc = self.gpu.device.create_command_encoder(&Default::default());
+        {
+            let (view, resolve) = match &msaa_view {
+                Some(m) => (m, Some(&color_view)),
+                None => (&color_view, None),
+            };
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: None,
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: resolve,
+                    ops: wgpu::Operations {
+                        load: if clear {
+                            wgpu::LoadOp::Clear(wgpu::Color { r: bg[0], g: bg[1], b: bg[2], a: bg[3] })
+                        } else {
+                            wgpu::LoadOp::Load
+                        },
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: if clear { wgpu::LoadOp::Clear(1.0) } else { wgpu::LoadOp::Load },
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                ..Default::default()
+            });
+            for p in &prepared {
+                pass.set_pipeline(&self.pipelines[&p.key].pipeline);
+                pass.set_bind_group(0, &p.bind, &[]);
+                if p.has_attrs {
+                    pass.set_vertex_buffer(0, p.vbuf.slice(..));
+                }
+                pass.set_index_buffer(p.ibuf.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..p.count, 0, 0..1);
+            }
+        }
+        self.gpu.queue.submit([enc.finish()]);
+        Ok(())
+    }
+
+    fn read(&self, texture: &wgpu::Texture, aspect: wgpu::TextureAspect, size: [u32; 2]) -> Result<Vec<u8>, String> {
+        let pitch = row_pitch(size[0], 4);
+        let d = &self.gpu.device;
+        let buf = d.create_buffer(&wgpu::BufferDescriptor {
+            label: None,
+            size: pitch as u64 * size[1] as u64,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = d.create_command_encoder(&Default::default());
+        enc.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo { texture, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buf,
+                layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(pitch), rows_per_image: None },
+            },
+            wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: 1 },
+        );
+        self.gpu.queue.submit([enc.finish()]);
+        let slice = buf.slice(..);
+        slice.map_async(wgpu::MapMode::Read, |_| {});
+        d.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| e.to_string())?;
+        let bytes = slice.get_mapped_range().map_err(|e| format!("{e:?}"))?;
+        let mut out = Vec::with_capacity((size[0] * size[1] * 4) as usize);
+        for row in 0..size[1] as usize {
+            let at = row * pitch as usize;
+            out.extend_from_slice(&bytes[at..at + size[0] as usize * 4]);
+        }
+        Ok(out)
+    }
+
+    fn read_color(&self, size: [u32; 2]) -> Result<Image, String> {
+        let target = self.target.as_ref().ok_or("no target")?;
+        let bytes = self.read(&target.color, wgpu::TextureAspect::All, size)?;
+        let pixels = bytes.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
+        Ok(Image { width: size[0], height: size[1], pixels })
+    }
+
+    /// The depth buffer, row 0 at the top.
+    fn read_depth(&self, size: [u32; 2]) -> Result<Vec<f32>, String> {
+        let target = self.target.as_ref().ok_or("no target")?;
+        let bytes = self.read(&target.depth, wgpu::TextureAspect::DepthOnly, size)?;
+        Ok(bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect())
+    }
+}
+
+/// A packed-depth texture of side `n` from a depth buffer (row 0 at the
+/// top): texel `(x, y)` is pixel `(x, y)` counted from the lower left, as
+/// `xyz_screen()` counts; texels beyond the picture hold the far plane.
+pub fn pack_depth_texture(depth: &[f32], size: [u32; 2], n: u32) -> Texture {
+    let mut texels = vec![pack_depth(1.0); (n * n) as usize];
+    for y in 0..n.min(size[1]) {
+        for x in 0..n.min(size[0]) {
+            let row = size[1] - 1 - y;
+            texels[(y * n + x) as usize] = pack_depth(depth[(row * size[0] + x) as usize]);
+        }
+    }
+    Texture { width: n, height: n, depth: 1, dims: rtsl_compiler::ir::builtin::TexDim::D2, texels }
+}
+
+/// The interleaved vertices: each attribute the plan lists, from the mesh.
+fn vertex_buffer(draw: &Draw) -> Result<(Vec<u8>, Vec<wgpu::VertexAttribute>, u64), String> {
+    let plan = &draw.object.plan;
+    let p = &draw.object.program;
+    let mut layout = Vec::new();
+    let mut offset = 0u64;
+    let mut inputs = Vec::new();
+    for a in &plan.attributes {
+        let Op::Input(input) = &p.node(a.node).op else {
+            return Err(format!("attribute `{}` is not an input", a.name));
+        };
+        let sample = draw.attribute(input, 0).ok_or_else(|| format!("no geometry feeds attribute `{}`", a.name))?;
+        let cols = columns(&sample, 0);
+        if cols.len() != 1 {
+            return Err(format!("attribute `{}`: matrices per vertex are not supported", a.name));
+        }
+        let n = cols[0].len();
+        let format = match n {
+            1 => wgpu::VertexFormat::Float32,
+            2 => wgpu::VertexFormat::Float32x2,
+            3 => wgpu::VertexFormat::Float32x3,
+            _ => wgpu::VertexFormat::Float32x4,
+        };
+        layout.push(wgpu::VertexAttribute { format, offset, shader_location: a.location });
+        offset += 4 * n as u64;
+        inputs.push(input.clone());
+    }
+    let stride = offset.max(4);
+    let count = draw.mesh.positions.len();
+    let mut bytes = Vec::with_capacity(count * stride as usize);
+    for i in 0..count {
+        for input in &inputs {
+            let v = draw.attribute(input, i).ok_or("a vertex without an attribute")?;
+            for x in columns(&v, 0).concat() {
+                bytes.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+        if inputs.is_empty() {
+            bytes.extend_from_slice(&[0; 4]);
+        }
+    }
+    Ok((bytes, layout, stride))
+}
