@@ -173,7 +173,7 @@ impl Renderer {
         draw: &Draw,
         layout: &[wgpu::VertexAttribute],
         stride: u64,
-        bgl: &wgpu::BindGroupLayout,
+        (bgl, bound): (&wgpu::BindGroupLayout, &[(wgpu::TextureViewDimension, bool)]),
         samples: u32,
     ) -> u64 {
         let o = draw.object;
@@ -183,9 +183,9 @@ impl Renderer {
             (a.shader_location, a.offset, a.format as u32).hash(&mut h);
         }
         (stride, o.blend, o.depth_write, samples).hash(&mut h);
-        for &u in &draw.units {
-            let up = &self.textures[&u];
-            (up.dim as u32, up.texture.dims as u32).hash(&mut h);
+        // The bind group layout: each texture's dimension and filtering.
+        for (dim, linear) in bound {
+            (*dim as u32, *linear).hash(&mut h);
         }
         let key = h.finish();
         if self.pipelines.contains_key(&key) {
@@ -287,7 +287,8 @@ impl Renderer {
             }
             let (bgl, bind) = self.gpu.bindings(&ubuf, &bound);
             let (vertex, layout, stride) = vertex_buffer(draw)?;
-            let key = self.pipeline(draw, &layout, stride, &bgl, scene.samples);
+            let kinds: Vec<_> = bound.iter().map(|(_, linear, (_, _, dim))| (*dim, *linear)).collect();
+            let key = self.pipeline(draw, &layout, stride, (&bgl, &kinds), scene.samples);
             let d = &self.gpu.device;
             let vbuf = d.create_buffer(&wgpu::BufferDescriptor {
                 label: None,

@@ -117,7 +117,9 @@ mod tests {
         for p in b.pixels.iter_mut().take(5) {
             p[1] = 200;
         }
-        b.pixels[50][2] = 12;
+        for p in b.pixels.iter_mut().skip(50).take(20) {
+            p[2] = 12;
+        }
         let d = compare(&a, &b).unwrap();
         assert_eq!((d.max, d.p999, d.over2), (190, 2, 5));
         assert_eq!(d.image.pixels[0], [255, 255, 255, 255]);

@@ -821,11 +821,15 @@ fn object(
         }
     };
     let specs: Vec<LightSpec> = light_specs.iter().map(|(s, _)| s.clone()).collect();
+    // A light defined in the object's own file is already in its analysis.
+    let canonical = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+    let own = canonical(&shader_path);
+    let light_files: Vec<PathBuf> = light_files.iter().filter(|f| canonical(f) != own).cloned().collect();
     let (program, wgsl, plan) = compile(
         &shader_path,
         of.surface.as_ref().map(|s| s.get_ref().as_str()),
         &specs,
-        light_files,
+        &light_files,
         report,
         span(&of.shader),
     )?;
@@ -887,7 +891,14 @@ fn object(
         }
     }
     let shape = match shape {
-        Some(m) => Shape::Mesh(Arc::new(m)),
+        Some(mut m) => {
+            if of.flip_v == Some(true) {
+                for uv in &mut m.uvs {
+                    uv[1] = 1.0 - uv[1];
+                }
+            }
+            Shape::Mesh(Arc::new(m))
+        }
         None => {
             let count = match &of.slices {
                 Some(s) if *s.get_ref() == 0 || *s.get_ref() > MAX_SLICES => {

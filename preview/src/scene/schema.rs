@@ -110,6 +110,9 @@ pub struct ObjectFile {
     pub blend: Option<Spanned<String>>,
     /// Default: true for `blend = "none"`, false otherwise.
     pub depth_write: Option<bool>,
+    /// `v` grows downwards (image convention, as the chapter's flame
+    /// expects) instead of upwards.
+    pub flip_v: Option<bool>,
     /// Normals of zero length at the sphere's poles (a hard case).
     pub zero_pole_normals: Option<bool>,
     #[serde(default)]
