@@ -40,7 +40,7 @@ impl Device {
         &self,
         tex: &Texture,
         sampler: &Sampler,
-    ) -> (wgpu::TextureView, wgpu::Sampler, wgpu::TextureViewDimension) {
+    ) -> (wgpu::Texture, (wgpu::TextureView, wgpu::Sampler, wgpu::TextureViewDimension)) {
         let (dimension, view) = match tex.dims {
             TexDim::D2 => (wgpu::TextureDimension::D2, wgpu::TextureViewDimension::D2),
             TexDim::D3 => (wgpu::TextureDimension::D3, wgpu::TextureViewDimension::D3),
@@ -86,7 +86,8 @@ impl Device {
             min_filter: filter,
             ..Default::default()
         });
-        (texture.create_view(&view_desc), smp, view)
+        let v = texture.create_view(&view_desc);
+        (texture, (v, smp, view))
     }
 
     /// The bind group of one draw: the uniform block at binding 0, each

@@ -58,6 +58,9 @@ struct Pipeline {
 }
 
 struct Uploaded {
+    gpu: wgpu::Texture,
+    /// For a packed depth: the corner written by the last frame.
+    written: [u32; 2],
     view: wgpu::TextureView,
     sampler: wgpu::Sampler,
     dim: wgpu::TextureViewDimension,
@@ -71,9 +74,20 @@ pub struct Counters {
     pub pipelines_reused: usize,
 }
 
+/// A mesh's buffers for one attribute layout, kept while the mesh lives.
+struct MeshBuffers {
+    mesh: std::sync::Weak<crate::mesh::Mesh>,
+    signature: u64,
+    vbuf: wgpu::Buffer,
+    ibuf: wgpu::Buffer,
+    layout: Vec<wgpu::VertexAttribute>,
+    stride: u64,
+}
+
 pub struct Renderer {
     pub gpu: Device,
     pipelines: HashMap<u64, Pipeline>,
+    meshes: HashMap<(usize, u64), MeshBuffers>,
     textures: HashMap<usize, Uploaded>,
     target: Option<Target>,
     pub counters: Counters,
@@ -88,6 +102,7 @@ impl Renderer {
         Ok(Renderer {
             gpu: Device::new()?,
             pipelines: HashMap::new(),
+            meshes: HashMap::new(),
             textures: HashMap::new(),
             target: None,
             counters: Counters::default(),
@@ -114,8 +129,8 @@ impl Renderer {
         if st.sampler.filter == Filter::Linear && !self.gpu.linear {
             return Err(format!("{} cannot filter float textures linearly (texture `{}`)", self.gpu.adapter, st.name));
         }
-        let (view, sampler, dim) = self.gpu.upload(&st.texture, &st.sampler);
-        self.textures.insert(index, Uploaded { view, sampler, dim, texture: st.texture.clone() });
+        let (gpu, (view, sampler, dim)) = self.gpu.upload(&st.texture, &st.sampler);
+        self.textures.insert(index, Uploaded { gpu, written: [0, 0], view, sampler, dim, texture: st.texture.clone() });
         Ok(())
     }
 
@@ -124,9 +139,7 @@ impl Renderer {
         let draws = frame(scene, t, size)?;
         let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         for i in draws.iter().flat_map(|d| d.units.iter().copied()).collect::<Vec<_>>() {
-            if !scene.textures[i].packed_depth {
-                self.texture(scene, i)?;
-            }
+            self.texture(scene, i)?;
         }
         let samples = scene.samples;
         self.target(size, samples);
@@ -152,10 +165,7 @@ impl Renderer {
             let depth = self.read_depth(size)?;
             for u in draws[end].units.clone() {
                 if scene.textures[u].packed_depth && !packed.contains(&u) {
-                    let st = &scene.textures[u];
-                    let tex = pack_depth_texture(&depth, size, st.texture.width);
-                    let (view, sampler, dim) = self.gpu.upload(&tex, &st.sampler);
-                    self.textures.insert(u, Uploaded { view, sampler, dim, texture: st.texture.clone() });
+                    self.write_packed_depth(scene, u, &depth, size)?;
                     packed.push(u);
                 }
             }
@@ -166,6 +176,33 @@ impl Renderer {
             return Err(format!("wgpu rejects the frame: {e}"));
         }
         Ok(image)
+    }
+
+    /// Writes the picture's corner of packed-depth texture `u`; the rest
+    /// keeps the far plane (the whole texture is made again when the
+    /// picture shrinks, so no texel of an earlier, larger frame remains).
+    fn write_packed_depth(&mut self, scene: &Scene, u: usize, depth: &[f32], size: [u32; 2]) -> Result<(), String> {
+        let n = scene.textures[u].texture.width;
+        let corner = [size[0].min(n), size[1].min(n)];
+        if self.textures.get(&u).is_some_and(|t| t.written[0] > corner[0] || t.written[1] > corner[1]) {
+            self.textures.remove(&u);
+            self.texture(scene, u)?;
+        }
+        let up = self.textures.get_mut(&u).ok_or("the packed depth was not uploaded")?;
+        let texels = pack_depth_corner(depth, size, corner);
+        let bytes: Vec<u8> = texels.iter().flat_map(|t| t.iter().flat_map(|c| c.to_le_bytes())).collect();
+        self.gpu.queue.write_texture(
+            up.gpu.as_image_copy(),
+            &bytes,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(16 * corner[0]),
+                rows_per_image: Some(corner[1]),
+            },
+            wgpu::Extent3d { width: corner[0], height: corner[1], depth_or_array_layers: 1 },
+        );
+        up.written = corner;
+        Ok(())
     }
 
     fn pipeline(
@@ -286,25 +323,40 @@ impl Renderer {
                 bound.push((t.binding, linear, (up.view.clone(), up.sampler.clone(), up.dim)));
             }
             let (bgl, bind) = self.gpu.bindings(&ubuf, &bound);
-            let (vertex, layout, stride) = vertex_buffer(draw)?;
+            let signature = attribute_signature(draw);
+            let ptr = Arc::as_ptr(&draw.mesh) as usize;
+            let fresh = self
+                .meshes
+                .get(&(ptr, signature))
+                .is_none_or(|m| m.mesh.upgrade().is_none_or(|live| !Arc::ptr_eq(&live, &draw.mesh)));
+            if fresh {
+                let (vertex, layout, stride) = vertex_buffer(draw)?;
+                let d = &self.gpu.device;
+                let vbuf = d.create_buffer(&wgpu::BufferDescriptor {
+                    label: None,
+                    size: (vertex.len() as u64).max(4),
+                    usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                self.gpu.queue.write_buffer(&vbuf, 0, &vertex);
+                let indices: Vec<u8> = draw.mesh.triangles.iter().flatten().flat_map(|i| i.to_le_bytes()).collect();
+                let ibuf = d.create_buffer(&wgpu::BufferDescriptor {
+                    label: None,
+                    size: (indices.len() as u64).max(4),
+                    usage: wgpu::BufferUsages::INDEX | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                self.gpu.queue.write_buffer(&ibuf, 0, &indices);
+                // Meshes made per frame (slices) die with it: drop their buffers.
+                self.meshes.retain(|_, m| m.mesh.strong_count() > 0);
+                let mesh = Arc::downgrade(&draw.mesh);
+                self.meshes.insert((ptr, signature), MeshBuffers { mesh, signature, vbuf, ibuf, layout, stride });
+            }
+            let m = &self.meshes[&(ptr, signature)];
+            let (vbuf, ibuf, layout, stride) = (m.vbuf.clone(), m.ibuf.clone(), m.layout.clone(), m.stride);
+            debug_assert_eq!(m.signature, signature);
             let kinds: Vec<_> = bound.iter().map(|(_, linear, (_, _, dim))| (*dim, *linear)).collect();
             let key = self.pipeline(draw, &layout, stride, (&bgl, &kinds), scene.samples);
-            let d = &self.gpu.device;
-            let vbuf = d.create_buffer(&wgpu::BufferDescriptor {
-                label: None,
-                size: (vertex.len() as u64).max(4),
-                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            self.gpu.queue.write_buffer(&vbuf, 0, &vertex);
-            let indices: Vec<u8> = draw.mesh.triangles.iter().flatten().flat_map(|i| i.to_le_bytes()).collect();
-            let ibuf = d.create_buffer(&wgpu::BufferDescriptor {
-                label: None,
-                size: (indices.len() as u64).max(4),
-                usage: wgpu::BufferUsages::INDEX | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            self.gpu.queue.write_buffer(&ibuf, 0, &indices);
             prepared.push(Prepared {
                 key,
                 bind,
@@ -410,18 +462,41 @@ impl Renderer {
     }
 }
 
-/// A packed-depth texture of side `n` from a depth buffer (row 0 at the
-/// top): texel `(x, y)` is pixel `(x, y)` counted from the lower left, as
-/// `xyz_screen()` counts; texels beyond the picture hold the far plane.
+/// The packed depth of the `corner` (width, height) of a depth buffer
+/// (row 0 at the top), rows counted from the bottom as `xyz_screen()`
+/// counts them: texel `(x, y)` is pixel `(x, y)` from the lower left.
+fn pack_depth_corner(depth: &[f32], size: [u32; 2], corner: [u32; 2]) -> Vec<[f32; 4]> {
+    let mut texels = Vec::with_capacity((corner[0] * corner[1]) as usize);
+    for y in 0..corner[1] {
+        let row = (size[1] - 1 - y) * size[0];
+        texels.extend(depth[row as usize..(row + corner[0]) as usize].iter().map(|&d| pack_depth(d)));
+    }
+    texels
+}
+
+/// A whole packed-depth texture of side `n`: the picture's corner, the far
+/// plane beyond it.
 pub fn pack_depth_texture(depth: &[f32], size: [u32; 2], n: u32) -> Texture {
+    let corner = [size[0].min(n), size[1].min(n)];
+    let packed = pack_depth_corner(depth, size, corner);
     let mut texels = vec![pack_depth(1.0); (n * n) as usize];
-    for y in 0..n.min(size[1]) {
-        for x in 0..n.min(size[0]) {
-            let row = size[1] - 1 - y;
-            texels[(y * n + x) as usize] = pack_depth(depth[(row * size[0] + x) as usize]);
-        }
+    for y in 0..corner[1] as usize {
+        let w = corner[0] as usize;
+        texels[y * n as usize..y * n as usize + w].copy_from_slice(&packed[y * w..(y + 1) * w]);
     }
     Texture { width: n, height: n, depth: 1, dims: rtsl_compiler::ir::builtin::TexDim::D2, texels }
+}
+
+/// What the vertex data of a draw depends on besides the mesh: the
+/// attributes read and the streams the object maps its parameters to.
+fn attribute_signature(draw: &Draw) -> u64 {
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    let p = &draw.object.program;
+    for a in &draw.object.plan.attributes {
+        (a.location, format!("{:?}", p.node(a.node).op)).hash(&mut h);
+    }
+    format!("{:?}", draw.object.params).hash(&mut h);
+    h.finish()
 }
 
 /// The interleaved vertices: each attribute the plan lists, from the mesh.

@@ -76,7 +76,7 @@ impl Headless {
         let d = &self.gpu.device;
         let scope = d.push_error_scope(wgpu::ErrorFilter::Validation);
         let uploaded: Vec<_> =
-            textures.iter().map(|(b, t, s)| (*b, s.filter == Filter::Linear, self.gpu.upload(t, s))).collect();
+            textures.iter().map(|(b, t, s)| (*b, s.filter == Filter::Linear, self.gpu.upload(t, s).1)).collect();
         let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: None,
             source: wgpu::ShaderSource::Wgsl(wgsl.into()),
