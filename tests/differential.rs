@@ -879,7 +879,7 @@ fn gpu_program(
     let Ok(p) = a.lower_with(shader, &bindings, deformation) else { return Ok(Gpu::Skipped) };
     let inputs = on_the_pixel(point(&mut rng, &lights).inputs);
     let frag = FragmentInputs { xyz_screen: rtsl_preview::headless::POINT_XYZ_SCREEN };
-    let linear = gpu.linear && seed.is_multiple_of(2);
+    let linear = gpu.gpu.linear && seed.is_multiple_of(2);
     let tex = textures(if linear { Filter::Linear } else { Filter::Nearest });
     let reference = |prec| match color(&p, &inputs, prec, &tex, &frag) {
         Ok(Value::Float(v)) => Some(v.as_slice().to_vec()),
@@ -960,7 +960,7 @@ fn the_gpu_agrees_with_the_f32_reference() {
     }
     println!(
         "{ran} programs run on {} and {arb_ran} as ARB programs on Mesa agree with the f32 reference ({} failed)",
-        gpu.adapter,
+        gpu.gpu.adapter,
         failures.len()
     );
     assert!(ran > count as usize / 4, "too few programs ran on the GPU ({ran})");
@@ -1062,5 +1062,5 @@ fn gpu_edge_values_are_the_documented_ones() {
             }
         }
     }
-    assert!(wrong.is_empty(), "{} edge values differ on {}:\n{}", wrong.len(), gpu.adapter, wrong.join("\n"));
+    assert!(wrong.is_empty(), "{} edge values differ on {}:\n{}", wrong.len(), gpu.gpu.adapter, wrong.join("\n"));
 }

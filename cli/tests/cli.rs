@@ -43,15 +43,23 @@ fn scratch(name: &str) -> PathBuf {
     support::scratch("cli", name)
 }
 
-/// The `.rtsl` files of `examples/`, relative to the root, sorted.
+/// The `.rtsl` files under `examples/` (the scenes' own shaders too),
+/// relative to the root, sorted as `rtsl check` walks them.
 fn examples() -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(repo_root().join("examples"))
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".rtsl"))
-        .map(|n| format!("examples/{n}"))
-        .collect();
-    v.sort();
+    fn walk(dir: &Path, rel: &str, out: &mut Vec<String>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let e = e.unwrap();
+            let name = e.file_name().to_string_lossy().into_owned();
+            if e.path().is_dir() {
+                walk(&e.path(), &format!("{rel}/{name}"), out);
+            } else if name.ends_with(".rtsl") {
+                out.push(format!("{rel}/{name}"));
+            }
+        }
+    }
+    let mut v = Vec::new();
+    walk(&repo_root().join("examples"), "examples", &mut v);
+    v.sort_by(|a, b| Path::new(a).cmp(Path::new(b)));
     assert!(!v.is_empty(), "no examples found");
     v
 }

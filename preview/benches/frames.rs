@@ -10,8 +10,9 @@
 //! uploaded), the median and worst of the steady frames after it, and the
 //! CPU reference for the same frame (f32). Then the flame's source edited
 //! and rendered again, as the live preview does on each keystroke: the
-//! scene reloaded (shader analysed, bound, lowered, WGSL emitted), a new
-//! pipeline, the frame read back; p50 and p99 over the edits.
+//! scene reloaded (shader analysed, bound, lowered, WGSL emitted; unchanged
+//! textures kept), a new pipeline, the frame read back; p50 and p99 over the
+//! edits, and the load and render parts' medians.
 
 use std::path::Path;
 use std::time::Instant;
@@ -77,8 +78,9 @@ fn main() {
         .unwrap();
     std::fs::write(dir.join("flame.toml"), scene_text).unwrap();
     let mut r = Renderer::new().unwrap();
+    let mut cache = scene::TextureCache::default();
     let edits = 30;
-    let mut latency = Vec::new();
+    let (mut latency, mut loads, mut renders) = (Vec::new(), Vec::new(), Vec::new());
     for k in 0..=edits {
         let edited = flame.replace(
             "float FlameTemperature = 0.6;",
@@ -86,17 +88,25 @@ fn main() {
         );
         std::fs::write(dir.join("flame.rtsl"), edited).unwrap();
         let t = Instant::now();
-        let (s, _) = scene::load(&dir.join("flame.toml")).unwrap_or_else(|r| panic!("{:?}", r.diagnostics));
+        let (s, _) =
+            scene::load_cached(&dir.join("flame.toml"), &mut cache).unwrap_or_else(|r| panic!("{:?}", r.diagnostics));
+        let loaded = ms(t);
+        let t2 = Instant::now();
         r.render(&s, s.time, size).unwrap();
         if k > 0 {
             latency.push(ms(t));
+            loads.push(loaded);
+            renders.push(ms(t2));
         }
     }
+    let built = r.counters.pipelines_built;
     let _ = std::fs::remove_dir_all(&dir);
     let p50 = percentile(&mut latency, 0.5);
     let p99 = percentile(&mut latency, 0.99);
+    let load_p50 = percentile(&mut loads, 0.5);
+    let render_p50 = percentile(&mut renders, 0.5);
     println!(
-        "{{\"schema\": \"rtsl.bench.frames/1\", \"adapter\": \"{adapter}\", \"size\": [{side}, {side}], \"steady_frames\": {steady}, \"scenes\": [\n  {}\n], \"edit_to_pixels\": {{\"edits\": {edits}, \"p50_ms\": {p50:.1}, \"p99_ms\": {p99:.1}}}}}",
+        "{{\"schema\": \"rtsl.bench.frames/1\", \"adapter\": \"{adapter}\", \"size\": [{side}, {side}], \"steady_frames\": {steady}, \"scenes\": [\n  {}\n], \"edit_to_pixels\": {{\"edits\": {edits}, \"p50_ms\": {p50:.1}, \"p99_ms\": {p99:.1}, \"load_p50_ms\": {load_p50:.1}, \"render_p50_ms\": {render_p50:.1}, \"pipelines_built\": {built}}}}}",
         scenes.join(",\n  ")
     );
 }

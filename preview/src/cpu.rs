@@ -89,7 +89,8 @@ fn to_unorm(x: f64) -> u8 {
 }
 
 fn blend(mode: Blend, src: [f64; 4], dst: [u8; 4]) -> [u8; 4] {
-    let s = src.map(|c| if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) });
+    // An 8-bit target blends 8-bit operands: the source is converted first.
+    let s = src.map(|c| to_unorm(c) as f64 / 255.0);
     let d = dst.map(|c| c as f64 / 255.0);
     let out = match mode {
         Blend::None => s,
@@ -239,7 +240,8 @@ fn draw_one(
                     }
                     let (l0, l1, l2) = (w0 / area, w1 / area, w2 / area);
                     let z = (l0 * a.z + l1 * b.z + l2 * c.z) as f32;
-                    if !(z < *depth) || !(0.0..=1.0).contains(&z) {
+                    // `Less`; a NaN depth fails it as on the GPU.
+                    if z.partial_cmp(depth) != Some(std::cmp::Ordering::Less) || !(0.0..=1.0).contains(&z) {
                         continue;
                     }
                     let inv_w = l0 * a.inv_w + l1 * b.inv_w + l2 * c.inv_w;

@@ -109,6 +109,11 @@ impl Renderer {
         })
     }
 
+    /// Textures on the device now.
+    pub fn uploaded_textures(&self) -> usize {
+        self.textures.len()
+    }
+
     /// Forgets uploaded textures (a new scene reuses the indices).
     pub fn forget_textures(&mut self) {
         self.textures.clear();
@@ -541,4 +546,42 @@ fn vertex_buffer(draw: &Draw) -> Result<(Vec<u8>, Vec<wgpu::VertexAttribute>, u6
         }
     }
     Ok((bytes, layout, stride))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vertices_hold_only_the_attributes_the_program_reads() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
+        // applytexture reads `uv` and the position: two float4s, while the
+        // sphere also has normals, tangents and binormals.
+        let (s, _) = crate::scene::default_for(&root.join("applytexture.rtsl"), None).unwrap();
+        let draws = frame(&s, 0.0, [4, 4]).unwrap();
+        let (bytes, layout, stride) = vertex_buffer(&draws[0]).unwrap();
+        assert_eq!((layout.len(), stride), (2, 32));
+        assert_eq!(bytes.len(), 32 * draws[0].mesh.positions.len());
+        // anisotropic1 reads the normal and the binormal, and its unqualified
+        // parameters `lightpos` and `lightcolor` are per vertex: five.
+        let (s, _) = crate::scene::default_for(&root.join("anisotropic1.rtsl"), None).unwrap();
+        let draws = frame(&s, 0.0, [4, 4]).unwrap();
+        let (_, layout, _) = vertex_buffer(&draws[0]).unwrap();
+        let formats: Vec<_> = layout.iter().map(|a| a.format).collect();
+        assert_eq!(formats.len(), 5, "{formats:?}");
+        assert_eq!(formats.iter().filter(|f| **f == wgpu::VertexFormat::Float32x3).count(), 2, "{formats:?}");
+    }
+
+    #[test]
+    fn the_packed_depth_texture_counts_rows_from_the_bottom() {
+        // 2×2 picture, row 0 (top) at depth 0.25, row 1 at 0.75.
+        let t = pack_depth_texture(&[0.25, 0.25, 0.75, 0.75], [2, 2], 4);
+        let unpack = |x: usize, y: usize| {
+            let c = t.texels[y * 4 + x];
+            c[0] as f64 + c[1] as f64 / 256.0 + c[2] as f64 / 65536.0
+        };
+        assert_eq!((unpack(0, 0), unpack(1, 1)), (0.75, 0.25));
+        // The far plane, beyond the picture: the largest packed value.
+        assert!(unpack(3, 3) > 1.0 - 1e-7 && unpack(2, 0) == unpack(3, 3));
+    }
 }

@@ -5,6 +5,9 @@
 
 use crate::math::{add, cross, dot, length, normalize, scale, sub, Vec3};
 
+/// An OBJ face corner: position, texture coordinate and normal indices.
+type Corner = (usize, Option<usize>, Option<usize>);
+
 #[derive(Clone, Debug, Default)]
 pub struct Mesh {
     pub positions: Vec<Vec3>,
@@ -172,7 +175,7 @@ impl Mesh {
     /// texture coordinates where they are usable.
     pub fn obj(text: &str) -> Result<Mesh, (usize, String)> {
         let (mut v, mut vt, mut vn) = (Vec::new(), Vec::new(), Vec::new());
-        let mut corners: Vec<[(usize, Option<usize>, Option<usize>); 3]> = Vec::new();
+        let mut corners: Vec<[Corner; 3]> = Vec::new();
         for (line_no, line) in text.lines().enumerate() {
             let line_no = line_no + 1;
             let mut words = line.split_whitespace();

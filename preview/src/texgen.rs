@@ -167,7 +167,7 @@ pub fn transfer(size: u32, iso: f64) -> Texture {
         let w = ((density - iso).abs() / 0.08).min(1.0);
         let alpha = (1.0 - w * w) * (0.25 + 0.75 * gradient.min(1.0));
         let c = [0.9, 0.55 + 0.4 * density, 0.25 + 0.6 * density];
-        [c[0] as f32, c[1] as f32, c[2] as f32, (alpha.max(0.0) * 0.6) as f32]
+        [c[0] as f32, c[1] as f32, c[2] as f32, (alpha.max(0.0) * 0.05) as f32]
     })
 }
 

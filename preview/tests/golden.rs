@@ -11,7 +11,10 @@
 //! `inversesqrt`), interpolates with its own barycentric arithmetic, and a
 //! `floor`, `select` or texel boundary can turn a last-bit difference into
 //! a step; the rare pixels where that happens are what `OUTLIERS` bounds.
-//! `max` is reported, not bounded, for that reason.
+//! `max` is reported, not bounded, for that reason. Measured on lavapipe:
+//! max ≤ 1 level and p99.9 ≤ 1 on every scene (the CPU blends 8-bit
+//! operands as an 8-bit target does; before it converted the source first,
+//! the 160 blended slices of the volume drifted up to 3 levels apart).
 
 use std::path::{Path, PathBuf};
 
@@ -127,4 +130,38 @@ fn the_two_anisotropic_implementations_draw_the_same_sphere() {
         let paths = [save("aniso1", "gpu", &one), save("aniso2", "gpu", &two), save("aniso", "diff", &d.image)];
         panic!("the implementations differ by up to {} levels; see {paths:?}", d.max);
     }
+}
+
+#[test]
+fn steady_frames_reuse_pipelines_and_only_read_textures_are_uploaded() {
+    let mut r = rtsl_preview::gpu::Renderer::new().unwrap_or_else(|e| panic!("{e}"));
+    // The flame reads three of the scene's four textures (the stone's grain
+    // is read by the wall and the floor).
+    let flame = load(&root().join("examples/scenes/flame.toml"));
+    r.render(&flame, 0.0, [32, 32]).unwrap();
+    assert_eq!(r.uploaded_textures(), 4);
+    let built = r.counters.pipelines_built;
+    assert_eq!(built, 2, "one for stone (wall and floor share it), one for the flame");
+    for i in 0..3 {
+        r.render(&flame, i as f64, [32, 32]).unwrap();
+    }
+    assert_eq!(r.counters.pipelines_built, built, "steady frames build no pipeline");
+    assert_eq!(r.counters.pipelines_reused, 3 * 3 + 1);
+    // A bare shader: only its own placeholder texture.
+    let mut r = rtsl_preview::gpu::Renderer::new().unwrap();
+    let (s, _) = scene::default_for(&root().join("examples/applytexture.rtsl"), None).unwrap();
+    r.render(&s, 0.0, [16, 16]).unwrap();
+    assert_eq!(r.uploaded_textures(), 1);
+}
+
+#[test]
+fn the_cpu_reference_in_f64_agrees_with_f32() {
+    // Not a GPU comparison: how much f32 itself costs, on the flame (the
+    // scene with the most arithmetic per pixel).
+    let flame = load(&root().join("examples/scenes/flame.toml"));
+    let f32 = rtsl_preview::cpu::render(&flame, flame.time, [64, 64], Precision::F32).unwrap();
+    let f64 = rtsl_preview::cpu::render(&flame, flame.time, [64, 64], Precision::F64).unwrap();
+    let d = compare(&f32, &f64).unwrap();
+    eprintln!("flame f32 vs f64: max {} p99.9 {} over2 {}", d.max, d.p999, d.over2);
+    assert!(d.p999 <= P999 && d.over2 as f64 <= OUTLIERS * 64.0 * 64.0 + 1.0, "{d:?}");
 }

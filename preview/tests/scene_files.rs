@@ -111,6 +111,27 @@ fn mistakes_are_reported_at_their_text() {
             "\"over\"",
         ),
         ("shader_file", FLAME.replace("flame.rtsl", "nothere.rtsl"), "scene-file", "cannot read shader", ""),
+        (
+            "light",
+            FLAME.replace("[[object]]", "[[light]]\nshader = \"no_light\"\n[[object]]"),
+            "scene-light",
+            "no light shader `no_light`",
+            "",
+        ),
+        (
+            "size",
+            FLAME.replace("[textures.noise]", "size = [0, 10]\n[textures.noise]"),
+            "scene-value",
+            "each side",
+            "[0, 10]",
+        ),
+        (
+            "camera",
+            FLAME.replace("[textures.noise]", "[camera]\neye = [0, 0, 1]\nnear = 5.0\nfar = 1.0\n[textures.noise]"),
+            "scene-value",
+            "must exceed the near",
+            "1.0",
+        ),
     ];
     for (name, body, code, message, covered) in cases {
         let r = fails(name, body);
@@ -183,5 +204,37 @@ fn the_default_scene_gives_every_read_parameter_a_value() {
         assert!(reads > 0, "{stem}");
         // Every frame's host program evaluates: nothing is unbound.
         rtsl_preview::frame::frame(&s, 0.0, [8, 8]).unwrap_or_else(|e| panic!("{stem}: {e}"));
+    }
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 48, ..Default::default() })]
+    /// No edit of a scene file makes the loader panic: any byte deleted,
+    /// replaced or inserted gives a scene or diagnostics with spans inside
+    /// the text.
+    #[test]
+    fn mutated_scenes_load_or_are_diagnosed(edits in proptest::collection::vec((0usize..10_000, 0u8..3, 0u8..128), 1..6)) {
+        let mut text = FLAME.replace("EXAMPLES", &examples().display().to_string()).into_bytes();
+        for (at, kind, byte) in edits {
+            let at = at % (text.len() + 1);
+            match kind {
+                0 if at < text.len() => { text.remove(at); }
+                1 if at < text.len() => text[at] = byte,
+                _ => text.insert(at, byte),
+            }
+        }
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("scenes").join("mutated");
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("scene.toml");
+        std::fs::write(&path, &text).unwrap();
+        match scene::load(&path) {
+            Ok(_) => {}
+            Err(r) => {
+                proptest::prop_assert!(r.errors() > 0);
+                for d in &r.diagnostics {
+                    proptest::prop_assert!(d.span.end <= r.text.len() && d.span.start <= d.span.end, "{d:?}");
+                }
+            }
+        }
     }
 }

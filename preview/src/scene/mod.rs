@@ -238,8 +238,48 @@ fn read_limited(path: &Path) -> Result<Vec<u8>, String> {
     std::fs::read(path).map_err(|e| e.to_string())
 }
 
+/// Textures kept between loads of a scene (the live preview reloads it on
+/// every edit): a texture whose definition and file are unchanged comes back
+/// as the same `Arc`, so it is neither made nor uploaded again.
+#[derive(Default)]
+pub struct TextureCache {
+    kept: std::collections::HashMap<String, SceneTexture>,
+}
+
+/// What a texture is made from: its table's values (not their positions in
+/// the file) and, for a file, its size and modification time.
+fn texture_key(name: &str, tf: &schema::TextureFile, dir: &Path) -> String {
+    let file = tf.file.as_ref().map(|f| {
+        let path = dir.join(f.get_ref());
+        let meta = std::fs::metadata(&path).ok().map(|m| (m.len(), m.modified().ok()));
+        format!("{} {meta:?}", path.display())
+    });
+    let v = |s: &Option<Spanned<String>>| s.as_ref().map(|s| s.get_ref().clone());
+    format!(
+        "{name}|{:?}|{file:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
+        v(&tf.generate),
+        tf.layers,
+        tf.size.as_ref().map(|s| *s.get_ref()),
+        tf.seed,
+        v(&tf.filter),
+        v(&tf.wrap),
+        tf.checks,
+        tf.colors,
+        tf.kd,
+        tf.ks,
+        tf.exponent,
+        tf.iso
+    )
+}
+
 /// Loads a scene file; warnings come back with the scene.
 pub fn load(path: &Path) -> Result<(Scene, Report), Report> {
+    load_cached(path, &mut TextureCache::default())
+}
+
+/// [`load`], taking unchanged textures from `cache` and leaving this
+/// scene's in it.
+pub fn load_cached(path: &Path, cache: &mut TextureCache) -> Result<(Scene, Report), Report> {
     let mut report = Report { path: path.to_path_buf(), ..Report::default() };
     match read_limited(path).and_then(|b| String::from_utf8(b).map_err(|_| "not UTF-8 text".to_string())) {
         Ok(text) => report.text = text,
@@ -262,7 +302,7 @@ pub fn load(path: &Path) -> Result<(Scene, Report), Report> {
             return Err(report);
         }
     };
-    let scene = resolve(file, &dir, &mut report);
+    let scene = resolve(file, &dir, &mut report, cache);
     match scene {
         Some(s) if report.errors() == 0 => Ok((s, report)),
         _ => Err(report),
@@ -442,7 +482,7 @@ fn span<T>(s: &Spanned<T>) -> Range<usize> {
 }
 
 /// Resolves the file's tables; problems go to `report`.
-fn resolve(file: SceneFile, dir: &Path, report: &mut Report) -> Option<Scene> {
+fn resolve(file: SceneFile, dir: &Path, report: &mut Report, cache: &mut TextureCache) -> Option<Scene> {
     if file.schema.get_ref() != schema::SCHEMA {
         report.diagnostics.push(
             SceneDiagnostic::error(
@@ -520,12 +560,21 @@ fn resolve(file: SceneFile, dir: &Path, report: &mut Report) -> Option<Scene> {
     };
     let mut textures = Vec::new();
     let mut texture_spans = Vec::new();
+    let mut keys = BTreeSet::new();
     for (name, t) in &file.textures {
-        if let Some(tex) = texture(name, t, dir, report) {
+        let key = texture_key(name, t.get_ref(), dir);
+        let tex = match cache.kept.get(&key) {
+            Some(tex) => Some(tex.clone()),
+            None => texture(name, t, dir, report),
+        };
+        if let Some(tex) = tex {
+            cache.kept.insert(key.clone(), tex.clone());
+            keys.insert(key);
             textures.push(tex);
             texture_spans.push(span(t));
         }
     }
+    cache.kept.retain(|k, _| keys.contains(k));
     // Lights: resolved per object (each object's program binds them all).
     let mut lights = Vec::new();
     let mut light_specs = Vec::new();
