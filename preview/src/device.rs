@@ -90,6 +90,19 @@ impl Device {
         (texture, (v, smp, view))
     }
 
+    /// A buffer holding `bytes` (at least 16 bytes long, the smallest
+    /// uniform block), for `usage` (`COPY_DST` added).
+    pub fn buffer(&self, bytes: &[u8], usage: wgpu::BufferUsages) -> wgpu::Buffer {
+        let buf = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: None,
+            size: (bytes.len() as u64).max(16),
+            usage: usage | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        self.queue.write_buffer(&buf, 0, bytes);
+        buf
+    }
+
     /// The bind group of one draw: the uniform block at binding 0, each
     /// texture at its binding and its sampler at the next.
     pub fn bindings(

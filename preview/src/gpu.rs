@@ -307,14 +307,7 @@ impl Renderer {
         for draw in draws {
             let plan = &draw.object.plan;
             let uniforms = uniform_bytes(plan, &draw.host, size);
-            let d = &self.gpu.device;
-            let ubuf = d.create_buffer(&wgpu::BufferDescriptor {
-                label: None,
-                size: uniforms.len().max(16) as u64,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            self.gpu.queue.write_buffer(&ubuf, 0, &uniforms);
+            let ubuf = self.gpu.buffer(&uniforms, wgpu::BufferUsages::UNIFORM);
             let mut bound = Vec::new();
             for t in &plan.textures {
                 let unit = draw
@@ -336,22 +329,9 @@ impl Renderer {
                 .is_none_or(|m| m.mesh.upgrade().is_none_or(|live| !Arc::ptr_eq(&live, &draw.mesh)));
             if fresh {
                 let (vertex, layout, stride) = vertex_buffer(draw)?;
-                let d = &self.gpu.device;
-                let vbuf = d.create_buffer(&wgpu::BufferDescriptor {
-                    label: None,
-                    size: (vertex.len() as u64).max(4),
-                    usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                });
-                self.gpu.queue.write_buffer(&vbuf, 0, &vertex);
+                let vbuf = self.gpu.buffer(&vertex, wgpu::BufferUsages::VERTEX);
                 let indices: Vec<u8> = draw.mesh.triangles.iter().flatten().flat_map(|i| i.to_le_bytes()).collect();
-                let ibuf = d.create_buffer(&wgpu::BufferDescriptor {
-                    label: None,
-                    size: (indices.len() as u64).max(4),
-                    usage: wgpu::BufferUsages::INDEX | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                });
-                self.gpu.queue.write_buffer(&ibuf, 0, &indices);
+                let ibuf = self.gpu.buffer(&indices, wgpu::BufferUsages::INDEX);
                 // Meshes made per frame (slices) die with it: drop their buffers.
                 self.meshes.retain(|_, m| m.mesh.strong_count() > 0);
                 let mesh = Arc::downgrade(&draw.mesh);

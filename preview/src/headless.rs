@@ -81,13 +81,7 @@ impl Headless {
             label: None,
             source: wgpu::ShaderSource::Wgsl(wgsl.into()),
         });
-        let ubuf = d.create_buffer(&wgpu::BufferDescriptor {
-            label: None,
-            size: uniforms.len().max(16) as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        self.gpu.queue.write_buffer(&ubuf, 0, uniforms);
+        let ubuf = self.gpu.buffer(uniforms, wgpu::BufferUsages::UNIFORM);
         let (bgl, bind) = self.gpu.bindings(&ubuf, &uploaded);
         let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: None,
@@ -122,15 +116,7 @@ impl Headless {
             multiview_mask: None,
             cache: None,
         });
-        let vbuf = d.create_buffer(&wgpu::BufferDescriptor {
-            label: None,
-            size: stride,
-            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        if !vertex.is_empty() {
-            self.gpu.queue.write_buffer(&vbuf, 0, vertex);
-        }
+        let vbuf = self.gpu.buffer(vertex, wgpu::BufferUsages::VERTEX);
         let target = d.create_texture(&wgpu::TextureDescriptor {
             label: None,
             size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },

@@ -178,6 +178,21 @@ pub struct Camera {
     pub orbit: f64,
 }
 
+impl Default for Camera {
+    /// A unit object framed from +z: the camera of a scene without one.
+    fn default() -> Camera {
+        Camera {
+            eye: [0.0, 0.0, 3.2],
+            target: [0.0; 3],
+            up: [0.0, 1.0, 0.0],
+            fov: 40.0,
+            near: 0.5,
+            far: 20.0,
+            orbit: 0.0,
+        }
+    }
+}
+
 impl Camera {
     /// World to eye at time `t`.
     pub fn view(&self, t: f64) -> Mat4 {
@@ -316,15 +331,7 @@ pub fn load_cached(path: &Path, cache: &mut TextureCache) -> Result<(Scene, Repo
 /// checker of 8 × 8 grey and white squares.
 pub fn default_for(shader: &Path, surface: Option<&str>) -> Result<(Scene, Report), Report> {
     let mut report = Report { path: shader.to_path_buf(), ..Report::default() };
-    let camera = Camera {
-        eye: [0.0, 0.0, 3.2],
-        target: [0.0; 3],
-        up: [0.0, 1.0, 0.0],
-        fov: 40.0,
-        near: 0.5,
-        far: 20.0,
-        orbit: 0.0,
-    };
+    let camera = Camera::default();
     let mut scene = Scene {
         size: [512, 512],
         time: 0.0,
@@ -548,15 +555,7 @@ fn resolve(file: SceneFile, dir: &Path, report: &mut Report, cache: &mut Texture
             }
             cam
         }
-        None => Camera {
-            eye: [0.0, 0.0, 3.2],
-            target: [0.0; 3],
-            up: [0.0, 1.0, 0.0],
-            fov: 40.0,
-            near: 0.5,
-            far: 20.0,
-            orbit: 0.0,
-        },
+        None => Camera::default(),
     };
     let mut textures = Vec::new();
     let mut texture_spans = Vec::new();
