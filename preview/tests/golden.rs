@@ -111,6 +111,13 @@ fn every_scene_renders_the_same_on_the_gpu_and_the_cpu_reference() {
     // f32, and the shader's `time * 6` and `floor` see that.
     let flame = load(&root().join("examples/scenes/flame.toml"));
     failures.extend(gpu_and_cpu_agree(&mut r, "flame_one_day", &flame, 86_400.0));
+    // And it moves: a fifth of a second later, a different picture.
+    let now = r.render(&flame, flame.time, SIZE).unwrap();
+    let later = r.render(&flame, flame.time + 0.2, SIZE).unwrap();
+    let moved = compare(&now, &later).unwrap();
+    if moved.over2 < 100 {
+        failures.push(format!("the flame does not animate: {} pixels changed", moved.over2));
+    }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
@@ -164,4 +171,19 @@ fn the_cpu_reference_in_f64_agrees_with_f32() {
     let d = compare(&f32, &f64).unwrap();
     eprintln!("flame f32 vs f64: max {} p99.9 {} over2 {}", d.max, d.p999, d.over2);
     assert!(d.p999 <= P999 && d.over2 as f64 <= OUTLIERS * 64.0 * 64.0 + 1.0, "{d:?}");
+}
+
+#[test]
+fn multisampling_smooths_edges_only() {
+    let mut r = rtsl_preview::gpu::Renderer::new().unwrap_or_else(|e| panic!("{e}"));
+    let mut s = load(&root().join("examples/scenes/anisotropic2.toml"));
+    let one = r.render(&s, 0.0, SIZE).unwrap();
+    s.samples = 4;
+    let four = r.render(&s, 0.0, SIZE).unwrap();
+    let d = compare(&one, &four).unwrap();
+    eprintln!("1 vs 4 samples: max {} p99.9 {} over2 {}", d.max, d.p999, d.over2);
+    // The silhouette changes (coverage), the inside does not: the
+    // sphere's outline is a few hundred of the 16 384 pixels.
+    assert!(d.max > 16, "no pixel of the outline changed: {d:?}");
+    assert!(d.over2 < 800, "{} pixels changed", d.over2);
 }

@@ -239,6 +239,8 @@ const MAX_TEXTURE: u32 = 4096;
 const MAX_VOLUME: u32 = 256;
 const MAX_SEGMENTS: u32 = 1024;
 const MAX_SLICES: u32 = 2048;
+/// All of a scene's textures together (16 bytes a texel: 1 GiB).
+const MAX_TEXELS: usize = 64 << 20;
 /// Scene files and OBJ files larger than this are refused.
 const MAX_FILE: u64 = 64 << 20;
 
@@ -560,13 +562,37 @@ fn resolve(file: SceneFile, dir: &Path, report: &mut Report, cache: &mut Texture
     let mut textures = Vec::new();
     let mut texture_spans = Vec::new();
     let mut keys = BTreeSet::new();
+    // Generated textures' sizes are known before any is made: refuse a
+    // scene whose textures would not fit before allocating them.
+    let mut texels = 0usize;
+    for t in file.textures.values() {
+        texels = texels.saturating_add(estimated_texels(t.get_ref()));
+        if texels > MAX_TEXELS {
+            report.error(
+                "scene-value",
+                span(t),
+                format!("the scene's textures pass {} MiB of texels", MAX_TEXELS >> 16),
+            );
+            return None;
+        }
+    }
+    let mut texels = 0usize;
     for (name, t) in &file.textures {
+        if texels > MAX_TEXELS {
+            report.error(
+                "scene-value",
+                span(t),
+                format!("the scene's textures pass {} MiB of texels", MAX_TEXELS >> 16),
+            );
+            return None;
+        }
         let key = texture_key(name, t.get_ref(), dir);
         let tex = match cache.kept.get(&key) {
             Some(tex) => Some(tex.clone()),
             None => texture(name, t, dir, report),
         };
         if let Some(tex) = tex {
+            texels += tex.texture.texels.len();
             cache.kept.insert(key.clone(), tex.clone());
             keys.insert(key);
             textures.push(tex);
@@ -652,6 +678,23 @@ fn resolve(file: SceneFile, dir: &Path, report: &mut Report, cache: &mut Texture
         lights,
         objects,
     })
+}
+
+/// The texels a generated texture will have (0 for a file: known once read).
+fn estimated_texels(tf: &schema::TextureFile) -> usize {
+    let generate = tf.generate.as_ref().map(|g| g.get_ref().as_str());
+    let default = match generate {
+        Some("star") => 256,
+        Some("anisotropic") => 128,
+        Some("packed_depth") => 1024,
+        Some(_) => 64,
+        None => return 0,
+    };
+    let n = tf.size.as_ref().map_or(default, |s| *s.get_ref()) as usize;
+    match generate {
+        Some("marschner_lobb" | "marschner_lobb_gradient") => n.saturating_mul(n).saturating_mul(n),
+        _ => n.saturating_mul(n),
+    }
 }
 
 fn texture(name: &str, t: &Spanned<schema::TextureFile>, dir: &Path, report: &mut Report) -> Option<SceneTexture> {
