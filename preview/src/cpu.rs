@@ -5,11 +5,14 @@
 //! interpolation, depth `Less` in f32, fragment colours clamped to [0, 1]
 //! before blending, the target 8 bits per channel after every draw.
 //!
-//! What it does not model: `ddx`/`ddy` (the interpreter's are zero) and
-//! multisampling (it renders one sample per pixel).
+//! Fragments run in 2×2 quads: with `ddx`/`ddy` every lane runs (helper
+//! lanes outside the triangle too) and the derivatives are differences
+//! between lanes, as a GPU's fine derivatives. Not modelled: multisampling
+//! (one sample per pixel).
 
 use rayon::prelude::*;
 use rtsl_compiler::ir::numerics::{FragmentInputs, Precision, Sampler, Texture, TextureSource, Value, Vector};
+use rtsl_compiler::ir::Builtin;
 
 use crate::frame::{frame, Draw};
 use crate::gpu::pack_depth_texture;
@@ -208,18 +211,25 @@ fn draw_one(
         }
     }
     let base: Vec<Option<Value>> = draw.host.clone();
+    let live = p.live();
+    // With `ddx`/`ddy` every lane of a 2×2 quad runs (helper lanes too, as
+    // on a GPU); without, only the covered ones.
+    let derivatives = p
+        .nodes
+        .iter()
+        .zip(&live)
+        .any(|(n, &l)| l && matches!(n.op, rtsl_compiler::ir::Op::Call(Builtin::Ddx | Builtin::Ddy, _)));
     let blend_mode = draw.object.blend;
     let depth_write = draw.object.depth_write;
     let width = buf.width as usize;
-    let height = buf.height;
-    let color_rows = buf.color.par_chunks_mut(width);
-    let depth_rows = buf.depth.par_chunks_mut(width);
-    let errors: Vec<String> = color_rows
-        .zip(depth_rows)
+    let height = buf.height as f64;
+    let quad_rows = buf.color.par_chunks_mut(2 * width).zip(buf.depth.par_chunks_mut(2 * width));
+    let errors: Vec<String> = quad_rows
         .enumerate()
-        .filter_map(|(row, (colors, depths))| {
-            let mut vals = base.clone();
-            let py = row as f64 + 0.5;
+        .filter_map(|(pair, (colors, depths))| {
+            let rows = colors.len() / width;
+            let mut lanes: [Vec<Option<Value>>; 4] = std::array::from_fn(|_| base.clone());
+            let top = 2.0 * pair as f64 + 0.5;
             for (tri, provoking) in &triangles {
                 let [a, b, c] = tri;
                 let area = edge(a, b, c.x, c.y);
@@ -227,49 +237,92 @@ fn draw_one(
                     continue;
                 }
                 let (ymin, ymax) = (a.y.min(b.y).min(c.y), a.y.max(b.y).max(c.y));
-                if py < ymin || py > ymax {
+                if top + 1.0 < ymin || top > ymax {
                     continue;
                 }
-                let xmin = a.x.min(b.x).min(c.x).floor().max(0.0) as usize;
+                let xmin = (a.x.min(b.x).min(c.x).floor().max(0.0) as usize) & !1;
                 let xmax = (a.x.max(b.x).max(c.x).ceil().min(w) as usize).min(width);
-                for (px, (color, depth)) in colors.iter_mut().zip(depths.iter_mut()).enumerate().take(xmax).skip(xmin) {
-                    let x = px as f64 + 0.5;
-                    let (w0, w1, w2) = (edge(b, c, x, py), edge(c, a, x, py), edge(a, b, x, py));
-                    if !(covers(w0, b, c, area) && covers(w1, c, a, area) && covers(w2, a, b, area)) {
+                for qx in (xmin..xmax).step_by(2) {
+                    // Per lane: barycentrics, depth, whether it is written.
+                    let mut at = [([0.0; 3], 0f32, false); 4];
+                    for (l, lane) in at.iter_mut().enumerate() {
+                        let (px, row) = (qx + (l & 1), l >> 1);
+                        let (x, y) = (px as f64 + 0.5, top + row as f64);
+                        let (w0, w1, w2) = (edge(b, c, x, y), edge(c, a, x, y), edge(a, b, x, y));
+                        let bary = [w0 / area, w1 / area, w2 / area];
+                        let z = (bary[0] * a.z + bary[1] * b.z + bary[2] * c.z) as f32;
+                        let inside = px < width
+                            && row < rows
+                            && covers(w0, b, c, area)
+                            && covers(w1, c, a, area)
+                            && covers(w2, a, b, area);
+                        // `Less`; a NaN depth fails it as on the GPU.
+                        let written = inside
+                            && z.partial_cmp(&depths[row * width + px]) == Some(std::cmp::Ordering::Less)
+                            && (0.0..=1.0).contains(&z);
+                        *lane = (bary, z, written);
+                    }
+                    if !at.iter().any(|l| l.2) {
                         continue;
                     }
-                    let (l0, l1, l2) = (w0 / area, w1 / area, w2 / area);
-                    let z = (l0 * a.z + l1 * b.z + l2 * c.z) as f32;
-                    // `Less`; a NaN depth fails it as on the GPU.
-                    if z.partial_cmp(depth) != Some(std::cmp::Ordering::Less) || !(0.0..=1.0).contains(&z) {
-                        continue;
-                    }
-                    let inv_w = l0 * a.inv_w + l1 * b.inv_w + l2 * c.inv_w;
-                    let mut k = 0;
-                    for &(node, n) in &layout.slots {
-                        if n == 0 {
-                            vals[node] = vertices[*provoking].1[node];
-                            continue;
+                    let frags: [FragmentInputs; 4] = std::array::from_fn(|l| FragmentInputs {
+                        xyz_screen: [
+                            (qx + (l & 1)) as f64 + 0.5,
+                            height - (top + (l >> 1) as f64),
+                            at[l].1 as f64,
+                            1.0,
+                        ],
+                    });
+                    for (l, vals) in lanes.iter_mut().enumerate() {
+                        if derivatives || at[l].2 {
+                            let [l0, l1, l2] = at[l].0;
+                            let inv_w = l0 * a.inv_w + l1 * b.inv_w + l2 * c.inv_w;
+                            let mut k = 0;
+                            for &(node, n) in &layout.slots {
+                                if n == 0 {
+                                    vals[node] = vertices[*provoking].1[node];
+                                    continue;
+                                }
+                                let mut comps = [0.0; 4];
+                                for (j, out) in comps.iter_mut().enumerate().take(n) {
+                                    let i = k + j;
+                                    *out = (l0 * a.values[i] + l1 * b.values[i] + l2 * c.values[i]) / inv_w;
+                                }
+                                k += n;
+                                vals[node] = Vector::new(&comps[..n]).map(|v| Value::Float(v.rounded(precision)));
+                            }
                         }
-                        let mut comps = [0.0; 4];
-                        for (j, c_out) in comps.iter_mut().enumerate().take(n) {
-                            let i = k + j;
-                            *c_out = (l0 * a.values[i] + l1 * b.values[i] + l2 * c.values[i]) / inv_w;
-                        }
-                        k += n;
-                        vals[node] = Vector::new(&comps[..n]).map(|v| Value::Float(v.rounded(precision)));
                     }
-                    let frag = FragmentInputs { xyz_screen: [x, height as f64 - py, z as f64, 1.0] };
-                    let out = match draw.stages.fragment(p, &mut vals, &draw.inputs, precision, units, &frag) {
-                        Ok(v) => v,
+                    let outs: Result<Vec<(usize, Value)>, _> = if derivatives {
+                        draw.stages
+                            .fragment_quad(p, &mut lanes, &draw.inputs, precision, units, &frags)
+                            .map(|c| c.into_iter().enumerate().collect())
+                    } else {
+                        (0..4)
+                            .filter(|&l| at[l].2)
+                            .map(|l| {
+                                draw.stages
+                                    .fragment(p, &mut lanes[l], &draw.inputs, precision, units, &frags[l])
+                                    .map(|v| (l, v))
+                            })
+                            .collect()
+                    };
+                    let outs = match outs {
+                        Ok(o) => o,
                         Err(e) => return Some(e.to_string()),
                     };
-                    let Some(rgba) = out.as_vector().filter(|v| v.len() == 4).map(|v| v.as_slice().to_vec()) else {
-                        return Some("the colour is not a float4".into());
-                    };
-                    *color = blend(blend_mode, [rgba[0], rgba[1], rgba[2], rgba[3]], *color);
-                    if depth_write {
-                        *depth = z;
+                    for (l, out) in outs {
+                        if !at[l].2 {
+                            continue;
+                        }
+                        let Some(rgba) = out.as_vector().filter(|v| v.len() == 4).map(|v| v.as_slice().to_vec()) else {
+                            return Some("the colour is not a float4".into());
+                        };
+                        let i = (l >> 1) * width + qx + (l & 1);
+                        colors[i] = blend(blend_mode, [rgba[0], rgba[1], rgba[2], rgba[3]], colors[i]);
+                        if depth_write {
+                            depths[i] = at[l].1;
+                        }
                     }
                 }
             }

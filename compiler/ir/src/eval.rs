@@ -98,43 +98,54 @@ fn run_into(
     textures: &dyn TextureSource,
     frag: &FragmentInputs,
 ) -> Result<(), EvalError> {
-    for (i, n) in p.nodes.iter().enumerate() {
-        if !which[i] {
-            continue;
+    for (i, &w) in which.iter().enumerate() {
+        if w {
+            vals[i] = Some(node(p, i, vals, inputs, precision, textures, frag)?);
         }
-        let get = |h: &Handle| vals[h.0 as usize].ok_or(EvalError::Unbound(format!("node %{}", h.0)));
-        let v = match &n.op {
-            Op::Const(bits) => {
-                let c: Vec<f64> = bits.iter().map(|b| b.get()).collect();
-                match c.len() {
-                    9 => construct(
-                        &c.chunks(3).map(|r| Value::vector(r).unwrap_or(Value::scalar(0.0))).collect::<Vec<_>>(),
-                        true,
-                        precision,
-                    )?,
-                    16 => construct(
-                        &c.chunks(4).map(|r| Value::vector(r).unwrap_or(Value::scalar(0.0))).collect::<Vec<_>>(),
-                        true,
-                        precision,
-                    )?,
-                    _ => Value::vector(&c).ok_or(EvalError::Unbound("constant".into()))?.rounded(precision),
-                }
-            }
-            Op::Bool(b) => Value::Bool(*b),
-            Op::Input(i) => inputs.value(i)?.rounded(precision),
-            Op::Unary(op, a) => unary(*op, &get(a)?, precision)?,
-            Op::Binary(op, a, b) => binary(*op, &get(a)?, &get(b)?, precision)?,
-            Op::Index(a, k) => index(&get(a)?, &Value::scalar(*k as f64), precision)?,
-            Op::Construct(v) => construct(&v.iter().map(get).collect::<Result<Vec<_>, _>>()?, false, precision)?,
-            Op::Rows(v) => construct(&v.iter().map(get).collect::<Result<Vec<_>, _>>()?, true, precision)?,
-            Op::Call(name, args) => {
-                call(*name, &args.iter().map(get).collect::<Result<Vec<_>, _>>()?, precision, textures, frag)?
-            }
-            Op::Promote(a) => get(a)?,
-        };
-        vals[i] = Some(v);
     }
     Ok(())
+}
+
+/// The value of node `i`, its operands read from `vals`.
+fn node(
+    p: &Program,
+    i: usize,
+    vals: &[Option<Value>],
+    inputs: &Inputs,
+    precision: Precision,
+    textures: &dyn TextureSource,
+    frag: &FragmentInputs,
+) -> Result<Value, EvalError> {
+    let get = |h: &Handle| vals[h.0 as usize].ok_or(EvalError::Unbound(format!("node %{}", h.0)));
+    Ok(match &p.nodes[i].op {
+        Op::Const(bits) => {
+            let c: Vec<f64> = bits.iter().map(|b| b.get()).collect();
+            match c.len() {
+                9 => construct(
+                    &c.chunks(3).map(|r| Value::vector(r).unwrap_or(Value::scalar(0.0))).collect::<Vec<_>>(),
+                    true,
+                    precision,
+                )?,
+                16 => construct(
+                    &c.chunks(4).map(|r| Value::vector(r).unwrap_or(Value::scalar(0.0))).collect::<Vec<_>>(),
+                    true,
+                    precision,
+                )?,
+                _ => Value::vector(&c).ok_or(EvalError::Unbound("constant".into()))?.rounded(precision),
+            }
+        }
+        Op::Bool(b) => Value::Bool(*b),
+        Op::Input(i) => inputs.value(i)?.rounded(precision),
+        Op::Unary(op, a) => unary(*op, &get(a)?, precision)?,
+        Op::Binary(op, a, b) => binary(*op, &get(a)?, &get(b)?, precision)?,
+        Op::Index(a, k) => index(&get(a)?, &Value::scalar(*k as f64), precision)?,
+        Op::Construct(v) => construct(&v.iter().map(get).collect::<Result<Vec<_>, _>>()?, false, precision)?,
+        Op::Rows(v) => construct(&v.iter().map(get).collect::<Result<Vec<_>, _>>()?, true, precision)?,
+        Op::Call(name, args) => {
+            call(*name, &args.iter().map(get).collect::<Result<Vec<_>, _>>()?, precision, textures, frag)?
+        }
+        Op::Promote(a) => get(a)?,
+    })
 }
 
 /// A program cut by stage for drawing: the host nodes once per draw, the
@@ -189,6 +200,56 @@ impl Stages {
         textures: &dyn TextureSource,
     ) -> Result<Vec<Option<Value>>, EvalError> {
         run_partial(p, &self.vertex, host, inputs, precision, textures, &FragmentInputs::default())
+    }
+
+    /// The colours of a 2×2 quad of fragments (lanes: left and right of the
+    /// upper row, then of the lower one): as [`Stages::fragment`], but `ddx`
+    /// and `ddy` are the differences between neighbouring lanes, as a GPU's
+    /// fine derivatives (`ddx` = right − left in the lane's row, `ddy` =
+    /// upper − lower in its column: RTSL's y grows upwards).
+    pub fn fragment_quad(
+        &self,
+        p: &Program,
+        vals: &mut [Vec<Option<Value>>; 4],
+        inputs: &Inputs,
+        precision: Precision,
+        textures: &dyn TextureSource,
+        frags: &[FragmentInputs; 4],
+    ) -> Result<[Value; 4], EvalError> {
+        for (i, &w) in self.fragment.iter().enumerate() {
+            if !w {
+                continue;
+            }
+            match &p.nodes[i].op {
+                Op::Call(b @ (crate::Builtin::Ddx | crate::Builtin::Ddy), args) => {
+                    let a = args[0].0 as usize;
+                    let lane = |l: usize| -> Result<Value, EvalError> {
+                        vals[l][a].ok_or(EvalError::Unbound(format!("node %{a}")))
+                    };
+                    let pairs: [(usize, usize); 4] = if *b == crate::Builtin::Ddx {
+                        [(1, 0), (1, 0), (3, 2), (3, 2)]
+                    } else {
+                        [(0, 2), (1, 3), (0, 2), (1, 3)]
+                    };
+                    let mut d = [None; 4];
+                    for (l, (hi, lo)) in pairs.into_iter().enumerate() {
+                        d[l] = Some(binary(crate::BinaryOp::Sub, &lane(hi)?, &lane(lo)?, precision)?);
+                    }
+                    for (l, v) in d.into_iter().enumerate() {
+                        vals[l][i] = v;
+                    }
+                }
+                _ => {
+                    for (l, frag) in frags.iter().enumerate() {
+                        let v = node(p, i, &vals[l], inputs, precision, textures, frag)?;
+                        vals[l][i] = Some(v);
+                    }
+                }
+            }
+        }
+        let c = p.color.0 as usize;
+        let get = |l: usize| vals[l][c].ok_or(EvalError::Unbound("color".into()));
+        Ok([get(0)?, get(1)?, get(2)?, get(3)?])
     }
 
     /// One fragment's colour: `vals` holds the host values and the
