@@ -67,6 +67,9 @@ pub struct RenderArgs {
     verbose: bool,
 }
 
+/// The frames `--animate` may hold before encoding.
+const MAX_ANIMATION: u64 = 1 << 30;
+
 fn parse_size(s: &str) -> Result<[u32; 2], String> {
     let (w, h) = s.split_once(['x', 'X']).ok_or("expected WIDTHxHEIGHT, e.g. 512x512")?;
     let side = |t: &str| -> Result<u32, String> {
@@ -133,6 +136,17 @@ pub fn run(args: &RenderArgs) -> ExitCode {
         }
     };
     let size = args.size.unwrap_or(scene.size);
+    if !(args.fps.is_finite() && args.fps > 0.0) {
+        return fail(2, format!("--fps must be a positive number, not {}", args.fps));
+    }
+    // An animation is encoded once every frame is rendered: bound what it holds.
+    let held = args.frames as u64 * size[0] as u64 * size[1] as u64 * 4;
+    if args.animate && held > MAX_ANIMATION {
+        return fail(
+            2,
+            format!("--animate holds every frame: {} MiB here, the limit is {} MiB", held >> 20, MAX_ANIMATION >> 20),
+        );
+    }
     let t0 = args.time.unwrap_or(scene.time);
     let precision = if args.precision == Numbers::F64 { Precision::F64 } else { Precision::F32 };
     let mut gpu = None;

@@ -117,4 +117,56 @@ fn bad_scenes_fail_with_a_span_and_exit_1() {
     assert_eq!(run.code, 2, "{run:?}");
     let run = rtsl(&["render", "examples/scenes/flame.toml", "-o", out.to_str().unwrap(), "--shader", "flame"]);
     assert_eq!(run.code, 2, "{run:?}");
+    let run =
+        rtsl(&["render", "examples/scenes/flame.toml", "-o", out.to_str().unwrap(), "--frames", "2", "--fps", "0"]);
+    assert_eq!(run.code, 2, "{run:?}");
+    let huge = [
+        "render",
+        "examples/scenes/flame.toml",
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "4096x4096",
+        "--frames",
+        "100",
+        "--animate",
+    ];
+    let run = rtsl(&huge);
+    assert_eq!(run.code, 2, "{run:?}");
+    assert!(run.stderr.contains("--animate holds every frame"), "{run:?}");
+}
+
+#[test]
+fn no_vulkan_adapter_names_the_package_and_exits_2() {
+    let out = support::scratch("render", "noadapter").join("x.png");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_rtsl"))
+        .args(["render", "examples/scenes/applytexture.toml", "-o", out.to_str().unwrap()])
+        .current_dir(repo_root())
+        // The Vulkan loader finds no driver at all.
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("no Vulkan adapter") && stderr.contains("mesa-vulkan-drivers"), "{stderr}");
+    assert!(!out.exists());
+    // The CPU backend needs none.
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_rtsl"))
+        .args([
+            "render",
+            "examples/scenes/applytexture.toml",
+            "-o",
+            out.to_str().unwrap(),
+            "--backend",
+            "cpu",
+            "--size",
+            "16x16",
+        ])
+        .current_dir(repo_root())
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
 }
