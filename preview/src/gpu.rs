@@ -48,7 +48,7 @@ impl Target {
         let color = make(COLOR, 1, U::RENDER_ATTACHMENT | U::COPY_SRC | U::TEXTURE_BINDING);
         let msaa = (samples > 1).then(|| make(COLOR, samples, U::RENDER_ATTACHMENT));
         let depth =
-            make(DEPTH, samples, if samples > 1 { U::RENDER_ATTACHMENT } else { U::RENDER_ATTACHMENT | U::COPY_SRC });
+            make(DEPTH, samples, if samples > 1 { U::RENDER_ATTACHMENT } else { U::RENDER_ATTACHMENT | U::TEXTURE_BINDING });
         Target { size, samples, color, msaa, depth }
     }
 }
@@ -58,9 +58,8 @@ struct Pipeline {
 }
 
 struct Uploaded {
+    /// The device's texture (a packed depth is written into it each frame).
     gpu: wgpu::Texture,
-    /// For a packed depth: the corner written by the last frame.
-    written: [u32; 2],
     view: wgpu::TextureView,
     sampler: wgpu::Sampler,
     dim: wgpu::TextureViewDimension,
@@ -88,6 +87,7 @@ pub struct Renderer {
     pub gpu: Device,
     pipelines: HashMap<u64, Pipeline>,
     meshes: HashMap<(usize, u64), MeshBuffers>,
+    packer: Option<crate::packing::Packer>,
     textures: HashMap<usize, Uploaded>,
     target: Option<Target>,
     pub counters: Counters,
@@ -103,6 +103,7 @@ impl Renderer {
             gpu: Device::new()?,
             pipelines: HashMap::new(),
             meshes: HashMap::new(),
+            packer: None,
             textures: HashMap::new(),
             target: None,
             counters: Counters::default(),
@@ -134,8 +135,16 @@ impl Renderer {
         if st.sampler.filter == Filter::Linear && !self.gpu.linear {
             return Err(format!("{} cannot filter float textures linearly (texture `{}`)", self.gpu.adapter, st.name));
         }
-        let (gpu, (view, sampler, dim)) = self.gpu.upload(&st.texture, &st.sampler);
-        self.textures.insert(index, Uploaded { gpu, written: [0, 0], view, sampler, dim, texture: st.texture.clone() });
+        let (gpu, (view, sampler, dim)) = if st.packed_depth {
+            // Written by the packing pass, never uploaded.
+            let texture = crate::packing::Packer::texture(&self.gpu.device, st.texture.width);
+            let view = texture.create_view(&Default::default());
+            let sampler = self.gpu.device.create_sampler(&wgpu::SamplerDescriptor::default());
+            (texture, (view, sampler, wgpu::TextureViewDimension::D2))
+        } else {
+            self.gpu.upload(&st.texture, &st.sampler)
+        };
+        self.textures.insert(index, Uploaded { gpu, view, sampler, dim, texture: st.texture.clone() });
         Ok(())
     }
 
@@ -167,10 +176,11 @@ impl Renderer {
             if samples > 1 {
                 return Err("a packed depth texture needs `samples = 1`".into());
             }
-            let depth = self.read_depth(size)?;
             for u in draws[end].units.clone() {
                 if scene.textures[u].packed_depth && !packed.contains(&u) {
-                    self.write_packed_depth(scene, u, &depth, size)?;
+                    let packer = self.packer.get_or_insert_with(|| crate::packing::Packer::new(&self.gpu.device));
+                    let target = self.target.as_ref().ok_or("no target")?;
+                    packer.run(&self.gpu, &target.depth, &self.textures[&u].gpu, size);
                     packed.push(u);
                 }
             }
@@ -181,33 +191,6 @@ impl Renderer {
             return Err(format!("wgpu rejects the frame: {e}"));
         }
         Ok(image)
-    }
-
-    /// Writes the picture's corner of packed-depth texture `u`; the rest
-    /// keeps the far plane (the whole texture is made again when the
-    /// picture shrinks, so no texel of an earlier, larger frame remains).
-    fn write_packed_depth(&mut self, scene: &Scene, u: usize, depth: &[f32], size: [u32; 2]) -> Result<(), String> {
-        let n = scene.textures[u].texture.width;
-        let corner = [size[0].min(n), size[1].min(n)];
-        if self.textures.get(&u).is_some_and(|t| t.written[0] > corner[0] || t.written[1] > corner[1]) {
-            self.textures.remove(&u);
-            self.texture(scene, u)?;
-        }
-        let up = self.textures.get_mut(&u).ok_or("the packed depth was not uploaded")?;
-        let texels = pack_depth_corner(depth, size, corner);
-        let bytes: Vec<u8> = texels.iter().flat_map(|t| t.iter().flat_map(|c| c.to_le_bytes())).collect();
-        self.gpu.queue.write_texture(
-            up.gpu.as_image_copy(),
-            &bytes,
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(16 * corner[0]),
-                rows_per_image: Some(corner[1]),
-            },
-            wgpu::Extent3d { width: corner[0], height: corner[1], depth_or_array_layers: 1 },
-        );
-        up.written = corner;
-        Ok(())
     }
 
     fn pipeline(
@@ -401,7 +384,7 @@ impl Renderer {
         Ok(())
     }
 
-    fn read(&self, texture: &wgpu::Texture, aspect: wgpu::TextureAspect, size: [u32; 2]) -> Result<Vec<u8>, String> {
+    fn read(&self, texture: &wgpu::Texture, size: [u32; 2]) -> Result<Vec<u8>, String> {
         let pitch = row_pitch(size[0], 4);
         let d = &self.gpu.device;
         let buf = d.create_buffer(&wgpu::BufferDescriptor {
@@ -412,7 +395,7 @@ impl Renderer {
         });
         let mut enc = d.create_command_encoder(&Default::default());
         enc.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo { texture, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect },
+            texture.as_image_copy(),
             wgpu::TexelCopyBufferInfo {
                 buffer: &buf,
                 layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(pitch), rows_per_image: None },
@@ -434,40 +417,23 @@ impl Renderer {
 
     fn read_color(&self, size: [u32; 2]) -> Result<Image, String> {
         let target = self.target.as_ref().ok_or("no target")?;
-        let bytes = self.read(&target.color, wgpu::TextureAspect::All, size)?;
+        let bytes = self.read(&target.color, size)?;
         let pixels = bytes.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
         Ok(Image { width: size[0], height: size[1], pixels })
     }
-
-    /// The depth buffer, row 0 at the top.
-    fn read_depth(&self, size: [u32; 2]) -> Result<Vec<f32>, String> {
-        let target = self.target.as_ref().ok_or("no target")?;
-        let bytes = self.read(&target.depth, wgpu::TextureAspect::DepthOnly, size)?;
-        Ok(bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect())
-    }
 }
 
-/// The packed depth of the `corner` (width, height) of a depth buffer
-/// (row 0 at the top), rows counted from the bottom as `xyz_screen()`
-/// counts them: texel `(x, y)` is pixel `(x, y)` from the lower left.
-fn pack_depth_corner(depth: &[f32], size: [u32; 2], corner: [u32; 2]) -> Vec<[f32; 4]> {
-    let mut texels = Vec::with_capacity((corner[0] * corner[1]) as usize);
-    for y in 0..corner[1] {
-        let row = (size[1] - 1 - y) * size[0];
-        texels.extend(depth[row as usize..(row + corner[0]) as usize].iter().map(|&d| pack_depth(d)));
-    }
-    texels
-}
-
-/// A whole packed-depth texture of side `n`: the picture's corner, the far
-/// plane beyond it.
+/// A packed-depth texture of side `n` from a depth buffer (row 0 at the
+/// top): texel `(x, y)` is pixel `(x, y)` counted from the lower left, as
+/// `xyz_screen()` counts; texels beyond the picture hold the far plane. What
+/// the packing pass computes on the GPU, for the CPU reference.
 pub fn pack_depth_texture(depth: &[f32], size: [u32; 2], n: u32) -> Texture {
-    let corner = [size[0].min(n), size[1].min(n)];
-    let packed = pack_depth_corner(depth, size, corner);
     let mut texels = vec![pack_depth(1.0); (n * n) as usize];
-    for y in 0..corner[1] as usize {
-        let w = corner[0] as usize;
-        texels[y * n as usize..y * n as usize + w].copy_from_slice(&packed[y * w..(y + 1) * w]);
+    for y in 0..n.min(size[1]) {
+        let row = ((size[1] - 1 - y) * size[0]) as usize;
+        for x in 0..n.min(size[0]) {
+            texels[(y * n + x) as usize] = pack_depth(depth[row + x as usize]);
+        }
     }
     Texture { width: n, height: n, depth: 1, dims: rtsl_compiler::ir::builtin::TexDim::D2, texels }
 }

@@ -15,5 +15,6 @@ pub mod headless;
 pub mod image;
 pub mod math;
 pub mod mesh;
+pub mod packing;
 pub mod scene;
 pub mod texgen;

@@ -222,13 +222,13 @@ pub fn png(bytes: &[u8], layers: u32) -> Result<Texture, String> {
 
 /// The chapter's depth packing: `d = r + g/256 + b/256²`, each channel a
 /// multiple of 1/256 as an 8-bit channel of the era held it (the last
-/// rounded to nearest).
+/// rounded to nearest, ties to even as WGSL's `round`).
 pub fn pack_depth(d: f32) -> [f32; 4] {
     let d = (d as f64).clamp(0.0, 1.0);
     let r = (d * 256.0).floor().min(255.0);
     let rest = d * 256.0 - r;
     let g = (rest * 256.0).floor().min(255.0);
-    let b = ((rest * 256.0 - g) * 256.0).round().min(255.0);
+    let b = ((rest * 256.0 - g) * 256.0).round_ties_even().min(255.0);
     [(r / 256.0) as f32, (g / 256.0) as f32, (b / 256.0) as f32, 1.0]
 }
 
