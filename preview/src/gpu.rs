@@ -47,8 +47,11 @@ impl Target {
         use wgpu::TextureUsages as U;
         let color = make(COLOR, 1, U::RENDER_ATTACHMENT | U::COPY_SRC | U::TEXTURE_BINDING);
         let msaa = (samples > 1).then(|| make(COLOR, samples, U::RENDER_ATTACHMENT));
-        let depth =
-            make(DEPTH, samples, if samples > 1 { U::RENDER_ATTACHMENT } else { U::RENDER_ATTACHMENT | U::TEXTURE_BINDING });
+        let depth = make(
+            DEPTH,
+            samples,
+            if samples > 1 { U::RENDER_ATTACHMENT } else { U::RENDER_ATTACHMENT | U::TEXTURE_BINDING },
+        );
         Target { size, samples, color, msaa, depth }
     }
 }

@@ -600,6 +600,15 @@ fn resolve(file: SceneFile, dir: &Path, report: &mut Report, cache: &mut Texture
         }
     }
     cache.kept.retain(|k, _| keys.contains(k));
+    if let (Some(s), Some(t)) = (&file.samples, textures.iter().find(|t| t.packed_depth)) {
+        if *s.get_ref() > 1 {
+            report.error(
+                "scene-value",
+                span(s),
+                format!("texture `{}` is a packed depth, which needs `samples = 1`", t.name),
+            );
+        }
+    }
     // Lights: resolved per object (each object's program binds them all).
     let mut lights = Vec::new();
     let mut light_specs = Vec::new();
@@ -756,6 +765,10 @@ fn texture(name: &str, t: &Spanned<schema::TextureFile>, dir: &Path, report: &mu
                 "transfer" => (texgen::transfer(size(64, MAX_TEXTURE, report)?, tf.iso.unwrap_or(0.5)), Filter::Linear),
                 "packed_depth" => {
                     let n = size(1024, MAX_TEXTURE, report)?;
+                    if !sampler_keys_absent(tf, name, report) {
+                        return None;
+                    }
+                    // The far plane until a frame packs what it drew.
                     let far = texgen::pack_depth(1.0);
                     let tex = Texture::new_2d(n, n, vec![far; (n * n) as usize]).ok()?;
                     return Some(SceneTexture {
@@ -763,8 +776,7 @@ fn texture(name: &str, t: &Spanned<schema::TextureFile>, dir: &Path, report: &mu
                         texture: Arc::new(tex),
                         sampler: Sampler::new(Filter::Nearest, Wrap::ClampToEdge),
                         packed_depth: true,
-                    })
-                    .filter(|_| sampler_keys_absent(tf, name, report));
+                    });
                 }
                 other => {
                     report.diagnostics.push(
