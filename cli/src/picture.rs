@@ -37,8 +37,12 @@ pub struct RenderArgs {
     input: PathBuf,
     /// The PNG to write; with `--frames`, `NAME-0000.png`… beside it
     /// (or one animated PNG with `--animate`).
-    #[arg(short = 'o', long = "output", value_name = "FILE")]
-    output: PathBuf,
+    #[arg(short = 'o', long = "output", value_name = "FILE", required_unless_present = "inspect")]
+    output: Option<PathBuf>,
+    /// Print every variable of the shader at pixel X,Y (from the top left)
+    /// as the CPU reference computes it, beside the GPU's pixel.
+    #[arg(long, value_name = "X,Y", value_parser = parse_pixel)]
+    inspect: Option<[u32; 2]>,
     /// Picture size, e.g. `512x512` (default: the scene's).
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     size: Option<[u32; 2]>,
@@ -82,6 +86,12 @@ fn parse_size(s: &str) -> Result<[u32; 2], String> {
     Ok([side(w)?, side(h)?])
 }
 
+fn parse_pixel(s: &str) -> Result<[u32; 2], String> {
+    let (x, y) = s.split_once(',').ok_or("expected X,Y, e.g. 256,300")?;
+    let n = |t: &str| t.trim().parse::<u32>().map_err(|_| format!("`{t}` is not a whole number"));
+    Ok([n(x)?, n(y)?])
+}
+
 fn fail(code: u8, msg: impl std::fmt::Display) -> ExitCode {
     eprintln!("error: {msg}");
     ExitCode::from(code)
@@ -119,9 +129,11 @@ pub fn run(args: &RenderArgs) -> ExitCode {
     if is_scene && args.shader.is_some() {
         return fail(2, "--shader applies to a `.rtsl` file; a scene names each object's shader");
     }
-    let dir = args.output.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    if !dir.is_dir() {
-        return fail(2, format!("cannot write {}: {} is not a directory", args.output.display(), dir.display()));
+    if let Some(output) = &args.output {
+        let dir = output.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        if !dir.is_dir() {
+            return fail(2, format!("cannot write {}: {} is not a directory", output.display(), dir.display()));
+        }
     }
     let loaded =
         if is_scene { scene::load(&args.input) } else { scene::default_for(&args.input, args.shader.as_deref()) };
@@ -166,6 +178,10 @@ pub fn run(args: &RenderArgs) -> ExitCode {
     if args.verbose {
         eprintln!("loaded in {:.1} ms", started.elapsed().as_secs_f64() * 1e3);
     }
+    if let Some(at) = args.inspect {
+        return inspect(&scene, t0, size, precision, at, gpu.as_mut(), args.output.as_deref());
+    }
+    let Some(output) = &args.output else { return fail(2, "--output is needed") };
     let mut frames: Vec<Image> = Vec::new();
     for i in 0..args.frames {
         let t = t0 + i as f64 / args.fps.max(1e-6);
@@ -185,7 +201,7 @@ pub fn run(args: &RenderArgs) -> ExitCode {
             frames.push(image);
             continue;
         }
-        let path = if args.frames > 1 { numbered(&args.output, i) } else { args.output.clone() };
+        let path = if args.frames > 1 { numbered(output, i) } else { output.clone() };
         let bytes = match image.png(true) {
             Ok(b) => b,
             Err(e) => return fail(2, format!("{}: {e}", path.display())),
@@ -197,11 +213,77 @@ pub fn run(args: &RenderArgs) -> ExitCode {
     if args.animate {
         let bytes = match encode(&frames.iter().collect::<Vec<_>>(), true, args.fps) {
             Ok(b) => b,
-            Err(e) => return fail(2, format!("{}: {e}", args.output.display())),
+            Err(e) => return fail(2, format!("{}: {e}", output.display())),
         };
-        if let Err(e) = write_file(&args.output, &bytes) {
-            return fail(2, format!("cannot write {}: {e}", args.output.display()));
+        if let Err(e) = write_file(output, &bytes) {
+            return fail(2, format!("cannot write {}: {e}", output.display()));
         }
+    }
+    ExitCode::SUCCESS
+}
+
+fn show_value(v: &rtsl_compiler::ir::numerics::Value) -> String {
+    use rtsl_compiler::ir::numerics::Value;
+    let list = |xs: &[f64]| xs.iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(", ");
+    match v {
+        Value::Float(x) if x.len() == 1 => list(x.as_slice()),
+        Value::Float(x) => format!("{{{}}}", list(x.as_slice())),
+        Value::Bool(b) => b.to_string(),
+        Value::Matrix(m) => {
+            let rows: Vec<String> =
+                (0..m.size()).filter_map(|i| m.row(i)).map(|r| format!("{{{}}}", list(r.as_slice()))).collect();
+            format!("{{{}}}", rows.join(", "))
+        }
+        Value::Texref(u) => format!("texture unit {u}"),
+    }
+}
+
+/// `--inspect`: the reference's variables at one pixel, and the GPU's pixel.
+fn inspect(
+    scene: &Scene,
+    t: f64,
+    size: [u32; 2],
+    precision: Precision,
+    at: [u32; 2],
+    gpu: Option<&mut rtsl_preview::gpu::Renderer>,
+    output: Option<&Path>,
+) -> ExitCode {
+    let found = match rtsl_preview::cpu::inspect(scene, t, size, precision, at) {
+        Ok(f) => f,
+        Err(e) => return fail(2, e),
+    };
+    let gpu_pixel = match gpu {
+        Some(r) => match r.render(scene, t, size) {
+            Ok(img) => {
+                if let Some(path) = output {
+                    if let Err(e) = img
+                        .png(true)
+                        .map_err(|e| e.to_string())
+                        .and_then(|b| write_file(path, &b).map_err(|e| e.to_string()))
+                    {
+                        return fail(2, format!("cannot write {}: {e}", path.display()));
+                    }
+                }
+                Some(img.pixels[(at[1] * size[0] + at[0]) as usize])
+            }
+            Err(e) => return fail(1, e),
+        },
+        None => None,
+    };
+    let Some(i) = found else {
+        println!("pixel {},{}: no fragment (background)", at[0], at[1]);
+        return ExitCode::SUCCESS;
+    };
+    println!("pixel {},{} of `{}`, depth {}", at[0], at[1], i.object, i.depth);
+    println!("  colour {} -> pixel {:?} (reference)", show_value(&i.color), i.pixel);
+    if let Some(p) = gpu_pixel {
+        let worst = (0..4).map(|c| p[c].abs_diff(i.pixel[c])).max().unwrap_or(0);
+        println!("  GPU pixel {p:?} ({worst} level(s) from the reference)");
+    }
+    let width = i.variables.iter().map(|v| v.name.len()).max().unwrap_or(0);
+    let at_width = i.variables.iter().map(|v| v.at.len()).max().unwrap_or(0);
+    for v in &i.variables {
+        println!("  {:<15} {:<width$}  {:<at_width$}  {}", v.stage.as_str(), v.name, v.at, show_value(&v.value));
     }
     ExitCode::SUCCESS
 }

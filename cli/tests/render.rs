@@ -170,3 +170,17 @@ fn no_vulkan_adapter_names_the_package_and_exits_2() {
         .unwrap();
     assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
 }
+
+#[test]
+fn inspect_prints_the_variables_and_the_gpu_pixel() {
+    let run = rtsl(&["render", "examples/scenes/flame.toml", "--inspect", "256,300"]);
+    assert_eq!(run.code, 0, "{run:?}");
+    assert!(run.stdout.starts_with("pixel 256,300 of `flame`"), "{run:?}");
+    assert!(run.stdout.contains("GPU pixel"), "{run:?}");
+    let atten = run.stdout.lines().find(|l| l.contains(" atten ")).unwrap_or_else(|| panic!("{run:?}"));
+    assert!(atten.trim_start().starts_with("fragment") && atten.contains("flame.rtsl:"), "{atten}");
+    let run = rtsl(&["render", "examples/scenes/flame.toml", "--inspect", "9999,1"]);
+    assert_eq!(run.code, 2, "{run:?}");
+    let run = rtsl(&["render", "examples/scenes/flame.toml"]);
+    assert_eq!(run.code, 2, "-o or --inspect is needed: {run:?}");
+}

@@ -12,7 +12,7 @@
 
 use rayon::prelude::*;
 use rtsl_compiler::ir::numerics::{FragmentInputs, Precision, Sampler, Texture, TextureSource, Value, Vector};
-use rtsl_compiler::ir::Builtin;
+use rtsl_compiler::ir::{Builtin, Level};
 
 use crate::frame::{frame, Draw};
 use crate::gpu::pack_depth_texture;
@@ -114,7 +114,61 @@ fn blend(mode: Blend, src: [f64; 4], dst: [u8; 4]) -> [u8; 4] {
 
 /// Renders the scene at time `t` on the CPU in `precision`.
 pub fn render(scene: &Scene, t: f64, size: [u32; 2], precision: Precision) -> Result<Image, String> {
-    let draws = frame(scene, t, size)?;
+    run(scene, t, size, precision, None).map(|(image, _)| image)
+}
+
+/// One variable of the shader at an inspected pixel.
+#[derive(Clone, Debug)]
+pub struct Variable {
+    /// The source name (a variable assigned several times appears once per
+    /// assignment, each with its line).
+    pub name: String,
+    /// `file:line` of the assignment.
+    pub at: String,
+    pub stage: Level,
+    pub value: Value,
+}
+
+/// What the fragment that was last written at a pixel computed.
+#[derive(Clone, Debug)]
+pub struct Inspection {
+    pub object: String,
+    pub depth: f32,
+    /// The fragment program's colour, before clamping and blending.
+    pub color: Value,
+    /// The pixel after it was blended.
+    pub pixel: [u8; 4],
+    /// Every named value of the program, in program order: host values as
+    /// the draw computed them, vertex values interpolated to the pixel as
+    /// the rasteriser interpolates (perspective-correct), fragment values.
+    pub variables: Vec<Variable>,
+}
+
+/// The reference's values at pixel `at` (column, row from the top) of the
+/// frame at time `t`: `None` when no fragment was written there. Only the
+/// 2×2 quad holding the pixel is shaded; every other pixel only gets its
+/// depth (which later objects may read as a packed depth).
+pub fn inspect(
+    scene: &Scene,
+    t: f64,
+    size: [u32; 2],
+    precision: Precision,
+    at: [u32; 2],
+) -> Result<Option<Inspection>, String> {
+    if at[0] >= size[0] || at[1] >= size[1] {
+        return Err(format!("pixel {}, {} is outside the {}×{} picture", at[0], at[1], size[0], size[1]));
+    }
+    run(scene, t, size, precision, Some(at)).map(|(_, found)| found)
+}
+
+fn run(
+    scene: &Scene,
+    t: f64,
+    size: [u32; 2],
+    precision: Precision,
+    probe: Option<[u32; 2]>,
+) -> Result<(Image, Option<Inspection>), String> {
+    let draws = frame(scene, t, size, precision)?;
     let bg = scene.background.map(to_unorm);
     let mut buf = Buffers {
         width: size[0],
@@ -123,6 +177,7 @@ pub fn render(scene: &Scene, t: f64, size: [u32; 2], precision: Precision) -> Re
         depth: vec![1.0; (size[0] * size[1]) as usize],
     };
     let mut packed: Vec<(usize, Texture)> = Vec::new();
+    let mut found = None;
     for draw in &draws {
         for &u in &draw.units {
             if scene.textures[u].packed_depth && !packed.iter().any(|(i, _)| *i == u) {
@@ -139,17 +194,68 @@ pub fn render(scene: &Scene, t: f64, size: [u32; 2], precision: Precision) -> Re
                 (tex, st.sampler)
             })
             .collect();
-        draw_one(draw, &units, &mut buf, precision).map_err(|e| format!("object `{}`: {e}", draw.object.name))?;
+        let shot = draw_one(draw, &units, &mut buf, precision, probe)
+            .map_err(|e| format!("object `{}`: {e}", draw.object.name))?;
+        if let Some(c) = shot {
+            found = Some(inspection(draw, c, precision));
+        }
     }
-    Ok(Image { width: size[0], height: size[1], pixels: buf.color })
+    Ok((Image { width: size[0], height: size[1], pixels: buf.color }, found))
 }
 
+/// A fragment written at the inspected pixel: its values, the triangle's
+/// vertex values and the pixel's weights of the triangle's corners.
+struct Capture {
+    vals: Vec<Option<Value>>,
+    corners: [Vec<Option<Value>>; 3],
+    weights: [f64; 3],
+    z: f32,
+    color: Value,
+    pixel: [u8; 4],
+}
+
+fn inspection(draw: &Draw, c: Capture, precision: Precision) -> Inspection {
+    let p = &draw.object.program;
+    let live = p.live();
+    let mut variables = Vec::new();
+    for (i, n) in p.nodes.iter().enumerate() {
+        let Some(name) = n.name.as_ref().filter(|_| live[i]) else { continue };
+        let value = match n.stage {
+            Level::Constant | Level::PrimitiveGroup => draw.host[i],
+            Level::Vertex => match c.corners[0][i] {
+                Some(Value::Float(_)) => {
+                    let comps: Option<Vec<Vec<f64>>> =
+                        c.corners.iter().map(|v| v[i].as_ref()?.as_vector().map(|x| x.as_slice().to_vec())).collect();
+                    comps.and_then(|cs| {
+                        let mixed: Vec<f64> =
+                            (0..cs[0].len()).map(|k| (0..3).map(|j| c.weights[j] * cs[j][k]).sum()).collect();
+                        Value::vector(&mixed).map(|v| v.rounded(precision))
+                    })
+                }
+                // Booleans and matrices are the first corner's (flat).
+                other => other,
+            },
+            Level::Fragment => c.vals[i],
+        };
+        let Some(value) = value else { continue };
+        let at = draw.object.sources.as_ref().map_or_else(String::new, |s| {
+            let (line, _) = s.line_col(n.span);
+            format!("{}:{}", s.get(n.span.file).path.display(), line)
+        });
+        variables.push(Variable { name: name.clone(), at, stage: n.stage, value });
+    }
+    Inspection { object: draw.object.name.clone(), depth: c.z, color: c.color, pixel: c.pixel, variables }
+}
+
+/// Draws one object into `buf`; with a probe, shades only the quad holding
+/// that pixel (the rest gets depth only) and returns what was written there.
 fn draw_one(
     draw: &Draw,
     units: &(dyn TextureSource + Sync),
     buf: &mut Buffers,
     precision: Precision,
-) -> Result<(), String> {
+    probe: Option<[u32; 2]>,
+) -> Result<Option<Capture>, String> {
     let p = &draw.object.program;
     let layout = Layout {
         slots: draw
@@ -178,9 +284,21 @@ fn draw_one(
         })
         .collect::<Result<_, String>>()?;
     let (w, h) = (buf.width as f64, buf.height as f64);
-    let mut triangles: Vec<([ScreenVertex; 3], usize)> = Vec::new();
+    let mut triangles: Vec<([ScreenVertex; 3], [u32; 3])> = Vec::new();
+    // The corners' weights ride along as three more interpolants, so that a
+    // pixel knows how much of each original corner it holds (for the
+    // inspector's vertex values), clipped or not.
+    let slots = layout.slots.iter().map(|s| s.1).sum::<usize>();
     for tri in &draw.mesh.triangles {
-        let poly: Vec<ClipVertex> = tri.iter().map(|&i| vertices[i as usize].0.clone()).collect();
+        let poly: Vec<ClipVertex> = tri
+            .iter()
+            .enumerate()
+            .map(|(k, &i)| {
+                let mut v = vertices[i as usize].0.clone();
+                v.values.extend((0..3).map(|j| f64::from(u8::from(j == k))));
+                v
+            })
+            .collect();
         // Near and far planes (0 ≤ z ≤ w); x and y need no clipping, as
         // interpolated values do not depend on where a triangle is cut.
         let poly = clip(clip(poly, |c| c[2]), |c| c[3] - c[2]);
@@ -207,7 +325,7 @@ fn draw_one(
         for pair in rest.windows(2) {
             let copy =
                 |v: &ScreenVertex| ScreenVertex { x: v.x, y: v.y, z: v.z, inv_w: v.inv_w, values: v.values.clone() };
-            triangles.push(([copy(&first), copy(&pair[0]), copy(&pair[1])], tri[0] as usize));
+            triangles.push(([copy(&first), copy(&pair[0]), copy(&pair[1])], *tri));
         }
     }
     let base: Vec<Option<Value>> = draw.host.clone();
@@ -224,13 +342,17 @@ fn draw_one(
     let width = buf.width as usize;
     let height = buf.height as f64;
     let quad_rows = buf.color.par_chunks_mut(2 * width).zip(buf.depth.par_chunks_mut(2 * width));
-    let errors: Vec<String> = quad_rows
+    // The probe's quad (its upper-left pixel) and lane.
+    let probe = probe.map(|[x, y]| ((x as usize & !1, y as usize & !1), (x as usize & 1) | ((y as usize & 1) << 1)));
+    let results: Vec<Result<Option<Capture>, String>> = quad_rows
         .enumerate()
-        .filter_map(|(pair, (colors, depths))| {
+        .map(|(pair, (colors, depths))| {
             let rows = colors.len() / width;
             let mut lanes: [Vec<Option<Value>>; 4] = std::array::from_fn(|_| base.clone());
             let top = 2.0 * pair as f64 + 0.5;
-            for (tri, provoking) in &triangles {
+            let mut capture = None;
+            for (tri, corners) in &triangles {
+                let provoking = &(corners[0] as usize);
                 let [a, b, c] = tri;
                 let area = edge(a, b, c.x, c.y);
                 if area == 0.0 || !area.is_finite() {
@@ -263,6 +385,16 @@ fn draw_one(
                         *lane = (bary, z, written);
                     }
                     if !at.iter().any(|l| l.2) {
+                        continue;
+                    }
+                    let probed = probe.filter(|&((px, py), _)| px == qx && py == 2 * pair).map(|(_, lane)| lane);
+                    if probe.is_some() && probed.is_none() {
+                        // Inspecting elsewhere: depth only.
+                        for (l, lane) in at.iter().enumerate() {
+                            if lane.2 && depth_write {
+                                depths[(l >> 1) * width + qx + (l & 1)] = lane.1;
+                            }
+                        }
                         continue;
                     }
                     let frags: [FragmentInputs; 4] = std::array::from_fn(|l| FragmentInputs {
@@ -307,32 +439,50 @@ fn draw_one(
                             })
                             .collect()
                     };
-                    let outs = match outs {
-                        Ok(o) => o,
-                        Err(e) => return Some(e.to_string()),
-                    };
+                    let outs = outs.map_err(|e| e.to_string())?;
                     for (l, out) in outs {
                         if !at[l].2 {
                             continue;
                         }
-                        let Some(rgba) = out.as_vector().filter(|v| v.len() == 4).map(|v| v.as_slice().to_vec()) else {
-                            return Some("the colour is not a float4".into());
-                        };
+                        let rgba = out
+                            .as_vector()
+                            .filter(|v| v.len() == 4)
+                            .map(|v| v.as_slice().to_vec())
+                            .ok_or("the colour is not a float4")?;
                         let i = (l >> 1) * width + qx + (l & 1);
                         colors[i] = blend(blend_mode, [rgba[0], rgba[1], rgba[2], rgba[3]], colors[i]);
                         if depth_write {
                             depths[i] = at[l].1;
                         }
+                        if probed == Some(l) {
+                            let [l0, l1, l2] = at[l].0;
+                            let inv_w = l0 * a.inv_w + l1 * b.inv_w + l2 * c.inv_w;
+                            let weight = |j: usize| {
+                                let k = slots + j;
+                                (l0 * a.values[k] + l1 * b.values[k] + l2 * c.values[k]) / inv_w
+                            };
+                            capture = Some(Capture {
+                                vals: lanes[l].clone(),
+                                corners: corners.map(|v| vertices[v as usize].1.clone()),
+                                weights: [weight(0), weight(1), weight(2)],
+                                z: at[l].1,
+                                color: out,
+                                pixel: colors[i],
+                            });
+                        }
                     }
                 }
             }
-            None
+            Ok(capture)
         })
         .collect();
-    match errors.into_iter().next() {
-        Some(e) => Err(e),
-        None => Ok(()),
+    let mut found = None;
+    for r in results {
+        if let Some(c) = r? {
+            found = Some(c);
+        }
     }
+    Ok(found)
 }
 
 /// Twice the signed area of (a, b, p).

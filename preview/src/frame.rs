@@ -36,8 +36,9 @@ fn mat4(m: &Mat4) -> Value {
     Value::Matrix(Matrix::from_rows4(*m))
 }
 
-/// The draws of the frame at time `t`, in the scene's order.
-pub fn frame(scene: &Scene, t: f64, size: [u32; 2]) -> Result<Vec<Draw<'_>>, String> {
+/// The draws of the frame at time `t`, in the scene's order, the host
+/// programs run in `precision` (f32 for the GPU, whose uniforms are f32).
+pub fn frame(scene: &Scene, t: f64, size: [u32; 2], precision: Precision) -> Result<Vec<Draw<'_>>, String> {
     let view = scene.camera.view(t);
     let proj = projection(scene, size);
     let mut draws = Vec::new();

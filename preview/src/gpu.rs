@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use std::hash::{Hash, Hasher};
 use std::sync::Arc;
 
-use rtsl_compiler::ir::numerics::{Filter, Texture};
+use rtsl_compiler::ir::numerics::{Filter, Precision, Texture};
 use rtsl_compiler::ir::Op;
 
 use crate::device::{columns, uniform_bytes, Device};
@@ -153,7 +153,7 @@ impl Renderer {
 
     /// Renders the scene at time `t` into a picture of `size`.
     pub fn render(&mut self, scene: &Scene, t: f64, size: [u32; 2]) -> Result<Image, String> {
-        let draws = frame(scene, t, size)?;
+        let draws = frame(scene, t, size, Precision::F32)?;
         let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         for i in draws.iter().flat_map(|d| d.units.iter().copied()).collect::<Vec<_>>() {
             self.texture(scene, i)?;
@@ -507,14 +507,14 @@ mod tests {
         // applytexture reads `uv` and the position: two float4s, while the
         // sphere also has normals, tangents and binormals.
         let (s, _) = crate::scene::default_for(&root.join("applytexture.rtsl"), None).unwrap();
-        let draws = frame(&s, 0.0, [4, 4]).unwrap();
+        let draws = frame(&s, 0.0, [4, 4], Precision::F32).unwrap();
         let (bytes, layout, stride) = vertex_buffer(&draws[0]).unwrap();
         assert_eq!((layout.len(), stride), (2, 32));
         assert_eq!(bytes.len(), 32 * draws[0].mesh.positions.len());
         // anisotropic1 reads the normal and the binormal, and its unqualified
         // parameters `lightpos` and `lightcolor` are per vertex: five.
         let (s, _) = crate::scene::default_for(&root.join("anisotropic1.rtsl"), None).unwrap();
-        let draws = frame(&s, 0.0, [4, 4]).unwrap();
+        let draws = frame(&s, 0.0, [4, 4], Precision::F32).unwrap();
         let (_, layout, _) = vertex_buffer(&draws[0]).unwrap();
         let formats: Vec<_> = layout.iter().map(|a| a.format).collect();
         assert_eq!(formats.len(), 5, "{formats:?}");

@@ -203,7 +203,8 @@ fn the_default_scene_gives_every_read_parameter_a_value() {
         let reads = o.params.iter().filter(|p| p.is_some()).count();
         assert!(reads > 0, "{stem}");
         // Every frame's host program evaluates: nothing is unbound.
-        rtsl_preview::frame::frame(&s, 0.0, [8, 8]).unwrap_or_else(|e| panic!("{stem}: {e}"));
+        rtsl_preview::frame::frame(&s, 0.0, [8, 8], rtsl_compiler::ir::numerics::Precision::F32)
+            .unwrap_or_else(|e| panic!("{stem}: {e}"));
     }
 }
 

@@ -150,6 +150,8 @@ pub struct Object {
     pub light_params: Vec<Vec<Value>>,
     pub blend: Blend,
     pub depth_write: bool,
+    /// The shader's sources, for naming lines (the inspector).
+    pub sources: Option<Arc<rtsl_compiler::SourceMap>>,
 }
 
 impl Object {
@@ -345,7 +347,7 @@ pub fn default_for(shader: &Path, surface: Option<&str>) -> Result<(Scene, Repor
         lights: Vec::new(),
         objects: Vec::new(),
     };
-    let Some((program, wgsl, plan)) = compile(shader, surface, &[], &[], &mut report, 0..0) else {
+    let Some((program, wgsl, plan, sources)) = compile(shader, surface, &[], &[], &mut report, 0..0) else {
         return Err(report);
     };
     let reads = read_params(&program);
@@ -394,6 +396,7 @@ pub fn default_for(shader: &Path, surface: Option<&str>) -> Result<(Scene, Repor
         light_params: vec![Vec::new()],
         blend: Blend::None,
         depth_write: true,
+        sources: Some(sources),
     });
     Ok((scene, report))
 }
@@ -420,6 +423,9 @@ fn reads_lights(p: &Program) -> bool {
         .any(|(n, &l)| l && matches!(n.op, Op::Input(Input::LightPosition(_) | Input::LightParam { .. })))
 }
 
+/// A compiled shader: the program, its WGSL and plan, its sources.
+type Compiled = (Program, String, Plan, Arc<rtsl_compiler::SourceMap>);
+
 /// Analyses, binds and lowers one shader file; failures go to `report`.
 fn compile(
     shader: &Path,
@@ -428,7 +434,7 @@ fn compile(
     light_files: &[PathBuf],
     report: &mut Report,
     at: Range<usize>,
-) -> Option<(Program, String, Plan)> {
+) -> Option<Compiled> {
     let text = match read_limited(shader).and_then(|b| String::from_utf8(b).map_err(|_| "not UTF-8 text".to_string())) {
         Ok(t) => t,
         Err(e) => {
@@ -475,7 +481,7 @@ fn compile(
     match a.lower_with(f, &bindings, None) {
         Ok(p) => {
             let (wgsl, _, plan) = emit(&p, &a.sources, Target::Wgsl);
-            Some((p, wgsl, plan))
+            Some((p, wgsl, plan, Arc::new(std::mem::take(&mut a.sources))))
         }
         Err(diags) => {
             report.error("scene-shader", at, format!("{} does not compile with the scene's lights", shader.display()));
@@ -928,7 +934,7 @@ fn object(
     let canonical = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
     let own = canonical(&shader_path);
     let light_files: Vec<PathBuf> = light_files.iter().filter(|f| canonical(f) != own).cloned().collect();
-    let (program, wgsl, plan) = compile(
+    let (program, wgsl, plan, sources) = compile(
         &shader_path,
         of.surface.as_ref().map(|s| s.get_ref().as_str()),
         &specs,
@@ -1048,6 +1054,7 @@ fn object(
             light_params,
             blend,
             depth_write,
+            sources: Some(sources),
         },
         lights,
     ))
