@@ -66,6 +66,10 @@ pub struct RenderArgs {
     /// The surface shader of a `.rtsl` file that has several.
     #[arg(long, value_name = "NAME")]
     shader: Option<String>,
+    /// Also write a heat map of |GPU − f64 reference| (8-bit levels) to
+    /// this PNG, and print the largest and 99.9th-percentile difference.
+    #[arg(long, value_name = "FILE")]
+    error_map: Option<PathBuf>,
     /// Print the adapter and timings on standard error.
     #[arg(short = 'v', long)]
     verbose: bool,
@@ -197,6 +201,11 @@ pub fn run(args: &RenderArgs) -> ExitCode {
         if args.verbose {
             eprintln!("frame {i} (t = {t:.3} s): {:.1} ms", frame_start.elapsed().as_secs_f64() * 1e3);
         }
+        if let (Some(map), 0) = (&args.error_map, i) {
+            if let Err(code) = error_map(&scene, t, size, &image, map, args.backend) {
+                return code;
+            }
+        }
         if args.animate {
             frames.push(image);
             continue;
@@ -286,4 +295,25 @@ fn inspect(
         println!("  {:<15} {:<width$}  {:<at_width$}  {}", v.stage.as_str(), v.name, v.at, show_value(&v.value));
     }
     ExitCode::SUCCESS
+}
+
+/// `--error-map`: the frame against the f64 reference.
+fn error_map(
+    scene: &Scene,
+    t: f64,
+    size: [u32; 2],
+    image: &Image,
+    path: &Path,
+    backend: Backend,
+) -> Result<(), ExitCode> {
+    if backend == Backend::Cpu {
+        return Err(fail(2, "--error-map compares the GPU with the reference: use the gpu backend"));
+    }
+    let reference = rtsl_preview::cpu::render(scene, t, size, Precision::F64).map_err(|e| fail(1, e))?;
+    let d = rtsl_preview::image::compare(image, &reference).ok_or_else(|| fail(1, "the pictures differ in size"))?;
+    let bytes = d.heatmap().png(true).map_err(|e| fail(2, e))?;
+    write_file(path, &bytes).map_err(|e| fail(2, format!("cannot write {}: {e}", path.display())))?;
+    let share = 100.0 * d.over2 as f64 / d.levels.len().max(1) as f64;
+    println!("GPU vs f64 reference: max {} levels, p99.9 {}, {share:.3} % of pixels over 2 levels", d.max, d.p999);
+    Ok(())
 }

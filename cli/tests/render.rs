@@ -184,3 +184,33 @@ fn inspect_prints_the_variables_and_the_gpu_pixel() {
     let run = rtsl(&["render", "examples/scenes/flame.toml"]);
     assert_eq!(run.code, 2, "-o or --inspect is needed: {run:?}");
 }
+
+#[test]
+fn error_map_compares_the_gpu_with_the_f64_reference() {
+    let dir = support::scratch("render", "error_map");
+    let (out, map) = (dir.join("f.png"), dir.join("err.png"));
+    let run = rtsl(&[
+        "render",
+        "examples/scenes/flame.toml",
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "48x48",
+        "--error-map",
+        map.to_str().unwrap(),
+    ]);
+    assert_eq!(run.code, 0, "{run:?}");
+    assert!(run.stdout.starts_with("GPU vs f64 reference: max "), "{run:?}");
+    assert_eq!(png_info(&map), (48, 48, 1));
+    let run = rtsl(&[
+        "render",
+        "examples/scenes/flame.toml",
+        "-o",
+        out.to_str().unwrap(),
+        "--backend",
+        "cpu",
+        "--error-map",
+        map.to_str().unwrap(),
+    ]);
+    assert_eq!(run.code, 2, "{run:?}");
+}

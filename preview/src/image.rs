@@ -75,6 +75,29 @@ pub struct Difference {
     /// The per-pixel difference, amplified ×8 (white beyond 32 levels), for
     /// looking at where two renderings disagree.
     pub image: Image,
+    /// The per-pixel maximum over channels, in levels.
+    pub levels: Vec<u8>,
+}
+
+impl Difference {
+    /// A heat map of the difference: black where equal, then blue, red,
+    /// yellow and white from 1, 2, 4 and 8 levels up (each step doubles).
+    pub fn heatmap(&self) -> Image {
+        let ramp = |d: u8| -> [u8; 4] {
+            match d {
+                0 => [0, 0, 0, 255],
+                1 => [0, 0, 160, 255],
+                2..=3 => [200, 0, 0, 255],
+                4..=7 => [255, 200, 0, 255],
+                _ => [255, 255, 255, 255],
+            }
+        };
+        Image {
+            width: self.image.width,
+            height: self.image.height,
+            pixels: self.levels.iter().map(|&d| ramp(d)).collect(),
+        }
+    }
 }
 
 /// `None` when the sizes differ.
@@ -103,6 +126,7 @@ pub fn compare(a: &Image, b: &Image) -> Option<Difference> {
         p999: sorted.get(at).copied().unwrap_or(0),
         over2: per_pixel.iter().filter(|&&d| d > 2).count(),
         image,
+        levels: per_pixel,
     })
 }
 
@@ -123,6 +147,8 @@ mod tests {
         let d = compare(&a, &b).unwrap();
         assert_eq!((d.max, d.p999, d.over2), (190, 2, 5));
         assert_eq!(d.image.pixels[0], [255, 255, 255, 255]);
+        let heat = d.heatmap();
+        assert_eq!((heat.pixels[0], heat.pixels[50], heat.pixels[99]), ([255; 4], [200, 0, 0, 255], [0, 0, 0, 255]));
         assert!(compare(&a, &Image::new(1, 1, [0; 4])).is_none());
     }
 
