@@ -102,9 +102,8 @@ pub fn frame(scene: &Scene, t: f64, size: [u32; 2], precision: Precision) -> Res
             })
             .collect();
         let stages = Stages::new(p);
-        let host = stages
-            .host(p, &inputs, Precision::F32)
-            .map_err(|e| format!("object `{}`: host program: {e}", object.name))?;
+        let host =
+            stages.host(p, &inputs, precision).map_err(|e| format!("object `{}`: host program: {e}", object.name))?;
         draws.push(Draw { object, mesh, inputs, stages, host, units });
     }
     Ok(draws)

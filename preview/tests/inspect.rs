@@ -39,13 +39,14 @@ fn the_inspected_fragment_is_the_rendered_pixel() {
 #[test]
 fn the_flame_s_variables_have_their_stages_and_values() {
     let (s, _) = scene::load(&root().join("examples/scenes/flame.toml")).unwrap();
-    let i = cpu::inspect(&s, 2.0, [64, 64], Precision::F64, [32, 40]).unwrap().unwrap();
+    let i = cpu::inspect(&s, 2.1, [64, 64], Precision::F64, [32, 40]).unwrap().unwrap();
     assert_eq!(i.object, "flame");
     let stage = |name: &str| i.variables.iter().find(|v| v.name == name).map(|v| v.stage);
     assert_eq!(stage("framediff"), Some(Level::PrimitiveGroup));
     assert_eq!(stage("atten"), Some(Level::Fragment));
-    // The literal is a 32-bit float, even in the f64 reference.
-    assert_eq!(scalar(&i, "framediff"), 2.0 * (0.2f32 as f64));
+    // The host program runs in the reference's precision: in f32 this
+    // would be 0.42000001668930054.
+    assert_eq!(scalar(&i, "framediff"), 2.1 * 0.2);
     // `u` is interpolated per vertex and promoted: both show the same value.
     let u: Vec<f64> = i.variables.iter().filter(|v| v.name == "u").filter_map(|v| v.value.as_scalar()).collect();
     assert_eq!(u.len(), 2, "{:?}", i.variables.iter().filter(|v| v.name == "u").collect::<Vec<_>>());
