@@ -12,7 +12,8 @@
 //! and rendered again, as the live preview does on each keystroke: the
 //! scene reloaded (shader analysed, bound, lowered, WGSL emitted; unchanged
 //! textures kept), a new pipeline, the frame read back; p50 and p99 over the
-//! edits, and the load and render parts' medians.
+//! edits, and the load and render parts' medians. Last a parameter changed
+//! as a slider would (the wall's tint): no recompilation, a frame.
 
 use std::path::Path;
 use std::time::Instant;
@@ -100,13 +101,32 @@ fn main() {
         }
     }
     let built = r.counters.pipelines_built;
+    // A slider: the wall's tint changed, nothing recompiled.
+    let (mut s, _) =
+        scene::load_cached(&dir.join("flame.toml"), &mut cache).unwrap_or_else(|r| panic!("{:?}", r.diagnostics));
+    let mut slider = Vec::new();
+    let before = r.counters.pipelines_built;
+    for k in 0..=edits {
+        let t = Instant::now();
+        let g = 0.5 + k as f64 / 100.0;
+        s.objects[0]
+            .set_param("tint", rtsl_compiler::ir::numerics::Value::vector(&[0.7, g, 0.6, 1.0]).unwrap())
+            .unwrap();
+        r.render(&s, s.time, size).unwrap();
+        if k > 0 {
+            slider.push(ms(t));
+        }
+    }
+    let slider_built = r.counters.pipelines_built - before;
+    let slider_p50 = percentile(&mut slider, 0.5);
+    let slider_p99 = percentile(&mut slider, 0.99);
     let _ = std::fs::remove_dir_all(&dir);
     let p50 = percentile(&mut latency, 0.5);
     let p99 = percentile(&mut latency, 0.99);
     let load_p50 = percentile(&mut loads, 0.5);
     let render_p50 = percentile(&mut renders, 0.5);
     println!(
-        "{{\"schema\": \"rtsl.bench.frames/1\", \"adapter\": \"{adapter}\", \"size\": [{side}, {side}], \"steady_frames\": {steady}, \"scenes\": [\n  {}\n], \"edit_to_pixels\": {{\"edits\": {edits}, \"p50_ms\": {p50:.1}, \"p99_ms\": {p99:.1}, \"load_p50_ms\": {load_p50:.1}, \"render_p50_ms\": {render_p50:.1}, \"pipelines_built\": {built}}}}}",
+        "{{\"schema\": \"rtsl.bench.frames/1\", \"adapter\": \"{adapter}\", \"size\": [{side}, {side}], \"steady_frames\": {steady}, \"scenes\": [\n  {}\n], \"edit_to_pixels\": {{\"edits\": {edits}, \"p50_ms\": {p50:.1}, \"p99_ms\": {p99:.1}, \"load_p50_ms\": {load_p50:.1}, \"render_p50_ms\": {render_p50:.1}, \"pipelines_built\": {built}}}, \"parameter_to_pixels\": {{\"changes\": {edits}, \"p50_ms\": {slider_p50:.1}, \"p99_ms\": {slider_p99:.1}, \"pipelines_built\": {slider_built}}}}}",
         scenes.join(",\n  ")
     );
 }

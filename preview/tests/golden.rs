@@ -18,7 +18,7 @@
 
 use std::path::{Path, PathBuf};
 
-use rtsl_compiler::ir::numerics::Precision;
+use rtsl_compiler::ir::numerics::{Precision, Value};
 use rtsl_preview::image::{compare, Difference, Image};
 use rtsl_preview::scene::{self, Scene};
 
@@ -186,4 +186,26 @@ fn multisampling_smooths_edges_only() {
     // sphere's outline is a few hundred of the 16 384 pixels.
     assert!(d.max > 16, "no pixel of the outline changed: {d:?}");
     assert!(d.over2 < 800, "{} pixels changed", d.over2);
+}
+
+#[test]
+fn a_parameter_change_needs_no_new_pipeline() {
+    let mut r = rtsl_preview::gpu::Renderer::new().unwrap_or_else(|e| panic!("{e}"));
+    let mut s = load(&root().join("examples/scenes/flame.toml"));
+    let before = r.render(&s, 0.0, [32, 32]).unwrap();
+    let built = r.counters.pipelines_built;
+    let wall = &mut s.objects[0];
+    wall.set_param("tint", Value::vector(&[0.2, 0.9, 0.2, 1.0]).unwrap()).unwrap();
+    let after = r.render(&s, 0.0, [32, 32]).unwrap();
+    assert_eq!(r.counters.pipelines_built, built, "a value change rebuilt a pipeline");
+    let d = compare(&before, &after).unwrap();
+    assert!(d.over2 > 100, "the wall did not change colour: {d:?}");
+    // The GPU follows the reference after the change too.
+    let cpu = rtsl_preview::cpu::render(&s, 0.0, [32, 32], Precision::F32).unwrap();
+    assert!(compare(&after, &cpu).unwrap().max <= P999);
+    // Wrong names and types are refused.
+    let wall = &mut s.objects[0];
+    assert!(wall.set_param("tnt", Value::scalar(1.0)).unwrap_err().contains("has no parameter"));
+    assert!(wall.set_param("tint", Value::scalar(1.0)).unwrap_err().contains("is a `float4`"));
+    assert!(wall.set_param("grain", Value::Texref(0)).is_err());
 }

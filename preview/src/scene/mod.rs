@@ -155,6 +155,31 @@ pub struct Object {
 }
 
 impl Object {
+    /// Sets parameter `name` to `value` for the next frames: what a slider
+    /// does. The program is unchanged (its pipeline is reused); a primitive
+    /// group value reaches the GPU through the host program and the uniforms.
+    pub fn set_param(&mut self, name: &str, value: Value) -> Result<(), String> {
+        let p = &self.program;
+        let index = p.params.iter().position(|(n, _, _)| n == name).ok_or_else(|| {
+            let names: Vec<&str> = p.params.iter().map(|(n, _, _)| n.as_str()).collect();
+            format!("`{}` has no parameter `{name}` (parameters: {})", p.shader, names.join(", "))
+        })?;
+        let (_, ty, _) = &p.params[index];
+        if self.params[index].is_none() {
+            return Err(format!("`{}` does not read `{name}`", p.shader));
+        }
+        let fits = match (*ty, value.ty()) {
+            (Type::Clampf(n), Type::Float(m)) => n == m,
+            (Type::Texref, _) => false,
+            (a, b) => a == b,
+        };
+        if !fits {
+            return Err(format!("`{name}` is a `{ty}`, not a `{}`", value.ty()));
+        }
+        self.params[index] = Some(Source::Value(value));
+        Ok(())
+    }
+
     /// Object to world at time `t`.
     pub fn model(&self, t: f64) -> Mat4 {
         let r = [0, 1, 2].map(|i| self.rotate[i] + self.spin[i] * t);
