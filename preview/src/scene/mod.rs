@@ -274,6 +274,26 @@ const MAX_TEXELS: usize = 64 << 20;
 /// Scene files and OBJ files larger than this are refused.
 const MAX_FILE: u64 = 64 << 20;
 
+/// `name` in the scene's directory, with `a/../` folded away (so messages
+/// and the inspector say `examples/flame.rtsl`, not
+/// `examples/scenes/../flame.rtsl`); an absolute `name` stays as it is.
+/// Lexical: through a symbolic link, `link/..` is the link's own directory.
+fn relative(dir: &Path, name: &str) -> PathBuf {
+    let mut out = PathBuf::new();
+    for c in dir.join(name).components() {
+        match c {
+            std::path::Component::ParentDir
+                if matches!(out.components().next_back(), Some(std::path::Component::Normal(_))) =>
+            {
+                out.pop();
+            }
+            std::path::Component::CurDir => {}
+            c => out.push(c),
+        }
+    }
+    out
+}
+
 fn read_limited(path: &Path) -> Result<Vec<u8>, String> {
     let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
     if !meta.is_file() {
@@ -535,7 +555,7 @@ fn resolve(file: SceneFile, dir: &Path, report: &mut Report, cache: &mut Texture
             }
         }
         if let Some(f) = &lf.file {
-            let path = dir.join(f.get_ref());
+            let path = relative(dir, f.get_ref());
             if !path.is_file() {
                 report.error("scene-file", span(f), format!("no light file {}", path.display()));
             } else if !light_files.contains(&path) {
@@ -596,4 +616,17 @@ fn resolve(file: SceneFile, dir: &Path, report: &mut Report, cache: &mut Texture
         lights,
         objects,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn relative_paths_fold_parent_steps() {
+        assert_eq!(relative(Path::new("examples/scenes"), "../flame.rtsl"), Path::new("examples/flame.rtsl"));
+        assert_eq!(relative(Path::new("a"), "./b/../../../c"), Path::new("../c"));
+        assert_eq!(relative(Path::new("a"), "/abs/x"), Path::new("/abs/x"));
+        assert_eq!(relative(Path::new(""), "x.png"), Path::new("x.png"));
+    }
 }

@@ -18,8 +18,8 @@ use toml::Spanned;
 
 use super::schema::{self, ParamValue};
 use super::{
-    read_limited, span, Blend, Object, Report, SceneDiagnostic, SceneTexture, Shape, Source, Stream, MAX_SEGMENTS,
-    MAX_SLICES,
+    read_limited, relative, span, Blend, Object, Report, SceneDiagnostic, SceneTexture, Shape, Source, Stream,
+    MAX_SEGMENTS, MAX_SLICES,
 };
 use crate::mesh::Mesh;
 
@@ -132,7 +132,7 @@ pub(super) fn object(
     report: &mut Report,
 ) -> Option<(Object, bool)> {
     let of = o.get_ref();
-    let shader_path = dir.join(of.shader.get_ref());
+    let shader_path = relative(dir, of.shader.get_ref());
     let segments = |default: [u32; 2], report: &mut Report| -> [u32; 2] {
         match &of.segments {
             Some(s)
@@ -163,7 +163,7 @@ pub(super) fn object(
                 report.error("scene-schema", shape_at, "`shape = \"obj\"` needs `file = \"...\"`");
                 return None;
             };
-            let path = dir.join(f.get_ref());
+            let path = relative(dir, f.get_ref());
             let text = match read_limited(&path)
                 .and_then(|b| String::from_utf8(b).map_err(|_| "not UTF-8 text".to_string()))
             {

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use rtsl_compiler::ir::numerics::{Filter, Sampler, Texture, Wrap};
 use toml::Spanned;
 
-use super::{read_limited, schema, span, Report, SceneDiagnostic, SceneTexture, MAX_TEXTURE, MAX_VOLUME};
+use super::{read_limited, relative, schema, span, Report, SceneDiagnostic, SceneTexture, MAX_TEXTURE, MAX_VOLUME};
 use crate::texgen;
 
 /// Textures kept between loads of a scene (the live preview reloads it on
@@ -22,7 +22,7 @@ pub struct TextureCache {
 /// the file) and, for a file, its size and modification time.
 pub(super) fn texture_key(name: &str, tf: &schema::TextureFile, dir: &Path) -> String {
     let file = tf.file.as_ref().map(|f| {
-        let path = dir.join(f.get_ref());
+        let path = relative(dir, f.get_ref());
         let meta = std::fs::metadata(&path).ok().map(|m| (m.len(), m.modified().ok()));
         format!("{} {meta:?}", path.display())
     });
@@ -88,7 +88,7 @@ pub(super) fn texture(
             return None;
         }
         (None, Some(f)) => {
-            let path = dir.join(f.get_ref());
+            let path = relative(dir, f.get_ref());
             let bytes = match read_limited(&path) {
                 Ok(b) => b,
                 Err(e) => {
