@@ -43,6 +43,9 @@ pub struct RenderArgs {
     /// as the CPU reference computes it, beside the GPU's pixel.
     #[arg(long, value_name = "X,Y", value_parser = parse_pixel)]
     inspect: Option<[u32; 2]>,
+    /// `--inspect` as JSON (`rtsl.inspect/1`) instead of a table.
+    #[arg(long, requires = "inspect")]
+    json: bool,
     /// Picture size, e.g. `512x512` (default: the scene's).
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     size: Option<[u32; 2]>,
@@ -183,7 +186,7 @@ pub fn run(args: &RenderArgs) -> ExitCode {
         eprintln!("loaded in {:.1} ms", started.elapsed().as_secs_f64() * 1e3);
     }
     if let Some(at) = args.inspect {
-        return inspect(&scene, t0, size, precision, at, gpu.as_mut(), args.output.as_deref());
+        return inspect(&scene, t0, size, precision, at, gpu.as_mut(), args.output.as_deref(), args.json);
     }
     let Some(output) = &args.output else { return fail(2, "--output is needed") };
     let mut frames: Vec<Image> = Vec::new();
@@ -256,6 +259,7 @@ fn inspect(
     at: [u32; 2],
     gpu: Option<&mut rtsl_preview::gpu::Renderer>,
     output: Option<&Path>,
+    json: bool,
 ) -> ExitCode {
     let found = match rtsl_preview::cpu::inspect(scene, t, size, precision, at) {
         Ok(f) => f,
@@ -279,6 +283,10 @@ fn inspect(
         },
         None => None,
     };
+    if json {
+        println!("{}", inspection_json(at, found.as_ref(), gpu_pixel));
+        return ExitCode::SUCCESS;
+    }
     let Some(i) = found else {
         println!("pixel {},{}: no fragment (background)", at[0], at[1]);
         return ExitCode::SUCCESS;
@@ -316,4 +324,36 @@ fn error_map(
     let share = 100.0 * d.over2 as f64 / d.levels.len().max(1) as f64;
     println!("GPU vs f64 reference: max {} levels, p99.9 {}, {share:.3} % of pixels over 2 levels", d.max, d.p999);
     Ok(())
+}
+
+fn value_json(v: &rtsl_compiler::ir::numerics::Value) -> serde_json::Value {
+    use rtsl_compiler::ir::numerics::Value;
+    match v {
+        Value::Float(x) => serde_json::json!(x.as_slice()),
+        Value::Bool(b) => serde_json::json!(b),
+        Value::Matrix(m) => {
+            serde_json::json!((0..m.size()).filter_map(|i| m.row(i)).map(|r| r.as_slice().to_vec()).collect::<Vec<_>>())
+        }
+        Value::Texref(u) => serde_json::json!({ "texture_unit": u }),
+    }
+}
+
+/// `rtsl.inspect/1`: see docs/json.md.
+fn inspection_json(at: [u32; 2], i: Option<&rtsl_preview::cpu::Inspection>, gpu: Option<[u8; 4]>) -> serde_json::Value {
+    let fragment = i.map(|i| {
+        serde_json::json!({
+            "object": i.object,
+            "depth": i.depth,
+            "color": value_json(&i.color),
+            "pixel": i.pixel,
+            "variables": i.variables.iter().map(|v| serde_json::json!({
+                "name": v.name,
+                "at": v.at,
+                "stage": v.stage.as_str(),
+                "type": v.value.ty().to_string(),
+                "value": value_json(&v.value),
+            })).collect::<Vec<_>>(),
+        })
+    });
+    serde_json::json!({ "schema": "rtsl.inspect/1", "pixel": at, "gpu_pixel": gpu, "fragment": fragment })
 }

@@ -214,3 +214,23 @@ fn error_map_compares_the_gpu_with_the_f64_reference() {
     ]);
     assert_eq!(run.code, 2, "{run:?}");
 }
+
+#[test]
+fn inspect_json_holds_the_fragment_and_its_variables() {
+    let run = rtsl(&["render", "examples/scenes/flame.toml", "--inspect", "256,300", "--json", "--size", "512x512"]);
+    assert_eq!(run.code, 0, "{run:?}");
+    let v: serde_json::Value = serde_json::from_str(&run.stdout).unwrap_or_else(|e| panic!("{e}: {run:?}"));
+    assert_eq!(v["schema"], "rtsl.inspect/1");
+    assert_eq!(v["pixel"], serde_json::json!([256, 300]));
+    let f = &v["fragment"];
+    assert_eq!(f["object"], "flame");
+    assert_eq!(f["pixel"], v["gpu_pixel"], "GPU and reference agree here");
+    let atten = f["variables"].as_array().unwrap().iter().find(|x| x["name"] == "atten").unwrap();
+    assert_eq!((atten["stage"].as_str(), atten["type"].as_str()), (Some("fragment"), Some("float")));
+    assert!(atten["at"].as_str().unwrap().starts_with("examples/flame.rtsl:"), "{atten}");
+    assert_eq!(atten["value"].as_array().map(|a| a.len()), Some(1));
+    // The background: no fragment.
+    let run = rtsl(&["render", "examples/applytexture.rtsl", "--inspect", "0,0", "--json", "--backend", "cpu"]);
+    let v: serde_json::Value = serde_json::from_str(&run.stdout).unwrap_or_else(|e| panic!("{e}: {run:?}"));
+    assert!(v["fragment"].is_null() && v["gpu_pixel"].is_null(), "{v}");
+}
