@@ -28,6 +28,17 @@ ldconfig -p 2>/dev/null | grep -q 'libvulkan.so.1 ' || missing="$missing libvulk
 ls /usr/share/vulkan/icd.d/lvp_icd*.json >/dev/null 2>&1 || missing="$missing mesa-vulkan-drivers"
 # Neovim (0.7 or later) is the real LSP client of cli/tests/nvim.rs.
 command -v nvim >/dev/null 2>&1 || missing="$missing neovim"
+# The preview window runs under Xvfb in cli/tests/preview.rs: the X server,
+# the libraries winit opens at run time, and the font the window draws with.
+command -v xvfb-run >/dev/null 2>&1 || missing="$missing xvfb xauth"
+for lib in libX11-xcb.so.1 libXcursor.so.1 libXi.so.6 libXrandr.so.2 libxkbcommon-x11.so.0; do
+  ldconfig -p 2>/dev/null | grep -q "$lib " || missing="$missing $(
+    case $lib in
+      libX11-xcb*) echo libx11-xcb1 ;; libXcursor*) echo libxcursor1 ;; libXi.*) echo libxi6 ;;
+      libXrandr*) echo libxrandr2 ;; *) echo libxkbcommon-x11-0 ;;
+    esac)"
+done
+[ -f /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf ] || missing="$missing fonts-dejavu-core"
 if [ -n "$missing" ]; then
   echo "== installing$missing"
   sudo_=""; [ "$(id -u)" = 0 ] || sudo_="sudo"

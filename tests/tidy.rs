@@ -140,7 +140,7 @@ fn dependencies(manifest: &str) -> Vec<String> {
 
 /// The layering ARCHITECTURE.md describes, held by the manifests: the IR
 /// depends on nothing; the back ends on the IR and serialisation only;
-/// only the language server speaks the protocol.
+/// only the language server speaks the protocol; only the window has egui.
 #[test]
 fn crates_keep_their_layers() {
     assert_eq!(dependencies("compiler/ir/Cargo.toml"), Vec::<String>::new(), "rtsl-ir depends on nothing");
@@ -152,6 +152,15 @@ fn crates_keep_their_layers() {
     }
     let lsp = dependencies("lsp/Cargo.toml");
     assert!(!lsp.iter().any(|d| d.starts_with("tree-sitter")), "lsp/ reparses through the compiler's handle");
+    // The renderer builds without a windowing toolkit; only window/ has one.
+    for manifest in ["preview/Cargo.toml", "compiler/Cargo.toml", "lsp/Cargo.toml"] {
+        let deps = dependencies(manifest);
+        assert!(
+            !deps.iter().any(|d| d.starts_with("egui") || d == "eframe"),
+            "{manifest}: only window/ has egui ({deps:?})"
+        );
+    }
+    assert!(dependencies("window/Cargo.toml").contains(&"eframe".to_string()));
 }
 
 #[test]

@@ -32,8 +32,37 @@ enum Command {
     Fmt(fmt::FmtArgs),
     /// Render a scene (or a shader on the default scene) to PNG.
     Render(picture::RenderArgs),
+    /// Show a scene (or a shader) in a window that follows its files.
+    Preview(PreviewArgs),
     /// Run the language server on standard input and output.
     Lsp,
+}
+
+#[derive(clap::Args)]
+pub struct PreviewArgs {
+    /// A scene file (`.toml`) or a shader (`.rtsl`, on the default scene).
+    input: PathBuf,
+    /// The surface shader of a `.rtsl` file that has several.
+    #[arg(long, value_name = "NAME")]
+    shader: Option<String>,
+    /// Picture size (default: fit the window).
+    #[arg(long, value_name = "WxH", value_parser = picture::parse_size)]
+    size: Option<[u32; 2]>,
+    /// Save a screenshot of the window to this PNG, then close.
+    #[arg(long, value_name = "FILE")]
+    screenshot: Option<PathBuf>,
+    /// Frames to show before the screenshot.
+    #[arg(long, value_name = "N", default_value_t = 30)]
+    after: u32,
+    /// Start at this time in seconds (default: the scene's).
+    #[arg(long, value_name = "T")]
+    time: Option<f64>,
+    /// Start with the time stopped.
+    #[arg(long)]
+    paused: bool,
+    /// Say on standard error when the first frame is shown and on reloads.
+    #[arg(short = 'v', long)]
+    verbose: bool,
 }
 
 #[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
@@ -106,6 +135,24 @@ fn main() -> ExitCode {
         Command::Cost(args) => cost::run(&args),
         Command::Fmt(args) => fmt::run(&args),
         Command::Render(args) => picture::run(&args),
+        Command::Preview(args) => {
+            let options = rtsl_window::Options {
+                input: args.input,
+                shader: args.shader,
+                size: args.size,
+                screenshot: args.screenshot.map(|p| (p, args.after)),
+                time: args.time,
+                paused: args.paused,
+                verbose: args.verbose,
+            };
+            match rtsl_window::run(options) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(2)
+                }
+            }
+        }
         Command::Lsp => match rtsl_lsp::run_stdio() {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {

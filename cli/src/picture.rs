@@ -81,7 +81,7 @@ pub struct RenderArgs {
 /// The frames `--animate` may hold before encoding.
 const MAX_ANIMATION: u64 = 1 << 30;
 
-fn parse_size(s: &str) -> Result<[u32; 2], String> {
+pub fn parse_size(s: &str) -> Result<[u32; 2], String> {
     let (w, h) = s.split_once(['x', 'X']).ok_or("expected WIDTHxHEIGHT, e.g. 512x512")?;
     let side = |t: &str| -> Result<u32, String> {
         let v: u32 = t.trim().parse().map_err(|_| format!("`{t}` is not a whole number"))?;
@@ -186,7 +186,7 @@ pub fn run(args: &RenderArgs) -> ExitCode {
         eprintln!("loaded in {:.1} ms", started.elapsed().as_secs_f64() * 1e3);
     }
     if let Some(at) = args.inspect {
-        return inspect(&scene, t0, size, precision, at, gpu.as_mut(), args.output.as_deref(), args.json);
+        return inspect(&scene, t0, size, precision, at, gpu.as_mut(), args);
     }
     let Some(output) = &args.output else { return fail(2, "--output is needed") };
     let mut frames: Vec<Image> = Vec::new();
@@ -258,9 +258,9 @@ fn inspect(
     precision: Precision,
     at: [u32; 2],
     gpu: Option<&mut rtsl_preview::gpu::Renderer>,
-    output: Option<&Path>,
-    json: bool,
+    args: &RenderArgs,
 ) -> ExitCode {
+    let (output, json) = (args.output.as_deref(), args.json);
     let found = match rtsl_preview::cpu::inspect(scene, t, size, precision, at) {
         Ok(f) => f,
         Err(e) => return fail(2, e),

@@ -19,7 +19,19 @@ pub struct Device {
 pub const NO_ADAPTER_HELP: &str =
     "no Vulkan adapter; on Debian/Ubuntu `apt install mesa-vulkan-drivers libvulkan1` provides lavapipe (a CPU Vulkan driver)";
 
+/// The device features the renderer uses when the adapter has them.
+pub fn wanted_features(adapter: &wgpu::Adapter) -> wgpu::Features {
+    adapter.features() & wgpu::Features::FLOAT32_FILTERABLE
+}
+
 impl Device {
+    /// A device made elsewhere (a window's), with the features it was
+    /// created with.
+    pub fn from_parts(device: wgpu::Device, queue: wgpu::Queue, adapter: String) -> Device {
+        let linear = device.features().contains(wgpu::Features::FLOAT32_FILTERABLE);
+        Device { device, queue, adapter, linear }
+    }
+
     /// A device on the first Vulkan adapter (lavapipe in CI).
     pub fn new() -> Result<Device, String> {
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
@@ -29,7 +41,7 @@ impl Device {
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
             .map_err(|e| format!("{NO_ADAPTER_HELP} ({e})"))?;
         let name = adapter.get_info().name;
-        let required_features = adapter.features() & wgpu::Features::FLOAT32_FILTERABLE;
+        let required_features = wanted_features(&adapter);
         let desc = wgpu::DeviceDescriptor { required_features, ..Default::default() };
         let (device, queue) = pollster::block_on(adapter.request_device(&desc)).map_err(|e| format!("{name}: {e}"))?;
         Ok(Device { device, queue, adapter: name, linear: !required_features.is_empty() })

@@ -102,15 +102,25 @@ fn row_pitch(width: u32, bytes: u32) -> u32 {
 
 impl Renderer {
     pub fn new() -> Result<Renderer, String> {
-        Ok(Renderer {
-            gpu: Device::new()?,
+        Ok(Renderer::with_device(Device::new()?))
+    }
+
+    /// A renderer on a device made elsewhere (the window's).
+    pub fn with_device(gpu: Device) -> Renderer {
+        Renderer {
+            gpu,
             pipelines: HashMap::new(),
             meshes: HashMap::new(),
             packer: None,
             textures: HashMap::new(),
             target: None,
             counters: Counters::default(),
-        })
+        }
+    }
+
+    /// The target the last frame was drawn into.
+    pub fn target(&self) -> Option<&Target> {
+        self.target.as_ref()
     }
 
     /// Textures on the device now.
@@ -123,7 +133,7 @@ impl Renderer {
         self.textures.clear();
     }
 
-    fn target(&mut self, size: [u32; 2], samples: u32) -> &Target {
+    fn target_for(&mut self, size: [u32; 2], samples: u32) -> &Target {
         if self.target.as_ref().is_none_or(|t| t.size != size || t.samples != samples) {
             self.target = Some(Target::new(&self.gpu.device, size, samples));
         }
@@ -153,13 +163,20 @@ impl Renderer {
 
     /// Renders the scene at time `t` into a picture of `size`.
     pub fn render(&mut self, scene: &Scene, t: f64, size: [u32; 2]) -> Result<Image, String> {
+        self.draw(scene, t, size)?;
+        self.read_color(size)
+    }
+
+    /// Draws the frame into the target (`Renderer::target`), reading
+    /// nothing back: what a window shows.
+    pub fn draw(&mut self, scene: &Scene, t: f64, size: [u32; 2]) -> Result<(), String> {
         let draws = frame(scene, t, size, Precision::F32)?;
         let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         for i in draws.iter().flat_map(|d| d.units.iter().copied()).collect::<Vec<_>>() {
             self.texture(scene, i)?;
         }
         let samples = scene.samples;
-        self.target(size, samples);
+        self.target_for(size, samples);
         let mut cleared = false;
         let mut packed: Vec<usize> = Vec::new();
         let mut start = 0;
@@ -189,11 +206,10 @@ impl Renderer {
             }
             start = end;
         }
-        let image = self.read_color(size)?;
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(format!("wgpu rejects the frame: {e}"));
         }
-        Ok(image)
+        Ok(())
     }
 
     fn pipeline(

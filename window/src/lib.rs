@@ -1,0 +1,307 @@
+//! `rtsl preview`: the live window. eframe (wgpu) shows the renderer's
+//! offscreen target as a native texture; the scene is reloaded when a file
+//! it is made of changes (the last good frame stays, with the problems
+//! listed over it); a side panel has the time and the primitive-group float
+//! parameters, whose changes re-run only the host program.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Instant, SystemTime};
+
+use eframe::egui;
+use rtsl_compiler::ir::numerics::Value;
+use rtsl_compiler::ir::{Level, Type};
+use rtsl_preview::gpu::Renderer;
+use rtsl_preview::scene::{self, Report, Scene, Source, TextureCache};
+
+/// What to show and how.
+#[derive(Clone, Debug)]
+pub struct Options {
+    pub input: PathBuf,
+    pub shader: Option<String>,
+    pub size: Option<[u32; 2]>,
+    /// Save a screenshot of the window to this PNG after `after` frames,
+    /// then close (for tests).
+    pub screenshot: Option<(PathBuf, u32)>,
+    /// Start at this time (default: the scene's).
+    pub time: Option<f64>,
+    pub paused: bool,
+    /// Say on standard error when the first frame is shown and when the
+    /// scene is reloaded.
+    pub verbose: bool,
+}
+
+const FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+
+/// Opens the window and runs until it is closed.
+pub fn run(options: Options) -> Result<(), String> {
+    let mut native = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default().with_inner_size([900.0, 620.0]).with_title("rtsl preview"),
+        ..Default::default()
+    };
+    let mut setup = eframe::egui_wgpu::WgpuSetupCreateNew::without_display_handle();
+    setup.instance_descriptor.backends = wgpu::Backends::VULKAN;
+    setup.device_descriptor = Arc::new(|adapter| wgpu::DeviceDescriptor {
+        required_features: rtsl_preview::device::wanted_features(adapter),
+        ..Default::default()
+    });
+    native.wgpu_options.wgpu_setup = eframe::egui_wgpu::WgpuSetup::CreateNew(setup);
+    eframe::run_native(
+        "rtsl preview",
+        native,
+        Box::new(move |cc| Ok(Box::new(Preview::new(cc, options).map_err(|e| e.into_boxed_str().into_string())?))),
+    )
+    .map_err(|e| match e {
+        eframe::Error::WinitEventLoop(_) => {
+            format!("no display to open a window on ({e}); `rtsl render` draws without one")
+        }
+        e => e.to_string(),
+    })
+}
+
+/// A diagnostic report as lines (file:line: message), for the overlay.
+fn problems(r: &Report) -> Vec<String> {
+    let line = |at: usize| r.text[..at.min(r.text.len())].matches('\n').count() + 1;
+    let mut out: Vec<String> = r
+        .diagnostics
+        .iter()
+        .map(|d| format!("{}:{}: [{}] {}", r.path.display(), line(d.span.start), d.code, d.message))
+        .collect();
+    for a in &r.shaders {
+        for d in &a.diagnostics {
+            let (l, _) = a.sources.line_col(d.primary.span);
+            let file = a.sources.get(d.primary.span.file).path.display().to_string();
+            out.push(format!("{file}:{l}: [{}] {}", d.code.as_str(), d.message));
+        }
+    }
+    out
+}
+
+pub struct Preview {
+    options: Options,
+    cache: TextureCache,
+    scene: Option<Scene>,
+    /// What the last load or frame found (empty when all is well).
+    problems: Vec<String>,
+    renderer: Renderer,
+    texture: Option<(egui::TextureId, [u32; 2])>,
+    time: f64,
+    playing: bool,
+    speed: f64,
+    last_tick: Instant,
+    watched: Vec<(PathBuf, Option<SystemTime>)>,
+    last_poll: Instant,
+    frame_ms: f64,
+    frames: u32,
+    shot_requested: bool,
+}
+
+fn modified(p: &Path) -> Option<SystemTime> {
+    std::fs::metadata(p).and_then(|m| m.modified()).ok()
+}
+
+impl Preview {
+    pub fn new(cc: &eframe::CreationContext<'_>, options: Options) -> Result<Preview, String> {
+        let state = cc.wgpu_render_state.as_ref().ok_or("the window has no wgpu device")?;
+        let font = std::fs::read(FONT).map_err(|e| format!("{FONT}: {e} (Debian: `apt install fonts-dejavu-core`)"))?;
+        let mut fonts = egui::FontDefinitions::empty();
+        fonts.font_data.insert("dejavu".into(), Arc::new(egui::FontData::from_owned(font)));
+        for family in [egui::FontFamily::Proportional, egui::FontFamily::Monospace] {
+            fonts.families.entry(family).or_default().push("dejavu".into());
+        }
+        cc.egui_ctx.set_fonts(fonts);
+        let gpu = rtsl_preview::device::Device::from_parts(
+            state.device.clone(),
+            state.queue.clone(),
+            state.adapter.get_info().name,
+        );
+        let mut p = Preview {
+            options,
+            cache: TextureCache::default(),
+            scene: None,
+            problems: Vec::new(),
+            renderer: Renderer::with_device(gpu),
+            texture: None,
+            time: 0.0,
+            playing: true,
+            speed: 1.0,
+            last_tick: Instant::now(),
+            watched: Vec::new(),
+            last_poll: Instant::now(),
+            frame_ms: 0.0,
+            frames: 0,
+            shot_requested: false,
+        };
+        p.reload();
+        p.time = p.options.time.or(p.scene.as_ref().map(|s| s.time)).unwrap_or(0.0);
+        p.playing = !p.options.paused;
+        Ok(p)
+    }
+
+    /// Loads the scene again; on failure the last good one stays.
+    fn reload(&mut self) {
+        let input = &self.options.input;
+        let loaded = if input.extension().is_some_and(|e| e == "toml") {
+            scene::load_cached(input, &mut self.cache)
+        } else {
+            scene::default_for(input, self.options.shader.as_deref())
+        };
+        match loaded {
+            Ok((s, warnings)) => {
+                self.problems = problems(&warnings);
+                self.scene = Some(s);
+            }
+            Err(report) => self.problems = problems(&report),
+        }
+        self.watch();
+    }
+
+    /// The files the scene is made of: the input, and each object's sources.
+    fn watch(&mut self) {
+        let mut files = vec![self.options.input.clone()];
+        for o in self.scene.iter().flat_map(|s| &s.objects) {
+            if let Some(src) = &o.sources {
+                files.extend(src.files().map(|(_, f)| f.path.clone()));
+            }
+        }
+        files.sort();
+        files.dedup();
+        self.watched = files
+            .into_iter()
+            .map(|f| {
+                let m = modified(&f);
+                (f, m)
+            })
+            .collect();
+    }
+
+    fn changed(&mut self) -> bool {
+        if self.last_poll.elapsed().as_millis() < 200 {
+            return false;
+        }
+        self.last_poll = Instant::now();
+        self.watched.iter().any(|(f, m)| modified(f) != *m)
+    }
+
+    fn draw(&mut self, size: [u32; 2], frame: &eframe::Frame) {
+        let Some(scene) = &self.scene else { return };
+        let start = Instant::now();
+        if let Err(e) = self.renderer.draw(scene, self.time, size) {
+            self.problems = vec![e];
+            return;
+        }
+        self.frame_ms = start.elapsed().as_secs_f64() * 1e3;
+        let (Some(state), Some(target)) = (frame.wgpu_render_state(), self.renderer.target()) else { return };
+        let view = target.color.create_view(&Default::default());
+        let mut r = state.renderer.write();
+        match self.texture {
+            Some((id, s)) if s == size => {
+                r.update_egui_texture_from_wgpu_texture(&state.device, &view, wgpu::FilterMode::Nearest, id)
+            }
+            _ => {
+                if let Some((id, _)) = self.texture {
+                    r.free_texture(&id);
+                }
+                let id = r.register_native_texture(&state.device, &view, wgpu::FilterMode::Nearest);
+                self.texture = Some((id, size));
+            }
+        }
+    }
+
+    fn panel(&mut self, ui: &mut egui::Ui) {
+        ui.heading(self.options.input.display().to_string());
+        ui.horizontal(|ui| {
+            if ui.button(if self.playing { "pause" } else { "play" }).clicked() {
+                self.playing = !self.playing;
+            }
+            ui.add(egui::DragValue::new(&mut self.time).speed(0.01).prefix("t = ").suffix(" s"));
+            ui.add(egui::DragValue::new(&mut self.speed).speed(0.01).range(0.0..=16.0).prefix("×"));
+        });
+        ui.label(format!("frame {:.1} ms on {}", self.frame_ms, self.renderer.gpu.adapter));
+        ui.separator();
+        let Some(scene) = &mut self.scene else { return };
+        for o in &mut scene.objects {
+            ui.label(egui::RichText::new(&o.name).strong());
+            let params: Vec<(usize, String, Type, Level)> =
+                o.program.params.iter().enumerate().map(|(i, (n, t, l))| (i, n.clone(), *t, *l)).collect();
+            for (i, name, ty, level) in params {
+                let Some(Source::Value(Value::Float(v))) = o.params[i] else { continue };
+                if level == Level::Vertex || !matches!(ty, Type::Float(_) | Type::Clampf(_)) {
+                    continue;
+                }
+                let mut comps = v.as_slice().to_vec();
+                let mut changed = false;
+                ui.horizontal(|ui| {
+                    ui.label(&name);
+                    for c in &mut comps {
+                        changed |= ui.add(egui::DragValue::new(c).speed(0.01)).changed();
+                    }
+                });
+                if changed {
+                    if let Some(value) = Value::vector(&comps) {
+                        if let Err(e) = o.set_param(&name, value) {
+                            self.problems = vec![e];
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl eframe::App for Preview {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        if self.changed() {
+            self.reload();
+            if self.options.verbose {
+                eprintln!("reloaded: {} problem(s)", self.problems.len());
+            }
+        }
+        let now = Instant::now();
+        if self.playing {
+            self.time += now.duration_since(self.last_tick).as_secs_f64() * self.speed;
+        }
+        self.last_tick = now;
+        egui::Panel::left("controls").default_size(280.0).show(ui, |ui| self.panel(ui));
+        egui::CentralPanel::default().show(ui, |ui| {
+            let avail = ui.available_size();
+            let size = self.options.size.unwrap_or_else(|| {
+                let side = avail.x.min(avail.y).max(16.0) as u32;
+                [side, side]
+            });
+            self.draw(size, frame);
+            if let Some((id, s)) = self.texture {
+                ui.image((id, egui::vec2(s[0] as f32, s[1] as f32)));
+            }
+            if !self.problems.is_empty() {
+                let text = self.problems.join("\n");
+                ui.label(egui::RichText::new(text).color(egui::Color32::from_rgb(255, 110, 90)).monospace());
+            }
+        });
+        self.frames += 1;
+        if self.frames == 1 && self.options.verbose {
+            eprintln!("first frame shown");
+        }
+        if let Some((path, after)) = self.options.screenshot.clone() {
+            if self.frames >= after && !self.shot_requested {
+                self.shot_requested = true;
+                let c = ctx.clone();
+                ctx.send_viewport_cmd(egui::ViewportCommand::Screenshot(egui::ScreenshotCallback::new(move |img| {
+                    let pixels = img.pixels().iter().map(|p| p.to_array()).collect();
+                    let image = rtsl_preview::image::Image {
+                        width: img.resolution()[0] as u32,
+                        height: img.resolution()[1] as u32,
+                        pixels,
+                    };
+                    if let Ok(bytes) = image.png(true) {
+                        let _ = rtsl_preview::image::write_file(&path, &bytes);
+                    }
+                    c.send_viewport_cmd(egui::ViewportCommand::Close);
+                    c.request_repaint();
+                })));
+            }
+        }
+        ctx.request_repaint();
+    }
+}
