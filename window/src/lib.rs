@@ -1,18 +1,34 @@
 //! `rtsl preview`: the live window. eframe (wgpu) shows the renderer's
-//! offscreen target as a native texture; the scene is reloaded when a file
-//! it is made of changes (the last good frame stays, with the problems
-//! listed over it); a side panel has the time and the primitive-group float
-//! parameters, whose changes re-run only the host program.
+//! offscreen target as a native texture; the scene is reloaded on a thread
+//! of its own when a file it is made of changes (the last good frame stays,
+//! with the problems listed under it); a side panel has the time and the
+//! primitive-group float parameters, whose changes re-run only the host
+//! program. A click on the picture inspects that pixel (the CPU reference's
+//! variables, on another thread, beside the GPU's pixel).
 
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::{channel, Receiver};
 use std::sync::Arc;
 use std::time::{Instant, SystemTime};
 
 use eframe::egui;
-use rtsl_compiler::ir::numerics::Value;
+use rtsl_compiler::ir::numerics::{Precision, Value};
 use rtsl_compiler::ir::{Level, Type};
+use rtsl_preview::cpu::Inspection;
 use rtsl_preview::gpu::Renderer;
 use rtsl_preview::scene::{self, Report, Scene, Source, TextureCache};
+
+type Loaded = (Result<(Scene, Report), Report>, TextureCache);
+type Inspected = Result<Option<Inspection>, String>;
+
+/// Loads the input: a scene file, or a shader on the default scene.
+fn load(input: &Path, shader: Option<&str>, cache: &mut TextureCache) -> Result<(Scene, Report), Report> {
+    if input.extension().is_some_and(|e| e == "toml") {
+        scene::load_cached(input, cache)
+    } else {
+        scene::default_for(input, shader)
+    }
+}
 
 /// What to show and how.
 #[derive(Clone, Debug)]
@@ -79,7 +95,16 @@ fn problems(r: &Report) -> Vec<String> {
 
 pub struct Preview {
     options: Options,
-    cache: TextureCache,
+    /// `None` while a load running on its thread holds it.
+    cache: Option<TextureCache>,
+    loading: Option<Receiver<Loaded>>,
+    /// A change seen while loading: load again when that load is done.
+    stale: bool,
+    inspecting: Option<Receiver<Inspected>>,
+    /// The last inspection: the pixel, the GPU's colour there, what the
+    /// reference computed.
+    inspected: Option<([u32; 2], Option<[u8; 4]>, Inspected)>,
+    status: String,
     scene: Option<Scene>,
     /// What the last load or frame found (empty when all is well).
     problems: Vec<String>,
@@ -117,7 +142,12 @@ impl Preview {
         );
         let mut p = Preview {
             options,
-            cache: TextureCache::default(),
+            cache: Some(TextureCache::default()),
+            loading: None,
+            stale: false,
+            inspecting: None,
+            inspected: None,
+            status: String::new(),
             scene: None,
             problems: Vec::new(),
             renderer: Renderer::with_device(gpu),
@@ -138,14 +168,48 @@ impl Preview {
         Ok(p)
     }
 
-    /// Loads the scene again; on failure the last good one stays.
+    /// Loads the scene now (the first frame waits for it).
     fn reload(&mut self) {
-        let input = &self.options.input;
-        let loaded = if input.extension().is_some_and(|e| e == "toml") {
-            scene::load_cached(input, &mut self.cache)
-        } else {
-            scene::default_for(input, self.options.shader.as_deref())
-        };
+        let mut cache = self.cache.take().unwrap_or_default();
+        let loaded = load(&self.options.input, self.options.shader.as_deref(), &mut cache);
+        self.apply((loaded, cache));
+    }
+
+    /// Loads the scene again on a thread; the frame goes on meanwhile.
+    fn reload_in_background(&mut self, ctx: &egui::Context) {
+        if self.loading.is_some() {
+            self.stale = true;
+            return;
+        }
+        let mut cache = self.cache.take().unwrap_or_default();
+        let (input, shader) = (self.options.input.clone(), self.options.shader.clone());
+        let (tx, rx) = channel();
+        let ctx = ctx.clone();
+        std::thread::spawn(move || {
+            let loaded = load(&input, shader.as_deref(), &mut cache);
+            let _ = tx.send((loaded, cache));
+            ctx.request_repaint();
+        });
+        self.loading = Some(rx);
+    }
+
+    /// Takes a finished load, if one is.
+    fn poll_load(&mut self, ctx: &egui::Context) {
+        let Some(rx) = &self.loading else { return };
+        let Ok(loaded) = rx.try_recv() else { return };
+        self.loading = None;
+        self.apply(loaded);
+        if self.options.verbose {
+            eprintln!("reloaded: {} problem(s)", self.problems.len());
+        }
+        if std::mem::take(&mut self.stale) {
+            self.reload_in_background(ctx);
+        }
+    }
+
+    /// A load's result: a new scene, or its problems and the last good one.
+    fn apply(&mut self, (loaded, cache): Loaded) {
+        self.cache = Some(cache);
         match loaded {
             Ok((s, warnings)) => {
                 self.problems = problems(&warnings);
@@ -154,6 +218,70 @@ impl Preview {
             Err(report) => self.problems = problems(&report),
         }
         self.watch();
+    }
+
+    /// Inspects pixel `at` of the current frame: the GPU's pixel now, the
+    /// reference's variables on a thread.
+    fn inspect(&mut self, at: [u32; 2], size: [u32; 2], ctx: &egui::Context) {
+        let Some(scene) = self.scene.clone() else { return };
+        let gpu = self
+            .renderer
+            .render(&scene, self.time, size)
+            .ok()
+            .map(|img| img.pixels[(at[1] * size[0] + at[0]) as usize]);
+        let (tx, rx) = channel();
+        let (t, ctx) = (self.time, ctx.clone());
+        std::thread::spawn(move || {
+            let _ = tx.send(rtsl_preview::cpu::inspect(&scene, t, size, Precision::F32, at));
+            ctx.request_repaint();
+        });
+        self.inspecting = Some(rx);
+        self.inspected = Some((at, gpu, Ok(None)));
+    }
+
+    fn inspector(&mut self, ctx: &egui::Context) {
+        if let Some(rx) = &self.inspecting {
+            if let Ok(r) = rx.try_recv() {
+                if let Some(i) = &mut self.inspected {
+                    i.2 = r;
+                }
+                self.inspecting = None;
+            }
+        }
+        let Some((at, gpu, result)) = &self.inspected else { return };
+        let mut open = true;
+        egui::Window::new(format!("pixel {}, {}", at[0], at[1])).open(&mut open).show(ctx, |ui| {
+            if self.inspecting.is_some() {
+                ui.label("the reference is computing…");
+            }
+            match result {
+                Err(e) => {
+                    ui.label(e);
+                }
+                Ok(None) if self.inspecting.is_none() => {
+                    ui.label("no fragment here (the background)");
+                }
+                Ok(None) => {}
+                Ok(Some(i)) => {
+                    ui.label(format!("`{}`, depth {}", i.object, i.depth));
+                    ui.label(format!("reference pixel {:?}, GPU pixel {:?}", i.pixel, gpu.unwrap_or_default()));
+                    egui::ScrollArea::vertical().max_height(360.0).show(ui, |ui| {
+                        egui::Grid::new("variables").striped(true).show(ui, |ui| {
+                            for v in &i.variables {
+                                ui.label(v.stage.as_str());
+                                ui.label(&v.name);
+                                ui.label(&v.at);
+                                ui.label(format!("{:?}", v.value));
+                                ui.end_row();
+                            }
+                        });
+                    });
+                }
+            }
+        });
+        if !open {
+            self.inspected = None;
+        }
     }
 
     /// The files the scene is made of: the input, and each object's sources.
@@ -208,6 +336,20 @@ impl Preview {
         }
     }
 
+    /// The current frame, as `rtsl render` would write it, beside the input.
+    fn save_png(&mut self) -> String {
+        let (Some(scene), Some((_, size))) = (&self.scene, self.texture) else { return "nothing to save".into() };
+        let stem = self.options.input.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let path = PathBuf::from(format!("{stem}-{:.3}s.png", self.time));
+        match self.renderer.render(scene, self.time, size).and_then(|img| img.png(true)) {
+            Ok(bytes) => match rtsl_preview::image::write_file(&path, &bytes) {
+                Ok(()) => format!("saved {}", path.display()),
+                Err(e) => format!("cannot write {}: {e}", path.display()),
+            },
+            Err(e) => e,
+        }
+    }
+
     fn panel(&mut self, ui: &mut egui::Ui) {
         ui.heading(self.options.input.display().to_string());
         ui.horizontal(|ui| {
@@ -218,6 +360,13 @@ impl Preview {
             ui.add(egui::DragValue::new(&mut self.speed).speed(0.01).range(0.0..=16.0).prefix("×"));
         });
         ui.label(format!("frame {:.1} ms on {}", self.frame_ms, self.renderer.gpu.adapter));
+        if ui.button("save PNG").clicked() {
+            self.status = self.save_png();
+        }
+        if !self.status.is_empty() {
+            ui.label(&self.status);
+        }
+        ui.label("click the picture to inspect a pixel");
         ui.separator();
         let Some(scene) = &mut self.scene else { return };
         for o in &mut scene.objects {
@@ -252,11 +401,9 @@ impl Preview {
 impl eframe::App for Preview {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
+        self.poll_load(&ctx);
         if self.changed() {
-            self.reload();
-            if self.options.verbose {
-                eprintln!("reloaded: {} problem(s)", self.problems.len());
-            }
+            self.reload_in_background(&ctx);
         }
         let now = Instant::now();
         if self.playing {
@@ -272,13 +419,20 @@ impl eframe::App for Preview {
             });
             self.draw(size, frame);
             if let Some((id, s)) = self.texture {
-                ui.image((id, egui::vec2(s[0] as f32, s[1] as f32)));
+                let image = egui::Image::new((id, egui::vec2(s[0] as f32, s[1] as f32))).sense(egui::Sense::click());
+                let response = ui.add(image);
+                if let Some(pos) = response.interact_pointer_pos().filter(|_| response.clicked()) {
+                    let rel = (pos - response.rect.min) / response.rect.size();
+                    let at = [(rel.x * s[0] as f32) as u32, (rel.y * s[1] as f32) as u32];
+                    self.inspect([at[0].min(s[0] - 1), at[1].min(s[1] - 1)], s, &ctx);
+                }
             }
             if !self.problems.is_empty() {
                 let text = self.problems.join("\n");
                 ui.label(egui::RichText::new(text).color(egui::Color32::from_rgb(255, 110, 90)).monospace());
             }
         });
+        self.inspector(&ctx);
         self.frames += 1;
         if self.frames == 1 && self.options.verbose {
             eprintln!("first frame shown");
