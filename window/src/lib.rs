@@ -359,7 +359,7 @@ impl Preview {
             ui.add(egui::DragValue::new(&mut self.time).speed(0.01).prefix("t = ").suffix(" s"));
             ui.add(egui::DragValue::new(&mut self.speed).speed(0.01).range(0.0..=16.0).prefix("×"));
         });
-        ui.label(format!("frame {:.1} ms on {}", self.frame_ms, self.renderer.gpu.adapter));
+        ui.label(format!("frame submitted in {:.1} ms on {}", self.frame_ms, self.renderer.gpu.adapter));
         if ui.button("save PNG").clicked() {
             self.status = self.save_png();
         }

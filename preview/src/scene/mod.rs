@@ -493,26 +493,22 @@ fn resolve(file: SceneFile, dir: &Path, report: &mut Report, cache: &mut Texture
     let mut keys = BTreeSet::new();
     // Generated textures' sizes are known before any is made: refuse a
     // scene whose textures would not fit before allocating them.
+    let over = |report: &mut Report, at: Range<usize>| {
+        let message = format!("the scene's textures pass {} MiB of texels", MAX_TEXELS >> 16);
+        report.error("scene-value", at, message);
+    };
     let mut texels = 0usize;
     for t in file.textures.values() {
         texels = texels.saturating_add(estimated_texels(t.get_ref()));
         if texels > MAX_TEXELS {
-            report.error(
-                "scene-value",
-                span(t),
-                format!("the scene's textures pass {} MiB of texels", MAX_TEXELS >> 16),
-            );
+            over(report, span(t));
             return None;
         }
     }
     let mut texels = 0usize;
     for (name, t) in &file.textures {
         if texels > MAX_TEXELS {
-            report.error(
-                "scene-value",
-                span(t),
-                format!("the scene's textures pass {} MiB of texels", MAX_TEXELS >> 16),
-            );
+            over(report, span(t));
             return None;
         }
         let key = texture_key(name, t.get_ref(), dir);
