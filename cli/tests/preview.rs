@@ -60,17 +60,18 @@ fn render(scene: &Path, out: &Path) {
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
 }
 
-#[test]
-fn the_window_shows_the_rendered_flame_and_follows_an_edit() {
-    let dir = scratch("flame");
-    let scene = copy_flame(&dir);
+/// Runs the preview on the flame copy in `dir`, paused at t = 1.5; after the
+/// first frame, `edit` rewrites the flame's source. Returns what it said on
+/// standard error; the screenshot is `dir/shot.png`.
+fn preview_with_edit(dir: &Path, edit: impl FnOnce(String) -> String) -> Vec<String> {
+    let scene = dir.join("flame.toml");
     let shot = dir.join("shot.png");
     let mut child = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 1280x800x24"])
         .arg(env!("CARGO_BIN_EXE_rtsl"))
         .args(["preview", scene.to_str().unwrap(), "--size", "200x200", "--time", "1.5", "--paused", "-v"])
         .args(["--screenshot", shot.to_str().unwrap(), "--after", "60"])
-        .env("XDG_RUNTIME_DIR", &dir)
+        .env("XDG_RUNTIME_DIR", dir)
         .stderr(Stdio::piped())
         .spawn()
         .expect("xvfb-run (Debian: xvfb)");
@@ -84,18 +85,36 @@ fn the_window_shows_the_rendered_flame_and_follows_an_edit() {
         }
     }
     assert!(seen.iter().any(|l| l == "first frame shown"), "{seen:?}");
-    // Hotter flame: the colour constant changed on disk while it runs.
-    let edited = std::fs::read_to_string(dir.join("flame.rtsl"))
-        .unwrap()
-        .replace("float FlameTemperature = 0.6;", "float FlameTemperature = 0.9;");
-    std::fs::write(dir.join("flame.rtsl"), edited).unwrap();
+    let source = std::fs::read_to_string(dir.join("flame.rtsl")).unwrap();
+    std::fs::write(dir.join("flame.rtsl"), edit(source)).unwrap();
     seen.extend(lines.map(|l| l.unwrap()));
     let status = child.wait().unwrap();
     assert!(status.success(), "{seen:?}");
+    seen
+}
+
+#[test]
+fn the_window_shows_the_rendered_flame_and_follows_an_edit() {
+    let dir = scratch("flame");
+    let scene = copy_flame(&dir);
+    // Hotter flame: the colour constant changed on disk while it runs.
+    let seen = preview_with_edit(&dir, |s| s.replace("float FlameTemperature = 0.6;", "float FlameTemperature = 0.9;"));
     assert!(seen.iter().any(|l| l.starts_with("reloaded: 0 problem")), "{seen:?}");
     // The window shows exactly the headless render of the edited scene.
     let expected = dir.join("expected.png");
     render(&scene, &expected);
-    let (big, small) = (decode(&shot), decode(&expected));
+    let (big, small) = (decode(&dir.join("shot.png")), decode(&expected));
     assert!(find(&big, &small).is_some(), "the screenshot ({}x{}) does not contain the 200x200 render", big.0, big.1);
+}
+
+#[test]
+fn a_broken_edit_keeps_the_last_good_frame() {
+    let dir = scratch("broken");
+    let scene = copy_flame(&dir);
+    let expected = dir.join("expected.png");
+    render(&scene, &expected);
+    let seen = preview_with_edit(&dir, |s| s.replace("float FlameTemperature = 0.6;", "float FlameTemperature = ;"));
+    assert!(seen.iter().any(|l| l.starts_with("reloaded: ") && !l.starts_with("reloaded: 0 ")), "{seen:?}");
+    let (big, small) = (decode(&dir.join("shot.png")), decode(&expected));
+    assert!(find(&big, &small).is_some(), "the last good frame is not shown");
 }
