@@ -63,6 +63,9 @@ pub struct PreviewArgs {
     /// Say on standard error when the first frame is shown and on reloads.
     #[arg(short = 'v', long)]
     verbose: bool,
+    /// The hardware profile of the cost panel: nv30, arb or modern.
+    #[arg(long, default_value = "nv30")]
+    profile: String,
 }
 
 #[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
@@ -144,6 +147,7 @@ fn main() -> ExitCode {
                 time: args.time,
                 paused: args.paused,
                 verbose: args.verbose,
+                profile: args.profile,
             };
             match rtsl_window::run(options) {
                 Ok(()) => ExitCode::SUCCESS,

@@ -45,6 +45,8 @@ pub struct Options {
     /// Say on standard error when the first frame is shown and when the
     /// scene is reloaded.
     pub verbose: bool,
+    /// The hardware profile the cost panel measures against (`nv30`...).
+    pub profile: String,
 }
 
 const FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
@@ -93,6 +95,55 @@ fn problems(r: &Report) -> Vec<String> {
     out
 }
 
+/// Each object's cost on `profile`, from the numbers `rtsl cost` and the
+/// language server show.
+fn costs(scene: &Scene, profile: &str) -> Vec<(String, Result<rtsl_compiler::backend::cost::Cost, String>)> {
+    let Some(prof) = rtsl_compiler::backend::cost::profile(profile) else {
+        return vec![(profile.to_string(), Err(format!("no profile `{profile}`")))];
+    };
+    scene
+        .objects
+        .iter()
+        .map(|o| {
+            let cost = match &o.sources {
+                Some(src) => {
+                    let (c, e) = rtsl_compiler::backend::cost::measure(&o.program, &prof, &**src);
+                    match e {
+                        Some(e) => Err(e.to_string()),
+                        None => Ok(c),
+                    }
+                }
+                None => Err("no sources".to_string()),
+            };
+            (o.name.clone(), cost)
+        })
+        .collect()
+}
+
+/// One stage's figures against its limits; red when over one.
+fn stage_line(
+    ui: &mut egui::Ui,
+    stage: &str,
+    c: &rtsl_compiler::backend::cost::StageCost,
+    l: &rtsl_compiler::backend::cost::Limits,
+) {
+    let of = |n: u32, limit: Option<u32>| limit.map_or(n.to_string(), |m| format!("{n}/{m}"));
+    let over = l.instructions.is_some_and(|m| c.instructions > m)
+        || l.temporaries.is_some_and(|m| c.temporaries > m)
+        || l.interpolants.is_some_and(|m| c.interpolants > m)
+        || l.textures.is_some_and(|m| c.textures > m);
+    let text = format!(
+        "{stage}: {} instructions ({} tex), {} temporaries, {} interpolants, {} textures",
+        of(c.instructions, l.instructions),
+        c.tex,
+        of(c.temporaries, l.temporaries),
+        of(c.interpolants, l.interpolants),
+        of(c.textures, l.textures)
+    );
+    let colour = if over { egui::Color32::from_rgb(255, 110, 90) } else { ui.visuals().text_color() };
+    ui.label(egui::RichText::new(text).color(colour));
+}
+
 pub struct Preview {
     options: Options,
     /// `None` while a load running on its thread holds it.
@@ -105,6 +156,8 @@ pub struct Preview {
     /// reference computed.
     inspected: Option<([u32; 2], Option<[u8; 4]>, Inspected)>,
     status: String,
+    /// Per object: its name and what it costs on the profile (or why not).
+    costs: Vec<(String, Result<rtsl_compiler::backend::cost::Cost, String>)>,
     scene: Option<Scene>,
     /// What the last load or frame found (empty when all is well).
     problems: Vec<String>,
@@ -148,6 +201,7 @@ impl Preview {
             inspecting: None,
             inspected: None,
             status: String::new(),
+            costs: Vec::new(),
             scene: None,
             problems: Vec::new(),
             renderer: Renderer::with_device(gpu),
@@ -213,6 +267,7 @@ impl Preview {
         match loaded {
             Ok((s, warnings)) => {
                 self.problems = problems(&warnings);
+                self.costs = costs(&s, &self.options.profile);
                 self.scene = Some(s);
             }
             Err(report) => self.problems = problems(&report),
@@ -368,6 +423,24 @@ impl Preview {
         }
         ui.label("click the picture to inspect a pixel");
         ui.separator();
+        let profile = rtsl_compiler::backend::cost::profile(&self.options.profile);
+        egui::CollapsingHeader::new(format!("cost ({})", self.options.profile)).default_open(true).show(ui, |ui| {
+            for (name, cost) in &self.costs {
+                ui.label(egui::RichText::new(name).strong());
+                match (cost, &profile) {
+                    (Ok(c), Some(p)) => {
+                        stage_line(ui, "vertex", &c.vertex, &p.vertex);
+                        stage_line(ui, "fragment", &c.fragment, &p.fragment);
+                        ui.label(format!("host: {} operations per draw", c.host_operations));
+                    }
+                    (Err(e), _) => {
+                        ui.label(e);
+                    }
+                    (Ok(_), None) => {}
+                }
+            }
+        });
+        ui.separator();
         let Some(scene) = &mut self.scene else { return };
         for o in &mut scene.objects {
             ui.label(egui::RichText::new(&o.name).strong());
@@ -410,7 +483,9 @@ impl eframe::App for Preview {
             self.time += now.duration_since(self.last_tick).as_secs_f64() * self.speed;
         }
         self.last_tick = now;
-        egui::Panel::left("controls").default_size(280.0).show(ui, |ui| self.panel(ui));
+        egui::Panel::left("controls").default_size(280.0).show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| self.panel(ui));
+        });
         egui::CentralPanel::default().show(ui, |ui| {
             let avail = ui.available_size();
             let size = self.options.size.unwrap_or_else(|| {
