@@ -120,6 +120,29 @@ fn costs(scene: &Scene, profile: &str) -> Vec<(String, Result<rtsl_compiler::bac
         .collect()
 }
 
+/// Turns the camera about its target by `yaw` (about the up axis) and
+/// `pitch` degrees, and moves it towards the target by `zoom` (scroll
+/// units, positive closer), keeping it off the target and the up axis.
+fn orbit(c: &mut rtsl_preview::scene::Camera, yaw: f64, pitch: f64, zoom: f64) {
+    use rtsl_preview::math::{add, cross, dot, length, normalize, scale, sub};
+    let offset = sub(c.eye, c.target);
+    let up = normalize(c.up);
+    let r = length(offset).max(1e-6);
+    let rotate = |v: [f64; 3], axis: [f64; 3], deg: f64| {
+        let (s, co) = deg.to_radians().sin_cos();
+        add(add(scale(v, co), scale(cross(axis, v), s)), scale(axis, dot(axis, v) * (1.0 - co)))
+    };
+    let mut v = rotate(offset, up, -yaw);
+    let side = normalize(cross(up, v));
+    let pitched = rotate(v, side, -pitch);
+    // Not over the pole: the view would lose its up direction.
+    if dot(normalize(pitched), up).abs() < 0.99 {
+        v = pitched;
+    }
+    let r2 = (r * (-zoom * 0.002).exp()).clamp(c.near * 1.5, c.far * 0.9);
+    c.eye = add(c.target, scale(normalize(v), r2));
+}
+
 /// One stage's figures against its limits; red when over one.
 fn stage_line(
     ui: &mut egui::Ui,
@@ -156,6 +179,8 @@ pub struct Preview {
     /// reference computed.
     inspected: Option<([u32; 2], Option<[u8; 4]>, Inspected)>,
     status: String,
+    /// The camera as the user moved it: kept across reloads.
+    camera: Option<rtsl_preview::scene::Camera>,
     /// Per object: its name and what it costs on the profile (or why not).
     costs: Vec<(String, Result<rtsl_compiler::backend::cost::Cost, String>)>,
     scene: Option<Scene>,
@@ -202,6 +227,7 @@ impl Preview {
             inspected: None,
             status: String::new(),
             costs: Vec::new(),
+            camera: None,
             scene: None,
             problems: Vec::new(),
             renderer: Renderer::with_device(gpu),
@@ -265,9 +291,12 @@ impl Preview {
     fn apply(&mut self, (loaded, cache): Loaded) {
         self.cache = Some(cache);
         match loaded {
-            Ok((s, warnings)) => {
+            Ok((mut s, warnings)) => {
                 self.problems = problems(&warnings);
                 self.costs = costs(&s, &self.options.profile);
+                if let Some(c) = &self.camera {
+                    s.camera = c.clone();
+                }
                 self.scene = Some(s);
             }
             Err(report) => self.problems = problems(&report),
@@ -494,8 +523,16 @@ impl eframe::App for Preview {
             });
             self.draw(size, frame);
             if let Some((id, s)) = self.texture {
-                let image = egui::Image::new((id, egui::vec2(s[0] as f32, s[1] as f32))).sense(egui::Sense::click());
+                let image =
+                    egui::Image::new((id, egui::vec2(s[0] as f32, s[1] as f32))).sense(egui::Sense::click_and_drag());
                 let response = ui.add(image);
+                // Drag: orbit about the target; scroll: move towards it.
+                let drag = response.drag_delta();
+                let scroll = if response.hovered() { ui.input(|i| i.smooth_scroll_delta.y) } else { 0.0 };
+                if let Some(scene) = self.scene.as_mut().filter(|_| drag != egui::Vec2::ZERO || scroll != 0.0) {
+                    orbit(&mut scene.camera, drag.x as f64 * 0.4, drag.y as f64 * 0.4, scroll as f64);
+                    self.camera = Some(scene.camera.clone());
+                }
                 if let Some(pos) = response.interact_pointer_pos().filter(|_| response.clicked()) {
                     let rel = (pos - response.rect.min) / response.rect.size();
                     let at = [(rel.x * s[0] as f32) as u32, (rel.y * s[1] as f32) as u32];
@@ -532,5 +569,31 @@ impl eframe::App for Preview {
             }
         }
         ctx.request_repaint();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rtsl_preview::math::{length, sub};
+
+    fn camera() -> rtsl_preview::scene::Camera {
+        rtsl_preview::scene::Camera { eye: [0.0, 0.0, 3.0], ..Default::default() }
+    }
+
+    #[test]
+    fn orbiting_keeps_the_distance_and_zooming_changes_it() {
+        let mut c = camera();
+        orbit(&mut c, 90.0, 0.0, 0.0);
+        assert!((length(sub(c.eye, c.target)) - 3.0).abs() < 1e-9);
+        assert!((c.eye[0].abs() - 3.0).abs() < 1e-9 && c.eye[2].abs() < 1e-9, "{:?}", c.eye);
+        orbit(&mut c, 0.0, 0.0, 200.0);
+        assert!(length(sub(c.eye, c.target)) < 3.0);
+        // Never through the pole, never into the near plane.
+        let mut c = camera();
+        orbit(&mut c, 0.0, 120.0, 0.0);
+        assert!(rtsl_preview::math::look_at(c.eye, c.target, c.up).is_some(), "{:?}", c.eye);
+        orbit(&mut c, 0.0, 0.0, 1e6);
+        assert!(length(sub(c.eye, c.target)) >= c.near * 1.5 - 1e-9);
     }
 }
