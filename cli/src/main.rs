@@ -66,6 +66,9 @@ pub struct PreviewArgs {
     /// The hardware profile of the cost panel: nv30, arb or modern.
     #[arg(long, default_value = "nv30")]
     profile: String,
+    /// Open the error view (|GPU − f64 reference|) with the first frame.
+    #[arg(long)]
+    error_view: bool,
 }
 
 #[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
@@ -148,6 +151,7 @@ fn main() -> ExitCode {
                 paused: args.paused,
                 verbose: args.verbose,
                 profile: args.profile,
+                error_view: args.error_view,
             };
             match rtsl_window::run(options) {
                 Ok(()) => ExitCode::SUCCESS,

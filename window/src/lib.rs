@@ -20,6 +20,7 @@ use rtsl_preview::scene::{self, Report, Scene, Source, TextureCache};
 
 type Loaded = (Result<(Scene, Report), Report>, TextureCache);
 type Inspected = Result<Option<Inspection>, String>;
+type Compared = Result<rtsl_preview::image::Difference, String>;
 
 /// Loads the input: a scene file, or a shader on the default scene.
 fn load(input: &Path, shader: Option<&str>, cache: &mut TextureCache) -> Result<(Scene, Report), Report> {
@@ -47,6 +48,8 @@ pub struct Options {
     pub verbose: bool,
     /// The hardware profile the cost panel measures against (`nv30`...).
     pub profile: String,
+    /// Open the error view with the first frame.
+    pub error_view: bool,
 }
 
 const FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
@@ -179,6 +182,9 @@ pub struct Preview {
     /// reference computed.
     inspected: Option<([u32; 2], Option<[u8; 4]>, Inspected)>,
     status: String,
+    /// The error view: |GPU − f64 reference| being computed, then shown.
+    comparing: Option<Receiver<Compared>>,
+    compared: Option<(Compared, Option<egui::TextureHandle>)>,
     /// The camera as the user moved it: kept across reloads.
     camera: Option<rtsl_preview::scene::Camera>,
     /// Per object: its name and what it costs on the profile (or why not).
@@ -228,6 +234,8 @@ impl Preview {
             status: String::new(),
             costs: Vec::new(),
             camera: None,
+            comparing: None,
+            compared: None,
             scene: None,
             problems: Vec::new(),
             renderer: Renderer::with_device(gpu),
@@ -420,6 +428,64 @@ impl Preview {
         }
     }
 
+    /// Starts the error view: this frame on the GPU now, the f64 reference
+    /// on a thread.
+    fn compare(&mut self, ctx: &egui::Context) {
+        let (Some(scene), Some((_, size))) = (self.scene.clone(), self.texture) else { return };
+        let gpu = self.renderer.render(&scene, self.time, size);
+        let (tx, rx) = channel();
+        let (t, ctx) = (self.time, ctx.clone());
+        std::thread::spawn(move || {
+            let result = gpu.and_then(|g| {
+                let reference = rtsl_preview::cpu::render(&scene, t, size, Precision::F64)?;
+                rtsl_preview::image::compare(&g, &reference).ok_or_else(|| "the pictures differ in size".to_string())
+            });
+            let _ = tx.send(result);
+            ctx.request_repaint();
+        });
+        self.comparing = Some(rx);
+    }
+
+    fn error_view(&mut self, ctx: &egui::Context) {
+        if let Some(rx) = &self.comparing {
+            if let Ok(result) = rx.try_recv() {
+                let texture = result.as_ref().ok().map(|d| {
+                    let heat = d.heatmap();
+                    let bytes: Vec<u8> = heat.pixels.iter().flatten().copied().collect();
+                    let size = [heat.width as usize, heat.height as usize];
+                    let image = egui::ColorImage::from_rgba_unmultiplied(size, &bytes);
+                    ctx.load_texture("error view", image, egui::TextureOptions::NEAREST)
+                });
+                self.compared = Some((result, texture));
+                self.comparing = None;
+            }
+        }
+        if self.comparing.is_none() && self.compared.is_none() {
+            return;
+        }
+        let mut open = true;
+        egui::Window::new("|GPU − f64 reference|").open(&mut open).show(ctx, |ui| match &self.compared {
+            None => {
+                ui.label("the reference is rendering…");
+            }
+            Some((Err(e), _)) => {
+                ui.label(e);
+            }
+            Some((Ok(d), texture)) => {
+                let share = 100.0 * d.over2 as f64 / d.levels.len().max(1) as f64;
+                ui.label(format!("max {} levels, 99.9th percentile {}, {share:.3} % over 2", d.max, d.p999));
+                ui.label("black: equal; blue 1, red 2-3, yellow 4-7, white 8+ levels");
+                if let Some(t) = texture {
+                    ui.image(t);
+                }
+            }
+        });
+        if !open {
+            self.compared = None;
+            self.comparing = None;
+        }
+    }
+
     /// The current frame, as `rtsl render` would write it, beside the input.
     fn save_png(&mut self) -> String {
         let (Some(scene), Some((_, size))) = (&self.scene, self.texture) else { return "nothing to save".into() };
@@ -444,9 +510,14 @@ impl Preview {
             ui.add(egui::DragValue::new(&mut self.speed).speed(0.01).range(0.0..=16.0).prefix("×"));
         });
         ui.label(format!("frame submitted in {:.1} ms on {}", self.frame_ms, self.renderer.gpu.adapter));
-        if ui.button("save PNG").clicked() {
-            self.status = self.save_png();
-        }
+        ui.horizontal(|ui| {
+            if ui.button("save PNG").clicked() {
+                self.status = self.save_png();
+            }
+            if ui.button("error view").clicked() {
+                self.compare(ui.ctx());
+            }
+        });
         if !self.status.is_empty() {
             ui.label(&self.status);
         }
@@ -545,6 +616,10 @@ impl eframe::App for Preview {
             }
         });
         self.inspector(&ctx);
+        if self.frames == 1 && self.options.error_view {
+            self.compare(&ctx);
+        }
+        self.error_view(&ctx);
         self.frames += 1;
         if self.frames == 1 && self.options.verbose {
             eprintln!("first frame shown");
