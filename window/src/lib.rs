@@ -82,7 +82,7 @@ pub fn run(options: Options) -> Result<(), String> {
 
 /// A diagnostic report as lines (file:line: message), for the overlay.
 fn problems(r: &Report) -> Vec<String> {
-    let line = |at: usize| r.text[..at.min(r.text.len())].matches('\n').count() + 1;
+    let line = |at: usize| r.text.as_bytes().iter().take(at).filter(|&&b| b == b'\n').count() + 1;
     let mut out: Vec<String> = r
         .diagnostics
         .iter()
