@@ -157,7 +157,8 @@ pub struct Stages {
     host: Vec<bool>,
     vertex: Vec<bool>,
     fragment: Vec<bool>,
-    /// Vertex-stage nodes the fragment stage reads, in node order.
+    /// Vertex-stage nodes the fragment stage reads (the colour too, when the
+    /// vertex stage computes it), in node order.
     pub interpolants: Vec<Handle>,
 }
 
@@ -178,6 +179,8 @@ impl Stages {
                 }
             }
         }
+        // The colour is read at every fragment, whatever computed it.
+        read[p.color.0 as usize] = true;
         let interpolants =
             (0..p.nodes.len()).filter(|&i| vertex[i] && read[i]).map(|i| Handle(i as u32)).collect::<Vec<_>>();
         Stages { host, vertex, fragment, interpolants }
@@ -281,15 +284,6 @@ pub fn color(
     vals[p.color.0 as usize].ok_or(EvalError::Unbound("color".into()))
 }
 
-/// The host program: the live primitive-group nodes, evaluated once per
-/// draw (no textures: texture lookups are fragment values).
-pub fn host_values(p: &Program, inputs: &Inputs, precision: Precision) -> Result<Vec<(Handle, Value)>, EvalError> {
-    let live = p.live();
-    let which: Vec<bool> = p.nodes.iter().zip(&live).map(|(n, &l)| l && n.stage <= Level::PrimitiveGroup).collect();
-    let vals = run(p, &which, inputs, precision, &crate::numerics::texture::NoTextures, &FragmentInputs::default())?;
-    Ok(vals.into_iter().enumerate().filter_map(|(i, v)| v.map(|v| (Handle(i as u32), v))).collect())
-}
-
 /// One triangle through the whole pipeline: the host program once, the
 /// vertex program at each of the three vertices (each with its own vertex
 /// inputs), then the fragment program at barycentric point `bary`, reading
@@ -303,49 +297,34 @@ pub fn shade_triangle(
     textures: &dyn TextureSource,
     frag: &FragmentInputs,
 ) -> Result<Value, EvalError> {
-    let live = p.live();
-    let upto_vertex: Vec<bool> = p.nodes.iter().zip(&live).map(|(n, &l)| l && n.stage <= Level::Vertex).collect();
+    let stages = Stages::new(p);
+    let host = stages.host(p, &vertices[0], precision)?;
     let per_vertex: Vec<Vec<Option<Value>>> =
-        vertices.iter().map(|v| run(p, &upto_vertex, v, precision, textures, frag)).collect::<Result<_, _>>()?;
+        vertices.iter().map(|v| stages.vertex(p, &host, v, precision, textures)).collect::<Result<_, _>>()?;
     let w: Vec<f64> = per_vertex
         .iter()
         .map(|vals| {
             vals[p.position.0 as usize].as_ref().and_then(|v| v.as_vector()).and_then(|v| v.get(3)).unwrap_or(1.0)
         })
         .collect();
-    let weights: Vec<f64> = (0..3).map(|i| bary[i] / w[i]).collect();
-    let total: f64 = weights.iter().sum();
-    let mut vals: Vec<Option<Value>> = vec![None; p.nodes.len()];
-    for (i, n) in p.nodes.iter().enumerate() {
-        if !upto_vertex[i] {
-            continue;
-        }
-        vals[i] = match n.stage {
-            // Uniform over the draw: any vertex's value.
-            Level::Constant | Level::PrimitiveGroup => per_vertex[0][i],
-            _ => interpolate(&per_vertex, i, &weights, total, precision),
-        };
+    let weights = [bary[0] / w[0], bary[1] / w[1], bary[2] / w[2]];
+    let mut vals = host;
+    for h in &stages.interpolants {
+        let i = h.0 as usize;
+        vals[i] = mix(&per_vertex, i, weights, precision);
     }
-    // The fragment program, with vertex values now interpolated.
-    let mut fragment_only = vec![false; p.nodes.len()];
-    for (i, n) in p.nodes.iter().enumerate() {
-        fragment_only[i] = live[i] && n.stage == Level::Fragment;
-    }
-    let fragment = run_partial(p, &fragment_only, &vals, &vertices[0], precision, textures, frag)?;
-    fragment[p.color.0 as usize].ok_or(EvalError::Unbound("color".into()))
+    stages.fragment(p, &mut vals, &vertices[0], precision, textures, frag)
 }
 
-fn interpolate(
-    per_vertex: &[Vec<Option<Value>>],
-    i: usize,
-    weights: &[f64],
-    total: f64,
-    p: Precision,
-) -> Option<Value> {
-    // Booleans are not interpolated (flat: the first vertex's value).
-    if let Some(Value::Bool(b)) = per_vertex[0][i] {
-        return Some(Value::Bool(b));
+/// Node `i`'s value between three vertices' values, `weights[j]` of vertex
+/// `j` (normalised by their sum). Booleans and matrices are not
+/// interpolated (flat: the first vertex's value).
+pub fn mix(per_vertex: &[Vec<Option<Value>>], i: usize, weights: [f64; 3], p: Precision) -> Option<Value> {
+    let first = per_vertex.first()?[i]?;
+    if !matches!(first, Value::Float(_)) {
+        return Some(first);
     }
+    let total: f64 = weights.iter().sum();
     let comps: Vec<Vec<f64>> =
         per_vertex.iter().map(|v| v[i].as_ref()?.as_vector().map(|x| x.as_slice().to_vec())).collect::<Option<_>>()?;
     let n = comps[0].len();
