@@ -11,13 +11,14 @@
 //! (one sample per pixel).
 
 use rayon::prelude::*;
+use rtsl_compiler::ir::eval::mix;
 use rtsl_compiler::ir::numerics::{FragmentInputs, Precision, Sampler, Texture, TextureSource, Value, Vector};
 use rtsl_compiler::ir::{Builtin, Level};
 
 use crate::frame::{frame, Draw};
-use crate::gpu::pack_depth_texture;
 use crate::image::Image;
 use crate::scene::{Blend, Scene};
+use crate::texgen::pack_depth_texture;
 
 /// A clip-space vertex with its interpolants flattened to numbers.
 #[derive(Clone)]
@@ -180,8 +181,8 @@ fn run(
     let mut found = None;
     for draw in &draws {
         for &u in &draw.units {
-            if scene.textures[u].packed_depth && !packed.iter().any(|(i, _)| *i == u) {
-                packed.push((u, pack_depth_texture(&buf.depth, size, scene.textures[u].texture.width)));
+            if let Some(side) = scene.textures[u].packed_depth.filter(|_| !packed.iter().any(|(i, _)| *i == u)) {
+                packed.push((u, pack_depth_texture(&buf.depth, size, side)));
             }
         }
         let units: Vec<(Texture, Sampler)> = draw
@@ -222,19 +223,7 @@ fn inspection(draw: &Draw, c: Capture, precision: Precision) -> Inspection {
         let Some(name) = n.name.as_ref().filter(|_| live[i]) else { continue };
         let value = match n.stage {
             Level::Constant | Level::PrimitiveGroup => draw.host[i],
-            Level::Vertex => match c.corners[0][i] {
-                Some(Value::Float(_)) => {
-                    let comps: Option<Vec<Vec<f64>>> =
-                        c.corners.iter().map(|v| v[i].as_ref()?.as_vector().map(|x| x.as_slice().to_vec())).collect();
-                    comps.and_then(|cs| {
-                        let mixed: Vec<f64> =
-                            (0..cs[0].len()).map(|k| (0..3).map(|j| c.weights[j] * cs[j][k]).sum()).collect();
-                        Value::vector(&mixed).map(|v| v.rounded(precision))
-                    })
-                }
-                // Booleans and matrices are the first corner's (flat).
-                other => other,
-            },
+            Level::Vertex => mix(&c.corners, i, c.weights, precision),
             Level::Fragment => c.vals[i],
         };
         let Some(value) = value else { continue };

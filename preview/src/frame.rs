@@ -24,6 +24,8 @@ pub struct Draw<'s> {
     pub host: Vec<Option<Value>>,
     /// Texture unit `i` (the value of a texref) reads scene texture `units[i]`.
     pub units: Vec<usize>,
+    /// The program's per-vertex inputs the geometry feeds.
+    per_vertex: Vec<Input>,
 }
 
 /// The camera's projection for a picture of `size`.
@@ -104,7 +106,18 @@ pub fn frame(scene: &Scene, t: f64, size: [u32; 2], precision: Precision) -> Res
         let stages = Stages::new(p);
         let host =
             stages.host(p, &inputs, precision).map_err(|e| format!("object `{}`: host program: {e}", object.name))?;
-        draws.push(Draw { object, mesh, inputs, stages, host, units });
+        let mut draw = Draw { object, mesh, inputs, stages, host, units, per_vertex: Vec::new() };
+        let live = p.live();
+        draw.per_vertex = p
+            .nodes
+            .iter()
+            .zip(&live)
+            .filter_map(|(n, &l)| match &n.op {
+                rtsl_compiler::ir::Op::Input(i) if l && draw.attribute(i, 0).is_some() => Some(i.clone()),
+                _ => None,
+            })
+            .collect();
+        draws.push(draw);
     }
     Ok(draws)
 }
@@ -116,7 +129,7 @@ fn stream(mesh: &Mesh, s: Stream, i: usize) -> [f64; 4] {
     };
     match s {
         Stream::Position => {
-            let p = mesh.positions[i];
+            let p = mesh.positions.get(i).copied().unwrap_or([0.0; 3]);
             [p[0], p[1], p[2], 1.0]
         }
         Stream::Normal => v3(&mesh.normals),
@@ -175,16 +188,14 @@ impl Draw<'_> {
     /// The inputs of vertex `i`: the draw's, with the attributes of that vertex.
     pub fn vertex_inputs(&self, i: usize) -> Inputs {
         let mut inputs = self.inputs.clone();
-        for n in &self.object.program.nodes {
-            if let rtsl_compiler::ir::Op::Input(input) = &n.op {
-                if let Some(v) = self.attribute(input, i) {
-                    match input {
-                        Input::Predefined(pre) => {
-                            inputs.predefined.insert(*pre, v);
-                        }
-                        Input::Param { index, .. } => inputs.params[*index] = v,
-                        _ => {}
+        for input in &self.per_vertex {
+            if let Some(v) = self.attribute(input, i) {
+                match input {
+                    Input::Predefined(pre) => {
+                        inputs.predefined.insert(*pre, v);
                     }
+                    Input::Param { index, .. } => inputs.params[*index] = v,
+                    _ => {}
                 }
             }
         }

@@ -14,7 +14,6 @@ use crate::device::{columns, uniform_bytes, Device};
 use crate::frame::{frame, Draw};
 use crate::image::Image;
 use crate::scene::{Blend, Scene};
-use crate::texgen::pack_depth;
 
 const COLOR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -128,11 +127,6 @@ impl Renderer {
         self.textures.len()
     }
 
-    /// Forgets uploaded textures (a new scene reuses the indices).
-    pub fn forget_textures(&mut self) {
-        self.textures.clear();
-    }
-
     fn target_for(&mut self, size: [u32; 2], samples: u32) -> &Target {
         if self.target.as_ref().is_none_or(|t| t.size != size || t.samples != samples) {
             self.target = Some(Target::new(&self.gpu.device, size, samples));
@@ -148,9 +142,9 @@ impl Renderer {
         if st.sampler.filter == Filter::Linear && !self.gpu.linear {
             return Err(format!("{} cannot filter float textures linearly (texture `{}`)", self.gpu.adapter, st.name));
         }
-        let (gpu, (view, sampler, dim)) = if st.packed_depth {
+        let (gpu, (view, sampler, dim)) = if let Some(side) = st.packed_depth {
             // Written by the packing pass, never uploaded.
-            let texture = crate::packing::Packer::texture(&self.gpu.device, st.texture.width);
+            let texture = crate::packing::Packer::texture(&self.gpu.device, side);
             let view = texture.create_view(&Default::default());
             let sampler = self.gpu.device.create_sampler(&wgpu::SamplerDescriptor::default());
             (texture, (view, sampler, wgpu::TextureViewDimension::D2))
@@ -184,7 +178,9 @@ impl Renderer {
         // depth that has not been made yet from what is drawn so far.
         while start <= draws.len() {
             let end = (start..draws.len())
-                .find(|&i| draws[i].units.iter().any(|&u| scene.textures[u].packed_depth && !packed.contains(&u)))
+                .find(|&i| {
+                    draws[i].units.iter().any(|&u| scene.textures[u].packed_depth.is_some() && !packed.contains(&u))
+                })
                 .unwrap_or(draws.len());
             if end > start || !cleared {
                 self.draw_run(scene, &draws[start..end], size, !cleared)?;
@@ -197,7 +193,7 @@ impl Renderer {
                 return Err("a packed depth texture needs `samples = 1`".into());
             }
             for u in draws[end].units.clone() {
-                if scene.textures[u].packed_depth && !packed.contains(&u) {
+                if scene.textures[u].packed_depth.is_some() && !packed.contains(&u) {
                     let packer = self.packer.get_or_insert_with(|| crate::packing::Packer::new(&self.gpu.device));
                     let target = self.target.as_ref().ok_or("no target")?;
                     packer.run(&self.gpu, &target.depth, &self.textures[&u].gpu, size);
@@ -442,21 +438,6 @@ impl Renderer {
     }
 }
 
-/// A packed-depth texture of side `n` from a depth buffer (row 0 at the
-/// top): texel `(x, y)` is pixel `(x, y)` counted from the lower left, as
-/// `xyz_screen()` counts; texels beyond the picture hold the far plane. What
-/// the packing pass computes on the GPU, for the CPU reference.
-pub fn pack_depth_texture(depth: &[f32], size: [u32; 2], n: u32) -> Texture {
-    let mut texels = vec![pack_depth(1.0); (n * n) as usize];
-    for y in 0..n.min(size[1]) {
-        let row = ((size[1] - 1 - y) * size[0]) as usize;
-        for x in 0..n.min(size[0]) {
-            texels[(y * n + x) as usize] = pack_depth(depth[row + x as usize]);
-        }
-    }
-    Texture { width: n, height: n, depth: 1, dims: rtsl_compiler::ir::builtin::TexDim::D2, texels }
-}
-
 /// What the vertex data of a draw depends on besides the mesh: the
 /// attributes read and the streams the object maps its parameters to.
 fn attribute_signature(draw: &Draw) -> u64 {
@@ -535,18 +516,5 @@ mod tests {
         let formats: Vec<_> = layout.iter().map(|a| a.format).collect();
         assert_eq!(formats.len(), 5, "{formats:?}");
         assert_eq!(formats.iter().filter(|f| **f == wgpu::VertexFormat::Float32x3).count(), 2, "{formats:?}");
-    }
-
-    #[test]
-    fn the_packed_depth_texture_counts_rows_from_the_bottom() {
-        // 2×2 picture, row 0 (top) at depth 0.25, row 1 at 0.75.
-        let t = pack_depth_texture(&[0.25, 0.25, 0.75, 0.75], [2, 2], 4);
-        let unpack = |x: usize, y: usize| {
-            let c = t.texels[y * 4 + x];
-            c[0] as f64 + c[1] as f64 / 256.0 + c[2] as f64 / 65536.0
-        };
-        assert_eq!((unpack(0, 0), unpack(1, 1)), (0.75, 0.25));
-        // The far plane, beyond the picture: the largest packed value.
-        assert!(unpack(3, 3) > 1.0 - 1e-7 && unpack(2, 0) == unpack(3, 3));
     }
 }

@@ -232,6 +232,21 @@ pub fn pack_depth(d: f32) -> [f32; 4] {
     [(r / 256.0) as f32, (g / 256.0) as f32, (b / 256.0) as f32, 1.0]
 }
 
+/// A packed-depth texture of side `n` from a depth buffer (row 0 at the
+/// top): texel `(x, y)` is pixel `(x, y)` counted from the lower left, as
+/// `xyz_screen()` counts; texels beyond the picture hold the far plane. What
+/// `packing.rs` computes on the device, for the CPU reference.
+pub fn pack_depth_texture(depth: &[f32], size: [u32; 2], n: u32) -> Texture {
+    let mut texels = vec![pack_depth(1.0); (n * n) as usize];
+    for y in 0..n.min(size[1]) {
+        let row = ((size[1] - 1 - y) * size[0]) as usize;
+        for x in 0..n.min(size[0]) {
+            texels[(y * n + x) as usize] = pack_depth(depth[row + x as usize]);
+        }
+    }
+    Texture { width: n, height: n, depth: 1, dims: rtsl_compiler::ir::builtin::TexDim::D2, texels }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -243,6 +258,19 @@ mod tests {
             let back = t[0] as f64 + t[1] as f64 / 256.0 + t[2] as f64 / (256.0 * 256.0);
             assert!((back - d as f64).abs() <= 0.5 / (256.0 * 256.0 * 256.0) + 1e-9 || d == 1.0, "{d} -> {back}");
         }
+    }
+
+    #[test]
+    fn the_packed_depth_texture_counts_rows_from_the_bottom() {
+        // 2×2 picture, row 0 (top) at depth 0.25, row 1 at 0.75.
+        let t = pack_depth_texture(&[0.25, 0.25, 0.75, 0.75], [2, 2], 4);
+        let unpack = |x: usize, y: usize| {
+            let c = t.texels[y * 4 + x];
+            c[0] as f64 + c[1] as f64 / 256.0 + c[2] as f64 / 65536.0
+        };
+        assert_eq!((unpack(0, 0), unpack(1, 1)), (0.75, 0.25));
+        // The far plane, beyond the picture: the largest packed value.
+        assert!(unpack(3, 3) > 1.0 - 1e-7 && unpack(2, 0) == unpack(3, 3));
     }
 
     #[test]

@@ -56,7 +56,6 @@ fn save(name: &str, what: &str, img: &Image) -> PathBuf {
 
 /// Renders `scene` at `t` both ways; returns a failure message, if any.
 fn gpu_and_cpu_agree(r: &mut rtsl_preview::gpu::Renderer, name: &str, scene: &Scene, t: f64) -> Option<String> {
-    r.forget_textures();
     let gpu = r.render(scene, t, SIZE).unwrap_or_else(|e| panic!("{name}: gpu: {e}"));
     let cpu = rtsl_preview::cpu::render(scene, t, SIZE, Precision::F32).unwrap_or_else(|e| panic!("{name}: cpu: {e}"));
     let d: Difference = compare(&gpu, &cpu).unwrap();
@@ -127,7 +126,6 @@ fn the_two_anisotropic_implementations_draw_the_same_sphere() {
     let a1 = load(&root().join("examples/scenes/anisotropic1.toml"));
     let a2 = load(&root().join("examples/scenes/anisotropic2.toml"));
     let one = r.render(&a1, 0.0, SIZE).unwrap();
-    r.forget_textures();
     let two = r.render(&a2, 0.0, SIZE).unwrap();
     let d = compare(&one, &two).unwrap();
     eprintln!("anisotropic1 vs 2: max {} p99.9 {} over2 {}", d.max, d.p999, d.over2);

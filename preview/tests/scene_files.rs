@@ -52,7 +52,7 @@ fn the_flame_scene_loads_without_warnings() {
     let (s, report) = scene::load(&scene_file("flame_ok", FLAME)).unwrap_or_else(|r| panic!("{r:?}"));
     assert!(report.diagnostics.is_empty(), "{:?}", report.diagnostics);
     assert_eq!(s.objects.len(), 1);
-    assert!(s.textures.iter().any(|t| t.packed_depth));
+    assert!(s.textures.iter().any(|t| t.packed_depth == Some(1024)));
 }
 
 #[test]

@@ -238,9 +238,10 @@ pub struct SceneTexture {
     pub name: String,
     pub texture: Arc<Texture>,
     pub sampler: Sampler,
-    /// Filled each frame with the packed depth of what was drawn before the
-    /// first object that reads it.
-    pub packed_depth: bool,
+    /// `Some(side)`: filled each frame with the packed depth of what was
+    /// drawn before the first object that reads it, `side` × `side` texels
+    /// (`texture` is then a 1 × 1 stand-in: nothing is made at load).
+    pub packed_depth: Option<u32>,
 }
 
 #[derive(Clone, Debug)]
@@ -379,7 +380,7 @@ pub fn default_for(shader: &Path, surface: Option<&str>) -> Result<(Scene, Repor
                     name: name.clone(),
                     texture,
                     sampler: Sampler::new(Filter::Linear, Wrap::Repeat),
-                    packed_depth: false,
+                    packed_depth: None,
                 });
                 Source::Texture(scene.textures.len() - 1)
             }
@@ -525,7 +526,7 @@ fn resolve(file: SceneFile, dir: &Path, report: &mut Report, cache: &mut Texture
         }
     }
     cache.kept.retain(|k, _| keys.contains(k));
-    if let (Some(s), Some(t)) = (&file.samples, textures.iter().find(|t| t.packed_depth)) {
+    if let (Some(s), Some(t)) = (&file.samples, textures.iter().find(|t| t.packed_depth.is_some())) {
         if *s.get_ref() > 1 {
             report.error(
                 "scene-value",

@@ -78,7 +78,7 @@ pub(super) fn texture(
         None => Some(default),
     };
     let seed = tf.seed.unwrap_or(1);
-    let (texture, packed_depth, default_filter) = match (&tf.generate, &tf.file) {
+    let (texture, default_filter) = match (&tf.generate, &tf.file) {
         (Some(_), Some(f)) => {
             report.error("scene-schema", span(f), "a texture is either generated or read from a file, not both");
             return None;
@@ -97,7 +97,7 @@ pub(super) fn texture(
                 }
             };
             match texgen::png(&bytes, tf.layers.unwrap_or(1)) {
-                Ok(t) => (t, false, Filter::Linear),
+                Ok(t) => (t, Filter::Linear),
                 Err(e) => {
                     report.error("scene-file", span(f), format!("{}: {e}", path.display()));
                     return None;
@@ -128,14 +128,14 @@ pub(super) fn texture(
                     if !sampler_keys_absent(tf, name, report) {
                         return None;
                     }
-                    // The far plane until a frame packs what it drew.
-                    let far = texgen::pack_depth(1.0);
-                    let tex = Texture::new_2d(n, n, vec![far; (n * n) as usize]).ok()?;
+                    // Each frame makes its own (on the device, or the
+                    // reference's): nothing to make here.
+                    let far = Texture::new_2d(1, 1, vec![texgen::pack_depth(1.0)]).ok()?;
                     return Some(SceneTexture {
                         name: name.to_string(),
-                        texture: Arc::new(tex),
+                        texture: Arc::new(far),
                         sampler: Sampler::new(Filter::Nearest, Wrap::ClampToEdge),
-                        packed_depth: true,
+                        packed_depth: Some(n),
                     });
                 }
                 other => {
@@ -148,7 +148,7 @@ pub(super) fn texture(
                     return None;
                 }
             };
-            (t.0, false, t.1)
+            t
         }
     };
     let filter = match tf.filter.as_ref().map(|f| (f.get_ref().as_str(), span(f))) {
@@ -173,7 +173,7 @@ pub(super) fn texture(
         name: name.to_string(),
         texture: Arc::new(texture),
         sampler: Sampler::new(filter, wrap),
-        packed_depth,
+        packed_depth: None,
     })
 }
 
