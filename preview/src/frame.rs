@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use rtsl_compiler::ir::eval::{Inputs, Stages};
 use rtsl_compiler::ir::numerics::{Matrix, Precision, Value};
-use rtsl_compiler::ir::{Input, Predefined, Program};
+use rtsl_compiler::ir::{Input, Level, Predefined, Program};
 
 use crate::math::{self, Mat4};
 use crate::mesh::Mesh;
@@ -19,7 +19,7 @@ pub struct Draw<'s> {
     pub mesh: Arc<Mesh>,
     /// The per-draw inputs (vertex inputs are added per vertex).
     pub inputs: Inputs,
-    pub stages: Stages,
+    pub stages: &'s Stages,
     /// Host values, by node: what fills the uniforms.
     pub host: Vec<Option<Value>>,
     /// Texture unit `i` (the value of a texref) reads scene texture `units[i]`.
@@ -103,17 +103,17 @@ pub fn frame(scene: &Scene, t: f64, size: [u32; 2], precision: Precision) -> Res
                 None => [0.0, 0.0, 0.0, 1.0],
             })
             .collect();
-        let stages = Stages::new(p);
+        let stages = &*object.stages;
         let host =
             stages.host(p, &inputs, precision).map_err(|e| format!("object `{}`: host program: {e}", object.name))?;
         let mut draw = Draw { object, mesh, inputs, stages, host, units, per_vertex: Vec::new() };
-        let live = p.live();
         draw.per_vertex = p
             .nodes
             .iter()
-            .zip(&live)
-            .filter_map(|(n, &l)| match &n.op {
-                rtsl_compiler::ir::Op::Input(i) if l && draw.attribute(i, 0).is_some() => Some(i.clone()),
+            .filter_map(|n| match &n.op {
+                rtsl_compiler::ir::Op::Input(i) if n.stage == Level::Vertex && draw.attribute(i, 0).is_some() => {
+                    Some(i.clone())
+                }
                 _ => None,
             })
             .collect();

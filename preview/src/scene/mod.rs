@@ -19,6 +19,7 @@ use std::sync::Arc;
 
 use rtsl_compiler::backend::plan::Plan;
 use rtsl_compiler::binding::LightSpec;
+use rtsl_compiler::ir::eval::Stages;
 use rtsl_compiler::ir::numerics::{Filter, Matrix, Sampler, Texture, Value, Wrap};
 use rtsl_compiler::ir::{Level, Program, Type};
 use rtsl_compiler::{Analysis, Severity};
@@ -139,6 +140,8 @@ pub enum Shape {
 pub struct Object {
     pub name: String,
     pub program: Arc<Program>,
+    /// The program cut by stage (made once: every frame draws with it).
+    pub stages: Arc<Stages>,
     pub wgsl: Arc<String>,
     pub plan: Arc<Plan>,
     pub shape: Shape,
@@ -399,6 +402,7 @@ pub fn default_for(shader: &Path, surface: Option<&str>) -> Result<(Scene, Repor
     }
     scene.objects.push(Object {
         name: program.shader.clone(),
+        stages: Arc::new(Stages::new(&program)),
         program: Arc::new(program),
         wgsl: Arc::new(wgsl),
         plan: Arc::new(plan),

@@ -325,6 +325,7 @@ pub(super) fn object(
     Some((
         Object {
             name,
+            stages: Arc::new(rtsl_compiler::ir::eval::Stages::new(&program)),
             program: Arc::new(program),
             wgsl: Arc::new(wgsl),
             plan: Arc::new(plan),
