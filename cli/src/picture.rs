@@ -143,7 +143,7 @@ pub fn run(args: &RenderArgs) -> ExitCode {
         }
     }
     let loaded =
-        if is_scene { scene::load(&args.input) } else { scene::default_for(&args.input, args.shader.as_deref()) };
+        if is_scene { scene::load(&args.input) } else { scene::default_for(&args.input, args.shader.as_deref(), &scene::Buffers::default()) };
     let scene: Scene = match loaded {
         Ok((scene, warnings)) => {
             show(&warnings, color);

@@ -12,6 +12,7 @@ mod features;
 mod format;
 mod handlers;
 mod index;
+pub mod previews;
 mod publish;
 mod server;
 mod snapshot;

@@ -70,6 +70,7 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
                 let path = convert::path(&p.text_document.uri);
                 let d = p.text_document;
                 state.index.buffer(&path, Some(&d.text));
+                state.previews.buffer(&path, d.version, Some(&d.text));
                 state.docs.open(path.clone(), Document::new(d.uri, d.text, d.version));
                 publish(conn, state, &path);
                 publish_dependents(conn, state, &path, true);
@@ -81,6 +82,9 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
                 state.docs.change(&path, p.text_document.version, p.content_changes, state.enc);
                 if !superseded(queue, &p.text_document.uri) {
                     state.index.buffer(&path, state.docs.get(&path).map(|d| d.text.as_str()));
+                    if let Some(d) = state.docs.get(&path) {
+                        state.previews.buffer(&path, d.version, Some(&d.text));
+                    }
                     publish(conn, state, &path);
                     publish_dependents(conn, state, &path, false);
                 }
@@ -89,8 +93,9 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
         DidCloseTextDocument::METHOD => {
             if let Ok(p) = serde_json::from_value::<lsp_types::DidCloseTextDocumentParams>(n.params) {
                 let path = convert::path(&p.text_document.uri);
-                state.docs.close(&path);
+                let closed = state.docs.close(&path);
                 state.index.buffer(&path, None);
+                state.previews.buffer(&path, closed.map_or(0, |d| d.version), None);
                 state.tokens.borrow_mut().remove(&path);
                 state.deps.borrow_mut().remove(&path);
                 state.limits.borrow_mut().remove(&path);
@@ -101,6 +106,13 @@ fn notification(conn: &Connection, state: &mut State, n: Notification, queue: &m
                         PublishDiagnosticsParams { uri: p.text_document.uri, diagnostics: Vec::new(), version: None };
                     send_notification(conn, PublishDiagnostics::METHOD, params);
                 }
+            }
+        }
+        // The editor's active shader (sent by the extension): a preview
+        // window of a bare shader follows it.
+        "rtsl/activeDocument" => {
+            if let Ok(d) = serde_json::from_value::<lsp_types::TextDocumentIdentifier>(n.params) {
+                state.previews.follow(&convert::path(&d.uri));
             }
         }
         DidChangeConfiguration::METHOD => {

@@ -77,6 +77,8 @@ pub struct State {
     pub limits_rev: std::cell::Cell<u64>,
     /// The workspace index, kept by its own thread.
     pub index: Indexer,
+    /// Running preview windows, sent the open shaders' unsaved text.
+    pub previews: crate::previews::Previews,
 }
 
 impl State {
@@ -99,6 +101,7 @@ impl State {
             next_result: std::cell::Cell::new(1),
             limits_rev: std::cell::Cell::new(0),
             index,
+            previews: Default::default(),
         }
     }
 

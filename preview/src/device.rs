@@ -5,6 +5,7 @@ use rtsl_compiler::backend::plan::Plan;
 use rtsl_compiler::ir::builtin::TexDim;
 use rtsl_compiler::ir::numerics::{Filter, Sampler, Texture, Value, Wrap};
 
+#[derive(Clone)]
 pub struct Device {
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
@@ -13,6 +14,8 @@ pub struct Device {
     /// Whether `Rgba32Float` textures can be sampled with a linear filter
     /// (`FLOAT32_FILTERABLE`; lavapipe has it).
     pub linear: bool,
+    /// Why the device was lost, once it is (nothing drawn after that).
+    lost: std::sync::Arc<std::sync::Mutex<Option<String>>>,
 }
 
 /// What to install when there is no adapter at all.
@@ -29,7 +32,26 @@ impl Device {
     /// created with.
     pub fn from_parts(device: wgpu::Device, queue: wgpu::Queue, adapter: String) -> Device {
         let linear = device.features().contains(wgpu::Features::FLOAT32_FILTERABLE);
-        Device { device, queue, adapter, linear }
+        Device::watched(device, queue, adapter, linear)
+    }
+
+    /// Records the loss of the device, and errors outside an error scope
+    /// (wgpu's default for those is a panic), instead of dying of either.
+    fn watched(device: wgpu::Device, queue: wgpu::Queue, adapter: String, linear: bool) -> Device {
+        let lost = std::sync::Arc::new(std::sync::Mutex::new(None));
+        let l = lost.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            if let Ok(mut l) = l.lock() {
+                *l = Some(format!("{reason:?}: {message}"));
+            }
+        });
+        device.on_uncaptured_error(std::sync::Arc::new(|e| eprintln!("wgpu: {e}")));
+        Device { device, queue, adapter, linear, lost }
+    }
+
+    /// Why the device was lost, if it was.
+    pub fn lost(&self) -> Option<String> {
+        self.lost.lock().ok().and_then(|l| l.clone())
     }
 
     /// A device on the first Vulkan adapter (lavapipe in CI).
@@ -44,7 +66,7 @@ impl Device {
         let required_features = wanted_features(&adapter);
         let desc = wgpu::DeviceDescriptor { required_features, ..Default::default() };
         let (device, queue) = pollster::block_on(adapter.request_device(&desc)).map_err(|e| format!("{name}: {e}"))?;
-        Ok(Device { device, queue, adapter: name, linear: !required_features.is_empty() })
+        Ok(Device::watched(device, queue, name, !required_features.is_empty()))
     }
 
     /// A texture's view and sampler, bound at `binding` and `binding + 1`.
@@ -53,10 +75,10 @@ impl Device {
         tex: &Texture,
         sampler: &Sampler,
     ) -> (wgpu::Texture, (wgpu::TextureView, wgpu::Sampler, wgpu::TextureViewDimension)) {
-        let (dimension, view) = match tex.dims {
-            TexDim::D2 => (wgpu::TextureDimension::D2, wgpu::TextureViewDimension::D2),
-            TexDim::D3 => (wgpu::TextureDimension::D3, wgpu::TextureViewDimension::D3),
-            TexDim::Cube => (wgpu::TextureDimension::D2, wgpu::TextureViewDimension::Cube),
+        let view = view_dimension(tex.dims);
+        let dimension = match tex.dims {
+            TexDim::D3 => wgpu::TextureDimension::D3,
+            TexDim::D2 | TexDim::Cube => wgpu::TextureDimension::D2,
         };
         let size = wgpu::Extent3d { width: tex.width, height: tex.height, depth_or_array_layers: tex.depth };
         let texture = self.device.create_texture(&wgpu::TextureDescriptor {
@@ -115,15 +137,10 @@ impl Device {
         buf
     }
 
-    /// The bind group of one draw: the uniform block at binding 0, each
-    /// texture at its binding and its sampler at the next.
-    pub fn bindings(
-        &self,
-        ubuf: &wgpu::Buffer,
-        uploaded: &[(u32, bool, (wgpu::TextureView, wgpu::Sampler, wgpu::TextureViewDimension))],
-    ) -> (wgpu::BindGroupLayout, wgpu::BindGroup) {
-        let d = &self.device;
-        let mut layout_entries = vec![wgpu::BindGroupLayoutEntry {
+    /// The bind group layout of a draw: the uniforms, then each texture
+    /// (binding, linear filtering, dimension) and its sampler.
+    pub fn bind_group_layout(&self, textures: &[(u32, bool, wgpu::TextureViewDimension)]) -> wgpu::BindGroupLayout {
+        let mut entries = vec![wgpu::BindGroupLayoutEntry {
             binding: 0,
             visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
             ty: wgpu::BindingType::Buffer {
@@ -133,36 +150,58 @@ impl Device {
             },
             count: None,
         }];
-        let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: ubuf.as_entire_binding() }];
-        for (binding, linear, (view, smp, dim)) in uploaded {
-            layout_entries.push(wgpu::BindGroupLayoutEntry {
-                binding: *binding,
+        for &(binding, linear, dim) in textures {
+            entries.push(wgpu::BindGroupLayoutEntry {
+                binding,
                 visibility: wgpu::ShaderStages::FRAGMENT,
                 ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: *linear },
-                    view_dimension: *dim,
+                    sample_type: wgpu::TextureSampleType::Float { filterable: linear },
+                    view_dimension: dim,
                     multisampled: false,
                 },
                 count: None,
             });
-            layout_entries.push(wgpu::BindGroupLayoutEntry {
+            entries.push(wgpu::BindGroupLayoutEntry {
                 binding: binding + 1,
                 visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Sampler(if *linear {
+                ty: wgpu::BindingType::Sampler(if linear {
                     wgpu::SamplerBindingType::Filtering
                 } else {
                     wgpu::SamplerBindingType::NonFiltering
                 }),
                 count: None,
             });
+        }
+        self.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: None, entries: &entries })
+    }
+
+    /// The bind group of one draw: the uniform block at binding 0, each
+    /// texture at its binding and its sampler at the next.
+    pub fn bindings(
+        &self,
+        ubuf: &wgpu::Buffer,
+        uploaded: &[(u32, bool, (wgpu::TextureView, wgpu::Sampler, wgpu::TextureViewDimension))],
+    ) -> (wgpu::BindGroupLayout, wgpu::BindGroup) {
+        let kinds: Vec<_> = uploaded.iter().map(|(b, linear, (_, _, dim))| (*b, *linear, *dim)).collect();
+        let bgl = self.bind_group_layout(&kinds);
+        let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: ubuf.as_entire_binding() }];
+        for (binding, _, (view, smp, _)) in uploaded {
             entries
                 .push(wgpu::BindGroupEntry { binding: *binding, resource: wgpu::BindingResource::TextureView(view) });
             entries.push(wgpu::BindGroupEntry { binding: binding + 1, resource: wgpu::BindingResource::Sampler(smp) });
         }
-        let bgl =
-            d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: None, entries: &layout_entries });
-        let bind = d.create_bind_group(&wgpu::BindGroupDescriptor { label: None, layout: &bgl, entries: &entries });
+        let bind =
+            self.device.create_bind_group(&wgpu::BindGroupDescriptor { label: None, layout: &bgl, entries: &entries });
         (bgl, bind)
+    }
+}
+
+/// How a texture of these dimensions is bound.
+pub fn view_dimension(dims: TexDim) -> wgpu::TextureViewDimension {
+    match dims {
+        TexDim::D2 => wgpu::TextureViewDimension::D2,
+        TexDim::D3 => wgpu::TextureViewDimension::D3,
+        TexDim::Cube => wgpu::TextureViewDimension::Cube,
     }
 }
 

@@ -55,9 +55,9 @@ impl Target {
     }
 }
 
-struct Pipeline {
-    pipeline: wgpu::RenderPipeline,
-}
+/// Pipelines by program and state, shared by renderers on one device (a
+/// window's load thread builds them, its UI thread draws with them).
+type Pipelines = Arc<std::sync::Mutex<HashMap<u64, wgpu::RenderPipeline>>>;
 
 struct Uploaded {
     /// The device's texture (a packed depth is written into it each frame).
@@ -87,7 +87,7 @@ struct MeshBuffers {
 
 pub struct Renderer {
     pub gpu: Device,
-    pipelines: HashMap<u64, Pipeline>,
+    pipelines: Pipelines,
     meshes: HashMap<(usize, u64), MeshBuffers>,
     packer: Option<crate::packing::Packer>,
     textures: HashMap<usize, Uploaded>,
@@ -108,12 +108,45 @@ impl Renderer {
     pub fn with_device(gpu: Device) -> Renderer {
         Renderer {
             gpu,
-            pipelines: HashMap::new(),
+            pipelines: Pipelines::default(),
             meshes: HashMap::new(),
             packer: None,
             textures: HashMap::new(),
             target: None,
             counters: Counters::default(),
+        }
+    }
+
+    /// A renderer on the same device sharing this one's pipelines (and
+    /// nothing else): [`Renderer::prepare`] on another thread.
+    pub fn sharing(&self) -> Renderer {
+        Renderer { pipelines: self.pipelines.clone(), ..Renderer::with_device(self.gpu.clone()) }
+    }
+
+    /// Builds the pipelines the frame at `t` needs without drawing it, so
+    /// that the renderer drawing it (sharing them) finds them made: shader
+    /// compilation is the slow part of a first frame.
+    pub fn prepare(&mut self, scene: &Scene, t: f64, size: [u32; 2]) -> Result<(), String> {
+        self.alive()?;
+        let draws = frame(scene, t, size, Precision::F32)?;
+        let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        for draw in &draws {
+            let (layout, stride) = vertex_layout(draw)?;
+            let bound = bound_textures(scene, draw)?;
+            let kinds: Vec<_> = bound.iter().map(|b| (b.0, b.1, b.2)).collect();
+            let bgl = self.gpu.bind_group_layout(&kinds);
+            self.pipeline(draw, &layout, stride, (&bgl, &kinds), scene.samples);
+        }
+        match pollster::block_on(scope.pop()) {
+            Some(e) => Err(format!("wgpu rejects the pipeline: {e}")),
+            None => Ok(()),
+        }
+    }
+
+    fn alive(&self) -> Result<(), String> {
+        match self.gpu.lost() {
+            Some(why) => Err(format!("the GPU device was lost ({why}); nothing more can be drawn on it")),
+            None => Ok(()),
         }
     }
 
@@ -164,6 +197,7 @@ impl Renderer {
     /// Draws the frame into the target (`Renderer::target`), reading
     /// nothing back: what a window shows.
     pub fn draw(&mut self, scene: &Scene, t: f64, size: [u32; 2]) -> Result<(), String> {
+        self.alive()?;
         let draws = frame(scene, t, size, Precision::F32)?;
         let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         for i in draws.iter().flat_map(|d| d.units.iter().copied()).collect::<Vec<_>>() {
@@ -213,9 +247,9 @@ impl Renderer {
         draw: &Draw,
         layout: &[wgpu::VertexAttribute],
         stride: u64,
-        (bgl, bound): (&wgpu::BindGroupLayout, &[(wgpu::TextureViewDimension, bool)]),
+        (bgl, bound): (&wgpu::BindGroupLayout, &[(u32, bool, wgpu::TextureViewDimension)]),
         samples: u32,
-    ) -> u64 {
+    ) -> wgpu::RenderPipeline {
         let o = draw.object;
         let mut h = std::collections::hash_map::DefaultHasher::new();
         o.wgsl.hash(&mut h);
@@ -224,13 +258,13 @@ impl Renderer {
         }
         (stride, o.blend, o.depth_write, samples).hash(&mut h);
         // The bind group layout: each texture's dimension and filtering.
-        for (dim, linear) in bound {
-            (*dim as u32, *linear).hash(&mut h);
+        for (binding, linear, dim) in bound {
+            (*binding, *dim as u32, *linear).hash(&mut h);
         }
         let key = h.finish();
-        if self.pipelines.contains_key(&key) {
+        if let Some(p) = self.pipelines.lock().ok().and_then(|p| p.get(&key).cloned()) {
             self.counters.pipelines_reused += 1;
-            return key;
+            return p;
         }
         self.counters.pipelines_built += 1;
         let d = &self.gpu.device;
@@ -288,13 +322,15 @@ impl Renderer {
             multiview_mask: None,
             cache: None,
         });
-        self.pipelines.insert(key, Pipeline { pipeline });
-        key
+        if let Ok(mut p) = self.pipelines.lock() {
+            p.insert(key, pipeline.clone());
+        }
+        pipeline
     }
 
     fn draw_run(&mut self, scene: &Scene, draws: &[Draw], size: [u32; 2], clear: bool) -> Result<(), String> {
         struct Prepared {
-            key: u64,
+            pipeline: wgpu::RenderPipeline,
             bind: wgpu::BindGroup,
             vbuf: wgpu::Buffer,
             ibuf: wgpu::Buffer,
@@ -307,16 +343,9 @@ impl Renderer {
             let uniforms = uniform_bytes(plan, &draw.host, size);
             let ubuf = self.gpu.buffer(&uniforms, wgpu::BufferUsages::UNIFORM);
             let mut bound = Vec::new();
-            for t in &plan.textures {
-                let unit = draw
-                    .host
-                    .get(t.node.0 as usize)
-                    .and_then(|v| v.as_ref()?.as_texref())
-                    .ok_or_else(|| format!("texture `{}` has no unit", t.name))?;
-                let index = *draw.units.get(unit as usize).ok_or_else(|| format!("no texture in unit {unit}"))?;
+            for (binding, linear, _, index) in bound_textures(scene, draw)? {
                 let up = self.textures.get(&index).ok_or_else(|| format!("texture {index} was not uploaded"))?;
-                let linear = scene.textures[index].sampler.filter == Filter::Linear;
-                bound.push((t.binding, linear, (up.view.clone(), up.sampler.clone(), up.dim)));
+                bound.push((binding, linear, (up.view.clone(), up.sampler.clone(), up.dim)));
             }
             let (bgl, bind) = self.gpu.bindings(&ubuf, &bound);
             let signature = attribute_signature(draw);
@@ -338,10 +367,10 @@ impl Renderer {
             let m = &self.meshes[&(ptr, signature)];
             let (vbuf, ibuf, layout, stride) = (m.vbuf.clone(), m.ibuf.clone(), m.layout.clone(), m.stride);
             debug_assert_eq!(m.signature, signature);
-            let kinds: Vec<_> = bound.iter().map(|(_, linear, (_, _, dim))| (*dim, *linear)).collect();
-            let key = self.pipeline(draw, &layout, stride, (&bgl, &kinds), scene.samples);
+            let kinds: Vec<_> = bound.iter().map(|(binding, linear, (_, _, dim))| (*binding, *linear, *dim)).collect();
+            let pipeline = self.pipeline(draw, &layout, stride, (&bgl, &kinds), scene.samples);
             prepared.push(Prepared {
-                key,
+                pipeline,
                 bind,
                 vbuf,
                 ibuf,
@@ -386,7 +415,7 @@ impl Renderer {
                 ..Default::default()
             });
             for p in &prepared {
-                pass.set_pipeline(&self.pipelines[&p.key].pipeline);
+                pass.set_pipeline(&p.pipeline);
                 pass.set_bind_group(0, &p.bind, &[]);
                 if p.has_attrs {
                     pass.set_vertex_buffer(0, p.vbuf.slice(..));
@@ -450,8 +479,30 @@ fn attribute_signature(draw: &Draw) -> u64 {
     h.finish()
 }
 
-/// The interleaved vertices: each attribute the plan lists, from the mesh.
-fn vertex_buffer(draw: &Draw) -> Result<(Vec<u8>, Vec<wgpu::VertexAttribute>, u64), String> {
+/// The textures a draw binds: binding, linear filtering, dimension and
+/// scene texture index, in the plan's order.
+fn bound_textures(scene: &Scene, draw: &Draw) -> Result<Vec<(u32, bool, wgpu::TextureViewDimension, usize)>, String> {
+    let mut bound = Vec::new();
+    for t in &draw.object.plan.textures {
+        let unit = draw
+            .host
+            .get(t.node.0 as usize)
+            .and_then(|v| v.as_ref()?.as_texref())
+            .ok_or_else(|| format!("texture `{}` has no unit", t.name))?;
+        let index = *draw.units.get(unit as usize).ok_or_else(|| format!("no texture in unit {unit}"))?;
+        let st = &scene.textures[index];
+        let dim = match st.packed_depth {
+            Some(_) => wgpu::TextureViewDimension::D2,
+            None => crate::device::view_dimension(st.texture.dims),
+        };
+        bound.push((t.binding, st.sampler.filter == Filter::Linear, dim, index));
+    }
+    Ok(bound)
+}
+
+/// The vertex layout of a draw: each attribute the plan lists, packed, and
+/// the stride; with the inputs that feed them.
+fn vertex_inputs(draw: &Draw) -> Result<(Vec<wgpu::VertexAttribute>, u64, Vec<rtsl_compiler::ir::Input>), String> {
     let plan = &draw.object.plan;
     let p = &draw.object.program;
     let mut layout = Vec::new();
@@ -477,7 +528,16 @@ fn vertex_buffer(draw: &Draw) -> Result<(Vec<u8>, Vec<wgpu::VertexAttribute>, u6
         offset += 4 * n as u64;
         inputs.push(input.clone());
     }
-    let stride = offset.max(4);
+    Ok((layout, offset.max(4), inputs))
+}
+
+fn vertex_layout(draw: &Draw) -> Result<(Vec<wgpu::VertexAttribute>, u64), String> {
+    vertex_inputs(draw).map(|(layout, stride, _)| (layout, stride))
+}
+
+/// The interleaved vertices: each attribute the plan lists, from the mesh.
+fn vertex_buffer(draw: &Draw) -> Result<(Vec<u8>, Vec<wgpu::VertexAttribute>, u64), String> {
+    let (layout, stride, inputs) = vertex_inputs(draw)?;
     let count = draw.mesh.positions.len();
     let mut bytes = Vec::with_capacity(count * stride as usize);
     for i in 0..count {
@@ -498,19 +558,52 @@ fn vertex_buffer(draw: &Draw) -> Result<(Vec<u8>, Vec<wgpu::VertexAttribute>, u6
 mod tests {
     use super::*;
 
+    fn scene(stem: &str) -> Scene {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
+        crate::scene::default_for(&root.join(format!("{stem}.rtsl")), None, &Default::default()).unwrap().0
+    }
+
+    #[test]
+    fn pipelines_prepared_on_another_thread_are_the_ones_drawn_with() {
+        let mut r = Renderer::new().unwrap();
+        let s = scene("applytexture");
+        let mut helper = r.sharing();
+        let s2 = s.clone();
+        let helper = std::thread::spawn(move || {
+            helper.prepare(&s2, 0.0, [32, 32]).unwrap();
+            helper
+        })
+        .join()
+        .unwrap();
+        assert_eq!(helper.counters.pipelines_built, 1);
+        assert_eq!(helper.uploaded_textures(), 0, "preparing uploads nothing");
+        r.render(&s, 0.0, [32, 32]).unwrap();
+        assert_eq!((r.counters.pipelines_built, r.counters.pipelines_reused), (0, 1));
+    }
+
+    #[test]
+    fn a_lost_device_is_a_message_not_a_panic() {
+        let mut r = Renderer::new().unwrap();
+        let s = scene("applytexture");
+        r.render(&s, 0.0, [16, 16]).unwrap();
+        r.gpu.device.destroy();
+        let _ = r.gpu.device.poll(wgpu::PollType::wait_indefinitely());
+        let e = r.render(&s, 0.0, [16, 16]).unwrap_err();
+        assert!(e.contains("device was lost"), "{e}");
+    }
+
     #[test]
     fn vertices_hold_only_the_attributes_the_program_reads() {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
         // applytexture reads `uv` and the position: two float4s, while the
         // sphere also has normals, tangents and binormals.
-        let (s, _) = crate::scene::default_for(&root.join("applytexture.rtsl"), None).unwrap();
+        let s = scene("applytexture");
         let draws = frame(&s, 0.0, [4, 4], Precision::F32).unwrap();
         let (bytes, layout, stride) = vertex_buffer(&draws[0]).unwrap();
         assert_eq!((layout.len(), stride), (2, 32));
         assert_eq!(bytes.len(), 32 * draws[0].mesh.positions.len());
         // anisotropic1 reads the normal and the binormal, and its unqualified
         // parameters `lightpos` and `lightcolor` are per vertex: five.
-        let (s, _) = crate::scene::default_for(&root.join("anisotropic1.rtsl"), None).unwrap();
+        let s = scene("anisotropic1");
         let draws = frame(&s, 0.0, [4, 4], Precision::F32).unwrap();
         let (_, layout, _) = vertex_buffer(&draws[0]).unwrap();
         let formats: Vec<_> = layout.iter().map(|a| a.format).collect();

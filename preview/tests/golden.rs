@@ -154,7 +154,7 @@ fn steady_frames_reuse_pipelines_and_only_read_textures_are_uploaded() {
     assert_eq!(r.counters.pipelines_reused, 3 * 3 + 1);
     // A bare shader: only its own placeholder texture.
     let mut r = rtsl_preview::gpu::Renderer::new().unwrap();
-    let (s, _) = scene::default_for(&root().join("examples/applytexture.rtsl"), None).unwrap();
+    let (s, _) = scene::default_for(&root().join("examples/applytexture.rtsl"), None, &Default::default()).unwrap();
     r.render(&s, 0.0, [16, 16]).unwrap();
     assert_eq!(r.uploaded_textures(), 1);
 }

@@ -60,7 +60,7 @@ fn the_flame_s_variables_have_their_stages_and_values() {
 
 #[test]
 fn the_background_has_no_fragment_and_outside_is_an_error() {
-    let (s, _) = scene::default_for(&root().join("examples/applytexture.rtsl"), None).unwrap();
+    let (s, _) = scene::default_for(&root().join("examples/applytexture.rtsl"), None, &Default::default()).unwrap();
     assert!(cpu::inspect(&s, 0.0, [32, 32], Precision::F32, [0, 0]).unwrap().is_none());
     assert!(cpu::inspect(&s, 0.0, [32, 32], Precision::F32, [16, 16]).unwrap().is_some());
     assert!(cpu::inspect(&s, 0.0, [32, 32], Precision::F32, [32, 0]).is_err());

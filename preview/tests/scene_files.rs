@@ -196,7 +196,7 @@ fn a_shader_with_errors_comes_back_with_its_diagnostics() {
 #[test]
 fn the_default_scene_gives_every_read_parameter_a_value() {
     for stem in ["anisotropic1", "anisotropic2", "applytexture", "flame", "volume"] {
-        let (s, report) = scene::default_for(&examples().join(format!("{stem}.rtsl")), None)
+        let (s, report) = scene::default_for(&examples().join(format!("{stem}.rtsl")), None, &Default::default())
             .unwrap_or_else(|r| panic!("{stem}: {r:?}"));
         assert!(report.diagnostics.is_empty(), "{stem}");
         let o = &s.objects[0];

@@ -4,11 +4,13 @@
 //! its parameters gets a source (a value, the time, a geometry stream, a
 //! texture) and only parameters the compiled program reads need one.
 
+mod buffers;
 mod objects;
 pub mod schema;
 mod textures;
 
 use objects::{compile, object, read_params};
+pub use buffers::Buffers;
 pub use textures::TextureCache;
 use textures::{estimated_texels, texture, texture_key};
 
@@ -152,6 +154,8 @@ pub struct Object {
     /// By surface-shader parameter index; `None` for parameters the
     /// program does not read.
     pub params: Vec<Option<Source>>,
+    /// Slider ranges the scene gives, by parameter name.
+    pub ranges: std::collections::BTreeMap<String, [f64; 2]>,
     /// Each bound light's parameter values, by index.
     pub light_params: Vec<Vec<Value>>,
     pub blend: Blend,
@@ -311,12 +315,12 @@ fn read_limited(path: &Path) -> Result<Vec<u8>, String> {
 
 /// Loads a scene file; warnings come back with the scene.
 pub fn load(path: &Path) -> Result<(Scene, Report), Report> {
-    load_cached(path, &mut TextureCache::default())
+    load_cached(path, &mut TextureCache::default(), &Buffers::default())
 }
 
 /// [`load`], taking unchanged textures from `cache` and leaving this
-/// scene's in it.
-pub fn load_cached(path: &Path, cache: &mut TextureCache) -> Result<(Scene, Report), Report> {
+/// scene's in it, and reading shaders from `buffers` where they are.
+pub fn load_cached(path: &Path, cache: &mut TextureCache, buffers: &Buffers) -> Result<(Scene, Report), Report> {
     let mut report = Report { path: path.to_path_buf(), ..Report::default() };
     match read_limited(path).and_then(|b| String::from_utf8(b).map_err(|_| "not UTF-8 text".to_string())) {
         Ok(text) => report.text = text,
@@ -339,7 +343,7 @@ pub fn load_cached(path: &Path, cache: &mut TextureCache) -> Result<(Scene, Repo
             return Err(report);
         }
     };
-    let scene = resolve(file, &dir, &mut report, cache);
+    let scene = resolve(file, &dir, &mut report, cache, buffers);
     match scene {
         Some(s) if report.errors() == 0 => Ok((s, report)),
         _ => Err(report),
@@ -350,8 +354,9 @@ pub fn load_cached(path: &Path, cache: &mut TextureCache) -> Result<(Scene, Repo
 /// +z, the default headlight, every parameter the program reads at its
 /// default (floats 1, matrices the identity, a parameter named `time` the
 /// time, vertex parameters the texture coordinate) and every texture a
-/// checker of 8 × 8 grey and white squares.
-pub fn default_for(shader: &Path, surface: Option<&str>) -> Result<(Scene, Report), Report> {
+/// checker of 8 × 8 grey and white squares. The shader is read from
+/// `buffers` where it is there.
+pub fn default_for(shader: &Path, surface: Option<&str>, buffers: &Buffers) -> Result<(Scene, Report), Report> {
     let mut report = Report { path: shader.to_path_buf(), ..Report::default() };
     let camera = Camera::default();
     let mut scene = Scene {
@@ -365,7 +370,7 @@ pub fn default_for(shader: &Path, surface: Option<&str>) -> Result<(Scene, Repor
         lights: Vec::new(),
         objects: Vec::new(),
     };
-    let Some((program, wgsl, plan, sources)) = compile(shader, surface, &[], &[], &mut report, 0..0) else {
+    let Some((program, wgsl, plan, sources)) = compile(shader, surface, &[], &[], &mut report, 0..0, buffers) else {
         return Err(report);
     };
     let reads = read_params(&program);
@@ -412,6 +417,7 @@ pub fn default_for(shader: &Path, surface: Option<&str>) -> Result<(Scene, Repor
         scale: [1.0; 3],
         spin: [0.0; 3],
         params,
+        ranges: Default::default(),
         light_params: vec![Vec::new()],
         blend: Blend::None,
         depth_write: true,
@@ -425,7 +431,13 @@ fn span<T>(s: &Spanned<T>) -> Range<usize> {
 }
 
 /// Resolves the file's tables; problems go to `report`.
-fn resolve(file: SceneFile, dir: &Path, report: &mut Report, cache: &mut TextureCache) -> Option<Scene> {
+fn resolve(
+    file: SceneFile,
+    dir: &Path,
+    report: &mut Report,
+    cache: &mut TextureCache,
+    buffers: &Buffers,
+) -> Option<Scene> {
     if file.schema.get_ref() != schema::SCHEMA {
         report.diagnostics.push(
             SceneDiagnostic::error(
@@ -574,7 +586,7 @@ fn resolve(file: SceneFile, dir: &Path, report: &mut Report, cache: &mut Texture
     let mut lights_read = false;
     for o in &file.objects {
         let before = report.errors();
-        if let Some((obj, reads)) = object(o, dir, &textures, &light_specs, &light_files, report) {
+        if let Some((obj, reads)) = object(o, dir, &textures, &light_specs, &light_files, report, buffers) {
             used_textures.extend(obj.textures());
             lights_read |= reads;
             objects.push(obj);

@@ -1,7 +1,7 @@
 //! Scene objects: each shader compiled with the scene's lights bound, and a
 //! source for every parameter its program reads.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -16,6 +16,7 @@ use rtsl_compiler::lower::LightBinding;
 use rtsl_compiler::Severity;
 use toml::Spanned;
 
+use super::buffers::{BufferedLoader, Buffers};
 use super::schema::{self, ParamValue};
 use super::{
     read_limited, relative, span, Blend, Object, Report, SceneDiagnostic, SceneTexture, Shape, Source, Stream,
@@ -56,8 +57,11 @@ pub(super) fn compile(
     light_files: &[PathBuf],
     report: &mut Report,
     at: Range<usize>,
+    buffers: &Buffers,
 ) -> Option<Compiled> {
-    let text = match read_limited(shader).and_then(|b| String::from_utf8(b).map_err(|_| "not UTF-8 text".to_string())) {
+    let text = match buffers.text(shader).map(|t| Ok(t.to_string())).unwrap_or_else(|| {
+        read_limited(shader).and_then(|b| String::from_utf8(b).map_err(|_| "not UTF-8 text".to_string()))
+    }) {
         Ok(t) => t,
         Err(e) => {
             report.error("scene-file", at, format!("cannot read shader {}: {e}", shader.display()));
@@ -72,7 +76,7 @@ pub(super) fn compile(
             d.to_path_buf()
         }
     });
-    let loader = rtsl_compiler::ProjectLoader::new(roots, false);
+    let loader = BufferedLoader { files: rtsl_compiler::ProjectLoader::new(roots, false), buffers };
     let mut a = rtsl_compiler::analyze(shader, text, &loader, &options);
     if a.errors() > 0 {
         report.error("scene-shader", at, format!("{} has {} error(s)", shader.display(), a.errors()));
@@ -130,6 +134,7 @@ pub(super) fn object(
     light_specs: &[(LightSpec, Range<usize>)],
     light_files: &[PathBuf],
     report: &mut Report,
+    buffers: &Buffers,
 ) -> Option<(Object, bool)> {
     let of = o.get_ref();
     let shader_path = relative(dir, of.shader.get_ref());
@@ -224,6 +229,7 @@ pub(super) fn object(
         &light_files,
         report,
         span(&of.shader),
+        buffers,
     )?;
     let reads = read_params(&program);
     let mut params: Vec<Option<Source>> = vec![None; program.params.len()];
@@ -267,6 +273,17 @@ pub(super) fn object(
                 )
                 .note(format!("add it under the object's `params`: {}", accepted(*ty, *level))),
             );
+        }
+    }
+    let mut ranges = BTreeMap::new();
+    for (key, r) in &of.ranges {
+        let [lo, hi] = *r.get_ref();
+        if !names.contains(&key.as_str()) {
+            report.error("scene-parameter", span(r), format!("`{}` has no parameter `{key}` to range", program.shader));
+        } else if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            report.error("scene-value", span(r), "a range is [low, high], finite, with low < high");
+        } else {
+            ranges.insert(key.clone(), [lo, hi]);
         }
     }
     // The light shaders' parameters the binding gave (checked by the binding).
@@ -335,6 +352,7 @@ pub(super) fn object(
             scale,
             spin: of.spin.unwrap_or([0.0; 3]),
             params,
+            ranges,
             light_params,
             blend,
             depth_write,

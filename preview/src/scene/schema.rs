@@ -117,6 +117,9 @@ pub struct ObjectFile {
     pub zero_pole_normals: Option<bool>,
     #[serde(default)]
     pub params: BTreeMap<String, Spanned<ParamValue>>,
+    /// The slider range of a float parameter in the preview window.
+    #[serde(default)]
+    pub ranges: BTreeMap<String, Spanned<[f64; 2]>>,
 }
 
 /// A parameter's value: numbers, a texture or geometry stream by name, or
