@@ -69,6 +69,10 @@ pub struct PreviewArgs {
     /// Open the error view (|GPU − f64 reference|) with the first frame.
     #[arg(long)]
     error_view: bool,
+    /// Do not listen for the language server's unsaved buffers (and other
+    /// tools) on a socket in the runtime directory.
+    #[arg(long)]
+    no_listen: bool,
 }
 
 #[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
@@ -152,6 +156,7 @@ fn main() -> ExitCode {
                 verbose: args.verbose,
                 profile: args.profile,
                 error_view: args.error_view,
+                listen: !args.no_listen,
             };
             match rtsl_window::run(options) {
                 Ok(()) => ExitCode::SUCCESS,

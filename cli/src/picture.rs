@@ -142,8 +142,11 @@ pub fn run(args: &RenderArgs) -> ExitCode {
             return fail(2, format!("cannot write {}: {} is not a directory", output.display(), dir.display()));
         }
     }
-    let loaded =
-        if is_scene { scene::load(&args.input) } else { scene::default_for(&args.input, args.shader.as_deref(), &scene::Buffers::default()) };
+    let loaded = if is_scene {
+        scene::load(&args.input)
+    } else {
+        scene::default_for(&args.input, args.shader.as_deref(), &scene::Buffers::default())
+    };
     let scene: Scene = match loaded {
         Ok((scene, warnings)) => {
             show(&warnings, color);

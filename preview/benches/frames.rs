@@ -89,8 +89,8 @@ fn main() {
         );
         std::fs::write(dir.join("flame.rtsl"), edited).unwrap();
         let t = Instant::now();
-        let (s, _) =
-            scene::load_cached(&dir.join("flame.toml"), &mut cache, &scene::Buffers::default()).unwrap_or_else(|r| panic!("{:?}", r.diagnostics));
+        let (s, _) = scene::load_cached(&dir.join("flame.toml"), &mut cache, &scene::Buffers::default())
+            .unwrap_or_else(|r| panic!("{:?}", r.diagnostics));
         let loaded = ms(t);
         let t2 = Instant::now();
         r.render(&s, s.time, size).unwrap();
@@ -102,8 +102,8 @@ fn main() {
     }
     let built = r.counters.pipelines_built;
     // A slider: the wall's tint changed, nothing recompiled.
-    let (mut s, _) =
-        scene::load_cached(&dir.join("flame.toml"), &mut cache, &scene::Buffers::default()).unwrap_or_else(|r| panic!("{:?}", r.diagnostics));
+    let (mut s, _) = scene::load_cached(&dir.join("flame.toml"), &mut cache, &scene::Buffers::default())
+        .unwrap_or_else(|r| panic!("{:?}", r.diagnostics));
     let mut slider = Vec::new();
     let before = r.counters.pipelines_built;
     for k in 0..=edits {

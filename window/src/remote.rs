@@ -41,14 +41,27 @@ impl Client {
 #[derive(Debug)]
 pub enum Message {
     /// The unsaved text of a file (`None`: read it from disk again).
-    Buffer { path: PathBuf, version: i64, text: Option<String> },
+    Buffer {
+        path: PathBuf,
+        version: i64,
+        text: Option<String>,
+    },
     /// The shader the editor shows now.
-    Follow { path: PathBuf },
+    Follow {
+        path: PathBuf,
+    },
     /// A primitive-group value of `name` (of `object`, or of every object
     /// that has it); `seq` comes back in `rtsl/shown`.
-    SetParameter { object: Option<String>, name: String, value: Vec<f64>, seq: Option<u64> },
+    SetParameter {
+        object: Option<String>,
+        name: String,
+        value: Vec<f64>,
+        seq: Option<u64>,
+    },
     /// The window as a PNG at `path`; answered once it is written.
-    Screenshot { path: PathBuf },
+    Screenshot {
+        path: PathBuf,
+    },
     Close,
 }
 

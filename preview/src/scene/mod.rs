@@ -9,8 +9,8 @@ mod objects;
 pub mod schema;
 mod textures;
 
-use objects::{compile, object, read_params};
 pub use buffers::Buffers;
+use objects::{compile, object, read_params};
 pub use textures::TextureCache;
 use textures::{estimated_texels, texture, texture_key};
 

@@ -1,0 +1,299 @@
+//! The side panel: time, frame figures, the cost of each object against
+//! the profile's limits, and every parameter of every object with its type
+//! and frequency, with a control where the value can change without
+//! recompiling (sliders, colour pickers, vector editors, texture pickers),
+//! the lights' positions and parameters, and saving values to the scene.
+
+use eframe::egui;
+use rtsl_compiler::backend::cost::{Limits, StageCost};
+use rtsl_compiler::ir::numerics::Value;
+use rtsl_compiler::ir::Type;
+use rtsl_preview::scene::Source;
+
+use crate::app::Preview;
+use crate::save::Edit;
+
+/// One stage's figures against its limits; red when over one.
+fn stage_line(ui: &mut egui::Ui, stage: &str, c: &StageCost, l: &Limits) {
+    let of = |n: u32, limit: Option<u32>| limit.map_or(n.to_string(), |m| format!("{n}/{m}"));
+    let over = l.instructions.is_some_and(|m| c.instructions > m)
+        || l.temporaries.is_some_and(|m| c.temporaries > m)
+        || l.interpolants.is_some_and(|m| c.interpolants > m)
+        || l.textures.is_some_and(|m| c.textures > m);
+    let text = format!(
+        "{stage}: {} instructions ({} tex), {} temporaries, {} interpolants, {} textures",
+        of(c.instructions, l.instructions),
+        c.tex,
+        of(c.temporaries, l.temporaries),
+        of(c.interpolants, l.interpolants),
+        of(c.textures, l.textures)
+    );
+    let colour = if over { egui::Color32::from_rgb(255, 110, 90) } else { ui.visuals().text_color() };
+    ui.label(egui::RichText::new(text).color(colour));
+}
+
+/// A slider's range when the scene gives none: [0, 1] for a `clampf`,
+/// else from zero to twice the value (at least 1), on the value's side.
+pub(crate) fn default_range(ty: Type, v: f64) -> [f64; 2] {
+    if matches!(ty, Type::Clampf(_)) {
+        return [0.0, 1.0];
+    }
+    let m = (2.0 * v.abs()).max(1.0);
+    if v < 0.0 {
+        [-m, 0.0]
+    } else {
+        [0.0, m]
+    }
+}
+
+/// What to show for a parameter: a control's change, if any.
+enum Change {
+    Value(Value),
+    Texture(usize),
+}
+
+/// A control named `name` for accessibility (and the UI tests).
+fn named(r: egui::Response, kind: egui::Role, name: &str) -> egui::Response {
+    r.widget_info(|| egui::WidgetInfo::labeled(kind, true, name));
+    r
+}
+
+/// A vector's components as drag values; the new components if one moved.
+fn vector(ui: &mut egui::Ui, name: &str, comps: &[f64]) -> Option<Vec<f64>> {
+    let mut c = comps.to_vec();
+    let mut changed = false;
+    for (i, x) in c.iter_mut().enumerate() {
+        let r = ui.add(egui::DragValue::new(x).speed(0.01));
+        changed |= named(r, egui::Role::SpinButton, &format!("{name}[{i}]")).changed();
+    }
+    changed.then_some(c)
+}
+
+/// The control of one parameter's value.
+fn control(
+    ui: &mut egui::Ui,
+    name: &str,
+    ty: Type,
+    source: &Source,
+    range: Option<[f64; 2]>,
+    textures: &[String],
+) -> Option<Change> {
+    match (source, ty) {
+        (Source::Value(Value::Float(v)), Type::Float(1) | Type::Clampf(1)) => {
+            let mut x = v.as_slice()[0];
+            let [lo, hi] = range.unwrap_or_else(|| default_range(ty, x));
+            let r = ui.add(egui::Slider::new(&mut x, lo..=hi).clamping(egui::SliderClamping::Never));
+            named(r, egui::Role::Slider, name).changed().then(|| Change::Value(Value::scalar(x)))
+        }
+        (Source::Value(Value::Float(v)), Type::Clampf(n @ (3 | 4))) => {
+            let c = v.as_slice();
+            let mut rgba = [c[0] as f32, c[1] as f32, c[2] as f32, c.get(3).copied().unwrap_or(1.0) as f32];
+            let r = if n == 3 {
+                let mut rgb = [rgba[0], rgba[1], rgba[2]];
+                let r = ui.color_edit_button_rgb(&mut rgb);
+                rgba[..3].copy_from_slice(&rgb);
+                r
+            } else {
+                ui.color_edit_button_rgba_unmultiplied(&mut rgba)
+            };
+            let out: Vec<f64> = rgba[..n as usize].iter().map(|&x| x as f64).collect();
+            named(r, egui::Role::ColorWell, name).changed().then(|| Value::vector(&out)).flatten().map(Change::Value)
+        }
+        (Source::Value(Value::Float(v)), _) => {
+            vector(ui, name, v.as_slice()).and_then(|c| Value::vector(&c)).map(Change::Value)
+        }
+        (Source::Value(Value::Matrix(_)), _) => {
+            ui.label("matrix (from the scene)");
+            None
+        }
+        (Source::Value(_), _) => {
+            ui.label("a boolean (from the scene)");
+            None
+        }
+        (Source::Texture(i), _) => {
+            let mut chosen = *i;
+            let current = textures.get(*i).map_or("?", String::as_str);
+            egui::ComboBox::from_id_salt(("texture", name)).selected_text(current).show_ui(ui, |ui| {
+                for (j, t) in textures.iter().enumerate() {
+                    ui.selectable_value(&mut chosen, j, t);
+                }
+            });
+            (chosen != *i).then_some(Change::Texture(chosen))
+        }
+        (Source::Time, _) => {
+            ui.label("the time");
+            None
+        }
+        (Source::Stream(s), _) => {
+            ui.label(format!("per vertex: {s:?}"));
+            None
+        }
+        (Source::VoxelsPerSlice, _) => {
+            ui.label("the slices' spacing in voxels");
+            None
+        }
+    }
+}
+
+impl Preview {
+    pub(crate) fn panel(&mut self, ui: &mut egui::Ui) {
+        ui.heading(self.options.input.display().to_string());
+        ui.horizontal(|ui| {
+            if ui.button(if self.playing { "pause" } else { "play" }).clicked() {
+                self.playing = !self.playing;
+            }
+            ui.add(egui::DragValue::new(&mut self.time).speed(0.01).prefix("t = ").suffix(" s"));
+            ui.add(egui::DragValue::new(&mut self.speed).speed(0.01).range(0.0..=16.0).prefix("×"));
+        });
+        ui.label(format!("frame submitted in {:.1} ms on {}", self.frame_ms, self.renderer.gpu.adapter));
+        ui.horizontal(|ui| {
+            if ui.button("save PNG").clicked() {
+                self.status = self.save_png();
+            }
+            if ui.button("error view").clicked() {
+                self.compare(ui.ctx());
+            }
+            let scene_file = self.options.input.extension().is_some_and(|e| e == "toml");
+            if scene_file && ui.add_enabled(!self.edits.is_empty(), egui::Button::new("save values")).clicked() {
+                self.status = match crate::save::save(&self.options.input, &self.edits) {
+                    Ok(()) => format!("{} value(s) saved to {}", self.edits.len(), self.options.input.display()),
+                    Err(e) => e,
+                };
+            }
+        });
+        if !self.status.is_empty() {
+            ui.label(&self.status);
+        }
+        ui.label("drag: orbit · right or shift drag: pan · scroll: zoom · click: inspect a pixel");
+        ui.separator();
+        self.costs_section(ui);
+        ui.separator();
+        self.parameters(ui);
+        self.lights(ui);
+    }
+
+    fn costs_section(&mut self, ui: &mut egui::Ui) {
+        let profile = rtsl_compiler::backend::cost::profile(&self.options.profile);
+        egui::CollapsingHeader::new(format!("cost ({})", self.options.profile)).default_open(true).show(ui, |ui| {
+            for (name, cost) in &self.costs {
+                ui.label(egui::RichText::new(name).strong());
+                match (cost, &profile) {
+                    (Ok(c), Some(p)) => {
+                        stage_line(ui, "vertex", &c.vertex, &p.vertex);
+                        stage_line(ui, "fragment", &c.fragment, &p.fragment);
+                        ui.label(format!("host: {} operations per draw", c.host_operations));
+                    }
+                    (Err(e), _) => {
+                        ui.label(e);
+                    }
+                    (Ok(_), None) => {}
+                }
+            }
+        });
+    }
+
+    /// Every object's parameters: name, type and frequency, and a control.
+    fn parameters(&mut self, ui: &mut egui::Ui) {
+        let Some(scene) = &self.scene else { return };
+        let textures: Vec<String> = scene.textures.iter().map(|t| t.name.clone()).collect();
+        let mut changes = Vec::new();
+        for (oi, o) in scene.objects.iter().enumerate() {
+            ui.label(egui::RichText::new(&o.name).strong());
+            egui::Grid::new(("params", oi)).num_columns(3).striped(true).show(ui, |ui| {
+                for (pi, (name, ty, level)) in o.program.params.iter().enumerate() {
+                    ui.label(name);
+                    ui.label(format!("{ty} · {}", level.as_str()));
+                    match &o.params[pi] {
+                        Some(source) => {
+                            if let Some(c) = control(ui, name, *ty, source, o.ranges.get(name).copied(), &textures) {
+                                changes.push((oi, pi, c));
+                            }
+                        }
+                        None => {
+                            ui.label("not read");
+                        }
+                    }
+                    ui.end_row();
+                }
+            });
+        }
+        for (oi, pi, change) in changes {
+            let name = self.scene.as_ref().map(|s| s.objects[oi].program.params[pi].0.clone()).unwrap_or_default();
+            match change {
+                Change::Value(v) => self.set_param(oi, &name, v),
+                Change::Texture(t) => {
+                    if let Some(o) = self.scene.as_mut().map(|s| &mut s.objects[oi]) {
+                        o.params[pi] = Some(Source::Texture(t));
+                    }
+                }
+            }
+        }
+    }
+
+    /// The scene's lights: position (or the headlight) and each parameter
+    /// the bound light shader has, as every object binds it.
+    fn lights(&mut self, ui: &mut egui::Ui) {
+        let Some(scene) = &mut self.scene else { return };
+        let mut edits = Vec::new();
+        for (li, light) in scene.lights.iter_mut().enumerate() {
+            ui.separator();
+            ui.label(egui::RichText::new(format!("light {}: {}", li + 1, light.shader)).strong());
+            ui.horizontal(|ui| {
+                ui.label("position");
+                match light.position {
+                    Some(p) => {
+                        if let Some(c) = vector(ui, &format!("light {} position", li + 1), &p) {
+                            let position = [c[0], c[1], c[2], c[3]];
+                            light.position = Some(position);
+                            edits.push(Edit::LightPosition { light: li, position });
+                        }
+                    }
+                    None => {
+                        ui.label("the headlight (at the eye)");
+                    }
+                }
+            });
+            // The values as the first object binding this light has them.
+            let Some(first) = scene.objects.iter().find(|o| o.program.lights.len() > li) else { continue };
+            let values: Vec<(usize, String, Vec<f64>)> = first.program.lights[li]
+                .params
+                .iter()
+                .enumerate()
+                .filter_map(|(k, (n, _, _))| {
+                    let v = first.light_params.get(li)?.get(k)?;
+                    Some((k, n.clone(), crate::save::numbers(v)?))
+                })
+                .collect();
+            for (k, name, current) in values {
+                let changed = ui.horizontal(|ui| {
+                    ui.label(&name);
+                    vector(ui, &format!("light {} {name}", li + 1), &current)
+                });
+                let Some(c) = changed.inner else { continue };
+                let Some(v) = Value::vector(&c) else { continue };
+                for o in &mut scene.objects {
+                    if let Some(slot) = o.light_params.get_mut(li).and_then(|p| p.get_mut(k)) {
+                        *slot = v.clone();
+                    }
+                }
+                edits.push(Edit::LightParam { light: li, name: name.clone(), value: c });
+            }
+        }
+        for e in edits {
+            self.record(e);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_ranges_hold_the_value() {
+        assert_eq!(default_range(Type::Clampf(1), 0.3), [0.0, 1.0]);
+        assert_eq!(default_range(Type::Float(1), 0.6), [0.0, 1.2]);
+        assert_eq!(default_range(Type::Float(1), -3.0), [-6.0, 0.0]);
+        assert_eq!(default_range(Type::Float(1), 0.0), [0.0, 1.0]);
+    }
+}
