@@ -396,7 +396,11 @@ impl Preview {
     /// Tells the tools what the frame painted since the last one shows.
     fn announce(&mut self) {
         let (Some(remote), Some(shown)) = (&self.remote, self.drawn.take()) else { return };
-        let mut params = json!({ "frameMs": self.frame_ms, "longestFrameMs": self.longest_ms });
+        let mut params = json!({
+            "input": self.options.input,
+            "frameMs": self.frame_ms,
+            "longestFrameMs": self.longest_ms,
+        });
         if let Some(b) = shown.buffers {
             let map: serde_json::Map<String, serde_json::Value> =
                 b.into_iter().map(|(p, v)| (p.display().to_string(), json!(v))).collect();
