@@ -157,6 +157,11 @@ pub struct Preview {
     drawn: Option<Shown>,
     /// The longest UI frame since the last `rtsl/shown` (milliseconds).
     longest_ms: f64,
+    /// Bumped by every change to what the frame shows but the time and the
+    /// size (scene, values, camera): the frame is drawn only when one of
+    /// the three moved.
+    pub(crate) revision: u64,
+    drawn_key: Option<(u64, [u32; 2], u64)>,
 }
 
 impl Preview {
@@ -205,6 +210,8 @@ impl Preview {
             pending: Shown::default(),
             drawn: None,
             longest_ms: 0.0,
+            revision: 0,
+            drawn_key: None,
         };
         let mut cache = p.cache.take().unwrap_or_default();
         let loaded = load(&p.options.input, p.options.shader.as_deref(), &mut cache, &p.buffers);
@@ -324,6 +331,7 @@ impl Preview {
     /// saving.
     pub(crate) fn set_param(&mut self, object: usize, name: &str, value: Value) {
         let Some(o) = self.scene.as_mut().and_then(|s| s.objects.get_mut(object)) else { return };
+        self.revision += 1;
         let numbers = crate::save::numbers(&value);
         match o.set_param(name, value) {
             Ok(()) => {
@@ -337,6 +345,7 @@ impl Preview {
 
     /// Remembers a value set in the window (the latest for each place).
     pub(crate) fn record(&mut self, edit: Edit) {
+        self.revision += 1;
         self.edits.retain(|old| !old.same_place(&edit));
         self.edits.push(edit);
     }
@@ -375,7 +384,7 @@ impl Preview {
                         self.problems = vec![format!("no object has a parameter `{name}`")];
                     }
                     for i in targets {
-                        self.set_param(i, &name, v.clone());
+                        self.set_param(i, &name, v);
                     }
                     self.pending.parameter = seq.or(self.pending.parameter);
                 }
@@ -449,6 +458,11 @@ impl Preview {
     /// Draws the frame into the renderer's target and shows it in egui.
     fn draw(&mut self, size: [u32; 2], ctx: &egui::Context, painter: Option<&eframe::egui_wgpu::RenderState>) {
         let Some(scene) = &self.scene else { return };
+        let key = (self.time.to_bits(), size, self.revision);
+        if self.drawn_key == Some(key) && self.picture.is_some() {
+            return;
+        }
+        self.drawn_key = Some(key);
         let start = Instant::now();
         // Without a painter to lend the target to, it is read back.
         let drawn = match painter {
@@ -539,6 +553,7 @@ impl Preview {
                     camera::orbit(&mut scene.camera, drag.x as f64 * 0.4, drag.y as f64 * 0.4, scroll as f64);
                 }
                 self.camera = Some(scene.camera.clone());
+                self.revision += 1;
             }
             if let Some(pos) = response.interact_pointer_pos().filter(|_| response.clicked()) {
                 let rel = (pos - response.rect.min) / response.rect.size();
@@ -593,7 +608,13 @@ impl Preview {
             self.drawn = Some(pending);
         }
         self.longest_ms = self.longest_ms.max(started.elapsed().as_secs_f64() * 1e3);
-        ctx.request_repaint();
+        // Paused, a frame is made when something happens (input, a message,
+        // a finished load wake it), and to watch the files.
+        if self.playing || self.drawn.is_some() || self.options.screenshot.is_some() {
+            ctx.request_repaint();
+        } else {
+            ctx.request_repaint_after(std::time::Duration::from_millis(200));
+        }
     }
 }
 

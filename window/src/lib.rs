@@ -11,6 +11,8 @@ mod inspector;
 mod panel;
 pub mod remote;
 mod save;
+#[cfg(test)]
+mod tests;
 
 use std::path::PathBuf;
 use std::sync::Arc;

@@ -224,6 +224,7 @@ impl Preview {
                 Change::Texture(t) => {
                     if let Some(o) = self.scene.as_mut().map(|s| &mut s.objects[oi]) {
                         o.params[pi] = Some(Source::Texture(t));
+                        self.revision += 1;
                     }
                 }
             }
@@ -273,7 +274,7 @@ impl Preview {
                 let Some(v) = Value::vector(&c) else { continue };
                 for o in &mut scene.objects {
                     if let Some(slot) = o.light_params.get_mut(li).and_then(|p| p.get_mut(k)) {
-                        *slot = v.clone();
+                        *slot = v;
                     }
                 }
                 edits.push(Edit::LightParam { light: li, name: name.clone(), value: c });

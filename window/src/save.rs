@@ -10,11 +10,11 @@ use toml_edit::{Array, DocumentMut, Item};
 /// A value set in the window, with where it goes in the scene file.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Edit {
-    /// `objects[object].params.name`.
+    /// `object[object].params.name`.
     Param { object: usize, name: String, value: Vec<f64> },
-    /// `lights[light].position`.
+    /// `light[light].position`.
     LightPosition { light: usize, position: [f64; 4] },
-    /// `lights[light].params.name`.
+    /// `light[light].params.name`.
     LightParam { light: usize, name: String, value: Vec<f64> },
 }
 
@@ -52,8 +52,8 @@ pub fn apply(text: &str, edits: &[Edit]) -> Result<String, String> {
     let mut doc: DocumentMut = text.parse().map_err(|e| format!("the scene file no longer parses: {e}"))?;
     for e in edits {
         let (array, index) = match e {
-            Edit::Param { object, .. } => ("objects", *object),
-            Edit::LightPosition { light, .. } | Edit::LightParam { light, .. } => ("lights", *light),
+            Edit::Param { object, .. } => ("object", *object),
+            Edit::LightPosition { light, .. } | Edit::LightParam { light, .. } => ("light", *light),
         };
         let table = doc
             .get_mut(array)
@@ -87,7 +87,7 @@ mod tests {
 
     #[test]
     fn values_go_where_they_belong_and_the_rest_of_the_file_stays() {
-        let text = "schema = \"rtsl.scene/1\"\n# the light\n[[lights]]\nshader = \"l.rtsl\"\n\n[[objects]]\nshape = \"quad\"\nshader = \"a.rtsl\"\nparams = { uv = \"uv\", k = 0.5 } # tuned\n\n[[objects]]\nshape = \"sphere\"\nshader = \"b.rtsl\"\n";
+        let text = "schema = \"rtsl.scene/1\"\n# the light\n[[light]]\nshader = \"l.rtsl\"\n\n[[object]]\nshape = \"quad\"\nshader = \"a.rtsl\"\nparams = { uv = \"uv\", k = 0.5 } # tuned\n\n[[object]]\nshape = \"sphere\"\nshader = \"b.rtsl\"\n";
         let out = apply(
             text,
             &[
@@ -100,9 +100,9 @@ mod tests {
         assert!(out.contains("# the light") && out.contains("# tuned"), "{out}");
         assert!(out.contains("k = 0.75") && out.contains("uv = \"uv\""), "{out}");
         let parsed: toml::Value = toml::from_str(&out).unwrap();
-        assert_eq!(parsed["objects"][1]["params"]["c"].as_array().unwrap().len(), 3);
-        assert_eq!(parsed["lights"][0]["position"].as_array().unwrap()[2].as_float(), Some(3.0));
+        assert_eq!(parsed["object"][1]["params"]["c"].as_array().unwrap().len(), 3);
+        assert_eq!(parsed["light"][0]["position"].as_array().unwrap()[2].as_float(), Some(3.0));
         let e = apply(text, &[Edit::Param { object: 5, name: "k".into(), value: vec![1.0] }]).unwrap_err();
-        assert!(e.contains("no `objects` entry 6"), "{e}");
+        assert!(e.contains("no `object` entry 6"), "{e}");
     }
 }
