@@ -82,6 +82,20 @@ fn mistakes_are_reported_at_their_text() {
             "\"time\"",
         ),
         (
+            "range_name",
+            FLAME.replace("depthtex = \"depth\" }", "depthtex = \"depth\" }\nranges = { tme = [0, 1] }"),
+            "scene-parameter",
+            "no parameter `tme` to range",
+            "[0, 1]",
+        ),
+        (
+            "range_order",
+            FLAME.replace("depthtex = \"depth\" }", "depthtex = \"depth\" }\nranges = { time = [1, 0] }"),
+            "scene-value",
+            "low < high",
+            "[1, 0]",
+        ),
+        (
             "param_type",
             FLAME.replace("time = \"time\"", "time = [1, 2]"),
             "scene-value",
@@ -238,4 +252,39 @@ proptest::proptest! {
             }
         }
     }
+}
+
+#[test]
+fn unsaved_buffers_stand_in_for_the_shader_and_its_included_files() {
+    let scene_path = examples().join("scenes/flame.toml");
+    let flame = examples().join("flame.rtsl");
+    let wgsl = |s: &scene::Scene| s.objects.iter().find(|o| o.name == "flame").unwrap().wgsl.clone();
+    let (disk, _) = scene::load(&scene_path).unwrap();
+    let text = std::fs::read_to_string(&flame).unwrap();
+    let hotter = text.replace("float FlameTemperature = 0.6;", "float FlameTemperature = 0.9;");
+    assert_ne!(hotter, text);
+    let mut buffers = scene::Buffers::default();
+    buffers.set(&flame, 1, Some(&hotter));
+    let mut cache = scene::TextureCache::default();
+    let (edited, _) = scene::load_cached(&scene_path, &mut cache, &buffers).unwrap();
+    assert_ne!(wgsl(&disk), wgsl(&edited), "the buffer was not read");
+    // Broken as typed: the shader's own diagnostics come back.
+    buffers.set(&flame, 2, Some("surface shader float4 flame("));
+    let r = scene::load_cached(&scene_path, &mut cache, &buffers).unwrap_err();
+    assert!(r.shaders.iter().any(|a| !a.diagnostics.is_empty()), "{:?}", r.diagnostics);
+
+    // An included file's buffer is read too.
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("scenes").join("buffered_include");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("lib.rtsl"), "float k() { return 0.25; }\n").unwrap();
+    let main = "#include \"lib.rtsl\"\nsurface shader float4 s() { return {k(), k(), k(), 1}; }\n";
+    std::fs::write(dir.join("s.rtsl"), main).unwrap();
+    let colour = |b: &scene::Buffers| {
+        let (s, _) = scene::default_for(&dir.join("s.rtsl"), None, b).unwrap();
+        s.objects[0].wgsl.clone()
+    };
+    let mut b = scene::Buffers::default();
+    let before = colour(&b);
+    b.set(&dir.join("lib.rtsl"), 1, Some("float k() { return 0.75; }\n"));
+    assert_ne!(colour(&b), before, "the included file's buffer was not read");
 }

@@ -274,6 +274,7 @@ impl Preview {
         prepared: Result<(), String>,
         versions: Vec<(PathBuf, i64)>,
     ) {
+        self.revision += 1;
         match (loaded, prepared) {
             (Ok((mut s, warnings)), Ok(())) => {
                 self.problems = problems(&warnings);

@@ -72,6 +72,7 @@ fn vector(ui: &mut egui::Ui, name: &str, comps: &[f64]) -> Option<Vec<f64>> {
 /// The control of one parameter's value.
 fn control(
     ui: &mut egui::Ui,
+    object: usize,
     name: &str,
     ty: Type,
     source: &Source,
@@ -113,7 +114,7 @@ fn control(
         (Source::Texture(i), _) => {
             let mut chosen = *i;
             let current = textures.get(*i).map_or("?", String::as_str);
-            egui::ComboBox::from_id_salt(("texture", name)).selected_text(current).show_ui(ui, |ui| {
+            egui::ComboBox::from_id_salt(("texture", object, name)).selected_text(current).show_ui(ui, |ui| {
                 for (j, t) in textures.iter().enumerate() {
                     ui.selectable_value(&mut chosen, j, t);
                 }
@@ -205,7 +206,8 @@ impl Preview {
                     ui.label(format!("{ty} · {}", level.as_str()));
                     match &o.params[pi] {
                         Some(source) => {
-                            if let Some(c) = control(ui, name, *ty, source, o.ranges.get(name).copied(), &textures) {
+                            if let Some(c) = control(ui, oi, name, *ty, source, o.ranges.get(name).copied(), &textures)
+                            {
                                 changes.push((oi, pi, c));
                             }
                         }
