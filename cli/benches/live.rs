@@ -4,6 +4,9 @@
 //! socket, and a parameter set (what a slider does) until it is on screen.
 //! "On screen" is the window's `rtsl/shown`, sent at the start of the
 //! frame after the one that drew the change (so that frame was painted).
+//! Each change waits for the last to be shown, then 200 ms (typing pace:
+//! the window is idle when a keystroke arrives, as in an editor; the
+//! closed-loop throughput is the window test's thousand streamed edits).
 //! Run with `cargo bench -p rtsl --bench live [-- N]` (N edits of each
 //! kind, default 40).
 
@@ -15,6 +18,8 @@ use std::time::{Duration, Instant};
 
 use live::{copy_flame, Lsp, Tool, Window};
 use serde_json::json;
+
+const PACE: Duration = Duration::from_millis(200);
 
 fn summary(mut ms: Vec<f64>) -> serde_json::Value {
     ms.sort_by(f64::total_cmp);
@@ -54,6 +59,7 @@ fn main() {
         lsp.change(&flame, version, &flame_with(&original, 500 + i));
         tool.shown(&flame, version, limit).expect("edit shown");
         through_server.push(t.elapsed().as_secs_f64() * 1e3);
+        std::thread::sleep(PACE);
     }
     // Straight to the socket: the window's own share.
     let mut direct = Vec::new();
@@ -63,6 +69,7 @@ fn main() {
         tool.buffer(&flame, version, &flame_with(&original, 700 + i));
         tool.shown(&flame, version, limit).expect("edit shown");
         direct.push(t.elapsed().as_secs_f64() * 1e3);
+        std::thread::sleep(PACE);
     }
     // A slider: the wall's `repeat`, no recompilation.
     let mut parameter = Vec::new();
@@ -75,6 +82,7 @@ fn main() {
         );
         tool.wait(limit, |m| m["method"] == "rtsl/shown" && m["params"]["parameter"] == seq).expect("parameter shown");
         parameter.push(t.elapsed().as_secs_f64() * 1e3);
+        std::thread::sleep(PACE);
     }
     let status = w.close(&mut tool);
     assert!(status.success(), "{:?}", w.seen);

@@ -584,10 +584,14 @@ impl Preview {
             self.time += now.duration_since(self.last_tick).as_secs_f64() * self.speed;
         }
         self.last_tick = now;
-        egui::Panel::left("controls").default_size(300.0).show(ui, |ui| {
+        // Neither panel is filled: the clear colour is their fill (a
+        // software rasteriser pays for every filled pixel of the window).
+        let side = egui::Frame::side_top_panel(ui.style()).fill(egui::Color32::TRANSPARENT);
+        egui::Panel::left("controls").default_size(300.0).frame(side).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| self.panel(ui));
         });
-        egui::CentralPanel::default().show(ui, |ui| self.picture(ui, painter));
+        let central = egui::Frame::central_panel(ui.style()).fill(egui::Color32::TRANSPARENT);
+        egui::CentralPanel::default().frame(central).show(ui, |ui| self.picture(ui, painter));
         self.inspector(&ctx);
         if self.frames == 1 && self.options.error_view {
             self.compare(&ctx);
@@ -620,6 +624,10 @@ impl Preview {
 }
 
 impl eframe::App for Preview {
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
+    }
+
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let painter = frame.wgpu_render_state().cloned();
         self.frame(ui, painter.as_ref());

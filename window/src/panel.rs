@@ -206,8 +206,10 @@ impl Preview {
                     ui.label(format!("{ty} · {}", level.as_str()));
                     match &o.params[pi] {
                         Some(source) => {
-                            if let Some(c) = control(ui, oi, name, *ty, source, o.ranges.get(name).copied(), &textures)
-                            {
+                            // One grid cell, however many widgets.
+                            let range = o.ranges.get(name).copied();
+                            let c = ui.horizontal(|ui| control(ui, oi, name, *ty, source, range, &textures)).inner;
+                            if let Some(c) = c {
                                 changes.push((oi, pi, c));
                             }
                         }
