@@ -33,21 +33,15 @@ use rtsl_compiler::syntax::ast::FnKind;
 use rtsl_tests::peers::{gl, glsl_check_all, GL_FRAGMENT_PROGRAM_ARB, GL_VERTEX_PROGRAM_ARB, MESA_PACKAGES};
 use rtsl_tests::signature_instances;
 
-/// xorshift64*: small, seedable, the same on every machine.
-struct Rng(u64);
+/// The shared seedable generator, with what drawing programs needs.
+struct Rng(rtsl_preview::rng::Rng);
 
 impl Rng {
     fn new(seed: u64) -> Rng {
-        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
-    }
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+        Rng(rtsl_preview::rng::Rng::new(seed))
     }
     fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
+        self.0.below(n)
     }
     fn chance(&mut self, percent: usize) -> bool {
         self.below(100) < percent

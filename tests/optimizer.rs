@@ -16,16 +16,13 @@ use rtsl_compiler::lower::{build_with, LightBinding, Passes};
 use rtsl_compiler::Analysis;
 use rtsl_tests::{analyze_repo_file, CORPUS};
 
-/// A small deterministic generator (xorshift64*), seeded by proptest.
-struct Rng(u64);
+/// The shared seedable generator (seeded by proptest), drawing values.
+struct Rng(rtsl_preview::rng::Rng);
 
 impl Rng {
+    /// In [0, 1), on 53 bits.
     fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let x = self.0.wrapping_mul(0x2545F4914F6CDD1D);
-        (x >> 11) as f64 / (1u64 << 53) as f64
+        (self.0.next_u64() >> 11) as f64 / (1u64 << 53) as f64
     }
     /// In [-2, 2], away from the origin sometimes.
     fn value(&mut self, ty: Type) -> Value {
@@ -66,7 +63,7 @@ fn texture_dim(p: &Program, param: usize) -> TexDim {
 /// Random inputs for every input node of the program, and a texture per
 /// texref parameter (unit = parameter index).
 fn inputs(p: &Program, seed: u64) -> (Inputs, Vec<(Texture, Sampler)>) {
-    let mut rng = Rng(seed | 1);
+    let mut rng = Rng(rtsl_preview::rng::Rng::new(seed));
     let mut inp = Inputs { viewport: [640.0, 480.0, 0.0, 0.0], ..Inputs::default() };
     let mut textures = Vec::new();
     for (i, (_, ty, _)) in p.params.iter().enumerate() {

@@ -13,6 +13,7 @@ use std::process::{Command, Stdio};
 use std::time::Duration;
 
 use live::{copy_flame, root, Lsp, Tool, Window};
+use rtsl_preview::rng::Rng;
 use serde_json::json;
 
 fn decode(path: &Path) -> (u32, u32, Vec<[u8; 4]>) {
@@ -182,21 +183,6 @@ fn a_preview_of_a_shader_follows_the_active_editor() {
     assert!(w.close(&mut tool).success(), "{:?}", w.seen);
 }
 
-/// A small deterministic generator (xorshift64*).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
-
 /// The flame's source with one to three random edits: numbers changed
 /// (mostly still valid), bytes deleted or inserted, lines doubled.
 fn mutate(rng: &mut Rng, text: &str) -> String {
@@ -240,7 +226,7 @@ fn a_thousand_random_edits_streamed_never_break_the_window() {
     assert!(original.is_ascii());
     let mut w = Window::open(&scene, &dir);
     let mut tool = Tool::connect(&w.socket);
-    let mut rng = Rng(0x5eed_f1a3e);
+    let mut rng = Rng::new(0x5eed_f1a3e);
     let mut cache = rtsl_preview::scene::TextureCache::default();
     let (mut valid, mut longest) = (0, 0.0f64);
     let mut last_valid = original.clone();

@@ -16,5 +16,6 @@ pub mod image;
 pub mod math;
 pub mod mesh;
 pub mod packing;
+pub mod rng;
 pub mod scene;
 pub mod texgen;

@@ -4,20 +4,7 @@
 
 use rtsl_compiler::ir::numerics::Texture;
 
-/// xorshift64*: the same noise on every machine.
-struct Rng(u64);
-
-impl Rng {
-    fn new(seed: u64) -> Rng {
-        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
-    }
-    fn unit(&mut self) -> f32 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 40) as f32 / (1u64 << 24) as f32
-    }
-}
+use crate::rng::Rng;
 
 fn image2d(size: u32, f: impl Fn(f64, f64) -> [f32; 4]) -> Texture {
     let n = size.max(1);

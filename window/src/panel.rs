@@ -50,6 +50,8 @@ pub(crate) fn default_range(ty: Type, v: f64) -> [f64; 2] {
 enum Change {
     Value(Value),
     Texture(usize),
+    /// A PNG file to load as a new texture of the scene, bound here.
+    Png(std::path::PathBuf),
 }
 
 /// A control named `name` for accessibility (and the UI tests).
@@ -114,12 +116,24 @@ fn control(
         (Source::Texture(i), _) => {
             let mut chosen = *i;
             let current = textures.get(*i).map_or("?", String::as_str);
+            let mut png = None;
             egui::ComboBox::from_id_salt(("texture", object, name)).selected_text(current).show_ui(ui, |ui| {
                 for (j, t) in textures.iter().enumerate() {
                     ui.selectable_value(&mut chosen, j, t);
                 }
+                ui.separator();
+                // The path typed so far, kept by egui between frames.
+                let id = egui::Id::unique(("png", object, name));
+                let mut path: String = ui.data_mut(|d| d.get_temp(id)).unwrap_or_default();
+                ui.horizontal(|ui| {
+                    ui.add(egui::TextEdit::singleline(&mut path).hint_text("a PNG file").desired_width(160.0));
+                    if ui.button("load").clicked() && !path.is_empty() {
+                        png = Some(std::path::PathBuf::from(&path));
+                    }
+                });
+                ui.data_mut(|d| d.insert_temp(id, path));
             });
-            (chosen != *i).then_some(Change::Texture(chosen))
+            png.map(Change::Png).or((chosen != *i).then_some(Change::Texture(chosen)))
         }
         (Source::Time, _) => {
             ui.label("the time");
@@ -231,8 +245,41 @@ impl Preview {
                         self.revision += 1;
                     }
                 }
+                Change::Png(path) => {
+                    self.status = match self.load_png(oi, pi, &path) {
+                        Ok(()) => format!("{} bound to `{name}`", path.display()),
+                        Err(e) => format!("{}: {e}", path.display()),
+                    }
+                }
             }
         }
+    }
+
+    /// Loads a PNG file as a new texture of the scene (sampled as the
+    /// texture it replaces) and binds it to parameter `pi` of object `oi`.
+    pub(crate) fn load_png(&mut self, oi: usize, pi: usize, path: &std::path::Path) -> Result<(), String> {
+        const MAX_FILE: u64 = 64 << 20;
+        let scene = self.scene.as_mut().ok_or("no scene")?;
+        let Some(Source::Texture(current)) = scene.objects[oi].params[pi] else {
+            return Err("not a texture parameter".into());
+        };
+        let size = std::fs::metadata(path).map_err(|e| e.to_string())?.len();
+        if size > MAX_FILE {
+            return Err(format!("{} MiB; the limit is {} MiB", size >> 20, MAX_FILE >> 20));
+        }
+        let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
+        let texture = rtsl_preview::texgen::png(&bytes, 1)?;
+        let old = &scene.textures[current];
+        if texture.dims != old.texture.dims {
+            return Err(format!("`{}` is a {:?} texture; a PNG file is 2D", old.name, old.texture.dims));
+        }
+        let sampler = old.sampler;
+        let name = path.display().to_string();
+        let texture = std::sync::Arc::new(texture);
+        scene.textures.push(rtsl_preview::scene::SceneTexture { name, texture, sampler, packed_depth: None });
+        scene.objects[oi].params[pi] = Some(Source::Texture(scene.textures.len() - 1));
+        self.revision += 1;
+        Ok(())
     }
 
     /// The scene's lights: position (or the headlight) and each parameter

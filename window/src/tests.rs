@@ -196,3 +196,25 @@ fn a_click_on_the_picture_inspects_that_pixel() {
         assert!(texts.iter().any(|t| t == v.stage.as_str()));
     }
 }
+
+#[test]
+fn a_png_file_can_be_bound_to_a_texture_parameter() {
+    let mut h = Harness::new(&flame());
+    let dir = std::env::temp_dir().join(format!("rtsl-ui-png-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let red = rtsl_preview::image::Image { width: 8, height: 8, pixels: vec![[255, 0, 0, 255]; 64] };
+    std::fs::write(dir.join("red.png"), red.png(true).unwrap()).unwrap();
+    std::fs::write(dir.join("not.png"), "text").unwrap();
+    let grain =
+        h.app.scene.as_ref().unwrap().objects[0].program.params.iter().position(|(n, _, _)| n == "grain").unwrap();
+    assert!(h.app.load_png(0, grain, &dir.join("not.png")).is_err());
+    let before = h.app.revision;
+    h.app.load_png(0, grain, &dir.join("red.png")).unwrap();
+    let scene = h.app.scene.as_ref().unwrap();
+    assert!(matches!(scene.objects[0].params[grain], Some(Source::Texture(i)) if i == scene.textures.len() - 1));
+    assert_eq!(scene.textures.last().unwrap().name, dir.join("red.png").display().to_string());
+    assert!(h.app.revision > before, "the frame is drawn again");
+    h.step();
+    assert!(h.app.problems.is_empty(), "{:?}", h.app.problems);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
