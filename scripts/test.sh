@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs every test suite: formatting, the grammar (generated parser up to date,
-# corpus and highlight tests), and the Rust workspace (unit, snapshot, CLI,
-# robustness and property tests). Installs what is missing first.
+# corpus and highlight tests), the Rust workspace (unit, snapshot, CLI,
+# robustness and property tests) and the VS Code extension (unit, grammar,
+# protocol and package tests). Installs what is missing first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -39,6 +40,8 @@ for lib in libX11-xcb.so.1 libXcursor.so.1 libXi.so.6 libXrandr.so.2 libxkbcommo
     esac)"
 done
 [ -f /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf ] || missing="$missing fonts-dejavu-core"
+# The VSIX carries the server binary with its debug information stripped.
+command -v strip >/dev/null 2>&1 || missing="$missing binutils"
 if [ -n "$missing" ]; then
   echo "== installing$missing"
   sudo_=""; [ "$(id -u)" = 0 ] || sudo_="sudo"
@@ -58,5 +61,18 @@ echo "== cargo test"
 # Mesa wants a private runtime directory (it only warns without one).
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
 cargo test --workspace --locked
+
+echo "== VS Code extension (npm packages from the registry, as package-lock.json pins them)"
+if ! command -v npm >/dev/null 2>&1; then
+  echo "test.sh: npm not found; install Node.js 20 or later first" >&2
+  exit 2
+fi
+target="$(cd "${CARGO_TARGET_DIR:-target}" && pwd)"
+(
+  cd vscode-extension
+  npm ci --no-audit --no-fund --loglevel=error
+  npm run build
+  RTSL_BIN="$target/debug/rtsl" npm test
+)
 
 echo "== all test suites passed"

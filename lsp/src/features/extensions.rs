@@ -115,7 +115,10 @@ fn compiled(cx: &Ctx, target: &str, shader: Option<&str>) -> Result<Value, Strin
 fn cost(cx: &Ctx, shader: Option<&str>) -> Result<Value, String> {
     let list: Vec<Value> =
         shader_costs(cx, shader)?.iter().map(|c| json!({"shader": c.program.shader, "cost": c.cost})).collect();
-    Ok(json!({ "profile": cx.s.config.profile, "shaders": list }))
+    // The profile's limits, so that a client can show the counts against them.
+    let limits = rtsl_compiler::backend::cost::profile(&cx.s.config.profile)
+        .map(|p| json!({ "vertex": p.vertex, "fragment": p.fragment }));
+    Ok(json!({ "profile": cx.s.config.profile, "limits": limits, "shaders": list }))
 }
 
 fn frequencies(cx: &Ctx, shader: Option<&str>) -> Result<Value, String> {
