@@ -5,6 +5,7 @@ mod check;
 mod cost;
 mod files;
 mod fmt;
+mod frames;
 mod picture;
 mod render;
 
@@ -166,7 +167,7 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Lsp => match rtsl_lsp::run_stdio() {
+        Command::Lsp => match rtsl_lsp::run_stdio_with(Some(std::sync::Arc::new(frames::Preview::default()))) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("error: language server: {e}");

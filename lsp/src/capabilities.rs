@@ -5,7 +5,8 @@ use lsp_types::*;
 use crate::convert::Encoding;
 use crate::features::tokens::{TOKEN_MODIFIERS, TOKEN_TYPES};
 
-pub fn server(enc: Encoding, pull: bool) -> ServerCapabilities {
+/// `frames`: the server answers `rtsl/frame` (listed with its own requests).
+pub fn server(enc: Encoding, pull: bool, frames: bool) -> ServerCapabilities {
     let legend = SemanticTokensLegend {
         token_types: TOKEN_TYPES.iter().map(|t| SemanticTokenType::new(t)).collect(),
         token_modifiers: TOKEN_MODIFIERS.iter().map(|m| SemanticTokenModifier::new(m)).collect(),
@@ -83,7 +84,11 @@ pub fn server(enc: Encoding, pull: bool) -> ServerCapabilities {
             file_operations: None,
         }),
         experimental: Some(serde_json::json!({
-            "rtsl": {"requests": crate::features::extensions::Request::ALL.map(|r| r.method())}
+            "rtsl": {"requests": crate::features::extensions::Request::ALL
+                .map(|r| r.method())
+                .into_iter()
+                .chain(frames.then_some(crate::frames::METHOD))
+                .collect::<Vec<_>>()}
         })),
         ..ServerCapabilities::default()
     }

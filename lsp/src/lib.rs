@@ -10,6 +10,7 @@ mod diagnostics;
 mod documents;
 mod features;
 mod format;
+pub mod frames;
 mod handlers;
 mod index;
 pub mod previews;
@@ -20,4 +21,4 @@ mod state;
 pub mod transport;
 mod worker;
 
-pub use server::{run_stdio, serve};
+pub use server::{run_stdio, run_stdio_with, serve, serve_with};

@@ -20,9 +20,12 @@ use lsp_types::{
 };
 use serde_json::Value;
 
+use std::sync::Arc;
+
 use crate::config::{Settings, Workspace};
 use crate::convert::{self, Encoding};
 use crate::documents::Document;
+use crate::frames::Frames;
 use crate::index::{self, Indexer};
 use crate::publish::{publish, publish_all, publish_dependents, refresh_limits, send_notification};
 use crate::state::{Client, State};
@@ -182,7 +185,11 @@ fn answer(req: &Request, handler: impl FnOnce() -> handlers::Reply) -> Response 
 
 /// Answers `req`: on the worker thread for references (over the index),
 /// here for everything else.
-fn dispatch(conn: &Connection, state: &State, worker: &Worker, req: &Request) {
+fn dispatch(conn: &Connection, state: &State, worker: &Worker, frames: Option<&Arc<dyn Frames>>, req: &Request) {
+    if req.method == crate::frames::METHOD {
+        frame(conn, state, frames, req);
+        return;
+    }
     if req.method == "workspace/executeCommand" {
         let mut message = None;
         let resp = answer(req, || {
@@ -211,10 +218,33 @@ fn dispatch(conn: &Connection, state: &State, worker: &Worker, req: &Request) {
     let _ = conn.sender.send(Message::Response(resp));
 }
 
+/// `rtsl/frame` on a thread of its own, with the open documents' text.
+fn frame(conn: &Connection, state: &State, frames: Option<&Arc<dyn Frames>>, req: &Request) {
+    let Some(frames) = frames.cloned() else {
+        let resp = answer(req, || Err((ErrorCode::MethodNotFound, "this server renders no frames".to_string())));
+        let _ = conn.sender.send(Message::Response(resp));
+        return;
+    };
+    let buffers = state.docs.iter().map(|(p, d)| (p.clone(), d.version, d.text.clone())).collect();
+    let (params, id, method, sender) = (req.params.clone(), req.id.clone(), req.method.clone(), conn.sender.clone());
+    std::thread::spawn(move || {
+        let resp = worker::respond(id, &method, || {
+            let r = crate::frames::request(params, buffers).map_err(|e| (ErrorCode::InvalidParams, e))?;
+            frames.frame(r).map_err(|e| (ErrorCode::RequestFailed, e))
+        });
+        let _ = sender.send(Message::Response(resp));
+    });
+}
+
 /// Serves on standard input and output until the client shuts down.
 pub fn run_stdio() -> Result<(), String> {
+    run_stdio_with(None)
+}
+
+/// [`run_stdio`], answering `rtsl/frame` with `frames`.
+pub fn run_stdio_with(frames: Option<Arc<dyn Frames>>) -> Result<(), String> {
     let (conn, io) = crate::transport::stdio();
-    let served = serve(&conn);
+    let served = serve_with(&conn, frames);
     // The writer ends once the connection (and its sender) is gone.
     drop(conn);
     io.join().map_err(|e| e.to_string())?;
@@ -242,6 +272,11 @@ fn initialize_request(conn: &Connection) -> Result<(RequestId, Value), String> {
 
 /// Runs the server on a connection (stdio, or in memory in tests).
 pub fn serve(conn: &Connection) -> Result<(), String> {
+    serve_with(conn, None)
+}
+
+/// [`serve`], answering `rtsl/frame` with `frames` (else an error).
+pub fn serve_with(conn: &Connection, frames: Option<Arc<dyn Frames>>) -> Result<(), String> {
     let (id, params) = initialize_request(conn)?;
     let init: InitializeParams = serde_json::from_value(params).unwrap_or_default();
     let caps = &init.capabilities;
@@ -285,7 +320,7 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
     }
     let settings = init.initialization_options.as_ref().and_then(Settings::from_json).unwrap_or_default();
     let result = serde_json::json!({
-        "capabilities": capabilities::server(enc, pull),
+        "capabilities": capabilities::server(enc, pull, frames.is_some()),
         "serverInfo": {"name": "rtsl", "version": env!("CARGO_PKG_VERSION")},
     });
     // `initialized` is not waited for: the main loop ignores it, and a
@@ -370,7 +405,7 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
                     pending.push(req);
                     continue;
                 }
-                dispatch(conn, &state, &worker, &req);
+                dispatch(conn, &state, &worker, frames.as_ref(), &req);
             }
             Message::Notification(n) if n.method == "exit" => {
                 return if shut_down { Ok(()) } else { Err("exit before shutdown".to_string()) };
@@ -379,7 +414,7 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
             Message::Notification(n) if n.method == index::INDEXED => {
                 if state.index.is_current() {
                     for req in std::mem::take(&mut pending) {
-                        dispatch(conn, &state, &worker, &req);
+                        dispatch(conn, &state, &worker, frames.as_ref(), &req);
                     }
                 }
             }

@@ -288,3 +288,12 @@ fn unsaved_buffers_stand_in_for_the_shader_and_its_included_files() {
     b.set(&dir.join("lib.rtsl"), 1, Some("float k() { return 0.75; }\n"));
     assert_ne!(colour(&b), before, "the included file's buffer was not read");
 }
+
+#[test]
+fn slider_ranges_hold_the_value() {
+    use rtsl_compiler::ir::Type;
+    assert_eq!(scene::slider_range(Type::Clampf(1), 0.3), [0.0, 1.0]);
+    assert_eq!(scene::slider_range(Type::Float(1), 0.6), [0.0, 1.2]);
+    assert_eq!(scene::slider_range(Type::Float(1), -3.0), [-6.0, 0.0]);
+    assert_eq!(scene::slider_range(Type::Float(1), 0.0), [0.0, 1.0]);
+}

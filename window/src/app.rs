@@ -49,24 +49,6 @@ fn is_scene(input: &Path) -> bool {
     input.extension().is_some_and(|e| e == "toml")
 }
 
-/// A diagnostic report as lines (file:line: message), for the overlay.
-fn problems(r: &Report) -> Vec<String> {
-    let line = |at: usize| r.text.as_bytes().iter().take(at).filter(|&&b| b == b'\n').count() + 1;
-    let mut out: Vec<String> = r
-        .diagnostics
-        .iter()
-        .map(|d| format!("{}:{}: [{}] {}", r.path.display(), line(d.span.start), d.code, d.message))
-        .collect();
-    for a in &r.shaders {
-        for d in &a.diagnostics {
-            let (l, _) = a.sources.line_col(d.primary.span);
-            let file = a.sources.get(d.primary.span.file).path.display().to_string();
-            out.push(format!("{file}:{l}: [{}] {}", d.code.as_str(), d.message));
-        }
-    }
-    out
-}
-
 /// Each object's cost on `profile`, from the numbers `rtsl cost` and the
 /// language server show.
 pub(crate) type Costs = Vec<(String, Result<rtsl_compiler::backend::cost::Cost, String>)>;
@@ -277,7 +259,7 @@ impl Preview {
         self.revision += 1;
         match (loaded, prepared) {
             (Ok((mut s, warnings)), Ok(())) => {
-                self.problems = problems(&warnings);
+                self.problems = warnings.lines();
                 self.costs = costs(&s, &self.options.profile);
                 if let Some(c) = &self.camera {
                     s.camera = c.clone();
@@ -287,7 +269,7 @@ impl Preview {
             }
             // The last good scene draws on.
             (Ok(_), Err(e)) => self.problems = vec![e],
-            (Err(report), _) => self.problems = problems(&report),
+            (Err(report), _) => self.problems = report.lines(),
         }
         self.pending.buffers = Some(versions);
         self.pending.problems = Some(self.problems.clone());

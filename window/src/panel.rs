@@ -32,20 +32,6 @@ fn stage_line(ui: &mut egui::Ui, stage: &str, c: &StageCost, l: &Limits) {
     ui.label(egui::RichText::new(text).color(colour));
 }
 
-/// A slider's range when the scene gives none: [0, 1] for a `clampf`,
-/// else from zero to twice the value (at least 1), on the value's side.
-pub(crate) fn default_range(ty: Type, v: f64) -> [f64; 2] {
-    if matches!(ty, Type::Clampf(_)) {
-        return [0.0, 1.0];
-    }
-    let m = (2.0 * v.abs()).max(1.0);
-    if v < 0.0 {
-        [-m, 0.0]
-    } else {
-        [0.0, m]
-    }
-}
-
 /// What to show for a parameter: a control's change, if any.
 enum Change {
     Value(Value),
@@ -84,7 +70,7 @@ fn control(
     match (source, ty) {
         (Source::Value(Value::Float(v)), Type::Float(1) | Type::Clampf(1)) => {
             let mut x = v.as_slice()[0];
-            let [lo, hi] = range.unwrap_or_else(|| default_range(ty, x));
+            let [lo, hi] = range.unwrap_or_else(|| rtsl_preview::scene::slider_range(ty, x));
             let r = ui.add(egui::Slider::new(&mut x, lo..=hi).clamping(egui::SliderClamping::Never));
             named(r, egui::Role::Slider, name).changed().then(|| Change::Value(Value::scalar(x)))
         }
@@ -334,18 +320,5 @@ impl Preview {
         for e in edits {
             self.record(e);
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn default_ranges_hold_the_value() {
-        assert_eq!(default_range(Type::Clampf(1), 0.3), [0.0, 1.0]);
-        assert_eq!(default_range(Type::Float(1), 0.6), [0.0, 1.2]);
-        assert_eq!(default_range(Type::Float(1), -3.0), [-6.0, 0.0]);
-        assert_eq!(default_range(Type::Float(1), 0.0), [0.0, 1.0]);
     }
 }

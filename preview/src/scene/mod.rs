@@ -73,6 +73,25 @@ impl Report {
         self.diagnostics.iter().filter(|d| d.severity == Severity::Error).count()
             + self.shaders.iter().map(|a| a.errors().max(1)).sum::<usize>()
     }
+
+    /// Every problem as one line, `file:line: [code] message` (the window's
+    /// overlay, the preview pane).
+    pub fn lines(&self) -> Vec<String> {
+        let line = |at: usize| self.text.as_bytes().iter().take(at).filter(|&&b| b == b'\n').count() + 1;
+        let mut out: Vec<String> = self
+            .diagnostics
+            .iter()
+            .map(|d| format!("{}:{}: [{}] {}", self.path.display(), line(d.span.start), d.code, d.message))
+            .collect();
+        for a in &self.shaders {
+            for d in &a.diagnostics {
+                let (l, _) = a.sources.line_col(d.primary.span);
+                let file = a.sources.get(d.primary.span.file).path.display().to_string();
+                out.push(format!("{file}:{l}: [{}] {}", d.code.as_str(), d.message));
+            }
+        }
+        out
+    }
     fn error(&mut self, code: &'static str, span: Range<usize>, message: impl Into<String>) {
         self.diagnostics.push(SceneDiagnostic::error(code, span, message));
     }
@@ -162,6 +181,21 @@ pub struct Object {
     pub depth_write: bool,
     /// The shader's sources, for naming lines (the inspector).
     pub sources: Option<Arc<rtsl_compiler::SourceMap>>,
+}
+
+/// A slider's range for a float parameter of type `ty` now at `v` when the
+/// scene gives none: [0, 1] for a `clampf`, else from zero to twice the
+/// value (at least 1), on the value's side.
+pub fn slider_range(ty: Type, v: f64) -> [f64; 2] {
+    if matches!(ty, Type::Clampf(_)) {
+        return [0.0, 1.0];
+    }
+    let m = (2.0 * v.abs()).max(1.0);
+    if v < 0.0 {
+        [-m, 0.0]
+    } else {
+        [0.0, m]
+    }
 }
 
 impl Object {

@@ -112,6 +112,47 @@ describe("server requests the extension uses", function () {
     assert.match(text, /vertex/);
   });
 
+  const scene = path.join(repo, "examples", "scenes", "flame.toml");
+
+  it("rtsl/frame: a PNG of the scene, its problems and its parameters", async () => {
+    const r: any = await conn.sendRequest("rtsl/frame", { textDocument: { uri }, scene, time: 1.5, size: [64, 48] });
+    const png = Buffer.from(r.png, "base64");
+    assert.strictEqual(png.subarray(1, 4).toString(), "PNG");
+    assert.deepStrictEqual([png.readUInt32BE(16), png.readUInt32BE(20)], [64, 48]);
+    assert.deepStrictEqual(r.problems, []);
+    const repeat = r.parameters.find((p: any) => p.object === "wall" && p.name === "repeat");
+    assert.deepStrictEqual(repeat, {
+      object: "wall", name: "repeat", type: "float", frequency: "primitive group", value: [2], range: [0.5, 8],
+    });
+  });
+
+  it("rtsl/frame: a value set in the pane changes the picture", async () => {
+    const ask = (params: unknown[]) =>
+      conn.sendRequest("rtsl/frame", { textDocument: { uri }, scene, time: 1.5, size: [64, 48], params });
+    const plain: any = await ask([]);
+    const set: any = await ask([{ object: "wall", name: "repeat", value: [6] }]);
+    assert.notStrictEqual(set.png, plain.png);
+    assert.deepStrictEqual(set.parameters.find((p: any) => p.name === "repeat" && p.object === "wall").value, [6]);
+  });
+
+  it("rtsl/frame: unsaved broken text gives no picture and the problems", async () => {
+    await conn.sendNotification("textDocument/didChange", {
+      textDocument: { uri, version: 2 },
+      contentChanges: [{ text: "surface shader float4 flame(" }],
+    });
+    const r: any = await conn.sendRequest("rtsl/frame", { textDocument: { uri }, scene, size: [32, 32] });
+    assert.strictEqual(r.png, null);
+    assert.ok(r.problems.some((p: string) => p.includes("flame.rtsl:")), JSON.stringify(r.problems));
+    await conn.sendNotification("textDocument/didChange", {
+      textDocument: { uri, version: 3 },
+      contentChanges: [{ text: fs.readFileSync(flame, "utf8") }],
+    });
+  });
+
+  it("rtsl/frame refuses a size it will not render", async () => {
+    await assert.rejects(conn.sendRequest("rtsl/frame", { textDocument: { uri }, size: [0, 10] }), /size/);
+  });
+
   it("rtsl/activeDocument reaches the preview windows as rtsl/follow", async () => {
     await conn.sendNotification("rtsl/activeDocument", { uri });
     assert.strictEqual(await followed, flame);

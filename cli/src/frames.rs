@@ -1,0 +1,79 @@
+//! `rtsl/frame` for the language server: the document (or a scene) drawn by
+//! the preview's renderer with the editor's unsaved text, as a PNG, with
+//! the problems and the parameters a preview pane shows as controls.
+
+use std::sync::Mutex;
+
+use base64::Engine as _;
+use rtsl_compiler::ir::numerics::Value;
+use rtsl_lsp::frames::{FrameRequest, Frames};
+use rtsl_preview::gpu::Renderer;
+use rtsl_preview::scene::{self, Buffers, Scene, Source, TextureCache};
+use serde_json::{json, Value as Json};
+
+/// The renderer (made on the first frame) and the textures kept between
+/// frames; one frame at a time.
+#[derive(Default)]
+pub struct Preview {
+    state: Mutex<(Option<Renderer>, TextureCache)>,
+}
+
+/// Every float value an object's program reads from the scene, with its
+/// type, frequency and a slider range.
+fn parameters(scene: &Scene) -> Vec<Json> {
+    let mut out = Vec::new();
+    for o in &scene.objects {
+        for (i, (name, ty, level)) in o.program.params.iter().enumerate() {
+            let Some(Source::Value(Value::Float(v))) = &o.params[i] else { continue };
+            let value = v.as_slice().to_vec();
+            let range = o.ranges.get(name).copied().unwrap_or_else(|| scene::slider_range(*ty, value[0]));
+            out.push(json!({
+                "object": o.name, "name": name, "type": ty.to_string(), "frequency": level.as_str(),
+                "value": value, "range": range,
+            }));
+        }
+    }
+    out
+}
+
+impl Frames for Preview {
+    fn frame(&self, r: FrameRequest) -> Result<Json, String> {
+        let mut buffers = Buffers::default();
+        for (path, version, text) in &r.buffers {
+            buffers.set(path, i64::from(*version), Some(text));
+        }
+        let mut guard = self.state.lock().map_err(|_| "an earlier frame failed midway".to_string())?;
+        let (renderer, cache) = &mut *guard;
+        let loaded = match &r.scene {
+            Some(s) => scene::load_cached(s, cache, &buffers),
+            None => scene::default_for(&r.path, None, &buffers),
+        };
+        let (mut scene, warnings) = match loaded {
+            Ok(l) => l,
+            // No picture: the pane keeps its last one and lists these.
+            Err(report) => return Ok(json!({ "png": null, "problems": report.lines() })),
+        };
+        let mut problems = warnings.lines();
+        for (object, name, value) in &r.params {
+            let Some(v) = Value::vector(value) else { continue };
+            for o in scene.objects.iter_mut().filter(|o| object.as_ref().is_none_or(|n| *n == o.name)) {
+                if o.program.params.iter().any(|(n, _, _)| n == name) {
+                    if let Err(e) = o.set_param(name, v) {
+                        problems.push(e);
+                    }
+                }
+            }
+        }
+        let time = r.time.unwrap_or(scene.time);
+        let renderer = match renderer {
+            Some(r) => r,
+            None => renderer.insert(Renderer::new()?),
+        };
+        let image = renderer.render(&scene, time, r.size)?;
+        let png = base64::engine::general_purpose::STANDARD.encode(image.png(true)?);
+        Ok(json!({
+            "png": png, "width": image.width, "height": image.height, "time": time,
+            "problems": problems, "parameters": parameters(&scene),
+        }))
+    }
+}
