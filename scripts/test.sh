@@ -40,8 +40,10 @@ for lib in libX11-xcb.so.1 libXcursor.so.1 libXi.so.6 libXrandr.so.2 libxkbcommo
     esac)"
 done
 [ -f /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf ] || missing="$missing fonts-dejavu-core"
-# The VSIX carries the server binary with its debug information stripped.
+# The VSIX carries the server binary with its debug information stripped;
+# the extension's preview page is tested in headless Chromium.
 command -v strip >/dev/null 2>&1 || missing="$missing binutils"
+command -v chromium >/dev/null 2>&1 || missing="$missing chromium"
 if [ -n "$missing" ]; then
   echo "== installing$missing"
   sudo_=""; [ "$(id -u)" = 0 ] || sudo_="sudo"

@@ -15,6 +15,7 @@ import { serverSettings } from "./settings";
 import { statusText, ShaderCost, Limits } from "./status";
 import { SCHEME, TARGETS, encode, decode } from "./compiledUri";
 import { MapEntry, generatedLines, runs } from "./sourceMap";
+import { PreviewPane } from "./preview";
 
 let client: LanguageClient | undefined;
 let output: vscode.LogOutputChannel;
@@ -217,6 +218,10 @@ export async function activate(context: vscode.ExtensionContext): Promise<void> 
     vscode.commands.registerCommand("rtsl.restartServer", () => restart(context)),
     vscode.commands.registerCommand("rtsl.showCompiled", showCompiled),
     vscode.commands.registerCommand("rtsl.openPreviewWindow", () => openPreviewWindow(context)),
+    vscode.commands.registerCommand("rtsl.showPreview", () => {
+      const doc = vscode.window.activeTextEditor?.document;
+      if (doc?.languageId === "rtsl") PreviewPane.show(context, () => client, doc);
+    }),
     vscode.commands.registerCommand("rtsl.pickProfile", pickProfile),
     vscode.workspace.registerTextDocumentContentProvider(SCHEME, provider),
     vscode.window.onDidChangeActiveTextEditor((e) => {

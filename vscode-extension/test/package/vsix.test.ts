@@ -72,6 +72,7 @@ describe("the VSIX", function () {
       "extension/dist/extension.js",
       "extension/syntaxes/rtsl.tmLanguage.json",
       "extension/language-configuration.json",
+      "extension/media/preview.js",
       "extension/package.json",
       "extension/readme.md",
       "extension/changelog.md",
