@@ -21,6 +21,20 @@ use serde_json::json;
 
 const PACE: Duration = Duration::from_millis(200);
 
+/// Milliseconds each of `n` changes took (`change(i)` returns once it is
+/// on screen), one every `PACE` at least.
+fn paced(n: usize, mut change: impl FnMut(usize)) -> Vec<f64> {
+    (0..n)
+        .map(|i| {
+            let t = Instant::now();
+            change(i);
+            let ms = t.elapsed().as_secs_f64() * 1e3;
+            std::thread::sleep(PACE);
+            ms
+        })
+        .collect()
+}
+
 fn summary(mut ms: Vec<f64>) -> serde_json::Value {
     ms.sort_by(f64::total_cmp);
     let at = |q: f64| ms[((ms.len() - 1) as f64 * q).round() as usize];
@@ -52,38 +66,24 @@ fn main() {
     let mut lsp = Lsp::start(&dir, &dir);
     lsp.open(&flame, &original);
     tool.shown(&flame, 1, limit).expect("the opened buffer is shown");
-    let mut through_server = Vec::new();
-    for i in 0..n {
+    let through_server = paced(n, |i| {
         let version = 2 + i as i64;
-        let t = Instant::now();
         lsp.change(&flame, version, &flame_with(&original, 500 + i));
         tool.shown(&flame, version, limit).expect("edit shown");
-        through_server.push(t.elapsed().as_secs_f64() * 1e3);
-        std::thread::sleep(PACE);
-    }
+    });
     // Straight to the socket: the window's own share.
-    let mut direct = Vec::new();
-    for i in 0..n {
+    let direct = paced(n, |i| {
         let version = 10_000 + i as i64;
-        let t = Instant::now();
         tool.buffer(&flame, version, &flame_with(&original, 700 + i));
         tool.shown(&flame, version, limit).expect("edit shown");
-        direct.push(t.elapsed().as_secs_f64() * 1e3);
-        std::thread::sleep(PACE);
-    }
+    });
     // A slider: the wall's `repeat`, no recompilation.
-    let mut parameter = Vec::new();
-    for i in 0..n {
+    let parameter = paced(n, |i| {
         let seq = i as u64 + 1;
-        let t = Instant::now();
-        tool.notify(
-            "rtsl/setParameter",
-            json!({ "object": "wall", "name": "repeat", "value": 2.0 + 0.01 * i as f64, "seq": seq }),
-        );
+        let value = 2.0 + 0.01 * i as f64;
+        tool.notify("rtsl/setParameter", json!({ "object": "wall", "name": "repeat", "value": value, "seq": seq }));
         tool.wait(limit, |m| m["method"] == "rtsl/shown" && m["params"]["parameter"] == seq).expect("parameter shown");
-        parameter.push(t.elapsed().as_secs_f64() * 1e3);
-        std::thread::sleep(PACE);
-    }
+    });
     let status = w.close(&mut tool);
     assert!(status.success(), "{:?}", w.seen);
     let out = json!({

@@ -92,10 +92,11 @@ describe("TextMate grammar", function () {
         .map((t) => `${t.line}:${t.col} ${JSON.stringify(t.text)} ${t.scopes.slice(1).join(" ")}`);
       const text = lines.join("\n") + "\n";
       const snap = path.join(ext, "test", "grammar", "snapshots", name.replace(/[\\/]/g, "_") + ".scopes");
-      if (process.env.UPDATE_SNAPSHOTS || !fs.existsSync(snap)) {
+      if (process.env.UPDATE_SNAPSHOTS) {
         fs.mkdirSync(path.dirname(snap), { recursive: true });
         fs.writeFileSync(snap, text);
       }
+      assert.ok(fs.existsSync(snap), `no snapshot ${snap}: run with UPDATE_SNAPSHOTS=1 and review it`);
       assert.strictEqual(text, fs.readFileSync(snap, "utf8"));
     });
   }
