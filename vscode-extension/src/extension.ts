@@ -14,7 +14,7 @@ import { chooseServer } from "./serverPath";
 import { serverSettings } from "./settings";
 import { statusText, ShaderCost, Limits } from "./status";
 import { SCHEME, TARGETS, encode, decode } from "./compiledUri";
-import { MapEntry, generatedLines, runs } from "./sourceMap";
+import { MapEntry, generatedLines, runs, sourceLines } from "./sourceMap";
 import { PreviewPane } from "./preview";
 
 let client: LanguageClient | undefined;
@@ -176,6 +176,10 @@ const highlight = vscode.window.createTextEditorDecorationType({
 });
 
 function highlightGenerated(e: vscode.TextEditorSelectionChangeEvent): void {
+  if (e.textEditor.document.uri.scheme === SCHEME) {
+    highlightSource(e);
+    return;
+  }
   if (e.textEditor.document.languageId !== "rtsl") return;
   const source = e.textEditor.document.uri.toString();
   const sel = e.selections[0];
@@ -184,6 +188,20 @@ function highlightGenerated(e: vscode.TextEditorSelectionChangeEvent): void {
     if (!file || decode(editor.document.uri.query)?.source !== source) continue;
     const lines = generatedLines(file.sourceMap, source, sel.start.line, sel.end.line);
     const ranges = runs(lines).map(([a, b]) => new vscode.Range(a, 0, b, 0));
+    editor.setDecorations(highlight, ranges);
+  }
+}
+
+// And back: the source lines the selected generated lines come from.
+function highlightSource(e: vscode.TextEditorSelectionChangeEvent): void {
+  const file = openCompiled.get(e.textEditor.document.uri.toString());
+  if (!file) return;
+  const sel = e.selections[0];
+  const lines = sourceLines(file.sourceMap, sel.start.line, sel.end.line);
+  for (const editor of vscode.window.visibleTextEditors) {
+    const mine = lines.get(editor.document.uri.toString());
+    if (editor.document.uri.scheme === SCHEME || editor.document.languageId !== "rtsl") continue;
+    const ranges = runs(mine ?? []).map(([a, b]) => new vscode.Range(a, 0, b, 0));
     editor.setDecorations(highlight, ranges);
   }
 }
