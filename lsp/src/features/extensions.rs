@@ -135,7 +135,13 @@ mod tests {
         let doc = include_str!("../../../docs/lsp-extensions.md");
         let documented: Vec<&str> =
             doc.lines().filter_map(|l| l.strip_prefix("## `rtsl/")?.strip_suffix('`')).collect();
-        let served: Vec<&str> = Request::ALL.iter().map(|r| &r.method()["rtsl/".len()..]).collect();
+        // The document's own requests, then `rtsl/frame` (answered by a renderer).
+        let served: Vec<&str> = Request::ALL
+            .iter()
+            .map(|r| r.method())
+            .chain([crate::frames::METHOD])
+            .map(|m| &m["rtsl/".len()..])
+            .collect();
         assert_eq!(documented, served, "docs/lsp-extensions.md sections vs the server's requests");
     }
 }
