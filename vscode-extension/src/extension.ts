@@ -4,6 +4,7 @@
 // documents, and tells the server (and through it the preview windows)
 // which shader is active.
 
+import * as crypto from "crypto";
 import * as fs from "fs";
 import * as path from "path";
 import { spawn } from "child_process";
@@ -16,6 +17,8 @@ import { statusText, ShaderCost, Limits } from "./status";
 import { SCHEME, TARGETS, encode, decode } from "./compiledUri";
 import { MapEntry, generatedLines, runs, sourceLines } from "./sourceMap";
 import { PreviewPane } from "./preview";
+import { CostReport, costReportHtml } from "./costReport";
+import { lightShaders, lightSettings } from "./lights";
 
 let client: LanguageClient | undefined;
 let output: vscode.LogOutputChannel;
@@ -223,6 +226,52 @@ function openPreviewWindow(context: vscode.ExtensionContext): void {
   child.unref();
 }
 
+/** A page with the shader's cost per stage and its costliest lines. */
+async function showCostReport(): Promise<void> {
+  const editor = vscode.window.activeTextEditor;
+  if (!client || !editor || editor.document.languageId !== "rtsl") return;
+  const source = editor.document.uri;
+  let report: CostReport;
+  try {
+    report = await client.sendRequest<CostReport>("rtsl/cost", { textDocument: { uri: source.toString() } });
+  } catch (e) {
+    void vscode.window.showWarningMessage(`RTSL cost: ${String(e)}`);
+    return;
+  }
+  const panel = vscode.window.createWebviewPanel("rtslCost", `RTSL Cost: ${path.basename(source.fsPath)}`, vscode.ViewColumn.Beside, {
+    enableScripts: true,
+  });
+  panel.webview.html = costReportHtml(report, crypto.randomBytes(16).toString("base64"));
+  panel.webview.onDidReceiveMessage(async (m: { type: string; file: string; line: number }) => {
+    if (m.type !== "reveal") return;
+    const file = path.isAbsolute(m.file) ? m.file : path.join(path.dirname(source.fsPath), path.basename(m.file));
+    const doc = await vscode.workspace.openTextDocument(vscode.Uri.file(file));
+    const at = new vscode.Position(Math.max(0, m.line - 1), 0);
+    await vscode.window.showTextDocument(doc, { viewColumn: vscode.ViewColumn.One, selection: new vscode.Range(at, at) });
+  });
+}
+
+/** Picks the lights to bind from the light shaders of the workspace. */
+async function pickLights(): Promise<void> {
+  const found: { label: string; description: string; name: string; file: string }[] = [];
+  for (const uri of await vscode.workspace.findFiles("**/*.rtsl", "**/{node_modules,target}/**", 5000)) {
+    const text = Buffer.from(await vscode.workspace.fs.readFile(uri)).toString("utf8");
+    for (const name of lightShaders(text)) {
+      found.push({ label: name, description: vscode.workspace.asRelativePath(uri), name, file: uri.fsPath });
+    }
+  }
+  if (found.length === 0) {
+    void vscode.window.showInformationMessage("No light shaders in the workspace.");
+    return;
+  }
+  const chosen = await vscode.window.showQuickPick(found, { canPickMany: true, placeHolder: "lights to bind" });
+  if (!chosen) return;
+  const s = lightSettings(chosen);
+  const cfg = vscode.workspace.getConfiguration("rtsl");
+  await cfg.update("lights", s.lights, vscode.ConfigurationTarget.Workspace);
+  await cfg.update("lightFiles", s.lightFiles, vscode.ConfigurationTarget.Workspace);
+}
+
 async function pickProfile(): Promise<void> {
   const profile = await vscode.window.showQuickPick(["nv30", "arb", "modern"], { placeHolder: "hardware profile" });
   if (profile) await vscode.workspace.getConfiguration("rtsl").update("profile", profile, true);
@@ -241,6 +290,8 @@ export async function activate(context: vscode.ExtensionContext): Promise<void> 
       if (doc?.languageId === "rtsl") PreviewPane.show(context, () => client, doc);
     }),
     vscode.commands.registerCommand("rtsl.pickProfile", pickProfile),
+    vscode.commands.registerCommand("rtsl.showCostReport", showCostReport),
+    vscode.commands.registerCommand("rtsl.pickLights", pickLights),
     vscode.workspace.registerTextDocumentContentProvider(SCHEME, provider),
     vscode.window.onDidChangeActiveTextEditor((e) => {
       activeDocument(e);
