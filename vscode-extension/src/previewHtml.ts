@@ -34,7 +34,7 @@ export function previewHtml(p: PageInputs): string {
   .row { display: flex; gap: 8px; align-items: center; margin: 2px 0; }
   .row label { min-width: 9em; }
   .kind { opacity: 0.7; min-width: 11em; }
-  input[type=number] { width: 5em; }
+  input[type=number] { width: 4em; }
 </style>
 </head>
 <body>
