@@ -2,27 +2,11 @@
 // the flame (default scene and flame.toml, 384 × 384 as the pane asks),
 // after an unsaved edit each time (a new program: load, pipeline, frame,
 // PNG). JSON on stdout. Run: RTSL_BIN=target/release/rtsl node scripts/frame-latency.mjs [N]
-import { spawn } from "child_process";
-import * as fs from "fs";
 import * as path from "path";
-import { createRequire } from "module";
+import { flameServer, repo } from "./flame-server.mjs";
 
-const require = createRequire(import.meta.url);
-const rpc = require("vscode-jsonrpc/node");
-const here = path.dirname(new URL(import.meta.url).pathname);
-const repo = path.join(here, "..", "..");
-const bin = process.env.RTSL_BIN ?? path.join(process.env.CARGO_TARGET_DIR ?? path.join(repo, "target"), "release", "rtsl");
 const n = Number(process.argv[2] ?? 20);
-
-const child = spawn(bin, ["lsp"], { stdio: ["pipe", "pipe", "ignore"] });
-const conn = rpc.createMessageConnection(new rpc.StreamMessageReader(child.stdout), new rpc.StreamMessageWriter(child.stdin));
-conn.listen();
-const flame = path.join(repo, "examples", "flame.rtsl");
-const uri = `file://${flame}`;
-const text = fs.readFileSync(flame, "utf8");
-await conn.sendRequest("initialize", { processId: null, rootUri: `file://${repo}`, capabilities: {} });
-await conn.sendNotification("initialized", {});
-await conn.sendNotification("textDocument/didOpen", { textDocument: { uri, languageId: "rtsl", version: 1, text } });
+const { conn, uri, text, stop } = await flameServer();
 
 const summary = (ms) => {
   ms.sort((a, b) => a - b);
@@ -52,5 +36,4 @@ const result = {
   edit_then_frame_flame_scene: await run(path.join(repo, "examples", "scenes", "flame.toml")),
 };
 console.log(JSON.stringify(result, null, 2));
-conn.dispose();
-child.kill();
+stop();

@@ -3,36 +3,25 @@
 // frequency modifiers with the extension's default colours) and
 // media/preview-pane.png (the preview pane's page with an `rtsl/frame`).
 // Run: RTSL_BIN=... node scripts/screenshots.mjs (needs `chromium`).
-import { spawn, spawnSync } from "child_process";
+import { spawnSync } from "child_process";
 import * as fs from "fs";
 import * as os from "os";
 import * as path from "path";
 import { createRequire } from "module";
 
 const require = createRequire(import.meta.url);
-const rpc = require("vscode-jsonrpc/node");
-const here = path.dirname(new URL(import.meta.url).pathname);
-const ext = path.join(here, "..");
-const repo = path.join(ext, "..");
-const bin = process.env.RTSL_BIN ?? path.join(process.env.CARGO_TARGET_DIR ?? path.join(repo, "target"), "release", "rtsl");
+import { flameServer, repo } from "./flame-server.mjs";
+
+const ext = path.join(repo, "vscode-extension");
 const pkg = JSON.parse(fs.readFileSync(path.join(ext, "package.json"), "utf8"));
 const rules = pkg.contributes.configurationDefaults["editor.semanticTokenColorCustomizations"].rules;
 
-const child = spawn(bin, ["lsp"], { stdio: ["pipe", "pipe", "ignore"] });
-const conn = rpc.createMessageConnection(new rpc.StreamMessageReader(child.stdout), new rpc.StreamMessageWriter(child.stdin));
-conn.listen();
-const flame = path.join(repo, "examples", "flame.rtsl");
-const uri = `file://${flame}`;
-const text = fs.readFileSync(flame, "utf8");
-const init = await conn.sendRequest("initialize", { processId: null, rootUri: `file://${repo}`, capabilities: {} });
-await conn.sendNotification("initialized", {});
-await conn.sendNotification("textDocument/didOpen", { textDocument: { uri, languageId: "rtsl", version: 1, text } });
+const { conn, init, uri, text, stop } = await flameServer();
 const legend = init.capabilities.semanticTokensProvider.legend;
 const tokens = (await conn.sendRequest("textDocument/semanticTokens/full", { textDocument: { uri } })).data;
 const scene = path.join(repo, "examples", "scenes", "flame.toml");
 const frame = await conn.sendRequest("rtsl/frame", { textDocument: { uri }, scene, time: 1.5, size: [256, 256] });
-conn.dispose();
-child.kill();
+stop();
 
 // Lines 61-95 of the flame: the start of its shader, where constants,
 // per-group values (the time) and per-fragment ones meet.
