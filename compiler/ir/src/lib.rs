@@ -18,6 +18,7 @@ pub mod numerics;
 pub mod ops;
 pub mod predefined;
 pub mod program;
+pub mod range;
 pub mod span;
 pub mod text;
 pub mod types;
