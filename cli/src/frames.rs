@@ -56,11 +56,9 @@ impl Frames for Preview {
         let mut problems = warnings.lines();
         for (object, name, value) in &r.params {
             let Some(v) = Value::vector(value) else { continue };
-            for o in scene.objects.iter_mut().filter(|o| object.as_ref().is_none_or(|n| *n == o.name)) {
-                if o.program.params.iter().any(|(n, _, _)| n == name) {
-                    if let Err(e) = o.set_param(name, v) {
-                        problems.push(e);
-                    }
+            for i in scene.objects_with_param(object.as_deref(), name) {
+                if let Err(e) = scene.objects[i].set_param(name, v) {
+                    problems.push(e);
                 }
             }
         }

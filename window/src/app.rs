@@ -45,7 +45,7 @@ fn load(
     }
 }
 
-fn is_scene(input: &Path) -> bool {
+pub(crate) fn is_scene(input: &Path) -> bool {
     input.extension().is_some_and(|e| e == "toml")
 }
 
@@ -355,14 +355,8 @@ impl Preview {
                 }
                 Ok(Message::SetParameter { object, name, value, seq }) => {
                     let Some(v) = Value::vector(&value) else { continue };
-                    let targets: Vec<usize> = self
-                        .scene
-                        .iter()
-                        .flat_map(|s| s.objects.iter().enumerate())
-                        .filter(|(_, o)| object.as_ref().is_none_or(|n| *n == o.name))
-                        .filter(|(_, o)| o.program.params.iter().any(|(n, _, _)| *n == name))
-                        .map(|(i, _)| i)
-                        .collect();
+                    let targets =
+                        self.scene.as_ref().map(|s| s.objects_with_param(object.as_deref(), &name)).unwrap_or_default();
                     if targets.is_empty() {
                         self.problems = vec![format!("no object has a parameter `{name}`")];
                     }

@@ -305,6 +305,21 @@ pub struct Scene {
     pub objects: Vec<Object>,
 }
 
+impl Scene {
+    /// The objects (by index) that `object` names (every one when `None`)
+    /// and whose program has parameter `name`: where a value set by name
+    /// (a tool, the preview pane) goes.
+    pub fn objects_with_param(&self, object: Option<&str>, name: &str) -> Vec<usize> {
+        self.objects
+            .iter()
+            .enumerate()
+            .filter(|(_, o)| object.is_none_or(|n| n == o.name))
+            .filter(|(_, o)| o.program.params.iter().any(|(n, _, _)| n == name))
+            .map(|(i, _)| i)
+            .collect()
+    }
+}
+
 /// The largest picture side and volume texture a scene may ask for.
 pub const MAX_SIZE: u32 = 8192;
 const MAX_TEXTURE: u32 = 4096;
