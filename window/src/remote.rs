@@ -161,6 +161,9 @@ impl Remote {
             for stream in listener.incoming() {
                 let Ok(stream) = stream else { continue };
                 let Ok(writer) = stream.try_clone() else { continue };
+                // Answers and broadcasts are written on the UI thread: a tool
+                // that stops reading is dropped, it never stalls a frame.
+                let _ = writer.set_write_timeout(Some(std::time::Duration::from_millis(50)));
                 let client = Client(Arc::new(Mutex::new(writer)));
                 if let Ok(mut c) = kept.lock() {
                     c.push(client.clone());
