@@ -473,9 +473,14 @@ fn attribute_signature(draw: &Draw) -> u64 {
     let mut h = std::collections::hash_map::DefaultHasher::new();
     let p = &draw.object.program;
     for a in &draw.object.plan.attributes {
-        (a.location, format!("{:?}", p.node(a.node).op)).hash(&mut h);
+        let op = &p.node(a.node).op;
+        (a.location, op).hash(&mut h);
+        // Only a parameter an attribute reads shapes the vertices (a
+        // primitive-group value set by a slider does not).
+        if let Op::Input(rtsl_compiler::ir::Input::Param { index, .. }) = op {
+            format!("{:?}", draw.object.params.get(*index)).hash(&mut h);
+        }
     }
-    format!("{:?}", draw.object.params).hash(&mut h);
     h.finish()
 }
 
