@@ -118,7 +118,7 @@ fn forward(rx: std::sync::mpsc::Receiver<Out>, dir: Option<PathBuf>) {
         }
         batch.extend(rx.try_iter());
         // Coalesced: what changed in this batch, latest per file.
-        let mut changed: HashMap<PathBuf, Option<i32>> = HashMap::new();
+        let mut changed: HashMap<PathBuf, i32> = HashMap::new();
         let mut followed = false;
         for o in batch {
             match o {
@@ -127,7 +127,7 @@ fn forward(rx: std::sync::mpsc::Receiver<Out>, dir: Option<PathBuf>) {
                         Some(t) => open.insert(path.clone(), (version, t)),
                         None => open.remove(&path),
                     };
-                    changed.insert(path, Some(version));
+                    changed.insert(path, version);
                 }
                 Out::Follow(p) => {
                     follow = Some(p);
@@ -138,7 +138,7 @@ fn forward(rx: std::sync::mpsc::Receiver<Out>, dir: Option<PathBuf>) {
         let mut lines = Vec::new();
         for (path, version) in &changed {
             let text = open.get(path).map(|(_, t)| &**t);
-            lines.extend(buffer_line(path, version.unwrap_or(0), text));
+            lines.extend(buffer_line(path, *version, text));
         }
         if let Some(p) = follow.as_ref().filter(|_| followed) {
             lines.extend(line("rtsl/follow", serde_json::json!({ "path": p })));
