@@ -44,10 +44,7 @@ impl Frames for Preview {
         }
         let mut guard = self.state.lock().map_err(|_| "an earlier frame failed midway".to_string())?;
         let (renderer, cache) = &mut *guard;
-        let loaded = match &r.scene {
-            Some(s) => scene::load_cached(s, cache, &buffers),
-            None => scene::default_for(&r.path, None, &buffers),
-        };
+        let loaded = scene::load_input(r.scene.as_deref().unwrap_or(&r.path), None, cache, &buffers);
         let (mut scene, warnings) = match loaded {
             Ok(l) => l,
             // No picture: the pane keeps its last one and lists these.

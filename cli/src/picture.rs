@@ -132,8 +132,7 @@ fn numbered(output: &Path, i: u32) -> PathBuf {
 pub fn run(args: &RenderArgs) -> ExitCode {
     let color = std::io::stderr().is_terminal();
     let started = Instant::now();
-    let is_scene = args.input.extension().is_some_and(|e| e == "toml");
-    if is_scene && args.shader.is_some() {
+    if scene::is_scene(&args.input) && args.shader.is_some() {
         return fail(2, "--shader applies to a `.rtsl` file; a scene names each object's shader");
     }
     if let Some(output) = &args.output {
@@ -142,11 +141,12 @@ pub fn run(args: &RenderArgs) -> ExitCode {
             return fail(2, format!("cannot write {}: {} is not a directory", output.display(), dir.display()));
         }
     }
-    let loaded = if is_scene {
-        scene::load(&args.input)
-    } else {
-        scene::default_for(&args.input, args.shader.as_deref(), &scene::Buffers::default())
-    };
+    let loaded = scene::load_input(
+        &args.input,
+        args.shader.as_deref(),
+        &mut scene::TextureCache::default(),
+        &scene::Buffers::default(),
+    );
     let scene: Scene = match loaded {
         Ok((scene, warnings)) => {
             show(&warnings, color);

@@ -31,24 +31,6 @@ struct Loaded {
     versions: Vec<(PathBuf, i64)>,
 }
 
-/// Loads the input: a scene file, or a shader on the default scene.
-fn load(
-    input: &Path,
-    shader: Option<&str>,
-    cache: &mut TextureCache,
-    buffers: &Buffers,
-) -> Result<(Scene, Report), Report> {
-    if is_scene(input) {
-        scene::load_cached(input, cache, buffers)
-    } else {
-        scene::default_for(input, shader, buffers)
-    }
-}
-
-pub(crate) fn is_scene(input: &Path) -> bool {
-    input.extension().is_some_and(|e| e == "toml")
-}
-
 /// Each object's cost on `profile`, from the numbers `rtsl cost` and the
 /// language server show.
 pub(crate) type Costs = Vec<(String, Result<rtsl_compiler::backend::cost::Cost, String>)>;
@@ -196,7 +178,7 @@ impl Preview {
             drawn_key: None,
         };
         let mut cache = p.cache.take().unwrap_or_default();
-        let loaded = load(&p.options.input, p.options.shader.as_deref(), &mut cache, &p.buffers);
+        let loaded = scene::load_input(&p.options.input, p.options.shader.as_deref(), &mut cache, &p.buffers);
         p.cache = Some(cache);
         p.apply(loaded, Ok(()), Vec::new());
         p.time = p.options.time.or(p.scene.as_ref().map(|s| s.time)).unwrap_or(0.0);
@@ -221,7 +203,7 @@ impl Preview {
         let (tx, rx) = channel();
         let ctx = ctx.clone();
         std::thread::spawn(move || {
-            let scene = load(&input, shader.as_deref(), &mut cache, &buffers);
+            let scene = scene::load_input(&input, shader.as_deref(), &mut cache, &buffers);
             let prepared = match &scene {
                 Ok((s, _)) => preparer.prepare(s, t, size),
                 Err(_) => Ok(()),
@@ -346,7 +328,7 @@ impl Preview {
                 }
                 Ok(Message::Follow { path }) => {
                     let shader = path.extension().is_some_and(|e| e == "rtsl");
-                    if shader && !is_scene(&self.options.input) && path != self.options.input {
+                    if shader && !scene::is_scene(&self.options.input) && path != self.options.input {
                         self.options.input = path;
                         self.options.shader = None;
                         self.camera = None;

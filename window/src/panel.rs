@@ -154,7 +154,7 @@ impl Preview {
             if ui.button("error view").clicked() {
                 self.compare(ui.ctx());
             }
-            let scene_file = crate::app::is_scene(&self.options.input);
+            let scene_file = rtsl_preview::scene::is_scene(&self.options.input);
             if scene_file && ui.add_enabled(!self.edits.is_empty(), egui::Button::new("save values")).clicked() {
                 self.status = match crate::save::save(&self.options.input, &self.edits) {
                     Ok(()) => format!("{} value(s) saved to {}", self.edits.len(), self.options.input.display()),

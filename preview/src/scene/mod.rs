@@ -399,6 +399,26 @@ pub fn load_cached(path: &Path, cache: &mut TextureCache, buffers: &Buffers) -> 
     }
 }
 
+/// Whether `input` is a scene file (`.toml`) rather than a shader.
+pub fn is_scene(input: &Path) -> bool {
+    input.extension().is_some_and(|e| e == "toml")
+}
+
+/// What `rtsl render`, `rtsl preview` and a preview pane draw: a scene file,
+/// or a shader (`surface`, when it has several) on the default scene.
+pub fn load_input(
+    input: &Path,
+    surface: Option<&str>,
+    cache: &mut TextureCache,
+    buffers: &Buffers,
+) -> Result<(Scene, Report), Report> {
+    if is_scene(input) {
+        load_cached(input, cache, buffers)
+    } else {
+        default_for(input, surface, buffers)
+    }
+}
+
 /// The default scene for a bare `.rtsl` file: a unit sphere seen from
 /// +z, the default headlight, every parameter the program reads at its
 /// default (floats 1, matrices the identity, a parameter named `time` the
