@@ -453,11 +453,16 @@ fn point(rng: &mut Rng, lights: &[LightValues]) -> Point {
     let params = vec![v(4), v(3), v(1), Value::Texref(0), Value::Texref(1), Value::Texref(2)];
     let deformation_params = vec![v(1), v(4)];
     let mut predefined = HashMap::new();
+    // The geometry's direction vectors are unit vectors (as the language,
+    // and range analysis, take them).
+    for p in [Predefined::ApiNormal, Predefined::ApiBinormal, Predefined::ApiTangent] {
+        let d = v(3).as_vector().map(|x| x.as_slice().to_vec()).unwrap_or_default();
+        let l = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let d: Vec<f64> = if l == 0.0 { vec![0.0, 0.0, 1.0] } else { d.iter().map(|x| x / l).collect() };
+        predefined.insert(p, Value::vector(&d).unwrap());
+    }
     for (p, n) in [
         (Predefined::ApiPosition, 4),
-        (Predefined::ApiNormal, 3),
-        (Predefined::ApiBinormal, 3),
-        (Predefined::ApiTangent, 3),
         (Predefined::ApiColor, 4),
         (Predefined::ApiAmbient, 4),
         (Predefined::ApiTexcoord0, 4),
@@ -579,6 +584,9 @@ fn run_program(
             (Ok(x), Ok(y)) if same(&x, &y) => {}
             (x, y) => return Some(format!("IR interpreter {x:?} != source evaluator {y:?}")),
         }
+        if let Some(why) = outside_ranges(&p, &inputs, &tex, &pt.frag) {
+            return Some(why);
+        }
     }
     let (wgsl, _, _) = emit(&p, &a.sources, Target::Wgsl);
     if let Err(e) = naga::front::wgsl::parse_str(&wgsl).map_err(|e| e.emit_to_string(&wgsl)).and_then(|m| {
@@ -628,6 +636,48 @@ fn run_program(
                     }
                     Ok(_) => {}
                 }
+            }
+        }
+    }
+    None
+}
+
+/// Range analysis is sound: every value the interpreter computes (f64) lies
+/// in its node's interval (NaN only where the interval allows it), and
+/// every tracked vector length holds the vector's length (or, flagged NaN,
+/// the vector may be degenerate: zero or NaN).
+fn outside_ranges(
+    p: &rtsl_compiler::ir::Program,
+    inputs: &Inputs,
+    tex: &Vec<(Texture, Sampler)>,
+    frag: &FragmentInputs,
+) -> Option<String> {
+    use rtsl_compiler::ir::range::{analyse, language_input, Interval};
+    let vals = rtsl_compiler::ir::eval::evaluate(p, inputs, Precision::F64, tex, frag).ok()?;
+    let r = analyse(p, &language_input);
+    let holds = |i: Interval, x: f64| {
+        let slack = 1e-9 * (1.0 + x.abs());
+        if x.is_nan() {
+            i.nan
+        } else {
+            i.lo - slack <= x && x <= i.hi + slack
+        }
+    };
+    for (k, (v, range)) in vals.iter().zip(&r.values).enumerate() {
+        let (Some(v), Some(range)) = (v, range) else { continue };
+        let comps: Vec<f64> = match v {
+            Value::Float(x) => x.as_slice().to_vec(),
+            Value::Matrix(m) => (0..m.size()).flat_map(|i| (0..m.size()).map(move |j| (i, j))).filter_map(|(i, j)| m.get(i, j)).collect(),
+            _ => continue,
+        };
+        if let Some((c, (x, i))) = comps.iter().zip(range).enumerate().find(|(_, (x, i))| !holds(**i, **x)) {
+            return Some(format!("range analysis: node %{k} component {c} is {x}, outside {i:?}\n{}", rtsl_compiler::ir::text::print(p)));
+        }
+        if let Some(l) = r.lengths[k] {
+            let n = comps.iter().map(|x| x * x).sum::<f64>().sqrt();
+            // A length flagged NaN may also be that of a degenerate vector.
+            if !holds(l, n) && !(l.nan && (n == 0.0 || n.is_nan())) {
+                return Some(format!("range analysis: node %{k} has length {n}, outside {l:?}"));
             }
         }
     }

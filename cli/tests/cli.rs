@@ -64,6 +64,24 @@ fn examples() -> Vec<String> {
     v
 }
 
+/// The flame's documented hazards (docs/language.md, Hazards): its
+/// `1.0/sqrt(v)` at v = 0 and the clamp that meets the NaN it makes.
+const FLAME_WARNINGS: u64 = 2;
+
+/// The examples without the flame: no diagnostic at any severity.
+fn clean_examples() -> Vec<String> {
+    examples().into_iter().filter(|f| f != "examples/flame.rtsl").collect()
+}
+
+/// `rtsl check` with `flags` over the clean examples.
+fn check_clean(flags: &[&str]) -> Run {
+    let files = clean_examples();
+    let mut args = vec!["check"];
+    args.extend(flags);
+    args.extend(files.iter().map(String::as_str));
+    rtsl(&args)
+}
+
 fn plural(n: u64, word: &str) -> String {
     if n == 1 {
         format!("{n} {word}")
@@ -116,8 +134,10 @@ fn percent_decode(s: &str) -> String {
 fn clean_directory_exits_0_with_summary() {
     let run = rtsl(&["check", "examples"]);
     assert_eq!(run.code, 0, "{run:?}");
-    assert_eq!(run.stdout.trim_end(), summary_line(examples().len() as u64, 0, 0), "{run:?}");
+    assert!(run.stdout.trim_end().ends_with(&summary_line(examples().len() as u64, 0, FLAME_WARNINGS)), "{run:?}");
     assert!(run.stderr.is_empty(), "{run:?}");
+    let clean = check_clean(&[]);
+    assert_eq!(clean.stdout.trim_end(), summary_line(clean_examples().len() as u64, 0, 0), "{clean:?}");
 }
 
 #[test]
@@ -187,9 +207,10 @@ fn deny_warnings_flips_warning_only_file() {
         let denied = rtsl(&["check", "--deny-warnings", "--format", format, file]);
         assert_eq!(denied.code, 1, "{format}: {denied:?}");
     }
-    // No warnings, nothing to deny.
-    let clean = rtsl(&["check", "--deny-warnings", "examples"]);
+    // No warnings, nothing to deny; the flame's documented hazards are denied.
+    let clean = check_clean(&["--deny-warnings"]);
     assert_eq!(clean.code, 0, "{clean:?}");
+    assert_eq!(rtsl(&["check", "--deny-warnings", "examples"]).code, 1);
 }
 
 // --------------------------------------------------------- directory walk
@@ -371,14 +392,14 @@ fn json_diagnostics_schema() {
 
 #[test]
 fn json_clean_has_empty_diagnostics() {
-    let run = rtsl(&["check", "--format", "json", "examples"]);
+    let run = check_clean(&["--format", "json"]);
     assert_eq!(run.code, 0, "{run:?}");
     let v = json(&run);
     assert_eq!(v["schema"], "rtsl.diagnostics/1");
     assert_eq!(v["diagnostics"], serde_json::json!([]));
-    assert_eq!(v["summary"], serde_json::json!({ "files": examples().len(), "errors": 0, "warnings": 0 }));
+    assert_eq!(v["summary"], serde_json::json!({ "files": clean_examples().len(), "errors": 0, "warnings": 0 }));
     let files: Vec<&str> = as_array(&v["files"], "files").iter().map(|f| as_str(f, "file")).collect();
-    assert_eq!(files, examples());
+    assert_eq!(files, clean_examples());
 }
 
 // ------------------------------------------------------------------ SARIF
@@ -500,7 +521,7 @@ fn sarif_is_valid_and_matches_json() {
 
 #[test]
 fn sarif_clean_run_is_valid() {
-    let run = rtsl(&["check", "--format", "sarif", "examples"]);
+    let run = check_clean(&["--format", "sarif"]);
     assert_eq!(run.code, 0, "{run:?}");
     let v: Value = serde_json::from_str(&run.stdout).unwrap();
     assert!(check_sarif(&v).is_empty());
@@ -616,9 +637,9 @@ fn github_annotations_match_json() {
         &["tests/fixtures/printed", "tests/fixtures/cli/demotion.rtsl", "tests/fixtures/cli/warnings_only.rtsl"],
     );
     assert!(anns.iter().any(|a| a.kind == "error") && anns.iter().any(|a| a.kind == "warning"));
-    let clean = rtsl(&["check", "--format", "github", "examples"]);
+    let clean = check_clean(&["--format", "github"]);
     assert_eq!(clean.code, 0);
-    assert_eq!(clean.stdout.trim_end(), summary_line(examples().len() as u64, 0, 0), "no annotations when clean");
+    assert_eq!(clean.stdout.trim_end(), summary_line(clean_examples().len() as u64, 0, 0), "no annotations when clean");
 }
 
 #[cfg(unix)]

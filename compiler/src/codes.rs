@@ -108,6 +108,67 @@ group, on the host), or build for WGSL or GLSL.";
 table in `rtsl.toml`) cap a stage's counters on the chosen profile, so a CI
 lint of a shader library catches a shader that grew too expensive. The note
 lists the source lines that contribute most.";
+    HazardDivZero = "hazard-div-zero", Warning, "A division by a value that may be zero.",
+"Range analysis (over the compiled program, from the ranges the language
+gives its inputs: texture results and `clampf` values in [0, 1], unit
+vectors, constants) finds that the divisor can be 0, so the quotient can be
+infinite or NaN. The label gives the divisor's range. Keep it away from
+zero when it cannot be negative:
+
+    float x = 1.0 / sqrt(v);                // v = texture(...)[0] can be 0
+    float x = 1.0 / max(sqrt(v), 1e-6);     // the fix offered
+
+Operands the analysis knows nothing of (positions, matrix products) are not
+reported: a hazard needs a bound that holds the bad value.";
+    HazardSqrtNegative = "hazard-sqrt-negative", Warning, "The square root of a value that may be negative.",
+"The argument's range reaches below 0, where `sqrt` is NaN. Clamp it:
+`sqrt(max(x, 0))`, or take `abs` where the sign is noise.
+
+    sqrt(2 * c - 1)        // c a clampf: the argument is in [-1, 1]";
+    HazardRsqrtDomain = "hazard-rsqrt-domain", Warning, "`rsqrt` of a value that may be zero or negative.",
+"`rsqrt(x)` is infinite at 0 and NaN below. Keep the argument positive:
+`rsqrt(max(x, 1e-12))`.";
+    HazardRcpZero = "hazard-rcp-zero", Warning, "`rcp` of a value that may be zero.",
+"`rcp(x)` is infinite at 0. Keep the argument away from zero:
+`rcp(max(x, 1e-6))` for a value that cannot be negative.";
+    HazardLogDomain = "hazard-log-domain", Warning, "`log2` of a value that may be zero or negative.",
+"`log2(0)` is minus infinity and `log2` of a negative value NaN. Keep the
+argument positive: `log2(max(x, 1e-30))`.";
+    HazardPowNegative = "hazard-pow-negative", Warning, "`pow` with a base that may be negative.",
+"GPUs compute `pow(b, e)` as `exp2(e * log2(b))`, which is NaN for a negative
+`b` whatever `e` is (even 2). Clamp the base, `pow(max(b, 0), e)`, or
+multiply out small whole powers.
+
+    pow(dot(N, H), 20)     // dot(N, H) is in [-1, 1]";
+    HazardNormalizeZero = "hazard-normalize-zero", Warning, "`normalize` of a vector that may be the zero vector.",
+"The vector's length range holds 0, and a zero vector normalizes to NaN on
+most GPUs (the reference keeps the zero vector).
+Choose a fallback for the degenerate case, for example
+`select(length(v) > 1e-6, normalize(v), {0, 0, 1})`, or add a small offset
+where the direction does not matter there. The vectors of the lighting
+context (`N`, `E`, `L`, `H`) are the language's and never reported;
+their degenerate configurations are in the hard-case suite.";
+    HazardInvertSingular = "hazard-invert-singular", Warning, "`invert` of a matrix that may be singular.",
+"The determinant's range holds 0, where the inverse does not exist (every
+entry NaN). Invert matrices whose rows cannot become dependent, or build
+the inverse from the transform's parts.";
+    HazardNanOperand = "hazard-nan-operand", Warning, "`min`, `max` or `clamp` of a value that may be NaN.",
+"An operand may be NaN because of a hazard reported upstream, and what
+`min`, `max` and `clamp` return for NaN differs between GPUs (IEEE `minNum`
+returns the other operand; some hardware returns NaN, some the first
+operand). The clamp does not guard the value: fix the hazard that makes the
+NaN.";
+    HazardLargeArgument = "hazard-large-argument", Warning, "`sin`, `cos`, `floor` or `frac` of a value that may be very large.",
+"The argument may reach 8192 (2^13) or more, where f32 keeps fewer than 10
+bits of its fraction: a clock that runs for hours makes `frac(time)`
+jerky and `sin(time)` stepped. Wrap the value on the host (`time` modulo the
+animation's period) or at a lower frequency. Reported where the range is
+known, such as a scene's time.";
+    HazardF16Range = "hazard-f16-range", Warning, "A value outside the range f16 holds, where f16 is asked for.",
+"With half precision requested (`rtsl tune`'s f16 variants), a fragment
+value may exceed 65504 in magnitude (it becomes infinite) or have all its
+non-zero values under 2^-14 (flushed or subnormal). Keep the value in
+f32, or rescale it.";
     NameUndefined = "name-undefined", Error, "A name that is not declared.",
 "No local, parameter, file-scope constant or predefined variable of this name
 is visible here. Look-alike names are suggested first (`C1` for `Cl`), then

@@ -11,6 +11,7 @@ pub mod codes;
 pub mod diagnostic;
 pub mod format;
 pub mod freqmap;
+pub mod hazards;
 pub mod include;
 pub mod lower;
 pub mod project;

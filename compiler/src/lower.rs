@@ -110,6 +110,7 @@ pub fn build_with(
         n_lights: lights.len().max(1),
         cl: Vec::new(),
         deformed: None,
+        context: Vec::new(),
         errors: Vec::new(),
     };
     let mut deformation_info = None;
@@ -172,6 +173,7 @@ pub fn build_with(
         lights: program_lights,
         params,
         deformation: deformation_info,
+        context: b.context,
     };
     if !b.errors.is_empty() {
         crate::diagnostic::sort_and_dedup(&mut b.errors);
@@ -224,6 +226,8 @@ struct Builder<'a> {
     cl: Vec<Handle>,
     /// The deformation shader's result, which stands for `__position`.
     deformed: Option<Handle>,
+    /// Nodes made by the lighting context's formulas ([`Program::context`]).
+    context: Vec<Handle>,
     errors: Vec<crate::Diagnostic>,
 }
 
@@ -651,6 +655,7 @@ impl Builder<'_> {
             return v.clone();
         }
         let f3 = Type::Float(3);
+        let start = self.nodes.len();
         let v = match pre {
             D::P => {
                 let mv = self.predefined_input(D::ApiModelview, span);
@@ -684,6 +689,7 @@ impl Builder<'_> {
             },
             api => V::One(self.predefined_input(api, span)),
         };
+        self.context.extend((start..self.nodes.len()).map(|i| Handle(i as u32)));
         self.predefined.insert(key, v.clone());
         v
     }

@@ -12,8 +12,8 @@ use crate::syntax::ast::FnKind;
 /// What `rtsl check` finds by compiling each surface shader of the root
 /// file under these lights and deformation (nothing while the file has
 /// errors): the errors only lowering sees (frequencies under the bound
-/// lights, component indices once calls are inlined), then, with a
-/// profile, the limit and budget diagnostics.
+/// lights, component indices once calls are inlined), the numerical
+/// hazards, then, with a profile, the limit and budget diagnostics.
 pub fn review(
     a: &crate::Analysis,
     prof: Option<&Profile>,
@@ -34,6 +34,7 @@ pub fn review(
                 continue;
             }
         };
+        out.extend(crate::hazards::diagnostics(a, &p, &rtsl_ir::range::language_input));
         if let Some(prof) = prof {
             let (cost, _) = measure(&p, prof, &a.sources);
             out.extend(problems(&cost, prof, budgets, f));

@@ -1,7 +1,6 @@
-//! Range analysis on lowered shaders: each hazard is found where an
-//! operand's range reaches it (true positives) and not where the source
-//! already guards it (near misses), and the ranges hold every value the
-//! reference interpreter computes for inputs inside the input ranges.
+//! Range analysis on lowered shaders: what makes a hazard reportable, the
+//! ranges and lengths it computes. (Soundness against the interpreter is
+//! checked on random programs by tests/differential.rs.)
 
 use rtsl_compiler::ir::range::{analyse, language_input, HazardKind, Interval};
 use rtsl_compiler::ir::Program;
@@ -22,46 +21,44 @@ fn hazards(body: &str) -> Vec<HazardKind> {
     analyse(&p, &language_input).hazards.into_iter().map(|h| h.kind).collect()
 }
 
+/// The same operations on an operand nothing is known of (a vertex
+/// attribute) and on one with a bound holding the bad value (a texture
+/// result): only the second is a hazard. (The suite of true positives and
+/// near misses per hazard is tests/hazards/.)
 #[test]
-fn each_hazard_is_found_where_its_operand_reaches_it() {
+fn a_hazard_needs_a_bound_that_holds_the_bad_value() {
     use HazardKind::*;
     let cases = [
-        ("fragment float v = uv[1]; return {1.0 / v, 0, 0, 1};", DivByZero),
-        ("fragment float v = uv[1]; return {sqrt(v), 0, 0, 1};", SqrtNegative),
-        ("fragment float v = uv[1]; return {rsqrt(v), 0, 0, 1};", RsqrtNonPositive),
-        ("fragment float v = uv[1]; return {rcp(v), 0, 0, 1};", RcpZero),
-        ("fragment float v = uv[1]; return {log2(v), 0, 0, 1};", LogNonPositive),
-        ("fragment float v = uv[1]; return {pow(v, 2.5), 0, 0, 1};", PowNegativeBase),
-        (
-            "fragment float3 d = {uv[0], uv[1], 0}; float3 n = normalize(d); return {n[0], n[1], n[2], 1};",
-            NormalizeZero,
-        ),
-        // The flame's: a texture value in [0, 1] can be 0.
-        ("fragment float v = texture(t, {uv[0], uv[1]})[0]; return {1.0 / sqrt(v), 0, 0, 1};", DivByZero),
-        // A clampf can be 0.
-        ("return {1.0 / c, 0, 0, 1};", DivByZero),
+        ("1.0 / v", DivByZero),
+        ("sqrt(v - 0.5)", SqrtNegative),
+        ("rsqrt(v)", RsqrtNonPositive),
+        ("rcp(v)", RcpZero),
+        ("log2(v)", LogNonPositive),
+        ("pow(v - 0.5, 2.5)", PowNegativeBase),
+        ("normalize({v, v, v})[0]", NormalizeZero),
     ];
-    for (body, kind) in cases {
-        let found = hazards(body);
-        assert!(found.contains(&kind), "{body}: {found:?}, not {kind:?}");
+    for (e, kind) in cases {
+        let unknown = format!("fragment float v = uv[1]; return {{{e}, 0, 0, 1}};");
+        assert_eq!(hazards(&unknown), vec![], "{unknown}");
+        let bounded = format!("fragment float v = texture(t, {{uv[0], uv[1]}})[0]; return {{{e}, 0, 0, 1}};");
+        assert_eq!(hazards(&bounded), vec![kind], "{bounded}");
     }
+    // A clampf parameter is bounded by its type.
+    assert_eq!(hazards("return {1.0 / c, 0, 0, 1};"), vec![DivByZero]);
 }
 
+/// Unit vectors keep their length through negation, scaling and
+/// interpolation, and sums of them are bounded by the triangle inequality.
 #[test]
-fn guarded_operations_are_not_hazards() {
-    let near_misses = [
-        "fragment float v = uv[1]; return {1.0 / max(v, 0.001), 0, 0, 1};",
-        "fragment float v = uv[1]; return {sqrt(clamp01(v)), 0, 0, 1};",
-        "fragment float v = uv[1]; return {sqrt(abs(v)), 0, 0, 1};",
-        "fragment float v = uv[1]; return {log2(max(v, 0.5)), 0, 0, 1};",
-        "fragment float v = texture(t, {uv[0], uv[1]})[0]; return {1.0 / (v + 0.5), 0, 0, 1};",
-        "fragment float v = texture(t, {uv[0], uv[1]})[0]; return {pow(v, 2.2), 0, 0, 1};",
-        "fragment float3 d = {1, uv[1], 0}; float3 n = normalize(d); return {n[0], n[1], n[2], 1};",
-        "return {1.0 / (c + 1), sqrt(c), 0, 1};",
-    ];
-    for body in near_misses {
-        assert_eq!(hazards(body), vec![], "{body}");
-    }
+fn vector_lengths_are_tracked_for_unit_vectors() {
+    let p = program("vertex float3 n = __normal; fragment float3 m = -2 * n; float3 s = m + __normal; return {s, 1};");
+    let r = analyse(&p, &language_input);
+    let lengths: Vec<Interval> = r.lengths.iter().flatten().copied().collect();
+    assert!(lengths.contains(&Interval::point(1.0)), "{lengths:?}");
+    assert!(lengths.contains(&Interval::point(2.0)), "-2 n: {lengths:?}");
+    assert!(lengths.contains(&Interval::new(1.0, 3.0)), "|-2n + n'| in [1, 3]: {lengths:?}");
+    assert_eq!(hazards("float3 d = normalize(-2 * __normal + __normal); return {d, 1};"), vec![]);
+    assert_eq!(hazards("float3 d = normalize(__normal - __normal * c); return {d, 1};"), vec![HazardKind::NormalizeZero]);
 }
 
 #[test]

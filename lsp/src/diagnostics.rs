@@ -71,31 +71,55 @@ pub fn analysis(cx: &Ctx) -> Vec<Diagnostic> {
     out
 }
 
-/// Limit and budget problems of the configured profile (lowers and costs
-/// every surface shader), each with the name of its shader; `None` when
-/// `interrupted` stopped it.
-pub fn limits(cx: &Ctx, interrupted: &mut dyn FnMut() -> bool) -> Option<Vec<(String, Diagnostic)>> {
+/// Where a compiled-program problem sits, to carry it over edits until it
+/// is recomputed: the function holding it (a shader's name for a limit,
+/// the function of the expression for a hazard), the offset from that
+/// name, and the text it covers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Anchor {
+    function: String,
+    offset: u32,
+    text: String,
+}
+
+/// Limit and budget problems of the configured profile and the numerical
+/// hazards (lowers and costs every surface shader), each with its
+/// [`Anchor`]; `None` when `interrupted` stopped it.
+pub fn limits(cx: &Ctx, interrupted: &mut dyn FnMut() -> bool) -> Option<Vec<(Anchor, Diagnostic)>> {
     let conv = cx.conv();
     let found = cx.s.limits(interrupted)?;
     Some(
         found
             .iter()
-            .map(|d| (cx.a.sources.slice(d.primary.span).to_string(), convert(cx, d, conv.range(d.primary.span), "")))
+            .filter_map(|d| {
+                let at = d.primary.span;
+                let f = cx.a.ast.functions.iter().find(|f| f.span.file == at.file && f.span.contains(at))?;
+                let anchor = Anchor {
+                    function: f.name.name.clone(),
+                    offset: at.start.checked_sub(f.name.span.start)?,
+                    text: cx.a.sources.slice(at).to_string(),
+                };
+                Some((anchor, convert(cx, d, conv.range(at), "")))
+            })
             .collect(),
     )
 }
 
-/// Earlier limit problems moved onto the current position of their
-/// shader's name (dropped while the file has errors or the shader is gone).
-pub fn reanchor(cx: &Ctx, old: &[(String, Diagnostic)]) -> Vec<Diagnostic> {
+/// Earlier limit and hazard problems moved with their function (dropped
+/// while the file has errors, the function is gone or the text under the
+/// problem changed).
+pub fn reanchor(cx: &Ctx, old: &[(Anchor, Diagnostic)]) -> Vec<Diagnostic> {
     if cx.a.errors() > 0 {
         return Vec::new();
     }
     let conv = cx.conv();
     old.iter()
-        .filter_map(|(shader, d)| {
-            let f = cx.a.ast.functions.iter().find(|f| f.span.file == cx.a.root && f.name.name == *shader)?;
-            Some(Diagnostic { range: conv.range(f.name.span), ..d.clone() })
+        .filter_map(|(anchor, d)| {
+            let f = cx.a.ast.functions.iter().find(|f| f.span.file == cx.a.root && f.name.name == anchor.function)?;
+            let start = f.name.span.start + anchor.offset;
+            let span = rtsl_compiler::Span { start, end: start + anchor.text.len() as u32, ..f.name.span };
+            (span.end <= f.span.end && cx.a.sources.slice(span) == anchor.text)
+                .then(|| Diagnostic { range: conv.range(span), ..d.clone() })
         })
         .collect()
 }

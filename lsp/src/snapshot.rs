@@ -90,7 +90,7 @@ impl Snapshot {
     }
 
     /// What compiling the shaders finds (as `rtsl check`): lowering errors,
-    /// limit and budget problems of the configured profile; `None` when
+    /// numerical hazards, limit and budget problems of the configured profile; `None` when
     /// `interrupted` says to stop (checked between shaders: lowering a large
     /// file's shaders must not hold up the editor's next request).
     pub fn limits(&self, interrupted: &mut dyn FnMut() -> bool) -> Option<Vec<Diagnostic>> {
@@ -104,6 +104,11 @@ impl Snapshot {
                 Some(Ok(c)) => {
                     let f = self.a.ast.function(c.shader);
                     out.extend(rtsl_compiler::review::problems(&c.cost, prof, &self.config.budgets, f));
+                    out.extend(rtsl_compiler::hazards::diagnostics(
+                        &self.a,
+                        &c.program,
+                        &rtsl_compiler::ir::range::language_input,
+                    ));
                 }
                 Some(Err(errors)) => out.extend(errors),
                 None => {}

@@ -66,7 +66,7 @@ pub struct State {
     /// those files changes that document's diagnostics.
     pub(crate) deps: RefCell<HashMap<PathBuf, Reads>>,
     /// The limit problems last published per document (shader, diagnostic).
-    pub(crate) limits: RefCell<HashMap<PathBuf, Vec<(String, lsp_types::Diagnostic)>>>,
+    pub(crate) limits: RefCell<HashMap<PathBuf, Vec<(crate::diagnostics::Anchor, lsp_types::Diagnostic)>>>,
     /// Documents whose limits are to be recomputed once the queue is empty.
     pub(crate) stale_limits: RefCell<Vec<PathBuf>>,
     /// The last semantic tokens sent per document, for deltas.
@@ -114,7 +114,7 @@ impl State {
     }
 
     /// The limit problems last computed for `path`.
-    pub fn last_limits(&self, path: &Path) -> Vec<(String, lsp_types::Diagnostic)> {
+    pub fn last_limits(&self, path: &Path) -> Vec<(crate::diagnostics::Anchor, lsp_types::Diagnostic)> {
         self.limits.borrow().get(path).cloned().unwrap_or_default()
     }
 

@@ -102,6 +102,11 @@ pub struct Program {
     pub params: Vec<ParamInfo>,
     /// The bound deformation shader's name and parameters, if any.
     pub deformation: Option<(String, Vec<ParamInfo>)>,
+    /// Nodes the lighting context's formulas made (`E`, `L`, `H`, `N`...):
+    /// their degenerate cases (a light at the point, opposite the eye)
+    /// belong to the language's definitions, not to the shader, so range
+    /// analysis reports no hazard at them.
+    pub context: Vec<Handle>,
 }
 
 impl Program {

@@ -163,6 +163,7 @@ mod tests {
             lights: Vec::new(),
             params: Vec::new(),
             deformation: None,
+            context: Vec::new(),
         }
     }
 
