@@ -649,7 +649,7 @@ fn run_program(
 fn outside_ranges(
     p: &rtsl_compiler::ir::Program,
     inputs: &Inputs,
-    tex: &Vec<(Texture, Sampler)>,
+    tex: &dyn rtsl_compiler::ir::numerics::TextureSource,
     frag: &FragmentInputs,
 ) -> Option<String> {
     use rtsl_compiler::ir::range::{analyse, language_input, Interval};
@@ -667,11 +667,17 @@ fn outside_ranges(
         let (Some(v), Some(range)) = (v, range) else { continue };
         let comps: Vec<f64> = match v {
             Value::Float(x) => x.as_slice().to_vec(),
-            Value::Matrix(m) => (0..m.size()).flat_map(|i| (0..m.size()).map(move |j| (i, j))).filter_map(|(i, j)| m.get(i, j)).collect(),
+            Value::Matrix(m) => (0..m.size())
+                .flat_map(|i| (0..m.size()).map(move |j| (i, j)))
+                .filter_map(|(i, j)| m.get(i, j))
+                .collect(),
             _ => continue,
         };
         if let Some((c, (x, i))) = comps.iter().zip(range).enumerate().find(|(_, (x, i))| !holds(**i, **x)) {
-            return Some(format!("range analysis: node %{k} component {c} is {x}, outside {i:?}\n{}", rtsl_compiler::ir::text::print(p)));
+            return Some(format!(
+                "range analysis: node %{k} component {c} is {x}, outside {i:?}\n{}",
+                rtsl_compiler::ir::text::print(p)
+            ));
         }
         if let Some(l) = r.lengths[k] {
             let n = comps.iter().map(|x| x * x).sum::<f64>().sqrt();

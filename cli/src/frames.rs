@@ -68,7 +68,7 @@ impl Frames for Preview {
         let png = base64::engine::general_purpose::STANDARD.encode(image.png(true)?);
         Ok(json!({
             "png": png, "width": image.width, "height": image.height, "time": time,
-            "problems": problems, "parameters": parameters(&scene),
+            "problems": problems, "hazards": scene.hazards(), "parameters": parameters(&scene),
         }))
     }
 }

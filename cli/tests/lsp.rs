@@ -710,6 +710,18 @@ fn code_actions_fix_and_move_computation_between_stages() {
         titles[0].starts_with("Compute `u` per vertex: vertex +") && titles[0].contains("fragment −"),
         "{titles:?}"
     );
+    // The flame's hazard (published when the server is idle) has its guard as
+    // a quick fix on its line.
+    let d = c.diagnostics_with(u, "hazard-div-zero");
+    let hazard =
+        d["params"]["diagnostics"].as_array().unwrap().iter().find(|d| d["code"] == "hazard-div-zero").cloned();
+    let hazard = hazard.expect("the flame's division is reported");
+    assert_eq!(hazard["severity"], 2, "a warning");
+    assert_eq!(hazard["range"]["start"], pos(&flame, "1.0/sqrt(v)", 0));
+    let r = c.request("textDocument/codeAction", json!({"textDocument": doc(u), "range": {"start": pos(&flame, "float x = (1.0", 0), "end": pos(&flame, "float x = (1.0", 0)}, "context": {"diagnostics": []}}));
+    let fix = r["result"].as_array().unwrap().iter().find(|a| a["title"] == "keep the divisor at least 1e-6").cloned();
+    let edited = apply(&flame, &fix.expect("the guard is offered")["edit"]["changes"][u]);
+    assert!(edited.contains("(1.0/max(sqrt(v), 1e-6))"), "the divisor guarded");
     // A rewrite that changes no program is not offered (a copy of an input
     // interpolated either way).
     let text = "surface shader float4 s(float4 uv) {\n    float4 c = uv;\n    return c;\n}\n";

@@ -7,8 +7,8 @@ use rtsl_ir::{Input, Program, Type};
 
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
-use crate::syntax::ast::ExprKind;
-use crate::Analysis;
+use crate::syntax::ast::{Ast, ExprKind};
+use crate::{Analysis, SourceMap};
 
 /// The ranges of a program's inputs.
 pub type InputRanges<'a> = &'a dyn Fn(&Input, Type) -> Vec<Interval>;
@@ -21,8 +21,14 @@ pub fn diagnostics(a: &Analysis, p: &Program, input: InputRanges) -> Vec<Diagnos
 }
 
 /// One warning per hazard kind and source expression (an inlined function
-/// reports once, its ranges joined over the call sites).
+/// reports once, its ranges joined over the call sites), with fixes.
 pub fn warnings(a: &Analysis, p: &Program, found: &[Hazard]) -> Vec<Diagnostic> {
+    warnings_in(Some(&a.ast), &a.sources, p, found)
+}
+
+/// [`warnings`] where only the sources are kept (a scene's objects): fixes
+/// need the syntax tree, `ast`.
+pub fn warnings_in(ast: Option<&Ast>, sources: &SourceMap, p: &Program, found: &[Hazard]) -> Vec<Diagnostic> {
     let mut merged: Vec<(HazardKind, crate::Span, Interval)> = Vec::new();
     for h in found {
         let span = p.node(h.node).span;
@@ -32,7 +38,8 @@ pub fn warnings(a: &Analysis, p: &Program, found: &[Hazard]) -> Vec<Diagnostic> 
             None => merged.push((h.kind, span, range)),
         }
     }
-    let mut out: Vec<Diagnostic> = merged.into_iter().map(|(kind, span, range)| warning(a, kind, span, range)).collect();
+    let mut out: Vec<Diagnostic> =
+        merged.into_iter().map(|(kind, span, range)| warning(ast, sources, kind, span, range)).collect();
     crate::diagnostic::sort_and_dedup(&mut out);
     out
 }
@@ -79,21 +86,27 @@ pub fn code(kind: HazardKind) -> Code {
     }
 }
 
-fn warning(a: &Analysis, kind: HazardKind, span: crate::Span, range: Interval) -> Diagnostic {
+fn warning(ast: Option<&Ast>, sources: &SourceMap, kind: HazardKind, span: crate::Span, range: Interval) -> Diagnostic {
     let r = show(range);
     let (message, label) = match kind {
         HazardKind::DivByZero => ("division by a value that may be zero", format!("the divisor lies in {r}")),
-        HazardKind::SqrtNegative => ("square root of a value that may be negative", format!("the argument lies in {r}")),
+        HazardKind::SqrtNegative => {
+            ("square root of a value that may be negative", format!("the argument lies in {r}"))
+        }
         HazardKind::RsqrtNonPositive => {
             ("`rsqrt` of a value that may be zero or negative", format!("the argument lies in {r}"))
         }
         HazardKind::RcpZero => ("`rcp` of a value that may be zero", format!("the argument lies in {r}")),
-        HazardKind::LogNonPositive => ("`log2` of a value that may be zero or negative", format!("the argument lies in {r}")),
+        HazardKind::LogNonPositive => {
+            ("`log2` of a value that may be zero or negative", format!("the argument lies in {r}"))
+        }
         HazardKind::PowNegativeBase => ("`pow` with a base that may be negative", format!("the base lies in {r}")),
         HazardKind::NormalizeZero => {
             ("`normalize` of a vector that may be zero", format!("every component may be 0 (components in {r})"))
         }
-        HazardKind::InvertSingular => ("`invert` of a matrix that may be singular", format!("the determinant lies in {r}")),
+        HazardKind::InvertSingular => {
+            ("`invert` of a matrix that may be singular", format!("the determinant lies in {r}"))
+        }
         HazardKind::NanOperand => (
             "this guard may meet a NaN, and GPUs differ on what it returns",
             format!("the operand lies in {r}, NaN from a hazard upstream"),
@@ -104,7 +117,7 @@ fn warning(a: &Analysis, kind: HazardKind, span: crate::Span, range: Interval) -
         HazardKind::F16Range => ("a value outside f16's range", format!("the value lies in {r}")),
     };
     let d = Diagnostic::new(code(kind), span, message).label(label);
-    match guard(a, kind, span, range) {
+    match ast.and_then(|ast| guard(ast, sources, kind, span, range)) {
         Some((what, operand, replacement)) => d.fix(what, operand, replacement),
         None => d,
     }
@@ -112,15 +125,21 @@ fn warning(a: &Analysis, kind: HazardKind, span: crate::Span, range: Interval) -
 
 /// The fix that keeps the meaning where the value is valid: a bound on the
 /// operand of the expression at `span` (found in the syntax tree).
-fn guard(a: &Analysis, kind: HazardKind, span: crate::Span, range: Interval) -> Option<(String, crate::Span, String)> {
-    let e = a.ast.exprs.iter().find(|e| e.span == span)?;
+fn guard(
+    ast: &Ast,
+    sources: &SourceMap,
+    kind: HazardKind,
+    span: crate::Span,
+    range: Interval,
+) -> Option<(String, crate::Span, String)> {
+    let e = ast.exprs.iter().find(|e| e.span == span)?;
     let operand = match (&e.kind, kind) {
         (ExprKind::Binary { op: rtsl_ir::BinaryOp::Div, rhs, .. }, HazardKind::DivByZero) => *rhs,
         (ExprKind::Call { args, .. }, _) => *args.first()?,
         _ => return None,
     };
-    let at = a.ast.expr(operand).span;
-    let text = a.sources.slice(at);
+    let at = ast.expr(operand).span;
+    let text = sources.slice(at);
     let non_negative = range.lo >= 0.0;
     let (bound, what) = match kind {
         HazardKind::DivByZero | HazardKind::RcpZero if non_negative => ("1e-6", "keep the divisor at least 1e-6"),

@@ -58,7 +58,10 @@ fn vector_lengths_are_tracked_for_unit_vectors() {
     assert!(lengths.contains(&Interval::point(2.0)), "-2 n: {lengths:?}");
     assert!(lengths.contains(&Interval::new(1.0, 3.0)), "|-2n + n'| in [1, 3]: {lengths:?}");
     assert_eq!(hazards("float3 d = normalize(-2 * __normal + __normal); return {d, 1};"), vec![]);
-    assert_eq!(hazards("float3 d = normalize(__normal - __normal * c); return {d, 1};"), vec![HazardKind::NormalizeZero]);
+    assert_eq!(
+        hazards("float3 d = normalize(__normal - __normal * c); return {d, 1};"),
+        vec![HazardKind::NormalizeZero]
+    );
 }
 
 #[test]

@@ -122,7 +122,28 @@ pub fn frame(scene: &Scene, t: f64, size: [u32; 2], precision: Precision) -> Res
     Ok(draws)
 }
 
-fn stream(mesh: &Mesh, s: Stream, i: usize) -> [f64; 4] {
+/// The geometry stream a predefined attribute reads.
+pub(crate) fn predefined_stream(pre: Predefined) -> Option<Stream> {
+    Some(match pre {
+        Predefined::ApiPosition => Stream::Position,
+        Predefined::ApiNormal | Predefined::ApiObjnormal => Stream::Normal,
+        Predefined::ApiBinormal | Predefined::ApiObjbinormal => Stream::Binormal,
+        Predefined::ApiTangent => Stream::Tangent,
+        Predefined::ApiColor => Stream::Color,
+        Predefined::ApiTexcoord0
+        | Predefined::ApiTexcoord1
+        | Predefined::ApiTexcoord2
+        | Predefined::ApiTexcoord3
+        | Predefined::ApiTexcoord4
+        | Predefined::ApiTexcoord5
+        | Predefined::ApiTexcoord6
+        | Predefined::ApiTexcoord7 => Stream::Uv,
+        _ => return None,
+    })
+}
+
+/// Vertex `i` of stream `s` of `mesh`, as four components.
+pub(crate) fn stream(mesh: &Mesh, s: Stream, i: usize) -> [f64; 4] {
     let v3 = |v: &Vec<[f64; 3]>| {
         let x = v.get(i).copied().unwrap_or([0.0; 3]);
         [x[0], x[1], x[2], 0.0]
@@ -154,22 +175,7 @@ impl Draw<'_> {
         let mesh = &self.mesh;
         match input {
             Input::Predefined(pre) => {
-                let s = match pre {
-                    Predefined::ApiPosition => Stream::Position,
-                    Predefined::ApiNormal | Predefined::ApiObjnormal => Stream::Normal,
-                    Predefined::ApiBinormal | Predefined::ApiObjbinormal => Stream::Binormal,
-                    Predefined::ApiTangent => Stream::Tangent,
-                    Predefined::ApiColor => Stream::Color,
-                    Predefined::ApiTexcoord0
-                    | Predefined::ApiTexcoord1
-                    | Predefined::ApiTexcoord2
-                    | Predefined::ApiTexcoord3
-                    | Predefined::ApiTexcoord4
-                    | Predefined::ApiTexcoord5
-                    | Predefined::ApiTexcoord6
-                    | Predefined::ApiTexcoord7 => Stream::Uv,
-                    _ => return None,
-                };
+                let s = predefined_stream(*pre)?;
                 let n = rtsl_compiler::ir::predefined::PREDEFINED[*pre as usize].ty.float_size()? as usize;
                 Some(sized(stream(mesh, s, i), n))
             }

@@ -99,6 +99,8 @@ pub struct Preview {
     /// The camera as the user moved it: kept across reloads.
     camera: Option<rtsl_preview::scene::Camera>,
     pub(crate) costs: Costs,
+    /// The numerical hazards under the scene's ranges (`Scene::hazards`).
+    pub(crate) hazards: Vec<String>,
     pub(crate) scene: Option<Scene>,
     /// Values set in the window since the scene was loaded (to save).
     pub(crate) edits: Vec<Edit>,
@@ -153,6 +155,7 @@ impl Preview {
             inspected: None,
             status: String::new(),
             costs: Vec::new(),
+            hazards: Vec::new(),
             camera: None,
             comparing: None,
             compared: None,
@@ -243,6 +246,7 @@ impl Preview {
             (Ok((mut s, warnings)), Ok(())) => {
                 self.problems = warnings.lines();
                 self.costs = costs(&s, &self.options.profile);
+                self.hazards = s.hazards();
                 if let Some(c) = &self.camera {
                     s.camera = c.clone();
                 }

@@ -168,6 +168,7 @@ impl Preview {
         ui.label("drag: orbit · right or shift drag: pan · scroll: zoom · click: inspect a pixel");
         ui.separator();
         self.costs_section(ui);
+        self.hazards_section(ui);
         ui.separator();
         self.parameters(ui);
         self.lights(ui);
@@ -189,6 +190,19 @@ impl Preview {
                     }
                     (Ok(_), None) => {}
                 }
+            }
+        });
+    }
+
+    /// The hazard warnings under the scene's ranges (collapsed: they are
+    /// not problems of the frame).
+    fn hazards_section(&mut self, ui: &mut egui::Ui) {
+        if self.hazards.is_empty() {
+            return;
+        }
+        egui::CollapsingHeader::new(format!("hazards ({})", self.hazards.len())).default_open(false).show(ui, |ui| {
+            for h in &self.hazards {
+                ui.label(egui::RichText::new(h).small());
             }
         });
     }

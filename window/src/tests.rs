@@ -129,6 +129,10 @@ fn the_panel_lists_every_parameter_with_its_type_and_frequency() {
     assert!(texts.iter().any(|t| t == "grain"), "the texture picker shows the texture's name");
     // Costs against the profile's limits.
     assert!(texts.iter().any(|t| t.starts_with("fragment: ") && t.contains("instructions")), "{texts:?}");
+    // The scene's hazards, under its ranges (the quad's v, the running clock).
+    assert!(texts.contains(&"hazards (3)".to_string()), "{texts:?}");
+    assert!(h.app.hazards.iter().any(|l| l.contains("flame.rtsl:114: [hazard-div-zero]")), "{:?}", h.app.hazards);
+    assert!(h.app.problems.is_empty(), "hazards are not the frame's problems: {:?}", h.app.problems);
 }
 
 #[test]

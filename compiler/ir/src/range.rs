@@ -202,9 +202,7 @@ fn unit_input(input: &Input) -> bool {
     use crate::predefined::Predefined as D;
     matches!(
         input,
-        Input::Predefined(
-            D::ApiNormal | D::ApiObjnormal | D::ApiTangent | D::ApiBinormal | D::ApiObjbinormal
-        )
+        Input::Predefined(D::ApiNormal | D::ApiObjnormal | D::ApiTangent | D::ApiBinormal | D::ApiObjbinormal)
     )
 }
 
@@ -593,7 +591,10 @@ pub fn f16_hazards(p: &Program, r: &Ranges) -> Vec<Hazard> {
         // Values computed in the fragment stage (a gathered or indexed one
         // is reported where it was computed).
         let moved = matches!(p.nodes[i].op, Op::Construct(_) | Op::Rows(_) | Op::Index(..) | Op::Promote(_));
-        if p.nodes[i].stage != crate::ops::Level::Fragment || moved || matches!(p.nodes[i].op, Op::Input(_) | Op::Const(_)) {
+        if p.nodes[i].stage != crate::ops::Level::Fragment
+            || moved
+            || matches!(p.nodes[i].op, Op::Input(_) | Op::Const(_))
+        {
             continue;
         }
         let over = |c: &Interval| !unknown(*c) && c.lo.abs().max(c.hi.abs()) > F16_MAX;

@@ -5,6 +5,7 @@
 //! texture) and only parameters the compiled program reads need one.
 
 mod buffers;
+mod hazards;
 mod objects;
 pub mod schema;
 mod textures;
