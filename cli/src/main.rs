@@ -8,6 +8,7 @@ mod fmt;
 mod frames;
 mod picture;
 mod render;
+mod tune;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -35,6 +36,9 @@ enum Command {
     Render(picture::RenderArgs),
     /// Show a scene (or a shader) in a window that follows its files.
     Preview(PreviewArgs),
+    /// Speed against error: variants of a shader, costed and measured
+    /// against the f64 reference over a scene's pixels.
+    Tune(tune::TuneArgs),
     /// Run the language server on standard input and output.
     Lsp,
 }
@@ -146,6 +150,7 @@ fn main() -> ExitCode {
         Command::Cost(args) => cost::run(&args),
         Command::Fmt(args) => fmt::run(&args),
         Command::Render(args) => picture::run(&args),
+        Command::Tune(args) => tune::run(&args),
         Command::Preview(args) => {
             let options = rtsl_window::Options {
                 input: args.input,

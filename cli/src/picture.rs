@@ -99,14 +99,14 @@ fn parse_pixel(s: &str) -> Result<[u32; 2], String> {
     Ok([n(x)?, n(y)?])
 }
 
-fn fail(code: u8, msg: impl std::fmt::Display) -> ExitCode {
+pub(crate) fn fail(code: u8, msg: impl std::fmt::Display) -> ExitCode {
     eprintln!("error: {msg}");
     ExitCode::from(code)
 }
 
 /// Scene diagnostics as rustc-style snippets of the scene file, then the
 /// diagnostics of shaders that did not compile.
-fn show(report: &Report, color: bool) {
+pub(crate) fn show(report: &Report, color: bool) {
     let mut buf = if color { Buffer::ansi() } else { Buffer::no_color() };
     let file = SimpleFile::new(report.path.display().to_string(), report.text.as_str());
     for d in &report.diagnostics {

@@ -19,6 +19,7 @@ pub mod reference;
 pub mod review;
 pub mod source;
 pub mod suggest;
+pub mod tune;
 pub mod syntax;
 
 /// The layers below the front end, for the compiler's users: the stage IR

@@ -115,7 +115,19 @@ fn blend(mode: Blend, src: [f64; 4], dst: [u8; 4]) -> [u8; 4] {
 
 /// Renders the scene at time `t` on the CPU in `precision`.
 pub fn render(scene: &Scene, t: f64, size: [u32; 2], precision: Precision) -> Result<Image, String> {
-    run(scene, t, size, precision, None).map(|(image, _)| image)
+    run(scene, t, size, precision, precision, None).map(|(image, _)| image)
+}
+
+/// [`render`] with the fragment programs (and the interpolants they read)
+/// in `fragment` precision: half-precision fragment arithmetic.
+pub fn render_fragments_in(
+    scene: &Scene,
+    t: f64,
+    size: [u32; 2],
+    precision: Precision,
+    fragment: Precision,
+) -> Result<Image, String> {
+    run(scene, t, size, precision, fragment, None).map(|(image, _)| image)
 }
 
 /// One variable of the shader at an inspected pixel.
@@ -159,7 +171,7 @@ pub fn inspect(
     if at[0] >= size[0] || at[1] >= size[1] {
         return Err(format!("pixel {}, {} is outside the {}×{} picture", at[0], at[1], size[0], size[1]));
     }
-    run(scene, t, size, precision, Some(at)).map(|(_, found)| found)
+    run(scene, t, size, precision, precision, Some(at)).map(|(_, found)| found)
 }
 
 fn run(
@@ -167,6 +179,7 @@ fn run(
     t: f64,
     size: [u32; 2],
     precision: Precision,
+    fragment: Precision,
     probe: Option<[u32; 2]>,
 ) -> Result<(Image, Option<Inspection>), String> {
     let draws = frame(scene, t, size, precision)?;
@@ -195,7 +208,7 @@ fn run(
                 (tex, st.sampler)
             })
             .collect();
-        let shot = draw_one(draw, &units, &mut buf, precision, probe)
+        let shot = draw_one(draw, &units, &mut buf, precision, fragment, probe)
             .map_err(|e| format!("object `{}`: {e}", draw.object.name))?;
         if let Some(c) = shot {
             found = Some(inspection(draw, c, precision));
@@ -243,6 +256,7 @@ fn draw_one(
     units: &(dyn TextureSource + Sync),
     buf: &mut Buffers,
     precision: Precision,
+    fragment: Precision,
     probe: Option<[u32; 2]>,
 ) -> Result<Option<Capture>, String> {
     let p = &draw.object.program;
@@ -410,20 +424,20 @@ fn draw_one(
                                     *out = (l0 * a.values[i] + l1 * b.values[i] + l2 * c.values[i]) / inv_w;
                                 }
                                 k += n;
-                                vals[node] = Vector::new(&comps[..n]).map(|v| Value::Float(v.rounded(precision)));
+                                vals[node] = Vector::new(&comps[..n]).map(|v| Value::Float(v.rounded(fragment)));
                             }
                         }
                     }
                     let outs: Result<Vec<(usize, Value)>, _> = if derivatives {
                         draw.stages
-                            .fragment_quad(p, &mut lanes, &draw.inputs, precision, units, &frags)
+                            .fragment_quad(p, &mut lanes, &draw.inputs, fragment, units, &frags)
                             .map(|c| c.into_iter().enumerate().collect())
                     } else {
                         (0..4)
                             .filter(|&l| at[l].2)
                             .map(|l| {
                                 draw.stages
-                                    .fragment(p, &mut lanes[l], &draw.inputs, precision, units, &frags[l])
+                                    .fragment(p, &mut lanes[l], &draw.inputs, fragment, units, &frags[l])
                                     .map(|v| (l, v))
                             })
                             .collect()

@@ -107,7 +107,7 @@ fn run_into(
 }
 
 /// The value of node `i`, its operands read from `vals`.
-fn node(
+pub fn node(
     p: &Program,
     i: usize,
     vals: &[Option<Value>],

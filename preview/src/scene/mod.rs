@@ -11,6 +11,7 @@ pub mod schema;
 mod textures;
 
 pub use buffers::Buffers;
+pub use hazards::input_range;
 use objects::{compile, object, read_params};
 pub use textures::TextureCache;
 use textures::{estimated_texels, texture, texture_key};
