@@ -30,6 +30,7 @@ use rtsl_compiler::ir::numerics::{construct, Filter, FragmentInputs, Precision, 
 use rtsl_compiler::ir::{Builtin, Predefined, Type};
 use rtsl_compiler::lower::LightBinding;
 use rtsl_compiler::syntax::ast::FnKind;
+use rtsl_tests::on_the_pixel;
 use rtsl_tests::peers::{gl, glsl_check_all, GL_FRAGMENT_PROGRAM_ARB, GL_VERTEX_PROGRAM_ARB, MESA_PACKAGES};
 use rtsl_tests::signature_instances;
 
@@ -813,18 +814,6 @@ fn arb_inputs(
         .filter_map(|a| values.get(a.node.0 as usize).copied().flatten().map(|v| (a.location, rows(&v)[0])))
         .collect();
     (locals, attribs)
-}
-
-/// `inputs` with `__mvp` and `__position.w` that put the vertex on the
-/// headless device's one pixel.
-fn on_the_pixel(mut inputs: Inputs) -> Inputs {
-    let rows: Vec<Value> = rtsl_preview::headless::POINT_MVP.iter().map(|r| Value::vector(r).unwrap()).collect();
-    inputs.predefined.insert(Predefined::ApiMvp, construct(&rows, true, Precision::F64).unwrap());
-    let pos =
-        inputs.predefined.get(&Predefined::ApiPosition).and_then(|v| v.as_vector()).map(|v| v.as_slice().to_vec());
-    let pos = pos.unwrap_or(vec![0.0; 4]);
-    inputs.predefined.insert(Predefined::ApiPosition, Value::vector(&[pos[0], pos[1], pos[2], 1.0]).unwrap());
-    inputs
 }
 
 /// Whether a value computed on the GPU lies so close to a discontinuity of

@@ -103,3 +103,27 @@ pub fn signature_instances(params: &[Pat]) -> Vec<Vec<Type>> {
     out.dedup();
     out
 }
+
+/// `inputs` with `__mvp` and `__position.w` that put the vertex on the
+/// headless device's one pixel.
+pub fn on_the_pixel(mut inputs: rtsl_compiler::ir::eval::Inputs) -> rtsl_compiler::ir::eval::Inputs {
+    let rows: Vec<rtsl_compiler::ir::numerics::Value> = rtsl_preview::headless::POINT_MVP
+        .iter()
+        .map(|r| rtsl_compiler::ir::numerics::Value::vector(r).unwrap())
+        .collect();
+    inputs.predefined.insert(
+        rtsl_compiler::ir::Predefined::ApiMvp,
+        rtsl_compiler::ir::numerics::construct(&rows, true, rtsl_compiler::ir::numerics::Precision::F64).unwrap(),
+    );
+    let pos = inputs
+        .predefined
+        .get(&rtsl_compiler::ir::Predefined::ApiPosition)
+        .and_then(|v| v.as_vector())
+        .map(|v| v.as_slice().to_vec());
+    let pos = pos.unwrap_or(vec![0.0; 4]);
+    inputs.predefined.insert(
+        rtsl_compiler::ir::Predefined::ApiPosition,
+        rtsl_compiler::ir::numerics::Value::vector(&[pos[0], pos[1], pos[2], 1.0]).unwrap(),
+    );
+    inputs
+}

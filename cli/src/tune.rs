@@ -101,7 +101,12 @@ fn with_variant(scene: &Scene, i: usize, v: &Variant) -> Result<Scene, String> {
     if let Some(lut) = &v.lut {
         let texels: Vec<[f32; 4]> = lut.samples.iter().map(|&x| [x as f32, 0.0, 0.0, 1.0]).collect();
         let texture = Texture::new_2d(texels.len() as u32, 1, texels).map_err(|e| e.to_string())?;
-        let sampler = Sampler { filter: Filter::Linear, wrap_s: Wrap::ClampToEdge, wrap_t: Wrap::ClampToEdge, wrap_r: Wrap::ClampToEdge };
+        let sampler = Sampler {
+            filter: Filter::Linear,
+            wrap_s: Wrap::ClampToEdge,
+            wrap_t: Wrap::ClampToEdge,
+            wrap_r: Wrap::ClampToEdge,
+        };
         s.textures.push(SceneTexture { name: "__lut".into(), texture: Arc::new(texture), sampler, packed_depth: None });
         let unit = s.textures.len() - 1;
         let o = &mut s.objects[i];
@@ -123,9 +128,10 @@ fn mark_pareto(rows: &mut [Row]) {
     let keys: Vec<_> = rows.iter().map(key).collect();
     for (i, r) in rows.iter_mut().enumerate() {
         let k = keys[i];
-        r.pareto = !keys.iter().enumerate().any(|(j, o)| {
-            j != i && o.0 <= k.0 && o.1 <= k.1 && o.2 <= k.2 && o.3 <= k.3 && (o.0, o.1, o.2, o.3) != k
-        });
+        r.pareto = !keys
+            .iter()
+            .enumerate()
+            .any(|(j, o)| j != i && o.0 <= k.0 && o.1 <= k.1 && o.2 <= k.2 && o.3 <= k.3 && (o.0, o.1, o.2, o.3) != k);
     }
 }
 
@@ -211,12 +217,24 @@ pub fn run(args: &TuneArgs) -> ExitCode {
         let same = (vertex.instructions, fragment.instructions, error.max, error.p999);
         // A rewrite that changes neither cost nor picture, or a table that
         // saves nothing, is left out.
-        if v.kind != "original" && (base == Some(same) && from_original == 0 || v.kind == "lut" && base.is_some_and(|b| fragment.instructions >= b.1)) {
+        if v.kind != "original"
+            && (base == Some(same) && from_original == 0
+                || v.kind == "lut" && base.is_some_and(|b| fragment.instructions >= b.1))
+        {
             return;
         }
         let f16_hazards = if v.f16 { f16_hazards(&v.program, &ranges).len() } else { 0 };
         let description = v.description.clone();
-        rows.push(Row { kind: v.kind, description, from_original, vertex, fragment, error, f16_hazards, pareto: false });
+        rows.push(Row {
+            kind: v.kind,
+            description,
+            from_original,
+            vertex,
+            fragment,
+            error,
+            f16_hazards,
+            pareto: false,
+        });
     };
     for v in &all {
         measure_one(v, &mut rows);
@@ -384,7 +402,13 @@ fn svg(rows: &[Row], object: &str, profile: &str) -> String {
     let points: Vec<String> = front.iter().map(|(x, y)| format!("{:.1},{:.1}", px(*x), py(*y))).collect();
     out += &format!("<polyline points=\"{}\" fill=\"none\" stroke=\"#c33\"/>\n", points.join(" "));
     for (r, (x, y)) in rows.iter().zip(xs.iter().zip(&ys)) {
-        let fill = if r.kind == "original" { "black" } else if r.pareto { "#c33" } else { "#888" };
+        let fill = if r.kind == "original" {
+            "black"
+        } else if r.pareto {
+            "#c33"
+        } else {
+            "#888"
+        };
         let title = r.description.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
         out += &format!(
             "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"4\" fill=\"{fill}\"><title>{title}</title></circle>\n",

@@ -19,8 +19,8 @@ pub mod reference;
 pub mod review;
 pub mod source;
 pub mod suggest;
-pub mod tune;
 pub mod syntax;
+pub mod tune;
 
 /// The layers below the front end, for the compiler's users: the stage IR
 /// with the built-in table and the reference numerics, and the back ends

@@ -352,7 +352,10 @@ fn pure_functions(p: &Program, ranges: &Ranges) -> Vec<(Handle, Handle)> {
         }
         // The largest pure scalar some impure node (or the output) reads.
         let users_impure = |f: usize| {
-            p.nodes.iter().enumerate().any(|(j, _)| live[j] && !pure[j] && p.operands(Handle(j as u32)).contains(&Handle(f as u32)))
+            p.nodes
+                .iter()
+                .enumerate()
+                .any(|(j, _)| live[j] && !pure[j] && p.operands(Handle(j as u32)).contains(&Handle(f as u32)))
                 || p.color.0 as usize == f
         };
         let best = (si + 1..p.nodes.len())
