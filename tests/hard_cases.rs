@@ -153,7 +153,7 @@ const SCENES: &[SceneCase] = &[
     ("applytexture", None, [0, 1], [0, 20], 1),
     ("volume", None, [0, 1], [0, 6], 1),
     ("flame", None, [0, 1], [0, 24], 2),
-    // time · 6 keeps 4 (a day) and 1 (a week) bits of fraction in f32: the
+    // time · 6 keeps 4 (a day) and 2 (a week) bits of fraction in f32: the
     // noise weights step (hazard-large-argument); f16 cannot hold the time.
     ("flame", Some(DAY), [6, 24], [64, 255], 2),
     ("flame", Some(WEEK), [24, 100], [64, 255], 2),

@@ -303,7 +303,7 @@ fn verdict(rows: &[Row]) -> String {
                     "no cheaper variant stays within one 8-bit level; the closest, {}, is off by up to {} levels",
                     r.description, r.error.max
                 ),
-                None => "no variant is cheaper on this profile".into(),
+                None => "no variant needs fewer fragment instructions on this profile".into(),
             }
         }
     }
