@@ -34,6 +34,9 @@ enum Src {
     /// A file of the repository read as `rtsl check` reads it: includes only
     /// inside its directory.
     Project(&'static str),
+    /// One file lowered with the default light, its f16 hazards (what
+    /// `rtsl tune`'s f16 variant asks for).
+    F16(&'static str),
     /// One file lowered with the default light and built for an assembly
     /// target (`arb`, `nv30`): the diagnostic of `rtsl build` when it fails.
     Target(&'static str, &'static str),
@@ -1078,6 +1081,87 @@ surface shader float4 shade(float4 c) {
             ..d(Code::BindUnknownDeformation, "<bindings>:1:15-1:21", "no deformation shader `wobble`")
         }],
     },
+    // ---- hazards (range analysis of the compiled shader) -------------------
+    Case {
+        code: Code::HazardDivZero,
+        src: Src::Check("surface shader float4 s(texref t, float4 uv) {\n    float v = texture(t, uv)[0];\n    return {1.0 / sqrt(v), 0, 0, 1};\n}\n"),
+        expect: &[Expect {
+            secondary: &[],
+            fixes: &[("3:19-3:26", "max(sqrt(v), 1e-6)")],
+            ..d(Code::HazardDivZero, "3:13-3:26", "division by a value that may be zero")
+        }],
+    },
+    Case {
+        code: Code::HazardSqrtNegative,
+        src: Src::Check("surface shader float4 s(primitive group clampf c) {\n    return {sqrt(2 * c - 1), 0, 0, 1};\n}\n"),
+        expect: &[Expect {
+            fixes: &[("2:18-2:27", "max(2 * c - 1, 0)")],
+            ..d(Code::HazardSqrtNegative, "2:13-2:28", "square root of a value that may be negative")
+        }],
+    },
+    Case {
+        code: Code::HazardRsqrtDomain,
+        src: Src::Check("surface shader float4 s(primitive group clampf c) {\n    return {rsqrt(c), 0, 0, 1};\n}\n"),
+        expect: &[Expect {
+            fixes: &[("2:19-2:20", "max(c, 1e-12)")],
+            ..d(Code::HazardRsqrtDomain, "2:13-2:21", "`rsqrt` of a value that may be zero or negative")
+        }],
+    },
+    Case {
+        code: Code::HazardRcpZero,
+        src: Src::Check("surface shader float4 s(primitive group clampf c) {\n    return {rcp(c), 0, 0, 1};\n}\n"),
+        expect: &[Expect {
+            fixes: &[("2:17-2:18", "max(c, 1e-6)")],
+            ..d(Code::HazardRcpZero, "2:13-2:19", "`rcp` of a value that may be zero")
+        }],
+    },
+    Case {
+        code: Code::HazardLogDomain,
+        src: Src::Check("surface shader float4 s(primitive group clampf c) {\n    return {log2(c), 0, 0, 1};\n}\n"),
+        expect: &[Expect {
+            fixes: &[("2:18-2:19", "max(c, 1e-30)")],
+            ..d(Code::HazardLogDomain, "2:13-2:20", "`log2` of a value that may be zero or negative")
+        }],
+    },
+    Case {
+        code: Code::HazardPowNegative,
+        src: Src::Check("surface shader float4 s(primitive group clampf c) {\n    return {pow(c - 0.5, 3), 0, 0, 1};\n}\n"),
+        expect: &[Expect {
+            fixes: &[("2:17-2:24", "max(c - 0.5, 0)")],
+            ..d(Code::HazardPowNegative, "2:13-2:28", "`pow` with a base that may be negative")
+        }],
+    },
+    Case {
+        code: Code::HazardNormalizeZero,
+        src: Src::Check("surface shader float4 s(texref t, float4 uv) {\n    float3 d = normalize(rgb(texture(t, uv)));\n    return {d, 1};\n}\n"),
+        expect: &[d(Code::HazardNormalizeZero, "2:16-2:46", "`normalize` of a vector that may be zero")],
+    },
+    Case {
+        code: Code::HazardInvertSingular,
+        src: Src::Check("surface shader float4 s(float4 uv, primitive group clampf c) {\n    primitive group matrix3 m = invert({{c, 0, 0}, {0, 1, 0}, {0, 0, 1}});\n    float3 x = m * {uv[0], uv[1], 1};\n    return {x, 1};\n}\n"),
+        expect: &[d(Code::HazardInvertSingular, "2:33-2:74", "`invert` of a matrix that may be singular")],
+    },
+    Case {
+        code: Code::HazardNanOperand,
+        src: Src::Check("surface shader float4 s(primitive group clampf c) {\n    return {clamp(sqrt(c - 0.5), 0, 1), 0, 0, 1};\n}\n"),
+        expect: &[
+            d(Code::HazardNanOperand, "2:13-2:39", "this guard may meet a NaN, and GPUs differ on what it returns"),
+            Expect {
+                fixes: &[("2:24-2:31", "max(c - 0.5, 0)")],
+                ..d(Code::HazardSqrtNegative, "2:19-2:32", "square root of a value that may be negative")
+            },
+        ],
+    },
+    Case {
+        code: Code::HazardLargeArgument,
+        src: Src::Check("surface shader float4 s(primitive group clampf c) {\n    return {sin(c * 604800), 0, 0, 1};\n}\n"),
+        expect: &[d(Code::HazardLargeArgument, "2:13-2:28", "the argument may be too large for f32 to keep its fraction")],
+    },
+    Case {
+        code: Code::HazardF16Range,
+        src: Src::F16("surface shader float4 s(texref t, float4 uv) {\n    fragment float v = texture(t, uv)[0] * 100000;\n    return {v, 0, 0, 1};\n}\n"),
+        expect: &[d(Code::HazardF16Range, "2:24-2:50", "a value outside f16's range")],
+    },
     Case {
         code: Code::LimitProfile,
         src: Src::Cost(
@@ -1482,6 +1566,16 @@ fn run(src: &Src) -> Analysis {
         Src::BindDeformation(t, name) => {
             let mut a = analyze_str(t);
             let _ = rtsl_compiler::binding::bind_deformation(&mut a, "--deformation", name);
+            return a;
+        }
+        Src::F16(t) => {
+            use rtsl_compiler::ir::range::{analyse, f16_hazards, language_input};
+            let mut a = analyze_str(t);
+            let shader = a.select_shader(None).expect("a surface shader");
+            let p = a.lower(shader, &[rtsl_compiler::lower::LightBinding::default_light()]).expect("lowers");
+            let found = f16_hazards(&p, &analyse(&p, &language_input));
+            let warnings = rtsl_compiler::hazards::warnings(&a, &p, &found);
+            a.diagnostics.extend(warnings);
             return a;
         }
         Src::Check(t) => {

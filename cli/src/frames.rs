@@ -5,17 +5,32 @@
 use std::sync::Mutex;
 
 use base64::Engine as _;
-use rtsl_compiler::ir::numerics::Value;
+use rtsl_compiler::ir::numerics::{Precision, Value};
 use rtsl_lsp::frames::{FrameRequest, Frames};
+use rtsl_preview::cpu;
 use rtsl_preview::gpu::Renderer;
+use rtsl_preview::image::compare;
 use rtsl_preview::scene::{self, Buffers, Scene, Source, TextureCache};
 use serde_json::{json, Value as Json};
 
 /// The renderer (made on the first frame) and the textures kept between
-/// frames; one frame at a time.
+/// frames; one frame at a time. `errors`: the error figures of the
+/// frequency actions, by (path, before, after) hash, the latest few.
 #[derive(Default)]
 pub struct Preview {
     state: Mutex<(Option<Renderer>, TextureCache)>,
+    errors: Mutex<Vec<(u64, Option<String>)>>,
+}
+
+/// The side of the picture an action's error figure is measured over.
+const ERROR_SIDE: u32 = 64;
+
+/// The shader `text` (at `path`) drawn on its default scene on the CPU.
+fn draw(path: &std::path::Path, text: &str, precision: Precision) -> Option<rtsl_preview::image::Image> {
+    let mut buffers = Buffers::default();
+    buffers.set(path, 0, Some(text));
+    let (scene, _) = scene::default_for(path, None, &buffers).ok()?;
+    cpu::render(&scene, scene.time, [ERROR_SIDE; 2], precision).ok()
 }
 
 /// Every float value an object's program reads from the scene, with its
@@ -37,6 +52,26 @@ fn parameters(scene: &Scene) -> Vec<Json> {
 }
 
 impl Frames for Preview {
+    fn error(&self, path: &std::path::Path, before: &str, after: &str) -> Option<String> {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        (path, before, after).hash(&mut h);
+        let key = h.finish();
+        if let Some((_, e)) = self.errors.lock().ok()?.iter().find(|(k, _)| *k == key) {
+            return e.clone();
+        }
+        let found = (|| {
+            let d = compare(&draw(path, before, Precision::F64)?, &draw(path, after, Precision::F32)?)?;
+            Some(format!("max error {} (p99.9 {}) 8-bit levels", d.max, d.p999))
+        })();
+        let mut cache = self.errors.lock().ok()?;
+        cache.push((key, found.clone()));
+        if cache.len() > 32 {
+            cache.remove(0);
+        }
+        found
+    }
+
     fn frame(&self, r: FrameRequest) -> Result<Json, String> {
         let mut buffers = Buffers::default();
         for (path, version, text) in &r.buffers {

@@ -675,14 +675,15 @@ fn code_actions_fix_and_move_computation_between_stages() {
     };
     let ((v0, f0), (v1, f1)) = (cost(text), cost(&edited));
     assert!(v1 < v0 && f1 > f0, "work moves to the fragment program");
-    assert_eq!(
-        actions[0]["title"].as_str().unwrap(),
-        format!(
-            "Compute `n` per fragment (interpolate `uv`): vertex −{}, fragment +{} instructions (nv30)",
-            v0 - v1,
-            f1 - f0
-        )
+    // The cost change, then how far the picture moves (the default scene,
+    // the rewrite in f32 against the original in f64, as `rtsl tune`).
+    let title = actions[0]["title"].as_str().unwrap();
+    let cost_part = format!(
+        "Compute `n` per fragment (interpolate `uv`): vertex −{}, fragment +{} instructions (nv30); max error ",
+        v0 - v1,
+        f1 - f0
     );
+    assert!(title.starts_with(&cost_part) && title.ends_with(" 8-bit levels"), "{title}");
     // A declaration after another on its line: the copy goes before it,
     // the next line indented like this one.
     let text =
@@ -708,6 +709,13 @@ fn code_actions_fix_and_move_computation_between_stages() {
     assert_eq!(titles.len(), 1, "{titles:?}");
     assert!(
         titles[0].starts_with("Compute `u` per vertex: vertex +") && titles[0].contains("fragment −"),
+        "{titles:?}"
+    );
+    // With the error figure `rtsl tune` measures (the default scene, f32
+    // against the original in f64): `u` is linear, so nothing moves.
+    assert!(
+        titles[0].contains("; max error 1 (p99.9 0) 8-bit levels")
+            || titles[0].contains("; max error 0 (p99.9 0) 8-bit levels"),
         "{titles:?}"
     );
     // The flame's hazard (published when the server is idle) has its guard as

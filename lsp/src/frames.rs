@@ -31,6 +31,15 @@ pub struct FrameRequest {
 pub trait Frames: Send + Sync {
     /// The `rtsl/frame` result (docs/lsp-extensions.md), or why there is none.
     fn frame(&self, request: FrameRequest) -> Result<Value, String>;
+
+    /// How far the shader at `path` rewritten as `after` draws from `before`
+    /// (as `rtsl tune` measures: `after` in f32 against `before` in f64 on
+    /// the default scene), as words for an action's title; `None` when it
+    /// cannot be drawn.
+    fn error(&self, path: &std::path::Path, before: &str, after: &str) -> Option<String> {
+        let _ = (path, before, after);
+        None
+    }
 }
 
 #[derive(Deserialize)]

@@ -47,7 +47,9 @@ pub fn request(state: &State, req: &Request) -> Reply {
             let p: CodeActionParams = params(req)?;
             let path = convert::path(&p.text_document.uri);
             let reanalyse = |text: String| state.analyse_text(&path, text);
-            json(state.with(&p.text_document.uri, |cx| actions::code_actions(cx, p.range, &reanalyse)))
+            let before = state.docs.get(&path).map(|d| d.text.clone());
+            let error = |after: &str| state.frames.as_ref()?.error(&path, before.as_deref()?, after);
+            json(state.with(&p.text_document.uri, |cx| actions::code_actions(cx, p.range, &reanalyse, &error)))
         }
         GotoDefinition::METHOD => {
             let p: GotoDefinitionParams = params(req)?;

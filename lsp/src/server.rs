@@ -332,6 +332,7 @@ pub fn serve_with(conn: &Connection, frames: Option<Arc<dyn Frames>>) -> Result<
     let progress = caps.window.as_ref().and_then(|w| w.work_done_progress).unwrap_or(false);
     let indexer = Indexer::start(enc, tx.clone(), progress.then(|| conn.sender.clone()));
     let mut state = State::new(Workspace::new(folders, settings), enc, pull, client, indexer);
+    state.frames = frames.clone();
     state.index.rescan(&state.ws);
     request_configuration(conn, &mut state);
     if watch {

@@ -79,6 +79,9 @@ pub struct State {
     pub index: Indexer,
     /// Running preview windows, sent the open shaders' unsaved text.
     pub previews: crate::previews::Previews,
+    /// What renders for the server (`rtsl/frame`, the error figures of the
+    /// frequency actions), lent by the binary.
+    pub frames: Option<std::sync::Arc<dyn crate::frames::Frames>>,
 }
 
 impl State {
@@ -102,6 +105,7 @@ impl State {
             limits_rev: std::cell::Cell::new(0),
             index,
             previews: Default::default(),
+            frames: None,
         }
     }
 

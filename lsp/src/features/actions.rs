@@ -117,6 +117,7 @@ fn frequency_actions(
     cx: &Ctx,
     offset: usize,
     reanalyze: &dyn Fn(String) -> Snapshot,
+    error: &dyn Fn(&str) -> Option<String>,
     out: &mut Vec<CodeActionOrCommand>,
 ) {
     let a = cx.a;
@@ -141,16 +142,19 @@ fn frequency_actions(
         for (s, e, t) in edits.iter().rev() {
             edited.replace_range(*s..*e, t);
         }
-        let after = reanalyze(edited);
+        let after = reanalyze(edited.clone());
         if after.a.errors() > 0 {
             return;
         }
         // A rewrite that changes no program is no refactoring.
-        let change = match cost_change(cx.s, &after) {
+        let mut change = match cost_change(cx.s, &after) {
             Some((_, false)) => return,
             Some((c, true)) => format!(": {c}"),
             None => String::new(),
         };
+        if let Some(e) = error(&edited) {
+            change.push_str(&format!("; {e}"));
+        }
         let edits = edits
             .into_iter()
             .map(|(s, e, t)| TextEdit {
@@ -221,12 +225,13 @@ pub fn code_actions(
     cx: &Ctx,
     range: lsp_types::Range,
     reanalyze: &dyn Fn(String) -> Snapshot,
+    error: &dyn Fn(&str) -> Option<String>,
 ) -> Vec<CodeActionOrCommand> {
     let (start, end) = (cx.offset(range.start), cx.offset(range.end));
     let mut out = Vec::new();
     quick_fixes(cx, start as u32, end as u32, &mut out);
     if cx.a.errors() == 0 {
-        frequency_actions(cx, start, reanalyze, &mut out);
+        frequency_actions(cx, start, reanalyze, error, &mut out);
     }
     out
 }
