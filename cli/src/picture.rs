@@ -99,6 +99,22 @@ fn parse_pixel(s: &str) -> Result<[u32; 2], String> {
     Ok([n(x)?, n(y)?])
 }
 
+/// The scene (or the shader on the default scene) `input`, its warnings
+/// shown; or its problems shown and the exit code, "nothing `done`".
+pub(crate) fn load(input: &Path, shader: Option<&str>, color: bool, done: &str) -> Result<Scene, ExitCode> {
+    let loaded = scene::load_input(input, shader, &mut scene::TextureCache::default(), &scene::Buffers::default());
+    match loaded {
+        Ok((scene, warnings)) => {
+            show(&warnings, color);
+            Ok(scene)
+        }
+        Err(report) => {
+            show(&report, color);
+            Err(fail(1, format!("{}: {} error(s); nothing {done}", input.display(), report.errors())))
+        }
+    }
+}
+
 pub(crate) fn fail(code: u8, msg: impl std::fmt::Display) -> ExitCode {
     eprintln!("error: {msg}");
     ExitCode::from(code)
@@ -106,7 +122,7 @@ pub(crate) fn fail(code: u8, msg: impl std::fmt::Display) -> ExitCode {
 
 /// Scene diagnostics as rustc-style snippets of the scene file, then the
 /// diagnostics of shaders that did not compile.
-pub(crate) fn show(report: &Report, color: bool) {
+fn show(report: &Report, color: bool) {
     let mut buf = if color { Buffer::ansi() } else { Buffer::no_color() };
     let file = SimpleFile::new(report.path.display().to_string(), report.text.as_str());
     for d in &report.diagnostics {
@@ -141,21 +157,9 @@ pub fn run(args: &RenderArgs) -> ExitCode {
             return fail(2, format!("cannot write {}: {} is not a directory", output.display(), dir.display()));
         }
     }
-    let loaded = scene::load_input(
-        &args.input,
-        args.shader.as_deref(),
-        &mut scene::TextureCache::default(),
-        &scene::Buffers::default(),
-    );
-    let scene: Scene = match loaded {
-        Ok((scene, warnings)) => {
-            show(&warnings, color);
-            scene
-        }
-        Err(report) => {
-            show(&report, color);
-            return fail(1, format!("{}: {} error(s); nothing rendered", args.input.display(), report.errors()));
-        }
+    let scene: Scene = match load(&args.input, args.shader.as_deref(), color, "rendered") {
+        Ok(s) => s,
+        Err(code) => return code,
     };
     let size = args.size.unwrap_or(scene.size);
     if !(args.fps.is_finite() && args.fps > 0.0) {

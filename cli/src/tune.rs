@@ -21,7 +21,7 @@ use rtsl_preview::cpu;
 use rtsl_preview::image::{compare, Image};
 use rtsl_preview::scene::{self, Scene, SceneTexture, Source};
 
-use crate::picture::{fail, show};
+use crate::picture::{fail, load};
 
 #[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
 pub enum Format {
@@ -137,21 +137,9 @@ fn mark_pareto(rows: &mut [Row]) {
 
 pub fn run(args: &TuneArgs) -> ExitCode {
     let color = std::io::stderr().is_terminal();
-    let loaded = scene::load_input(
-        &args.input,
-        args.shader.as_deref(),
-        &mut scene::TextureCache::default(),
-        &scene::Buffers::default(),
-    );
-    let scene = match loaded {
-        Ok((scene, warnings)) => {
-            show(&warnings, color);
-            scene
-        }
-        Err(report) => {
-            show(&report, color);
-            return fail(1, format!("{}: {} error(s); nothing tuned", args.input.display(), report.errors()));
-        }
+    let scene = match load(&args.input, args.shader.as_deref(), color, "tuned") {
+        Ok(s) => s,
+        Err(code) => return code,
     };
     let Some(prof) = rtsl_compiler::backend::cost::profile(&args.profile) else {
         return fail(2, format!("no profile `{}` (nv30, arb, modern)", args.profile));

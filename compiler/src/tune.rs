@@ -178,6 +178,31 @@ fn per_fragment_only(op: &Op) -> bool {
     matches!(op, Op::Call(b, _) if b.freq() == FreqRule::Fragment) || matches!(op, Op::Input(_))
 }
 
+/// Copies of the nodes `sub` (in arena order) at `stage`, reading each
+/// other's copies; `kept` names a node that stands for itself instead.
+/// (Original, copy) pairs.
+fn clone_at(
+    b: &mut Builder,
+    p: &Program,
+    sub: &[Handle],
+    stage: Level,
+    kept: impl Fn(&Builder, Handle, &Node) -> Option<Handle>,
+) -> Vec<(Handle, Handle)> {
+    let mut out: Vec<(Handle, Handle)> = Vec::new();
+    for &s in sub {
+        let node = p.node(s);
+        let to = match kept(b, s, node) {
+            Some(h) => h,
+            None => {
+                let op = remap(&node.op, |x| out.iter().find(|(o, _)| *o == x).map_or(b.map(x), |(_, c)| *c));
+                b.push(op, node.ty, stage, node)
+            }
+        };
+        out.push((s, to));
+    }
+    out
+}
+
 /// `f` (a fragment value) computed per vertex from the vertex values its
 /// fragment cone interpolates, and interpolated itself.
 fn to_vertex(p: &Program, f: Handle) -> Option<Program> {
@@ -190,19 +215,12 @@ fn to_vertex(p: &Program, f: Handle) -> Option<Program> {
         if h != f {
             return None;
         }
-        let mut vertex: Vec<(Handle, Handle)> = Vec::new();
-        for &s in &sub {
-            let node = p.node(s);
-            let to = match node.op {
-                // The vertex value itself, not its interpolation.
-                Op::Promote(a) => b.map(a),
-                _ => {
-                    let op = remap(&node.op, |x| vertex.iter().find(|(o, _)| *o == x).map_or(b.map(x), |(_, v)| *v));
-                    b.push(op, node.ty, Level::Vertex, node)
-                }
-            };
-            vertex.push((s, to));
-        }
+        // A promotion's operand stands for it: the vertex value itself.
+        let kept = |b: &Builder, _: Handle, node: &Node| match node.op {
+            Op::Promote(a) => Some(b.map(a)),
+            _ => None,
+        };
+        let vertex = clone_at(b, p, &sub, Level::Vertex, kept);
         let top = vertex.last().map(|(_, v)| *v)?;
         Some(b.push(Op::Promote(top), n.ty, Level::Fragment, n))
     }))
@@ -226,18 +244,9 @@ fn to_fragment(p: &Program, v: Handle) -> Option<Program> {
             return None;
         }
         if frag.is_empty() {
-            for &s in &sub {
-                let node = p.node(s);
-                // Inputs are read interpolated, as the vertex value was.
-                let to = match node.op {
-                    Op::Input(_) => b.map(s),
-                    _ => {
-                        let op = remap(&node.op, |x| frag.iter().find(|(o, _)| *o == x).map_or(b.map(x), |(_, f)| *f));
-                        b.push(op, node.ty, Level::Fragment, node)
-                    }
-                };
-                frag.push((s, to));
-            }
+            // Inputs are read interpolated, as the vertex value was.
+            let kept = |b: &Builder, s: Handle, node: &Node| matches!(node.op, Op::Input(_)).then(|| b.map(s));
+            frag = clone_at(b, p, &sub, Level::Fragment, kept);
         }
         let vf = frag.iter().find(|(o, _)| *o == v).map(|(_, f)| *f)?;
         if matches!(n.op, Op::Promote(_)) {
