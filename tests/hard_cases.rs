@@ -81,6 +81,52 @@ fn cases() -> Vec<Case> {
         // After a week f32 has no fraction left at this instant: 0, not 0.8.
         c("frac(a[0] * 6)", [WEEK + 0.3, 0.0, 0.0, 0.0], Near(1e-6), Zero, Nan, Zero),
         c("floor(a[0])", [1e30, 0.0, 0.0, 0.0], Is(1e30), Is(1e30), Inf, Is(1e30)),
+        // Every other float built-in at an edge of its own.
+        c("rcp(a[0])", [-0.0, 0.0, 0.0, 0.0], NegInf, NegInf, NegInf, NegInf),
+        c("exp2(a[0])", [200.0, 0.0, 0.0, 0.0], Is(1.6069380442589903e60), Inf, Inf, Inf),
+        c("exp2(a[0])", [-200.0, 0.0, 0.0, 0.0], Is(6.223015277861142e-61), Zero, Zero, Zero),
+        c("cos(a[0])", [1e30, 0.0, 0.0, 0.0], Unit, Unit, Nan, Unit),
+        c("abs(a[0])", [-0.0, 0.0, 0.0, 0.0], Zero, Zero, Zero, Zero),
+        // frac of a tiny negative number is 1, not below 1 (x - floor(x));
+        // flushed to -0 it is 0.
+        c("frac(a[0])", [-TINY, 0.0, 0.0, 0.0], Is(1.0), Is(1.0), Zero, Zero),
+        c("clamp01(a[0])", [f64::NAN, 0.0, 0.0, 0.0], Zero, Zero, Zero, Zero),
+        c("min(a[0], a[1])", [f64::NAN, 2.0, 0.0, 0.0], Is(2.0), Is(2.0), Is(2.0), Is(2.0)),
+        c("max(a[0], a[1])", [-1e30, -0.0, 0.0, 0.0], Zero, Zero, Zero, Zero),
+        c("clamp(a[0], a[1], a[2])", [5.0, 1.0, 0.0, 0.0], Zero, Zero, Zero, Zero),
+        c("lerp(a[0], a[1], a[2])", [1e30, -1e30, 0.5, 0.0], Zero, Zero, Nan, Zero),
+        c("dot({a[0], a[1], a[2]}, {a[0], a[1], a[2]})", [1e20, 1e20, 1e20, 0.0], Is(3e40), Inf, Inf, Inf),
+        c(
+            "length({a[0], a[1], a[2]})",
+            [1e20, 1e20, 1e20, 0.0],
+            Is(1.732050807568877e20),
+            Is(1.732050807568877e20),
+            Inf,
+            Inf,
+        ),
+        c("distance({a[0], 0, 0}, {a[1], 0, 0})", [1e30, -1e30, 0.0, 0.0], Is(2e30), Is(2e30), Inf, Inf),
+        c("cross({a[0], a[1], 0}, {a[1], a[0], 0})[2]", [1e30, 1e30, 0.0, 0.0], Zero, Zero, Nan, Undefined),
+        c("select(a[0] < 0, -a[0], a[0])", [-0.0, 0.0, 0.0, 0.0], Zero, Zero, Zero, Zero),
+        c("alpha(a)", [0.0, 0.0, 0.0, 1e30], Is(1e30), Is(1e30), Inf, Is(1e30)),
+        c("rgb(a)[0]", [TINY, 0.0, 0.0, 0.0], Is(TINY), Is(TINY), Zero, Undefined),
+        c("invert({{a[0], 0, 0}, {0, 1, 0}, {0, 0, 1}})[0][0]", [0.0; 4], Nan, Nan, Nan, Undefined),
+        c("invert({{a[0], 0, 0}, {0, 1, 0}, {0, 0, 1}})[0][0]", [TINY, 0.0, 0.0, 0.0], Is(1e40), Inf, Nan, Undefined),
+        c(
+            "transpose({{1, a[0], 0}, {0, 1, 0}, {0, 0, 1}})[1][0]",
+            [1e30, 0.0, 0.0, 0.0],
+            Is(1e30),
+            Is(1e30),
+            Inf,
+            Is(1e30),
+        ),
+        c(
+            "affine({{a[0], 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}})[0][0]",
+            [1e30, 0.0, 0.0, 0.0],
+            Is(1e30),
+            Is(1e30),
+            Inf,
+            Is(1e30),
+        ),
     ]
 }
 
