@@ -1,5 +1,6 @@
 //! Parse + full check (names, types, frequency inference) of each corpus
-//! shader and of a generated 10 000-line library.
+//! shader and of a generated 10 000-line library; and, for the flame, what
+//! `rtsl check` runs after: lowering and the hazards' range analysis.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -27,6 +28,17 @@ fn benches(c: &mut Criterion) {
             })
         });
     }
+    // What `rtsl check` adds after the analysis: lowering each shader, and
+    // the range analysis with its hazards on the lowered program.
+    let flame = std::fs::read_to_string(root.join("flame.rtsl")).expect("corpus file");
+    let a = analyze(Path::new("flame.rtsl"), flame, &loader, &options);
+    let shader = a.select_shader(None).expect("one shader");
+    let lights = [rtsl_compiler::lower::LightBinding::default_light()];
+    c.bench_function("review/flame/lower", |b| b.iter(|| a.lower(black_box(shader), &lights).expect("lowers")));
+    let p = a.lower(shader, &lights).expect("lowers");
+    c.bench_function("review/flame/hazards", |b| {
+        b.iter(|| rtsl_compiler::hazards::diagnostics(&a, black_box(&p), &rtsl_compiler::ir::range::language_input))
+    });
     let lib = library(10_000);
     assert!(lib.lines().count() >= 10_000);
     let mut g = c.benchmark_group("check");
