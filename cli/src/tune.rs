@@ -100,7 +100,8 @@ fn with_variant(scene: &Scene, i: usize, v: &Variant) -> Result<Scene, String> {
     o.stages = Arc::new(Stages::new(&v.program));
     if let Some(lut) = &v.lut {
         let texels: Vec<[f32; 4]> = lut.samples.iter().map(|&x| [x as f32, 0.0, 0.0, 1.0]).collect();
-        let texture = Texture::new_2d(texels.len() as u32, 1, texels).map_err(|e| e.to_string())?;
+        let rows = (lut.samples.len() / lut.n.max(1)) as u32;
+        let texture = Texture::new_2d(lut.n as u32, rows, texels).map_err(|e| e.to_string())?;
         let sampler = Sampler {
             filter: Filter::Linear,
             wrap_s: Wrap::ClampToEdge,

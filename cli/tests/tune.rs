@@ -79,3 +79,33 @@ fn every_example_scene_is_tuned() {
         assert!(!v["verdict"].as_str().unwrap().is_empty());
     }
 }
+
+/// A costly function of two texture values: a two-input table is cheaper,
+/// and measured like any variant (a shader on the default scene).
+#[test]
+fn a_two_input_table_is_offered_and_measured() {
+    let dir = std::env::temp_dir().join(format!("rtsl-tune-2d-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("two.rtsl");
+    std::fs::write(
+        &file,
+        "surface shader float4 s(texref t, float4 uv) {
+    fragment float a = texture(t, uv)[0];
+    fragment float b = texture(t, uv)[1];
+    float f = sin(a * 3 + b) * cos(b * 2 - a) + a * a * b + sqrt(a + b) * 0.25;
+    return {f, a, b, 1};
+}
+",
+    )
+    .unwrap();
+    let v = tune(file.to_str().unwrap(), "32", None);
+    let rows = rows(&v);
+    let base = n(&rows[0]["fragment"]["instructions"]);
+    let table = rows
+        .iter()
+        .find(|r| r["kind"] == "lut" && r["description"].as_str().unwrap().contains("64×64"))
+        .expect("a 64×64 table");
+    assert!(n(&table["fragment"]["instructions"]) < base, "{table}");
+    assert!(n(&table["error"]["max"]) <= 8, "bilinear over 64×64 of a smooth function: {table}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -12,14 +12,15 @@ use rtsl_ir::numerics::{FragmentInputs, NoTextures, Precision, Value};
 use rtsl_ir::range::Ranges;
 use rtsl_ir::{BinaryOp, Bits, Builtin, Handle, Input, Level, Node, Op, Program, Type};
 
-/// A lookup table standing for a pure function of one bounded scalar:
-/// `samples[i]` is the function at `lo + (hi - lo) i / (n - 1)`, read with
-/// linear filtering through the texture parameter `param`.
+/// A lookup table standing for a pure function of one or two bounded
+/// scalars, `axes[k]` = [lo, hi] each sampled at `n` points
+/// `lo + (hi - lo) i / (n - 1)`; `samples` row by row (the first axis
+/// along a row), read with linear filtering through texture `param`.
 #[derive(Clone, Debug)]
 pub struct Lut {
     pub param: usize,
-    pub lo: f64,
-    pub hi: f64,
+    pub axes: Vec<[f64; 2]>,
+    pub n: usize,
     pub samples: Vec<f64>,
 }
 
@@ -36,8 +37,10 @@ pub struct Variant {
     pub f16: bool,
 }
 
-/// The sizes of the lookup tables tried.
+/// The sizes (texels per axis) of the lookup tables tried, for one input
+/// and for two.
 pub const LUT_SIZES: [usize; 4] = [16, 64, 256, 1024];
+pub const LUT_SIZES_2D: [usize; 2] = [16, 64];
 
 /// The smallest cone (in nodes) worth a lookup table or a dropped term.
 const WORTH: usize = 6;
@@ -85,14 +88,20 @@ pub fn variants(p: &Program, ranges: &Ranges, label: &dyn Fn(&Node) -> String, f
         let what = format!("drop the term weighted {weight} at {}", label(p.node(add)));
         out.push(Variant { kind: "drop-term", description: what, program: q, lut: None, f16: false });
     }
-    for (f, s) in pure_functions(p, ranges) {
-        let r = ranges.values[s.0 as usize].as_ref().map(|v| v[0]);
-        let Some(r) = r.filter(|r| r.lo.is_finite() && r.hi.is_finite() && r.lo < r.hi) else { continue };
-        for n in LUT_SIZES {
-            let Some(samples) = tabulate(p, f, s, r.lo, r.hi, n) else { continue };
-            let (q, param) = lookup(p, f, s, r.lo, r.hi, n);
-            let what = format!("{} from a {n}-texel table of [{}, {}]", label(p.node(f)), r.lo, r.hi);
-            let lut = Some(Lut { param, lo: r.lo, hi: r.hi, samples });
+    let bounds = |h: Handle| {
+        let r = ranges.values[h.0 as usize].as_ref()?[0];
+        (r.lo.is_finite() && r.hi.is_finite() && r.lo < r.hi).then_some([r.lo, r.hi])
+    };
+    for (f, inputs) in pure_functions(p, ranges) {
+        let Some(axes) = inputs.iter().map(|&h| bounds(h)).collect::<Option<Vec<_>>>() else { continue };
+        let sizes: &[usize] = if inputs.len() == 1 { &LUT_SIZES } else { &LUT_SIZES_2D };
+        for &n in sizes {
+            let Some(samples) = tabulate(p, f, &inputs, &axes, n) else { continue };
+            let (q, param) = lookup(p, f, &inputs, &axes, n);
+            let of: Vec<String> = axes.iter().map(|[lo, hi]| format!("[{lo}, {hi}]")).collect();
+            let texels = if inputs.len() == 1 { format!("{n}-texel") } else { format!("{n}×{n}") };
+            let what = format!("{} from a {texels} table of {}", label(p.node(f)), of.join(" × "));
+            let lut = Some(Lut { param, axes: axes.clone(), n, samples });
             out.push(Variant { kind: "lut", description: what, program: q, lut, f16: false });
         }
     }
@@ -333,69 +342,111 @@ fn small_terms(p: &Program) -> Vec<(Handle, Handle, f64)> {
     out
 }
 
-/// `(f, s)`: fragment scalars `f` that are pure functions of one other
-/// fragment scalar `s` (through at least [`WORTH`] nodes), the largest such
-/// `f` for each `s`.
-fn pure_functions(p: &Program, ranges: &Ranges) -> Vec<(Handle, Handle)> {
+/// `(f, inputs)`: fragment scalars `f` that are pure functions of one or
+/// two other bounded fragment scalars (through at least [`WORTH`] nodes,
+/// twice that for two), the largest such `f` for each choice of inputs.
+fn pure_functions(p: &Program, ranges: &Ranges) -> Vec<(Handle, Vec<Handle>)> {
     let live = p.live();
+    let bounded: Vec<usize> = (0..p.nodes.len())
+        .filter(|&i| live[i] && p.nodes[i].stage == Level::Fragment && p.nodes[i].ty == Type::Float(1))
+        .filter(|&i| ranges.values[i].as_ref().is_some_and(|v| v[0].lo.is_finite() && v[0].hi.is_finite()))
+        .collect();
+    let users: Vec<Vec<usize>> = {
+        let mut u = vec![Vec::new(); p.nodes.len()];
+        for j in (0..p.nodes.len()).filter(|&j| live[j]) {
+            for o in p.operands(Handle(j as u32)) {
+                u[o.0 as usize].push(j);
+            }
+        }
+        u
+    };
+    // (first, second): one input, or a pair (the second a later node).
+    let mut choices: Vec<Vec<usize>> = bounded.iter().map(|&a| vec![a]).collect();
+    for (k, &a) in bounded.iter().enumerate() {
+        choices.extend(bounded[k + 1..].iter().map(|&b| vec![a, b]));
+    }
     let mut out = Vec::new();
-    for (si, sn) in p.nodes.iter().enumerate() {
-        if !live[si] || sn.stage != Level::Fragment || sn.ty != Type::Float(1) {
-            continue;
-        }
-        if !ranges.values[si].as_ref().is_some_and(|v| v[0].lo.is_finite() && v[0].hi.is_finite()) {
-            continue;
-        }
-        // pure[i]: node i is a function of s and constants only.
+    for inputs in choices {
+        // reach[i]: which inputs node i depends on (bits), 0 if impure.
         let mut pure = vec![false; p.nodes.len()];
+        let mut reach = vec![0u8; p.nodes.len()];
         let mut size = vec![0usize; p.nodes.len()];
-        pure[si] = true;
-        for (i, n) in p.nodes.iter().enumerate().skip(si + 1) {
+        for (k, &i) in inputs.iter().enumerate() {
+            pure[i] = true;
+            reach[i] = 1 << k;
+        }
+        for (i, n) in p.nodes.iter().enumerate().skip(inputs[0] + 1) {
+            if pure[i] {
+                continue;
+            }
             let ops = p.operands(Handle(i as u32));
             let leaf_ok = |h: &Handle| pure[h.0 as usize] || p.node(*h).stage == Level::Constant;
             pure[i] = !ops.is_empty()
                 && ops.iter().all(leaf_ok)
                 && ops.iter().any(|h| pure[h.0 as usize])
                 && !per_fragment_only(&n.op);
-            size[i] = 1 + ops.iter().filter(|h| pure[h.0 as usize]).map(|h| size[h.0 as usize]).sum::<usize>();
+            if pure[i] {
+                reach[i] = ops.iter().fold(0, |r, h| r | reach[h.0 as usize]);
+                size[i] = 1 + ops.iter().filter(|h| pure[h.0 as usize]).map(|h| size[h.0 as usize]).sum::<usize>();
+            }
         }
-        // The largest pure scalar some impure node (or the output) reads.
-        let users_impure = |f: usize| {
-            p.nodes
-                .iter()
-                .enumerate()
-                .any(|(j, _)| live[j] && !pure[j] && p.operands(Handle(j as u32)).contains(&Handle(f as u32)))
-                || p.color.0 as usize == f
-        };
-        let best = (si + 1..p.nodes.len())
-            .filter(|&f| live[f] && pure[f] && p.nodes[f].ty == Type::Float(1) && size[f] >= WORTH && users_impure(f))
+        let all = (1u8 << inputs.len()) - 1;
+        let worth = WORTH * inputs.len();
+        // The largest pure scalar of every input that something impure, or
+        // not a scalar (a table holds one), or the output reads.
+        let read_outside =
+            |f: usize| users[f].iter().any(|&j| !pure[j] || p.nodes[j].ty != Type::Float(1)) || p.color.0 as usize == f;
+        let best = (inputs[0] + 1..p.nodes.len())
+            .filter(|&f| pure[f] && reach[f] == all && p.nodes[f].ty == Type::Float(1))
+            .filter(|&f| !inputs.contains(&f) && size[f] >= worth && read_outside(f))
             .max_by_key(|&f| size[f]);
         if let Some(f) = best {
-            out.push((Handle(f as u32), Handle(si as u32)));
+            out.push((Handle(f as u32), inputs.iter().map(|&i| Handle(i as u32)).collect::<Vec<_>>(), size[f]));
         }
     }
-    out
+    // Each function once (its one-input table first), and of the two-input
+    // ones only the largest few: each costs a render to measure.
+    let mut kept: Vec<(Handle, Vec<Handle>)> = Vec::new();
+    out.sort_by_key(|(_, inputs, size)| (inputs.len(), std::cmp::Reverse(*size)));
+    for (f, inputs, _) in out {
+        let pairs = kept.iter().filter(|(_, i)| i.len() == 2).count();
+        if kept.iter().any(|(g, _)| *g == f) || inputs.len() == 2 && pairs == MAX_PAIRS {
+            continue;
+        }
+        kept.push((f, inputs));
+    }
+    kept
 }
 
-/// The function `f` of `s` sampled at `n` points of [lo, hi] (f64).
-fn tabulate(p: &Program, f: Handle, s: Handle, lo: f64, hi: f64, n: usize) -> Option<Vec<f64>> {
+/// How many two-input tables are tried.
+const MAX_PAIRS: usize = 3;
+
+/// The function `f` of `inputs` sampled at `n` points per axis (f64), the
+/// first input along a row.
+fn tabulate(p: &Program, f: Handle, inputs: &[Handle], axes: &[[f64; 2]], n: usize) -> Option<Vec<f64>> {
     let cone: Vec<Handle> = {
         let mut seen = vec![false; p.nodes.len()];
         let mut stack = vec![f];
         while let Some(h) = stack.pop() {
-            if std::mem::replace(&mut seen[h.0 as usize], true) || h == s {
+            if std::mem::replace(&mut seen[h.0 as usize], true) || inputs.contains(&h) {
                 continue;
             }
             stack.extend(p.operands(h));
         }
-        (0..p.nodes.len()).filter(|&i| seen[i] && i != s.0 as usize).map(|i| Handle(i as u32)).collect()
+        (0..p.nodes.len())
+            .filter(|&i| seen[i] && !inputs.contains(&Handle(i as u32)))
+            .map(|i| Handle(i as u32))
+            .collect()
     };
     let frag = FragmentInputs { xyz_screen: [0.0, 0.0, 0.0, 1.0] };
-    (0..n)
-        .map(|i| {
-            let x = lo + (hi - lo) * i as f64 / (n - 1) as f64;
+    let at = |[lo, hi]: [f64; 2], i: usize| lo + (hi - lo) * i as f64 / (n - 1) as f64;
+    let total = n.pow(inputs.len() as u32);
+    (0..total)
+        .map(|t| {
             let mut vals = vec![None; p.nodes.len()];
-            vals[s.0 as usize] = Some(Value::scalar(x));
+            for (k, (h, axis)) in inputs.iter().zip(axes).enumerate() {
+                vals[h.0 as usize] = Some(Value::scalar(at(*axis, (t / n.pow(k as u32)) % n)));
+            }
             for &h in &cone {
                 let v = rtsl_ir::eval::node(
                     p,
@@ -414,9 +465,9 @@ fn tabulate(p: &Program, f: Handle, s: Handle, lo: f64, hi: f64, n: usize) -> Op
         .collect()
 }
 
-/// `f` read from an `n`-texel table over [lo, hi] through a new texture
-/// parameter (returned), texel centres at the table's ends.
-fn lookup(p: &Program, f: Handle, s: Handle, lo: f64, hi: f64, n: usize) -> (Program, usize) {
+/// `f` read from a table of `n` texels per axis over `axes` through a new
+/// texture parameter (returned), texel centres at each range's ends.
+fn lookup(p: &Program, f: Handle, inputs: &[Handle], axes: &[[f64; 2]], n: usize) -> (Program, usize) {
     let param = p.params.len();
     let mut q = rebuild(p, |b, h, node| {
         if h != f {
@@ -428,13 +479,18 @@ fn lookup(p: &Program, f: Handle, s: Handle, lo: f64, hi: f64, n: usize) -> (Pro
             Level::PrimitiveGroup,
             node,
         );
-        // u = 0.5/n + (s - lo)/(hi - lo) · (n - 1)/n
-        let scale = (n as f64 - 1.0) / (n as f64 * (hi - lo));
-        let (k, c) = (b.constant(scale, node), b.constant(0.5 / n as f64 - lo * scale, node));
-        let m = b.push(Op::Binary(BinaryOp::Mul, b.map(s), k), Type::Float(1), Level::Fragment, node);
-        let u = b.push(Op::Binary(BinaryOp::Add, m, c), Type::Float(1), Level::Fragment, node);
-        let half = b.constant(0.5, node);
-        let at = b.push(Op::Construct(vec![u, half]), Type::Float(2), Level::Fragment, node);
+        // Per axis: 0.5/n + (s - lo)/(hi - lo) · (n - 1)/n.
+        let mut coords = Vec::new();
+        for (&s, &[lo, hi]) in inputs.iter().zip(axes) {
+            let scale = (n as f64 - 1.0) / (n as f64 * (hi - lo));
+            let (k, c) = (b.constant(scale, node), b.constant(0.5 / n as f64 - lo * scale, node));
+            let m = b.push(Op::Binary(BinaryOp::Mul, b.map(s), k), Type::Float(1), Level::Fragment, node);
+            coords.push(b.push(Op::Binary(BinaryOp::Add, m, c), Type::Float(1), Level::Fragment, node));
+        }
+        if coords.len() == 1 {
+            coords.push(b.constant(0.5, node));
+        }
+        let at = b.push(Op::Construct(coords), Type::Float(2), Level::Fragment, node);
         let t = b.push(Op::Call(Builtin::Texture, vec![tex, at]), Type::Float(4), Level::Fragment, node);
         Some(b.push(Op::Index(t, 0), Type::Float(1), Level::Fragment, node))
     });

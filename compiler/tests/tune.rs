@@ -46,7 +46,40 @@ fn the_flame_has_every_kind_and_its_tables_hold_the_spline() {
         .filter_map(|v| v.lut.as_ref().filter(|_| v.description.starts_with("edgedensity")))
         .find(|l| l.samples.len() == 256)
         .expect("a 256-texel table of edgedensity");
-    assert_eq!((lut.lo, lut.hi), (0.0, 1.0));
+    assert_eq!(lut.axes, vec![[0.0, 1.0]]);
     assert!((lut.samples[0] - 10.0).abs() < 1e-9, "{}", lut.samples[0]);
     assert!(lut.samples[255].abs() < 1e-9, "{}", lut.samples[255]);
+}
+
+/// A costly function of two bounded values (two texture reads) gets a
+/// two-input table, row by row, the first input along a row.
+#[test]
+fn a_function_of_two_bounded_values_gets_a_two_input_table() {
+    let text = "surface shader float4 s(texref t, float4 uv) {
+    fragment float a = texture(t, uv)[0];
+    fragment float b = texture(t, uv)[1];
+    float f = sin(a * 3 + b) * cos(b * 2 - a) + a * a * b + sqrt(a + b) * 0.25;
+    return {f, a, b, 1};
+}
+";
+    let a = rtsl_compiler::analyze_str(text);
+    assert_eq!(a.errors(), 0, "{:?}", a.diagnostics);
+    let p = a.lower(a.select_shader(None).unwrap(), &[LightBinding::default_light()]).unwrap();
+    let r = analyse(&p, &language_input);
+    let vs = variants(&p, &r, &|n| n.name.clone().unwrap_or_default(), false);
+    let lut = vs
+        .iter()
+        .filter_map(|v| v.lut.as_ref().filter(|l| l.axes.len() == 2 && l.n == 16))
+        .next()
+        .expect("a 16×16 table");
+    assert_eq!(lut.axes, vec![[0.0, 1.0], [0.0, 1.0]]);
+    assert_eq!(lut.samples.len(), 256);
+    let f = |a: f64, b: f64| (a * 3.0 + b).sin() * (b * 2.0 - a).cos() + a * a * b + (a + b).sqrt() * 0.25;
+    for (i, j) in [(0, 0), (15, 0), (0, 15), (15, 15), (7, 3)] {
+        let (x, y) = (i as f64 / 15.0, j as f64 / 15.0);
+        assert!((lut.samples[j * 16 + i] - f(x, y)).abs() < 1e-12, "({i}, {j})");
+    }
+    for v in &vs {
+        assert_eq!(rtsl_compiler::ir::validate::validate(&v.program), Ok(()), "{}", v.description);
+    }
 }
