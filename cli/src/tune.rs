@@ -278,7 +278,7 @@ fn verdict(rows: &[Row]) -> String {
         .iter()
         .skip(1)
         .filter(|r| r.error.max <= 1 && r.fragment.instructions < original.fragment.instructions)
-        .min_by_key(|r| (r.fragment.instructions, r.error.max));
+        .min_by_key(|r| (r.fragment.instructions, r.error.max, r.from_original, r.error.p999));
     match best {
         Some(r) => format!(
             "cheapest within one 8-bit level: {} ({} → {} fragment instructions, max error {} level)",

@@ -290,7 +290,7 @@ fn hover_explains_frequency_stage_and_cost() {
     assert!(h.contains("`float` · computed per **fragment**"), "{h}");
     assert!(
         h.contains(
-            "**Cost** (nv30): `flame`: this expression vertex 0, fragment 1; line 71: vertex 0 of 6, fragment 4 of 140"
+            "**Cost** (nv30): `flame`: this expression vertex 0, fragment 1; line 71: vertex 0 of 6, fragment 4 of 134"
         ),
         "{h}"
     );

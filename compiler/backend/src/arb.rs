@@ -760,6 +760,16 @@ pub(super) fn forward_outputs(insts: &mut Vec<Inst>) {
     insts.retain(|x| x.mask != 0);
 }
 
+/// Drops the moves that allocation made into copies of a register onto
+/// itself (`MOV R5.x, R5.x`: a packed component already in place).
+pub(super) fn drop_self_moves(insts: &mut Vec<Inst>) {
+    insts.retain(|i| {
+        let [src] = i.srcs.as_slice() else { return true };
+        let in_place = (0..4).all(|c| i.mask & (1 << c) == 0 || src.swz[c] == c as u8);
+        !(i.op == "MOV" && !i.sat && !src.neg && src.reg == i.dst && matches!(i.dst, Reg::Temp(_)) && in_place)
+    });
+}
+
 /// Linear scan over the instruction list: virtual registers to the fewest
 /// TEMPs. A register is free after the last instruction that reads or
 /// writes its value; a source read for the last time may share its register
@@ -1035,6 +1045,7 @@ pub fn emit_arb(p: &Program, plan: &Plan) -> Result<ArbPrograms, Error> {
         let stage = s.stage;
         forward_outputs(&mut s.insts);
         let temps = allocate(&mut s.insts);
+        drop_self_moves(&mut s.insts);
         let pool = repool(&mut s.insts, &s.pool);
         let fp = stage == Level::Fragment;
         let c = counts(&s.insts, temps, fp);

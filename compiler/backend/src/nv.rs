@@ -49,7 +49,7 @@ use std::sync::OnceLock;
 
 use rtsl_ir::{Level, Program, Span};
 
-use crate::arb::{allocate, fmt_float, forward_outputs, select, Inst, Reg, Src, XYZW};
+use crate::arb::{allocate, drop_self_moves, fmt_float, forward_outputs, select, Inst, Reg, Src, XYZW};
 use crate::error::Error;
 use crate::plan::Plan;
 
@@ -337,6 +337,7 @@ pub fn emit_nv(p: &Program, plan: &Plan) -> Result<NvPrograms, Error> {
         forward_outputs(&mut insts);
         let mut insts = legalize(insts, &mut next);
         let temps = allocate(&mut insts);
+        drop_self_moves(&mut insts);
         let counts = NvCounts {
             instructions: insts.len() as u32,
             tex_instructions: insts.iter().filter(|i| is_tex_op(i.op)).count() as u32,
