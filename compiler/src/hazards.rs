@@ -34,7 +34,7 @@ pub fn warnings_in(ast: Option<&Ast>, sources: &SourceMap, p: &Program, found: &
         let span = p.node(h.node).span;
         let range = hull(&h.operand);
         match merged.iter_mut().find(|(k, s, _)| *k == h.kind && *s == span) {
-            Some(m) => m.2 = join(m.2, range),
+            Some(m) => m.2 = m.2.join(range),
             None => merged.push((h.kind, span, range)),
         }
     }
@@ -44,12 +44,8 @@ pub fn warnings_in(ast: Option<&Ast>, sources: &SourceMap, p: &Program, found: &
     out
 }
 
-fn join(a: Interval, b: Interval) -> Interval {
-    Interval { lo: a.lo.min(b.lo), hi: a.hi.max(b.hi), nan: a.nan || b.nan }
-}
-
 fn hull(v: &[Interval]) -> Interval {
-    v.iter().copied().reduce(join).unwrap_or(Interval::ANY)
+    v.iter().copied().reduce(Interval::join).unwrap_or(Interval::ANY)
 }
 
 /// `[0, 1]`, `[0, +inf)`, with "or NaN" when it may be.

@@ -164,7 +164,16 @@ fn rebuild(p: &Program, mut replace: impl FnMut(&mut Builder, Handle, &Node) -> 
     }
     let context = p.context.iter().map(|&h| b.map(h)).collect();
     let (color, position) = (b.map(p.color), b.map(p.position));
-    Program { nodes: b.nodes, color, position, context, ..p.clone() }
+    Program {
+        shader: p.shader.clone(),
+        nodes: b.nodes,
+        color,
+        position,
+        lights: p.lights.clone(),
+        params: p.params.clone(),
+        deformation: p.deformation.clone(),
+        context,
+    }
 }
 
 /// The nodes of `root`'s cone at `stage` (in arena order), stopping at

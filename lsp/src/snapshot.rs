@@ -19,6 +19,8 @@ pub struct ShaderCost {
     pub shader: FnId,
     pub program: Program,
     pub cost: Cost,
+    /// Its numerical hazards (published with the limits, offered as fixes).
+    pub hazards: Vec<Diagnostic>,
 }
 
 /// A shader's program and cost, or the errors lowering found.
@@ -78,7 +80,9 @@ impl Snapshot {
         let prof = self.profile.as_ref()?;
         let c = self.a.lower_with(s, &self.lights, self.deformation).map(|program| {
             let (cost, _) = rtsl_compiler::backend::cost::measure(&program, prof, &self.a.sources);
-            Rc::new(ShaderCost { shader: s, program, cost })
+            let hazards =
+                rtsl_compiler::hazards::diagnostics(&self.a, &program, &rtsl_compiler::ir::range::language_input);
+            Rc::new(ShaderCost { shader: s, program, cost, hazards })
         });
         self.costs.borrow_mut().insert(s, c.clone());
         Some(c)
@@ -104,11 +108,7 @@ impl Snapshot {
                 Some(Ok(c)) => {
                     let f = self.a.ast.function(c.shader);
                     out.extend(rtsl_compiler::review::problems(&c.cost, prof, &self.config.budgets, f));
-                    out.extend(rtsl_compiler::hazards::diagnostics(
-                        &self.a,
-                        &c.program,
-                        &rtsl_compiler::ir::range::language_input,
-                    ));
+                    out.extend(c.hazards.iter().cloned());
                 }
                 Some(Err(errors)) => out.extend(errors),
                 None => {}

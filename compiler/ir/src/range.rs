@@ -42,11 +42,13 @@ impl Interval {
         self.lo <= x && x <= self.hi
     }
 
-    fn join(self, o: Interval) -> Interval {
+    /// The smallest interval holding both.
+    pub fn join(self, o: Interval) -> Interval {
         Interval { lo: self.lo.min(o.lo), hi: self.hi.max(o.hi), nan: self.nan || o.nan }
     }
 
-    fn meet(self, o: Interval) -> Interval {
+    /// Both at once; `o`'s bounds where they do not overlap.
+    pub fn meet(self, o: Interval) -> Interval {
         let (lo, hi) = (self.lo.max(o.lo), self.hi.min(o.hi));
         if lo > hi {
             // Only NaN could be left: keep the narrower bound's side.

@@ -39,13 +39,10 @@ fn quick_fixes(cx: &Ctx, start: u32, end: u32, out: &mut Vec<CodeActionOrCommand
     let conv = cx.conv();
     let file = a.sources.get(a.root);
     let touches = |s: u32, e: u32| !(e < start || s > end);
-    // The hazards' guards too (on the shaders as lowered for the limits).
-    let hazards: Vec<rtsl_compiler::Diagnostic> =
-        cx.s.costs()
-            .iter()
-            .flat_map(|c| rtsl_compiler::hazards::diagnostics(a, &c.program, &rtsl_compiler::ir::range::language_input))
-            .collect();
-    for d in a.diagnostics.iter().chain(&hazards).filter(|d| d.primary.span.file == a.root) {
+    // The hazards' guards too (found when the shaders were lowered).
+    let costs = cx.s.costs();
+    let hazards = costs.iter().flat_map(|c| &c.hazards);
+    for d in a.diagnostics.iter().chain(hazards).filter(|d| d.primary.span.file == a.root) {
         let s = d.primary.span;
         let first = file.line_start(file.line_index(s.start)).unwrap_or(s.start as usize) as u32;
         let last_line = file.line_index(s.end) + 1;

@@ -59,17 +59,8 @@ pub fn input_range(o: &Object, time: f64, input: &Input, ty: Type) -> Vec<Interv
     };
     match found {
         // Never wider than the language says (a clampf stays in [0, 1]).
-        Some(v) if v.len() == n => v.iter().zip(language()).map(|(s, l)| narrowed(*s, l)).collect(),
+        Some(v) if v.len() == n => v.iter().zip(language()).map(|(s, l)| s.meet(l)).collect(),
         _ => language(),
-    }
-}
-
-fn narrowed(scene: Interval, language: Interval) -> Interval {
-    let (lo, hi) = (scene.lo.max(language.lo), scene.hi.min(language.hi));
-    if lo <= hi {
-        Interval::new(lo, hi)
-    } else {
-        scene
     }
 }
 
