@@ -35,8 +35,10 @@ fn flame_on_nv30_against_the_chapters_122() {
     let e = emitted.fragment.instructions;
     println!("flame !!FP1.0 emitted: {e} instructions (NVIDIA 2002: 122; ratio {:.2})", e as f64 / 122.0);
     assert_eq!(emitted.fragment.tex, 11);
-    assert!(e >= n, "the emitted program has at least the estimated work");
-    assert!(e <= 2 * 122, "within twice NVIDIA's figure, got {e}");
+    // Instruction selection packs lanes the IR estimate counts one by one
+    // (the rotations' two products are one MUL), so it may go below it.
+    assert!(e <= 110, "aim: 110 emitted instructions, 12 fewer than NVIDIA's 122, got {e}");
+    assert!(e >= 61, "the emitted program does the work, got {e}");
 }
 
 #[test]

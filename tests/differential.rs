@@ -1103,3 +1103,59 @@ fn gpu_edge_values_are_the_documented_ones() {
     }
     assert!(wrong.is_empty(), "{} edge values differ on {}:\n{}", wrong.len(), gpu.gpu.adapter, wrong.join("\n"));
 }
+
+/// The assembly back ends' rewrites (compiler/backend/src/peephole.rs) on
+/// inputs that tell a wrong rewrite from a right one, run as ARB programs
+/// on Mesa against the f32 reference: comparisons with zero folded into
+/// `CMP` (NaN, −0), packed components computed in place and swizzled,
+/// lanes merged over pooled constants, `_SAT` folded into the producer,
+/// copies propagated; in both stages (unqualified parameters are per
+/// vertex, `fragment` locals per fragment).
+#[test]
+fn assembly_rewrites_keep_every_value() {
+    let gpu = rtsl_preview::headless::Headless::new().unwrap_or_else(|e| panic!("{e}"));
+    let gl = gl().unwrap_or_else(|e| panic!("{MESA_PACKAGES} ({e})"));
+    let nan = f64::NAN;
+    let bodies = [
+        // CMP conditions, exact choices: NaN and −0 take the `else` side.
+        "return {select(x[0] < 0, -x[0], x[0]), select(0 < x[1], x[2], x[3]), select(x[2] < 0.0, 1.0, 2.0), 1};",
+        // Packing into lanes of one vector, read permuted.
+        "float3 t = {x[0] * 2.0, x[1] + y[0], 0};\n    t = t * {0.5, 0.25, 0};\n    return {t[1], t[0], t[2], 1};",
+        // Two products of one operand with different constants, then a sum.
+        "float3 r = {x[0]*2.0*0.866, x[0]*2.0*0.5, 0.0} + {x[1]*2.0*(-0.5), x[1]*2.0*0.866, 0.0};\n    return {r, 1};",
+        // Saturation of a product and of a selected vector.
+        "float3 s = select(x[0] > y[0], {x[1], y[1], x[2]}, {y[2], x[3], y[3]});\n    return {clamp(s, 0, 1), clamp(x[0] * y[0], 0, 1)};",
+        // A whole copy read after its source is used again.
+        "float3 p = {x[0] + 1, x[1] + 2, x[2] + 3};\n    float3 c = {p[0], p[1], p[2]};\n    return {c * p[2], p[0]};",
+    ];
+    let inputs: [([f64; 4], [f64; 4]); 4] = [
+        ([-0.0, 0.5, -3.0, 7.0], [0.25, 2.0, -1.5, 0.75]),
+        ([nan, -2.0, 0.0, 1.0], [1.5, -0.5, 3.0, 0.125]),
+        ([-3.0, 0.0, nan, -0.25], [-4.0, 0.5, 0.5, 2.0]),
+        ([0.75, 1e-3, -0.0, 5.0], [0.5, -7.0, 1e3, -1e-3]),
+    ];
+    let close = |x: f64, y: f64| {
+        x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()) || (x - y).abs() <= 1e-6 * x.abs().max(y.abs())
+    };
+    let mut wrong = Vec::new();
+    let mut arb_ran = 0;
+    for body in bodies {
+        for decl in ["float4 x = a; float4 y = b;", "fragment float4 x = a; fragment float4 y = b;"] {
+            let src = format!("surface shader float4 s(float4 a, float4 b) {{\n    {decl}\n    {body}\n}}\n");
+            for (a, b) in inputs {
+                let params = vec![Value::vector(&a).unwrap(), Value::vector(&b).unwrap()];
+                let (got, reference) = run_small(&src, params, &gpu, &gl);
+                for (who, px) in got.into_iter().filter(|(who, _)| *who == "ARB") {
+                    arb_ran += 1;
+                    for (k, (&g, &r)) in px.iter().zip(&reference).enumerate() {
+                        if !close(g as f64, r) {
+                            wrong.push(format!("{src}at a = {a:?}, b = {b:?}: {who} [{k}] = {g}, reference {r}"));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(arb_ran, bodies.len() * 2 * inputs.len(), "every case runs as an ARB program");
+    assert!(wrong.is_empty(), "{} values differ:\n{}", wrong.len(), wrong.join("\n"));
+}

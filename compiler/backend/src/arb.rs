@@ -31,6 +31,7 @@ use rtsl_ir::builtin::TexDim;
 use rtsl_ir::{BinaryOp, Builtin, Handle, Level, Op, Program, Span, Type, UnaryOp};
 
 use crate::error::Error;
+use crate::peephole::{compare_in_cmp, find_or_add, optimize};
 use crate::plan::Plan;
 
 /// The numbers Mesa reports for a loaded program.
@@ -218,19 +219,8 @@ impl Stage<'_> {
     /// vector reuses an earlier one when each component is found in it
     /// (same position first), read with a swizzle.
     fn constant(&mut self, v: [f64; 4]) -> Src {
-        let bits = v.map(|x| (x as f32).to_bits());
-        for (i, c) in self.pool.iter().enumerate() {
-            let mut swz = [0u8; 4];
-            let found = (0..4).all(|j| {
-                let k = if c[j] == bits[j] { Some(j) } else { c.iter().position(|x| *x == bits[j]) };
-                k.map(|k| swz[j] = k as u8).is_some()
-            });
-            if found {
-                return Src { swz, ..Src::named(format!("c{i}")) };
-            }
-        }
-        self.pool.push(bits);
-        Src::named(format!("c{}", self.pool.len() - 1))
+        let (k, swz) = find_or_add(&mut self.pool, v.map(|x| Some((x as f32).to_bits())));
+        Src { swz, ..Src::named(format!("c{k}")) }
     }
 
     fn scalar(&mut self, x: f64) -> Src {
@@ -446,6 +436,13 @@ impl Stage<'_> {
                 match op {
                     BinaryOp::Mul | BinaryOp::And => self.emit("MUL", d, m, vec![x, y]),
                     BinaryOp::Or => self.emit("MAX", d, m, vec![x, y]),
+                    BinaryOp::Div if matches!(&self.p.node(*a).op, Op::Const(c) if c.iter().all(|v| v.get() == 1.0)) => {
+                        // 1 / y is the reciprocal itself (1 * r is r, NaN and infinities too).
+                        let bs = size_of(ty_of(self, *b));
+                        for i in 0..size as usize {
+                            self.emit("RCP", d, 1 << i, vec![y.comp(if bs == 1 { 0 } else { i })]);
+                        }
+                    }
                     BinaryOp::Div => {
                         let bs = size_of(ty_of(self, *b));
                         let t = self.new_virtual();
@@ -930,7 +927,7 @@ pub(super) struct Selected {
 /// a swizzle. Selection pools them in the order it asks for them, which is
 /// not always the order they are used (`select` asks for its condition
 /// first), and Mesa's parameter count would then differ from ours.
-fn repool(insts: &mut [Inst], pool: &[[u32; 4]]) -> Vec<[u32; 4]> {
+pub(super) fn repool(insts: &mut [Inst], pool: &[[u32; 4]]) -> Vec<[u32; 4]> {
     let mut new: Vec<[u32; 4]> = Vec::new();
     let mut placed: HashMap<usize, (usize, [u8; 4])> = HashMap::new();
     for inst in insts.iter_mut() {
@@ -938,20 +935,7 @@ fn repool(insts: &mut [Inst], pool: &[[u32; 4]]) -> Vec<[u32; 4]> {
             let Reg::Named(n) = &src.reg else { continue };
             let Some(old) = n.strip_prefix('c').and_then(|d| d.parse::<usize>().ok()) else { continue };
             let Some(&v) = pool.get(old) else { continue };
-            let (at, swz) = *placed.entry(old).or_insert_with(|| {
-                for (i, c) in new.iter().enumerate() {
-                    let mut swz = [0u8; 4];
-                    let found = (0..4).all(|j| {
-                        let k = if c[j] == v[j] { Some(j) } else { c.iter().position(|x| *x == v[j]) };
-                        k.map(|k| swz[j] = k as u8).is_some()
-                    });
-                    if found {
-                        return (i, swz);
-                    }
-                }
-                new.push(v);
-                (new.len() - 1, [0, 1, 2, 3])
-            });
+            let (at, swz) = *placed.entry(old).or_insert_with(|| find_or_add(&mut new, v.map(Some)));
             src.reg = Reg::Named(format!("c{at}"));
             src.swz = src.swz.map(|k| swz[k as usize]);
         }
@@ -1044,6 +1028,10 @@ pub fn emit_arb(p: &Program, plan: &Plan) -> Result<ArbPrograms, Error> {
     for mut s in select(p, plan, "ARB")? {
         let stage = s.stage;
         forward_outputs(&mut s.insts);
+        optimize(&mut s.insts, &mut s.pool, stage == Level::Fragment);
+        if stage == Level::Fragment {
+            compare_in_cmp(&mut s.insts, &s.pool);
+        }
         let temps = allocate(&mut s.insts);
         drop_self_moves(&mut s.insts);
         let pool = repool(&mut s.insts, &s.pool);

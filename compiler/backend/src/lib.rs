@@ -22,6 +22,7 @@ mod emit;
 mod error;
 pub mod interface;
 pub mod nv;
+mod peephole;
 pub mod plan;
 
 pub use artifact::{artifacts, Artifact};

@@ -49,8 +49,9 @@ use std::sync::OnceLock;
 
 use rtsl_ir::{Level, Program, Span};
 
-use crate::arb::{allocate, drop_self_moves, fmt_float, forward_outputs, select, Inst, Reg, Src, XYZW};
+use crate::arb::{allocate, drop_self_moves, fmt_float, forward_outputs, repool, select, Inst, Reg, Src, XYZW};
 use crate::error::Error;
+use crate::peephole::{optimize, pool_operands};
 use crate::plan::Plan;
 
 /// Counts of one NV program; equal to what [`check_nv`] counts in its text.
@@ -182,9 +183,10 @@ fn class(r: &Reg) -> Option<u8> {
 }
 
 /// At most one distinct parameter and one distinct attribute per instruction.
-fn legalize(insts: Vec<Inst>, next: &mut u32) -> Vec<Inst> {
+fn legalize(insts: Vec<Inst>, pool: &mut Vec<[u32; 4]>, next: &mut u32) -> Vec<Inst> {
     let mut out = Vec::with_capacity(insts.len());
     for mut i in insts {
+        pool_operands(&mut i, pool);
         for c in [0u8, 1] {
             let mut seen: Vec<Reg> = Vec::new();
             for s in &i.srcs {
@@ -334,10 +336,13 @@ pub fn emit_nv(p: &Program, plan: &Plan) -> Result<NvPrograms, Error> {
         let ctx = |e: Error| e.in_stage(&p.shader, s.stage, "NV30");
         let mut next = s.next_virtual;
         let mut insts = lower(s.insts, &mut next, fp);
+        let mut pool = s.pool;
         forward_outputs(&mut insts);
-        let mut insts = legalize(insts, &mut next);
+        optimize(&mut insts, &mut pool, fp);
+        let mut insts = legalize(insts, &mut pool, &mut next);
         let temps = allocate(&mut insts);
         drop_self_moves(&mut insts);
+        let pool = repool(&mut insts, &pool);
         let counts = NvCounts {
             instructions: insts.len() as u32,
             tex_instructions: insts.iter().filter(|i| is_tex_op(i.op)).count() as u32,
@@ -366,11 +371,11 @@ pub fn emit_nv(p: &Program, plan: &Plan) -> Result<NvPrograms, Error> {
             for k in 0..locals {
                 writeln!(o, "DECLARE L{k};").ok();
             }
-            for (i, c) in s.pool.iter().enumerate() {
+            for (i, c) in pool.iter().enumerate() {
                 writeln!(o, "DEFINE K{i} = {{{}}};", list(values(c))).ok();
             }
         } else {
-            for (i, c) in s.pool.iter().enumerate() {
+            for (i, c) in pool.iter().enumerate() {
                 let r = locals + i as u32;
                 writeln!(o, "# c[{r}] = {{{}}}", list(values(c))).ok();
                 progs.vertex_constants.push((r, values(c)));
