@@ -426,6 +426,62 @@ fn split_is_exact(text: &str) -> Result<(), TestCaseError> {
     Ok(())
 }
 
+/// Where the recursive-descent parser takes `text`, tree-sitter finds
+/// nothing to report in it and lowers it to the same AST (ids, spans,
+/// functions and includes); returns whether it took it.
+fn descent_agrees(text: &str) -> Result<bool, TestCaseError> {
+    use rtsl_compiler::syntax::{ast::Ast, parse_descent, parse_tree_sitter};
+    let file = rtsl_compiler::FileId(0);
+    let (mut ts, mut diags) = (Ast::default(), Vec::new());
+    let ts_parsed = parse_tree_sitter(file, text, &mut ts, &mut diags);
+    let mut ds = Ast::default();
+    let Some(ds_parsed) = parse_descent(file, text, &mut ds) else { return Ok(false) };
+    prop_assert!(diags.is_empty(), "the descent parser took a text tree-sitter reports {:?} in: {:?}", diags, text);
+    prop_assert_eq!(format!("{ts:?}"), format!("{ds:?}"), "AST differs for {:?}", text);
+    prop_assert_eq!(format!("{ts_parsed:?}"), format!("{ds_parsed:?}"), "items differ for {:?}", text);
+    Ok(true)
+}
+
+/// Every shader of the repository, the generated 10 000-line library and
+/// expressions at the nesting limit: the descent parser takes each one that
+/// tree-sitter finds clean, with the same AST; the others go to tree-sitter.
+#[test]
+fn the_descent_parser_takes_every_clean_file_with_the_same_ast() {
+    use rtsl_compiler::syntax::{ast::Ast, parse_tree_sitter};
+    let mut texts: Vec<(String, String)> = Vec::new();
+    fn walk(dir: &Path, out: &mut Vec<(String, String)>) {
+        for e in std::fs::read_dir(dir).expect("readable").flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p.extension().is_some_and(|x| x == "rtsl") {
+                out.push((p.display().to_string(), std::fs::read_to_string(&p).expect("readable")));
+            }
+        }
+    }
+    for d in ["examples", "tests/fixtures", "tests/hazards", "grammar/test/highlight", "preview/tests"] {
+        walk(&root().join(d), &mut texts);
+    }
+    texts.push(("library".into(), library::library(10_000)));
+    for n in [255, 256, 257] {
+        texts.push((format!("{n} parentheses"), shader_returning(&nested("(", "{1, 1, 1, 1}", ")", n))));
+        texts.push((format!("{n} negations"), shader_returning(&format!("{}{{1, 1, 1, 1}}", "-".repeat(n)))));
+    }
+    let (mut taken, mut clean) = (0, 0);
+    for (name, text) in &texts {
+        let (mut ast, mut diags) = (Ast::default(), Vec::new());
+        parse_tree_sitter(rtsl_compiler::FileId(0), text, &mut ast, &mut diags);
+        let took = descent_agrees(text).unwrap_or_else(|e| panic!("{name}: {e}"));
+        if diags.is_empty() {
+            clean += 1;
+            assert!(took, "{name}: clean for tree-sitter, refused by the descent parser");
+        }
+        taken += usize::from(took);
+    }
+    println!("descent parser: {taken} of {} texts ({clean} clean)", texts.len());
+    assert!(clean >= 30 && clean < texts.len(), "{clean} clean of {}: both kinds are tested", texts.len());
+}
+
 /// Everything an analysis reports, in a form two analyses compare by:
 /// the AST, every diagnostic whole, and the frequency table.
 fn analysis_key(a: &Analysis) -> Vec<String> {
@@ -471,6 +527,7 @@ proptest! {
         let (a, took) = analyze_timed(&text);
         check_case(&a, took)?;
         split_is_exact(&text)?;
+        descent_agrees(&text)?;
     }
 
     /// Edited corpus files that still check clean compile through every
@@ -503,6 +560,19 @@ proptest! {
         let (a, took) = analyze_timed(&text);
         check_case(&a, took)?;
         split_is_exact(&text)?;
+        descent_agrees(&text)?;
+    }
+
+    /// Corpus files with a few edits (most break them; some stay clean):
+    /// whatever the descent parser takes, tree-sitter lowers the same.
+    #[test]
+    fn the_descent_parser_agrees_with_tree_sitter(file in 0..CORPUS.len(), edits in prop::collection::vec(mutation(), 1..4)) {
+        let path = root().join(format!("examples/{}.rtsl", CORPUS[file]));
+        let mut text = std::fs::read_to_string(path).expect("corpus file");
+        for m in &edits {
+            apply(&mut text, m);
+        }
+        descent_agrees(&text)?;
     }
 
     /// Random characters.
@@ -512,6 +582,7 @@ proptest! {
         let (a, took) = analyze_timed(&text);
         check_case(&a, took)?;
         split_is_exact(&text)?;
+        descent_agrees(&text)?;
     }
 
     /// Two random files that may include each other (and themselves, and

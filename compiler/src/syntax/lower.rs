@@ -25,10 +25,42 @@ pub fn parse_file(file: FileId, text: &str, ast: &mut Ast, diags: &mut Vec<Diagn
     parse_file_reusing(file, text, ast, diags, None)
 }
 
+/// The recursive-descent parse of `text` appended to `ast`, where that
+/// parser takes the file (see `syntax/descent.rs`); `None` leaves `ast` as it was.
+pub fn parse_descent(file: FileId, text: &str, ast: &mut Ast) -> Option<ParsedFile> {
+    let (piece, parsed) = super::descent::parse(file, text)?;
+    let first = ast.append(piece, Shift::by(0));
+    Some(ParsedFile { functions: parsed.functions.into_iter().map(|f| FnId(f.0 + first)).collect(), ..parsed })
+}
+
+/// As [`parse_file`], always with tree-sitter (what the descent parser is
+/// compared with).
+pub fn parse_tree_sitter(file: FileId, text: &str, ast: &mut Ast, diags: &mut Vec<Diagnostic>) -> ParsedFile {
+    parse_items(file, text, ast, diags, None)
+}
+
 /// As [`parse_file`], item by item (see `syntax/items.rs`); with a `cache`, the
 /// items whose text it holds are taken from it instead of parsed, and it is
 /// left holding this text's items, for the next edit.
 pub fn parse_file_reusing(
+    file: FileId,
+    text: &str,
+    ast: &mut Ast,
+    diags: &mut Vec<Diagnostic>,
+    cache: Option<&mut ItemCache>,
+) -> ParsedFile {
+    // Without a cache to fill (the batch path), a file with nothing to
+    // report takes the faster parser.
+    if cache.is_none() && text.len() <= MAX_FILE_SIZE {
+        if let Some(parsed) = parse_descent(file, text, ast) {
+            return parsed;
+        }
+    }
+    parse_items(file, text, ast, diags, cache)
+}
+
+/// Tree-sitter, item by item.
+fn parse_items(
     file: FileId,
     text: &str,
     ast: &mut Ast,
