@@ -1174,9 +1174,10 @@ surface shader float4 shade(float4 c) {
             "arb",
         ),
         expect: &[Expect {
-            // The emitted program: 49 MULs, and 4 MOVs that pack the result.
-            notes: &["largest contributors: line 3 (49), line 4 (4)"],
-            ..d(Code::LimitProfile, "1:23-1:27", "the fragment program needs 53 ALU instructions; `arb` allows 48")
+            // The emitted program: 49 MULs, and 2 MOVs that pack the result
+            // (`x` in `.xyz` by one, the constant `w` by the other).
+            notes: &["largest contributors: line 3 (49), line 4 (2)"],
+            ..d(Code::LimitProfile, "1:23-1:27", "the fragment program needs 51 ALU instructions; `arb` allows 48")
         }],
     },
     Case {

@@ -10,6 +10,10 @@ mod picture;
 mod render;
 mod tune;
 
+// The binary's allocator (see the workspace manifest).
+#[global_allocator]
+static ALLOC: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 

@@ -8,6 +8,10 @@ use std::path::Path;
 use criterion::{criterion_group, criterion_main, Criterion};
 use rtsl_compiler::{analyze, MemoryLoader, Options};
 
+// The allocator of the `rtsl` binary, so that the figures are the ones it gets.
+#[global_allocator]
+static ALLOC: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 #[path = "support/library.rs"]
 mod library;
 use library::library;

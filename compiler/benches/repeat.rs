@@ -15,6 +15,10 @@
 //! back and forth, each analysis reusing what the one before kept
 //! (`rtsl_compiler::analyze_reusing`), as the language server does.
 
+// The allocator of the `rtsl` binary, so that the figures are the ones it gets.
+#[global_allocator]
+static ALLOC: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 #[path = "support/library.rs"]
 mod library;
 

@@ -278,12 +278,7 @@ fn value(pool: &[[u32; 4]], s: &Src, lane: usize) -> Option<u32> {
 
 /// Operand `a` on lanes `ma` and `b` on lanes `mb` as one operand.
 fn merge_operand(pool: &mut Vec<[u32; 4]>, a: &Src, ma: u8, b: &Src, mb: u8) -> Option<Src> {
-    let mut swz = a.swz;
-    for c in 0..4 {
-        if mb & (1 << c) != 0 {
-            swz[c] = b.swz[c];
-        }
-    }
+    let swz: [u8; 4] = std::array::from_fn(|c| if mb & (1 << c) != 0 { b.swz[c] } else { a.swz[c] });
     if a.reg == b.reg && a.neg == b.neg {
         return Some(Src { swz: tidy(swz, ma | mb), ..a.clone() });
     }

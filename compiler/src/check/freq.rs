@@ -2,7 +2,10 @@
 //! inlining calls, with provenance for every raise. Produces the side table
 //! every consumer reads ([`FreqTable`]) and the `freq-*` diagnostics.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
+
+// Keys are ids and frequencies: FxHash, not the DoS-safe default.
+use rustc_hash::FxHashMap as HashMap;
 use std::rc::Rc;
 
 use super::prints::{self, try_move, Frame, Prints, Shape};
@@ -219,13 +222,19 @@ struct Inst<'a> {
     ctx: Context,
     params: Vec<Val<'a>>,
     locals: Vec<Val<'a>>,
-    fixed_locals: Vec<bool>,
-    fixed_params: Vec<bool>,
     /// Recording pass: report diagnostics and record entries.
     record: bool,
     /// Analysed without a caller: skip checks that need real arguments.
     speculative: bool,
     path: Vec<Span>,
+    /// Locals and parameters read in the current pass (locals first).
+    read: Vec<bool>,
+    /// A store raised a variable this pass had already read: that read
+    /// saw a lower frequency, and the pass must run again.
+    stale: bool,
+    /// A recording pass that is also the first fixpoint pass (its work
+    /// counts against the fixpoint budget).
+    trial: bool,
 }
 
 type RecKey = (FnId, Vec<Freq>, Vec<Option<Span>>);
@@ -250,6 +259,10 @@ struct Eval<'a> {
     /// Recorded instantiations by arguments: a repeat at another call site
     /// copies the entries (paths re-rooted) instead of re-inlining.
     rec_memo: HashMap<RecKey, Recorded<'a>>,
+    /// Keys added to `rec_memo`, in order: a trial pass that is undone
+    /// takes its callees' recordings out again, so that they are recorded
+    /// (diagnostics and all) when the pass runs for good.
+    rec_log: Vec<RecKey>,
     /// Expression nodes inlined so far in recorded passes.
     inlined: usize,
     stack: Vec<FnId>,
@@ -334,7 +347,7 @@ struct Shared<'a, 'm> {
     /// Reusing: this analysis' fingerprints, what the last one kept, and
     /// where this one's results are kept.
     prints: Option<Prints<'a>>,
-    old: HashMap<[u64; 2], Output>,
+    old: std::collections::HashMap<[u64; 2], Output>,
     memo: Option<&'m mut Memo>,
 }
 
@@ -551,8 +564,9 @@ impl<'a> Eval<'a> {
             shader,
             cl: Val::default(),
             lights_bound: false,
-            memo: HashMap::new(),
-            rec_memo: HashMap::new(),
+            memo: HashMap::default(),
+            rec_memo: HashMap::default(),
+            rec_log: Vec::new(),
             inlined: 0,
             stack: Vec::new(),
             depth: 0,
@@ -561,7 +575,7 @@ impl<'a> Eval<'a> {
             fix_reported: false,
             depth_reported: false,
             limit_hit: false,
-            tex_dims: HashMap::new(),
+            tex_dims: HashMap::default(),
             called,
             capture: None,
         }
@@ -665,18 +679,23 @@ impl<'a> Eval<'a> {
             // Recursion: diagnosed by name resolution.
             return Val { f: Freq { level: Level::Fragment, perlight: false }, ..Val::default() };
         }
-        let key = (f, params.iter().map(|p| p.f).collect::<Vec<_>>());
-        let rec_key: RecKey = (f, key.1.clone(), params.iter().map(|p| p.tex).collect());
-        if !record {
-            if let Some(v) = self.memo.get(&key) {
+        let freqs = || params.iter().map(|p| p.f).collect::<Vec<_>>();
+        let (key, rec_key): (_, Option<RecKey>) = if record {
+            (None, Some((f, freqs(), params.iter().map(|p| p.tex).collect())))
+        } else {
+            (Some((f, freqs())), None)
+        };
+        if let Some(key) = &key {
+            if let Some(v) = self.memo.get(key) {
                 return v.clone();
             }
-        } else {
+        }
+        if let Some(rec_key) = &rec_key {
             self.called[f.0 as usize] = true;
             if let Some(c) = &mut self.capture {
                 c.called.push(f);
             }
-            if let Some(r) = self.rec_memo.get(&rec_key) {
+            if let Some(r) = self.rec_memo.get(rec_key) {
                 let ret = r.ret.clone();
                 let size = r.size;
                 for e in &r.entries {
@@ -692,12 +711,7 @@ impl<'a> Eval<'a> {
         }
         let func = self.ast.function(f);
         let sf = &self.sema.fns[f.0 as usize];
-        // A shader's parameters are inputs: their frequency (declared or
-        // default) is fixed, so an assignment cannot raise it.
-        let fixed_params: Vec<bool> =
-            func.params.iter().map(|p| func.kind.is_shader() || p.mods.freq.is_some()).collect();
         let mut locals = Vec::with_capacity(sf.locals.len());
-        let mut fixed_locals = Vec::with_capacity(sf.locals.len());
         for l in &sf.locals {
             let perlight = l.mods.perlight.is_some() && func.kind.context() == Context::Surface;
             let v = match l.mods.freq {
@@ -713,7 +727,6 @@ impl<'a> Eval<'a> {
                     ..Val::default()
                 },
             };
-            fixed_locals.push(l.mods.freq.is_some());
             locals.push(v);
         }
         let mut inst = Inst {
@@ -721,11 +734,12 @@ impl<'a> Eval<'a> {
             ctx: func.kind.context(),
             params,
             locals,
-            fixed_locals,
-            fixed_params,
             record: false,
             speculative,
             path,
+            read: vec![false; sf.locals.len() + func.params.len()],
+            stale: false,
+            trial: false,
         };
         self.stack.push(f);
         self.depth += CALL_DEPTH_COST;
@@ -733,29 +747,65 @@ impl<'a> Eval<'a> {
         // 4 levels x perlight, so this ends within 8 passes per variable.
         let bound = 2 + 8 * (inst.locals.len() + inst.params.len());
         let mut ret = Val::default();
-        for _ in 0..bound {
-            let before: Vec<Freq> = inst.locals.iter().chain(&inst.params).map(|v| v.f).collect();
+        let (start, inlined) = (self.table.entries.len(), self.inlined);
+        // A pass in which no read saw a value that a later store raised is
+        // the fixpoint: running it again would compute the same values. So
+        // the first pass of a recorded instantiation records (the usual
+        // case, straight-line code that reads each value after its last
+        // raise, then needs no second pass); where it turns out stale, what
+        // it recorded is undone and the passes run as for any other.
+        let mut settled = false;
+        if record {
+            let (diags, exprs, log) =
+                (self.diags.len(), self.capture.as_ref().map_or(0, |c| c.exprs.len()), self.rec_log.len());
+            inst.record = true;
+            inst.trial = true;
             ret = self.body(&mut inst);
-            let after: Vec<Freq> = inst.locals.iter().chain(&inst.params).map(|v| v.f).collect();
-            if before == after || self.limit_hit {
+            inst.trial = false;
+            settled = !inst.stale || self.limit_hit;
+            if !settled {
+                self.diags.truncate(diags);
+                self.table.entries.truncate(start);
+                if let Some(c) = &mut self.capture {
+                    c.exprs.truncate(exprs);
+                }
+                self.inlined = inlined;
+                for k in self.rec_log.drain(log..) {
+                    self.rec_memo.remove(&k);
+                }
+                inst.record = false;
+            }
+        }
+        for _ in 0..bound {
+            if settled {
+                break;
+            }
+            inst.read.iter_mut().for_each(|r| *r = false);
+            inst.stale = false;
+            ret = self.body(&mut inst);
+            if !inst.stale || self.limit_hit {
                 break;
             }
         }
         if record {
-            let (start, inlined) = (self.table.entries.len(), self.inlined);
-            inst.record = true;
-            ret = self.body(&mut inst);
+            if !settled {
+                inst.record = true;
+                ret = self.body(&mut inst);
+            }
             self.record_entries(&inst);
             let depth = inst.path.len();
             let entries = self.table.entries[start..]
                 .iter()
                 .map(|e| FreqEntry { call_path: e.call_path.get(depth..).unwrap_or_default().to_vec(), ..e.clone() })
                 .collect();
-            self.rec_memo.insert(rec_key, Recorded { ret: ret.clone(), entries, size: self.inlined - inlined });
+            if let Some(rec_key) = rec_key {
+                self.rec_log.push(rec_key.clone());
+                self.rec_memo.insert(rec_key, Recorded { ret: ret.clone(), entries, size: self.inlined - inlined });
+            }
         }
         self.stack.pop();
         self.depth -= CALL_DEPTH_COST;
-        if !record {
+        if let Some(key) = key {
             self.memo.insert(key, ret.clone());
         }
         ret
@@ -885,19 +935,27 @@ impl<'a> Eval<'a> {
     /// Writes `v` to a variable: raises an unqualified one, checks a
     /// declared one.
     fn store(&mut self, inst: &mut Inst<'a>, res: Res, v: Val<'a>, at: ExprId) {
-        let (slot, fixed, name, mods) = match res {
+        let nlocals = inst.locals.len();
+        let (slot, fixed, name, mods, read) = match res {
             Res::Local(l) => {
                 let info = &self.sema.fns[inst.f.0 as usize].locals[l as usize];
-                (&mut inst.locals[l as usize], inst.fixed_locals[l as usize], &info.name.name, &info.mods)
+                let read = inst.read[l as usize];
+                (&mut inst.locals[l as usize], info.mods.freq.is_some(), &info.name.name, &info.mods, read)
             }
             Res::Param(p) => {
-                let param = &self.ast.function(inst.f).params[p as usize];
-                (&mut inst.params[p as usize], inst.fixed_params[p as usize], &param.name.name, &param.mods)
+                let func = self.ast.function(inst.f);
+                let param = &func.params[p as usize];
+                let read = inst.read[nlocals + p as usize];
+                // A shader's parameters are inputs: their frequency (declared
+                // or default) is fixed, so an assignment cannot raise it.
+                let fixed = func.kind.is_shader() || param.mods.freq.is_some();
+                (&mut inst.params[p as usize], fixed, &param.name.name, &param.mods, read)
             }
             _ => return,
         };
         if !fixed {
             let raised = slot.join(&v);
+            inst.stale |= read && raised.f != slot.f;
             let why = Why::Assigned(name, raised.f.level);
             let o = if v.f.level > slot.f.level {
                 origin(self.ast.expr(at).span, why, v.origin.clone())
@@ -972,7 +1030,7 @@ impl<'a> Eval<'a> {
         if self.limit_hit {
             return Val { f: Freq { level: Level::Fragment, perlight: false }, ..Val::default() };
         }
-        if !inst.record {
+        if !inst.record || inst.trial {
             self.fix_work += 1;
             if self.fix_work > self.fix_budget {
                 self.fixpoint_spent(inst.path.first().copied().unwrap_or(self.ast.expr(e).span));
@@ -1036,11 +1094,18 @@ impl<'a> Eval<'a> {
         v
     }
 
-    fn name(&mut self, inst: &Inst<'a>, e: ExprId, id: &'a Ident) -> Val<'a> {
+    fn name(&mut self, inst: &mut Inst<'a>, e: ExprId, id: &'a Ident) -> Val<'a> {
         let Some(res) = self.sema.res(e) else { return Val::constant() };
+        let nlocals = inst.locals.len();
         let (inner, what) = match res {
-            Res::Local(l) => (inst.locals[l as usize].clone(), "variable"),
-            Res::Param(p) => (inst.params[p as usize].clone(), "parameter"),
+            Res::Local(l) => {
+                inst.read[l as usize] = true;
+                (&inst.locals[l as usize], "variable")
+            }
+            Res::Param(p) => {
+                inst.read[nlocals + p as usize] = true;
+                (&inst.params[p as usize], "parameter")
+            }
             Res::Constant(_) | Res::Broken => return Val::constant(),
             Res::Predefined(p) => {
                 let pd = &PREDEFINED[p as usize];

@@ -2,7 +2,8 @@
 //! tables keyed by expression id. Frequencies are a later pass
 //! ([`super::freq`]) that reads these tables.
 
-use std::collections::HashMap;
+// Keys are names, statement indices and ids: FxHash, not the DoS-safe default.
+use rustc_hash::FxHashMap as HashMap;
 
 use super::prints::{self, Shape};
 use crate::codes::Code;
@@ -279,14 +280,14 @@ struct Checker<'a> {
 pub const MAX_SUGGESTED: usize = 200;
 
 /// Per-body state of the walk.
-struct FnCx {
+struct FnCx<'a> {
     /// Constants at or after this index are not yet declared.
     const_limit: u32,
     fn_id: Option<FnId>,
     ctx: Context,
-    visible: HashMap<String, Res>,
+    visible: HashMap<&'a str, Res>,
     /// Every local of the body, for "used before its declaration".
-    declared_later: HashMap<String, Span>,
+    declared_later: HashMap<&'a str, Span>,
     broken: Vec<String>,
     /// Locals with no value yet (declared without initialiser).
     unset: Vec<bool>,
@@ -295,16 +296,16 @@ struct FnCx {
     used_early: Vec<String>,
 }
 
-impl FnCx {
+impl FnCx<'_> {
     /// File scope while checking constant `index`: only earlier constants
     /// are visible, so constants cannot refer to each other in a cycle.
-    fn file_scope(index: u32) -> FnCx {
+    fn file_scope(index: u32) -> Self {
         FnCx {
             const_limit: index,
             fn_id: None,
             ctx: Context::Plain,
-            visible: HashMap::new(),
-            declared_later: HashMap::new(),
+            visible: HashMap::default(),
+            declared_later: HashMap::default(),
             broken: Vec::new(),
             unset: Vec::new(),
             used_early: Vec::new(),
@@ -312,13 +313,13 @@ impl FnCx {
     }
 }
 
-impl Checker<'_> {
+impl<'a> Checker<'a> {
     fn collect(&mut self) {
         let ast = self.ast;
-        let mut shaders: HashMap<&str, Span> = HashMap::new();
+        let mut shaders: HashMap<&str, Span> = HashMap::default();
         // Name and parameter types of each function kept: a hash, not a scan
         // of the overloads, so that many overloads are not quadratic.
-        let mut signatures: HashMap<(&str, Vec<Option<Type>>), FnId> = HashMap::new();
+        let mut signatures: HashMap<(&str, Vec<Option<Type>>), FnId> = HashMap::default();
         for id in ast.fn_ids() {
             let f = ast.function(id);
             if f.kind.is_shader() {
@@ -414,8 +415,8 @@ impl Checker<'_> {
             const_limit: u32::MAX,
             fn_id: Some(id),
             ctx,
-            visible: HashMap::new(),
-            declared_later: HashMap::new(),
+            visible: HashMap::default(),
+            declared_later: HashMap::default(),
             broken: f.broken_decls.clone(),
             unset: Vec::new(),
             used_early: Vec::new(),
@@ -448,7 +449,7 @@ impl Checker<'_> {
                     self.perlight_context(span, f);
                 }
             }
-            if let Some(Res::Param(first)) = cx.visible.get(&p.name.name) {
+            if let Some(Res::Param(first)) = cx.visible.get(p.name.name.as_str()) {
                 // Reported here; not also as an unused parameter.
                 self.sema.fns[id.0 as usize].params_read[i] = true;
                 self.diags.push(
@@ -462,11 +463,11 @@ impl Checker<'_> {
                 );
                 continue;
             }
-            cx.visible.insert(p.name.name.clone(), Res::Param(i as u32));
+            cx.visible.insert(p.name.name.as_str(), Res::Param(i as u32));
         }
         for s in &f.body {
             if let StmtKind::Decl(d) = &s.kind {
-                cx.declared_later.entry(d.name.name.clone()).or_insert(d.name.span);
+                cx.declared_later.entry(d.name.name.as_str()).or_insert(d.name.span);
             }
         }
         let mut returned: Option<Span> = None;
@@ -499,7 +500,7 @@ impl Checker<'_> {
                     if let (Some(t), Some(e), false) = (t, d.init, broken) {
                         self.expect_type(d.ty, t, e, "initialiser");
                     }
-                    let prev = cx.visible.get(&d.name.name).copied();
+                    let prev = cx.visible.get(d.name.name.as_str()).copied();
                     let sema_fn = &mut self.sema.fns[id.0 as usize];
                     let lid = sema_fn.locals.len() as u32;
                     sema_fn.locals.push(LocalInfo {
@@ -527,7 +528,7 @@ impl Checker<'_> {
                         }
                         _ => {}
                     }
-                    cx.visible.insert(d.name.name.clone(), Res::Local(lid));
+                    cx.visible.insert(d.name.name.as_str(), Res::Local(lid));
                 }
                 StmtKind::Assign { target, value } => {
                     let vt = value.map(|v| self.expr(&mut cx, v));
@@ -638,7 +639,7 @@ impl Checker<'_> {
 
     /// `surface` functions are callable from surface context only, `light`
     /// functions from light context only; plain functions from anywhere.
-    fn call_context(&mut self, cx: &FnCx, callee_fn: &Function, callee: &Ident) {
+    fn call_context(&mut self, cx: &FnCx<'a>, callee_fn: &Function, callee: &Ident) {
         let needs = match callee_fn.kind {
             FnKind::Surface => Context::Surface,
             FnKind::Light => Context::Light,
@@ -693,7 +694,7 @@ impl Checker<'_> {
         }
     }
 
-    fn lookup_target(&mut self, cx: &mut FnCx, target: &Ident) -> Option<Res> {
+    fn lookup_target(&mut self, cx: &mut FnCx<'a>, target: &Ident) -> Option<Res> {
         let res = self.resolve_name(cx, target, None)?;
         match res {
             Res::Constant(_) | Res::Predefined(_) => {
@@ -718,8 +719,8 @@ impl Checker<'_> {
 
     /// Resolves a name use; reports undefined names. `use_ty` is the type the
     /// use would like, for ranking suggestions.
-    fn resolve_name(&mut self, cx: &mut FnCx, name: &Ident, want: Option<Type>) -> Option<Res> {
-        if let Some(&r) = cx.visible.get(&name.name) {
+    fn resolve_name(&mut self, cx: &mut FnCx<'a>, name: &Ident, want: Option<Type>) -> Option<Res> {
+        if let Some(&r) = cx.visible.get(name.name.as_str()) {
             return Some(r);
         }
         if let Some(&c) = self.sema.constants_by_name.get(&name.name).filter(|&&c| c < cx.const_limit) {
@@ -734,7 +735,7 @@ impl Checker<'_> {
         if cx.broken.contains(&name.name) {
             return Some(Res::Broken);
         }
-        if let Some(&decl) = cx.declared_later.get(&name.name) {
+        if let Some(&decl) = cx.declared_later.get(name.name.as_str()) {
             cx.used_early.push(name.name.clone());
             self.diags.push(
                 Diagnostic::new(
@@ -791,7 +792,7 @@ impl Checker<'_> {
         let best: Vec<String> = best.into_iter().map(str::to_string).collect();
         // The variable the user most likely meant (`ledgedensity` for
         // `edgedensity`) is not also reported as unused.
-        if let (Some(f), Some(&r)) = (fn_id, best.first().and_then(|b| cx.visible.get(b))) {
+        if let (Some(f), Some(&r)) = (fn_id, best.first().and_then(|b| cx.visible.get(b.as_str()))) {
             match r {
                 Res::Local(l) => self.sema.fns[f.0 as usize].locals[l as usize].read = true,
                 Res::Param(p) => self.sema.fns[f.0 as usize].params_read[p as usize] = true,
@@ -860,7 +861,7 @@ impl Checker<'_> {
         t
     }
 
-    fn expr(&mut self, cx: &mut FnCx, e: ExprId) -> Type {
+    fn expr(&mut self, cx: &mut FnCx<'a>, e: ExprId) -> Type {
         let ast = self.ast;
         let node = ast.expr(e);
         let t = match &node.kind {
@@ -996,7 +997,7 @@ impl Checker<'_> {
         self.set_ty(e, t)
     }
 
-    fn mark_read(&mut self, cx: &mut FnCx, res: Res, id: &Ident) {
+    fn mark_read(&mut self, cx: &mut FnCx<'a>, res: Res, id: &Ident) {
         let Some(f) = cx.fn_id else { return };
         let sf = &mut self.sema.fns[f.0 as usize];
         match res {
@@ -1076,7 +1077,7 @@ impl Checker<'_> {
         Type::Float(total as u8)
     }
 
-    fn call(&mut self, cx: &mut FnCx, e: ExprId, callee: &Ident, ts: &[Type]) -> Type {
+    fn call(&mut self, cx: &mut FnCx<'a>, e: ExprId, callee: &Ident, ts: &[Type]) -> Type {
         let ast = self.ast;
         let users: Vec<FnId> = self.sema.fns_by_name.get(&callee.name).cloned().unwrap_or_default();
         for &u in &users {

@@ -146,6 +146,26 @@ pub enum ExprKind {
     Error,
 }
 
+impl ExprKind {
+    /// Calls `f` with each direct operand, in source order.
+    pub fn each_child(&self, mut f: impl FnMut(ExprId)) {
+        match self {
+            ExprKind::Number(_) | ExprKind::Bool(_) | ExprKind::Name(_) | ExprKind::Error => {}
+            ExprKind::Call { args, .. } => args.iter().for_each(|&a| f(a)),
+            ExprKind::Index { base, index } => {
+                f(*base);
+                f(*index);
+            }
+            ExprKind::Unary { operand, .. } | ExprKind::Paren(operand) => f(*operand),
+            ExprKind::Binary { lhs, rhs, .. } => {
+                f(*lhs);
+                f(*rhs);
+            }
+            ExprKind::Brace { elems, .. } => elems.iter().for_each(|&a| f(a)),
+        }
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct Expr {
     pub kind: ExprKind,
@@ -186,21 +206,8 @@ impl Ast {
     }
     /// Calls `f` with each direct operand of an expression, in source
     /// order, without allocating (walks over whole bodies use it).
-    pub fn each_child(&self, id: ExprId, mut f: impl FnMut(ExprId)) {
-        match &self.expr(id).kind {
-            ExprKind::Number(_) | ExprKind::Bool(_) | ExprKind::Name(_) | ExprKind::Error => {}
-            ExprKind::Call { args, .. } => args.iter().for_each(|&a| f(a)),
-            ExprKind::Index { base, index } => {
-                f(*base);
-                f(*index);
-            }
-            ExprKind::Unary { operand, .. } | ExprKind::Paren(operand) => f(*operand),
-            ExprKind::Binary { lhs, rhs, .. } => {
-                f(*lhs);
-                f(*rhs);
-            }
-            ExprKind::Brace { elems, .. } => elems.iter().for_each(|&a| f(a)),
-        }
+    pub fn each_child(&self, id: ExprId, f: impl FnMut(ExprId)) {
+        self.expr(id).kind.each_child(f)
     }
     pub fn fn_ids(&self) -> impl Iterator<Item = FnId> {
         (0..self.functions.len() as u32).map(FnId)

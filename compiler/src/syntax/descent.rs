@@ -15,7 +15,7 @@
 use rtsl_ir::types::Type;
 
 use super::ast::*;
-use super::lower::{ParsedFile, KEYWORDS};
+use super::lower::ParsedFile;
 use super::MAX_NESTING;
 use crate::source::{FileId, Span};
 
@@ -25,12 +25,50 @@ const CONTROL: &[&str] = &["if", "else", "while", "for"];
 
 #[derive(Copy, Clone, PartialEq, Debug)]
 enum Kind {
-    Word,
+    /// An identifier that is no keyword.
+    Ident,
+    Word(W),
     Number,
     Str,
     Include,
-    Punct(&'static str),
+    P(P),
     End,
+}
+
+/// The grammar's keywords ([`KEYWORDS`](super::KEYWORDS) and [`CONTROL`]).
+#[derive(Copy, Clone, PartialEq, Debug)]
+enum W {
+    Surface,
+    Light,
+    Deformation,
+    Shader,
+    Constant,
+    Primitive,
+    Group,
+    Vertex,
+    Fragment,
+    Perlight,
+    Return,
+    True,
+    False,
+    Type(Type),
+    Control,
+}
+
+/// Punctuation and operators.
+#[derive(Copy, Clone, PartialEq, Debug)]
+enum P {
+    LParen,
+    RParen,
+    LBrace,
+    RBrace,
+    LBracket,
+    RBracket,
+    Comma,
+    Semi,
+    Assign,
+    Not,
+    Bin(BinaryOp),
 }
 
 #[derive(Copy, Clone, Debug)]
@@ -41,8 +79,53 @@ struct Tok {
 }
 
 /// The operators and punctuation of the grammar, longest first.
-const PUNCT: &[&str] =
-    &["==", "!=", "<=", ">=", "&&", "||", "(", ")", "{", "}", "[", "]", ",", ";", "=", "<", ">", "+", "-", "*", "/", "!"];
+const PUNCT: &[(&str, P)] = &[
+    ("==", P::Bin(BinaryOp::Eq)),
+    ("!=", P::Bin(BinaryOp::Ne)),
+    ("<=", P::Bin(BinaryOp::Le)),
+    (">=", P::Bin(BinaryOp::Ge)),
+    ("&&", P::Bin(BinaryOp::And)),
+    ("||", P::Bin(BinaryOp::Or)),
+    ("(", P::LParen),
+    (")", P::RParen),
+    ("{", P::LBrace),
+    ("}", P::RBrace),
+    ("[", P::LBracket),
+    ("]", P::RBracket),
+    (",", P::Comma),
+    (";", P::Semi),
+    ("=", P::Assign),
+    ("<", P::Bin(BinaryOp::Lt)),
+    (">", P::Bin(BinaryOp::Gt)),
+    ("+", P::Bin(BinaryOp::Add)),
+    ("-", P::Bin(BinaryOp::Sub)),
+    ("*", P::Bin(BinaryOp::Mul)),
+    ("/", P::Bin(BinaryOp::Div)),
+    ("!", P::Not),
+];
+
+fn word(w: &str) -> Kind {
+    Kind::Word(match w {
+        "surface" => W::Surface,
+        "light" => W::Light,
+        "deformation" => W::Deformation,
+        "shader" => W::Shader,
+        "constant" => W::Constant,
+        "primitive" => W::Primitive,
+        "group" => W::Group,
+        "vertex" => W::Vertex,
+        "fragment" => W::Fragment,
+        "perlight" => W::Perlight,
+        "return" => W::Return,
+        "true" => W::True,
+        "false" => W::False,
+        _ if CONTROL.contains(&w) => W::Control,
+        _ => match Type::from_keyword(w) {
+            Some(t) => W::Type(t),
+            None => return Kind::Ident,
+        },
+    })
+}
 
 fn is_blank(c: u8) -> bool {
     matches!(c, b' ' | b'\t' | b'\n' | b'\r' | 0x0b | 0x0c)
@@ -82,7 +165,7 @@ fn tokens(text: &str) -> Option<Vec<Tok>> {
                 while i < b.len() && is_word(b[i]) {
                     i += 1;
                 }
-                Kind::Word
+                word(&text[start..i])
             }
             b'0'..=b'9' | b'.' => {
                 number(b, &mut i)?;
@@ -111,9 +194,9 @@ fn tokens(text: &str) -> Option<Vec<Tok>> {
                 Kind::Include
             }
             _ => {
-                let p = PUNCT.iter().find(|p| text[i..].starts_with(**p))?;
+                let (p, k) = PUNCT.iter().find(|(p, _)| text[i..].starts_with(*p))?;
                 i += p.len();
-                Kind::Punct(p)
+                Kind::P(*k)
             }
         };
         out.push(Tok { kind, start, end: i });
@@ -161,21 +244,35 @@ struct Parser<'a> {
     toks: Vec<Tok>,
     at: usize,
     file: FileId,
-    ast: Ast,
+    ast: &'a mut Ast,
+    /// The first expression of this file in `ast`.
+    base: usize,
+    /// Per expression of this file, the depth of its deepest descendant.
+    height: Vec<u32>,
     /// Recursion depth of the expression being parsed.
     depth: usize,
 }
 
-/// The whole of `text` as an AST (spans in `file`, ids from 0), or `None`
-/// where tree-sitter must parse it.
-pub(super) fn parse(file: FileId, text: &str) -> Option<(Ast, ParsedFile)> {
+/// The whole of `text` appended to `ast` (spans in `file`), or `None`, with
+/// `ast` as it was, where tree-sitter must parse it.
+pub(super) fn parse(file: FileId, text: &str, ast: &mut Ast) -> Option<ParsedFile> {
     let toks = tokens(text)?;
-    let mut p = Parser { text, toks, at: 0, file, ast: Ast::default(), depth: 0 };
+    let lens = (ast.functions.len(), ast.constants.len(), ast.exprs.len());
+    let mut p = Parser { text, toks, at: 0, file, base: lens.2, ast, height: Vec::new(), depth: 0 };
     let mut out = ParsedFile::default();
     while p.kind() != Kind::End {
-        p.item(&mut out)?;
+        if p.item(&mut out).is_none() {
+            ast_truncate(p.ast, lens);
+            return None;
+        }
     }
-    Some((p.ast, out))
+    Some(out)
+}
+
+fn ast_truncate(ast: &mut Ast, (functions, constants, exprs): (usize, usize, usize)) {
+    ast.functions.truncate(functions);
+    ast.constants.truncate(constants);
+    ast.exprs.truncate(exprs);
 }
 
 impl Parser<'_> {
@@ -185,12 +282,8 @@ impl Parser<'_> {
     fn kind(&self) -> Kind {
         self.tok().kind
     }
-    fn peek_text(&self, k: usize) -> &str {
-        let t = self.toks[(self.at + k).min(self.toks.len() - 1)];
-        &self.text[t.start..t.end]
-    }
-    fn word(&self) -> Option<&str> {
-        (self.kind() == Kind::Word).then(|| self.peek_text(0))
+    fn peek(&self, k: usize) -> Kind {
+        self.toks[(self.at + k).min(self.toks.len() - 1)].kind
     }
     fn span(&self, start: usize) -> Span {
         Span::new(self.file, start, self.toks[self.at - 1].end)
@@ -200,17 +293,16 @@ impl Parser<'_> {
         self.at += 1;
         t
     }
-    fn eat(&mut self, p: &'static str) -> Option<Tok> {
-        (self.kind() == Kind::Punct(p)).then(|| self.bump())
+    fn eat(&mut self, p: P) -> Option<Tok> {
+        self.is(p).then(|| self.bump())
     }
-    fn is(&self, p: &'static str) -> bool {
-        self.kind() == Kind::Punct(p)
+    fn is(&self, p: P) -> bool {
+        self.kind() == Kind::P(p)
     }
 
     /// A name: an identifier that is no keyword.
     fn ident(&mut self) -> Option<Ident> {
-        let w = self.word()?;
-        if KEYWORDS.contains(&w) || CONTROL.contains(&w) {
+        if self.kind() != Kind::Ident {
             return None;
         }
         let t = self.bump();
@@ -218,17 +310,17 @@ impl Parser<'_> {
     }
 
     fn ty(&mut self) -> Option<(Type, Span)> {
-        let ty = Type::from_keyword(self.word()?)?;
+        let Kind::Word(W::Type(ty)) = self.kind() else { return None };
         let t = self.bump();
         Some((ty, Span::new(self.file, t.start, t.end)))
     }
 
     fn is_type(&self) -> bool {
-        self.word().is_some_and(|w| Type::from_keyword(w).is_some())
+        matches!(self.kind(), Kind::Word(W::Type(_)))
     }
 
     fn is_modifier(&self) -> bool {
-        matches!(self.word(), Some("constant" | "primitive" | "vertex" | "fragment" | "perlight"))
+        matches!(self.kind(), Kind::Word(W::Constant | W::Primitive | W::Vertex | W::Fragment | W::Perlight))
     }
 
     fn item(&mut self, out: &mut ParsedFile) -> Option<()> {
@@ -243,13 +335,14 @@ impl Parser<'_> {
             out.includes.push(Include { path, span: self.span(start) });
             return Some(());
         }
-        let (kind, shader) = match (self.word(), self.peek_text(1)) {
-            (Some("surface"), "shader") => (FnKind::SurfaceShader, true),
-            (Some("light"), "shader") => (FnKind::LightShader, true),
-            (Some("deformation"), "shader") => (FnKind::DeformationShader, true),
-            (Some("surface"), _) => (FnKind::Surface, false),
-            (Some("light"), _) => (FnKind::Light, false),
-            _ => (FnKind::Plain, false),
+        let shader = self.peek(1) == Kind::Word(W::Shader);
+        let kind = match (self.kind(), shader) {
+            (Kind::Word(W::Surface), true) => FnKind::SurfaceShader,
+            (Kind::Word(W::Light), true) => FnKind::LightShader,
+            (Kind::Word(W::Deformation), true) => FnKind::DeformationShader,
+            (Kind::Word(W::Surface), false) => FnKind::Surface,
+            (Kind::Word(W::Light), false) => FnKind::Light,
+            _ => FnKind::Plain,
         };
         if kind != FnKind::Plain {
             self.bump();
@@ -264,7 +357,7 @@ impl Parser<'_> {
             }
             self.ast.constants.push(d);
             return Some(());
-        } else if !(self.is_type() && self.peek_text(2) == "(") {
+        } else if !(self.is_type() && self.peek(2) == Kind::P(P::LParen)) {
             // A file-scope variable without `constant`, or not an item.
             return None;
         }
@@ -293,18 +386,18 @@ impl Parser<'_> {
         let mut mods = Modifiers::default();
         while self.is_modifier() {
             let t = self.bump();
-            let level = match &self.text[t.start..t.end] {
-                "perlight" => {
+            let level = match t.kind {
+                Kind::Word(W::Perlight) => {
                     if mods.perlight.replace(Span::new(self.file, t.start, t.end)).is_some() {
                         return None;
                     }
                     continue;
                 }
-                "constant" => Level::Constant,
-                "vertex" => Level::Vertex,
-                "fragment" => Level::Fragment,
+                Kind::Word(W::Constant) => Level::Constant,
+                Kind::Word(W::Vertex) => Level::Vertex,
+                Kind::Word(W::Fragment) => Level::Fragment,
                 _ => {
-                    if self.word() != Some("group") {
+                    if self.kind() != Kind::Word(W::Group) {
                         return None;
                     }
                     self.bump();
@@ -319,9 +412,9 @@ impl Parser<'_> {
     }
 
     fn params(&mut self) -> Option<Vec<Param>> {
-        self.eat("(")?;
+        self.eat(P::LParen)?;
         let mut params = Vec::new();
-        if self.eat(")").is_some() {
+        if self.eat(P::RParen).is_some() {
             return Some(params);
         }
         loop {
@@ -330,17 +423,17 @@ impl Parser<'_> {
             let (ty, _) = self.ty()?;
             let name = self.ident()?;
             params.push(Param { mods, ty: Some(ty), name, span: self.span(start) });
-            if self.eat(")").is_some() {
+            if self.eat(P::RParen).is_some() {
                 return Some(params);
             }
-            self.eat(",")?;
+            self.eat(P::Comma)?;
         }
     }
 
     fn block(&mut self) -> Option<(Vec<Stmt>, Span)> {
-        let open = self.eat("{")?;
+        let open = self.eat(P::LBrace)?;
         let mut body = Vec::new();
-        while self.eat("}").is_none() {
+        while self.eat(P::RBrace).is_none() {
             body.push(self.statement()?);
         }
         Some((body, self.span(open.start)))
@@ -351,29 +444,29 @@ impl Parser<'_> {
         let mods = self.modifiers()?;
         let (ty, _) = self.ty()?;
         let name = self.ident()?;
-        let init = if self.eat("=").is_some() { Some(self.expr()?) } else { None };
-        self.eat(";")?;
+        let init = if self.eat(P::Assign).is_some() { Some(self.expr()?) } else { None };
+        self.eat(P::Semi)?;
         Some(Decl { mods, ty: Some(ty), name, init, span: self.span(start) })
     }
 
     fn statement(&mut self) -> Option<Stmt> {
         let start = self.tok().start;
-        let kind = if self.word() == Some("return") {
+        let kind = if self.kind() == Kind::Word(W::Return) {
             self.bump();
-            let value = if self.is(";") { None } else { Some(self.expr()?) };
-            self.eat(";")?;
+            let value = if self.is(P::Semi) { None } else { Some(self.expr()?) };
+            self.eat(P::Semi)?;
             StmtKind::Return(value)
         } else if self.is_modifier() || self.is_type() {
             StmtKind::Decl(self.declaration()?)
-        } else if self.kind() == Kind::Word && self.toks[self.at + 1].kind == Kind::Punct("=") {
+        } else if self.kind() == Kind::Ident && self.peek(1) == Kind::P(P::Assign) {
             let target = self.ident()?;
             self.bump();
             let value = Some(self.expr()?);
-            self.eat(";")?;
+            self.eat(P::Semi)?;
             StmtKind::Assign { target, value }
         } else {
             let e = self.expr()?;
-            self.eat(";")?;
+            self.eat(P::Semi)?;
             StmtKind::Expr(e)
         };
         Some(Stmt { kind, span: self.span(start) })
@@ -382,44 +475,41 @@ impl Parser<'_> {
     /// A whole expression, given up on past the nesting limit (measured as
     /// the lowering measures it: the depth of the deepest node).
     fn expr(&mut self) -> Option<ExprId> {
-        let first = self.ast.exprs.len();
         let e = self.binary(1)?;
-        // Children come before their parents in the arena.
-        let mut height = vec![0usize; self.ast.exprs.len() - first];
-        for i in first..self.ast.exprs.len() {
-            let mut h = 0;
-            self.ast.each_child(ExprId(i as u32), |c| h = h.max(height[c.0 as usize - first] + 1));
-            height[i - first] = h;
-        }
-        (height.last().copied().unwrap_or(0) <= MAX_NESTING).then_some(e)
+        (self.h(e) as usize <= MAX_NESTING).then_some(e)
+    }
+
+    fn h(&self, e: ExprId) -> u32 {
+        self.height[e.0 as usize - self.base]
+    }
+
+    /// Adds an expression spanning from `start` to the last token.
+    fn add(&mut self, kind: ExprKind, start: usize) -> ExprId {
+        let mut h = 0;
+        kind.each_child(|c| h = h.max(self.height[c.0 as usize - self.base] + 1));
+        self.height.push(h);
+        let span = self.span(start);
+        self.ast.add_expr(kind, span)
     }
 
     fn binary(&mut self, min: u8) -> Option<ExprId> {
         let start = self.tok().start;
         let mut lhs = self.unary()?;
-        loop {
-            let Kind::Punct(p) = self.kind() else { break };
-            let (prec, op) = match p {
-                "||" => (1, BinaryOp::Or),
-                "&&" => (2, BinaryOp::And),
-                "==" => (3, BinaryOp::Eq),
-                "!=" => (3, BinaryOp::Ne),
-                "<" => (4, BinaryOp::Lt),
-                "<=" => (4, BinaryOp::Le),
-                ">" => (4, BinaryOp::Gt),
-                ">=" => (4, BinaryOp::Ge),
-                "+" => (5, BinaryOp::Add),
-                "-" => (5, BinaryOp::Sub),
-                "*" => (6, BinaryOp::Mul),
-                "/" => (6, BinaryOp::Div),
-                _ => break,
+        while let Kind::P(P::Bin(op)) = self.kind() {
+            let prec = match op {
+                BinaryOp::Or => 1,
+                BinaryOp::And => 2,
+                BinaryOp::Eq | BinaryOp::Ne => 3,
+                BinaryOp::Lt | BinaryOp::Le | BinaryOp::Gt | BinaryOp::Ge => 4,
+                BinaryOp::Add | BinaryOp::Sub => 5,
+                BinaryOp::Mul | BinaryOp::Div => 6,
             };
             if prec < min {
                 break;
             }
             self.bump();
             let rhs = self.binary(prec + 1)?;
-            lhs = self.ast.add_expr(ExprKind::Binary { op, lhs, rhs }, self.span(start));
+            lhs = self.add(ExprKind::Binary { op, lhs, rhs }, start);
         }
         Some(lhs)
     }
@@ -435,20 +525,20 @@ impl Parser<'_> {
     fn unary_inner(&mut self) -> Option<ExprId> {
         let start = self.tok().start;
         let op = match self.kind() {
-            Kind::Punct("-") => Some(UnaryOp::Neg),
-            Kind::Punct("!") => Some(UnaryOp::Not),
+            Kind::P(P::Bin(BinaryOp::Sub)) => Some(UnaryOp::Neg),
+            Kind::P(P::Not) => Some(UnaryOp::Not),
             _ => None,
         };
         if let Some(op) = op {
             self.bump();
             let operand = self.unary()?;
-            return Some(self.ast.add_expr(ExprKind::Unary { op, operand }, self.span(start)));
+            return Some(self.add(ExprKind::Unary { op, operand }, start));
         }
         let mut e = self.primary()?;
-        while self.eat("[").is_some() {
+        while self.eat(P::LBracket).is_some() {
             let index = self.binary(1)?;
-            self.eat("]")?;
-            e = self.ast.add_expr(ExprKind::Index { base: e, index }, self.span(start));
+            self.eat(P::RBracket)?;
+            e = self.add(ExprKind::Index { base: e, index }, start);
         }
         Some(e)
     }
@@ -460,21 +550,21 @@ impl Parser<'_> {
                 self.bump();
                 self.text[t.start..t.end].parse::<f64>().map_or(ExprKind::Error, ExprKind::Number)
             }
-            Kind::Word if matches!(self.word(), Some("true" | "false")) => {
+            Kind::Word(W::True | W::False) => {
                 self.bump();
-                ExprKind::Bool(&self.text[t.start..t.end] == "true")
+                ExprKind::Bool(t.kind == Kind::Word(W::True))
             }
-            Kind::Word => {
+            Kind::Ident => {
                 let name = self.ident()?;
-                if self.eat("(").is_some() {
+                if self.eat(P::LParen).is_some() {
                     let mut args = Vec::new();
-                    if self.eat(")").is_none() {
+                    if self.eat(P::RParen).is_none() {
                         loop {
                             args.push(self.binary(1)?);
-                            if self.eat(")").is_some() {
+                            if self.eat(P::RParen).is_some() {
                                 break;
                             }
-                            self.eat(",")?;
+                            self.eat(P::Comma)?;
                         }
                     }
                     ExprKind::Call { callee: name, args }
@@ -482,28 +572,57 @@ impl Parser<'_> {
                     ExprKind::Name(name)
                 }
             }
-            Kind::Punct("(") => {
+            Kind::P(P::LParen) => {
                 self.bump();
                 let inner = self.binary(1)?;
-                self.eat(")")?;
+                self.eat(P::RParen)?;
                 ExprKind::Paren(inner)
             }
-            Kind::Punct("{") => {
+            Kind::P(P::LBrace) => {
                 self.bump();
                 let mut elems = Vec::new();
-                while self.eat("}").is_none() {
+                while self.eat(P::RBrace).is_none() {
                     elems.push(self.binary(1)?);
-                    if self.eat(",").is_none() {
-                        self.eat("}")?;
+                    if self.eat(P::Comma).is_none() {
+                        self.eat(P::RBrace)?;
                         break;
                     }
                 }
-                let rows = !elems.is_empty()
-                    && elems.iter().all(|&e| matches!(self.ast.expr(e).kind, ExprKind::Brace { .. }));
+                let rows =
+                    !elems.is_empty() && elems.iter().all(|&e| matches!(self.ast.expr(e).kind, ExprKind::Brace { .. }));
                 ExprKind::Brace { elems, rows }
             }
             _ => return None,
         };
-        Some(self.ast.add_expr(kind, self.span(t.start)))
+        Some(self.add(kind, t.start))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every keyword of the grammar is a keyword token here (never a name),
+    /// and nothing else is.
+    #[test]
+    fn keywords_are_the_grammars() {
+        for w in super::super::KEYWORDS.iter().chain(CONTROL) {
+            assert_ne!(word(w), Kind::Ident, "{w}");
+        }
+        for w in ["surfaces", "float5", "x", "clampf2", "Return", "_"] {
+            assert_eq!(word(w), Kind::Ident, "{w}");
+        }
+    }
+
+    #[test]
+    fn numbers_are_the_longest_grammar_match() {
+        let lex = |t: &'static str| tokens(t).map(|v| v.iter().map(|k| &t[k.start..k.end]).collect::<Vec<_>>());
+        assert_eq!(
+            lex("1.5e3 .5 2. 3e 4e+ 7E-2"),
+            Some(vec!["1.5e3", ".5", "2.", "3", "e", "4", "e", "+", "7E-2", ""])
+        );
+        assert_eq!(lex("a . b"), None, "a lone dot is no token");
+        assert_eq!(lex("x /* y */ // z\n w"), Some(vec!["x", "w", ""]));
+        assert_eq!(lex("x /* open"), None);
     }
 }

@@ -28,9 +28,7 @@ pub fn parse_file(file: FileId, text: &str, ast: &mut Ast, diags: &mut Vec<Diagn
 /// The recursive-descent parse of `text` appended to `ast`, where that
 /// parser takes the file (see `syntax/descent.rs`); `None` leaves `ast` as it was.
 pub fn parse_descent(file: FileId, text: &str, ast: &mut Ast) -> Option<ParsedFile> {
-    let (piece, parsed) = super::descent::parse(file, text)?;
-    let first = ast.append(piece, Shift::by(0));
-    Some(ParsedFile { functions: parsed.functions.into_iter().map(|f| FnId(f.0 + first)).collect(), ..parsed })
+    super::descent::parse(file, text, ast)
 }
 
 /// As [`parse_file`], always with tree-sitter (what the descent parser is
