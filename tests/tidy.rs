@@ -139,13 +139,13 @@ fn dependencies(manifest: &str) -> Vec<String> {
 }
 
 /// The layering ARCHITECTURE.md describes, held by the manifests: the IR
-/// depends on nothing; the back ends on the IR and serialisation only;
+/// depends on nothing; the back ends on the IR, serialisation and a hasher only;
 /// only the language server speaks the protocol; only the window has egui.
 #[test]
 fn crates_keep_their_layers() {
     assert_eq!(dependencies("compiler/ir/Cargo.toml"), Vec::<String>::new(), "rtsl-ir depends on nothing");
     let backend = dependencies("compiler/backend/Cargo.toml");
-    assert_eq!(backend, ["rtsl-ir", "serde", "serde_json", "toml"], "rtsl-backend's dependencies");
+    assert_eq!(backend, ["rtsl-ir", "rustc-hash", "serde", "serde_json", "toml"], "rtsl-backend's dependencies");
     for manifest in ["compiler/Cargo.toml", "cli/Cargo.toml", "grammar/Cargo.toml"] {
         let deps = dependencies(manifest);
         assert!(!deps.iter().any(|d| d.starts_with("lsp-")), "{manifest}: only lsp/ speaks the protocol ({deps:?})");

@@ -285,12 +285,12 @@ fn hover_explains_frequency_stage_and_cost() {
     let h = hover(&mut c, &fu, &flame, "0.5", 0);
     assert!(h.ends_with("instructions"), "{h}");
     // A computation: its own share of the emitted program (one ADD), and its
-    // line's (the ADD and the three MOVs that pack `T`).
+    // line's (the ADD, written straight into `T.y`, and the MOV of `u` into `T.x`).
     let h = hover(&mut c, &fu, &flame, "+framediff", 0);
     assert!(h.contains("`float` · computed per **fragment**"), "{h}");
     assert!(
         h.contains(
-            "**Cost** (nv30): `flame`: this expression vertex 0, fragment 1; line 71: vertex 0 of 6, fragment 4 of 134"
+            "**Cost** (nv30): `flame`: this expression vertex 0, fragment 1; line 71: vertex 0 of 6, fragment 2 of 104"
         ),
         "{h}"
     );

@@ -3,7 +3,8 @@
 //! `integrate` their sum, and every stored value is promoted to the
 //! frequency the frequency table gives its variable (no recomputation).
 
-use std::collections::HashMap;
+// Keys are ops, spans and ids: FxHash, not the DoS-safe default.
+use rustc_hash::FxHashMap as HashMap;
 
 use rtsl_ir::builtin::FreqRule;
 use rtsl_ir::numerics::{self, Precision, Value};
@@ -89,7 +90,7 @@ pub fn build_with(
     table: &FreqTable,
     passes: Passes,
 ) -> Result<Program, Vec<crate::Diagnostic>> {
-    let mut levels = HashMap::new();
+    let mut levels = HashMap::default();
     for e in &table.entries {
         if let (Some(f), Some(s)) = (e.freq, e.shader) {
             if s == shader || Some(s) == deformation || lights.iter().any(|l| l.shader == Some(s)) {
@@ -102,9 +103,9 @@ pub fn build_with(
         passes,
         levels,
         nodes: Vec::new(),
-        intern: HashMap::new(),
-        predefined: HashMap::new(),
-        constants: HashMap::new(),
+        intern: HashMap::default(),
+        predefined: HashMap::default(),
+        constants: HashMap::default(),
         path: Vec::new(),
         light: None,
         n_lights: lights.len().max(1),

@@ -95,6 +95,7 @@ impl SourceLines for SourceMap {
         self.get(file).path.display().to_string()
     }
     fn line(&self, span: Span) -> usize {
-        self.line_col(span).0
+        // No column: emitters ask for one line per generated line.
+        self.get(span.file).line_index(span.start) + 1
     }
 }

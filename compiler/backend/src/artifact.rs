@@ -89,11 +89,12 @@ fn assembly(
 /// computes something of the source (as the WGSL and GLSL carry `//` ones).
 fn annotate(text: &str, lines: &[Option<Span>], sources: &dyn SourceLines) -> String {
     let mut out = String::with_capacity(text.len() * 3 / 2);
+    let places = crate::Places::new(sources);
     for (i, line) in text.lines().enumerate() {
         out.push_str(line);
         if let Some(Some(span)) = lines.get(i) {
             out.push_str(" # ");
-            out.push_str(&crate::source_place(sources, *span));
+            out.push_str(&places.of(*span));
         }
         out.push('\n');
     }

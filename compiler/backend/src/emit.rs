@@ -18,7 +18,7 @@ pub enum Target {
 /// sources; WGSL puts both entry points in one module (second is empty).
 pub fn emit(p: &Program, sources: &dyn SourceLines, target: Target) -> (String, String, Plan) {
     let plan = plan(p);
-    let e = Emitter { p, plan: &plan, sources, t: target };
+    let e = Emitter { p, plan: &plan, places: crate::Places::new(sources), t: target };
     let out = match target {
         Target::Wgsl => (e.wgsl(), String::new()),
         Target::Glsl => (e.glsl_stage(Level::Vertex), e.glsl_stage(Level::Fragment)),
@@ -29,7 +29,7 @@ pub fn emit(p: &Program, sources: &dyn SourceLines, target: Target) -> (String, 
 struct Emitter<'a> {
     p: &'a Program,
     plan: &'a Plan,
-    sources: &'a dyn SourceLines,
+    places: crate::Places<'a>,
     t: Target,
 }
 
@@ -386,7 +386,7 @@ impl Emitter<'_> {
     }
 
     fn source_comment(&self, h: Handle) -> String {
-        format!("// {}", crate::source_place(self.sources, self.p.node(h).span))
+        format!("// {}", self.places.of(self.p.node(h).span))
     }
 
     fn body(&self, out: &mut String, nodes: &[Handle], stage: Level) {

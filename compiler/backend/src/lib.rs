@@ -31,10 +31,28 @@ pub use error::{Error, ErrorKind};
 
 use rtsl_ir::{SourceLines, Span};
 
-/// `flame.rtsl:65`: where a generated line comes from, for comments.
-pub(crate) fn source_place(sources: &dyn SourceLines, span: Span) -> String {
-    let line = sources.line(span);
-    let path = sources.path(span.file);
-    let file = std::path::Path::new(&path).file_name().map_or_else(String::new, |f| f.to_string_lossy().into_owned());
-    format!("{file}:{line}")
+/// `flame.rtsl:65`: where a generated line comes from, for comments; the
+/// file name of the last file asked for kept (one per generated line).
+pub(crate) struct Places<'a> {
+    sources: &'a dyn SourceLines,
+    last: std::cell::RefCell<Option<(rtsl_ir::FileId, String)>>,
+}
+
+impl<'a> Places<'a> {
+    pub(crate) fn new(sources: &'a dyn SourceLines) -> Places<'a> {
+        Places { sources, last: std::cell::RefCell::new(None) }
+    }
+
+    pub(crate) fn of(&self, span: Span) -> String {
+        let line = self.sources.line(span);
+        let mut last = self.last.borrow_mut();
+        if last.as_ref().is_none_or(|(f, _)| *f != span.file) {
+            let path = self.sources.path(span.file);
+            let file =
+                std::path::Path::new(&path).file_name().map_or_else(String::new, |f| f.to_string_lossy().into_owned());
+            *last = Some((span.file, file));
+        }
+        let file = last.as_ref().map_or("", |(_, f)| f.as_str());
+        format!("{file}:{line}")
+    }
 }

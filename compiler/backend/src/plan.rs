@@ -129,7 +129,7 @@ pub fn plan(p: &Program) -> Plan {
     // `p_` parameters, `api_` predefined inputs, `light{i}_`, `deform_`;
     // temporaries are the source name plus the node number.
     let mut names = Vec::with_capacity(n);
-    let mut taken = std::collections::HashSet::new();
+    let mut taken = rustc_hash::FxHashSet::default();
     for (i, node) in p.nodes.iter().enumerate() {
         let base = match (&node.op, &node.name) {
             (Op::Input(Input::Param { name, .. }), _) => format!("p_{}", ident(name)),

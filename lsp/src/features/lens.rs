@@ -11,7 +11,7 @@ use super::Ctx;
 /// (`window/showMessage`) and returns its cost report (as `rtsl/cost`).
 pub const SHOW_COST: &str = "rtsl.showCost";
 
-/// "`flame` (nv30): vertex 6 instructions · fragment 134 (11 tex); the
+/// "`flame` (nv30): vertex 6 instructions · fragment 104 (11 tex); the
 /// costliest lines: 98 (fragment 28), …" for the shader named `shader`.
 pub fn cost_summary(cx: &Ctx, shader: &str) -> Option<String> {
     let prof = cx.s.profile.as_ref()?;
