@@ -43,6 +43,11 @@ pub struct Profile {
     /// `vec4` (one instruction per vector operation, registers of four
     /// components) or `scalar`.
     pub register: String,
+    /// Whether a multiply feeding one add is one fused instruction (`MAD`
+    /// on the vec4 profiles always; `fma` on a scalar machine, where the
+    /// driver's compiler contracts them, as `spirv-opt` output shows).
+    #[serde(default)]
+    pub fused_multiply_add: bool,
     pub vertex: Limits,
     pub fragment: Limits,
     /// Instructions per operation: a built-in's name, an operator (`+`,
@@ -202,7 +207,8 @@ fn node_cost(p: &Program, prof: &Profile, h: Handle, fused: &[bool]) -> (u32, u3
     }
 }
 
-/// Which multiplies fuse into the add they feed (one MAD on vec4 profiles).
+/// Which multiplies fuse into the add they feed (one MAD on vec4 profiles,
+/// one FMA where the profile says the machine contracts them).
 fn fusion(p: &Program, prof: &Profile) -> Vec<bool> {
     let live = p.live();
     // Uses per node within its own stage, for MAD fusion.
@@ -215,7 +221,7 @@ fn fusion(p: &Program, prof: &Profile) -> Vec<bool> {
         }
     }
     let mut fused = vec![false; p.nodes.len()];
-    if prof.vec4() {
+    if prof.vec4() || prof.fused_multiply_add {
         for (i, n) in p.nodes.iter().enumerate() {
             if let (true, Op::Binary(BinaryOp::Add | BinaryOp::Sub, a, b)) = (live[i], &n.op) {
                 for m in [a, b] {
