@@ -241,8 +241,10 @@ type RecKey = (FnId, Vec<Freq>, Vec<Option<Span>>);
 
 struct Recorded<'a> {
     ret: Val<'a>,
-    /// Entries with call paths relative to the instantiation.
-    entries: Vec<FreqEntry>,
+    /// Where its entries are in the table, and the length of the call
+    /// path they start with (the instantiation's own), to be replaced.
+    entries: std::ops::Range<usize>,
+    depth: usize,
     size: usize,
 }
 
@@ -696,13 +698,14 @@ impl<'a> Eval<'a> {
                 c.called.push(f);
             }
             if let Some(r) = self.rec_memo.get(rec_key) {
-                let ret = r.ret.clone();
-                let size = r.size;
-                for e in &r.entries {
-                    let mut e = e.clone();
+                let (ret, size, depth) = (r.ret.clone(), r.size, r.depth);
+                // Entries stay in the table until an undone trial pass takes
+                // them out, and it takes this recording out with them.
+                for i in r.entries.clone() {
+                    let e = &self.table.entries[i];
                     let mut p = path.clone();
-                    p.extend(e.call_path);
-                    e.call_path = p;
+                    p.extend_from_slice(e.call_path.get(depth..).unwrap_or_default());
+                    let e = FreqEntry { call_path: p, ..e.clone() };
                     self.table.entries.push(e);
                 }
                 self.count_inlined(size, path.first().copied());
@@ -793,14 +796,15 @@ impl<'a> Eval<'a> {
                 ret = self.body(&mut inst);
             }
             self.record_entries(&inst);
-            let depth = inst.path.len();
-            let entries = self.table.entries[start..]
-                .iter()
-                .map(|e| FreqEntry { call_path: e.call_path.get(depth..).unwrap_or_default().to_vec(), ..e.clone() })
-                .collect();
             if let Some(rec_key) = rec_key {
+                let recorded = Recorded {
+                    ret: ret.clone(),
+                    entries: start..self.table.entries.len(),
+                    depth: inst.path.len(),
+                    size: self.inlined - inlined,
+                };
                 self.rec_log.push(rec_key.clone());
-                self.rec_memo.insert(rec_key, Recorded { ret: ret.clone(), entries, size: self.inlined - inlined });
+                self.rec_memo.insert(rec_key, recorded);
             }
         }
         self.stack.pop();

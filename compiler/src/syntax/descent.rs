@@ -258,7 +258,11 @@ struct Parser<'a> {
 pub(super) fn parse(file: FileId, text: &str, ast: &mut Ast) -> Option<ParsedFile> {
     let toks = tokens(text)?;
     let lens = (ast.functions.len(), ast.constants.len(), ast.exprs.len());
-    let mut p = Parser { text, toks, at: 0, file, base: lens.2, ast, height: Vec::new(), depth: 0 };
+    // Every expression has a token of its own: room for all of them at
+    // once, not a copy at each doubling.
+    ast.exprs.reserve(toks.len());
+    let height = Vec::with_capacity(toks.len());
+    let mut p = Parser { text, toks, at: 0, file, base: lens.2, ast, height, depth: 0 };
     let mut out = ParsedFile::default();
     while p.kind() != Kind::End {
         if p.item(&mut out).is_none() {
