@@ -11,6 +11,10 @@ use std::time::{Duration, Instant};
 use rtsl_compiler::backend::{emit, Target};
 use rtsl_compiler::lower::LightBinding;
 
+// The binary's allocator, so that in-process figures are the ones it gets.
+#[global_allocator]
+static ALLOC: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 const RUNS: usize = 30;
 
 fn median(mut v: Vec<Duration>) -> Duration {

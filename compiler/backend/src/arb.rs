@@ -1045,3 +1045,76 @@ pub fn emit_arb(p: &Program, plan: &Plan) -> Result<ArbPrograms, Error> {
     let ((vertex, vertex_lines), vertex_counts) = out.pop().unwrap_or_default();
     Ok(ArbPrograms { vertex, fragment, vertex_counts, fragment_counts, vertex_lines, fragment_lines })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small deterministic generator (xorshift).
+    struct Rng(u64);
+    impl Rng {
+        fn below(&mut self, n: u32) -> u32 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 % n as u64) as u32
+        }
+    }
+
+    /// Straight-line lists of random instructions over virtual registers:
+    /// allocation uses exactly as many registers as are ever live at once
+    /// (a value lives from its first write to its last read or write, and a
+    /// value read for the last time may give its register to the result),
+    /// the minimum, and every read finds the value its virtual register had.
+    #[test]
+    fn allocation_reaches_the_most_values_live_at_once() {
+        let mut rng = Rng(0x5254_534c);
+        for _ in 0..500 {
+            let n = 1 + rng.below(40) as usize;
+            let mut insts = Vec::new();
+            let mut defined: Vec<u32> = Vec::new();
+            for i in 0..n {
+                let srcs: Vec<Src> = (0..rng.below(3))
+                    .filter_map(|_| {
+                        (!defined.is_empty()).then(|| Src::temp(defined[rng.below(defined.len() as u32) as usize]))
+                    })
+                    .collect();
+                // A new value, or another component of an earlier one.
+                let dst = if defined.is_empty() || rng.below(4) != 0 {
+                    i as u32 + 100
+                } else {
+                    defined[rng.below(defined.len() as u32) as usize]
+                };
+                if !defined.contains(&dst) {
+                    defined.push(dst);
+                }
+                insts.push(Inst { op: "ADD", sat: false, dst: Reg::Temp(dst), mask: 1, srcs, tex: None, span: None });
+            }
+            let (mut first, mut last) = (HashMap::new(), HashMap::new());
+            for (i, inst) in insts.iter().enumerate() {
+                for r in inst.srcs.iter().map(|s| &s.reg).chain([&inst.dst]) {
+                    if let Reg::Temp(v) = r {
+                        first.entry(*v).or_insert(i);
+                        last.insert(*v, i);
+                    }
+                }
+            }
+            let live_after =
+                |i: usize| first.keys().filter(|v| first[*v] <= i && (last[*v] > i || first[*v] == i)).count();
+            let most = (0..n).map(live_after).max().unwrap_or(0) as u32;
+            let virtual_insts = insts.clone();
+            let temps = allocate(&mut insts);
+            assert_eq!(temps, most, "{virtual_insts:?}");
+            // Which virtual value each physical register holds, step by step.
+            let mut holds: HashMap<u32, u32> = HashMap::new();
+            for (v, p) in virtual_insts.iter().zip(&insts) {
+                for (vs, ps) in v.srcs.iter().zip(&p.srcs) {
+                    let (Reg::Temp(vv), Reg::Temp(pp)) = (&vs.reg, &ps.reg) else { unreachable!() };
+                    assert_eq!(holds.get(pp), Some(vv), "a read finds its value");
+                }
+                let (Reg::Temp(vd), Reg::Temp(pd)) = (&v.dst, &p.dst) else { unreachable!() };
+                holds.insert(*pd, *vd);
+            }
+        }
+    }
+}
