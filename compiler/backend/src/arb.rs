@@ -1074,11 +1074,9 @@ mod tests {
             let mut insts = Vec::new();
             let mut defined: Vec<u32> = Vec::new();
             for i in 0..n {
-                let srcs: Vec<Src> = (0..rng.below(3))
-                    .filter_map(|_| {
-                        (!defined.is_empty()).then(|| Src::temp(defined[rng.below(defined.len() as u32) as usize]))
-                    })
-                    .collect();
+                let reads = if defined.is_empty() { 0 } else { rng.below(3) };
+                let srcs: Vec<Src> =
+                    (0..reads).map(|_| Src::temp(defined[rng.below(defined.len() as u32) as usize])).collect();
                 // A new value, or another component of an earlier one.
                 let dst = if defined.is_empty() || rng.below(4) != 0 {
                     i as u32 + 100
