@@ -375,6 +375,16 @@ fn apply(text: &mut String, m: &Mutation) {
     }
 }
 
+/// Corpus file `file` with `edits` applied in turn.
+fn edited(file: usize, edits: &[Mutation]) -> String {
+    let path = root().join(format!("examples/{}.rtsl", CORPUS[file]));
+    let mut text = std::fs::read_to_string(path).expect("corpus file");
+    for m in edits {
+        apply(&mut text, m);
+    }
+    text
+}
+
 /// A fixed seed (unless `PROPTEST_RNG_SEED` is set) so that every run
 /// checks the same cases and a failure reproduces; `cases` unless
 /// `PROPTEST_CASES` is set. Failures are also saved by proptest's default
@@ -519,11 +529,7 @@ proptest! {
     /// Random edits of corpus files.
     #[test]
     fn mutated_corpus_files(file in 0..CORPUS.len(), edits in prop::collection::vec(mutation(), 1..8)) {
-        let path = root().join(format!("examples/{}.rtsl", CORPUS[file]));
-        let mut text = std::fs::read_to_string(path).expect("corpus file");
-        for m in &edits {
-            apply(&mut text, m);
-        }
+        let text = edited(file, &edits);
         let (a, took) = analyze_timed(&text);
         check_case(&a, took)?;
         split_is_exact(&text)?;
@@ -531,14 +537,11 @@ proptest! {
     }
 
     /// Edited corpus files that still check clean compile through every
-    /// back end without a panic (a back end may refuse with an error).
+    /// back end (the assembly ones with their rewrites) without a panic (a
+    /// back end may refuse with an error).
     #[test]
     fn mutated_clean_files_compile(file in 0..CORPUS.len(), edits in prop::collection::vec(mutation(), 1..3)) {
-        let path = root().join(format!("examples/{}.rtsl", CORPUS[file]));
-        let mut text = std::fs::read_to_string(path).expect("corpus file");
-        for m in &edits {
-            apply(&mut text, m);
-        }
+        let text = edited(file, &edits);
         let (a, _) = analyze_timed(&text);
         if a.errors() == 0 {
             if let Ok(shader) = a.select_shader(None) {
@@ -547,6 +550,7 @@ proptest! {
                     for target in [rtsl_compiler::backend::Target::Wgsl, rtsl_compiler::backend::Target::Glsl] {
                         let (_, _, plan) = rtsl_compiler::backend::emit(&p, &a.sources, target);
                         let _ = rtsl_compiler::backend::arb::emit_arb(&p, &plan);
+                        let _ = rtsl_compiler::backend::nv::emit_nv(&p, &plan);
                     }
                 }
             }
@@ -567,11 +571,7 @@ proptest! {
     /// whatever the descent parser takes, tree-sitter lowers the same.
     #[test]
     fn the_descent_parser_agrees_with_tree_sitter(file in 0..CORPUS.len(), edits in prop::collection::vec(mutation(), 1..4)) {
-        let path = root().join(format!("examples/{}.rtsl", CORPUS[file]));
-        let mut text = std::fs::read_to_string(path).expect("corpus file");
-        for m in &edits {
-            apply(&mut text, m);
-        }
+        let text = edited(file, &edits);
         descent_agrees(&text)?;
     }
 
