@@ -155,13 +155,11 @@ impl<'a> Val<'a> {
     fn constant() -> Val<'a> {
         Val::default()
     }
-    fn join(&self, o: &Val<'a>) -> Val<'a> {
-        Val {
-            f: self.f.join(o.f),
-            origin: if o.f.level > self.f.level { o.origin.clone() } else { self.origin.clone().or(o.origin.clone()) },
-            pl_origin: self.pl_origin.clone().or_else(|| o.pl_origin.clone()),
-            tex: self.tex.or(o.tex),
-        }
+    /// The higher frequency, with the origin of the higher side (the first
+    /// on a tie) and the first per-light origin and texref.
+    fn join(self, o: Val<'a>) -> Val<'a> {
+        let origin = if o.f.level > self.f.level { o.origin } else { self.origin.or(o.origin) };
+        Val { f: self.f.join(o.f), origin, pl_origin: self.pl_origin.or(o.pl_origin), tex: self.tex.or(o.tex) }
     }
 }
 
@@ -958,7 +956,7 @@ impl<'a> Eval<'a> {
             _ => return,
         };
         if !fixed {
-            let raised = slot.join(&v);
+            let raised = Val { f: slot.f.join(v.f), tex: slot.tex.or(v.tex), origin: None, pl_origin: None };
             inst.stale |= read && raised.f != slot.f;
             let why = Why::Assigned(name, raised.f.level);
             let o = if v.f.level > slot.f.level {
@@ -1055,13 +1053,13 @@ impl<'a> Eval<'a> {
             ExprKind::Binary { lhs, rhs, .. } => {
                 let a = self.expr(inst, *lhs);
                 let b = self.expr(inst, *rhs);
-                a.join(&b)
+                a.join(b)
             }
             ExprKind::Brace { elems, .. } => {
                 let mut acc = Val::constant();
                 for &x in elems {
                     let v = self.expr(inst, x);
-                    acc = acc.join(&v);
+                    acc = acc.join(v);
                 }
                 acc
             }
@@ -1078,7 +1076,7 @@ impl<'a> Eval<'a> {
                     d = add_chain(d, &i.origin);
                     self.diags.push(d);
                 }
-                Val { tex: None, ..b.join(&i) }
+                Val { tex: None, ..b.join(i) }
             }
             ExprKind::Name(id) => self.name(inst, e, id),
             ExprKind::Call { callee, args } => self.call(inst, e, callee, args),
@@ -1139,16 +1137,30 @@ impl<'a> Eval<'a> {
     }
 
     fn call(&mut self, inst: &mut Inst<'a>, e: ExprId, callee: &'a Ident, args: &'a [ExprId]) -> Val<'a> {
-        let vals: Vec<Val> = args.iter().map(|&a| self.expr(inst, a)).collect();
         let span = self.ast.expr(e).span;
-        match self.sema.callee(e) {
+        let target = self.sema.callee(e);
+        if let Some(Callee::User(g)) = target {
+            let vals: Vec<Val> = args.iter().map(|&a| self.expr(inst, a)).collect();
+            return self.call_user(inst, g, span, callee, args, vals);
+        }
+        // A built-in: its arguments joined as they come, no vector of them.
+        let mut first: Option<Val> = None;
+        let mut joined = Val::constant();
+        for &a in args {
+            let v = self.expr(inst, a);
+            if first.is_none() {
+                first = Some(v.clone());
+            }
+            joined = joined.join(v);
+        }
+        match target {
             // An unresolved call (already an error): a neutral value, so that
             // its arguments do not cascade into frequency errors.
-            None => Val::constant(),
+            None | Some(Callee::User(_)) => Val::constant(),
             Some(Callee::Builtin(b)) => match b.freq() {
-                FreqRule::Join => vals.iter().fold(Val::constant(), |a, b| a.join(b)),
+                FreqRule::Join => joined,
                 FreqRule::Fragment => {
-                    if let (Some(dim), Some(t)) = (b.tex(), vals.first()) {
+                    if let (Some(dim), Some(t)) = (b.tex(), &first) {
                         if let (Some(root), true) = (t.tex, inst.record) {
                             self.texture_dim(root, dim, span);
                         }
@@ -1157,7 +1169,6 @@ impl<'a> Eval<'a> {
                         Some(_) => Why::Lookup(b.name()),
                         None => Why::FragmentOnly(b.name()),
                     };
-                    let joined = vals.iter().fold(Val::constant(), |a, b| a.join(b));
                     Val {
                         f: Freq { level: Level::Fragment, perlight: joined.f.perlight },
                         origin: origin(span, why, None),
@@ -1166,7 +1177,7 @@ impl<'a> Eval<'a> {
                     }
                 }
                 FreqRule::Integrate => {
-                    let v = vals.into_iter().next().unwrap_or_default();
+                    let v = first.unwrap_or_default();
                     if inst.record
                         && !inst.speculative
                         && !self.limit_hit
@@ -1186,31 +1197,38 @@ impl<'a> Eval<'a> {
                     Val { f: Freq { level: v.f.level, perlight: false }, origin: v.origin, pl_origin: None, tex: None }
                 }
             },
-            Some(Callee::User(g)) => {
-                let func = self.ast.function(g);
-                let mut params = Vec::with_capacity(vals.len());
-                let surface = func.kind.context() == Context::Surface;
-                for (i, (p, v)) in func.params.iter().zip(vals).enumerate() {
-                    params.push(self.bind_param(inst, p, surface, v, args.get(i).copied()));
-                }
-                let mut path = Vec::new();
-                if inst.record {
-                    path = inst.path.clone();
-                    path.push(span);
-                }
-                let r = self.instantiate(g, params, inst.record, inst.speculative, path);
-                let o = if r.f.level > Level::Constant {
-                    origin(span, Why::Returns(&callee.name, r.f.level), r.origin.clone())
-                } else {
-                    None
-                };
-                let pl =
-                    r.f.perlight
-                        .then(|| origin(span, Why::ReturnsPerlight(&callee.name), r.pl_origin.clone()))
-                        .flatten();
-                Val { f: r.f, origin: o, pl_origin: pl, tex: r.tex }
-            }
         }
+    }
+
+    /// A call of user function `g` with the argument values `vals`.
+    fn call_user(
+        &mut self,
+        inst: &mut Inst<'a>,
+        g: FnId,
+        span: Span,
+        callee: &'a Ident,
+        args: &'a [ExprId],
+        vals: Vec<Val<'a>>,
+    ) -> Val<'a> {
+        let func = self.ast.function(g);
+        let mut params = Vec::with_capacity(vals.len());
+        let surface = func.kind.context() == Context::Surface;
+        for (i, (p, v)) in func.params.iter().zip(vals).enumerate() {
+            params.push(self.bind_param(inst, p, surface, v, args.get(i).copied()));
+        }
+        let mut path = Vec::new();
+        if inst.record {
+            path = inst.path.clone();
+            path.push(span);
+        }
+        let r = self.instantiate(g, params, inst.record, inst.speculative, path);
+        let o = if r.f.level > Level::Constant {
+            origin(span, Why::Returns(&callee.name, r.f.level), r.origin.clone())
+        } else {
+            None
+        };
+        let pl = r.f.perlight.then(|| origin(span, Why::ReturnsPerlight(&callee.name), r.pl_origin.clone())).flatten();
+        Val { f: r.f, origin: o, pl_origin: pl, tex: r.tex }
     }
 
     /// The value a parameter takes for an argument, checking constraints.
