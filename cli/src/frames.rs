@@ -2,7 +2,7 @@
 //! the preview's renderer with the editor's unsaved text, as a PNG, with
 //! the problems and the parameters a preview pane shows as controls.
 
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use base64::Engine as _;
 use rtsl_compiler::ir::numerics::{Precision, Value};
@@ -15,12 +15,22 @@ use serde_json::{json, Value as Json};
 
 /// The renderer (made on the first frame) and the textures kept between
 /// frames; one frame at a time. `errors`: the error figures of the
-/// frequency actions, by (path, before, after) hash, the latest few.
+/// frequency actions, by (path, before, after) hash, the latest few; one
+/// being measured has no figure yet.
 #[derive(Default)]
 pub struct Preview {
     state: Mutex<(Option<Renderer>, TextureCache)>,
-    errors: Mutex<Vec<(u64, Option<String>)>>,
+    errors: Arc<Mutex<Vec<(u64, Figure)>>>,
 }
+
+#[derive(Clone)]
+enum Figure {
+    Measuring,
+    Done(Option<String>),
+}
+
+/// How many figures are kept.
+const FIGURES_KEPT: usize = 32;
 
 /// The side of the picture an action's error figure is measured over.
 const ERROR_SIDE: u32 = 64;
@@ -52,24 +62,41 @@ fn parameters(scene: &Scene) -> Vec<Json> {
 }
 
 impl Frames for Preview {
+    /// The figure when it is known; otherwise `None`, with the two frames
+    /// drawn on a thread of their own, so that the request asking (a code
+    /// action, on the server's main loop) never waits for them: the next
+    /// request for the same rewrite has the figure.
     fn error(&self, path: &std::path::Path, before: &str, after: &str) -> Option<String> {
         use std::hash::{Hash, Hasher};
         let mut h = std::collections::hash_map::DefaultHasher::new();
         (path, before, after).hash(&mut h);
         let key = h.finish();
-        if let Some((_, e)) = self.errors.lock().ok()?.iter().find(|(k, _)| *k == key) {
-            return e.clone();
-        }
-        let found = (|| {
-            let d = compare(&draw(path, before, Precision::F64)?, &draw(path, after, Precision::F32)?)?;
-            Some(format!("max error {} (p99.9 {}) 8-bit levels", d.max, d.p999))
-        })();
         let mut cache = self.errors.lock().ok()?;
-        cache.push((key, found.clone()));
-        if cache.len() > 32 {
+        if let Some((_, f)) = cache.iter().find(|(k, _)| *k == key) {
+            return match f {
+                Figure::Done(e) => e.clone(),
+                Figure::Measuring => None,
+            };
+        }
+        cache.push((key, Figure::Measuring));
+        if cache.len() > FIGURES_KEPT {
             cache.remove(0);
         }
-        found
+        drop(cache);
+        let (errors, path, before, after) =
+            (self.errors.clone(), path.to_path_buf(), before.to_string(), after.to_string());
+        std::thread::spawn(move || {
+            let found = (|| {
+                let d = compare(&draw(&path, &before, Precision::F64)?, &draw(&path, &after, Precision::F32)?)?;
+                Some(format!("max error {} (p99.9 {}) 8-bit levels", d.max, d.p999))
+            })();
+            if let Ok(mut cache) = errors.lock() {
+                if let Some(slot) = cache.iter_mut().find(|(k, _)| *k == key) {
+                    slot.1 = Figure::Done(found);
+                }
+            }
+        });
+        None
     }
 
     fn frame(&self, r: FrameRequest) -> Result<Json, String> {

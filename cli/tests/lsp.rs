@@ -76,6 +76,24 @@ fn apply(text: &str, edits: &Value) -> String {
     out
 }
 
+/// The code actions for `params` once the first one's title carries its
+/// error figure (two frames drawn off the server's main loop: the first
+/// answer, for a rewrite not measured before, comes without it).
+fn actions_with_figure(c: &mut Client, params: Value) -> Value {
+    let first = c.request("textDocument/codeAction", params.clone());
+    let title = first["result"][0]["title"].as_str().unwrap_or_default().to_string();
+    assert!(title.ends_with("(nv30)"), "the first answer comes before the frames are drawn: {title}");
+    let mut r = first;
+    for _ in 0..600 {
+        if r["result"][0]["title"].as_str().is_some_and(|t| t.ends_with(" 8-bit levels")) {
+            return r;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        r = c.request("textDocument/codeAction", params.clone());
+    }
+    panic!("no error figure in the title: {r}");
+}
+
 fn started(caps: Value, options: Value) -> (Client, Value) {
     let mut c = Client::start(BIN);
     let init = c.initialize(caps, options);
@@ -655,7 +673,10 @@ fn code_actions_fix_and_move_computation_between_stages() {
         json!({"textDocument": {"uri": u, "version": 1}, "contentChanges": [{"text": text}]}),
     );
     assert_eq!(c.diagnostics(u)["params"]["diagnostics"], json!([]));
-    let r = c.request("textDocument/codeAction", json!({"textDocument": doc(u), "range": {"start": {"line": 1, "character": 12}, "end": {"line": 1, "character": 12}}, "context": {"diagnostics": []}}));
+    let r = actions_with_figure(
+        &mut c,
+        json!({"textDocument": doc(u), "range": {"start": {"line": 1, "character": 12}, "end": {"line": 1, "character": 12}}, "context": {"diagnostics": []}}),
+    );
     let actions = r["result"].as_array().unwrap();
     assert_eq!(actions.len(), 1, "{actions:?}");
     let edited = apply(text, &actions[0]["edit"]["changes"][u]);
@@ -704,7 +725,10 @@ fn code_actions_fix_and_move_computation_between_stages() {
         json!({"textDocument": {"uri": u, "version": 4}, "contentChanges": [{"text": flame}]}),
     );
     c.diagnostics(u);
-    let r = c.request("textDocument/codeAction", json!({"textDocument": doc(u), "range": {"start": pos(&flame, "fragment float u", 0), "end": pos(&flame, "fragment float u", 0)}, "context": {"diagnostics": []}}));
+    let r = actions_with_figure(
+        &mut c,
+        json!({"textDocument": doc(u), "range": {"start": pos(&flame, "fragment float u", 0), "end": pos(&flame, "fragment float u", 0)}, "context": {"diagnostics": []}}),
+    );
     let titles: Vec<&str> = r["result"].as_array().unwrap().iter().map(|a| a["title"].as_str().unwrap()).collect();
     assert_eq!(titles.len(), 1, "{titles:?}");
     assert!(

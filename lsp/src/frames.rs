@@ -35,7 +35,8 @@ pub trait Frames: Send + Sync {
     /// How far the shader at `path` rewritten as `after` draws from `before`
     /// (as `rtsl tune` measures: `after` in f32 against `before` in f64 on
     /// the default scene), as words for an action's title; `None` when it
-    /// cannot be drawn.
+    /// cannot be drawn or is not measured yet (an implementation measures
+    /// off the caller's thread: code actions are answered on the main loop).
     fn error(&self, path: &std::path::Path, before: &str, after: &str) -> Option<String> {
         let _ = (path, before, after);
         None
