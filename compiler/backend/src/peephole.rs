@@ -26,6 +26,13 @@ use crate::arb::{Inst, Reg, Src};
 /// How many instructions apart two lanes may be merged.
 const MERGE_WINDOW: usize = 24;
 
+/// Longer lists are emitted as selected. The rewrites rescan the list for
+/// each candidate (quadratic: 2 s at 11 000 instructions), and inlining
+/// allows far longer programs; a program this long is many times over
+/// every profile's limit (NV30's 1 024), so only its reported count, an
+/// upper bound then, is affected.
+pub(super) const MAX_REWRITTEN: usize = 8192;
+
 /// How an opcode reads its operands.
 #[derive(Copy, Clone, PartialEq)]
 enum Shape {
@@ -447,6 +454,9 @@ fn propagate(insts: &mut [Inst], q: usize) -> bool {
 /// (`select(x < 0, a, b)`) is `CMP d, x, a, b`, and `SLT t, 0, x` is
 /// `CMP d, -x, a, b`: the same choice for every `x`, NaN included.
 pub(super) fn compare_in_cmp(insts: &mut Vec<Inst>, pool: &[[u32; 4]]) {
+    if insts.len() > MAX_REWRITTEN {
+        return;
+    }
     let zero = |s: &Src, lanes: u8| {
         (0..4).filter(|c| lanes & (1 << c) != 0).all(|c| value(pool, s, c).is_some_and(|b| b & 0x7fff_ffff == 0))
     };
@@ -491,6 +501,9 @@ pub(super) fn compare_in_cmp(insts: &mut Vec<Inst>, pool: &[[u32; 4]]) {
 
 /// All of the above, to a fixed point.
 pub(super) fn optimize(insts: &mut Vec<Inst>, pool: &mut Vec<[u32; 4]>, fp: bool) {
+    if insts.len() > MAX_REWRITTEN {
+        return;
+    }
     loop {
         let before = insts.len();
         shrink_masks(insts);
@@ -712,5 +725,26 @@ mod tests {
         let mut half = select(i("SLT", 1, 1, vec![t(0, [1; 4]), c(1, X)]));
         compare_in_cmp(&mut half, &pool);
         assert_eq!(half.len(), 2);
+    }
+
+    #[test]
+    fn a_list_past_the_bound_is_left_as_selected() {
+        // One fold is possible in each list; past the bound it is not made.
+        let list = |pad: usize| {
+            let mut v: Vec<Inst> = (0..pad).map(|k| i("MOV", 1000 + k as u32, 1, vec![c(0, X)])).collect();
+            v.push(i("MUL", 5, 1, vec![t(0, X), t(0, X)]));
+            v.push(i("MOV", 1, 1, vec![t(5, X)]));
+            v.push(out(1, t(1, X)));
+            v.extend((0..pad).map(|k| out(2, t(1000 + k as u32, X))));
+            v
+        };
+        let mut pool = vec![[0; 4]];
+        let mut small = list(10);
+        optimize(&mut small, &mut pool, true);
+        assert!(!small.iter().any(|x| x.op == "MOV" && x.dst == Reg::Temp(1)), "folded");
+        let mut big = list(MAX_REWRITTEN / 2);
+        let n = big.len();
+        optimize(&mut big, &mut pool, true);
+        assert_eq!(big.len(), n, "left as selected");
     }
 }

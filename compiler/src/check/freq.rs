@@ -956,9 +956,9 @@ impl<'a> Eval<'a> {
             _ => return,
         };
         if !fixed {
-            let raised = Val { f: slot.f.join(v.f), tex: slot.tex.or(v.tex), origin: None, pl_origin: None };
-            inst.stale |= read && raised.f != slot.f;
-            let why = Why::Assigned(name, raised.f.level);
+            let (raised, tex) = (slot.f.join(v.f), slot.tex.or(v.tex));
+            inst.stale |= read && raised != slot.f;
+            let why = Why::Assigned(name, raised.level);
             let o = if v.f.level > slot.f.level {
                 origin(self.ast.expr(at).span, why, v.origin.clone())
             } else {
@@ -969,7 +969,7 @@ impl<'a> Eval<'a> {
                     .then(|| origin(self.ast.expr(at).span, Why::AssignedPerlight(name), v.pl_origin.clone()))
                     .flatten()
             });
-            *slot = Val { f: raised.f, origin: o, pl_origin: pl, tex: raised.tex };
+            *slot = Val { f: raised, origin: o, pl_origin: pl, tex };
             return;
         }
         if !inst.record || self.limit_hit {
